@@ -1,0 +1,26 @@
+# `cmake --install` lays out libraries, public headers, the executable and a package
+# config, so that another project can `find_package(slipstep)` and link slipstep::planner.
+include(CMakePackageConfigHelpers)
+
+set(SLIPSTEP_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/slipstep")
+
+install(TARGETS slipstep_dynamics slipstep_terrain slipstep_planner
+        EXPORT slipstepTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS slipstep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(module dynamics terrain planner)
+  install(DIRECTORY "${PROJECT_SOURCE_DIR}/${module}/include/"
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+
+install(EXPORT slipstepTargets NAMESPACE slipstep:: DESTINATION ${SLIPSTEP_INSTALL_CMAKEDIR})
+configure_package_config_file("${PROJECT_SOURCE_DIR}/cmake/slipstepConfig.cmake.in"
+                              "${PROJECT_BINARY_DIR}/slipstepConfig.cmake"
+                              INSTALL_DESTINATION ${SLIPSTEP_INSTALL_CMAKEDIR})
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/slipstepConfigVersion.cmake"
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/slipstepConfig.cmake"
+              "${PROJECT_BINARY_DIR}/slipstepConfigVersion.cmake"
+        DESTINATION ${SLIPSTEP_INSTALL_CMAKEDIR})

@@ -1,0 +1,260 @@
+#include <slipstep/dynamics/active_stance.hpp>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "sparse_quintic.hpp"
+
+namespace slipstep::dynamics {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Below this |c4^2 z^2| the atanh/atan forms lose relative accuracy to cancellation of
+// c4; the Taylor series of atanh(c4 z)/c4 in q = c4^2 z^2 is used instead (error < q^4/9).
+constexpr double kSeriesThreshold = 1e-4;
+
+void include(Range& r, double v) {
+  r.min = std::min(r.min, v);
+  r.max = std::max(r.max, v);
+}
+
+}  // namespace
+
+double ActiveStance::coefficientA(double g, const PolarState& td) {
+  const double c = std::cos(td.alpha);
+  return -(2.0 * td.ldot * td.alphadot + g * c) / (td.l * td.alphadot * c);
+}
+
+bool ActiveStance::isDegenerate(double A, double alphadot_td) {
+  // c2 and l(alpha) carry g/A terms that cancel to O(1); at |A| = 1e-7 w the rounding left
+  // over is ~1e-9 m on a metre leg, below the 1e-8 accuracy the planner relies on.
+  return !(std::fabs(A) > 1e-7 * std::fabs(alphadot_td));
+}
+
+ActiveStance::ActiveStance(double g, double k_over_m, double l0, const PolarState& touchdown)
+    : g_(g), k_(k_over_m), l0_(l0), td_(touchdown) {
+  assert(touchdown.alphadot > 0.0 && touchdown.l > 0.0);
+  sin_td_ = std::sin(td_.alpha);
+  cos_td_ = std::cos(td_.alpha);
+  A_ = coefficientA(g, td_);
+  assert(!isDegenerate(A_, td_.alphadot));
+  c1_ = td_.alphadot - A_ * sin_td_;
+  const double sw = std::sqrt(td_.alphadot);
+  c2_ = td_.l * sw - g / (A_ * sw);
+  finishCoefficients();
+}
+
+ActiveStance ActiveStance::fromCoefficients(double g, double k_over_m, double l0, double A,
+                                            double c1, double c2, double alpha_td) {
+  ActiveStance s;
+  s.g_ = g;
+  s.k_ = k_over_m;
+  s.l0_ = l0;
+  s.A_ = A;
+  s.c1_ = c1;
+  s.c2_ = c2;
+  s.sin_td_ = std::sin(alpha_td);
+  s.cos_td_ = std::cos(alpha_td);
+  s.td_.alpha = alpha_td;
+  s.finishCoefficients();
+  s.td_.alphadot = s.alphadot(alpha_td);
+  s.td_.l = s.legLength(alpha_td);
+  s.td_.ldot = s.legRate(alpha_td);
+  return s;
+}
+
+void ActiveStance::finishCoefficients() {
+  // (A - c1)(A + c1) keeps relative accuracy when |A| ~ |c1| (the near-zero c4 case).
+  c4sq_ = (A_ - c1_) * (A_ + c1_);
+}
+
+C4Branch ActiveStance::branch() const {
+  if (std::fabs(c4sq_) <= 1e-8 * std::max(A_ * A_, c1_ * c1_)) return C4Branch::near_zero;
+  return c4sq_ > 0.0 ? C4Branch::real : C4Branch::imaginary;
+}
+
+double ActiveStance::alphadot(double alpha) const { return A_ * std::sin(alpha) + c1_; }
+
+double ActiveStance::legLength(double alpha) const {
+  const double w = alphadot(alpha);
+  return g_ / (A_ * w) + c2_ / std::sqrt(w);
+}
+
+double ActiveStance::legRate(double alpha) const {
+  const double w = alphadot(alpha);
+  return -std::cos(alpha) * (g_ / w + A_ * c2_ / (2.0 * std::sqrt(w)));
+}
+
+double ActiveStance::legAccel(double alpha) const {
+  const double s = std::sin(alpha), c = std::cos(alpha);
+  const double w = A_ * s + c1_;
+  const double sw = std::sqrt(w);
+  return s * (g_ + 0.5 * A_ * c2_ * sw) + c * c * (g_ * A_ / w + 0.25 * A_ * A_ * c2_ / sw);
+}
+
+double ActiveStance::actuator(double alpha) const {
+  const double w = alphadot(alpha);
+  const double l = legLength(alpha);
+  return (legAccel(alpha) + g_ * std::sin(alpha) - l * w * w) / k_ + l - l0_;
+}
+
+PolarState ActiveStance::stateAt(double alpha) const {
+  return {alpha, legLength(alpha), legRate(alpha), alphadot(alpha)};
+}
+
+void ActiveStance::velocityAt(double alpha, double& vx, double& vy) const {
+  const double s = std::sin(alpha), c = std::cos(alpha);
+  const double w = A_ * s + c1_;
+  const double sw = std::sqrt(w);
+  const double l = g_ / (A_ * w) + c2_ / sw;
+  const double ldot = -c * (g_ / w + A_ * c2_ / (2.0 * sw));
+  vx = -ldot * c + l * w * s;
+  vy = ldot * s + l * w * c;
+}
+
+double ActiveStance::timeTo(double alpha) const {
+  const double h = 0.5 * (alpha - td_.alpha);
+  const double sh = std::sin(h), ch = std::cos(h);
+  if (sh == 0.0) return 0.0;
+  const double den = td_.alphadot * ch + A_ * cos_td_ * sh;
+  if (c4sq_ < 0.0) {
+    // Imaginary c4 = i b: tanh -> tan, atanh -> atan; atan2 keeps the right quadrant for
+    // stances longer than pi/b / 2 (den < 0).
+    const double b = std::sqrt(-c4sq_);
+    const double num = b * sh;
+    if (den > 0.0 && num * num < kSeriesThreshold * den * den) {
+      const double z = sh / den, q = c4sq_ * z * z;
+      return 2.0 * z * (1.0 + q * (1.0 / 3.0 + q * (1.0 / 5.0 + q / 7.0)));
+    }
+    return 2.0 * std::atan2(num, den) / b;
+  }
+  if (den <= 0.0) return kInf;  // alphadot vanishes before alpha
+  const double z = sh / den;
+  const double q = c4sq_ * z * z;
+  if (q < kSeriesThreshold) return 2.0 * z * (1.0 + q * (1.0 / 3.0 + q * (1.0 / 5.0 + q / 7.0)));
+  if (q >= 1.0) return kInf;
+  const double c4 = std::sqrt(c4sq_);
+  return 2.0 * std::atanh(c4 * z) / c4;
+}
+
+double ActiveStance::alphaAt(double t) const {
+  // Eq (6) rewritten: tan(h) = S w_td / (C - S A cos(alpha_td)), h = (alpha - alpha_td)/2,
+  // S = sinh(c4 t/2)/c4, C = cosh(c4 t/2), both entire in c4^2 (sin/cos for imaginary c4).
+  const double p = 0.25 * c4sq_ * t * t;
+  double S, C;
+  if (std::fabs(p) < kSeriesThreshold) {
+    S = 0.5 * t * (1.0 + p * (1.0 / 6.0 + p * (1.0 / 120.0 + p / 5040.0)));
+    C = 1.0 + p * (0.5 + p * (1.0 / 24.0 + p * (1.0 / 720.0 + p / 40320.0)));
+  } else if (c4sq_ > 0.0) {
+    const double c4 = std::sqrt(c4sq_);
+    S = std::sinh(0.5 * c4 * t) / c4;
+    C = std::cosh(0.5 * c4 * t);
+  } else {
+    const double b = std::sqrt(-c4sq_);
+    S = std::sin(0.5 * b * t) / b;
+    C = std::cos(0.5 * b * t);
+  }
+  return td_.alpha + 2.0 * std::atan2(S * td_.alphadot, C - S * A_ * cos_td_);
+}
+
+Range ActiveStance::eq8Interval() const {
+  // alphadot = A sin(alpha) + c1 > 0. With s* = -c1/A the zero in sin(alpha):
+  const double s_star = -c1_ / A_;
+  if (A_ > 0.0) {  // w grows with sin(alpha): positive for sin(alpha) > s*
+    if (s_star <= 0.0) return {0.0, kPi};
+    if (s_star >= 1.0) return {kPi / 2, kPi / 2};  // empty
+    const double a = std::asin(s_star);
+    return {a, kPi - a};
+  }
+  // A < 0: positive for sin(alpha) < s*; touch-down lies left of pi/2.
+  if (s_star >= 1.0) return {0.0, kPi};
+  if (s_star <= 0.0) return {0.0, 0.0};  // empty
+  return {0.0, std::asin(s_star)};
+}
+
+StanceCheck ActiveStance::check(double alpha_to, bool with_actuator) const {
+  StanceCheck out;
+  if (!(alpha_to >= std::max(kPi / 2, td_.alpha) && alpha_to < kPi)) {
+    out.status = JumpStatus::alpha_to_out_of_range;
+    return out;
+  }
+  // Everything but ldot depends on alpha through s = sin(alpha) only; s sweeps
+  // [s_lo, s_hi] over the stance (s_hi = 1 when the stance passes pi/2).
+  const double s_td = sin_td_, s_to = std::sin(alpha_to);
+  const double s_lo = std::min(s_td, s_to);
+  const double s_hi = (td_.alpha <= kPi / 2 && alpha_to >= kPi / 2) ? 1.0 : std::max(s_td, s_to);
+  const double w_lo = A_ * s_lo + c1_, w_hi = A_ * s_hi + c1_;
+  out.alphadot = {std::min(w_lo, w_hi), std::max(w_lo, w_hi)};
+  if (!(out.alphadot.min > 0.0)) {  // eq (8): the closed form leaves its domain
+    out.status = JumpStatus::alphadot_vanishes;
+    return out;
+  }
+  const double r_a = std::sqrt(w_lo), r_b = std::sqrt(w_hi);
+  const double r_min = std::min(r_a, r_b), r_max = std::max(r_a, r_b);
+  const double gA = g_ / A_;
+
+  // l r^2 = g/A + c2 r is linear in r: l > 0 on the stance iff at both ends.
+  auto l_of_r = [&](double r) { return (gA + c2_ * r) / (r * r); };
+  out.l = {kInf, -kInf};
+  include(out.l, l_of_r(r_a));
+  include(out.l, l_of_r(r_b));
+  if (c2_ != 0.0) {
+    const double r_crit = -2.0 * gA / c2_;  // dl/dr = 0
+    if (r_crit > r_min && r_crit < r_max) include(out.l, l_of_r(r_crit));
+  }
+  if (!(out.l.min > 0.0)) {
+    out.status = JumpStatus::leg_length_nonpositive;
+    return out;
+  }
+
+  // Forward speed. A^2 vx = g c1 + g c4^2/r^2 + (A c2/2)(c4^2/r + r^3); its critical points
+  // are the roots of (3 A c2/2) r^5 - (A c2 c4^2/2) r - 2 g c4^2. Evaluated in the s form,
+  // which does not cancel to O(A^2).
+  auto vx_of_s = [&](double s, double r) {
+    const double cc = 1.0 - s * s;
+    return cc * (g_ / (r * r) + 0.5 * A_ * c2_ / r) + s * (gA + c2_ * r);
+  };
+  auto s_of_r = [&](double r) { return std::clamp((r * r - c1_) / A_, -1.0, 1.0); };
+  out.vx_min = std::min(vx_of_s(s_lo, std::sqrt(w_lo)), vx_of_s(s_hi, std::sqrt(w_hi)));
+  double roots[2];
+  int n = detail::sparseQuinticRoots(1.5 * A_ * c2_, -0.5 * A_ * c2_ * c4sq_, -2.0 * g_ * c4sq_,
+                                     r_min, r_max, roots);
+  for (int i = 0; i < n; ++i) out.vx_min = std::min(out.vx_min, vx_of_s(s_of_r(roots[i]), roots[i]));
+  if (!(out.vx_min > 0.0)) {
+    out.status = JumpStatus::backward_motion;
+    return out;
+  }
+
+  double vx_to, vy_to;
+  velocityAt(alpha_to, vx_to, vy_to);
+  if (!(vy_to > 0.0)) {
+    out.status = JumpStatus::takeoff_not_upward;
+    return out;
+  }
+
+  if (with_actuator) {
+    // (k/m) Dl = -(3c2/4) r^3 - (k/m) l0 + c2 (k/m + c4^2/4)/r + (g/A)(k/m + c4^2)/r^2;
+    // d/dr * r^3 = -(9c2/4) r^5 - c2 (k/m + c4^2/4) r - 2 (g/A)(k/m + c4^2).
+    auto act_of_r = [&](double r) {
+      const double r2 = r * r;
+      return (-0.75 * c2_ * r2 * r - k_ * l0_ + c2_ * (k_ + 0.25 * c4sq_) / r +
+              gA * (k_ + c4sq_) / r2) / k_;
+    };
+    out.actuator = {kInf, -kInf};
+    include(out.actuator, actuator(td_.alpha));
+    include(out.actuator, actuator(alpha_to));
+    if (s_hi == 1.0) include(out.actuator, actuator(kPi / 2));
+    n = detail::sparseQuinticRoots(-2.25 * c2_, -c2_ * (k_ + 0.25 * c4sq_),
+                                   -2.0 * gA * (k_ + c4sq_), r_min, r_max, roots);
+    for (int i = 0; i < n; ++i) include(out.actuator, act_of_r(roots[i]));
+    out.actuator_checked = true;
+  }
+  return out;
+}
+
+}  // namespace slipstep::dynamics

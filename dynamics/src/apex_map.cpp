@@ -1,0 +1,269 @@
+#include <slipstep/dynamics/apex_map.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include <boost/math/tools/roots.hpp>
+
+namespace slipstep::dynamics {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+Jump fail(Jump j, JumpStatus s, std::string reason) {
+  j.status = s;
+  j.reason = std::move(reason);
+  return j;
+}
+
+// Why a check failed, in words, with the numbers that decided it.
+std::string describe(JumpStatus s, const StanceCheck& c, const Jump& j, const SlipParams& p) {
+  switch (s) {
+    case JumpStatus::alpha_to_out_of_range:
+      return fmt("alpha_to = %.6g rad is outside [max(pi/2, alpha_td), pi)", j.alpha_to);
+    case JumpStatus::alphadot_vanishes:
+      return fmt("alphadot falls to %.6g rad/s before alpha_to = %.6g rad (eq 8): the body "
+                 "falls back before take-off", c.alphadot.min, j.alpha_to);
+    case JumpStatus::leg_length_nonpositive:
+      return fmt("the enforced leg length reaches %.6g m <= 0 during stance", c.l.min);
+    case JumpStatus::backward_motion:
+      return fmt("forward speed falls to %.6g m/s <= 0 during stance", c.vx_min);
+    case JumpStatus::takeoff_not_upward:
+      return fmt("vertical speed at take-off (alpha_to = %.6g rad) is not positive", j.alpha_to);
+    case JumpStatus::actuator_out_of_bounds:
+      return fmt("actuator displacement over the stance spans [%.6g, %.6g] m, outside "
+                 "slip.actuator", c.actuator.min, c.actuator.max) +
+             fmt(" [%.6g, %.6g] m", p.actuatorBounds().min, p.actuatorBounds().max);
+    case JumpStatus::l_to_out_of_bounds:
+      return fmt("take-off leg length %.6g m is outside slip.l_to [%.6g, %.6g] m", j.l_to,
+                 p.lToBounds().min, p.lToBounds().max);
+    default: return std::string(toString(s));
+  }
+}
+
+// Touch-down and closed-form stance; on failure the jump carries the status.
+Jump beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, double h) {
+  Jump j;
+  j.apex = apex;
+  j.alpha_td = alpha_td;
+  const JumpStatus s = touchDown(p, apex, alpha_td, h, j.touchdown);
+  if (s != JumpStatus::ok) {
+    std::string why;
+    if (s == JumpStatus::invalid_input)
+      why = "apex, alpha_td and foothold height must be finite and apex vx > 0";
+    else if (s == JumpStatus::alpha_td_out_of_range)
+      why = fmt("alpha_td = %.6g rad is outside (0, pi/2) or slip.alpha_td", alpha_td);
+    else
+      why = fmt("apex height %.6g m above the foothold is below l0 sin(alpha_td) = %.6g m",
+                apex.y - h, p.l0() * std::sin(alpha_td));
+    return fail(std::move(j), s, std::move(why));
+  }
+  j.t_descent = j.touchdown.t_descent;
+  const PolarState& td = j.touchdown.polar;
+  if (!(td.alphadot > 0.0))
+    return fail(std::move(j), JumpStatus::no_stance,
+                fmt("alphadot at touch-down is %.6g rad/s <= 0: the body does not vault over "
+                    "the foot", td.alphadot));
+  if (ActiveStance::isDegenerate(ActiveStance::coefficientA(p.g(), td), td.alphadot))
+    return fail(std::move(j), JumpStatus::degenerate,
+                "A is numerically zero for this touch-down: the closed form is singular; "
+                "perturb alpha_td");
+  j.stance.emplace(p.g(), p.kOverM(), p.l0(), td);
+  return j;
+}
+
+// Stance check at alpha_to, take-off, ascent, next apex.
+Jump finishJump(const SlipParams& p, Jump j, double alpha_to, const JumpOptions& opt) {
+  const ActiveStance& st = *j.stance;
+  j.alpha_to = alpha_to;
+  const StanceCheck c = st.check(alpha_to, opt.check_actuator);
+  if (c.status != JumpStatus::ok) return fail(std::move(j), c.status, describe(c.status, c, j, p));
+  j.l_to = st.legLength(alpha_to);
+  const double ca = std::cos(alpha_to), sa = std::sin(alpha_to);
+  j.takeoff.x = j.touchdown.foothold.x - j.l_to * ca;
+  j.takeoff.y = j.touchdown.foothold.y + j.l_to * sa;
+  st.velocityAt(alpha_to, j.takeoff.vx, j.takeoff.vy);
+  j.t_stance = st.timeTo(alpha_to);
+  j.t_ascent = j.takeoff.vy / p.g();
+  j.next_apex = {j.takeoff.x + j.takeoff.vx * j.t_ascent,
+                 j.takeoff.y + 0.5 * j.takeoff.vy * j.t_ascent, j.takeoff.vx};
+  j.actuator = c.actuator;
+  j.actuator_checked = c.actuator_checked;
+  if (!p.lToBounds().contains(j.l_to))
+    return fail(std::move(j), JumpStatus::l_to_out_of_bounds,
+                describe(JumpStatus::l_to_out_of_bounds, c, j, p));
+  if (c.actuator_checked && !(p.actuatorBounds().contains(c.actuator.min) &&
+                              p.actuatorBounds().contains(c.actuator.max)))
+    return fail(std::move(j), JumpStatus::actuator_out_of_bounds,
+                describe(JumpStatus::actuator_out_of_bounds, c, j, p));
+  if (!std::isfinite(j.t_stance))  // cannot happen after check(); kept as a NaN barrier
+    return fail(std::move(j), JumpStatus::alphadot_vanishes, "stance time is unbounded");
+  return j;
+}
+
+}  // namespace
+
+JumpStatus touchDown(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
+                     TouchDown& out) {
+  if (!(std::isfinite(apex.x) && std::isfinite(apex.y) && std::isfinite(apex.vx) &&
+        std::isfinite(alpha_td) && std::isfinite(h) && apex.vx > 0.0))
+    return JumpStatus::invalid_input;
+  if (!(alpha_td > 0.0 && alpha_td < kPi / 2 && p.alphaTdBounds().contains(alpha_td)))
+    return JumpStatus::alpha_td_out_of_range;
+  const double l0 = p.l0();
+  const double sa = std::sin(alpha_td), ca = std::cos(alpha_td);
+  const double drop = apex.y - h - l0 * sa;
+  if (!(drop >= 0.0)) return JumpStatus::apex_too_low;
+  const double td = std::sqrt(2.0 * drop / p.g());
+  out.alpha = alpha_td;
+  out.t_descent = td;
+  out.state = {apex.x + apex.vx * td, h + l0 * sa, apex.vx, -p.g() * td};
+  out.foothold = {out.state.x + l0 * ca, h};
+  // Leg coordinates: body - foot = l (-cos a, sin a).
+  out.polar.alpha = alpha_td;
+  out.polar.l = l0;
+  out.polar.ldot = -out.state.vx * ca + out.state.vy * sa;
+  out.polar.alphadot = (out.state.vx * sa + out.state.vy * ca) / l0;
+  return JumpStatus::ok;
+}
+
+Jump symmetricJump(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
+                   const JumpOptions& opt) {
+  Jump j = beginJump(p, apex, alpha_td, h);
+  if (!j.ok()) return j;
+  return finishJump(p, std::move(j), kPi - alpha_td, opt);
+}
+
+Jump jumpWithAlphaTo(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
+                     double alpha_to, const JumpOptions& opt) {
+  if (!std::isfinite(alpha_to)) {
+    Jump j;
+    j.apex = apex;
+    j.alpha_td = alpha_td;
+    return fail(std::move(j), JumpStatus::invalid_input, "alpha_to must be finite");
+  }
+  Jump j = beginJump(p, apex, alpha_td, h);
+  if (!j.ok()) return j;
+  return finishJump(p, std::move(j), alpha_to, opt);
+}
+
+Jump jumpWithLegLengthTo(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
+                         double l_to, const JumpOptions& opt) {
+  Jump j = beginJump(p, apex, alpha_td, h);
+  if (!j.ok()) return j;
+  if (!(std::isfinite(l_to) && l_to > 0.0))
+    return fail(std::move(j), JumpStatus::invalid_input, "l_to must be a finite length > 0");
+  j.l_to = l_to;
+  if (!p.lToBounds().contains(l_to))
+    return fail(std::move(j), JumpStatus::l_to_out_of_bounds,
+                fmt("l_to = %.6g m is outside slip.l_to [%.6g, %.6g] m", l_to,
+                    p.lToBounds().min, p.lToBounds().max));
+  const ActiveStance& st = *j.stance;
+  // l = (g/A + c2 r)/r^2 with r = sqrt(alphadot): l_to r^2 - c2 r - g/A = 0.
+  const double a = l_to, b = -st.c2(), c = -p.g() / st.A();
+  const double disc = b * b - 4.0 * a * c;
+  double alphas[2];
+  int n = 0;
+  if (disc >= 0.0) {
+    const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+    const double rs[2] = {q / a, q != 0.0 ? c / q : -1.0};
+    for (double r : rs) {
+      if (!(r > 0.0)) continue;
+      const double s = (r * r - st.c1()) / st.A();  // sin(alpha_to)
+      if (!(s > 0.0 && s <= 1.0 + 1e-12)) continue;
+      const double alpha = kPi - std::asin(std::min(s, 1.0));  // the ascending half
+      if (alpha >= j.alpha_td && alpha < kPi) alphas[n++] = alpha;
+    }
+  }
+  if (n == 0)
+    return fail(std::move(j), JumpStatus::l_to_unreachable,
+                fmt("no take-off angle in [pi/2, pi) gives leg length %.6g m on this stance "
+                    "(leg length at mid-stance is %.6g m)", l_to, st.legLength(kPi / 2)));
+  if (n == 2 && alphas[1] < alphas[0]) std::swap(alphas[0], alphas[1]);
+  // The earliest feasible crossing of l_to is the one a controller would use.
+  Jump first = finishJump(p, j, alphas[0], opt);
+  if (first.ok() || n == 1) return first;
+  Jump second = finishJump(p, std::move(j), alphas[1], opt);
+  return second.ok() ? second : first;
+}
+
+double apexToFootholdDistance(const SlipParams& p, const ApexState& apex, double alpha_td,
+                              double h) {
+  const double drop = apex.y - h - p.l0() * std::sin(alpha_td);
+  if (!(drop >= 0.0)) return -1.0;
+  return apex.vx * std::sqrt(2.0 * drop / p.g()) + p.l0() * std::cos(alpha_td);
+}
+
+TouchdownWindow touchdownWindow(const SlipParams& p, const ApexState& apex, double h,
+                                const WindowOptions& opt) {
+  TouchdownWindow win;
+  const double tiny = 1e-9;
+  const double lo = std::max(p.alphaTdBounds().min, tiny);
+  const double hi = std::min(p.alphaTdBounds().max, kPi / 2 - tiny);
+  if (!(lo <= hi)) return win;
+  auto feasible = [&](double a) { return symmetricJump(p, apex, a, h, opt.jump).ok(); };
+  // Bisect between a feasible and an infeasible angle down to the tolerance.
+  auto refine = [&](double in, double out) {
+    for (int it = 0; it < 200 && std::fabs(out - in) > opt.tolerance; ++it) {
+      const double mid = 0.5 * (in + out);
+      (feasible(mid) ? in : out) = mid;
+    }
+    return in;
+  };
+  const int n = std::max(opt.samples, 2);
+  double prev_a = lo;
+  bool prev_ok = feasible(lo);
+  double start = lo;
+  for (int i = 1; i < n; ++i) {
+    const double a = (i == n - 1) ? hi : lo + (hi - lo) * i / (n - 1);
+    const bool ok = feasible(a);
+    if (ok && !prev_ok) start = refine(a, prev_a);
+    if (!ok && prev_ok) win.intervals.push_back({start, refine(prev_a, a)});
+    prev_a = a;
+    prev_ok = ok;
+  }
+  if (prev_ok) win.intervals.push_back({start, hi});
+  if (win.intervals.empty()) return win;
+  win.alpha_min = win.intervals.front().min;
+  win.alpha_max = win.intervals.back().max;
+  win.m = apexToFootholdDistance(p, apex, win.alpha_max, h);
+  win.M = apexToFootholdDistance(p, apex, win.alpha_min, h);
+  return win;
+}
+
+std::optional<double> alphaTdForFoothold(const SlipParams& p, const ApexState& apex, double h,
+                                         double foothold_x) {
+  if (!(std::isfinite(apex.x) && std::isfinite(apex.y) && std::isfinite(apex.vx) &&
+        std::isfinite(h) && std::isfinite(foothold_x) && apex.vx > 0.0))
+    return std::nullopt;
+  const double height = apex.y - h;
+  if (!(height > 0.0)) return std::nullopt;
+  double lo = std::max(p.alphaTdBounds().min, 0.0);
+  double hi = std::min(p.alphaTdBounds().max, kPi / 2);
+  if (height < p.l0()) hi = std::min(hi, std::asin(height / p.l0()));
+  if (!(lo < hi)) return std::nullopt;
+  const double target = foothold_x - apex.x;
+  // d(alpha) is strictly decreasing on (0, pi/2): d' = -l0 (vx cos a / (g t_d) + sin a) < 0.
+  auto f = [&](double a) { return apexToFootholdDistance(p, apex, a, h) - target; };
+  const double f_lo = f(lo), f_hi = f(hi);
+  if (f_lo == 0.0) return lo;
+  if (f_hi == 0.0) return hi;
+  if (!(f_lo > 0.0 && f_hi < 0.0)) return std::nullopt;
+  std::uintmax_t iters = 200;
+  const auto r = boost::math::tools::toms748_solve(
+      f, lo, hi, f_lo, f_hi, boost::math::tools::eps_tolerance<double>(52), iters);
+  const double a = 0.5 * (r.first + r.second);
+  if (!(a > 0.0 && a < kPi / 2)) return std::nullopt;
+  return a;
+}
+
+}  // namespace slipstep::dynamics

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of slipstep from Debian 12 packages.
+# Idempotent: packages already present are skipped by apt-get; safe to run repeatedly.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev
+  libboost-dev libboost-graph-dev libboost-math-dev
+  # OMPL's CMake config needs these three, which libompl-dev does not pull in.
+  libboost-filesystem-dev libboost-serialization-dev libboost-system-dev
+  libompl-dev
+  libcgal-dev libgmp-dev libmpfr-dev
+  nlohmann-json3-dev
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+  libcli11-dev
+  libnlopt-dev libnlopt-cxx-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

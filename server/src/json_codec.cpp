@@ -1,0 +1,167 @@
+#include "json_codec.hpp"
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace slipstep::server {
+namespace {
+
+using dynamics::Bounds;
+
+std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+
+void requireObject(const Json& j, const std::string& path) {
+  if (!j.is_object()) throw InputError(path.empty() ? "(document)" : path, "must be a JSON object");
+}
+
+void readBounds(const Json& obj, const std::string& key, const std::string& path, Bounds& b) {
+  if (!obj.contains(key)) return;
+  const Json& v = obj.at(key);
+  const std::string p = join(path, key);
+  if (v.is_null()) return;
+  requireObject(v, p);
+  const double lo = -std::numeric_limits<double>::infinity();
+  const double hi = std::numeric_limits<double>::infinity();
+  b.min = readNumber(v, "min", p, &lo);
+  b.max = readNumber(v, "max", p, &hi);
+  if (!(b.min <= b.max)) throw InputError(p, "min must be <= max");
+}
+
+Json rangeJson(double a, double b) { return {{"min", a}, {"max", b}}; }
+
+Json stateJson(const dynamics::FlightState& s) {
+  return {{"x", s.x}, {"y", s.y}, {"vx", s.vx}, {"vy", s.vy}};
+}
+
+std::string_view branchName(dynamics::C4Branch b) {
+  switch (b) {
+    case dynamics::C4Branch::real: return "real";
+    case dynamics::C4Branch::imaginary: return "imaginary";
+    case dynamics::C4Branch::near_zero: return "near_zero";
+  }
+  return "unknown";
+}
+
+}  // namespace
+
+double readNumber(const Json& obj, const std::string& key, const std::string& path,
+                  const double* fallback) {
+  const std::string p = join(path, key);
+  if (!obj.contains(key)) {
+    if (fallback) return *fallback;
+    throw InputError(p, "is required");
+  }
+  const Json& v = obj.at(key);
+  if (!v.is_number()) throw InputError(p, "must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw InputError(p, "must be finite");
+  return d;
+}
+
+dynamics::SlipParams readSlip(const Json& j, const std::string& path) {
+  requireObject(j, path);
+  dynamics::SlipSpec s;
+  s.g = readNumber(j, "g", path, &s.g);
+  s.mass = readNumber(j, "mass", path, &s.mass);
+  s.k_over_m = readNumber(j, "k_over_m", path, &s.k_over_m);
+  s.l_k0 = readNumber(j, "l_k0", path, &s.l_k0);
+  s.l_act0 = readNumber(j, "l_act0", path, &s.l_act0);
+  readBounds(j, "actuator", path, s.actuator);
+  readBounds(j, "l_to", path, s.l_to);
+  readBounds(j, "alpha_td", path, s.alpha_td);
+  try {
+    return dynamics::SlipParams(s);
+  } catch (const std::invalid_argument& e) {
+    // SlipParams says "slip.<field>: rule"; re-anchor it at this document's path.
+    const std::string msg = e.what();
+    const auto colon = msg.find(": ");
+    const std::string field = msg.substr(0, colon).substr(msg.rfind("slip.", 0) == 0 ? 5 : 0);
+    throw InputError(join(path, field), msg.substr(colon + 2));
+  }
+}
+
+dynamics::ApexState readApex(const Json& j, const std::string& path) {
+  requireObject(j, path);
+  dynamics::ApexState a;
+  a.x = readNumber(j, "x", path, nullptr);
+  a.y = readNumber(j, "y", path, nullptr);
+  a.vx = readNumber(j, "vx", path, nullptr);
+  if (!(a.vx > 0.0)) throw InputError(join(path, "vx"), "must be > 0 (forward motion)");
+  return a;
+}
+
+void readJumpRequest(const Json& j, JumpRequest& req) {
+  requireObject(j, "");
+  if (j.contains("slip")) req.slip = readSlip(j.at("slip"), "slip").spec();
+  if (j.contains("apex")) req.apex = readApex(j.at("apex"), "apex");
+  req.alpha_td = readNumber(j, "alpha_td", "", &req.alpha_td);
+  req.foothold_height = readNumber(j, "foothold_height", "", &req.foothold_height);
+  if (j.contains("alpha_to")) {
+    req.alpha_to = readNumber(j, "alpha_to", "", nullptr);
+    req.has_alpha_to = true;
+  }
+  if (j.contains("l_to")) {
+    req.l_to = readNumber(j, "l_to", "", nullptr);
+    if (!(req.l_to > 0.0)) throw InputError("l_to", "must be > 0 (a leg length)");
+    req.has_l_to = true;
+  }
+}
+
+dynamics::Jump evaluate(const JumpRequest& req) {
+  if (req.has_alpha_to && req.has_l_to)
+    throw InputError("alpha_to", "give alpha_to or l_to, not both");
+  if (!(req.alpha_td > 0.0 && req.alpha_td < std::numbers::pi / 2))
+    throw InputError("alpha_td", "must be in (0, pi/2) rad");
+  const dynamics::SlipParams p(req.slip);
+  if (req.has_alpha_to)
+    return dynamics::jumpWithAlphaTo(p, req.apex, req.alpha_td, req.foothold_height, req.alpha_to);
+  if (req.has_l_to)
+    return dynamics::jumpWithLegLengthTo(p, req.apex, req.alpha_td, req.foothold_height, req.l_to);
+  return dynamics::symmetricJump(p, req.apex, req.alpha_td, req.foothold_height);
+}
+
+Json toJson(const dynamics::ApexState& a) { return {{"x", a.x}, {"y", a.y}, {"vx", a.vx}}; }
+
+Json toJson(const dynamics::SlipParams& p) {
+  Json j = {{"g", p.g()}, {"mass", p.mass()}, {"k_over_m", p.kOverM()},
+            {"l_k0", p.lK0()}, {"l_act0", p.lAct0()}};
+  auto bounds = [&](const char* key, const Bounds& b) {
+    if (!b.isBounded()) return;
+    Json o = Json::object();
+    if (std::isfinite(b.min)) o["min"] = b.min;
+    if (std::isfinite(b.max)) o["max"] = b.max;
+    j[key] = o;
+  };
+  bounds("actuator", p.actuatorBounds());
+  bounds("l_to", p.lToBounds());
+  bounds("alpha_td", p.alphaTdBounds());
+  return j;
+}
+
+Json stepToJson(const dynamics::Jump& j) {
+  Json out = {
+      {"apex", toJson(j.apex)},
+      {"alpha_td", j.alpha_td},
+      {"foothold", {{"x", j.touchdown.foothold.x}, {"y", j.touchdown.foothold.y}}},
+      {"touchdown", stateJson(j.touchdown.state)},
+      {"alpha_to", j.alpha_to},
+      {"l_to", j.l_to},
+      {"takeoff", stateJson(j.takeoff)},
+      {"t_descent", j.t_descent},
+      {"t_stance", j.t_stance},
+      {"t_ascent", j.t_ascent},
+      {"next_apex", toJson(j.next_apex)},
+  };
+  if (j.actuator_checked) out["actuator"] = rangeJson(j.actuator.min, j.actuator.max);
+  if (j.stance) {
+    const auto& s = *j.stance;
+    out["stance"] = {{"A", s.A()}, {"c1", s.c1()}, {"c2", s.c2()},
+                     {"c4_squared", s.c4Squared()}, {"c4_branch", branchName(s.branch())}};
+  }
+  return out;
+}
+
+}  // namespace slipstep::server

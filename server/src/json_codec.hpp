@@ -1,0 +1,59 @@
+#pragma once
+/// \file
+/// JSON <-> value types for the interface contract (../shared/spec/INTERFACE.md).
+/// Readers validate at the edge: every error names the JSON path and the rule broken.
+
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/dynamics/slip_params.hpp>
+
+namespace slipstep::server {
+
+using Json = nlohmann::ordered_json;  // keeps the contract's field order in output
+
+/// Bad input: `path` is the JSON path of the offending field (`slip.k_over_m`), `what()`
+/// the full sentence "path: rule".
+class InputError : public std::runtime_error {
+ public:
+  InputError(const std::string& path, const std::string& rule)
+      : std::runtime_error(path + ": " + rule), path_(path), rule_(rule) {}
+  [[nodiscard]] const std::string& path() const { return path_; }
+  [[nodiscard]] const std::string& rule() const { return rule_; }
+
+ private:
+  std::string path_, rule_;
+};
+
+/// A finite number at obj[key]; `fallback` when absent (nullptr: the field is required).
+double readNumber(const Json& obj, const std::string& key, const std::string& path,
+                  const double* fallback);
+
+/// The contract's `slip` object. Absent fields take SlipSpec's defaults; validation by
+/// SlipParams is reported with the same path style.
+dynamics::SlipParams readSlip(const Json& j, const std::string& path);
+dynamics::ApexState readApex(const Json& j, const std::string& path);
+
+/// A jump request: slip, apex, alpha_td, foothold_height, optional alpha_to or l_to.
+struct JumpRequest {
+  dynamics::SlipSpec slip;
+  dynamics::ApexState apex;
+  double alpha_td = 0.0;
+  double foothold_height = 0.0;
+  bool has_alpha_to = false, has_l_to = false;
+  double alpha_to = 0.0, l_to = 0.0;
+};
+/// Reads a request; fields absent from `j` keep the values already in `req`.
+void readJumpRequest(const Json& j, JumpRequest& req);
+/// Evaluates the request with the matching apex map.
+dynamics::Jump evaluate(const JumpRequest& req);
+
+Json toJson(const dynamics::ApexState& a);
+Json toJson(const dynamics::SlipParams& p);
+/// The contract's plan step object (plus `stance`: the closed-form coefficients).
+Json stepToJson(const dynamics::Jump& j);
+
+}  // namespace slipstep::server

@@ -1,0 +1,50 @@
+// slipstep: the command-line front end. The only place (with the service) that knows argv,
+// stdin/stdout and exit codes; everything it does goes through the libraries.
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "cmd_jump.hpp"
+#include "commands.hpp"
+#include "json_codec.hpp"
+
+int main(int argc, char** argv) {
+  using namespace slipstep::server;
+  CLI::App app{"slipstep " SLIPSTEP_VERSION
+               ": footstep and foothold planning for hopping and running robots on the "
+               "active SLIP (Piovan and Byl). SI units, radians.",
+               "slipstep"};
+  app.set_version_flag("--version", "slipstep " SLIPSTEP_VERSION);
+  app.require_subcommand(1);
+  std::vector<std::unique_ptr<Command>> commands;
+  commands.push_back(makeJumpCommand(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::cerr << "slipstep: " << e.what() << "\n";
+    CLI::App* shown = &app;
+    for (auto& c : commands)
+      if (c->app()->parsed()) shown = c->app();
+    std::cerr << shown->help();
+    return kExitUsage;
+  }
+  try {
+    for (auto& c : commands)
+      if (c->app()->parsed()) return c->run();
+  } catch (const InputError& e) {
+    std::cerr << "slipstep: invalid input: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "slipstep: invalid input: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << "slipstep: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return kExitUsage;
+}
