@@ -12,7 +12,7 @@ install(TARGETS slipstep_dynamics slipstep_terrain slipstep_planner
 install(TARGETS slipstep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 foreach(module dynamics terrain planner)
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/${module}/include/"
-          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 endforeach()
 
 install(EXPORT slipstepTargets NAMESPACE slipstep:: DESTINATION ${SLIPSTEP_INSTALL_CMAKEDIR})

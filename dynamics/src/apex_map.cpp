@@ -53,9 +53,11 @@ std::string describe(JumpStatus s, const StanceCheck& c, const Jump& j, const Sl
 // Touch-down and closed-form stance; on failure the jump carries the status.
 Jump beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, double h) {
   Jump j;
-  j.apex = apex;
-  j.alpha_td = alpha_td;
   const JumpStatus s = touchDown(p, apex, alpha_td, h, j.touchdown);
+  if (s != JumpStatus::invalid_input) {  // never echo a non-finite input back
+    j.apex = apex;
+    j.alpha_td = alpha_td;
+  }
   if (s != JumpStatus::ok) {
     std::string why;
     if (s == JumpStatus::invalid_input)
@@ -146,10 +148,7 @@ Jump symmetricJump(const SlipParams& p, const ApexState& apex, double alpha_td, 
 Jump jumpWithAlphaTo(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
                      double alpha_to, const JumpOptions& opt) {
   if (!std::isfinite(alpha_to)) {
-    Jump j;
-    j.apex = apex;
-    j.alpha_td = alpha_td;
-    return fail(std::move(j), JumpStatus::invalid_input, "alpha_to must be finite");
+    return fail(Jump{}, JumpStatus::invalid_input, "alpha_to must be finite");
   }
   Jump j = beginJump(p, apex, alpha_td, h);
   if (!j.ok()) return j;
