@@ -9,9 +9,12 @@
 ///   eq (3) actuator displacement fed back as a function of the measured leg angle. The
 ///   closed-form trajectory is then an exact solution of the integrated ODE, so the two next
 ///   apexes differ by integration error only, which the program measures.
-/// - The integrator tolerance is the loosest that brings that difference down to
-///   kAgreementTarget: the ratio compares equal accuracy, not a needlessly tight oracle with
-///   a fast formula.
+/// - "Matching accuracy": the closed form is exact to rounding (~1e-15), which no integrator
+///   reaches; the closest it comes in double precision is ~1e-11 (tol 1e-12, as the oracle
+///   suite runs it). That is the headline ratio (kMatchingAgreement). Because the ratio
+///   depends on this choice, it is also reported at a looser 1e-9 agreement. For each level
+///   the integrator runs at the loosest tolerance that reaches it, so it is never slowed
+///   beyond what the level needs.
 ///
 /// A summary with the targets is printed after Google Benchmark's own table. Standard
 /// Google Benchmark flags work (--benchmark_filter, --benchmark_repetitions, ...); with
@@ -50,9 +53,10 @@ constexpr double kGround = 0.0;    // foothold height h of every benchmarked jum
 constexpr double kClosedFormTargetNs = 300.0;
 constexpr double kCheckedTargetNs = 1000.0;
 constexpr double kRatioTarget = 300.0;
-constexpr double kAgreementTarget = 1e-9;
+constexpr double kMatchingAgreement = 1e-11;  // headline: as close as integration gets
+constexpr double kLooseAgreement = 1e-9;      // reported for comparison
 // Integrator tolerances tried, loosest first (abs_tol = rel_tol = each value).
-constexpr std::array kTolerances{1e-8, 1e-9, 1e-10, 1e-11, 1e-12};
+constexpr std::array kTolerances{1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13};
 
 constexpr dyn::JumpOptions kNoCheck{.check_actuator = false};
 constexpr dyn::JumpOptions kChecked{};
@@ -63,7 +67,8 @@ constexpr const char* kSymmetric = "closed_form/symmetric/no_check";
 constexpr const char* kAlphaTo = "closed_form/alpha_to/no_check";
 constexpr const char* kLegLengthTo = "closed_form/l_to/no_check";
 constexpr const char* kSymmetricChecked = "closed_form/symmetric/actuator_check";
-constexpr const char* kNumerical = "numerical/symmetric";
+constexpr const char* kNumerical = "numerical/symmetric/matching";
+constexpr const char* kNumericalLoose = "numerical/symmetric/loose";
 constexpr const char* kFig3 = "fig3/closed_form/no_check";
 constexpr const char* kFig3Checked = "fig3/closed_form/actuator_check";
 constexpr const char* kFig3Numerical = "fig3/numerical";
@@ -204,18 +209,19 @@ Agreement measureAgreement(const dyn::SlipParams& p, const std::vector<Numerical
   return a;
 }
 
-// The loosest tolerance of kTolerances that meets kAgreementTarget on every case (or the
-// tightest if none does; the summary then says so). Prints the scan.
-Agreement chooseTolerance(const dyn::SlipParams& p, const std::vector<NumericalCase>& cases) {
+// The loosest tolerance of kTolerances that meets `target` on every case (or the tightest
+// if none does; the summary then says so). Prints the scan.
+Agreement chooseTolerance(const dyn::SlipParams& p, const std::vector<NumericalCase>& cases,
+                          double target) {
   std::printf("Integrator tolerance scan (abs_tol = rel_tol; worst relative next-apex "
               "difference to the closed form over %zu jumps; target %.0e):\n",
-              cases.size(), kAgreementTarget);
+              cases.size(), target);
   Agreement chosen;
   for (double tol : kTolerances) {
     const Agreement a = measureAgreement(p, cases, tol);
     std::printf("  tol %.0e: worst %.2e, %.1f steps/jump\n", tol, a.worst, a.steps);
     chosen = a;
-    if (a.worst <= kAgreementTarget) break;
+    if (a.worst <= target) break;
   }
   std::printf("  -> chosen tol %.0e\n\n", chosen.tol);
   return chosen;
@@ -311,10 +317,13 @@ void printTime(const char* what, double ns, double target_ns) {
     std::printf("  %-46s %12.1f ns\n", what, ns);
 }
 
-void printRatio(const char* what, double numerical_ns, double closed_ns) {
+void printRatio(const char* what, double numerical_ns, double closed_ns, bool judged = true) {
   const double r = numerical_ns / closed_ns;
-  std::printf("  %-46s %12.0f x    target >= %5.0f x   %s\n", what, r, kRatioTarget,
-              verdict(r, kRatioTarget, false));
+  if (judged)
+    std::printf("  %-46s %12.0f x    target >= %5.0f x   %s\n", what, r, kRatioTarget,
+                verdict(r, kRatioTarget, false));
+  else
+    std::printf("  %-46s %12.0f x    (the target applies at matching accuracy)\n", what, r);
 }
 
 }  // namespace
@@ -334,7 +343,8 @@ int main(int argc, char** argv) {
   std::vector<NumericalCase> numerical;
   for (const JumpCase& c : sets.symmetric)
     numerical.push_back(makeNumericalCase(p, c.apex, c.alpha_td));
-  const Agreement agreement = chooseTolerance(p, numerical);
+  const Agreement agreement = chooseTolerance(p, numerical, kMatchingAgreement);
+  const Agreement loose = chooseTolerance(p, numerical, kLooseAgreement);
 
   // Piovan and Byl, Fig 3: k/m = 500, l_k0 = l_act0 = 0.5 m, apex (0, 1.4, 2), 80 deg.
   const dyn::SlipParams p3 = slipParams(500.0);
@@ -377,6 +387,9 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark(name::kNumerical, [&](benchmark::State& st) {
     timeNumerical(st, p, numerical, agreement.tol);
   })->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark(name::kNumericalLoose, [&](benchmark::State& st) {
+    timeNumerical(st, p, numerical, loose.tol);
+  })->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark(name::kFig3, [&](benchmark::State& st) {
     cycleJumps(st, fig3.size(), [&](std::size_t) {
       return dyn::symmetricJump(p3, fig3_apex, fig3_alpha_td, kGround, kNoCheck);
@@ -406,15 +419,20 @@ int main(int argc, char** argv) {
   printTime("closed form, given l_to, no check", reporter.nsPerJump(name::kLegLengthTo),
             kClosedFormTargetNs);
   printTime("closed form, symmetric, exact actuator check", checked, kCheckedTargetNs);
-  printTime("numerical (dopri5), symmetric", num, 0.0);
-  printRatio("ratio numerical / closed form, no check", num, symmetric);
-  printRatio("ratio numerical / closed form, actuator check", num, checked);
-  std::printf("  numerical vs closed form: worst relative next-apex difference %.2e over %zu "
-              "jumps\n    (target %.0e) with abs_tol = rel_tol = %.0e, event_time_tol = %.0e s, "
-              "%.1f steps/jump%s\n",
-              agreement.worst, numerical.size(), kAgreementTarget, agreement.tol,
-              dyn::IntegratorOptions{}.event_time_tol, agreement.steps,
-              agreement.worst <= kAgreementTarget ? "" : "  -- TARGET NOT MET");
+  auto printNumerical = [&](const char* label, const Agreement& a, double target, double ns,
+                            bool judged) {
+    std::printf("  numerical (dopri5), symmetric, %s\n", label);
+    std::printf("    worst relative next-apex difference %.2e over %zu jumps (target %.0e) at "
+                "abs_tol = rel_tol = %.0e, %.1f steps/jump%s\n",
+                a.worst, numerical.size(), target, a.tol, a.steps,
+                a.worst <= target ? "" : "  -- TARGET NOT MET");
+    printTime("    time", ns, 0.0);
+    printRatio("    ratio to closed form, no check", ns, symmetric, judged);
+    printRatio("    ratio to closed form, actuator check", ns, checked, judged);
+  };
+  printNumerical("matching accuracy (headline)", agreement, kMatchingAgreement, num, true);
+  printNumerical("looser accuracy (for comparison)", loose, kLooseAgreement,
+                 reporter.nsPerJump(name::kNumericalLoose), false);
 
   const double f3 = reporter.nsPerJump(name::kFig3);
   const double f3_checked = reporter.nsPerJump(name::kFig3Checked);

@@ -17,3 +17,6 @@ target_include_directories(slipstep_dynamics PUBLIC
 target_link_libraries(slipstep_dynamics PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 target_compile_features(slipstep_dynamics PUBLIC cxx_std_20)
 slipstep_set_warnings(slipstep_dynamics)
+# The maps never read errno; without it sqrt compiles to one instruction and sin/cos pairs
+# fuse into sincos. IEEE semantics (NaN, Inf, rounding) are unchanged, unlike -ffast-math.
+target_compile_options(slipstep_dynamics PRIVATE -fno-math-errno)

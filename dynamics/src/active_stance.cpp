@@ -25,9 +25,8 @@ void include(Range& r, double v) {
 
 }  // namespace
 
-double ActiveStance::coefficientA(double g, const PolarState& td) {
-  const double c = std::cos(td.alpha);
-  return -(2.0 * td.ldot * td.alphadot + g * c) / (td.l * td.alphadot * c);
+double ActiveStance::coefficientA(double g, const PolarState& td, double cos_td) {
+  return -(2.0 * td.ldot * td.alphadot + g * cos_td) / (td.l * td.alphadot * cos_td);
 }
 
 bool ActiveStance::isDegenerate(double A, double alphadot_td) {
@@ -37,12 +36,14 @@ bool ActiveStance::isDegenerate(double A, double alphadot_td) {
 }
 
 ActiveStance::ActiveStance(double g, double k_over_m, double l0, const PolarState& touchdown)
-    : g_(g), k_(k_over_m), l0_(l0), td_(touchdown) {
+    : ActiveStance(g, k_over_m, l0, touchdown, std::sin(touchdown.alpha),
+                   std::cos(touchdown.alpha)) {}
+
+ActiveStance::ActiveStance(double g, double k_over_m, double l0, const PolarState& touchdown,
+                           double sin_td, double cos_td)
+    : g_(g), k_(k_over_m), l0_(l0), td_(touchdown), sin_td_(sin_td), cos_td_(cos_td) {
   assert(touchdown.alphadot > 0.0 && touchdown.l > 0.0);
-  sin_td_ = std::sin(td_.alpha);
-  cos_td_ = std::cos(td_.alpha);
-  A_ = coefficientA(g, td_);
-  assert(!isDegenerate(A_, td_.alphadot));
+  A_ = coefficientA(g, td_, cos_td_);  // callers check isDegenerate(A()) before use
   c1_ = td_.alphadot - A_ * sin_td_;
   const double sw = std::sqrt(td_.alphadot);
   c2_ = td_.l * sw - g / (A_ * sw);
@@ -119,7 +120,10 @@ void ActiveStance::velocityAt(double alpha, double& vx, double& vy) const {
 
 double ActiveStance::timeTo(double alpha) const {
   const double h = 0.5 * (alpha - td_.alpha);
-  const double sh = std::sin(h), ch = std::cos(h);
+  return timeFromHalfAngle(std::sin(h), std::cos(h));
+}
+
+double ActiveStance::timeFromHalfAngle(double sh, double ch) const {
   if (sh == 0.0) return 0.0;
   const double den = td_.alphadot * ch + A_ * cos_td_ * sh;
   if (c4sq_ < 0.0) {
@@ -178,34 +182,49 @@ Range ActiveStance::eq8Interval() const {
 }
 
 StanceCheck ActiveStance::check(double alpha_to, bool with_actuator) const {
+  const double h = 0.5 * (alpha_to - td_.alpha);
+  return checkAt(alpha_to, std::sin(alpha_to), std::cos(alpha_to), std::sin(h), std::cos(h),
+                 with_actuator);
+}
+
+StanceCheck ActiveStance::checkSymmetric(bool with_actuator) const {
+  // alpha_to = pi - alpha_td: sin, -cos; h = pi/2 - alpha_td: sin h = cos, cos h = sin.
+  return checkAt(kPi - td_.alpha, sin_td_, -cos_td_, cos_td_, sin_td_, with_actuator);
+}
+
+StanceCheck ActiveStance::checkAt(double alpha_to, double s_to, double c_to, double sin_h,
+                                  double cos_h, bool with_actuator) const {
   StanceCheck out;
   if (!(alpha_to >= std::max(kPi / 2, td_.alpha) && alpha_to < kPi)) {
     out.status = JumpStatus::alpha_to_out_of_range;
     return out;
   }
   // Everything but ldot depends on alpha through s = sin(alpha) only; s sweeps
-  // [s_lo, s_hi] over the stance (s_hi = 1 when the stance passes pi/2).
-  const double s_td = sin_td_, s_to = std::sin(alpha_to);
+  // [s_lo, s_hi] over the stance (s_hi = 1 when the stance passes pi/2), and r = sqrt(w)
+  // is monotone in s.
+  const double s_td = sin_td_;
+  const bool passes_top = td_.alpha <= kPi / 2 && alpha_to >= kPi / 2;
   const double s_lo = std::min(s_td, s_to);
-  const double s_hi = (td_.alpha <= kPi / 2 && alpha_to >= kPi / 2) ? 1.0 : std::max(s_td, s_to);
+  const double s_hi = passes_top ? 1.0 : std::max(s_td, s_to);
   const double w_lo = A_ * s_lo + c1_, w_hi = A_ * s_hi + c1_;
   out.alphadot = {std::min(w_lo, w_hi), std::max(w_lo, w_hi)};
   if (!(out.alphadot.min > 0.0)) {  // eq (8): the closed form leaves its domain
     out.status = JumpStatus::alphadot_vanishes;
     return out;
   }
-  const double r_a = std::sqrt(w_lo), r_b = std::sqrt(w_hi);
-  const double r_min = std::min(r_a, r_b), r_max = std::max(r_a, r_b);
+  const double r_lo = std::sqrt(w_lo), r_hi = std::sqrt(w_hi);  // r at s_lo and s_hi
+  const double q_lo = 1.0 / r_lo, q_hi = 1.0 / r_hi;              // their reciprocals
+  const double r_min = std::min(r_lo, r_hi), r_max = std::max(r_lo, r_hi);
   const double gA = g_ / A_;
 
   // l r^2 = g/A + c2 r is linear in r: l > 0 on the stance iff at both ends.
-  auto l_of_r = [&](double r) { return (gA + c2_ * r) / (r * r); };
+  auto l_of_r = [&](double r, double q) { return (gA + c2_ * r) * q * q; };
   out.l = {kInf, -kInf};
-  include(out.l, l_of_r(r_a));
-  include(out.l, l_of_r(r_b));
+  include(out.l, l_of_r(r_lo, q_lo));
+  include(out.l, l_of_r(r_hi, q_hi));
   if (c2_ != 0.0) {
     const double r_crit = -2.0 * gA / c2_;  // dl/dr = 0
-    if (r_crit > r_min && r_crit < r_max) include(out.l, l_of_r(r_crit));
+    if (r_crit > r_min && r_crit < r_max) include(out.l, l_of_r(r_crit, 1.0 / r_crit));
   }
   if (!(out.l.min > 0.0)) {
     out.status = JumpStatus::leg_length_nonpositive;
@@ -215,43 +234,56 @@ StanceCheck ActiveStance::check(double alpha_to, bool with_actuator) const {
   // Forward speed. A^2 vx = g c1 + g c4^2/r^2 + (A c2/2)(c4^2/r + r^3); its critical points
   // are the roots of (3 A c2/2) r^5 - (A c2 c4^2/2) r - 2 g c4^2. Evaluated in the s form,
   // which does not cancel to O(A^2).
-  auto vx_of_s = [&](double s, double r) {
-    const double cc = 1.0 - s * s;
-    return cc * (g_ / (r * r) + 0.5 * A_ * c2_ / r) + s * (gA + c2_ * r);
+  const double half_Ac2 = 0.5 * A_ * c2_;
+  auto vx_of_s = [&](double s, double r, double q) {
+    return (1.0 - s * s) * (g_ * q + half_Ac2) * q + s * (gA + c2_ * r);
   };
   auto s_of_r = [&](double r) { return std::clamp((r * r - c1_) / A_, -1.0, 1.0); };
-  out.vx_min = std::min(vx_of_s(s_lo, std::sqrt(w_lo)), vx_of_s(s_hi, std::sqrt(w_hi)));
+  out.vx_min = std::min(vx_of_s(s_lo, r_lo, q_lo), vx_of_s(s_hi, r_hi, q_hi));
   double roots[2];
-  int n = detail::sparseQuinticRoots(1.5 * A_ * c2_, -0.5 * A_ * c2_ * c4sq_, -2.0 * g_ * c4sq_,
+  int n = detail::sparseQuinticRoots(3.0 * half_Ac2, -half_Ac2 * c4sq_, -2.0 * g_ * c4sq_,
                                      r_min, r_max, roots);
-  for (int i = 0; i < n; ++i) out.vx_min = std::min(out.vx_min, vx_of_s(s_of_r(roots[i]), roots[i]));
+  for (int i = 0; i < n; ++i)
+    out.vx_min = std::min(out.vx_min, vx_of_s(s_of_r(roots[i]), roots[i], 1.0 / roots[i]));
   if (!(out.vx_min > 0.0)) {
     out.status = JumpStatus::backward_motion;
     return out;
   }
 
-  double vx_to, vy_to;
-  velocityAt(alpha_to, vx_to, vy_to);
-  if (!(vy_to > 0.0)) {
+  // Take-off state, from the trigonometry already at hand.
+  const bool to_at_lo = s_to == s_lo;
+  const double w_to = to_at_lo ? w_lo : A_ * s_to + c1_;
+  const double r_to = to_at_lo ? r_lo : std::sqrt(w_to);
+  const double q_to = to_at_lo ? q_lo : 1.0 / r_to;
+  const double l_to = l_of_r(r_to, q_to);
+  const double ldot_to = -c_to * (g_ * q_to + half_Ac2) * q_to;
+  out.takeoff = {alpha_to, l_to, ldot_to, w_to};
+  out.vx_to = -ldot_to * c_to + l_to * w_to * s_to;
+  out.vy_to = ldot_to * s_to + l_to * w_to * c_to;
+  if (!(out.vy_to > 0.0)) {
     out.status = JumpStatus::takeoff_not_upward;
+    return out;
+  }
+  out.t_stance = timeFromHalfAngle(sin_h, cos_h);
+  if (!std::isfinite(out.t_stance)) {  // excluded by the alphadot check; a NaN barrier
+    out.status = JumpStatus::alphadot_vanishes;
     return out;
   }
 
   if (with_actuator) {
     // (k/m) Dl = -(3c2/4) r^3 - (k/m) l0 + c2 (k/m + c4^2/4)/r + (g/A)(k/m + c4^2)/r^2;
     // d/dr * r^3 = -(9c2/4) r^5 - c2 (k/m + c4^2/4) r - 2 (g/A)(k/m + c4^2).
-    auto act_of_r = [&](double r) {
-      const double r2 = r * r;
-      return (-0.75 * c2_ * r2 * r - k_ * l0_ + c2_ * (k_ + 0.25 * c4sq_) / r +
-              gA * (k_ + c4sq_) / r2) / k_;
+    // The ends of the r range are touch-down or take-off and, when passed, mid-stance.
+    const double inv_k = 1.0 / k_;
+    const double c_r1 = c2_ * (k_ + 0.25 * c4sq_), c_r2 = gA * (k_ + c4sq_);
+    auto act_of_r = [&](double r, double q) {
+      return (-0.75 * c2_ * r * r * r - k_ * l0_ + (c_r1 + c_r2 * q) * q) * inv_k;
     };
     out.actuator = {kInf, -kInf};
-    include(out.actuator, actuator(td_.alpha));
-    include(out.actuator, actuator(alpha_to));
-    if (s_hi == 1.0) include(out.actuator, actuator(kPi / 2));
-    n = detail::sparseQuinticRoots(-2.25 * c2_, -c2_ * (k_ + 0.25 * c4sq_),
-                                   -2.0 * gA * (k_ + c4sq_), r_min, r_max, roots);
-    for (int i = 0; i < n; ++i) include(out.actuator, act_of_r(roots[i]));
+    include(out.actuator, act_of_r(r_lo, q_lo));
+    include(out.actuator, act_of_r(r_hi, q_hi));
+    n = detail::sparseQuinticRoots(-2.25 * c2_, -c_r1, -2.0 * c_r2, r_min, r_max, roots);
+    for (int i = 0; i < n; ++i) include(out.actuator, act_of_r(roots[i], 1.0 / roots[i]));
     out.actuator_checked = true;
   }
   return out;

@@ -19,10 +19,11 @@ std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
   return buf;
 }
 
-Jump fail(Jump j, JumpStatus s, std::string reason) {
+// Marks a jump infeasible; returns false so that callers can `return fail(...)`.
+bool fail(Jump& j, JumpStatus s, std::string reason) {
   j.status = s;
   j.reason = std::move(reason);
-  return j;
+  return false;
 }
 
 // Why a check failed, in words, with the numbers that decided it.
@@ -50,9 +51,9 @@ std::string describe(JumpStatus s, const StanceCheck& c, const Jump& j, const Sl
   }
 }
 
-// Touch-down and closed-form stance; on failure the jump carries the status.
-Jump beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, double h) {
-  Jump j;
+// Touch-down and closed-form stance, in place (a Jump is large: no copies on the hot
+// path). Returns false, with the status set, on failure.
+bool beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, double h, Jump& j) {
   const JumpStatus s = touchDown(p, apex, alpha_td, h, j.touchdown);
   if (s != JumpStatus::invalid_input) {  // never echo a non-finite input back
     j.apex = apex;
@@ -67,49 +68,58 @@ Jump beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, doub
     else
       why = fmt("apex height %.6g m above the foothold is below l0 sin(alpha_td) = %.6g m",
                 apex.y - h, p.l0() * std::sin(alpha_td));
-    return fail(std::move(j), s, std::move(why));
+    return fail(j, s, std::move(why));
   }
   j.t_descent = j.touchdown.t_descent;
   const PolarState& td = j.touchdown.polar;
   if (!(td.alphadot > 0.0))
-    return fail(std::move(j), JumpStatus::no_stance,
+    return fail(j, JumpStatus::no_stance,
                 fmt("alphadot at touch-down is %.6g rad/s <= 0: the body does not vault over "
                     "the foot", td.alphadot));
-  if (ActiveStance::isDegenerate(ActiveStance::coefficientA(p.g(), td), td.alphadot))
-    return fail(std::move(j), JumpStatus::degenerate,
+  j.stance.emplace(p.g(), p.kOverM(), p.l0(), td, j.touchdown.sin_alpha, j.touchdown.cos_alpha);
+  if (ActiveStance::isDegenerate(j.stance->A(), td.alphadot)) {
+    j.stance.reset();
+    return fail(j, JumpStatus::degenerate,
                 "A is numerically zero for this touch-down: the closed form is singular; "
                 "perturb alpha_td");
-  j.stance.emplace(p.g(), p.kOverM(), p.l0(), td);
-  return j;
+  }
+  return true;
 }
 
-// Stance check at alpha_to, take-off, ascent, next apex.
-Jump finishJump(const SlipParams& p, Jump j, double alpha_to, const JumpOptions& opt) {
+// Take-off, ascent and next apex from a stance check at alpha_to (kSymmetric: pi - alpha_td).
+constexpr double kSymmetric = -1.0;
+void finishJump(const SlipParams& p, Jump& j, double alpha_to, const JumpOptions& opt) {
   const ActiveStance& st = *j.stance;
-  j.alpha_to = alpha_to;
-  const StanceCheck c = st.check(alpha_to, opt.check_actuator);
-  if (c.status != JumpStatus::ok) return fail(std::move(j), c.status, describe(c.status, c, j, p));
-  j.l_to = st.legLength(alpha_to);
-  const double ca = std::cos(alpha_to), sa = std::sin(alpha_to);
-  j.takeoff.x = j.touchdown.foothold.x - j.l_to * ca;
-  j.takeoff.y = j.touchdown.foothold.y + j.l_to * sa;
-  st.velocityAt(alpha_to, j.takeoff.vx, j.takeoff.vy);
-  j.t_stance = st.timeTo(alpha_to);
+  const bool symmetric = alpha_to == kSymmetric;
+  j.alpha_to = symmetric ? kPi - j.alpha_td : alpha_to;
+  const StanceCheck c = symmetric ? st.checkSymmetric(opt.check_actuator)
+                                  : st.check(alpha_to, opt.check_actuator);
+  if (c.status != JumpStatus::ok) {
+    fail(j, c.status, describe(c.status, c, j, p));
+    return;
+  }
+  j.l_to = c.takeoff.l;
+  // Position from the leg: body = foot + l (-cos a, sin a); for the symmetric gait the
+  // mirror of the touch-down position, exactly.
+  const double dx = symmetric ? j.touchdown.foothold.x - j.touchdown.state.x
+                              : -j.l_to * std::cos(j.alpha_to);
+  const double dy = symmetric ? j.touchdown.state.y - j.touchdown.foothold.y
+                              : j.l_to * std::sin(j.alpha_to);
+  j.takeoff = {j.touchdown.foothold.x + dx, j.touchdown.foothold.y + dy, c.vx_to, c.vy_to};
+  j.t_stance = c.t_stance;
   j.t_ascent = j.takeoff.vy / p.g();
   j.next_apex = {j.takeoff.x + j.takeoff.vx * j.t_ascent,
                  j.takeoff.y + 0.5 * j.takeoff.vy * j.t_ascent, j.takeoff.vx};
   j.actuator = c.actuator;
   j.actuator_checked = c.actuator_checked;
-  if (!p.lToBounds().contains(j.l_to))
-    return fail(std::move(j), JumpStatus::l_to_out_of_bounds,
-                describe(JumpStatus::l_to_out_of_bounds, c, j, p));
+  if (!p.lToBounds().contains(j.l_to)) {
+    fail(j, JumpStatus::l_to_out_of_bounds, describe(JumpStatus::l_to_out_of_bounds, c, j, p));
+    return;
+  }
   if (c.actuator_checked && !(p.actuatorBounds().contains(c.actuator.min) &&
                               p.actuatorBounds().contains(c.actuator.max)))
-    return fail(std::move(j), JumpStatus::actuator_out_of_bounds,
-                describe(JumpStatus::actuator_out_of_bounds, c, j, p));
-  if (!std::isfinite(j.t_stance))  // cannot happen after check(); kept as a NaN barrier
-    return fail(std::move(j), JumpStatus::alphadot_vanishes, "stance time is unbounded");
-  return j;
+    fail(j, JumpStatus::actuator_out_of_bounds,
+         describe(JumpStatus::actuator_out_of_bounds, c, j, p));
 }
 
 }  // namespace
@@ -122,11 +132,13 @@ JumpStatus touchDown(const SlipParams& p, const ApexState& apex, double alpha_td
   if (!(alpha_td > 0.0 && alpha_td < kPi / 2 && p.alphaTdBounds().contains(alpha_td)))
     return JumpStatus::alpha_td_out_of_range;
   const double l0 = p.l0();
-  const double sa = std::sin(alpha_td), ca = std::cos(alpha_td);
+  const double sa = std::sin(alpha_td), ca = std::cos(alpha_td);  // fused into sincos by -O2
   const double drop = apex.y - h - l0 * sa;
   if (!(drop >= 0.0)) return JumpStatus::apex_too_low;
   const double td = std::sqrt(2.0 * drop / p.g());
   out.alpha = alpha_td;
+  out.sin_alpha = sa;
+  out.cos_alpha = ca;
   out.t_descent = td;
   out.state = {apex.x + apex.vx * td, h + l0 * sa, apex.vx, -p.g() * td};
   out.foothold = {out.state.x + l0 * ca, h};
@@ -140,32 +152,37 @@ JumpStatus touchDown(const SlipParams& p, const ApexState& apex, double alpha_td
 
 Jump symmetricJump(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
                    const JumpOptions& opt) {
-  Jump j = beginJump(p, apex, alpha_td, h);
-  if (!j.ok()) return j;
-  return finishJump(p, std::move(j), kPi - alpha_td, opt);
+  Jump j;
+  if (beginJump(p, apex, alpha_td, h, j)) finishJump(p, j, kSymmetric, opt);
+  return j;
 }
 
 Jump jumpWithAlphaTo(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
                      double alpha_to, const JumpOptions& opt) {
+  Jump j;
   if (!std::isfinite(alpha_to)) {
-    return fail(Jump{}, JumpStatus::invalid_input, "alpha_to must be finite");
+    fail(j, JumpStatus::invalid_input, "alpha_to must be finite");
+    return j;
   }
-  Jump j = beginJump(p, apex, alpha_td, h);
-  if (!j.ok()) return j;
-  return finishJump(p, std::move(j), alpha_to, opt);
+  if (beginJump(p, apex, alpha_td, h, j)) finishJump(p, j, alpha_to, opt);
+  return j;
 }
 
 Jump jumpWithLegLengthTo(const SlipParams& p, const ApexState& apex, double alpha_td, double h,
                          double l_to, const JumpOptions& opt) {
-  Jump j = beginJump(p, apex, alpha_td, h);
-  if (!j.ok()) return j;
-  if (!(std::isfinite(l_to) && l_to > 0.0))
-    return fail(std::move(j), JumpStatus::invalid_input, "l_to must be a finite length > 0");
-  j.l_to = l_to;
-  if (!p.lToBounds().contains(l_to))
-    return fail(std::move(j), JumpStatus::l_to_out_of_bounds,
-                fmt("l_to = %.6g m is outside slip.l_to [%.6g, %.6g] m", l_to,
-                    p.lToBounds().min, p.lToBounds().max));
+  Jump j;
+  if (!beginJump(p, apex, alpha_td, h, j)) return j;
+  if (!(std::isfinite(l_to) && l_to > 0.0)) {
+    fail(j, JumpStatus::invalid_input, "l_to must be a finite length > 0");
+    return j;
+  }
+  if (!p.lToBounds().contains(l_to)) {
+    j.l_to = l_to;
+    fail(j, JumpStatus::l_to_out_of_bounds,
+         fmt("l_to = %.6g m is outside slip.l_to [%.6g, %.6g] m", l_to, p.lToBounds().min,
+             p.lToBounds().max));
+    return j;
+  }
   const ActiveStance& st = *j.stance;
   // l = (g/A + c2 r)/r^2 with r = sqrt(alphadot): l_to r^2 - c2 r - g/A = 0.
   const double a = l_to, b = -st.c2(), c = -p.g() / st.A();
@@ -183,16 +200,24 @@ Jump jumpWithLegLengthTo(const SlipParams& p, const ApexState& apex, double alph
       if (alpha >= j.alpha_td && alpha < kPi) alphas[n++] = alpha;
     }
   }
-  if (n == 0)
-    return fail(std::move(j), JumpStatus::l_to_unreachable,
-                fmt("no take-off angle in [pi/2, pi) gives leg length %.6g m on this stance "
-                    "(leg length at mid-stance is %.6g m)", l_to, st.legLength(kPi / 2)));
+  if (n == 0) {
+    fail(j, JumpStatus::l_to_unreachable,
+         fmt("no take-off angle in [pi/2, pi) gives leg length %.6g m on this stance "
+             "(leg length at mid-stance is %.6g m)", l_to, st.legLength(kPi / 2)));
+    return j;
+  }
   if (n == 2 && alphas[1] < alphas[0]) std::swap(alphas[0], alphas[1]);
-  // The earliest feasible crossing of l_to is the one a controller would use.
-  Jump first = finishJump(p, j, alphas[0], opt);
-  if (first.ok() || n == 1) return first;
-  Jump second = finishJump(p, std::move(j), alphas[1], opt);
-  return second.ok() ? second : first;
+  // The earliest feasible crossing of l_to is the one a controller would use; the later
+  // one is tried only when the earlier fails.
+  if (n == 1) {
+    finishJump(p, j, alphas[0], opt);
+    return j;
+  }
+  Jump later = j;
+  finishJump(p, j, alphas[0], opt);
+  if (j.ok()) return j;
+  finishJump(p, later, alphas[1], opt);
+  return later.ok() ? later : j;
 }
 
 double apexToFootholdDistance(const SlipParams& p, const ApexState& apex, double alpha_td,

@@ -49,9 +49,11 @@ TEST(VariableJump, TakeOffAtTheMirrorAngleIsTheSymmetricJump) {
   const Jump s = symmetricJump(p, apex, 1.3, 0.0);
   const Jump v = jumpWithAlphaTo(p, apex, 1.3, 0.0, kPi - 1.3);
   ASSERT_TRUE(s.ok() && v.ok());
-  EXPECT_EQ(s.next_apex.x, v.next_apex.x);
-  EXPECT_EQ(s.next_apex.y, v.next_apex.y);
-  EXPECT_EQ(s.actuator.max, v.actuator.max);
+  // Same jump by two routes (mirror identities vs trigonometry at alpha_to): rounding only.
+  EXPECT_NEAR(s.next_apex.x, v.next_apex.x, 1e-13);
+  EXPECT_NEAR(s.next_apex.y, v.next_apex.y, 1e-13);
+  EXPECT_NEAR(s.t_stance, v.t_stance, 1e-14);
+  EXPECT_NEAR(s.actuator.max, v.actuator.max, 1e-13);
 }
 
 TEST(VariableJump, LegLengthMapInvertsTheAngleMap) {

@@ -37,12 +37,16 @@ struct PolarState {
   double alphadot = 0.0;  ///< angular rate [rad/s]
 };
 
-/// Everything a stance check finds over [alpha_td, alpha_to].
+/// Everything a stance check finds over [alpha_td, alpha_to]. Fields are filled in the
+/// order the checks run; on a failed check the later ones stay zero.
 struct StanceCheck {
   JumpStatus status = JumpStatus::ok;
   Range alphadot;  ///< range of alphadot over the stance [rad/s]
   Range l;         ///< range of the leg length [m]
   double vx_min = 0.0;  ///< minimum forward speed over the stance [m/s]
+  PolarState takeoff;   ///< leg state at alpha_to
+  double vx_to = 0.0, vy_to = 0.0;  ///< body velocity at take-off [m/s]
+  double t_stance = 0.0;            ///< time from touch-down to alpha_to [s]
   Range actuator;       ///< exact range of the eq (3) displacement [m] (if requested)
   bool actuator_checked = false;
 };
@@ -51,8 +55,12 @@ class ActiveStance {
  public:
   /// Closed form from the touch-down polar state (eq 4-5 coefficients).
   /// Preconditions (asserted; the apex maps check them first): alpha_td in (0, pi/2),
-  /// alphadot_td > 0, l_td > 0, |A| not numerically zero (see isDegenerate()).
+  /// alphadot_td > 0, l_td > 0. A stance with isDegenerate(A(), alphadot_td) must not be
+  /// used (c2 = l sqrt(w) - g/(A sqrt(w)) overflows or swamps the result).
   ActiveStance(double g, double k_over_m, double l0, const PolarState& touchdown);
+  /// The same, given sin and cos of touchdown.alpha (saves recomputing them).
+  ActiveStance(double g, double k_over_m, double l0, const PolarState& touchdown,
+               double sin_td, double cos_td);
 
   /// Closed form from the coefficients directly (tests, c4 = 0 exactly). l0 is the rest
   /// length used by eq (3); the touch-down state is reconstructed from the coefficients.
@@ -61,8 +69,8 @@ class ActiveStance {
 
   /// True when A is so small relative to alphadot_td that g/A swamps the result.
   [[nodiscard]] static bool isDegenerate(double A, double alphadot_td);
-  /// A of eq (4) from a touch-down state (no precondition other than finiteness).
-  [[nodiscard]] static double coefficientA(double g, const PolarState& td);
+  /// A of eq (4) from a touch-down state and cos(alpha_td).
+  [[nodiscard]] static double coefficientA(double g, const PolarState& td, double cos_td);
 
   [[nodiscard]] double A() const { return A_; }
   [[nodiscard]] double c1() const { return c1_; }
@@ -97,6 +105,9 @@ class ActiveStance {
   /// every alpha, vy > 0 at take-off, alpha_to in [max(pi/2, alpha_td), pi); and, if
   /// `with_actuator`, the true minimum and maximum of the eq (3) displacement.
   [[nodiscard]] StanceCheck check(double alpha_to, bool with_actuator) const;
+  /// check() at alpha_to = pi - alpha_td, with the mirror identities in place of
+  /// trigonometry (the symmetric gait's hot path).
+  [[nodiscard]] StanceCheck checkSymmetric(bool with_actuator) const;
 
   /// The alpha interval allowed by eq (8) (where alphadot > 0 around alpha_td), clipped
   /// to (0, pi). Used by tests to cross-check check().
@@ -105,6 +116,11 @@ class ActiveStance {
  private:
   ActiveStance() = default;
   void finishCoefficients();
+  // check() given sin/cos of alpha_to and of h = (alpha_to - alpha_td)/2.
+  [[nodiscard]] StanceCheck checkAt(double alpha_to, double s_to, double c_to, double sin_h,
+                                    double cos_h, bool with_actuator) const;
+  // Time to the angle alpha_td + 2h, from sin h and cos h.
+  [[nodiscard]] double timeFromHalfAngle(double sin_h, double cos_h) const;
 
   double g_ = 0.0, k_ = 0.0, l0_ = 0.0;
   PolarState td_;

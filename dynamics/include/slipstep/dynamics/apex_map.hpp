@@ -22,6 +22,7 @@ namespace slipstep::dynamics {
 /// The touch-down event reached from an apex.
 struct TouchDown {
   double alpha = 0.0;      ///< touch-down angle [rad]
+  double sin_alpha = 0.0, cos_alpha = 1.0;  ///< its sine and cosine (shared downstream)
   Foothold foothold;       ///< where the foot lands [m]
   FlightState state;       ///< body state at touch-down [m, m/s]
   PolarState polar;        ///< the same in leg coordinates
