@@ -1,6 +1,13 @@
 # GoogleTest suites, one executable per module, plus CLI and install checks run by ctest.
 include(GoogleTest)
 
+# House warnings, minus -Wdangling-else: `if (c) EXPECT_...(x);` is idiomatic GoogleTest
+# and the macro's internal if/else trips it.
+function(slipstep_test_warnings target)
+  slipstep_set_warnings(${target})
+  target_compile_options(${target} PRIVATE -Wno-dangling-else)
+endfunction()
+
 add_executable(test_dynamics
   dynamics/test_params.cpp
   dynamics/test_active_stance.cpp
@@ -8,12 +15,24 @@ add_executable(test_dynamics
   dynamics/test_oracle.cpp
 )
 target_link_libraries(test_dynamics PRIVATE slipstep::dynamics GTest::gtest_main Boost::headers)
-slipstep_set_warnings(test_dynamics)
+slipstep_test_warnings(test_dynamics)
 gtest_discover_tests(test_dynamics DISCOVERY_TIMEOUT 60)
+
+add_executable(test_terrain
+  terrain/test_terrain.cpp
+  terrain/test_segmentation.cpp
+  terrain/test_clearance.cpp
+  terrain/test_generators.cpp
+  terrain/test_svg.cpp
+)
+target_link_libraries(test_terrain PRIVATE slipstep::terrain GTest::gtest_main)
+target_compile_definitions(test_terrain PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_terrain)
+gtest_discover_tests(test_terrain DISCOVERY_TIMEOUT 60)
 
 add_executable(test_codec server/test_codec.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_codec GTest::gtest_main)
-slipstep_set_warnings(test_codec)
+slipstep_test_warnings(test_codec)
 gtest_discover_tests(test_codec DISCOVERY_TIMEOUT 60)
 
 # The executable as a user meets it: exit codes, JSON on stdout, messages on stderr.
@@ -21,9 +40,12 @@ add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_jump_
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
 # Install the project into a scratch prefix and build a tiny consumer against it with
-# find_package(slipstep), as another CMake project would.
+# find_package(slipstep), as another CMake project would. Not under the sanitizers: the
+# installed static libraries would need the consumer to link the sanitizer runtimes too.
+if(NOT SLIPSTEP_SANITIZE)
 add_test(NAME install.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh
                  ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_consumer_work
                  ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer ${CMAKE_COMMAND})
 set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
+endif()

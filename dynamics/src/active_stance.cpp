@@ -18,7 +18,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // c4; the Taylor series of atanh(c4 z)/c4 in q = c4^2 z^2 is used instead (error < q^4/9).
 constexpr double kSeriesThreshold = 1e-4;
 
+// Widens r to v; a NaN poisons the range so that every later check on it fails.
 void include(Range& r, double v) {
+  if (std::isnan(v)) {
+    r.min = r.max = v;
+    return;
+  }
   r.min = std::min(r.min, v);
   r.max = std::max(r.max, v);
 }
@@ -47,7 +52,7 @@ ActiveStance::ActiveStance(double g, double k_over_m, double l0, const PolarStat
   c1_ = td_.alphadot - A_ * sin_td_;
   const double sw = std::sqrt(td_.alphadot);
   c2_ = td_.l * sw - g / (A_ * sw);
-  finishCoefficients();
+  finishCoefficientsFromTouchDown();
 }
 
 ActiveStance ActiveStance::fromCoefficients(double g, double k_over_m, double l0, double A,
@@ -62,16 +67,25 @@ ActiveStance ActiveStance::fromCoefficients(double g, double k_over_m, double l0
   s.sin_td_ = std::sin(alpha_td);
   s.cos_td_ = std::cos(alpha_td);
   s.td_.alpha = alpha_td;
-  s.finishCoefficients();
-  s.td_.alphadot = s.alphadot(alpha_td);
+  s.td_.alphadot = A * s.sin_td_ + c1;
+  s.c4sq_ = (A - c1) * (A + c1);  // the coefficients are the given data here
   s.td_.l = s.legLength(alpha_td);
   s.td_.ldot = s.legRate(alpha_td);
   return s;
 }
 
-void ActiveStance::finishCoefficients() {
-  // (A - c1)(A + c1) keeps relative accuracy when |A| ~ |c1| (the near-zero c4 case).
-  c4sq_ = (A_ - c1_) * (A_ + c1_);
+void ActiveStance::finishCoefficientsFromTouchDown() {
+  // c4^2 = (A - c1)(A + c1) with c1 = w_td - A s_td written out, so that neither factor
+  // cancels: A + c1 = A (1 - s_td) + w_td = A cos^2/(1 + s_td) + w_td. Near alpha_td = pi/2,
+  // where A ~ 1/cos(alpha_td), the naive form loses every digit.
+  const double w = A_ * sin_td_ + c1_;  // == alphadot at touch-down
+  c4sq_ = (A_ * (1.0 + sin_td_) - w) * (A_ * cos_td_ * cos_td_ / (1.0 + sin_td_) + w);
+}
+
+double ActiveStance::wAt(double s, double c) const {
+  // w_td + A (s - s_td), with s - s_td = (c_td - c)(c_td + c)/(s + s_td): exact at s = 1 and
+  // at the mirror angle, and free of the cancellation in c1 = w_td - A s_td.
+  return td_.alphadot + A_ * ((cos_td_ - c) * (cos_td_ + c) / (s + sin_td_));
 }
 
 C4Branch ActiveStance::branch() const {
@@ -79,7 +93,9 @@ C4Branch ActiveStance::branch() const {
   return c4sq_ > 0.0 ? C4Branch::real : C4Branch::imaginary;
 }
 
-double ActiveStance::alphadot(double alpha) const { return A_ * std::sin(alpha) + c1_; }
+double ActiveStance::alphadot(double alpha) const {
+  return wAt(std::sin(alpha), std::cos(alpha));
+}
 
 double ActiveStance::legLength(double alpha) const {
   const double w = alphadot(alpha);
@@ -93,7 +109,7 @@ double ActiveStance::legRate(double alpha) const {
 
 double ActiveStance::legAccel(double alpha) const {
   const double s = std::sin(alpha), c = std::cos(alpha);
-  const double w = A_ * s + c1_;
+  const double w = wAt(s, c);
   const double sw = std::sqrt(w);
   return s * (g_ + 0.5 * A_ * c2_ * sw) + c * c * (g_ * A_ / w + 0.25 * A_ * A_ * c2_ / sw);
 }
@@ -110,7 +126,7 @@ PolarState ActiveStance::stateAt(double alpha) const {
 
 void ActiveStance::velocityAt(double alpha, double& vx, double& vy) const {
   const double s = std::sin(alpha), c = std::cos(alpha);
-  const double w = A_ * s + c1_;
+  const double w = wAt(s, c);
   const double sw = std::sqrt(w);
   const double l = g_ / (A_ * w) + c2_ / sw;
   const double ldot = -c * (g_ / w + A_ * c2_ / (2.0 * sw));
@@ -168,7 +184,7 @@ double ActiveStance::alphaAt(double t) const {
 
 Range ActiveStance::eq8Interval() const {
   // alphadot = A sin(alpha) + c1 > 0. With s* = -c1/A the zero in sin(alpha):
-  const double s_star = -c1_ / A_;
+  const double s_star = sin_td_ - td_.alphadot / A_;  // = -c1/A without its cancellation
   if (A_ > 0.0) {  // w grows with sin(alpha): positive for sin(alpha) > s*
     if (s_star <= 0.0) return {0.0, kPi};
     if (s_star >= 1.0) return {kPi / 2, kPi / 2};  // empty
@@ -204,9 +220,12 @@ StanceCheck ActiveStance::checkAt(double alpha_to, double s_to, double c_to, dou
   // is monotone in s.
   const double s_td = sin_td_;
   const bool passes_top = td_.alpha <= kPi / 2 && alpha_to >= kPi / 2;
-  const double s_lo = std::min(s_td, s_to);
+  const bool td_is_lo = s_td <= s_to;
+  const double s_lo = td_is_lo ? s_td : s_to;
   const double s_hi = passes_top ? 1.0 : std::max(s_td, s_to);
-  const double w_lo = A_ * s_lo + c1_, w_hi = A_ * s_hi + c1_;
+  const double w_to = wAt(s_to, c_to);
+  const double w_lo = td_is_lo ? td_.alphadot : w_to;
+  const double w_hi = passes_top ? wAt(1.0, 0.0) : (td_is_lo ? w_to : td_.alphadot);
   out.alphadot = {std::min(w_lo, w_hi), std::max(w_lo, w_hi)};
   if (!(out.alphadot.min > 0.0)) {  // eq (8): the closed form leaves its domain
     out.status = JumpStatus::alphadot_vanishes;
@@ -238,7 +257,9 @@ StanceCheck ActiveStance::checkAt(double alpha_to, double s_to, double c_to, dou
   auto vx_of_s = [&](double s, double r, double q) {
     return (1.0 - s * s) * (g_ * q + half_Ac2) * q + s * (gA + c2_ * r);
   };
-  auto s_of_r = [&](double r) { return std::clamp((r * r - c1_) / A_, -1.0, 1.0); };
+  auto s_of_r = [&](double r) {
+    return std::clamp(s_td + (r * r - td_.alphadot) / A_, -1.0, 1.0);
+  };
   out.vx_min = std::min(vx_of_s(s_lo, r_lo, q_lo), vx_of_s(s_hi, r_hi, q_hi));
   double roots[2];
   int n = detail::sparseQuinticRoots(3.0 * half_Ac2, -half_Ac2 * c4sq_, -2.0 * g_ * c4sq_,
@@ -251,8 +272,7 @@ StanceCheck ActiveStance::checkAt(double alpha_to, double s_to, double c_to, dou
   }
 
   // Take-off state, from the trigonometry already at hand.
-  const bool to_at_lo = s_to == s_lo;
-  const double w_to = to_at_lo ? w_lo : A_ * s_to + c1_;
+  const bool to_at_lo = !td_is_lo || s_to == s_td;
   const double r_to = to_at_lo ? r_lo : std::sqrt(w_to);
   const double q_to = to_at_lo ? q_lo : 1.0 / r_to;
   const double l_to = l_of_r(r_to, q_to);
@@ -286,6 +306,11 @@ StanceCheck ActiveStance::checkAt(double alpha_to, double s_to, double c_to, dou
     for (int i = 0; i < n; ++i) include(out.actuator, act_of_r(roots[i], 1.0 / roots[i]));
     out.actuator_checked = true;
   }
+  // A last barrier: overflow (e.g. subnormal or huge inputs) must never pass as ok.
+  const double all[] = {out.l.min, out.l.max, out.vx_min, out.takeoff.l, out.takeoff.ldot,
+                        out.vx_to, out.vy_to, out.t_stance, out.actuator.min, out.actuator.max};
+  if (!std::all_of(std::begin(all), std::end(all), [](double v) { return std::isfinite(v); }))
+    out.status = JumpStatus::numerical_failure;
   return out;
 }
 

@@ -44,6 +44,9 @@ std::string describe(JumpStatus s, const StanceCheck& c, const Jump& j, const Sl
       return fmt("actuator displacement over the stance spans [%.6g, %.6g] m, outside "
                  "slip.actuator", c.actuator.min, c.actuator.max) +
              fmt(" [%.6g, %.6g] m", p.actuatorBounds().min, p.actuatorBounds().max);
+    case JumpStatus::numerical_failure:
+      return "the closed form overflowed or lost its precision for this input (extreme "
+             "parameters or a touch-down angle too close to pi/2)";
     case JumpStatus::l_to_out_of_bounds:
       return fmt("take-off leg length %.6g m is outside slip.l_to [%.6g, %.6g] m", j.l_to,
                  p.lToBounds().min, p.lToBounds().max);
@@ -58,6 +61,8 @@ bool beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, doub
   if (s != JumpStatus::invalid_input) {  // never echo a non-finite input back
     j.apex = apex;
     j.alpha_td = alpha_td;
+  } else {
+    j.touchdown = TouchDown{};  // may hold the overflow that made the input invalid
   }
   if (s != JumpStatus::ok) {
     std::string why;
@@ -112,6 +117,11 @@ void finishJump(const SlipParams& p, Jump& j, double alpha_to, const JumpOptions
                  j.takeoff.y + 0.5 * j.takeoff.vy * j.t_ascent, j.takeoff.vx};
   j.actuator = c.actuator;
   j.actuator_checked = c.actuator_checked;
+  const double out[] = {j.takeoff.x, j.takeoff.y, j.t_ascent, j.next_apex.x, j.next_apex.y};
+  if (!std::all_of(std::begin(out), std::end(out), [](double v) { return std::isfinite(v); })) {
+    fail(j, JumpStatus::numerical_failure, describe(JumpStatus::numerical_failure, c, j, p));
+    return;
+  }
   if (!p.lToBounds().contains(j.l_to)) {
     fail(j, JumpStatus::l_to_out_of_bounds, describe(JumpStatus::l_to_out_of_bounds, c, j, p));
     return;
@@ -147,6 +157,10 @@ JumpStatus touchDown(const SlipParams& p, const ApexState& apex, double alpha_td
   out.polar.l = l0;
   out.polar.ldot = -out.state.vx * ca + out.state.vy * sa;
   out.polar.alphadot = (out.state.vx * sa + out.state.vy * ca) / l0;
+  // Finite inputs can still overflow here (|h| ~ 1e308, vx * t_descent huge).
+  if (!(std::isfinite(out.foothold.x) && std::isfinite(out.state.vy) &&
+        std::isfinite(out.polar.ldot) && std::isfinite(out.polar.alphadot)))
+    return JumpStatus::invalid_input;
   return JumpStatus::ok;
 }
 
@@ -194,7 +208,8 @@ Jump jumpWithLegLengthTo(const SlipParams& p, const ApexState& apex, double alph
     const double rs[2] = {q / a, q != 0.0 ? c / q : -1.0};
     for (double r : rs) {
       if (!(r > 0.0)) continue;
-      const double s = (r * r - st.c1()) / st.A();  // sin(alpha_to)
+      // sin(alpha_to) = s_td + (r^2 - w_td)/A: no cancellation in c1 near alpha_td = pi/2.
+      const double s = j.touchdown.sin_alpha + (r * r - j.touchdown.polar.alphadot) / st.A();
       if (!(s > 0.0 && s <= 1.0 + 1e-12)) continue;
       const double alpha = kPi - std::asin(std::min(s, 1.0));  // the ascending half
       if (alpha >= j.alpha_td && alpha < kPi) alphas[n++] = alpha;
@@ -209,14 +224,23 @@ Jump jumpWithLegLengthTo(const SlipParams& p, const ApexState& apex, double alph
   if (n == 2 && alphas[1] < alphas[0]) std::swap(alphas[0], alphas[1]);
   // The earliest feasible crossing of l_to is the one a controller would use; the later
   // one is tried only when the earlier fails.
+  // The take-off must really be at the requested length (it is not, to rounding, only when
+  // the closed form has lost precision, e.g. alpha_td within ~1e-8 of pi/2).
+  auto finish = [&](Jump& jj, double alpha) {
+    finishJump(p, jj, alpha, opt);
+    if (jj.ok() && !(std::fabs(jj.l_to - l_to) <= 1e-9 * l_to))
+      fail(jj, JumpStatus::numerical_failure,
+           fmt("take-off leg length %.12g m misses the requested %.12g m: the closed form "
+               "lost precision", jj.l_to, l_to));
+  };
   if (n == 1) {
-    finishJump(p, j, alphas[0], opt);
+    finish(j, alphas[0]);
     return j;
   }
   Jump later = j;
-  finishJump(p, j, alphas[0], opt);
+  finish(j, alphas[0]);
   if (j.ok()) return j;
-  finishJump(p, later, alphas[1], opt);
+  finish(later, alphas[1]);
   return later.ok() ? later : j;
 }
 
@@ -270,23 +294,36 @@ std::optional<double> alphaTdForFoothold(const SlipParams& p, const ApexState& a
         std::isfinite(h) && std::isfinite(foothold_x) && apex.vx > 0.0))
     return std::nullopt;
   const double height = apex.y - h;
-  if (!(height > 0.0)) return std::nullopt;
+  if (!(height > 0.0) || !std::isfinite(height)) return std::nullopt;
   double lo = std::max(p.alphaTdBounds().min, 0.0);
   double hi = std::min(p.alphaTdBounds().max, kPi / 2);
   if (height < p.l0()) hi = std::min(hi, std::asin(height / p.l0()));
   if (!(lo < hi)) return std::nullopt;
   const double target = foothold_x - apex.x;
   // d(alpha) is strictly decreasing on (0, pi/2): d' = -l0 (vx cos a / (g t_d) + sin a) < 0.
-  auto f = [&](double a) { return apexToFootholdDistance(p, apex, a, h) - target; };
+  // The drop is clamped at 0 so that rounding at the upper end (where the apex is exactly
+  // l0 sin(hi) above the ground) cannot fake a sign change.
+  auto d = [&](double a) {
+    const double drop = std::max(apex.y - h - p.l0() * std::sin(a), 0.0);
+    return apex.vx * std::sqrt(2.0 * drop / p.g()) + p.l0() * std::cos(a);
+  };
+  auto f = [&](double a) { return d(a) - target; };
   const double f_lo = f(lo), f_hi = f(hi);
-  if (f_lo == 0.0) return lo;
-  if (f_hi == 0.0) return hi;
-  if (!(f_lo > 0.0 && f_hi < 0.0)) return std::nullopt;
-  std::uintmax_t iters = 200;
-  const auto r = boost::math::tools::toms748_solve(
-      f, lo, hi, f_lo, f_hi, boost::math::tools::eps_tolerance<double>(52), iters);
-  const double a = 0.5 * (r.first + r.second);
-  if (!(a > 0.0 && a < kPi / 2)) return std::nullopt;
+  if (!(f_lo >= 0.0 && f_hi <= 0.0)) return std::nullopt;
+  double a;
+  if (f_lo == 0.0) {
+    a = lo;
+  } else if (f_hi == 0.0) {
+    a = hi;
+  } else {
+    std::uintmax_t iters = 200;
+    const auto r = boost::math::tools::toms748_solve(
+        f, lo, hi, f_lo, f_hi, boost::math::tools::eps_tolerance<double>(52), iters);
+    a = 0.5 * (r.first + r.second);
+  }
+  // The answer must be a touch-down angle that really lands there.
+  if (!(a > 0.0 && a < kPi / 2) || !(std::fabs(d(a) - target) <= 1e-9 * (1.0 + std::fabs(target))))
+    return std::nullopt;
   return a;
 }
 

@@ -3,7 +3,6 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
-#include <sstream>
 #include <string>
 
 #include "json_codec.hpp"
@@ -46,49 +45,59 @@ class JumpCommand final : public Command {
   [[nodiscard]] CLI::App* app() const override { return app_; }
 
   int run() override {
-    JumpRequest req;
-    bool have_apex = false, have_alpha = false;
+    // Flags are laid over the request document and the result goes through the same reader
+    // as a file or a service request: one set of validation rules, one set of messages.
+    Json j = Json::object();
     if (!request_file_.empty()) {
       std::ifstream in(request_file_);
-      if (!in) {
-        std::cerr << "slipstep jump: cannot open " << request_file_ << "\n";
-        return kExitUsage;
-      }
-      Json j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
-      if (j.is_discarded()) {
-        std::cerr << "slipstep jump: " << request_file_ << " is not valid JSON\n";
-        return kExitUsage;
-      }
-      readJumpRequest(j, req);
-      have_apex = j.is_object() && j.contains("apex");
-      have_alpha = j.contains("alpha_td");
+      if (!in) throw InputError(request_file_, "cannot open the file");
+      j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
+      if (j.is_discarded()) throw InputError(request_file_, "is not valid JSON");
+      if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
     }
-    auto set = [](const std::optional<double>& v, double& dst) { if (v) dst = *v; };
-    set(g_, req.slip.g);
-    set(mass_, req.slip.mass);
-    set(k_over_m_, req.slip.k_over_m);
-    set(l_k0_, req.slip.l_k0);
-    set(l_act0_, req.slip.l_act0);
-    set(act_min_, req.slip.actuator.min);
-    set(act_max_, req.slip.actuator.max);
-    set(lto_min_, req.slip.l_to.min);
-    set(lto_max_, req.slip.l_to.max);
-    set(x_, req.apex.x);
-    set(y_, req.apex.y);
-    set(vx_, req.apex.vx);
-    set(alpha_td_, req.alpha_td);
-    set(h_, req.foothold_height);
-    if (alpha_to_) { req.alpha_to = *alpha_to_; req.has_alpha_to = true; req.has_l_to = false; }
-    if (l_to_) { req.l_to = *l_to_; req.has_l_to = true; req.has_alpha_to = false; }
-    have_apex = have_apex || (y_ && vx_);
-    have_alpha = have_alpha || alpha_td_.has_value();
-    if (!have_apex) throw InputError("apex", "is required: give it in the request or as --y and --vx");
-    if (!have_alpha) throw InputError("alpha_td", "is required: give it in the request or as --alpha-td");
-    // Re-validate everything that flags may have changed, through the same readers.
-    Json check = {{"apex", toJson(req.apex)}};
-    readApex(check["apex"], "apex");
-    readSlip(toJson(dynamics::SlipParams(req.slip)), "slip");
+    auto put = [](Json& obj, const char* key, const std::optional<double>& v) {
+      if (v) obj[key] = *v;
+    };
+    auto sub = [&](const char* key) -> Json& {
+      if (!j.contains(key) || !j[key].is_object()) j[key] = Json::object();
+      return j[key];
+    };
+    if (g_ || mass_ || k_over_m_ || l_k0_ || l_act0_ || act_min_ || act_max_ || lto_min_ || lto_max_) {
+      Json& slip = sub("slip");
+      put(slip, "g", g_);
+      put(slip, "mass", mass_);
+      put(slip, "k_over_m", k_over_m_);
+      put(slip, "l_k0", l_k0_);
+      put(slip, "l_act0", l_act0_);
+      if (act_min_ || act_max_) {
+        if (!slip.contains("actuator") || !slip["actuator"].is_object()) slip["actuator"] = Json::object();
+        put(slip["actuator"], "min", act_min_);
+        put(slip["actuator"], "max", act_max_);
+      }
+      if (lto_min_ || lto_max_) {
+        if (!slip.contains("l_to") || !slip["l_to"].is_object()) slip["l_to"] = Json::object();
+        put(slip["l_to"], "min", lto_min_);
+        put(slip["l_to"], "max", lto_max_);
+      }
+    }
+    if (x_ || y_ || vx_) {
+      Json& apex = sub("apex");
+      if (!apex.contains("x")) apex["x"] = 0.0;
+      put(apex, "x", x_);
+      put(apex, "y", y_);
+      put(apex, "vx", vx_);
+    }
+    put(j, "alpha_td", alpha_td_);
+    put(j, "foothold_height", h_);
+    if (alpha_to_) { j.erase("l_to"); j["alpha_to"] = *alpha_to_; }
+    if (l_to_) { j.erase("alpha_to"); j["l_to"] = *l_to_; }
+    if (!j.contains("apex"))
+      throw InputError("apex", "is required: give it in the request or as --y and --vx");
+    if (!j.contains("alpha_td"))
+      throw InputError("alpha_td", "is required: give it in the request or as --alpha-td");
 
+    JumpRequest req;
+    readJumpRequest(j, req);
     const dynamics::Jump jump = evaluate(req);
     const int indent = compact_ ? -1 : 2;
     if (!jump.ok()) {

@@ -8,8 +8,11 @@
 #include <CLI/CLI.hpp>
 
 #include "cmd_jump.hpp"
+#include "cmd_terrain.hpp"
 #include "commands.hpp"
 #include "json_codec.hpp"
+
+#include <slipstep/terrain/terrain.hpp>
 
 int main(int argc, char** argv) {
   using namespace slipstep::server;
@@ -21,6 +24,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<std::unique_ptr<Command>> commands;
   commands.push_back(makeJumpCommand(app));
+  commands.push_back(makeTerrainCommand(app));
+  commands.push_back(makeSegmentCommand(app));
 
   try {
     app.parse(argc, argv);
@@ -36,6 +41,9 @@ int main(int argc, char** argv) {
   try {
     for (auto& c : commands)
       if (c->app()->parsed()) return c->run();
+  } catch (const slipstep::terrain::TerrainError& e) {
+    std::cerr << "slipstep: invalid terrain: " << e.what() << "\n";
+    return kExitUsage;
   } catch (const InputError& e) {
     std::cerr << "slipstep: invalid input: " << e.what() << "\n";
     return kExitUsage;

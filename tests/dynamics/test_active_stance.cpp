@@ -180,6 +180,14 @@ TEST(ActiveStance, Eq8IntervalMatchesThePapersFormula) {
       EXPECT_TRUE(is_end || outside) << A << " " << c1;
       ++compared;
     }
+    // The other direction: every end of the interval inside (0, pi) is a paper root.
+    for (double end : {iv.min, iv.max}) {
+      if (end <= 1e-12 || end >= kPi - 1e-12) continue;
+      bool found = false;
+      for (double u : {(-c4 - A) / c1, (c4 - A) / c1})
+        found = found || (u > 0.0 && std::fabs(2.0 * std::atan(u) - end) < 1e-9);
+      EXPECT_TRUE(found) << "interval end " << end << " is not a zero of alphadot";
+    }
     // check() agrees: just inside the upper end alphadot is positive, just past it not.
     if (iv.max < kPi - 1e-6 && iv.max > kPi / 2 + 1e-6) {
       EXPECT_NE(s.check(iv.max + 1e-7, false).status, JumpStatus::ok);

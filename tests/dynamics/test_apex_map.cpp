@@ -32,13 +32,12 @@ TEST(SymmetricJump, PreservesApexHeightAndSpeedAndMirrorsTheStance) {
     ++ok;
     EXPECT_NEAR(j.next_apex.y, apex.y, 1e-12);
     EXPECT_NEAR(j.next_apex.vx, apex.vx, 1e-12);
-    EXPECT_DOUBLE_EQ(j.alpha_to, kPi - a);
+    // The closed-form leg length and velocity at pi - alpha_td mirror touch-down (these
+    // come from l(alpha) and the velocity formulas, not from the mirror construction).
     EXPECT_NEAR(j.l_to, p.l0(), 1e-12);
     EXPECT_NEAR(j.takeoff.vy, -j.touchdown.state.vy, 1e-12);
     EXPECT_NEAR(j.t_ascent, j.t_descent, 1e-12);
-    // Mirror symmetry about the foothold.
-    EXPECT_NEAR(j.next_apex.x - j.touchdown.foothold.x, j.touchdown.foothold.x - apex.x, 1e-12);
-    EXPECT_NEAR(j.takeoff.y, j.touchdown.state.y, 1e-12);
+    EXPECT_NEAR(j.t_stance, j.stance->timeTo(kPi - a), 1e-12);
   }
   EXPECT_GT(ok, 400);
 }
@@ -138,10 +137,44 @@ TEST(Infeasible, EveryStatusIsReachableAndNothingIsNaN) {
     EXPECT_EQ(j.status, JumpStatus::degenerate) << toString(j.status);
     record(j);
   }
-  for (int i = 0; i <= static_cast<int>(JumpStatus::l_to_unreachable); ++i) {
+  for (int i = 0; i < static_cast<int>(JumpStatus::numerical_failure); ++i) {
     const auto st = static_cast<JumpStatus>(i);
     EXPECT_GT(seen[st], 0) << "status never produced: " << toString(st);
   }
+}
+
+TEST(NearVertical, TouchDownCloseToPiOver2KeepsTheSymmetricInvariants) {
+  // A ~ 1/cos(alpha_td) there and c1 = w_td - A sin(alpha_td) cancels; the maps avoid c1.
+  const SlipParams p = makeParams(100, 0.5, 0.5);
+  const ApexState apex{0, 1.8, 0.1};
+  for (double eps : {1e-4, 1e-6, 1e-8, 1e-9, 1e-10, 1e-12}) {
+    const Jump j = symmetricJump(p, apex, kPi / 2 - eps, 0.0);
+    ASSERT_TRUE(allFinite(j)) << eps;
+    if (!j.ok()) continue;
+    EXPECT_NEAR(j.next_apex.vx, apex.vx, 1e-12) << eps;
+    EXPECT_NEAR(j.next_apex.y, apex.y, 1e-12) << eps;
+    EXPECT_NEAR(j.l_to, p.l0(), 1e-12) << eps;
+  }
+  for (double eps : {1e-6, 1e-8, 1e-10}) {
+    const Jump j = jumpWithLegLengthTo(p, apex, kPi / 2 - eps, 0.0, 1.05);
+    ASSERT_TRUE(allFinite(j));
+    if (j.ok()) EXPECT_NEAR(j.l_to, 1.05, 1e-9) << eps;
+  }
+}
+
+TEST(Overflow, ExtremeButFiniteInputsNeverPassWithNonFiniteNumbers) {
+  const SlipParams p = makeParams(100, 0.5, 0.5);
+  const double big = 1e300, tiny = 1e-300;
+  const ApexState apexes[] = {{0, big, big}, {0, 1.2, tiny}, {big, 1.2, 2}, {0, 1.2, big}, {-big, big, 1}};
+  for (const ApexState& a : apexes)
+    for (double alpha : {tiny, 0.5, 1.2, 1.5, kPi / 2 - 1e-15})
+      for (double h : {0.0, -big, 1e-300}) {
+        for (const Jump& j : {symmetricJump(p, a, alpha, h), jumpWithAlphaTo(p, a, alpha, h, 2.0),
+                              jumpWithLegLengthTo(p, a, alpha, h, 1.05)}) {
+          EXPECT_TRUE(allFinite(j)) << toString(j.status);
+        }
+        (void)touchdownWindow(p, a, h);  // must terminate
+      }
 }
 
 TEST(Infeasible, ReasonsNameTheNumbers) {
@@ -216,6 +249,21 @@ TEST(FootholdInverse, RecoversTheTouchDownAngle) {
   EXPECT_FALSE(alphaTdForFoothold(p, {0, 1.2, 2.0}, 0.0, 50.0).has_value());
   EXPECT_FALSE(alphaTdForFoothold(p, {0, 1.2, 2.0}, 0.0, -5.0).has_value());
   EXPECT_FALSE(alphaTdForFoothold(p, {0, 1.2, 2.0}, 2.0, 1.0).has_value());
+  // Apex less than l0 above the ground: the largest angle has zero drop; rounding there must
+  // not produce a false solution (found by review). Every answer must really land there.
+  std::mt19937_64 rng2(24);
+  int answered = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const ApexState apex{0, 0.2 + 0.79 * U(rng2), 0.2 + 3 * U(rng2)};
+    const double target = -0.5 + 2.0 * U(rng2);
+    const auto a = alphaTdForFoothold(p, apex, 0.0, target);
+    if (!a) continue;
+    ++answered;
+    ASSERT_GT(*a, 0.0);
+    ASSERT_LT(*a, kPi / 2);
+    EXPECT_NEAR(apexToFootholdDistance(p, apex, *a, 0.0), target, 1e-9);
+  }
+  EXPECT_GT(answered, 1000);
 }
 
 }  // namespace

@@ -105,16 +105,30 @@ TEST(Oracle, PiovanFigure3Case) {
   ASSERT_TRUE(j.ok()) << j.reason;
   EXPECT_EQ(j.stance->branch(), C4Branch::real);
   expectAgree(j, twin(p, j, 0.0), 1e-9, 1e-10);
-  // Actuator range: the integrated stance, sampled densely, sees the same extremes.
+  // Actuator range: the extremes the integrated stance asks of the actuator, recorded by
+  // the law as the integrator calls it (it samples the whole stance densely).
   const ActiveStance st = *j.stance;
   double lo = 1e9, hi = -1e9;
-  for (int i = 0; i <= 200000; ++i) {
-    const double a = a_td + (kPi - 2 * a_td) * i / 200000.0;
-    lo = std::min(lo, st.actuator(a));
-    hi = std::max(hi, st.actuator(a));
-  }
-  EXPECT_NEAR(j.actuator.min, lo, 1e-9);
-  EXPECT_NEAR(j.actuator.max, hi, 1e-9);
+  IntegratorOptions opt;
+  opt.abs_tol = opt.rel_tol = 1e-13;
+  const NumericalJump n = integrateJump(
+      p, apex, a_td, 0.0,
+      [&](const StanceSample& s) {
+        const double d = st.actuator(s.alpha);
+        if (s.alpha >= a_td && s.alpha <= j.alpha_to) {  // stage points may overshoot take-off
+          lo = std::min(lo, d);
+          hi = std::max(hi, d);
+        }
+        return d;
+      },
+      {StanceEnd::Kind::angle, j.alpha_to}, opt);
+  ASSERT_EQ(n.status, IntegrationStatus::ok);
+  // The integrator's stage points are a subset of the stance: the closed-form range must
+  // contain them, and be tight to about the step size.
+  EXPECT_LE(j.actuator.min, lo + 1e-12);
+  EXPECT_GE(j.actuator.max, hi - 1e-12);
+  EXPECT_NEAR(j.actuator.min, lo, 1e-3);
+  EXPECT_NEAR(j.actuator.max, hi, 1e-3);
 }
 
 TEST(Oracle, VariableTakeOffByLegLengthMatchesIntegration) {

@@ -37,7 +37,7 @@ TEST(SlipParams, RefusesEachBadFieldByName) {
       {[](SlipSpec& s) { s.mass = -1; }, "slip.mass: must be > 0"},
       {[](SlipSpec& s) { s.k_over_m = std::nan(""); }, "slip.k_over_m: must be a finite number"},
       {[](SlipSpec& s) { s.l_k0 = 0; }, "slip.l_k0: must be > 0"},
-      {[](SlipSpec& s) { s.l_act0 = -0.1; }, "slip.l_act0: must be >= 0"},
+      {[](SlipSpec& s) { s.l_act0 = -0.1; }, "slip.l_act0: must be in [0, 1000] m"},
       {[](SlipSpec& s) { s.actuator = {0.2, -0.2}; }, "slip.actuator: min must be <= max"},
       {[](SlipSpec& s) { s.l_to = {-1.0, -0.5}; }, "slip.l_to.max: must be > 0"},
       {[](SlipSpec& s) { s.alpha_td = {1.6, 2.0}; }, "slip.alpha_td: must overlap (0, pi/2)"},
@@ -57,9 +57,9 @@ TEST(SlipParams, RefusesEachBadFieldByName) {
 
 TEST(JumpStatus, EveryStatusHasADistinctName) {
   std::set<std::string_view> names;
-  for (int i = 0; i <= static_cast<int>(JumpStatus::l_to_unreachable); ++i)
+  for (int i = 0; i <= static_cast<int>(JumpStatus::numerical_failure); ++i)
     names.insert(toString(static_cast<JumpStatus>(i)));
-  EXPECT_EQ(names.size(), static_cast<std::size_t>(JumpStatus::l_to_unreachable) + 1);
+  EXPECT_EQ(names.size(), static_cast<std::size_t>(JumpStatus::numerical_failure) + 1);
   EXPECT_EQ(names.count("unknown"), 0u);
 }
 

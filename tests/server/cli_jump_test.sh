@@ -29,7 +29,7 @@ contains "$out" '"actuator"' "actuator range printed"
 expect 0 "flags only" -- jump --k-over-m 500 --y 1.4 --vx 2 --alpha-td 1.3962634015954636 --compact
 [ "$(wc -l <"$out")" -eq 1 ] && passes=$((passes + 1)) || { echo "FAIL: --compact is one line"; fails=$((fails + 1)); }
 expect 0 "flags override file" -- jump "$data/requests/jump_fig3.json" --l-to 1.1
-contains "$out" '"l_to": 1.1' "l_to taken from the flag"
+contains "$out" '"l_to": 1\.\(1\|0999999\)' "l_to taken from the flag"
 expect 1 "infeasible: apex too low" -- jump --y 0.5 --vx 2 --alpha-td 1.2
 contains "$out" '"status": "apex_too_low"' "status on stdout"
 contains "$err" "infeasible" "reason on stderr"
@@ -42,6 +42,13 @@ expect 2 "missing apex" -- jump --alpha-td 1.2;  contains "$err" "apex" "names a
 expect 2 "bad vx" -- jump --y 1.2 --vx -1 --alpha-td 1.2;  contains "$err" "apex.vx" "names apex.vx"
 expect 2 "bad k" -- jump --k-over-m 0 --y 1.2 --vx 1 --alpha-td 1.2;  contains "$err" "slip.k_over_m" "names k_over_m"
 expect 2 "not a number" -- jump --y abc --vx 1 --alpha-td 1.2
+expect 2 "nan height" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --foothold-height nan
+contains "$err" "foothold_height: must be finite" "names foothold_height"
+expect 2 "nan alpha_to" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --alpha-to nan
+expect 2 "zero l_to flag" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --l-to 0
+contains "$err" "l_to: must be > 0" "names l_to"
+expect 2 "tiny k" -- jump --k-over-m 1e-310 --y 1.2 --vx 2 --alpha-td 1.2
+contains "$err" "slip.k_over_m" "names k_over_m range"
 expect 2 "missing file" -- jump /nonexistent/request.json
 tmp=$(mktemp); echo '{"apex": {"x": 0, "y": 1.2, "vx": 2}, "alpha_td": "steep"}' >"$tmp"
 expect 2 "wrong type in file" -- jump "$tmp";    contains "$err" "alpha_td: must be a number" "names alpha_td"

@@ -115,10 +115,12 @@ class ActiveStance {
 
  private:
   ActiveStance() = default;
-  void finishCoefficients();
+  void finishCoefficientsFromTouchDown();  // c4^2 from A, w_td, alpha_td
   // check() given sin/cos of alpha_to and of h = (alpha_to - alpha_td)/2.
   [[nodiscard]] StanceCheck checkAt(double alpha_to, double s_to, double c_to, double sin_h,
                                     double cos_h, bool with_actuator) const;
+  // alphadot at the angle with sine s and cosine c, without cancellation (see .cpp).
+  [[nodiscard]] double wAt(double s, double c) const;
   // Time to the angle alpha_td + 2h, from sin h and cos h.
   [[nodiscard]] double timeFromHalfAngle(double sin_h, double cos_h) const;
 

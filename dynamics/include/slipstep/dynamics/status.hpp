@@ -21,6 +21,7 @@ enum class JumpStatus {
   actuator_out_of_bounds,  ///< the eq (3) displacement leaves slip.actuator
   l_to_out_of_bounds,      ///< leg length at take-off outside slip.l_to
   l_to_unreachable,        ///< no take-off angle in [pi/2, pi) gives the requested l_to
+  numerical_failure,       ///< the closed form overflowed or lost its precision for this input
 };
 
 /// Stable snake_case name used in JSON (`"status": "apex_too_low"`).

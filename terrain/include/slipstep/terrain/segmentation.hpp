@@ -1,0 +1,58 @@
+#pragma once
+/// \file
+/// Segmentation of a terrain into allowed and forbidden footholds by the contract's rules,
+/// exact on the polyline (interval ends are solved for, not sampled), and the candidate
+/// footholds a planner searches over.
+
+#include <string_view>
+#include <vector>
+
+#include <slipstep/terrain/terrain.hpp>
+
+namespace slipstep::terrain {
+
+/// Why a stretch is forbidden. Where several apply, the first in this order is reported:
+/// an explicit forbidden interval, then an obstacle on the ground, the height rule, the
+/// slope rule, and last the edge margin.
+enum class ForbidReason { forbidden, obstacle, height, slope, edge };
+
+[[nodiscard]] std::string_view toString(ForbidReason r);
+
+/// A closed x interval [from, to] (from == to for an isolated forbidden point).
+struct Interval {
+  double from = 0.0;
+  double to = 0.0;
+};
+
+struct ForbiddenStretch {
+  double from = 0.0;
+  double to = 0.0;
+  ForbidReason reason = ForbidReason::forbidden;
+};
+
+/// Sorted, disjoint stretches that together cover [xMin, xMax]: allowed intervals (of
+/// positive length; their ends are forbidden boundaries or the profile ends) and forbidden
+/// stretches (adjacent stretches differ in reason).
+struct Segmentation {
+  std::vector<Interval> allowed;
+  std::vector<ForbiddenStretch> forbidden;
+};
+
+[[nodiscard]] Segmentation segment(const Terrain& terrain);
+
+/// A foothold the planner may use.
+struct Candidate {
+  double x = 0.0;       ///< [m]
+  double y = 0.0;       ///< ground height there [m]
+  double margin = 0.0;  ///< distance to the nearest end of its allowed interval [m]
+};
+
+/// Candidates on the grid x = k * resolution (k integer) that lie strictly inside an
+/// allowed interval, ascending in x. Precondition: resolution > 0.
+[[nodiscard]] std::vector<Candidate> candidates(const Terrain& terrain, const Segmentation& seg,
+                                                double resolution);
+
+/// True if x is strictly inside an allowed interval (binary search).
+[[nodiscard]] bool isAllowed(const Segmentation& seg, double x);
+
+}  // namespace slipstep::terrain

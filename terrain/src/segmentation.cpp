@@ -1,0 +1,230 @@
+#include <slipstep/terrain/segmentation.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_2.h>
+#include <CGAL/intersections.h>
+
+namespace slipstep::terrain {
+namespace {
+
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+constexpr int kReasons = 5;
+// Allowed stretches shorter than this are rounding slivers between forbidden ones.
+constexpr double kSliver = 1e-9;
+
+struct Raw {
+  double from, to;
+  ForbidReason reason;
+};
+
+// Where |y| >= H on the segment a-b (non-vertical): up to two closed x intervals.
+void heightIntervals(const Point& a, const Point& b, double H, std::vector<Raw>& out) {
+  auto side = [&](double sign) {  // sign * y >= H
+    const double ya = sign * a.y, yb = sign * b.y;
+    if (ya < H && yb < H) return;
+    if (ya >= H && yb >= H) { out.push_back({a.x, b.x, ForbidReason::height}); return; }
+    const double xc = a.x + (b.x - a.x) * (H - ya) / (yb - ya);  // the crossing
+    if (ya >= H) out.push_back({a.x, std::clamp(xc, a.x, b.x), ForbidReason::height});
+    else out.push_back({std::clamp(xc, a.x, b.x), b.x, ForbidReason::height});
+  };
+  side(1.0);
+  side(-1.0);
+}
+
+// Where the ground segment a-b is inside or on the polygon: its intersection parameters
+// with the polygon's edges split it into pieces, each wholly in or out (tested at the
+// midpoint); touching points are kept as isolated points.
+void obstacleIntervals(const Point& a, const Point& b, const CGAL::Polygon_2<K>& poly,
+                       std::vector<Raw>& out) {
+  const K::Segment_2 ground(K::Point_2(a.x, a.y), K::Point_2(b.x, b.y));
+  const double len2 = (b.x - a.x) * (b.x - a.x) + (b.y - a.y) * (b.y - a.y);
+  auto param = [&](const K::Point_2& p) {
+    return std::clamp(((p.x() - a.x) * (b.x - a.x) + (p.y() - a.y) * (b.y - a.y)) / len2, 0.0, 1.0);
+  };
+  std::vector<double> ts = {0.0, 1.0};
+  for (auto e = poly.edges_begin(); e != poly.edges_end(); ++e) {
+    const auto hit = CGAL::intersection(ground, *e);
+    if (!hit) continue;
+    if (const K::Point_2* p = boost::get<K::Point_2>(&*hit)) {
+      ts.push_back(param(*p));
+    } else if (const K::Segment_2* s = boost::get<K::Segment_2>(&*hit)) {
+      ts.push_back(param(s->source()));
+      ts.push_back(param(s->target()));
+    }
+  }
+  std::sort(ts.begin(), ts.end());
+  ts.erase(std::unique(ts.begin(), ts.end()), ts.end());
+  auto at = [&](double t) { return K::Point_2(a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)); };
+  auto inside = [&](double t) { return poly.bounded_side(at(t)) != CGAL::ON_UNBOUNDED_SIDE; };
+  auto x_of = [&](double t) { return a.x + t * (b.x - a.x); };
+  for (std::size_t i = 0; i < ts.size(); ++i) {
+    if (inside(ts[i])) out.push_back({x_of(ts[i]), x_of(ts[i]), ForbidReason::obstacle});
+    if (i + 1 < ts.size() && inside(0.5 * (ts[i] + ts[i + 1])))
+      out.push_back({x_of(ts[i]), x_of(ts[i + 1]), ForbidReason::obstacle});
+  }
+}
+
+std::vector<Raw> rawIntervals(const Terrain& t) {
+  std::vector<Raw> raw;
+  const Rules& r = t.rules();
+  const auto& P = t.profile();
+  const double x0 = t.xMin(), x1 = t.xMax(), m = r.edge_margin;
+  auto clipped = [&](double from, double to, ForbidReason why) {
+    from = std::max(from, x0);
+    to = std::min(to, x1);
+    if (from <= to) raw.push_back({from, to, why});
+  };
+  for (const ForbiddenInterval& f : t.forbidden()) {
+    clipped(f.from, f.to, ForbidReason::forbidden);
+    if (m > 0.0) {
+      clipped(f.from - m, f.from, ForbidReason::edge);
+      clipped(f.to, f.to + m, ForbidReason::edge);
+    }
+  }
+  std::vector<CGAL::Polygon_2<K>> polys;
+  std::vector<std::array<double, 2>> poly_x;  // x extent of each polygon
+  for (const Polygon& poly : t.obstacles()) {
+    CGAL::Polygon_2<K> cg;
+    for (const Point& p : poly) cg.push_back(K::Point_2(p.x, p.y));
+    poly_x.push_back({cg.left_vertex()->x(), cg.right_vertex()->x()});
+    polys.push_back(std::move(cg));
+  }
+  for (std::size_t i = 0; i + 1 < P.size(); ++i) {
+    const Point& a = P[i];
+    const Point& b = P[i + 1];
+    if (a.x == b.x) {  // vertical step: its edge margin (a point when the margin is 0)
+      clipped(a.x - m, a.x + m, ForbidReason::edge);
+    } else {
+      if (std::isfinite(r.max_abs_height)) heightIntervals(a, b, r.max_abs_height, raw);
+      if (std::fabs((b.y - a.y) / (b.x - a.x)) > r.max_slope) raw.push_back({a.x, b.x, ForbidReason::slope});
+    }
+    for (std::size_t k = 0; k < polys.size(); ++k)
+      if (b.x >= poly_x[k][0] && a.x <= poly_x[k][1]) obstacleIntervals(a, b, polys[k], raw);
+  }
+  return raw;
+}
+
+}  // namespace
+
+std::string_view toString(ForbidReason r) {
+  switch (r) {
+    case ForbidReason::forbidden: return "forbidden";
+    case ForbidReason::obstacle: return "obstacle";
+    case ForbidReason::height: return "height";
+    case ForbidReason::slope: return "slope";
+    case ForbidReason::edge: return "edge";
+  }
+  return "unknown";
+}
+
+Segmentation segment(const Terrain& t) {
+  // Sweep over the breakpoints of all closed raw intervals. The line is cut into points
+  // (the breakpoints) and the open gaps between them; each piece is forbidden for the
+  // highest-priority reason covering it, and equal neighbours are merged.
+  const std::vector<Raw> raw = rawIntervals(t);
+  struct Event {
+    double x;
+    int kind;  // 0 start, 1 point-only, 2 end
+    int reason;
+  };
+  std::vector<Event> ev;
+  ev.reserve(2 * raw.size() + 2);
+  for (const Raw& r : raw) {
+    if (r.from == r.to) {
+      ev.push_back({r.from, 1, static_cast<int>(r.reason)});
+    } else {
+      ev.push_back({r.from, 0, static_cast<int>(r.reason)});
+      ev.push_back({r.to, 2, static_cast<int>(r.reason)});
+    }
+  }
+  std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.x < b.x; });
+
+  // Piece states in order: reason index, or kReasons for allowed.
+  struct Piece {
+    double from, to;
+    int state;
+  };
+  std::vector<Piece> pieces;
+  auto emit = [&](double from, double to, int state) {
+    if (!pieces.empty() && pieces.back().state == state) pieces.back().to = to;
+    else pieces.push_back({from, to, state});
+  };
+  auto top = [](const std::array<int, kReasons>& c) {
+    for (int i = 0; i < kReasons; ++i)
+      if (c[i] > 0) return i;
+    return kReasons;
+  };
+  std::array<int, kReasons> open{};  // raws strictly spanning the current gap
+  double cursor = t.xMin();
+  std::size_t e = 0;
+  while (true) {
+    const double x = e < ev.size() ? ev[e].x : t.xMax();
+    if (x > cursor) emit(cursor, x, top(open));  // the open gap before x
+    std::array<int, kReasons> here = open;       // coverage of the point x itself
+    std::array<int, kReasons> starts{}, ends{};
+    for (; e < ev.size() && ev[e].x == x; ++e) {
+      here[ev[e].reason]++;
+      if (ev[e].kind == 0) starts[ev[e].reason]++;
+      if (ev[e].kind == 2) ends[ev[e].reason]++;
+    }
+    emit(x, x, top(here));
+    for (int i = 0; i < kReasons; ++i) open[i] += starts[i] - ends[i];
+    cursor = x;
+    if (e >= ev.size()) {
+      if (x < t.xMax()) {
+        emit(x, t.xMax(), top(open));
+        emit(t.xMax(), t.xMax(), top(open));
+      }
+      break;
+    }
+  }
+  // Allowed slivers (rounding noise, or an uncovered point between forbidden pieces) take
+  // the state of a forbidden neighbour; then equal neighbours are merged once more.
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    Piece& p = pieces[i];
+    if (p.state != kReasons || p.to - p.from >= kSliver) continue;
+    if (i > 0 && pieces[i - 1].state != kReasons) p.state = pieces[i - 1].state;
+    else if (i + 1 < pieces.size() && pieces[i + 1].state != kReasons) p.state = pieces[i + 1].state;
+  }
+  Segmentation seg;
+  int last = -1;  // state of the previous piece
+  for (const Piece& p : pieces) {
+    if (p.state == last) {  // merge with the previous piece
+      if (p.state == kReasons) seg.allowed.back().to = p.to;
+      else seg.forbidden.back().to = p.to;
+      continue;
+    }
+    if (p.state == kReasons) seg.allowed.push_back({p.from, p.to});
+    else seg.forbidden.push_back({p.from, p.to, static_cast<ForbidReason>(p.state)});
+    last = p.state;
+  }
+  return seg;
+}
+
+std::vector<Candidate> candidates(const Terrain& t, const Segmentation& seg, double resolution) {
+  std::vector<Candidate> out;
+  for (const Interval& iv : seg.allowed) {
+    const double k0 = std::floor(iv.from / resolution) + 1.0;
+    for (double k = k0;; k += 1.0) {
+      const double x = k * resolution;
+      if (!(x < iv.to)) break;
+      if (x <= iv.from) continue;
+      out.push_back({x, t.groundHeight(x), std::min(x - iv.from, iv.to - x)});
+    }
+  }
+  return out;
+}
+
+bool isAllowed(const Segmentation& seg, double x) {
+  auto it = std::upper_bound(seg.allowed.begin(), seg.allowed.end(), x,
+                             [](double v, const Interval& i) { return v < i.from; });
+  if (it == seg.allowed.begin()) return false;
+  --it;
+  return x > it->from && x < it->to;
+}
+
+}  // namespace slipstep::terrain

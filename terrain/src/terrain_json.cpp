@@ -1,0 +1,178 @@
+#include <slipstep/terrain/terrain_json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace slipstep::terrain {
+namespace {
+
+std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+std::string index(const std::string& path, std::size_t i) {
+  return path + "[" + std::to_string(i) + "]";
+}
+
+double number(const Json& v, const std::string& path) {
+  if (!v.is_number()) throw TerrainError(path, "must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw TerrainError(path, "must be a finite number");
+  return d;
+}
+
+Point point(const Json& v, const std::string& path) {
+  if (!v.is_array() || v.size() != 2) throw TerrainError(path, "must be an [x, y] pair");
+  return {number(v[0], index(path, 0)), number(v[1], index(path, 1))};
+}
+
+const Json& array(const Json& obj, const char* key, const std::string& path) {
+  const Json& v = obj.at(key);
+  if (!v.is_array()) throw TerrainError(join(path, key), "must be an array");
+  return v;
+}
+
+TerrainSpec specFromJson(const Json& j, const std::string& path) {
+  if (!j.is_object()) throw TerrainError(path.empty() ? "(document)" : path, "must be a JSON object");
+  if (!j.contains("format")) throw TerrainError(join(path, "format"), "is required");
+  if (!j["format"].is_string() || j["format"].get<std::string>() != kTerrainFormat)
+    throw TerrainError(join(path, "format"),
+                       "unknown format " + j["format"].dump() + "; expected \"" + kTerrainFormat + "\"");
+  TerrainSpec s;
+  if (j.contains("name")) {
+    if (!j["name"].is_string()) throw TerrainError(join(path, "name"), "must be a string");
+    s.name = j["name"].get<std::string>();
+  }
+  if (!j.contains("profile")) throw TerrainError(join(path, "profile"), "is required");
+  const Json& prof = array(j, "profile", path);
+  if (prof.size() > Terrain::kMaxProfilePoints)
+    throw TerrainError(join(path, "profile"), "has " + std::to_string(prof.size()) +
+                                                  " points; at most 1000000 are accepted");
+  s.profile.reserve(prof.size());
+  for (std::size_t i = 0; i < prof.size(); ++i)
+    s.profile.push_back(point(prof[i], index(join(path, "profile"), i)));
+  if (j.contains("forbidden")) {
+    const Json& fb = array(j, "forbidden", path);
+    for (std::size_t i = 0; i < fb.size(); ++i) {
+      const std::string p = index(join(path, "forbidden"), i);
+      const Json& f = fb[i];
+      if (!f.is_object()) throw TerrainError(p, "must be an object {from, to, label}");
+      if (!f.contains("from")) throw TerrainError(p + ".from", "is required");
+      if (!f.contains("to")) throw TerrainError(p + ".to", "is required");
+      ForbiddenInterval fi{number(f["from"], p + ".from"), number(f["to"], p + ".to"), ""};
+      if (f.contains("label")) {
+        if (!f["label"].is_string()) throw TerrainError(p + ".label", "must be a string");
+        fi.label = f["label"].get<std::string>();
+      }
+      s.forbidden.push_back(std::move(fi));
+    }
+  }
+  if (j.contains("obstacles")) {
+    const Json& ob = array(j, "obstacles", path);
+    for (std::size_t i = 0; i < ob.size(); ++i) {
+      const std::string p = index(join(path, "obstacles"), i);
+      if (!ob[i].is_array()) throw TerrainError(p, "must be an array of [x, y] vertices");
+      Polygon poly;
+      for (std::size_t k = 0; k < ob[i].size(); ++k) poly.push_back(point(ob[i][k], index(p, k)));
+      s.obstacles.push_back(std::move(poly));
+    }
+  }
+  if (j.contains("rules")) {
+    const Json& r = j["rules"];
+    const std::string p = join(path, "rules");
+    if (!r.is_object()) throw TerrainError(p, "must be an object");
+    if (r.contains("max_abs_height")) s.rules.max_abs_height = number(r["max_abs_height"], p + ".max_abs_height");
+    if (r.contains("max_slope")) s.rules.max_slope = number(r["max_slope"], p + ".max_slope");
+    if (r.contains("edge_margin")) s.rules.edge_margin = number(r["edge_margin"], p + ".edge_margin");
+  }
+  return s;
+}
+
+}  // namespace
+
+Terrain terrainFromJson(const Json& j, const std::string& path) {
+  TerrainSpec spec = specFromJson(j, path);
+  try {
+    return Terrain(std::move(spec));
+  } catch (const TerrainError& e) {  // re-anchor the spec-relative path in the document
+    throw TerrainError(join(path, e.path()), e.rule());
+  }
+}
+
+Terrain loadTerrainFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw TerrainError(file, "cannot open the file");
+  Json j;
+  try {
+    j = Json::parse(in);
+  } catch (const Json::exception& e) {
+    throw TerrainError(file, std::string("is not valid JSON: ") + e.what());
+  }
+  return terrainFromJson(j, "");
+}
+
+Json toJson(const TerrainSpec& spec) {
+  Json j = {{"format", kTerrainFormat}, {"name", spec.name}};
+  Json prof = Json::array();
+  for (const Point& p : spec.profile) prof.push_back({p.x, p.y});
+  j["profile"] = std::move(prof);
+  if (!spec.forbidden.empty()) {
+    Json fb = Json::array();
+    for (const ForbiddenInterval& f : spec.forbidden)
+      fb.push_back({{"from", f.from}, {"to", f.to}, {"label", f.label}});
+    j["forbidden"] = std::move(fb);
+  }
+  if (!spec.obstacles.empty()) {
+    Json ob = Json::array();
+    for (const Polygon& poly : spec.obstacles) {
+      Json pj = Json::array();
+      for (const Point& p : poly) pj.push_back({p.x, p.y});
+      ob.push_back(std::move(pj));
+    }
+    j["obstacles"] = std::move(ob);
+  }
+  Json rules = Json::object();
+  if (std::isfinite(spec.rules.max_abs_height)) rules["max_abs_height"] = spec.rules.max_abs_height;
+  if (std::isfinite(spec.rules.max_slope)) rules["max_slope"] = spec.rules.max_slope;
+  if (spec.rules.edge_margin > 0.0) rules["edge_margin"] = spec.rules.edge_margin;
+  if (!rules.empty()) j["rules"] = std::move(rules);
+  return j;
+}
+
+std::string toText(const TerrainSpec& spec) {
+  const Json j = toJson(spec);
+  std::string out = "{\n";
+  bool first = true;
+  for (const auto& [key, value] : j.items()) {
+    out += first ? "" : ",\n";
+    first = false;
+    out += "  " + Json(key).dump() + ": ";
+    if (key == "profile" || key == "forbidden" || key == "obstacles") {
+      out += "[";
+      for (std::size_t i = 0; i < value.size(); ++i)
+        out += (i ? ",\n    " : "\n    ") + value[i].dump();
+      out += value.empty() ? "]" : "\n  ]";
+    } else {
+      out += value.dump();
+    }
+  }
+  return out + "\n}\n";
+}
+
+Json toJson(const Segmentation& seg) {
+  Json allowed = Json::array();
+  for (const Interval& i : seg.allowed) allowed.push_back({i.from, i.to});
+  Json forbidden = Json::array();
+  for (const ForbiddenStretch& f : seg.forbidden)
+    forbidden.push_back({{"from", f.from}, {"to", f.to}, {"reason", std::string(toString(f.reason))}});
+  return {{"allowed", std::move(allowed)}, {"forbidden", std::move(forbidden)}};
+}
+
+Json toJson(const std::vector<Candidate>& candidates) {
+  Json out = Json::array();
+  for (const Candidate& c : candidates) out.push_back({{"x", c.x}, {"y", c.y}, {"margin", c.margin}});
+  return out;
+}
+
+}  // namespace slipstep::terrain

@@ -1,0 +1,169 @@
+// Terrain documents: every loader rule refuses bad input with the JSON path and the rule;
+// cleaning of duplicate points; ground height semantics.
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include <slipstep/terrain/terrain.hpp>
+#include <slipstep/terrain/terrain_json.hpp>
+
+namespace slipstep::terrain {
+namespace {
+
+std::string errorOf(const std::string& text, const std::string& path = "") {
+  try {
+    (void)terrainFromJson(Json::parse(text), path);
+  } catch (const TerrainError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string doc(const std::string& body) {
+  return R"({"format": "slipstep.terrain/1", )" + body + "}";
+}
+
+TEST(TerrainLoader, ReadsTheContractExample) {
+  const Terrain t = terrainFromJson(Json::parse(R"({"format": "slipstep.terrain/1", "name": "demo",
+      "profile": [[0.0, 0.0], [0.6, 0.0], [0.6, 0.13], [1.2, 0.13]],
+      "forbidden": [{"from": 12.0, "to": 13.5, "label": "water"}],
+      "obstacles": [[[20.0, 0.0], [20.4, 0.0], [20.4, 1.1], [20.0, 1.1]]],
+      "rules": {"max_abs_height": 0.2, "max_slope": 0.5, "edge_margin": 0.1}})"));
+  EXPECT_EQ(t.name(), "demo");
+  EXPECT_EQ(t.profile().size(), 4u);
+  EXPECT_EQ(t.forbidden().at(0).label, "water");
+  EXPECT_EQ(t.obstacles().size(), 1u);
+  EXPECT_DOUBLE_EQ(t.rules().max_slope, 0.5);
+  EXPECT_DOUBLE_EQ(t.xMax(), 1.2);
+}
+
+TEST(TerrainLoader, EveryRuleNamesTheFieldAndTheRule) {
+  const std::string ok_profile = R"("profile": [[0, 0], [1, 0]])";
+  struct Case { std::string text, expect; };
+  const Case cases[] = {
+      {R"({"profile": [[0, 0], [1, 0]]})", "format: is required"},
+      {R"({"format": "slipstep.terrain/2", "profile": []})",
+       R"(format: unknown format "slipstep.terrain/2"; expected "slipstep.terrain/1")"},
+      {doc(R"("name": 3, )" + ok_profile), "name: must be a string"},
+      {doc(R"("x": 1)"), "profile: is required"},
+      {doc(R"("profile": {"a": 1})"), "profile: must be an array"},
+      {doc(R"("profile": [[0, 0]])"), "profile: needs at least 2 points"},
+      {doc(R"("profile": [[0, 0], [1]])"), "profile[1]: must be an [x, y] pair"},
+      {doc(R"("profile": [[0, 0], [1, "a"]])"), "profile[1][1]: must be a number"},
+      {doc(R"("profile": [[0, 0], [1, 0], [0.5, 0]])"), "profile[2][0]: x must not decrease (x = 0.5 after 1)"},
+      {doc(R"("profile": [[0, 0], [1, 0], [1, 1], [1, 2]])"),
+       "profile[3]: more than two points share x = 1 (a vertical step has exactly two)"},
+      {doc(R"("profile": [[0, 0], [0, 0], [0, 1]])"), "profile: must span a positive length in x"},
+      {doc(ok_profile + R"(, "forbidden": [{"from": 2, "to": 1}])"), "forbidden[0]: from must be < to (from = 2, to = 1)"},
+      {doc(ok_profile + R"(, "forbidden": [{"from": 2}])"), "forbidden[0].to: is required"},
+      {doc(ok_profile + R"(, "forbidden": [{"from": "a", "to": 1}])"), "forbidden[0].from: must be a number"},
+      {doc(ok_profile + R"(, "obstacles": [[[0, 0], [1, 1]]])"), "obstacles[0]: a polygon needs at least 3 vertices"},
+      {doc(ok_profile + R"(, "obstacles": [[[0, 0], [1, 1], [1, 0], [0, 1]]])"),
+       "obstacles[0]: is not simple (its edges intersect)"},
+      {doc(ok_profile + R"(, "obstacles": [[[0, 0], [1, 1], [2, 2]]])"), "obstacles[0]: is degenerate (zero area)"},
+      {doc(ok_profile + R"(, "obstacles": [[[0, 0], [1, 0], [1, 0], [0, 1]]])"),
+       "obstacles[0][1]: repeats the next vertex (degenerate polygon)"},
+      {doc(ok_profile + R"(, "rules": {"max_abs_height": 0})"), "rules.max_abs_height: must be > 0"},
+      {doc(ok_profile + R"(, "rules": {"edge_margin": -1})"), "rules.edge_margin: must be a finite number >= 0"},
+      {doc(ok_profile + R"(, "rules": {"max_slope": -1})"), "rules.max_slope: must be >= 0"},
+      {doc(ok_profile + R"(, "rules": [])"), "rules: must be an object"},
+  };
+  for (const Case& c : cases) EXPECT_EQ(errorOf(c.text), c.expect) << c.text;
+  // Inside a request the path is anchored at the request's field.
+  EXPECT_EQ(errorOf(doc(R"("profile": [[0, 0], [1, 0], [0.5, 0]])"), "terrain"),
+            "terrain.profile[2][0]: x must not decrease (x = 0.5 after 1)");
+}
+
+TEST(TerrainLoader, NonFiniteNumbersAreRefused) {
+  Json j = Json::parse(doc(R"("profile": [[0, 0], [1, 0]])"));
+  j["profile"][1][1] = std::numeric_limits<double>::infinity();
+  try {
+    (void)terrainFromJson(j);
+    FAIL() << "accepted inf";
+  } catch (const TerrainError& e) {
+    EXPECT_EQ(std::string(e.what()), "profile[1][1]: must be a finite number");
+  }
+  TerrainSpec s;
+  s.profile = {{0, 0}, {1, std::nan("")}};
+  EXPECT_THROW(Terrain{s}, TerrainError);
+}
+
+TEST(TerrainLoader, TooManyPointsAreRefused) {
+  TerrainSpec s;
+  s.profile.resize(Terrain::kMaxProfilePoints + 1);
+  for (std::size_t i = 0; i < s.profile.size(); ++i) s.profile[i] = {static_cast<double>(i), 0.0};
+  try {
+    Terrain t(s);
+    FAIL();
+  } catch (const TerrainError& e) {
+    EXPECT_EQ(e.path(), "profile");
+    EXPECT_NE(e.rule().find("at most 1000000"), std::string::npos);
+  }
+}
+
+TEST(TerrainLoader, FileErrorsNameTheFile) {
+  EXPECT_THROW((void)loadTerrainFile("/nonexistent/terrain.json"), TerrainError);
+  const std::string f = testing::TempDir() + "bad_terrain.json";
+  std::ofstream(f) << "{ not json";
+  try {
+    (void)loadTerrainFile(f);
+    FAIL();
+  } catch (const TerrainError& e) {
+    EXPECT_EQ(e.path(), f);
+    EXPECT_NE(e.rule().find("not valid JSON"), std::string::npos);
+  }
+  std::ofstream(f) << doc(R"("profile": [[0, 0], [1, 1e999]])");
+  EXPECT_THROW((void)loadTerrainFile(f), TerrainError);  // overflow is a syntax-level refusal
+}
+
+TEST(Terrain, DuplicatePointsAreCleanedAndClockwiseObstaclesReoriented) {
+  TerrainSpec s;
+  s.profile = {{0, 0}, {0, 0}, {1, 0}, {1, 0}, {1, 0.5}, {2, 0.5}, {2, 0.5}};
+  s.obstacles = {{{0, 1}, {0, 2}, {1, 2}, {1, 1}}};  // clockwise
+  const Terrain t(s);
+  ASSERT_EQ(t.profile().size(), 4u);
+  for (std::size_t i = 0; i + 1 < t.profile().size(); ++i) {
+    const Point a = t.profile()[i], b = t.profile()[i + 1];
+    EXPECT_FALSE(a.x == b.x && a.y == b.y) << "zero-length segment left at " << i;
+  }
+  // Counter-clockwise now: positive signed area.
+  double area2 = 0.0;
+  const Polygon& p = t.obstacles()[0];
+  for (std::size_t i = 0; i < p.size(); ++i)
+    area2 += p[i].x * p[(i + 1) % p.size()].y - p[(i + 1) % p.size()].x * p[i].y;
+  EXPECT_GT(area2, 0.0);
+}
+
+TEST(Terrain, GroundHeightInterpolatesAndTakesTheHigherSideAtSteps) {
+  TerrainSpec s;
+  s.profile = {{0, 0}, {1, 1}, {2, 1}, {2, 0.25}, {3, 0.25}};
+  const Terrain t(s);
+  EXPECT_DOUBLE_EQ(t.groundHeight(0.5), 0.5);
+  EXPECT_DOUBLE_EQ(t.groundHeight(1.0), 1.0);
+  EXPECT_DOUBLE_EQ(t.groundHeight(2.0), 1.0);  // step down: higher side
+  EXPECT_DOUBLE_EQ(t.groundHeight(2.5), 0.25);
+  EXPECT_DOUBLE_EQ(t.groundHeight(-5.0), 0.0);  // clamped to the ends
+  EXPECT_DOUBLE_EQ(t.groundHeight(9.0), 0.25);
+  EXPECT_DOUBLE_EQ(t.yMin(), 0.0);
+  EXPECT_DOUBLE_EQ(t.yMax(), 1.0);
+}
+
+TEST(TerrainJson, RoundTripsThroughTheWriter) {
+  TerrainSpec s;
+  s.name = "rt";
+  s.profile = {{0, 0}, {1, 0}, {1, 0.1}, {3, 0.1}};
+  s.forbidden = {{1.5, 2.0, "water"}};
+  s.obstacles = {{{2.0, 0.5}, {2.5, 0.5}, {2.5, 1.0}}};
+  s.rules.edge_margin = 0.1;
+  const Terrain a(s);
+  const Terrain b = terrainFromJson(toJson(a.spec()));
+  EXPECT_EQ(b.profile().size(), a.profile().size());
+  EXPECT_EQ(b.forbidden().at(0).label, "water");
+  EXPECT_DOUBLE_EQ(b.rules().edge_margin, 0.1);
+  EXPECT_TRUE(std::isinf(b.rules().max_slope));
+}
+
+}  // namespace
+}  // namespace slipstep::terrain
