@@ -20,6 +20,7 @@ gtest_discover_tests(test_dynamics DISCOVERY_TIMEOUT 60)
 
 add_executable(test_terrain
   terrain/test_terrain.cpp
+  terrain/test_terrain_data.cpp
   terrain/test_segmentation.cpp
   terrain/test_clearance.cpp
   terrain/test_generators.cpp
@@ -38,6 +39,9 @@ gtest_discover_tests(test_codec DISCOVERY_TIMEOUT 60)
 # The executable as a user meets it: exit codes, JSON on stdout, messages on stderr.
 add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_jump_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+
+add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_terrain_test.sh
+                                  $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the

@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "slipstep: invalid input: " << e.what() << "\n";
     return kExitUsage;
+  } catch (const std::runtime_error& e) {  // I/O: a file that cannot be read or written
+    std::cerr << "slipstep: " << e.what() << "\n";
+    return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << "slipstep: internal error: " << e.what() << "\n";
     return 3;
