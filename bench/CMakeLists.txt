@@ -3,3 +3,9 @@
 add_executable(slipstep_bench bench_jump.cpp)
 target_link_libraries(slipstep_bench PRIVATE slipstep::dynamics benchmark::benchmark)
 slipstep_set_warnings(slipstep_bench)
+
+# slipstep_bench_terrain: segmentation, candidates and clearance queries on a 1 km terrain
+# (see bench_terrain.cpp).
+add_executable(slipstep_bench_terrain bench_terrain.cpp)
+target_link_libraries(slipstep_bench_terrain PRIVATE slipstep::terrain benchmark::benchmark)
+slipstep_set_warnings(slipstep_bench_terrain)

@@ -31,6 +31,19 @@ target_compile_definitions(test_terrain PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOU
 slipstep_test_warnings(test_terrain)
 gtest_discover_tests(test_terrain DISCOVERY_TIMEOUT 60)
 
+add_executable(test_planner
+  planner/test_planner.cpp
+  planner/test_graph_search.cpp
+  planner/test_algorithm1.cpp
+  planner/test_ompl.cpp
+  planner/test_plan_svg.cpp
+)
+target_link_libraries(test_planner PRIVATE slipstep::planner GTest::gtest_main)
+target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_planner)
+gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 120)
+
 add_executable(test_codec server/test_codec.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_codec GTest::gtest_main)
 slipstep_test_warnings(test_codec)

@@ -116,6 +116,40 @@ bool Clearance::legClear(const Point& foot, const Point& body, double foot_toler
   return true;
 }
 
+std::optional<Point> Clearance::firstGroundContact(const Point& start, double vx, double vy,
+                                                   double x_max, double g) const {
+  if (!(vx > 0.0) || !std::isfinite(vy) || !(g > 0.0) || !(x_max >= start.x)) return std::nullopt;
+  if (!(start.y > groundHeight(start.x))) return start;
+  const double m = vy / vx, k = 0.5 * g / (vx * vx);
+  auto y_at = [&](double x) { const double u = x - start.x; return start.y + (m - k * u) * u; };
+  const auto& P = terrain_->profile();
+  // First segment whose right end is past the start.
+  auto it = std::upper_bound(P.begin(), P.end(), start.x, [](double x, const Point& q) { return x < q.x; });
+  std::size_t i = it == P.begin() ? 0 : static_cast<std::size_t>(it - P.begin()) - 1;
+  for (; i + 1 < P.size() && P[i].x <= x_max; ++i) {
+    const Point& a = P[i];
+    const Point& b = P[i + 1];
+    if (a.x == b.x) {  // a wall: met if the path is below its top there
+      if (a.x >= start.x && y_at(a.x) <= std::max(a.y, b.y)) return Point{a.x, y_at(a.x)};
+      continue;
+    }
+    // Path minus segment line: -k u^2 + (m - s) u + (y0 - ya - s (x0 - xa)) over u = x - x0.
+    const double s = (b.y - a.y) / (b.x - a.x);
+    const double lo = std::max(a.x, start.x), hi = std::min(b.x, x_max);
+    if (lo > hi) continue;
+    const double qa = -k, qb = m - s, qc = start.y - a.y - s * (start.x - a.x);
+    // The path starts above this line at lo (it was above every earlier piece); the
+    // difference is concave, so the first contact is the larger root u+ when it lies in range.
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc < 0.0) continue;
+    const double sq = std::sqrt(disc);
+    const double u = (qb + sq) / (2.0 * k);  // the root of -k u^2 + qb u + qc past the vertex
+    const double x = start.x + u;
+    if (x >= lo && x <= hi) return Point{x, y_at(x)};
+  }
+  return std::nullopt;
+}
+
 FlightClearance Clearance::flightClearance(const Point& start, double vx, double vy, double x_end,
                                            double g) const {
   FlightClearance out;

@@ -2,6 +2,7 @@
 // (with local refinement) on random terrains.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -133,6 +134,55 @@ TEST(ClearanceProperty, ObstacleHitsMatchSampling) {
     }
   }
   EXPECT_GT(hits, 20);
+}
+
+}  // namespace
+}  // namespace slipstep::terrain
+
+namespace slipstep::terrain {
+namespace {
+
+TEST(ClearanceProperty, FirstGroundContactMatchesBisectionOnSampling) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> U(0.0, 1.0);
+  int hits = 0;
+  for (unsigned seed = 1; seed <= 200; ++seed) {
+    const Terrain t(test::randomTerrain(seed, false));
+    const Clearance c(t);
+    for (int k = 0; k < 5; ++k) {
+      const double x0 = t.xMin() + 0.6 * U(rng) * (t.xMax() - t.xMin());
+      const Point s{x0, t.groundHeight(x0) + 0.05 + 1.5 * U(rng)};
+      const double vx = 0.5 + 4 * U(rng), vy = -1.0 + 3.0 * U(rng);
+      auto d = [&](double x) {
+        const double u = x - s.x;
+        return s.y + vy / vx * u - 4.905 * u * u / (vx * vx) - t.groundHeight(x);
+      };
+      // Oracle: first sample with d <= 0, then bisection (a wall gives a jump in d).
+      const int n = 200000;
+      double prev = s.x;
+      std::optional<double> want;
+      for (int i = 1; i <= n; ++i) {
+        const double x = s.x + (t.xMax() - s.x) * i / n;
+        if (d(x) <= 0.0) {
+          double a = prev, b = x;
+          for (int it = 0; it < 100; ++it) {
+            const double mid = 0.5 * (a + b);
+            (d(mid) > 0.0 ? a : b) = mid;
+          }
+          want = b;
+          break;
+        }
+        prev = x;
+      }
+      const auto got = c.firstGroundContact(s, vx, vy, t.xMax());
+      ASSERT_EQ(got.has_value(), want.has_value()) << "seed " << seed;
+      if (got) {
+        ++hits;
+        EXPECT_NEAR(got->x, *want, 1e-9) << "seed " << seed;
+      }
+    }
+  }
+  EXPECT_GT(hits, 500);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 /// ground polyline and the obstacle edges (CGAL stays inside terrain/src).
 
 #include <memory>
+#include <optional>
 
 #include <slipstep/terrain/terrain.hpp>
 
@@ -46,6 +47,13 @@ class Clearance {
   /// abscissa x_end > start.x. Exact for the polyline: the vertical clearance to a linear
   /// segment is concave along a parabola, so its minimum is at segment ends, and obstacle
   /// edges are intersected by solving the quadratic.
+  /// First point at or after start.x (up to x_max) where a ballistic path from `start` with
+  /// velocity (vx > 0, vy) meets the ground polyline, solved exactly per segment (a wall of a
+  /// vertical step is met at its x). The start itself if it is not above the ground;
+  /// nullopt if the path stays above the ground up to x_max. Obstacles are not considered.
+  [[nodiscard]] std::optional<Point> firstGroundContact(const Point& start, double vx, double vy,
+                                                        double x_max, double g = 9.81) const;
+
   [[nodiscard]] FlightClearance flightClearance(const Point& start, double vx, double vy,
                                                 double x_end, double g = 9.81) const;
 

@@ -1,0 +1,59 @@
+#pragma once
+/// \file
+/// Planning entry points. `plan()` is what front ends call; the per-algorithm searches are
+/// exposed for tests and benchmarks and share one contract (`SearchProblem` in, `Plan` out).
+
+#include <chrono>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <slipstep/planner/problem.hpp>
+#include <slipstep/planner/world.hpp>
+
+namespace slipstep::planner {
+
+using Clock = std::chrono::steady_clock;
+
+/// One planning round: from `start` toward `goal_x`, using only footholds with x <= x_limit
+/// (the perception horizon; +inf when global). A search must stop expanding once
+/// `stop.cancelled()` or `Clock::now() >= deadline`, returning its best partial plan with
+/// stats.cancelled / stats.time_limit_hit set.
+struct SearchProblem {
+  const World* world = nullptr;
+  dynamics::ApexState start;
+  double goal_x = 0.0;
+  double x_limit = std::numeric_limits<double>::infinity();
+  const PlannerOptions* options = nullptr;
+  StopToken stop;
+  Clock::time_point deadline = Clock::time_point::max();
+
+  [[nodiscard]] bool shouldStop() const { return stop.cancelled() || Clock::now() >= deadline; }
+};
+
+/// The take-off choices a search branches over: {symmetric} for the symmetric gait; for the
+/// variable gait the symmetric take-off plus a leg length l0 * f for each factor f != 1.
+[[nodiscard]] std::vector<TakeOff> takeOffChoices(const World& world, const PlannerOptions& o);
+
+/// Why nothing could be reached from an apex: evaluates every candidate in reach and counts
+/// the refusals by reason, e.g. "no valid jump from the apex at x = 23.40 m: 14 footholds in
+/// [24.10, 26.00] m, refused for stance leg (9), swing-foot/body descent (5)".
+[[nodiscard]] std::string describeBlock(const World& world, const dynamics::ApexState& apex,
+                                        const PlannerOptions& o, double x_limit);
+
+/// Plan sequence cost under o.cost (sum of stepCost over the steps).
+[[nodiscard]] double planCost(const World& world, const std::vector<dynamics::Jump>& steps,
+                              Cost cost);
+
+// The algorithms (one source file each).
+[[nodiscard]] Plan searchGraph(const SearchProblem& p);       ///< graph_search.cpp
+[[nodiscard]] Plan searchAlgorithm1(const SearchProblem& p);  ///< algorithm1.cpp
+[[nodiscard]] Plan searchOmpl(const SearchProblem& p);        ///< ompl_planners.cpp
+
+/// Runs o.algorithm once (global) or in receding-horizon rounds (o.horizon set): plan within
+/// what is seen, commit o.commit_steps steps, move on. The whole request is bounded by
+/// o.time_limit and `stop`. Throws terrain::TerrainError / std::invalid_argument for a bad
+/// terrain or SLIP (the caller validated the rest).
+[[nodiscard]] Plan plan(const PlanRequest& request, StopToken stop = {});
+
+}  // namespace slipstep::planner

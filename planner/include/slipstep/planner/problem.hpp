@@ -1,0 +1,84 @@
+#pragma once
+/// \file
+/// What a planner is asked and what it answers: the plan request and the plan of the
+/// contract (../shared/spec/INTERFACE.md), as plain value types.
+
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/terrain/terrain.hpp>
+
+namespace slipstep::planner {
+
+enum class Algorithm { graph, algorithm1, ompl_rrt, ompl_kpiece, ompl_sst };
+enum class Gait { symmetric, variable };
+enum class Cost { steps, distance, effort, margin };
+
+[[nodiscard]] std::string_view toString(Algorithm a);  ///< "graph", "algorithm1", "ompl:rrt", ...
+[[nodiscard]] std::string_view toString(Gait g);
+[[nodiscard]] std::string_view toString(Cost c);
+[[nodiscard]] std::optional<Algorithm> algorithmFromString(std::string_view s);
+[[nodiscard]] std::optional<Gait> gaitFromString(std::string_view s);
+[[nodiscard]] std::optional<Cost> costFromString(std::string_view s);
+
+struct PlannerOptions {
+  Algorithm algorithm = Algorithm::graph;
+  Gait gait = Gait::symmetric;
+  Cost cost = Cost::steps;
+  double resolution = 0.1;        ///< candidate foothold spacing [m] (paper: 0.1)
+  std::optional<double> horizon;  ///< perception range D [m]; absent: plan globally
+  int commit_steps = 1;           ///< receding horizon: steps executed per replanning
+  double time_limit = 1.0;        ///< wall-clock budget for the whole request [s]
+  std::uint64_t seed = 1;         ///< OMPL planners: the same seed gives the same plan
+  std::size_t max_expansions = 2'000'000;  ///< work bound (Algorithm 1: path extensions)
+  /// Variable gait: the take-off leg lengths tried at each stance, as multiples of l0.
+  std::vector<double> l_to_factors{0.9, 0.95, 1.0, 1.05, 1.1};
+};
+
+struct PlanRequest {
+  terrain::TerrainSpec terrain;  ///< validated into a Terrain by the planner
+  dynamics::SlipSpec slip;
+  dynamics::ApexState start;
+  double goal_x = 0.0;  ///< reached when a foothold lies at or beyond it [m]
+  PlannerOptions options;
+};
+
+enum class PlanStatus { reached, partial, infeasible };
+[[nodiscard]] std::string_view toString(PlanStatus s);
+
+struct PlanStats {
+  std::string algorithm;
+  std::size_t expanded = 0;   ///< search nodes expanded
+  std::size_t evaluated = 0;  ///< jumps evaluated (closed form + clearance)
+  double time_ms = 0.0;
+  bool bound_hit = false;        ///< max_expansions reached: the answer may not be optimal
+  bool time_limit_hit = false;   ///< time_limit reached
+  bool cancelled = false;        ///< stopped through the stop flag
+  int replans = 0;               ///< receding horizon: planning rounds
+};
+
+struct Plan {
+  PlanStatus status = PlanStatus::infeasible;
+  std::string message;               ///< for a person: what happened, what blocked
+  std::vector<dynamics::Jump> steps;  ///< each ok; steps[i].next_apex == steps[i+1].apex
+  double cost = 0.0;
+  PlanStats stats;
+};
+
+/// Cooperative cancellation and time limit, checked by every planner between expansions.
+class StopToken {
+ public:
+  StopToken() = default;
+  explicit StopToken(const std::atomic<bool>* flag) : flag_(flag) {}
+  [[nodiscard]] bool cancelled() const { return flag_ && flag_->load(std::memory_order_relaxed); }
+
+ private:
+  const std::atomic<bool>* flag_ = nullptr;
+};
+
+}  // namespace slipstep::planner

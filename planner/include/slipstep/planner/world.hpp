@@ -1,0 +1,93 @@
+#pragma once
+/// \file
+/// The world a planner searches: terrain, its segmentation and candidate footholds, the
+/// clearance index and the SLIP. `World::evaluate` is the single place where a candidate
+/// jump is judged, so every algorithm returns plans valid by the same rules.
+
+#include <memory>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/planner/problem.hpp>
+#include <slipstep/terrain/clearance.hpp>
+#include <slipstep/terrain/segmentation.hpp>
+
+namespace slipstep::planner {
+
+/// How the leg leaves the ground.
+struct TakeOff {
+  enum class Kind { symmetric, leg_length, angle } kind = Kind::symmetric;
+  double value = 0.0;  ///< l_to [m] or alpha_to [rad]
+};
+
+/// Why a candidate jump was refused (for diagnostics and the plan's message).
+enum class StepFailure {
+  none,
+  unreachable,        ///< no touch-down angle puts the foot there
+  dynamics,           ///< the closed-form jump is infeasible (see jump.status)
+  foothold,           ///< the foothold is forbidden
+  descent,            ///< body or swing foot hits terrain/obstacle before touch-down
+  stance,             ///< the stance leg crosses the ground or an obstacle
+  ascent,             ///< body hits terrain/obstacle after take-off
+  apex_clearance,     ///< at the next apex the body is not more than l0 above the ground
+};
+[[nodiscard]] std::string_view toString(StepFailure f);
+
+struct StepResult {
+  dynamics::Jump jump;
+  StepFailure failure = StepFailure::none;
+  [[nodiscard]] bool ok() const { return failure == StepFailure::none; }
+};
+
+class World {
+ public:
+  /// Validates the terrain (throws terrain::TerrainError) and the SLIP (std::invalid_argument).
+  World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution);
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  [[nodiscard]] const terrain::Terrain& terrain() const { return *terrain_; }
+  [[nodiscard]] const dynamics::SlipParams& slip() const { return slip_; }
+  [[nodiscard]] const terrain::Segmentation& segmentation() const { return seg_; }
+  [[nodiscard]] const std::vector<terrain::Candidate>& candidates() const { return candidates_; }
+  [[nodiscard]] const terrain::Clearance& clearance() const { return *clearance_; }
+  [[nodiscard]] double resolution() const { return resolution_; }
+
+  /// Index range [first, last) of the candidates with x in [x0, x1].
+  [[nodiscard]] std::pair<std::size_t, std::size_t> candidatesIn(double x0, double x1) const;
+  /// The forward x range from an apex where a foothold can possibly be reached
+  /// (touch-down angle in (0, pi/2) within slip.alpha_td), ignoring the terrain.
+  [[nodiscard]] std::pair<double, double> reach(const dynamics::ApexState& apex) const;
+
+  /// Judges the jump from `apex` onto candidate `c` with the given take-off: the
+  /// touch-down angle is solved for the foothold, the jump evaluated in closed form (exact
+  /// actuator range), and every validity rule of the contract checked: foothold allowed,
+  /// body and swing foot clear during descent, stance leg clear (at touch-down, take-off and
+  /// 6 angles between), body clear during ascent, next apex more than l0 above the ground.
+  [[nodiscard]] StepResult evaluate(const dynamics::ApexState& apex, std::size_t c,
+                                    const TakeOff& takeoff = {}) const;
+  /// The same checks for a jump already computed (used for validation).
+  [[nodiscard]] StepFailure check(const dynamics::Jump& j) const;
+
+  /// Apex clearance rule alone: is an apex more than l0 above the ground below it.
+  [[nodiscard]] bool apexClear(const dynamics::ApexState& apex) const;
+
+ private:
+  std::unique_ptr<terrain::Terrain> terrain_;
+  dynamics::SlipParams slip_;
+  terrain::Segmentation seg_;
+  std::vector<terrain::Candidate> candidates_;
+  std::unique_ptr<terrain::Clearance> clearance_;
+  double resolution_;
+};
+
+/// Per-step cost of a feasible step under a cost function (all positive, so Dijkstra/A*
+/// apply): steps 1; distance: foothold-to-foothold advance [m] (at least the resolution);
+/// effort: actuator displacement travel over the stance [m] + 1e-3; margin: 1 + 0.1 m /
+/// (candidate margin), preferring footholds far from forbidden boundaries.
+[[nodiscard]] double stepCost(Cost cost, const StepResult& step, const terrain::Candidate& c,
+                              double previous_foothold_x);
+
+}  // namespace slipstep::planner

@@ -1,0 +1,179 @@
+#include <slipstep/planner/planner.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+namespace slipstep::planner {
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+Plan runOnce(const SearchProblem& p) {
+  switch (p.options->algorithm) {
+    case Algorithm::graph: return searchGraph(p);
+    case Algorithm::algorithm1: return searchAlgorithm1(p);
+    case Algorithm::ompl_rrt:
+    case Algorithm::ompl_kpiece:
+    case Algorithm::ompl_sst: return searchOmpl(p);
+  }
+  throw std::logic_error("unknown algorithm");
+}
+
+bool reachesGoal(const std::vector<dynamics::Jump>& steps, double goal_x) {
+  return !steps.empty() && steps.back().touchdown.foothold.x >= goal_x;
+}
+
+}  // namespace
+
+std::vector<TakeOff> takeOffChoices(const World& world, const PlannerOptions& o) {
+  std::vector<TakeOff> out{TakeOff{}};
+  if (o.gait == Gait::variable)
+    for (double f : o.l_to_factors)
+      if (std::fabs(f - 1.0) > 1e-12) out.push_back({TakeOff::Kind::leg_length, f * world.slip().l0()});
+  return out;
+}
+
+std::string describeBlock(const World& world, const dynamics::ApexState& apex,
+                          const PlannerOptions& o, double x_limit) {
+  const auto [x0, x1] = world.reach(apex);
+  const auto [first, last] = world.candidatesIn(x0, std::min(x1, x_limit));
+  if (first == last)
+    return fmt("no allowed foothold within reach of the apex at x = %.2f m (reach [%.2f, %.2f] m)",
+               apex.x, x0, std::min(x1, x_limit));
+  std::map<StepFailure, int> why;
+  std::map<dynamics::JumpStatus, int> dyn;
+  const std::vector<TakeOff> takeoffs = takeOffChoices(world, o);
+  for (std::size_t c = first; c < last; ++c) {
+    StepFailure best = StepFailure::unreachable;
+    for (const TakeOff& t : takeoffs) {
+      const StepResult r = world.evaluate(apex, c, t);
+      if (r.ok()) return fmt("a valid jump exists from the apex at x = %.2f m", apex.x);
+      // Report the most informative refusal: later checks mean the jump got further.
+      if (static_cast<int>(r.failure) > static_cast<int>(best) || best == StepFailure::unreachable) {
+        best = r.failure;
+        if (r.failure == StepFailure::dynamics) ++dyn[r.jump.status];
+      }
+    }
+    ++why[best];
+  }
+  std::string msg = fmt("no valid jump from the apex at x = %.2f m (y = %.2f m, vx = %.2f m/s): ",
+                        apex.x, apex.y, apex.vx) +
+                    std::to_string(last - first) +
+                    fmt(" candidate footholds in [%.2f, %.2f] m refused:", world.candidates()[first].x,
+                        world.candidates()[last - 1].x);
+  const std::map<StepFailure, const char*> words = {
+      {StepFailure::unreachable, "no touch-down angle reaches them"},
+      {StepFailure::dynamics, "the jump itself is infeasible"},
+      {StepFailure::foothold, "foothold forbidden"},
+      {StepFailure::descent, "body or swing foot hits the terrain before touch-down"},
+      {StepFailure::stance, "stance leg hits the terrain"},
+      {StepFailure::ascent, "body hits the terrain after take-off"},
+      {StepFailure::apex_clearance, "next apex less than l0 above the ground"}};
+  bool first_reason = true;
+  for (const auto& [f, n] : why) {
+    msg += first_reason ? " " : "; ";  // appended piecewise: GCC 12 -Wrestrict false positive
+    msg += std::to_string(n);
+    msg += ' ';
+    msg += words.at(f);
+    first_reason = false;
+  }
+  if (!dyn.empty()) {
+    msg += " (jump statuses:";
+    for (const auto& [s, n] : dyn) {
+      msg += ' ';
+      msg += dynamics::toString(s);
+      msg += " x";
+      msg += std::to_string(n);
+    }
+    msg += ")";
+  }
+  return msg;
+}
+
+double planCost(const World& world, const std::vector<dynamics::Jump>& steps, Cost cost) {
+  double total = 0.0;
+  double prev = steps.empty() ? 0.0 : steps.front().apex.x;
+  for (const dynamics::Jump& j : steps) {
+    const double fx = j.touchdown.foothold.x;
+    // The candidate record for this foothold (for its margin): nearest by x.
+    const auto [lo, hi] = world.candidatesIn(fx - 0.5 * world.resolution(), fx + 0.5 * world.resolution());
+    terrain::Candidate c{fx, j.touchdown.foothold.y, 0.0};
+    if (lo < hi) c = world.candidates()[lo];
+    StepResult r;
+    r.jump = j;
+    total += stepCost(cost, r, c, prev);
+    prev = fx;
+  }
+  return total;
+}
+
+Plan plan(const PlanRequest& request, StopToken stop) {
+  const Clock::time_point t0 = Clock::now();
+  const PlannerOptions& o = request.options;
+  const World world(request.terrain, request.slip, o.resolution);
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
+                                 std::chrono::duration<double>(o.time_limit));
+  SearchProblem p{&world, request.start, request.goal_x,
+                  std::numeric_limits<double>::infinity(), &o, stop, deadline};
+
+  if (!o.horizon) {
+    Plan out = runOnce(p);
+    out.stats.algorithm = std::string(toString(o.algorithm));
+    out.stats.time_ms = msSince(t0);
+    out.stats.replans = 1;
+    return out;
+  }
+
+  // Receding horizon: see D metres ahead of the apex, plan to the edge of what is seen (or
+  // the goal), commit the first steps, repeat from where they end.
+  Plan out;
+  out.stats.algorithm = std::string(toString(o.algorithm));
+  dynamics::ApexState apex = request.start;
+  while (true) {
+    p.start = apex;
+    p.x_limit = apex.x + *o.horizon;
+    p.goal_x = std::min(request.goal_x, p.x_limit);
+    Plan round = runOnce(p);
+    ++out.stats.replans;
+    out.stats.expanded += round.stats.expanded;
+    out.stats.evaluated += round.stats.evaluated;
+    out.stats.bound_hit = out.stats.bound_hit || round.stats.bound_hit;
+    out.stats.cancelled = out.stats.cancelled || round.stats.cancelled;
+    out.stats.time_limit_hit = out.stats.time_limit_hit || round.stats.time_limit_hit;
+    const int n = std::min<int>(std::max(o.commit_steps, 1), static_cast<int>(round.steps.size()));
+    for (int i = 0; i < n; ++i) out.steps.push_back(round.steps[i]);
+    if (reachesGoal(out.steps, request.goal_x)) break;
+    if (n == 0 || out.stats.cancelled || out.stats.time_limit_hit) {
+      out.message = round.message;
+      break;
+    }
+    apex = out.steps.back().next_apex;
+  }
+  out.cost = planCost(world, out.steps, o.cost);
+  if (reachesGoal(out.steps, request.goal_x)) {
+    out.status = PlanStatus::reached;
+    out.message = fmt("reached the goal x = %.2f m in %.0f steps with a %.1f m horizon",
+                      request.goal_x, static_cast<double>(out.steps.size()), *o.horizon);
+  } else {
+    out.status = out.steps.empty() ? PlanStatus::infeasible : PlanStatus::partial;
+    if (out.message.empty())
+      out.message = describeBlock(world, out.steps.empty() ? request.start : out.steps.back().next_apex,
+                                  o, std::numeric_limits<double>::infinity());
+  }
+  out.stats.time_ms = msSince(t0);
+  return out;
+}
+
+}  // namespace slipstep::planner

@@ -1,0 +1,174 @@
+#include <slipstep/planner/world.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace slipstep::planner {
+namespace {
+
+using dynamics::ApexState;
+using dynamics::Jump;
+using terrain::Point;
+
+constexpr double kPi = std::numbers::pi;
+// Samples of the stance leg between touch-down and take-off (both included as well).
+constexpr int kStanceLegSamples = 6;
+// The swing foot reaches the ground exactly at the foothold; its path is checked up to
+// this short distance before it.
+constexpr double kFootApproach = 1e-6;
+
+}  // namespace
+
+std::string_view toString(StepFailure f) {
+  switch (f) {
+    case StepFailure::none: return "none";
+    case StepFailure::unreachable: return "unreachable";
+    case StepFailure::dynamics: return "dynamics";
+    case StepFailure::foothold: return "foothold";
+    case StepFailure::descent: return "descent";
+    case StepFailure::stance: return "stance";
+    case StepFailure::ascent: return "ascent";
+    case StepFailure::apex_clearance: return "apex_clearance";
+  }
+  return "unknown";
+}
+
+World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution)
+    : terrain_(std::make_unique<terrain::Terrain>(std::move(terrain))),
+      slip_(slip),
+      seg_(terrain::segment(*terrain_)),
+      candidates_(terrain::candidates(*terrain_, seg_, resolution)),
+      clearance_(std::make_unique<terrain::Clearance>(*terrain_)),
+      resolution_(resolution) {}
+
+std::pair<std::size_t, std::size_t> World::candidatesIn(double x0, double x1) const {
+  auto lo = std::lower_bound(candidates_.begin(), candidates_.end(), x0,
+                             [](const terrain::Candidate& c, double x) { return c.x < x; });
+  auto hi = std::upper_bound(lo, candidates_.end(), x1,
+                             [](double x, const terrain::Candidate& c) { return x < c.x; });
+  return {static_cast<std::size_t>(lo - candidates_.begin()),
+          static_cast<std::size_t>(hi - candidates_.begin())};
+}
+
+std::pair<double, double> World::reach(const ApexState& apex) const {
+  // Longest: the lowest ground, the flattest leg; shortest: straight down (distance >= 0).
+  const double drop = std::max(0.0, apex.y - terrain_->yMin());
+  return {apex.x, apex.x + apex.vx * std::sqrt(2.0 * drop / slip_.g()) + slip_.l0()};
+}
+
+bool World::apexClear(const ApexState& apex) const {
+  return apex.y - clearance_->groundHeight(apex.x) > slip_.l0();
+}
+
+StepFailure World::check(const Jump& j) const {
+  if (!j.ok()) return StepFailure::dynamics;
+  const Point foot{j.touchdown.foothold.x, j.touchdown.foothold.y};
+  // Cheapest first: the rules that need no geometry queries.
+  if (!terrain::isAllowed(seg_, foot.x) ||
+      std::fabs(foot.y - terrain_->groundHeight(foot.x)) > 1e-9)
+    return StepFailure::foothold;
+  if (!apexClear(j.next_apex)) return StepFailure::apex_clearance;
+  const double g = slip_.g();
+  // Descent: the body, and the swing foot held at alpha_td (body + l0 (cos a, -sin a)).
+  const double vx = j.apex.vx;
+  if (!clearance_->flightClearance({j.apex.x, j.apex.y}, vx, 0.0, j.touchdown.state.x, g).clear)
+    return StepFailure::descent;
+  const double l0 = slip_.l0();
+  const Point foot_start{j.apex.x + l0 * j.touchdown.cos_alpha, j.apex.y - l0 * j.touchdown.sin_alpha};
+  if (foot.x - kFootApproach > foot_start.x &&
+      !clearance_->flightClearance(foot_start, vx, 0.0, foot.x - kFootApproach, g).clear)
+    return StepFailure::descent;
+  // Stance: the leg from the foot to the body at touch-down, take-off and between.
+  const dynamics::ActiveStance& st = *j.stance;
+  for (int i = 0; i <= kStanceLegSamples + 1; ++i) {
+    const double a = j.alpha_td + (j.alpha_to - j.alpha_td) * i / (kStanceLegSamples + 1);
+    const double l = (i == 0) ? l0 : (i == kStanceLegSamples + 1 ? j.l_to : st.legLength(a));
+    const Point body{foot.x - l * std::cos(a), foot.y + l * std::sin(a)};
+    if (!clearance_->legClear(foot, body)) return StepFailure::stance;
+  }
+  // Ascent to the next apex.
+  if (!clearance_->flightClearance({j.takeoff.x, j.takeoff.y}, j.takeoff.vx, j.takeoff.vy,
+                                   j.next_apex.x, g).clear)
+    return StepFailure::ascent;
+  return StepFailure::none;
+}
+
+StepResult World::evaluate(const ApexState& apex, std::size_t c, const TakeOff& takeoff) const {
+  StepResult r;
+  const terrain::Candidate& cand = candidates_[c];
+  const auto alpha = dynamics::alphaTdForFoothold(slip_, apex, cand.y, cand.x);
+  if (!alpha) {
+    r.failure = StepFailure::unreachable;
+    return r;
+  }
+  switch (takeoff.kind) {
+    case TakeOff::Kind::symmetric: r.jump = dynamics::symmetricJump(slip_, apex, *alpha, cand.y); break;
+    case TakeOff::Kind::leg_length:
+      r.jump = dynamics::jumpWithLegLengthTo(slip_, apex, *alpha, cand.y, takeoff.value);
+      break;
+    case TakeOff::Kind::angle:
+      r.jump = dynamics::jumpWithAlphaTo(slip_, apex, *alpha, cand.y, takeoff.value);
+      break;
+  }
+  r.failure = check(r.jump);
+  return r;
+}
+
+double stepCost(Cost cost, const StepResult& step, const terrain::Candidate& c,
+                double previous_foothold_x) {
+  switch (cost) {
+    case Cost::steps: return 1.0;
+    case Cost::distance: return std::max(c.x - previous_foothold_x, 1e-3);
+    case Cost::effort: return step.jump.actuator.max - step.jump.actuator.min + 1e-3;
+    case Cost::margin: return 1.0 + 0.1 / std::max(c.margin, 1e-3);
+  }
+  return 1.0;
+}
+
+std::string_view toString(Algorithm a) {
+  switch (a) {
+    case Algorithm::graph: return "graph";
+    case Algorithm::algorithm1: return "algorithm1";
+    case Algorithm::ompl_rrt: return "ompl:rrt";
+    case Algorithm::ompl_kpiece: return "ompl:kpiece";
+    case Algorithm::ompl_sst: return "ompl:sst";
+  }
+  return "unknown";
+}
+std::string_view toString(Gait g) { return g == Gait::symmetric ? "symmetric" : "variable"; }
+std::string_view toString(Cost c) {
+  switch (c) {
+    case Cost::steps: return "steps";
+    case Cost::distance: return "distance";
+    case Cost::effort: return "effort";
+    case Cost::margin: return "margin";
+  }
+  return "unknown";
+}
+std::string_view toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::reached: return "reached";
+    case PlanStatus::partial: return "partial";
+    case PlanStatus::infeasible: return "infeasible";
+  }
+  return "unknown";
+}
+std::optional<Algorithm> algorithmFromString(std::string_view s) {
+  for (Algorithm a : {Algorithm::graph, Algorithm::algorithm1, Algorithm::ompl_rrt,
+                      Algorithm::ompl_kpiece, Algorithm::ompl_sst})
+    if (toString(a) == s) return a;
+  return std::nullopt;
+}
+std::optional<Gait> gaitFromString(std::string_view s) {
+  if (s == "symmetric") return Gait::symmetric;
+  if (s == "variable") return Gait::variable;
+  return std::nullopt;
+}
+std::optional<Cost> costFromString(std::string_view s) {
+  for (Cost c : {Cost::steps, Cost::distance, Cost::effort, Cost::margin})
+    if (toString(c) == s) return c;
+  return std::nullopt;
+}
+
+}  // namespace slipstep::planner
