@@ -207,13 +207,23 @@ Segmentation segment(const Terrain& t) {
 
 std::vector<Candidate> candidates(const Terrain& t, const Segmentation& seg, double resolution) {
   std::vector<Candidate> out;
+  // Candidates ascend, so the profile segment under each is found by walking forward.
+  const auto& P = t.profile();
+  std::size_t i = 0;
+  auto ground = [&](double x) {
+    while (i + 1 < P.size() && P[i + 1].x < x) ++i;
+    if (i + 1 < P.size() && P[i + 1].x == x) return t.groundHeight(x);  // vertex or step
+    const Point& a = P[i];
+    const Point& b = P[i + 1];
+    return a.x == b.x ? std::max(a.y, b.y) : a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x);
+  };
   for (const Interval& iv : seg.allowed) {
     const double k0 = std::floor(iv.from / resolution) + 1.0;
     for (double k = k0;; k += 1.0) {
       const double x = k * resolution;
       if (!(x < iv.to)) break;
       if (x <= iv.from) continue;
-      out.push_back({x, t.groundHeight(x), std::min(x - iv.from, iv.to - x)});
+      out.push_back({x, ground(x), std::min(x - iv.from, iv.to - x)});
     }
   }
   return out;

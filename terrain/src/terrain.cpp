@@ -32,8 +32,9 @@ void validateProfile(std::vector<Point>& profile) {
     throw TerrainError("profile", "has " + std::to_string(profile.size()) +
                                       " points; at most 1000000 are accepted");
   for (std::size_t i = 0; i < profile.size(); ++i) {
-    requireFinite(profile[i].x, at(at("profile", i), 0));
-    requireFinite(profile[i].y, at(at("profile", i), 1));
+    // Paths are built only on failure: this loop runs over up to a million points.
+    if (!std::isfinite(profile[i].x)) requireFinite(profile[i].x, at(at("profile", i), 0));
+    if (!std::isfinite(profile[i].y)) requireFinite(profile[i].y, at(at("profile", i), 1));
     if (i > 0 && profile[i].x < profile[i - 1].x)
       throw TerrainError(at(at("profile", i), 0),
                          "x must not decrease (x = " + num(profile[i].x) + " after " +
