@@ -9,3 +9,9 @@ slipstep_set_warnings(slipstep_bench)
 add_executable(slipstep_bench_terrain bench_terrain.cpp)
 target_link_libraries(slipstep_bench_terrain PRIVATE slipstep::terrain benchmark::benchmark)
 slipstep_set_warnings(slipstep_bench_terrain)
+
+# slipstep_bench_planner: each planner on Piovan Fig 6 and graph on 1 km (see the file).
+add_executable(slipstep_bench_planner bench_planner.cpp)
+target_link_libraries(slipstep_bench_planner PRIVATE slipstep::planner)
+target_compile_definitions(slipstep_bench_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_set_warnings(slipstep_bench_planner)

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# The README's first command: set up, build, and run the main job on the bundled default.
-# For now the main job is one apex-to-apex jump (Piovan and Byl, Fig 3); the planner
-# (issue 4) will replace it with planning the bundled terrain.
+# The README's first command: set up, build, and run the main job on the bundled default:
+# plan the paper's Fig 6 scenario (50 m rough terrain, perception range 10 m) and write the
+# plan as JSON and SVG to ./out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
 bash scripts/build.sh
-./build/server/slipstep jump data/requests/jump_fig3.json
+mkdir -p out
+./build/server/slipstep plan data/requests/piovan_fig6.json -o out/piovan_fig6.plan.json \
+  --svg out/piovan_fig6.plan.svg
+echo "wrote out/piovan_fig6.plan.json and out/piovan_fig6.plan.svg"

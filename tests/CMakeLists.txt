@@ -56,6 +56,10 @@ add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_jump_
 add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_terrain_test.sh
                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
+add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_plan_test.sh
+                               $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli.plan PROPERTIES TIMEOUT 300)
+
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the
 # installed static libraries would need the consumer to link the sanitizer runtimes too.

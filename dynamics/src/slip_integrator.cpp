@@ -25,7 +25,11 @@ struct EventHit {
 // (hit = false). Gives up after `t_max`.
 template <class System, class Event, class Abort>
 EventHit integrateToEvent(System sys, const State& x0, double t0, double t_max, Event event,
-                          Abort abort, const IntegratorOptions& opt) {
+                          Abort abort, const IntegratorOptions& opt, JumpPhase phase) {
+  auto observe = [&](double t, const State& x) {
+    if (opt.observer) opt.observer(phase, t, FlightState{x[0], x[1], x[2], x[3]});
+  };
+  observe(t0, x0);
   auto stepper = odeint::make_dense_output(opt.abs_tol, opt.rel_tol,
                                            odeint::runge_kutta_dopri5<State>());
   stepper.initialize(x0, t0, opt.initial_dt);
@@ -48,8 +52,10 @@ EventHit integrateToEvent(System sys, const State& x0, double t0, double t_max, 
       out.hit = true;
       out.t = 0.5 * (r.first + r.second);
       stepper.calc_state(out.t, out.x);
+      observe(out.t, out.x);
       return out;
     }
+    observe(stepper.current_time(), xc);
     if (abort(xc)) return out;
     g_prev = g_cur;
   }
@@ -78,7 +84,7 @@ NumericalJump integrateJump(const SlipParams& p, const ApexState& apex, double a
   const State apex_state{apex.x, apex.y, apex.vx, 0.0};
   const EventHit d = integrateToEvent(
       ballistic, apex_state, 0.0, 1e3, [y_td](const State& x) { return y_td - x[1]; }, never,
-      opt);
+      opt, JumpPhase::descent);
   out.steps += d.steps;
   out.t_descent = d.t;
   out.touchdown = {d.x[0], d.x[1], d.x[2], d.x[3]};
@@ -114,7 +120,7 @@ NumericalJump integrateJump(const SlipParams& p, const ApexState& apex, double a
     return fell;
   };
   const EventHit s = integrateToEvent(stance, d.x, 0.0, opt.max_stance_time, end_event,
-                                      fallen, opt);
+                                      fallen, opt, JumpPhase::stance);
   out.steps += s.steps;
   if (!s.hit) {
     out.status = fell ? IntegrationStatus::fell : IntegrationStatus::no_takeoff;
@@ -134,7 +140,8 @@ NumericalJump integrateJump(const SlipParams& p, const ApexState& apex, double a
 
   // Ascent: until the vertical speed reaches zero.
   const EventHit a = integrateToEvent(
-      ballistic, s.x, 0.0, 1e3, [](const State& x) { return -x[3]; }, never, opt);
+      ballistic, s.x, 0.0, 1e3, [](const State& x) { return -x[3]; }, never, opt,
+      JumpPhase::ascent);
   out.steps += a.steps;
   out.t_ascent = a.t;
   out.next_apex = {a.x[0], a.x[1], a.x[2]};

@@ -32,7 +32,7 @@ Plan runOnce(const SearchProblem& p) {
 }
 
 bool reachesGoal(const std::vector<dynamics::Jump>& steps, double goal_x) {
-  return !steps.empty() && steps.back().touchdown.foothold.x >= goal_x;
+  return !steps.empty() && planner::reachesGoal(steps.back().touchdown.foothold.x, goal_x);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cmd_jump.hpp"
+#include "cmd_plan.hpp"
 #include "cmd_terrain.hpp"
 #include "commands.hpp"
 #include "json_codec.hpp"
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeJumpCommand(app));
   commands.push_back(makeTerrainCommand(app));
   commands.push_back(makeSegmentCommand(app));
+  commands.push_back(makePlanCommand(app));
 
   try {
     app.parse(argc, argv);

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/segmentation.hpp>
 
 int main() {
@@ -23,7 +24,16 @@ int main() {
     std::printf("consumer: unexpected segmentation (%zu allowed)\n", seg.allowed.size());
     return 1;
   }
-  std::printf("consumer: next apex x = %.6f m, %zu allowed stretches\n", j.next_apex.x,
-              seg.allowed.size());
+  planner::PlanRequest req;
+  req.terrain.profile = {{0, 0}, {12, 0}};
+  req.start = {0.5, 1.4, 3.0};
+  req.goal_x = 10.0;
+  const planner::Plan p = planner::plan(req);
+  if (p.status != planner::PlanStatus::reached) {
+    std::printf("consumer: plan not reached: %s\n", p.message.c_str());
+    return 1;
+  }
+  std::printf("consumer: next apex x = %.6f m, %zu allowed stretches, plan of %zu steps\n",
+              j.next_apex.x, seg.allowed.size(), p.steps.size());
   return 0;
 }

@@ -35,12 +35,20 @@ struct StanceEnd {
   double value = 0.0;
 };
 
+/// Phase of a jump, for observers.
+enum class JumpPhase { descent, stance, ascent };
+
+/// Called at every accepted integrator step (and at each event) with the phase, the time
+/// since the phase began [s] and the body state. For validators that sample a trajectory.
+using JumpObserver = std::function<void(JumpPhase, double, const FlightState&)>;
+
 struct IntegratorOptions {
   double abs_tol = 1e-12;
   double rel_tol = 1e-12;
   double event_time_tol = 1e-13;  ///< width of the final event bracket [s]
   double max_stance_time = 10.0;  ///< give up after this long in stance [s]
   double initial_dt = 1e-4;       ///< first step [s]
+  JumpObserver observer;          ///< optional
 };
 
 enum class IntegrationStatus {

@@ -4,6 +4,7 @@
 /// exposed for tests and benchmarks and share one contract (`SearchProblem` in, `Plan` out).
 
 #include <chrono>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -44,6 +45,12 @@ struct SearchProblem {
 /// Plan sequence cost under o.cost (sum of stepCost over the steps).
 [[nodiscard]] double planCost(const World& world, const std::vector<dynamics::Jump>& steps,
                               Cost cost);
+
+/// Algorithm 1 with every complete path reported, in enumeration order, with its edge
+/// weights d_i (the paper's apex-to-foothold distances) and its cost (tests, analysis).
+using Algorithm1Visitor = std::function<void(const std::vector<dynamics::Jump>& steps,
+                                             const std::vector<double>& weights, double cost)>;
+[[nodiscard]] Plan enumerateAlgorithm1(const SearchProblem& p, const Algorithm1Visitor& on_complete);
 
 // The algorithms (one source file each).
 [[nodiscard]] Plan searchGraph(const SearchProblem& p);       ///< graph_search.cpp

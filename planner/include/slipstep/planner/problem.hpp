@@ -48,6 +48,13 @@ struct PlanRequest {
   PlannerOptions options;
 };
 
+/// The goal is reached when a foothold lies at or beyond goal_x; footholds are solved for
+/// candidate positions to rounding, hence the tolerance.
+inline constexpr double kGoalTolerance = 1e-9;
+[[nodiscard]] inline bool reachesGoal(double foothold_x, double goal_x) {
+  return foothold_x >= goal_x - kGoalTolerance;
+}
+
 enum class PlanStatus { reached, partial, infeasible };
 [[nodiscard]] std::string_view toString(PlanStatus s);
 

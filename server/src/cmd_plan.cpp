@@ -1,0 +1,113 @@
+#include "cmd_plan.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <slipstep/planner/plan_svg.hpp>
+#include <slipstep/planner/planner.hpp>
+
+#include "plan_codec.hpp"
+
+namespace slipstep::server {
+namespace {
+
+class PlanCommand final : public Command {
+ public:
+  explicit PlanCommand(CLI::App& parent) {
+    app_ = parent.add_subcommand(
+        "plan", "Plan a sequence of jumps over a terrain and write the plan (slipstep.plan/1). "
+                "Flags override the request's fields.");
+    app_->add_option("request", request_file_, "plan request JSON")->check(CLI::ExistingFile);
+    app_->add_option("-o,--output", output_, "write the plan here (default: stdout)");
+    app_->add_option("--svg", svg_, "draw the plan on the terrain (SVG)");
+    app_->add_option("--terrain", terrain_file_, "terrain document (replaces the request's terrain)");
+    app_->add_option("--x", x_, "start apex x [m]");
+    app_->add_option("--y", y_, "start apex height [m]");
+    app_->add_option("--vx", vx_, "start apex forward speed [m/s]");
+    app_->add_option("--goal", goal_, "goal x [m]: reached when a foothold lies at or beyond it");
+    app_->add_option("--algorithm", algorithm_, "graph | algorithm1 | ompl:rrt | ompl:kpiece | ompl:sst");
+    app_->add_option("--gait", gait_, "symmetric | variable");
+    app_->add_option("--cost", cost_, "steps | distance | effort | margin");
+    app_->add_option("--horizon", horizon_, "perception range D [m] (receding horizon)");
+    app_->add_option("--time-limit", time_limit_, "wall-clock limit [s]");
+    app_->add_option("--seed", seed_, "random seed (OMPL planners)");
+    app_->add_option("--resolution", resolution_, "candidate foothold spacing [m]");
+    app_->add_flag("--compact", compact_, "print JSON on one line");
+  }
+
+  [[nodiscard]] CLI::App* app() const override { return app_; }
+
+  int run() override {
+    Json j = Json::object();
+    std::string base_dir;
+    if (!request_file_.empty()) {
+      std::ifstream in(request_file_);
+      if (!in) throw InputError(request_file_, "cannot open the file");
+      j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
+      if (j.is_discarded()) throw InputError(request_file_, "is not valid JSON");
+      if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+      base_dir = std::filesystem::path(request_file_).parent_path().string();
+    }
+    if (terrain_file_) {
+      j.erase("terrain");
+      j["terrain_file"] = std::filesystem::absolute(*terrain_file_).string();
+    }
+    if (x_ || y_ || vx_) {
+      if (!j.contains("start") || !j["start"].is_object()) j["start"] = Json::object();
+      if (!j["start"].contains("apex") || !j["start"]["apex"].is_object())
+        j["start"]["apex"] = {{"x", 0.0}};
+      if (x_) j["start"]["apex"]["x"] = *x_;
+      if (y_) j["start"]["apex"]["y"] = *y_;
+      if (vx_) j["start"]["apex"]["vx"] = *vx_;
+    }
+    if (goal_) j["goal"] = {{"x", *goal_}};
+    auto planner = [&]() -> Json& {
+      if (!j.contains("planner") || !j["planner"].is_object()) j["planner"] = Json::object();
+      return j["planner"];
+    };
+    if (algorithm_) planner()["algorithm"] = *algorithm_;
+    if (gait_) planner()["gait"] = *gait_;
+    if (cost_) planner()["cost"] = *cost_;
+    if (horizon_) planner()["horizon"] = *horizon_;
+    if (time_limit_) planner()["time_limit"] = *time_limit_;
+    if (seed_) planner()["seed"] = *seed_;
+    if (resolution_) planner()["resolution"] = *resolution_;
+
+    const planner::PlanRequest req = readPlanRequest(j, base_dir);
+    const planner::Plan plan = planner::plan(req);
+    const std::string text = planToJson(plan, req).dump(compact_ ? -1 : 2) + "\n";
+    if (output_.empty()) {
+      std::cout << text;
+    } else {
+      std::ofstream out(output_);
+      if (!out || !(out << text)) throw std::runtime_error(output_ + ": cannot write the file");
+    }
+    if (!svg_.empty()) {
+      const planner::World world(req.terrain, req.slip, req.options.resolution);
+      planner::plotPlan(world, plan).write(svg_);
+    }
+    std::cerr << "slipstep plan: " << toString(plan.status) << ", " << plan.steps.size()
+              << " steps, cost " << plan.cost << ", " << plan.stats.time_ms << " ms: "
+              << plan.message << "\n";
+    return plan.status == planner::PlanStatus::reached ? kExitOk : kExitInfeasible;
+  }
+
+ private:
+  CLI::App* app_ = nullptr;
+  std::string request_file_, output_, svg_;
+  std::optional<std::string> terrain_file_, algorithm_, gait_, cost_;
+  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_;
+  std::optional<std::uint64_t> seed_;
+  bool compact_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> makePlanCommand(CLI::App& parent) {
+  return std::make_unique<PlanCommand>(parent);
+}
+
+}  // namespace slipstep::server

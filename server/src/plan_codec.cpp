@@ -1,0 +1,160 @@
+#include "plan_codec.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+
+#include <slipstep/terrain/terrain_json.hpp>
+
+namespace slipstep::server {
+namespace {
+
+using planner::PlannerOptions;
+
+const Json& object(const Json& j, const char* key, const std::string& path) {
+  if (!j.contains(key)) throw InputError(path, "is required");
+  const Json& v = j.at(key);
+  if (!v.is_object()) throw InputError(path, "must be a JSON object");
+  return v;
+}
+
+std::string string(const Json& j, const char* key, const std::string& path) {
+  const Json& v = j.at(key);
+  if (!v.is_string()) throw InputError(path, "must be a string");
+  return v.get<std::string>();
+}
+
+std::int64_t integer(const Json& j, const char* key, const std::string& path, std::int64_t lo,
+                     std::int64_t hi) {
+  const Json& v = j.at(key);
+  if (!v.is_number_integer() && !v.is_number_unsigned())
+    throw InputError(path, "must be an integer");
+  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+    throw InputError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  const std::int64_t n = v.get<std::int64_t>();
+  if (n < lo || n > hi)
+    throw InputError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return n;
+}
+
+PlannerOptions readPlanner(const Json& j) {
+  PlannerOptions o;
+  if (!j.contains("planner")) return o;
+  const Json& p = object(j, "planner", "planner");
+  if (p.contains("algorithm")) {
+    const std::string s = string(p, "algorithm", "planner.algorithm");
+    const auto a = planner::algorithmFromString(s);
+    if (!a)
+      throw InputError("planner.algorithm", "unknown '" + s +
+                                                "'; expected graph, algorithm1, ompl:rrt, ompl:kpiece or ompl:sst");
+    o.algorithm = *a;
+  }
+  if (p.contains("gait")) {
+    const std::string s = string(p, "gait", "planner.gait");
+    const auto g = planner::gaitFromString(s);
+    if (!g) throw InputError("planner.gait", "unknown '" + s + "'; expected symmetric or variable");
+    o.gait = *g;
+  }
+  if (p.contains("cost")) {
+    const std::string s = string(p, "cost", "planner.cost");
+    const auto c = planner::costFromString(s);
+    if (!c) throw InputError("planner.cost", "unknown '" + s + "'; expected steps, distance, effort or margin");
+    o.cost = *c;
+  }
+  if (p.contains("resolution")) {
+    o.resolution = readNumber(p, "resolution", "planner", nullptr);
+    if (!(o.resolution >= 0.01 && o.resolution <= 10.0))
+      throw InputError("planner.resolution", "must be in [0.01, 10] m (finer grids make the search explode)");
+  }
+  if (p.contains("horizon") && !p["horizon"].is_null()) {
+    o.horizon = readNumber(p, "horizon", "planner", nullptr);
+    if (!(*o.horizon >= 0.5)) throw InputError("planner.horizon", "must be >= 0.5 m (the perception range D)");
+  }
+  if (p.contains("time_limit")) {
+    o.time_limit = readNumber(p, "time_limit", "planner", nullptr);
+    if (!(o.time_limit > 0.0 && o.time_limit <= 3600.0))
+      throw InputError("planner.time_limit", "must be in (0, 3600] s");
+  }
+  if (p.contains("seed"))
+    o.seed = static_cast<std::uint64_t>(integer(p, "seed", "planner.seed", 0, std::numeric_limits<std::int64_t>::max()));
+  if (p.contains("commit_steps"))
+    o.commit_steps = static_cast<int>(integer(p, "commit_steps", "planner.commit_steps", 1, 1000));
+  if (p.contains("max_expansions"))
+    o.max_expansions = static_cast<std::size_t>(integer(p, "max_expansions", "planner.max_expansions", 1, 1'000'000'000));
+  if (p.contains("l_to_factors")) {
+    const Json& f = p["l_to_factors"];
+    if (!f.is_array() || f.empty() || f.size() > 21)
+      throw InputError("planner.l_to_factors", "must be an array of 1 to 21 numbers");
+    o.l_to_factors.clear();
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::string path = "planner.l_to_factors[" + std::to_string(i) + "]";
+      if (!f[i].is_number()) throw InputError(path, "must be a number");
+      const double v = f[i].get<double>();
+      if (!(v >= 0.5 && v <= 2.0)) throw InputError(path, "must be in [0.5, 2] (times l0)");
+      o.l_to_factors.push_back(v);
+    }
+  }
+  return o;
+}
+
+}  // namespace
+
+planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir) {
+  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  planner::PlanRequest r;
+  const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file");
+  if (has_terrain == has_file)
+    throw InputError("terrain", has_terrain ? "give terrain or terrain_file, not both"
+                                            : "is required (or terrain_file)");
+  if (has_terrain) {
+    r.terrain = terrain::terrainFromJson(j["terrain"], "terrain").spec();
+  } else {
+    std::filesystem::path f = string(j, "terrain_file", "terrain_file");
+    if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
+    r.terrain = terrain::loadTerrainFile(f.string()).spec();
+  }
+  if (j.contains("model"))
+    throw InputError("model", "robot models are not available in this version; give `slip`");
+  if (j.contains("slip")) r.slip = readSlip(j["slip"], "slip").spec();
+  const Json& start = object(j, "start", "start");
+  r.start = readApex(object(start, "apex", "start.apex"), "start.apex");
+  const Json& goal = object(j, "goal", "goal");
+  r.goal_x = readNumber(goal, "x", "goal", nullptr);
+  if (!(r.goal_x > r.start.x)) throw InputError("goal.x", "must be ahead of start.apex.x");
+  r.options = readPlanner(j);
+  return r;
+}
+
+Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) {
+  Json steps = Json::array();
+  for (const dynamics::Jump& j : plan.steps) steps.push_back(stepToJson(j));
+  const PlannerOptions& o = request.options;
+  Json planner_json = {{"algorithm", std::string(toString(o.algorithm))},
+                       {"gait", std::string(toString(o.gait))},
+                       {"cost", std::string(toString(o.cost))},
+                       {"resolution", o.resolution},
+                       {"time_limit", o.time_limit},
+                       {"seed", o.seed}};
+  if (o.horizon) planner_json["horizon"] = *o.horizon;
+  const auto& st = plan.stats;
+  return {{"format", kPlanFormat},
+          {"status", std::string(toString(plan.status))},
+          {"message", plan.message},
+          {"slip", toJson(dynamics::SlipParams(request.slip))},
+          {"start", {{"apex", toJson(request.start)}}},
+          {"goal", {{"x", request.goal_x}}},
+          {"planner", planner_json},
+          {"steps", std::move(steps)},
+          {"cost", plan.cost},
+          {"stats", {{"algorithm", st.algorithm},
+                     {"expanded", st.expanded},
+                     {"evaluated", st.evaluated},
+                     {"time_ms", st.time_ms},
+                     {"replans", st.replans},
+                     {"bound_hit", st.bound_hit},
+                     {"time_limit_hit", st.time_limit_hit},
+                     {"cancelled", st.cancelled}}}};
+}
+
+}  // namespace slipstep::server

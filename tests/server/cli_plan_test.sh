@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# `slipstep plan` as a user meets it: the bundled Fig 6 request, flags, errors.
+# usage: cli_plan_test.sh SLIPSTEP DATA_DIR
+set -u
+bin=$1; data=$2
+fails=0; passes=0
+work=$(mktemp -d); out=$work/out; err=$work/err
+trap 'rm -rf "$work"' EXIT
+
+expect() {  # expect CODE DESCRIPTION -- ARGS...
+  local code=$1 what=$2; shift 3
+  "$bin" "$@" >"$out" 2>"$err"; local rc=$?
+  if [ "$rc" -ne "$code" ]; then
+    echo "FAIL: $what: exit $rc, expected $code"; sed 's/^/  stderr: /' "$err" | head -5
+    fails=$((fails + 1)); return 1
+  fi
+  passes=$((passes + 1))
+}
+contains() {  # contains FILE PATTERN DESCRIPTION
+  if grep -q -- "$2" "$1"; then passes=$((passes + 1)); else echo "FAIL: $3 (no '$2')"; fails=$((fails + 1)); fi
+}
+
+expect 0 "fig6 request" -- plan "$data/requests/piovan_fig6.json" -o "$work/plan.json" --svg "$work/plan.svg"
+contains "$work/plan.json" '"format": "slipstep.plan/1"' "plan format"
+contains "$work/plan.json" '"status": "reached"' "reached"
+contains "$work/plan.json" '"next_apex"' "steps listed"
+contains "$work/plan.svg" '<svg' "svg written"
+contains "$err" "reached" "summary on stderr"
+for a in graph algorithm1 ompl:rrt ompl:kpiece ompl:sst; do
+  expect 0 "algorithm $a" -- plan "$data/requests/piovan_fig6.json" --algorithm "$a" --time-limit 2 --compact
+  contains "$out" "\"algorithm\":\"$a\"" "$a named in stats"
+done
+expect 0 "flags only" -- plan --terrain "$data/terrains/water.json" --x 0.8 --y 1.4 --vx 3 --goal 19 --compact
+expect 1 "unreachable goal is not an error" -- plan --terrain "$data/terrains/water.json" --x 0.8 --y 0.9 --vx 3 --goal 19 --compact
+contains "$out" '"status":"infeasible"\|"status":"partial"' "status says why"
+expect 2 "bad algorithm" -- plan "$data/requests/piovan_fig6.json" --algorithm astar
+contains "$err" "planner.algorithm: unknown 'astar'" "names the field"
+expect 2 "bad gait" -- plan "$data/requests/piovan_fig6.json" --gait hopping
+expect 2 "bad resolution" -- plan "$data/requests/piovan_fig6.json" --resolution 0.0001
+contains "$err" "planner.resolution" "names resolution"
+expect 2 "goal behind" -- plan "$data/requests/piovan_fig6.json" --goal 0
+contains "$err" "goal.x" "names goal"
+expect 2 "no terrain" -- plan --x 0 --y 1.4 --vx 3 --goal 10
+contains "$err" "terrain: is required" "names terrain"
+echo '{"terrain_file": "nope.json", "start": {"apex": {"x": 0, "y": 1.4, "vx": 3}}, "goal": {"x": 5}}' >"$work/req.json"
+expect 2 "missing terrain file" -- plan "$work/req.json";  contains "$err" "nope.json" "names the file"
+echo '{"terrain_file": "'"$data"'/terrains/water.json", "model": "robot.json", "start": {"apex": {"x": 0, "y": 1.4, "vx": 3}}, "goal": {"x": 5}}' >"$work/req2.json"
+expect 2 "model not yet" -- plan "$work/req2.json";  contains "$err" "model" "names model"
+
+echo "$passes passed, $fails failed"
+[ "$fails" -eq 0 ]
