@@ -55,9 +55,15 @@ Row run(const std::string& what, int runs, double target_ms,
     const auto t0 = std::chrono::steady_clock::now();
     const planner::Plan p = planner::plan(r);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    row.reached += p.status == planner::PlanStatus::reached;
-    row.cost = p.cost;
-    row.steps = p.steps.size();
+    if (p.status == planner::PlanStatus::reached) {
+      ++row.reached;
+      row.cost += p.cost;  // mean over reached runs, below
+      row.steps += p.steps.size();
+    }
+  }
+  if (row.reached > 0) {
+    row.cost /= row.reached;
+    row.steps /= static_cast<std::size_t>(row.reached);
   }
   std::sort(ms.begin(), ms.end());
   row.median_ms = ms[ms.size() / 2];
@@ -90,6 +96,7 @@ int main() {
   rows.push_back(run("1 km graph, global", 5, 200.0, [&](int) { return km_request(std::nullopt); }));
   rows.push_back(run("1 km graph, horizon D = 10 m", 3, 0.0, [&](int) { return km_request(10.0); }));
 
+  std::printf("Planning benchmark (cost and steps: mean over the runs that reached the goal)\n");
   std::printf("%-40s %10s %8s %6s %9s  %s\n", "configuration", "median ms", "cost", "steps", "reached", "target");
   for (const Row& r : rows) {
     std::printf("%-40s %10.2f %8.1f %6zu %4d/%-4d", r.what.c_str(), r.median_ms, r.cost, r.steps,
