@@ -17,6 +17,7 @@ option(SLIPSTEP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(SlipstepDependencies)   # find_package for every dependency, once, here
 include(SlipstepWarnings)       # slipstep_set_warnings(target)
+include(SlipstepModule)         # slipstep_add_module(name sources...)
 include(GNUInstallDirs)
 
 add_subdirectory(dynamics)

@@ -35,6 +35,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "summary_reporter.hpp"
+
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/dynamics/slip_integrator.hpp>
 
@@ -256,53 +258,7 @@ void timeNumerical(benchmark::State& state, const dyn::SlipParams& p,
   state.counters["steps"] = benchmark::Counter(steps, benchmark::Counter::kAvgIterations);
 }
 
-// Google Benchmark's console table, plus the time per jump of every run for the summary.
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  SummaryReporter() : ConsoleReporter(OO_Tabular) {}
-
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& run : runs) record(run);
-  }
-
-  /// Real time per jump [ns]: the median over repetitions if there were any, else the
-  /// mean of the runs; NaN if the benchmark did not run or failed.
-  [[nodiscard]] double nsPerJump(const std::string& benchmark_name) const {
-    const auto it = timings_.find(benchmark_name);
-    if (it == timings_.end() || it->second.failed) return kNaN;
-    const Timing& t = it->second;
-    if (!std::isnan(t.median_ns)) return t.median_ns;
-    return t.runs > 0 ? t.sum_ns / t.runs : kNaN;
-  }
-
- private:
-  struct Timing {
-    double sum_ns = 0.0;
-    int runs = 0;
-    double median_ns = kNaN;
-    bool failed = false;
-  };
-
-  void record(const Run& run) {
-    // function_name, not benchmark_name(): the latter carries /repeats:N and _median.
-    Timing& t = timings_[run.run_name.function_name];
-    if (run.error_occurred) {
-      t.failed = true;
-      return;
-    }
-    const double ns =
-        run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit) * 1e9;
-    if (run.run_type == Run::RT_Iteration) {
-      t.sum_ns += ns;
-      ++t.runs;
-    } else if (run.aggregate_name == "median") {
-      t.median_ns = ns;
-    }
-  }
-
-  std::map<std::string, Timing> timings_;
-};
+using slipstep::bench::SummaryReporter;
 
 const char* verdict(double value, double limit, bool at_most) {
   if (std::isnan(value)) return "n/a";
@@ -408,15 +364,15 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
 
-  const double symmetric = reporter.nsPerJump(name::kSymmetric);
-  const double checked = reporter.nsPerJump(name::kSymmetricChecked);
-  const double num = reporter.nsPerJump(name::kNumerical);
+  const double symmetric = reporter.ns(name::kSymmetric);
+  const double checked = reporter.ns(name::kSymmetricChecked);
+  const double num = reporter.ns(name::kNumerical);
   std::printf("\nSummary: real time per jump (ground h = 0; one cycle = %zu different feasible "
               "jumps, k/m = 100 1/s^2, l_k0 = l_act0 = 0.5 m)\n", kCaseCount);
   printTime("closed form, symmetric, no actuator check", symmetric, kClosedFormTargetNs);
-  printTime("closed form, given alpha_to, no check", reporter.nsPerJump(name::kAlphaTo),
+  printTime("closed form, given alpha_to, no check", reporter.ns(name::kAlphaTo),
             kClosedFormTargetNs);
-  printTime("closed form, given l_to, no check", reporter.nsPerJump(name::kLegLengthTo),
+  printTime("closed form, given l_to, no check", reporter.ns(name::kLegLengthTo),
             kClosedFormTargetNs);
   printTime("closed form, symmetric, exact actuator check", checked, kCheckedTargetNs);
   auto printNumerical = [&](const char* label, const Agreement& a, double target, double ns,
@@ -432,11 +388,11 @@ int main(int argc, char** argv) {
   };
   printNumerical("matching accuracy (headline)", agreement, kMatchingAgreement, num, true);
   printNumerical("looser accuracy (for comparison)", loose, kLooseAgreement,
-                 reporter.nsPerJump(name::kNumericalLoose), false);
+                 reporter.ns(name::kNumericalLoose), false);
 
-  const double f3 = reporter.nsPerJump(name::kFig3);
-  const double f3_checked = reporter.nsPerJump(name::kFig3Checked);
-  const double f3_num = reporter.nsPerJump(name::kFig3Numerical);
+  const double f3 = reporter.ns(name::kFig3);
+  const double f3_checked = reporter.ns(name::kFig3Checked);
+  const double f3_num = reporter.ns(name::kFig3Numerical);
   std::printf("\nPiovan Fig 3 (k/m = 500 1/s^2, l_k0 = l_act0 = 0.5 m, apex (0, 1.4, 2), "
               "alpha_td = 80 deg)\n");
   printTime("closed form, no actuator check", f3, kClosedFormTargetNs);

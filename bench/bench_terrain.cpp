@@ -39,6 +39,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "summary_reporter.hpp"
+
 #include <slipstep/terrain/clearance.hpp>
 #include <slipstep/terrain/generators.hpp>
 #include <slipstep/terrain/segmentation.hpp>
@@ -186,53 +188,7 @@ void cycleQueries(benchmark::State& state, std::size_t n, Query query) {
   state.SetItemsProcessed(state.iterations());
 }
 
-// Google Benchmark's console table, plus the time per iteration of every run for the summary.
-class SummaryReporter : public benchmark::ConsoleReporter {
- public:
-  SummaryReporter() : ConsoleReporter(OO_Tabular) {}
-
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& run : runs) record(run);
-  }
-
-  /// Real time per iteration [ns]: the median over repetitions if there were any, else the
-  /// mean of the runs; NaN if the benchmark did not run or failed.
-  [[nodiscard]] double ns(const std::string& benchmark_name) const {
-    const auto it = timings_.find(benchmark_name);
-    if (it == timings_.end() || it->second.failed) return kNaN;
-    const Timing& t = it->second;
-    if (!std::isnan(t.median_ns)) return t.median_ns;
-    return t.runs > 0 ? t.sum_ns / t.runs : kNaN;
-  }
-
- private:
-  struct Timing {
-    double sum_ns = 0.0;
-    int runs = 0;
-    double median_ns = kNaN;
-    bool failed = false;
-  };
-
-  void record(const Run& run) {
-    // function_name, not benchmark_name(): the latter carries /repeats:N and _median.
-    Timing& t = timings_[run.run_name.function_name];
-    if (run.error_occurred) {
-      t.failed = true;
-      return;
-    }
-    const double v =
-        run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit) * 1e9;
-    if (run.run_type == Run::RT_Iteration) {
-      t.sum_ns += v;
-      ++t.runs;
-    } else if (run.aggregate_name == "median") {
-      t.median_ns = v;
-    }
-  }
-
-  std::map<std::string, Timing> timings_;
-};
+using slipstep::bench::SummaryReporter;
 
 const char* verdict(double value, double limit) {
   if (std::isnan(value)) return "n/a";

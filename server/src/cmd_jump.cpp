@@ -47,14 +47,7 @@ class JumpCommand final : public Command {
   int run() override {
     // Flags are laid over the request document and the result goes through the same reader
     // as a file or a service request: one set of validation rules, one set of messages.
-    Json j = Json::object();
-    if (!request_file_.empty()) {
-      std::ifstream in(request_file_);
-      if (!in) throw InputError(request_file_, "cannot open the file");
-      j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
-      if (j.is_discarded()) throw InputError(request_file_, "is not valid JSON");
-      if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
-    }
+    Json j = request_file_.empty() ? Json::object() : readRequestFile(request_file_);
     auto put = [](Json& obj, const char* key, const std::optional<double>& v) {
       if (v) obj[key] = *v;
     };

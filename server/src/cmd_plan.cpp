@@ -41,16 +41,9 @@ class PlanCommand final : public Command {
   [[nodiscard]] CLI::App* app() const override { return app_; }
 
   int run() override {
-    Json j = Json::object();
-    std::string base_dir;
-    if (!request_file_.empty()) {
-      std::ifstream in(request_file_);
-      if (!in) throw InputError(request_file_, "cannot open the file");
-      j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
-      if (j.is_discarded()) throw InputError(request_file_, "is not valid JSON");
-      if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
-      base_dir = std::filesystem::path(request_file_).parent_path().string();
-    }
+    Json j = request_file_.empty() ? Json::object() : readRequestFile(request_file_);
+    const std::string base_dir =
+        request_file_.empty() ? "" : std::filesystem::path(request_file_).parent_path().string();
     if (terrain_file_) {
       j.erase("terrain");
       j["terrain_file"] = std::filesystem::absolute(*terrain_file_).string();

@@ -1,6 +1,7 @@
 #include "json_codec.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <numbers>
 
@@ -46,6 +47,15 @@ std::string_view branchName(dynamics::C4Branch b) {
 }
 
 }  // namespace
+
+Json readRequestFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file, "cannot open the file");
+  Json j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) throw InputError(file, "is not valid JSON");
+  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  return j;
+}
 
 double readNumber(const Json& obj, const std::string& key, const std::string& path,
                   const double* fallback) {

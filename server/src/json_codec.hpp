@@ -28,6 +28,10 @@ class InputError : public std::runtime_error {
   std::string path_, rule_;
 };
 
+/// Reads a request file: a JSON object, or InputError naming the file (cannot open, not
+/// JSON, not an object).
+Json readRequestFile(const std::string& file);
+
 /// A finite number at obj[key]; `fallback` when absent (nullptr: the field is required).
 double readNumber(const Json& obj, const std::string& key, const std::string& path,
                   const double* fallback);

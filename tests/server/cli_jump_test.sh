@@ -3,22 +3,7 @@
 # usage: cli_jump_test.sh SLIPSTEP DATA_DIR
 set -u
 bin=$1; data=$2
-fails=0; passes=0
-out=$(mktemp); err=$(mktemp)
-trap 'rm -f "$out" "$err"' EXIT
-
-expect() {  # expect CODE DESCRIPTION -- ARGS...; then optional grep checks via check_*
-  local code=$1 what=$2; shift 3
-  "$bin" "$@" >"$out" 2>"$err"; local rc=$?
-  if [ "$rc" -ne "$code" ]; then
-    echo "FAIL: $what: exit $rc, expected $code"; sed 's/^/  stderr: /' "$err" | head -5
-    fails=$((fails + 1)); return 1
-  fi
-  passes=$((passes + 1))
-}
-contains() {  # contains FILE PATTERN DESCRIPTION
-  if grep -q -- "$2" "$1"; then passes=$((passes + 1)); else echo "FAIL: $3 (no '$2')"; fails=$((fails + 1)); fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 
 expect 0 "--help" -- --help;                     contains "$out" "jump" "top-level help lists jump"
 expect 0 "--version" -- --version;               contains "$out" "slipstep [0-9]" "version printed"
@@ -27,7 +12,7 @@ expect 0 "fig3 request" -- jump "$data/requests/jump_fig3.json"
 contains "$out" '"next_apex"' "step object printed"
 contains "$out" '"actuator"' "actuator range printed"
 expect 0 "flags only" -- jump --k-over-m 500 --y 1.4 --vx 2 --alpha-td 1.3962634015954636 --compact
-[ "$(wc -l <"$out")" -eq 1 ] && passes=$((passes + 1)) || { echo "FAIL: --compact is one line"; fails=$((fails + 1)); }
+check "--compact is one line" test "$(wc -l <"$out")" -eq 1
 expect 0 "flags override file" -- jump "$data/requests/jump_fig3.json" --l-to 1.1
 contains "$out" '"l_to": 1\.\(1\|0999999\)' "l_to taken from the flag"
 expect 1 "infeasible: apex too low" -- jump --y 0.5 --vx 2 --alpha-td 1.2
@@ -50,11 +35,9 @@ contains "$err" "l_to: must be > 0" "names l_to"
 expect 2 "tiny k" -- jump --k-over-m 1e-310 --y 1.2 --vx 2 --alpha-td 1.2
 contains "$err" "slip.k_over_m" "names k_over_m range"
 expect 2 "missing file" -- jump /nonexistent/request.json
-tmp=$(mktemp); echo '{"apex": {"x": 0, "y": 1.2, "vx": 2}, "alpha_td": "steep"}' >"$tmp"
+tmp=$work/req.json; echo '{"apex": {"x": 0, "y": 1.2, "vx": 2}, "alpha_td": "steep"}' >"$tmp"
 expect 2 "wrong type in file" -- jump "$tmp";    contains "$err" "alpha_td: must be a number" "names alpha_td"
 echo '{not json' >"$tmp"
 expect 2 "broken json" -- jump "$tmp";           contains "$err" "not valid JSON" "says not JSON"
-rm -f "$tmp"
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish

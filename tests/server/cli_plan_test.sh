@@ -3,22 +3,7 @@
 # usage: cli_plan_test.sh SLIPSTEP DATA_DIR
 set -u
 bin=$1; data=$2
-fails=0; passes=0
-work=$(mktemp -d); out=$work/out; err=$work/err
-trap 'rm -rf "$work"' EXIT
-
-expect() {  # expect CODE DESCRIPTION -- ARGS...
-  local code=$1 what=$2; shift 3
-  "$bin" "$@" >"$out" 2>"$err"; local rc=$?
-  if [ "$rc" -ne "$code" ]; then
-    echo "FAIL: $what: exit $rc, expected $code"; sed 's/^/  stderr: /' "$err" | head -5
-    fails=$((fails + 1)); return 1
-  fi
-  passes=$((passes + 1))
-}
-contains() {  # contains FILE PATTERN DESCRIPTION
-  if grep -q -- "$2" "$1"; then passes=$((passes + 1)); else echo "FAIL: $3 (no '$2')"; fails=$((fails + 1)); fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 
 expect 0 "fig6 request" -- plan "$data/requests/piovan_fig6.json" -o "$work/plan.json" --svg "$work/plan.svg"
 contains "$work/plan.json" '"format": "slipstep.plan/1"' "plan format"
@@ -47,5 +32,4 @@ expect 2 "missing terrain file" -- plan "$work/req.json";  contains "$err" "nope
 echo '{"terrain_file": "'"$data"'/terrains/water.json", "model": "robot.json", "start": {"apex": {"x": 0, "y": 1.4, "vx": 3}}, "goal": {"x": 5}}' >"$work/req2.json"
 expect 2 "model not yet" -- plan "$work/req2.json";  contains "$err" "model" "names model"
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish

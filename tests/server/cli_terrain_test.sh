@@ -3,22 +3,7 @@
 # usage: cli_terrain_test.sh SLIPSTEP DATA_DIR
 set -u
 bin=$1; data=$2
-fails=0; passes=0
-work=$(mktemp -d); out=$work/out; err=$work/err
-trap 'rm -rf "$work"' EXIT
-
-expect() {  # expect CODE DESCRIPTION -- ARGS...
-  local code=$1 what=$2; shift 3
-  "$bin" "$@" >"$out" 2>"$err"; local rc=$?
-  if [ "$rc" -ne "$code" ]; then
-    echo "FAIL: $what: exit $rc, expected $code"; sed 's/^/  stderr: /' "$err" | head -5
-    fails=$((fails + 1)); return 1
-  fi
-  passes=$((passes + 1))
-}
-contains() {  # contains FILE PATTERN DESCRIPTION
-  if grep -q -- "$2" "$1"; then passes=$((passes + 1)); else echo "FAIL: $3 (no '$2')"; fails=$((fails + 1)); fi
-}
+source "$(dirname "$0")/cli_lib.sh"
 
 for kind in gaussian-steps stairs gaps ramp water mixed; do
   expect 0 "generate $kind" -- terrain generate "$kind" --seed 4 -o "$work/$kind.json"
@@ -31,7 +16,7 @@ expect 0 "generate to stdout" -- terrain generate stairs --rise 0.2 --count 3
 contains "$out" '"format": "slipstep.terrain/1"' "document on stdout"
 expect 0 "same seed, same terrain" -- terrain generate gaussian-steps --seed 9 -o "$work/a.json"
 expect 0 "again" -- terrain generate gaussian-steps --seed 9 -o "$work/b.json"
-cmp -s "$work/a.json" "$work/b.json" && passes=$((passes + 1)) || { echo "FAIL: not deterministic"; fails=$((fails + 1)); }
+check "same seed, same bytes" cmp -s "$work/a.json" "$work/b.json"
 expect 0 "bundled piovan_fig6" -- segment "$data/terrains/piovan_fig6.json" --compact
 contains "$out" '"reason":"height"' "height rule applied"
 expect 2 "unknown kind" -- terrain generate volcano;  contains "$err" "kind: unknown 'volcano'" "names the kind"
@@ -46,5 +31,4 @@ expect 2 "bad resolution" -- segment "$data/terrains/water.json" --candidates --
 expect 2 "unwritable svg" -- segment "$data/terrains/water.json" --svg /nonexistent/dir/x.svg
 contains "$err" "/nonexistent/dir/x.svg" "names the svg path"
 
-echo "$passes passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish
