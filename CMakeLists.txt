@@ -13,6 +13,7 @@ endif()
 option(SLIPSTEP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SLIPSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SLIPSTEP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(SLIPSTEP_FUZZ "Build the libFuzzer targets (needs clang; see scripts/fuzz.sh)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(SlipstepDependencies)   # find_package for every dependency, once, here

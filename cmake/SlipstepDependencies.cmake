@@ -7,6 +7,7 @@ find_package(Boost 1.74 REQUIRED COMPONENTS graph)          # Graph (+ header-on
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(NLopt REQUIRED)
+find_package(Threads REQUIRED)
 
 # CGAL 5.5 is header-only; silence its build-type warning, we set our own flags.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)

@@ -9,6 +9,7 @@
 
 #include "cmd_jump.hpp"
 #include "cmd_plan.hpp"
+#include "cmd_serve.hpp"
 #include "cmd_terrain.hpp"
 #include "commands.hpp"
 #include "json_codec.hpp"
@@ -28,6 +29,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeTerrainCommand(app));
   commands.push_back(makeSegmentCommand(app));
   commands.push_back(makePlanCommand(app));
+  commands.push_back(makeServeCommand(app));
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,527 @@
+#include "rpc_service.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include <slipstep/planner/planner.hpp>
+#include <slipstep/terrain/segmentation.hpp>
+#include <slipstep/terrain/terrain_json.hpp>
+
+#include "../json_codec.hpp"
+#include "../plan_codec.hpp"
+
+namespace slipstep::server {
+namespace {
+
+// ---------------------------------------------------------------------------------------
+// Parsing with limits. A SAX pass bounds the nesting depth and refuses duplicate keys
+// before any DOM exists: nlohmann's DOM (its destructor, copy and dump) recurses, so a
+// million nested brackets must never become a DOM.
+
+class LimitSax : public nlohmann::json_sax<Json> {
+ public:
+  explicit LimitSax(int max_depth) : max_depth_(max_depth) {}
+  std::string error;
+  int code = rpc_error::kParseError;
+
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override {
+    keys_.emplace_back();
+    return deeper();
+  }
+  bool key(string_t& k) override {
+    if (!keys_.back().insert(k).second) {
+      error = "duplicate key \"" + k + "\" in an object";
+      code = rpc_error::kInvalidRequest;
+      return false;
+    }
+    return true;
+  }
+  bool end_object() override {
+    keys_.pop_back();
+    --depth_;
+    return true;
+  }
+  bool start_array(std::size_t) override { return deeper(); }
+  bool end_array() override {
+    --depth_;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string&,
+                   const nlohmann::detail::exception& ex) override {
+    error = "not valid JSON at byte " + std::to_string(position) + ": " + ex.what();
+    return false;
+  }
+
+ private:
+  bool deeper() {
+    if (++depth_ > max_depth_) {
+      error = "JSON nested deeper than " + std::to_string(max_depth_) + " levels";
+      code = rpc_error::kInvalidRequest;
+      return false;
+    }
+    return true;
+  }
+  int max_depth_;
+  int depth_ = 0;
+  std::vector<std::set<std::string>> keys_;
+};
+
+struct Parsed {
+  bool ok = false;
+  Json value;
+  int code = rpc_error::kParseError;
+  std::string error;
+};
+
+Parsed parseLimited(std::string_view line, int max_depth) {
+  Parsed out;
+  LimitSax sax(max_depth);
+  try {
+    if (!Json::sax_parse(line.begin(), line.end(), &sax) || !sax.error.empty()) {
+      out.code = sax.code;
+      out.error = sax.error.empty() ? "not valid JSON" : sax.error;
+      return out;
+    }
+    out.value = Json::parse(line.begin(), line.end());
+    out.ok = true;
+  } catch (const std::exception& e) {
+    out.error = std::string("not valid JSON: ") + e.what();
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------
+// Responses. Serialisation replaces invalid UTF-8 (a string in an error message can come
+// from the input), so no input can make it throw; dump without indent has no raw newline.
+
+std::string serialise(const Json& j) {
+  return j.dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+Json errorResponse(const Json& id, int code, const std::string& message, Json data = nullptr) {
+  Json err = {{"code", code}, {"message", message}};
+  if (!data.is_null()) err["data"] = std::move(data);
+  return {{"jsonrpc", "2.0"}, {"id", id}, {"error", std::move(err)}};
+}
+
+Json resultResponse(const Json& id, Json result) {
+  return {{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}};
+}
+
+// A method's failure, mapped to a JSON-RPC error.
+struct RpcError : std::runtime_error {
+  RpcError(int c, const std::string& m, Json d = nullptr)
+      : std::runtime_error(m), code(c), data(std::move(d)) {}
+  int code;
+  Json data;
+};
+
+RpcError invalidParams(const std::string& field, const std::string& rule) {
+  return RpcError(rpc_error::kInvalidParams, "invalid params: " + field + ": " + rule,
+                  Json{{"field", field}, {"rule", rule}});
+}
+
+// Runs a method body, turning every exception into the right error.
+template <class F>
+Json guarded(const Json& id, F&& body) {
+  try {
+    return resultResponse(id, body());
+  } catch (const RpcError& e) {
+    return errorResponse(id, e.code, e.what(), e.data);
+  } catch (const InputError& e) {
+    const RpcError r = invalidParams(e.path(), e.rule());
+    return errorResponse(id, r.code, r.what(), r.data);
+  } catch (const terrain::TerrainError& e) {
+    const RpcError r = invalidParams(e.path(), e.rule());
+    return errorResponse(id, r.code, r.what(), r.data);
+  } catch (const std::invalid_argument& e) {  // SlipParams, generators: "field: rule"
+    const std::string m = e.what();
+    const auto colon = m.find(": ");
+    const RpcError r = colon == std::string::npos ? invalidParams("params", m)
+                                                  : invalidParams(m.substr(0, colon), m.substr(colon + 2));
+    return errorResponse(id, r.code, r.what(), r.data);
+  } catch (const std::exception& e) {
+    return errorResponse(id, rpc_error::kInternalError, std::string("internal error: ") + e.what());
+  }
+}
+
+const Json& paramsObject(const Json& req) {
+  static const Json kEmpty = Json::object();
+  if (!req.contains("params")) return kEmpty;
+  const Json& p = req["params"];
+  if (!p.is_object()) throw invalidParams("params", "must be a JSON object for this method");
+  return p;
+}
+
+}  // namespace
+
+std::string serviceVersion() {
+#ifdef SLIPSTEP_VERSION
+  return SLIPSTEP_VERSION;
+#else
+  return "unknown";
+#endif
+}
+
+// ---------------------------------------------------------------------------------------
+
+struct RpcService::Impl {
+  ServiceOptions options;
+  Writer writer;
+  std::mutex write_mutex;
+
+  // Plans in flight, by serialised id, with their cancellation flags.
+  std::mutex flights_mutex;
+  std::map<std::string, std::shared_ptr<std::atomic<bool>>> flights;
+
+  // Worker pool.
+  std::mutex queue_mutex;
+  std::condition_variable queue_cv, idle_cv;
+  std::deque<std::function<void()>> queue;
+  std::vector<std::thread> threads;
+  std::size_t busy = 0;  // queued + running
+  bool stopping = false;
+  std::atomic<bool> shutdown_requested{false};
+
+  void write(const Json& response) {
+    const std::string line = serialise(response);
+    std::lock_guard<std::mutex> lock(write_mutex);
+    writer(line);
+  }
+
+  void submit(std::function<void()> task) {
+    if (options.workers <= 0) {
+      task();
+      return;
+    }
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    ++busy;
+    queue.push_back(std::move(task));
+    queue_cv.notify_one();
+  }
+
+  void workerLoop() {
+    while (true) {
+      std::function<void()> task;
+      {
+        std::unique_lock<std::mutex> lock(queue_mutex);
+        queue_cv.wait(lock, [&] { return stopping || !queue.empty(); });
+        if (queue.empty()) return;  // stopping and drained
+        task = std::move(queue.front());
+        queue.pop_front();
+      }
+      task();
+      std::lock_guard<std::mutex> lock(queue_mutex);
+      if (--busy == 0) idle_cv.notify_all();
+    }
+  }
+
+  std::shared_ptr<std::atomic<bool>> registerFlight(const Json& id) {
+    auto flag = std::make_shared<std::atomic<bool>>(false);
+    if (id.is_null()) return flag;
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    flights[serialise(id)] = flag;
+    return flag;
+  }
+  void endFlight(const Json& id) {
+    if (id.is_null()) return;
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    flights.erase(serialise(id));
+  }
+  void cancelAll() {
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    for (auto& [key, flag] : flights) flag->store(true);
+  }
+
+  // -------------------------------------------------------------------- methods
+
+  Json jump(const Json& params) {
+    JumpRequest req;
+    if (!params.contains("apex")) throw invalidParams("apex", "is required");
+    if (!params.contains("alpha_td")) throw invalidParams("alpha_td", "is required");
+    readJumpRequest(params, req);
+    const dynamics::Jump j = evaluate(req);
+    if (!j.ok()) return {{"status", toString(j.status)}, {"reason", j.reason}};
+    Json out = stepToJson(j);
+    out["status"] = "ok";
+    return out;
+  }
+
+  Json segment(const Json& params) {
+    if (!params.contains("terrain")) throw invalidParams("terrain", "is required");
+    const terrain::Terrain t = terrain::terrainFromJson(params["terrain"], "terrain");
+    const terrain::Segmentation seg = terrain::segment(t);
+    Json out = terrain::toJson(seg);
+    if (params.contains("resolution")) {
+      const double r = readNumber(params, "resolution", "", nullptr);
+      if (!(r >= 0.01)) throw invalidParams("resolution", "must be >= 0.01 m");
+      const double n = (t.xMax() - t.xMin()) / r;
+      if (n > 5e6) throw invalidParams("resolution", "would give ~" + std::to_string(static_cast<long long>(n)) +
+                                                         " candidates; at most 5000000");
+      out["candidates"] = terrain::toJson(terrain::candidates(t, seg, r));
+    }
+    return out;
+  }
+
+  // Reads and checks a plan request (on the reading thread, so bad params answer at once).
+  planner::PlanRequest planRequest(const Json& params) {
+    planner::PlanRequest r = readPlanRequest(params, "");
+    const double n = (r.terrain.profile.back().x - r.terrain.profile.front().x) / r.options.resolution;
+    if (n > 5e6)
+      throw invalidParams("planner.resolution",
+                          "would give ~" + std::to_string(static_cast<long long>(n)) +
+                              " candidate footholds over the terrain; at most 5000000 (coarser "
+                              "resolution or a shorter terrain)");
+    if (options.max_plan_time > 0.0)
+      r.options.time_limit = std::min(r.options.time_limit, options.max_plan_time);
+    return r;
+  }
+
+  void runPlan(const Json& id, const planner::PlanRequest& r, const std::shared_ptr<std::atomic<bool>>& flag,
+               std::vector<Json>* batch_out) {
+    Json response = guarded(id, [&]() -> Json {
+      const planner::Plan p = planner::plan(r, planner::StopToken(flag.get()));
+      Json doc = planToJson(p, r);
+      if (p.stats.cancelled)
+        throw RpcError(rpc_error::kRequestCancelled, "request cancelled; data.plan is the best partial plan",
+                       Json{{"plan", std::move(doc)}});
+      return doc;
+    });
+    endFlight(id);
+    if (batch_out) batch_out->push_back(std::move(response));
+    else write(response);
+  }
+
+  // -------------------------------------------------------------------- dispatch
+
+  // Handles one request object. Returns a response for synchronous methods (null Json for
+  // notifications or for plans answered later). `batch_out` collects the responses of a
+  // batch run on a worker (plans then run synchronously inside it).
+  Json dispatch(const Json& req, std::vector<Json>* batch_out) {
+    // JSON-RPC 2.0 envelope.
+    const bool has_id = req.is_object() && req.contains("id");
+    Json id = nullptr;
+    if (has_id && (req["id"].is_string() || req["id"].is_number() || req["id"].is_null())) id = req["id"];
+    if (!req.is_object()) return errorResponse(nullptr, rpc_error::kInvalidRequest, "invalid request: must be a JSON object");
+    if (has_id && !(req["id"].is_string() || req["id"].is_number() || req["id"].is_null()))
+      return errorResponse(nullptr, rpc_error::kInvalidRequest, "invalid request: id must be a string, a number or null");
+    if (!req.contains("jsonrpc") || req["jsonrpc"] != "2.0")
+      return errorResponse(id, rpc_error::kInvalidRequest, "invalid request: \"jsonrpc\" must be \"2.0\"");
+    if (!req.contains("method") || !req["method"].is_string())
+      return errorResponse(id, rpc_error::kInvalidRequest, "invalid request: \"method\" must be a string");
+    if (req.contains("params") && !req["params"].is_object() && !req["params"].is_array())
+      return errorResponse(id, rpc_error::kInvalidRequest, "invalid request: \"params\" must be an object or an array");
+    const std::string method = req["method"].get<std::string>();
+
+    if (method == "$/cancelRequest") {
+      Json r = guarded(id, [&]() -> Json {
+        const Json& p = paramsObject(req);
+        if (!p.contains("id")) throw invalidParams("id", "is required");
+        std::lock_guard<std::mutex> lock(flights_mutex);
+        const auto it = flights.find(serialise(p["id"]));
+        if (it != flights.end()) it->second->store(true);
+        return nullptr;
+      });
+      return has_id ? r : Json();
+    }
+    if (method == "plan") {
+      planner::PlanRequest r;
+      Json bad = guarded(id, [&]() -> Json {
+        r = planRequest(paramsObject(req));
+        return nullptr;
+      });
+      if (bad.contains("error")) return has_id ? bad : Json();
+      const Json rid = has_id ? id : Json();
+      auto flag = registerFlight(rid);
+      if (!has_id) {  // a plan notification: run it, answer nothing
+        auto quiet = [r, flag]() { (void)planner::plan(r, planner::StopToken(flag.get())); };
+        if (batch_out) quiet();
+        else submit(quiet);
+        return Json();
+      }
+      if (batch_out) {  // inside a batch that already runs on a worker
+        runPlan(rid, r, flag, batch_out);
+        return Json();
+      }
+      submit([this, rid, r, flag]() { runPlan(rid, r, flag, nullptr); });
+      return Json();
+    }
+    Json response;
+    if (method == "jump") response = guarded(id, [&] { return jump(paramsObject(req)); });
+    else if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
+    else if (method == "version")
+      response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
+                                     {"methods", {"plan", "jump", "segment", "version", "shutdown"}}});
+    else if (method == "shutdown") {
+      shutdown_requested.store(true);
+      response = resultResponse(id, nullptr);
+    } else
+      response = errorResponse(id, rpc_error::kMethodNotFound,
+                               "method \"" + method + "\" not found; methods: plan, jump, segment, version, shutdown");
+    return has_id ? response : Json();
+  }
+
+  void handleBatch(const Json& batch) {
+    if (batch.empty()) {
+      write(errorResponse(nullptr, rpc_error::kInvalidRequest, "invalid request: empty batch"));
+      return;
+    }
+    if (batch.size() > options.limits.max_batch) {
+      write(errorResponse(nullptr, rpc_error::kInvalidRequest,
+                          "invalid request: batch of " + std::to_string(batch.size()) +
+                              " requests; at most " + std::to_string(options.limits.max_batch)));
+      return;
+    }
+    bool has_plan = false;
+    for (const Json& r : batch)
+      has_plan = has_plan || (r.is_object() && r.contains("method") && r["method"] == "plan");
+    auto run = [this, batch]() {
+      std::vector<Json> responses;
+      for (const Json& r : batch) {
+        Json one = dispatch(r, &responses);
+        if (!one.is_null()) responses.push_back(std::move(one));
+      }
+      if (!responses.empty()) write(Json(responses));
+    };
+    if (has_plan) submit(std::move(run));  // plans inside: off the reading thread
+    else run();
+  }
+
+  void rejectOverlong(std::size_t bytes) {
+    write(errorResponse(nullptr, rpc_error::kInvalidRequest,
+                        "invalid request: line of " + std::to_string(bytes) + " bytes; at most " +
+                            std::to_string(options.limits.max_line)));
+  }
+
+  void handleLine(std::string_view line) {
+    try {
+      if (line.size() > options.limits.max_line) {
+        rejectOverlong(line.size());
+        return;
+      }
+      const auto first = line.find_first_not_of(" \t\r");
+      if (first == std::string_view::npos) return;  // blank lines are ignored
+      Parsed p = parseLimited(line, options.limits.max_depth);
+      if (!p.ok) {
+        write(errorResponse(nullptr, p.code, p.code == rpc_error::kParseError ? "parse error: " + p.error
+                                                                             : "invalid request: " + p.error));
+        return;
+      }
+      if (p.value.is_array()) {
+        handleBatch(p.value);
+        return;
+      }
+      Json response = dispatch(p.value, nullptr);
+      if (!response.is_null()) write(response);
+    } catch (const std::exception& e) {  // a last barrier: the service keeps running
+      write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
+    }
+  }
+};
+
+RpcService::RpcService(ServiceOptions options, Writer writer) : impl_(std::make_unique<Impl>()) {
+  impl_->options = std::move(options);
+  impl_->writer = std::move(writer);
+  for (int i = 0; i < impl_->options.workers; ++i)
+    impl_->threads.emplace_back([this] { impl_->workerLoop(); });
+}
+
+RpcService::~RpcService() { shutdown(); }
+
+void RpcService::handleLine(std::string_view line) { impl_->handleLine(line); }
+
+void RpcService::rejectOverlongLine(std::size_t bytes) { impl_->rejectOverlong(bytes); }
+
+bool RpcService::shutdownRequested() const { return impl_->shutdown_requested.load(); }
+
+void RpcService::drain() {
+  std::unique_lock<std::mutex> lock(impl_->queue_mutex);
+  impl_->idle_cv.wait(lock, [&] { return impl_->busy == 0; });
+}
+
+void RpcService::shutdown() {
+  impl_->cancelAll();
+  {
+    std::lock_guard<std::mutex> lock(impl_->queue_mutex);
+    if (impl_->threads.empty()) return;
+    impl_->stopping = true;
+  }
+  impl_->queue_cv.notify_all();
+  for (std::thread& t : impl_->threads) t.join();
+  impl_->threads.clear();
+}
+
+int runService(std::istream& in, std::ostream& out, std::ostream& log, const ServiceOptions& options) {
+  RpcService service(options, [&out](const std::string& line) {
+    out << line << '\n';
+    out.flush();
+  });
+  log << "slipstep serve " << serviceVersion() << ": ready (" << options.workers
+      << " plan workers, max line " << options.limits.max_line << " bytes)" << std::endl;
+  // Read in blocks and split lines here: a line longer than the limit is skipped without
+  // ever being held in memory whole.
+  std::string line;
+  bool overlong = false;
+  std::size_t overlong_size = 0;
+  std::vector<char> buf(1 << 16);
+  while (!service.shutdownRequested() && in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    const std::size_t n = static_cast<std::size_t>(in.gcount());
+    if (n == 0) break;
+    std::size_t start = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (buf[i] != '\n') continue;
+      if (overlong) {
+        overlong_size += i - start;
+        service.rejectOverlongLine(overlong_size);
+        overlong = false;
+        overlong_size = 0;
+      } else {
+        line.append(buf.data() + start, i - start);
+        service.handleLine(line);
+      }
+      line.clear();
+      start = i + 1;
+      if (service.shutdownRequested()) break;
+    }
+    if (service.shutdownRequested()) break;
+    // The unfinished tail of the block.
+    const std::size_t tail = n - start;
+    if (overlong) {
+      overlong_size += tail;
+    } else if (line.size() + tail > options.limits.max_line) {
+      overlong = true;
+      overlong_size = line.size() + tail;
+      line.clear();
+      line.shrink_to_fit();
+    } else {
+      line.append(buf.data() + start, tail);
+    }
+  }
+  if (!service.shutdownRequested()) {
+    if (overlong) service.rejectOverlongLine(overlong_size);
+    else if (!line.empty()) service.handleLine(line);  // a last line without its newline
+    service.drain();  // end of input: let work in flight finish (it is time-limited)
+  }
+  service.shutdown();  // after `shutdown`: cancel work in flight; it answers -32800
+  log << "slipstep serve: " << (service.shutdownRequested() ? "shutdown requested" : "end of input")
+      << ", exiting" << std::endl;
+  return 0;
+}
+
+}  // namespace slipstep::server
