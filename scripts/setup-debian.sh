@@ -16,6 +16,8 @@ PACKAGES=(
   libbenchmark-dev
   libcli11-dev
   libnlopt-dev libnlopt-cxx-dev
+  # The service's libFuzzer target (scripts/fuzz.sh) is built with clang.
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

@@ -29,7 +29,7 @@ class ServeCommand final : public Command {
 
   int run() override {
     std::ios::sync_with_stdio(false);
-    return runService(std::cin, std::cout, std::cerr, options_);
+    return runService(0, std::cout, std::cerr, options_);
   }
 
  private:

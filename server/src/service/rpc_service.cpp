@@ -11,6 +11,9 @@
 #include <thread>
 #include <vector>
 
+#include <unistd.h>
+#include <cerrno>
+
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
@@ -466,7 +469,7 @@ void RpcService::shutdown() {
   impl_->threads.clear();
 }
 
-int runService(std::istream& in, std::ostream& out, std::ostream& log, const ServiceOptions& options) {
+int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOptions& options) {
   RpcService service(options, [&out](const std::string& line) {
     out << line << '\n';
     out.flush();
@@ -479,10 +482,11 @@ int runService(std::istream& in, std::ostream& out, std::ostream& log, const Ser
   bool overlong = false;
   std::size_t overlong_size = 0;
   std::vector<char> buf(1 << 16);
-  while (!service.shutdownRequested() && in) {
-    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    const std::size_t n = static_cast<std::size_t>(in.gcount());
-    if (n == 0) break;
+  while (!service.shutdownRequested()) {
+    const ssize_t got = ::read(in_fd, buf.data(), buf.size());
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) break;  // end of input (or an unreadable input: treated alike)
+    const std::size_t n = static_cast<std::size_t>(got);
     std::size_t start = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (buf[i] != '\n') continue;

@@ -77,9 +77,11 @@ class RpcService {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The `slipstep serve` loop: reads lines from `in` until EOF or `shutdown`, writes
-/// responses to `out` (flushed after each), logs to `log`. Returns the process exit code.
-int runService(std::istream& in, std::ostream& out, std::ostream& log, const ServiceOptions& options);
+/// The `slipstep serve` loop: reads lines from the file descriptor `in_fd` (with read(2),
+/// which returns what has arrived: a stream's read would wait to fill its buffer) until EOF
+/// or `shutdown`, writes responses to `out` (flushed after each), logs to `log`. Returns the
+/// process exit code.
+int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOptions& options);
 
 /// `version` result and log banner.
 [[nodiscard]] std::string serviceVersion();
