@@ -15,3 +15,13 @@ add_executable(slipstep_bench_planner bench_planner.cpp)
 target_link_libraries(slipstep_bench_planner PRIVATE slipstep::planner)
 target_compile_definitions(slipstep_bench_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_set_warnings(slipstep_bench_planner)
+
+# slipstep_load_service: load driver for `slipstep serve` (100k jumps, 1k Fig 6 plans, 1%
+# malformed lines over the JSON-RPC pipes; see load_service.cpp for targets and options).
+find_package(Threads REQUIRED)
+add_executable(slipstep_load_service load_service.cpp)
+target_link_libraries(slipstep_load_service PRIVATE nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(slipstep_load_service PRIVATE SLIPSTEP_BINARY="$<TARGET_FILE:slipstep>"
+                                                         SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_dependencies(slipstep_load_service slipstep)
+slipstep_set_warnings(slipstep_load_service)
