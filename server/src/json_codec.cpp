@@ -31,12 +31,6 @@ void readBounds(const Json& obj, const std::string& key, const std::string& path
   if (!(b.min <= b.max)) throw InputError(p, "min must be <= max");
 }
 
-Json rangeJson(double a, double b) { return {{"min", a}, {"max", b}}; }
-
-Json stateJson(const dynamics::FlightState& s) {
-  return {{"x", s.x}, {"y", s.y}, {"vx", s.vx}, {"vy", s.vy}};
-}
-
 std::string_view branchName(dynamics::C4Branch b) {
   switch (b) {
     case dynamics::C4Branch::real: return "real";
@@ -152,24 +146,41 @@ Json toJson(const dynamics::SlipParams& p) {
 }
 
 Json stepToJson(const dynamics::Jump& j) {
-  Json out = {
-      {"apex", toJson(j.apex)},
-      {"alpha_td", j.alpha_td},
-      {"foothold", {{"x", j.touchdown.foothold.x}, {"y", j.touchdown.foothold.y}}},
-      {"touchdown", stateJson(j.touchdown.state)},
-      {"alpha_to", j.alpha_to},
-      {"l_to", j.l_to},
-      {"takeoff", stateJson(j.takeoff)},
-      {"t_descent", j.t_descent},
-      {"t_stance", j.t_stance},
-      {"t_ascent", j.t_ascent},
-      {"next_apex", toJson(j.next_apex)},
+  // Built by emplacing into the ordered map: nested initializer lists of Json would copy
+  // every value, and this is the service's hot path (one per `jump` request).
+  auto numbers = [](std::initializer_list<std::pair<const char*, double>> kv) {
+    Json o = Json::object();
+    auto& m = o.get_ref<Json::object_t&>();
+    m.reserve(kv.size());
+    for (const auto& [k, v] : kv) m.emplace(k, v);
+    return o;
   };
-  if (j.actuator_checked) out["actuator"] = rangeJson(j.actuator.min, j.actuator.max);
+  auto state = [&](const dynamics::FlightState& st) {
+    return numbers({{"x", st.x}, {"y", st.y}, {"vx", st.vx}, {"vy", st.vy}});
+  };
+  auto apex = [&](const dynamics::ApexState& a) {
+    return numbers({{"x", a.x}, {"y", a.y}, {"vx", a.vx}});
+  };
+  Json out = Json::object();
+  auto& m = out.get_ref<Json::object_t&>();
+  m.reserve(14);
+  m.emplace("apex", apex(j.apex));
+  m.emplace("alpha_td", j.alpha_td);
+  m.emplace("foothold", numbers({{"x", j.touchdown.foothold.x}, {"y", j.touchdown.foothold.y}}));
+  m.emplace("touchdown", state(j.touchdown.state));
+  m.emplace("alpha_to", j.alpha_to);
+  m.emplace("l_to", j.l_to);
+  m.emplace("takeoff", state(j.takeoff));
+  m.emplace("t_descent", j.t_descent);
+  m.emplace("t_stance", j.t_stance);
+  m.emplace("t_ascent", j.t_ascent);
+  m.emplace("next_apex", apex(j.next_apex));
+  if (j.actuator_checked) m.emplace("actuator", numbers({{"min", j.actuator.min}, {"max", j.actuator.max}}));
   if (j.stance) {
-    const auto& s = *j.stance;
-    out["stance"] = {{"A", s.A()}, {"c1", s.c1()}, {"c2", s.c2()},
-                     {"c4_squared", s.c4Squared()}, {"c4_branch", branchName(s.branch())}};
+    const auto& st = *j.stance;
+    Json s = numbers({{"A", st.A()}, {"c1", st.c1()}, {"c2", st.c2()}, {"c4_squared", st.c4Squared()}});
+    s.get_ref<Json::object_t&>().emplace("c4_branch", branchName(st.branch()));
+    m.emplace("stance", std::move(s));
   }
   return out;
 }

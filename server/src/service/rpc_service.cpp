@@ -25,26 +25,26 @@ namespace slipstep::server {
 namespace {
 
 // ---------------------------------------------------------------------------------------
-// Parsing with limits. A SAX pass bounds the nesting depth and refuses duplicate keys
-// before any DOM exists: nlohmann's DOM (its destructor, copy and dump) recurses, so a
-// million nested brackets must never become a DOM.
+// Parsing with limits, in one SAX pass that bounds the nesting depth and refuses duplicate
+// keys while it builds the DOM (by forwarding to nlohmann's own DOM builder): the DOM's
+// destructor, copy and dump recurse, so a million nested brackets must never become one.
 
 class LimitSax : public nlohmann::json_sax<Json> {
  public:
-  explicit LimitSax(int max_depth) : max_depth_(max_depth) {}
+  LimitSax(int max_depth, Json& result) : max_depth_(max_depth), dom_(result, false) {}
   std::string error;
   int code = rpc_error::kParseError;
 
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override {
+  bool null() override { return dom_.null(); }
+  bool boolean(bool v) override { return dom_.boolean(v); }
+  bool number_integer(number_integer_t v) override { return dom_.number_integer(v); }
+  bool number_unsigned(number_unsigned_t v) override { return dom_.number_unsigned(v); }
+  bool number_float(number_float_t v, const string_t& s) override { return dom_.number_float(v, s); }
+  bool string(string_t& v) override { return dom_.string(v); }
+  bool binary(binary_t& v) override { return dom_.binary(v); }
+  bool start_object(std::size_t n) override {
     keys_.emplace_back();
-    return deeper();
+    return deeper() && dom_.start_object(n);
   }
   bool key(string_t& k) override {
     if (!keys_.back().insert(k).second) {
@@ -52,17 +52,17 @@ class LimitSax : public nlohmann::json_sax<Json> {
       code = rpc_error::kInvalidRequest;
       return false;
     }
-    return true;
+    return dom_.key(k);
   }
   bool end_object() override {
     keys_.pop_back();
     --depth_;
-    return true;
+    return dom_.end_object();
   }
-  bool start_array(std::size_t) override { return deeper(); }
+  bool start_array(std::size_t n) override { return deeper() && dom_.start_array(n); }
   bool end_array() override {
     --depth_;
-    return true;
+    return dom_.end_array();
   }
   bool parse_error(std::size_t position, const std::string&,
                    const nlohmann::detail::exception& ex) override {
@@ -82,6 +82,7 @@ class LimitSax : public nlohmann::json_sax<Json> {
   int max_depth_;
   int depth_ = 0;
   std::vector<std::set<std::string>> keys_;
+  nlohmann::detail::json_sax_dom_parser<Json> dom_;
 };
 
 struct Parsed {
@@ -93,14 +94,16 @@ struct Parsed {
 
 Parsed parseLimited(std::string_view line, int max_depth) {
   Parsed out;
-  LimitSax sax(max_depth);
   try {
+    Json value;
+    LimitSax sax(max_depth, value);
     if (!Json::sax_parse(line.begin(), line.end(), &sax) || !sax.error.empty()) {
       out.code = sax.code;
       out.error = sax.error.empty() ? "not valid JSON" : sax.error;
+      // A partial DOM may be deep only up to max_depth: safe to destroy.
       return out;
     }
-    out.value = Json::parse(line.begin(), line.end());
+    out.value = std::move(value);
     out.ok = true;
   } catch (const std::exception& e) {
     out.error = std::string("not valid JSON: ") + e.what();
@@ -116,15 +119,24 @@ std::string serialise(const Json& j) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
+// Envelopes are built by emplacing: an initializer list of Json would deep-copy the result.
+Json envelope(const Json& id, const char* member, Json body) {
+  Json r = Json::object();
+  auto& m = r.get_ref<Json::object_t&>();
+  m.reserve(3);
+  m.emplace("jsonrpc", "2.0");
+  m.emplace("id", Json(id));
+  m.emplace(member, std::move(body));
+  return r;
+}
+
 Json errorResponse(const Json& id, int code, const std::string& message, Json data = nullptr) {
   Json err = {{"code", code}, {"message", message}};
   if (!data.is_null()) err["data"] = std::move(data);
-  return {{"jsonrpc", "2.0"}, {"id", id}, {"error", std::move(err)}};
+  return envelope(id, "error", std::move(err));
 }
 
-Json resultResponse(const Json& id, Json result) {
-  return {{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}};
-}
+Json resultResponse(const Json& id, Json result) { return envelope(id, "result", std::move(result)); }
 
 // A method's failure, mapped to a JSON-RPC error.
 struct RpcError : std::runtime_error {
