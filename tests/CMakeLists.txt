@@ -44,6 +44,19 @@ target_compile_definitions(test_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOU
 slipstep_test_warnings(test_planner)
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 120)
 
+# The service as a child process, talked to through pipes.
+add_executable(test_service service/test_protocol.cpp)
+target_link_libraries(test_service PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+target_compile_definitions(test_service PRIVATE SLIPSTEP_BINARY="$<TARGET_FILE:slipstep>"
+                                                SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_dependencies(test_service slipstep)
+slipstep_test_warnings(test_service)
+gtest_discover_tests(test_service DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+if(SLIPSTEP_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
 add_executable(test_codec server/test_codec.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_codec GTest::gtest_main)
 slipstep_test_warnings(test_codec)

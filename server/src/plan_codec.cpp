@@ -112,7 +112,12 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir)
   } else {
     std::filesystem::path f = string(j, "terrain_file", "terrain_file");
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
-    r.terrain = terrain::loadTerrainFile(f.string()).spec();
+    try {
+      r.terrain = terrain::loadTerrainFile(f.string()).spec();
+    } catch (const terrain::TerrainError& e) {  // the field is terrain_file; the rule says where
+      const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
+      throw InputError("terrain_file", f.string() + ": " + where + e.rule());
+    }
   }
   if (j.contains("model"))
     throw InputError("model", "robot models are not available in this version; give `slip`");
