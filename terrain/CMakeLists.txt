@@ -14,4 +14,4 @@ target_link_libraries(slipstep_terrain
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE CGAL::CGAL)
 # GCC 12 reports a false -Wmaybe-uninitialized inside CGAL's Polygon_2 code.
-target_compile_options(slipstep_terrain PRIVATE -Wno-maybe-uninitialized)
+target_compile_options(slipstep_terrain PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)

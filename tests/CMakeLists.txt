@@ -3,9 +3,12 @@ include(GoogleTest)
 
 # House warnings, minus -Wdangling-else: `if (c) EXPECT_...(x);` is idiomatic GoogleTest
 # and the macro's internal if/else trips it.
+# SLIPSTEP_SLOWDOWN scales the few wall-clock and memory allowances in tests: the
+# sanitizers make code several times slower and keep freed memory in quarantine.
 function(slipstep_test_warnings target)
   slipstep_set_warnings(${target})
   target_compile_options(${target} PRIVATE -Wno-dangling-else)
+  target_compile_definitions(${target} PRIVATE SLIPSTEP_SLOWDOWN=$<IF:$<BOOL:${SLIPSTEP_SANITIZE}>,8,1>)
 endfunction()
 
 add_executable(test_dynamics

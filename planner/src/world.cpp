@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 namespace slipstep::planner {
 namespace {
@@ -11,7 +10,6 @@ using dynamics::ApexState;
 using dynamics::Jump;
 using terrain::Point;
 
-constexpr double kPi = std::numbers::pi;
 // Samples of the stance leg between touch-down and take-off (both included as well).
 constexpr int kStanceLegSamples = 6;
 // The swing foot reaches the ground exactly at the foothold; its path is checked up to

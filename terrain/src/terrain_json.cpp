@@ -1,6 +1,7 @@
 #include <slipstep/terrain/terrain_json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -101,6 +102,13 @@ Terrain terrainFromJson(const Json& j, const std::string& path) {
 }
 
 Terrain loadTerrainFile(const std::string& file) {
+  // Only regular files: a service must not be made to read /dev/zero or a FIFO forever.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw TerrainError(file, std::filesystem::exists(file, ec) ? "is not a regular file"
+                                                                : "cannot open the file (no such file)");
+  if (std::filesystem::file_size(file, ec) > (std::uintmax_t{1} << 30))
+    throw TerrainError(file, "is larger than 1 GiB");
   std::ifstream in(file);
   if (!in) throw TerrainError(file, "cannot open the file");
   Json j;

@@ -218,7 +218,7 @@ TEST_P(OmplPlanners, UnreachableGoalStopsAtTheTimeLimit) {
   o.gait = GetParam().gait;
   const Clock::time_point t0 = Clock::now();
   const Plan plan = run(world, start, 28.0, o);
-  EXPECT_LT(secondsSince(t0), 0.3 + 0.05);
+  EXPECT_LT(secondsSince(t0), 0.3 + 0.05 * SLIPSTEP_SLOWDOWN);
   EXPECT_NE(plan.status, PlanStatus::reached);
   EXPECT_TRUE(plan.stats.time_limit_hit);
   EXPECT_NE(plan.message.find("time limit"), std::string::npos) << plan.message;

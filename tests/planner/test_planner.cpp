@@ -62,7 +62,7 @@ PlanRequest request(const Scenario& s, Algorithm a, Gait gait, std::optional<dou
   r.options.algorithm = a;
   r.options.gait = gait;
   r.options.horizon = horizon;
-  r.options.time_limit = (a == Algorithm::graph) ? 2.0 : 0.4;
+  r.options.time_limit = (a == Algorithm::graph) ? 2.0 * SLIPSTEP_SLOWDOWN : 0.4;
   r.options.max_expansions = 200000;
   return r;
 }

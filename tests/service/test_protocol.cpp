@@ -1200,7 +1200,8 @@ TEST(ServiceSoak, FiveThousandMixedLines) {
   RecordProperty("rss_kb_at_5000", static_cast<int>(rss_5000));
   ASSERT_GT(rss_1000, 0);
   ASSERT_GT(rss_5000, 0);
-  EXPECT_LT(rss_5000 - rss_1000, 50 * 1024) << "RSS grew from " << rss_1000 << " kB to " << rss_5000 << " kB";
+  // ASan keeps freed memory in quarantine (256 MB by default): allow for it there.
+  EXPECT_LT(rss_5000 - rss_1000, (SLIPSTEP_SLOWDOWN > 1 ? 300 : 50) * 1024) << "RSS grew from " << rss_1000 << " kB to " << rss_5000 << " kB";
   EXPECT_TRUE(s.child().running());
 }
 

@@ -105,6 +105,15 @@ TEST(TerrainLoader, TooManyPointsAreRefused) {
 
 TEST(TerrainLoader, FileErrorsNameTheFile) {
   EXPECT_THROW((void)loadTerrainFile("/nonexistent/terrain.json"), TerrainError);
+  // Devices and directories are refused before reading (a service must not block on them).
+  for (const char* special : {"/dev/zero", "/dev/null", "/tmp"}) {
+    try {
+      (void)loadTerrainFile(special);
+      FAIL() << special;
+    } catch (const TerrainError& e) {
+      EXPECT_EQ(e.rule(), "is not a regular file") << special;
+    }
+  }
   const std::string f = testing::TempDir() + "bad_terrain.json";
   std::ofstream(f) << "{ not json";
   try {
