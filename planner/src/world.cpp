@@ -1,6 +1,7 @@
 #include <slipstep/planner/world.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace slipstep::planner {
@@ -55,6 +56,16 @@ std::pair<double, double> World::reach(const ApexState& apex) const {
   return {apex.x, apex.x + apex.vx * std::sqrt(2.0 * drop / slip_.g()) + slip_.l0()};
 }
 
+bool World::groundBelow(double x0, double x1, double y) const {
+  // The ground on [x0, x1] is the polyline through the vertices inside plus the two ends.
+  if (clearance_->groundHeight(x0) > y || clearance_->groundHeight(x1) > y) return false;
+  const auto& P = terrain_->profile();
+  auto it = std::lower_bound(P.begin(), P.end(), x0, [](const Point& p, double x) { return p.x < x; });
+  for (; it != P.end() && it->x <= x1; ++it)
+    if (it->y > y) return false;
+  return true;
+}
+
 bool World::apexClear(const ApexState& apex) const {
   return apex.y - clearance_->groundHeight(apex.x) > slip_.l0();
 }
@@ -68,9 +79,15 @@ StepFailure World::check(const Jump& j) const {
     return StepFailure::foothold;
   if (!apexClear(j.next_apex)) return StepFailure::apex_clearance;
   const double g = slip_.g();
+  // A flight whose lowest point is above the highest ground cannot touch it: with no
+  // obstacles that settles the body's flights without a query (descent is lowest at
+  // touch-down, ascent at take-off).
+  const bool open_sky = terrain_->obstacles().empty();
+  const double ground_top = terrain_->yMax();
   // Descent: the body, and the swing foot held at alpha_td (body + l0 (cos a, -sin a)).
   const double vx = j.apex.vx;
-  if (!clearance_->flightClearance({j.apex.x, j.apex.y}, vx, 0.0, j.touchdown.state.x, g).clear)
+  if (!(open_sky && j.touchdown.state.y > ground_top) &&
+      !clearance_->flightClearance({j.apex.x, j.apex.y}, vx, 0.0, j.touchdown.state.x, g).clear)
     return StepFailure::descent;
   const double l0 = slip_.l0();
   const Point foot_start{j.apex.x + l0 * j.touchdown.cos_alpha, j.apex.y - l0 * j.touchdown.sin_alpha};
@@ -79,14 +96,23 @@ StepFailure World::check(const Jump& j) const {
     return StepFailure::descent;
   // Stance: the leg from the foot to the body at touch-down, take-off and between.
   const dynamics::ActiveStance& st = *j.stance;
+  std::array<Point, kStanceLegSamples + 2> bodies;
+  double x_lo = foot.x, x_hi = foot.x;
   for (int i = 0; i <= kStanceLegSamples + 1; ++i) {
     const double a = j.alpha_td + (j.alpha_to - j.alpha_td) * i / (kStanceLegSamples + 1);
     const double l = (i == 0) ? l0 : (i == kStanceLegSamples + 1 ? j.l_to : st.legLength(a));
-    const Point body{foot.x - l * std::cos(a), foot.y + l * std::sin(a)};
-    if (!clearance_->legClear(foot, body)) return StepFailure::stance;
+    bodies[i] = {foot.x - l * std::cos(a), foot.y + l * std::sin(a)};
+    x_lo = std::min(x_lo, bodies[i].x);
+    x_hi = std::max(x_hi, bodies[i].x);
   }
+  // With no obstacles and no ground above the foot under any of these legs, none can meet
+  // the ground (each is above the foot everywhere but at the foot): no queries needed.
+  if (!(open_sky && groundBelow(x_lo, x_hi, foot.y)))
+    for (const Point& body : bodies)
+      if (!clearance_->legClear(foot, body)) return StepFailure::stance;
   // Ascent to the next apex.
-  if (!clearance_->flightClearance({j.takeoff.x, j.takeoff.y}, j.takeoff.vx, j.takeoff.vy,
+  if (!(open_sky && j.takeoff.y > ground_top) &&
+      !clearance_->flightClearance({j.takeoff.x, j.takeoff.y}, j.takeoff.vx, j.takeoff.vy,
                                    j.next_apex.x, g).clear)
     return StepFailure::ascent;
   return StepFailure::none;

@@ -75,6 +75,9 @@ class World {
   [[nodiscard]] bool apexClear(const dynamics::ApexState& apex) const;
 
  private:
+  // True if the ground is nowhere above height y on [x0, x1].
+  [[nodiscard]] bool groundBelow(double x0, double x1, double y) const;
+
   std::unique_ptr<terrain::Terrain> terrain_;
   dynamics::SlipParams slip_;
   terrain::Segmentation seg_;
