@@ -35,7 +35,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "summary_reporter.hpp"
+#include "bench_support.hpp"
 
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/dynamics/slip_integrator.hpp>
@@ -229,27 +229,11 @@ Agreement chooseTolerance(const dyn::SlipParams& p, const std::vector<NumericalC
   return chosen;
 }
 
-// Times jumpAt(i) for i cycling over [0, n).
-template <class JumpAt>
-void cycleJumps(benchmark::State& state, std::size_t n, JumpAt jump_at) {
-  if (n == 0) {
-    state.SkipWithError("no feasible input");
-    return;
-  }
-  std::size_t i = 0;
-  for (auto _ : state) {
-    auto result = jump_at(i);
-    benchmark::DoNotOptimize(result);
-    if (++i == n) i = 0;  // not i % n: a division per jump is measurable at this scale
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
 void timeNumerical(benchmark::State& state, const dyn::SlipParams& p,
                    const std::vector<NumericalCase>& cases, double tol) {
   const dyn::IntegratorOptions opt = integratorOptions(tol);
   double steps = 0.0;
-  cycleJumps(state, cases.size(), [&](std::size_t i) {
+  slipstep::bench::cycle(state, cases.size(), [&](std::size_t i) {
     const NumericalCase& c = cases[i];
     dyn::NumericalJump j = dyn::integrateJump(p, c.apex, c.alpha_td, kGround, c.law, c.end, opt);
     steps += static_cast<double>(j.steps);
@@ -317,25 +301,25 @@ int main(int argc, char** argv) {
       fig3.empty() ? Agreement{} : measureAgreement(p3, fig3, agreement.tol);
 
   benchmark::RegisterBenchmark(name::kSymmetric, [&](benchmark::State& st) {
-    cycleJumps(st, sets.symmetric.size(), [&](std::size_t i) {
+    slipstep::bench::cycle(st, sets.symmetric.size(), [&](std::size_t i) {
       const JumpCase& c = sets.symmetric[i];
       return dyn::symmetricJump(p, c.apex, c.alpha_td, kGround, kNoCheck);
     });
   });
   benchmark::RegisterBenchmark(name::kAlphaTo, [&](benchmark::State& st) {
-    cycleJumps(st, sets.alpha_to.size(), [&](std::size_t i) {
+    slipstep::bench::cycle(st, sets.alpha_to.size(), [&](std::size_t i) {
       const JumpCase& c = sets.alpha_to[i];
       return dyn::jumpWithAlphaTo(p, c.apex, c.alpha_td, kGround, c.take_off, kNoCheck);
     });
   });
   benchmark::RegisterBenchmark(name::kLegLengthTo, [&](benchmark::State& st) {
-    cycleJumps(st, sets.l_to.size(), [&](std::size_t i) {
+    slipstep::bench::cycle(st, sets.l_to.size(), [&](std::size_t i) {
       const JumpCase& c = sets.l_to[i];
       return dyn::jumpWithLegLengthTo(p, c.apex, c.alpha_td, kGround, c.take_off, kNoCheck);
     });
   });
   benchmark::RegisterBenchmark(name::kSymmetricChecked, [&](benchmark::State& st) {
-    cycleJumps(st, sets.symmetric.size(), [&](std::size_t i) {
+    slipstep::bench::cycle(st, sets.symmetric.size(), [&](std::size_t i) {
       const JumpCase& c = sets.symmetric[i];
       return dyn::symmetricJump(p, c.apex, c.alpha_td, kGround, kChecked);
     });
@@ -347,12 +331,12 @@ int main(int argc, char** argv) {
     timeNumerical(st, p, numerical, loose.tol);
   })->Unit(benchmark::kMicrosecond);
   benchmark::RegisterBenchmark(name::kFig3, [&](benchmark::State& st) {
-    cycleJumps(st, fig3.size(), [&](std::size_t) {
+    slipstep::bench::cycle(st, fig3.size(), [&](std::size_t) {
       return dyn::symmetricJump(p3, fig3_apex, fig3_alpha_td, kGround, kNoCheck);
     });
   });
   benchmark::RegisterBenchmark(name::kFig3Checked, [&](benchmark::State& st) {
-    cycleJumps(st, fig3.size(), [&](std::size_t) {
+    slipstep::bench::cycle(st, fig3.size(), [&](std::size_t) {
       return dyn::symmetricJump(p3, fig3_apex, fig3_alpha_td, kGround, kChecked);
     });
   });

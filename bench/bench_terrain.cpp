@@ -39,7 +39,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "summary_reporter.hpp"
+#include "bench_support.hpp"
 
 #include <slipstep/terrain/clearance.hpp>
 #include <slipstep/terrain/generators.hpp>
@@ -170,22 +170,6 @@ std::vector<FlightQuery> makeFlights(const ter::Terrain& t, std::uint64_t seed, 
     q.push_back({{x, y}, vx, vy, x + draw(0.5, 2.0)});
   }
   return q;
-}
-
-// Times query(i) for i cycling over [0, n).
-template <class Query>
-void cycleQueries(benchmark::State& state, std::size_t n, Query query) {
-  if (n == 0) {
-    state.SkipWithError("no query");
-    return;
-  }
-  std::size_t i = 0;
-  for (auto _ : state) {
-    auto result = query(i);
-    benchmark::DoNotOptimize(result);
-    if (++i == n) i = 0;  // not i % n: a division per query is measurable at this scale
-  }
-  state.SetItemsProcessed(state.iterations());
 }
 
 using slipstep::bench::SummaryReporter;
@@ -341,12 +325,12 @@ int main(int argc, char** argv) {
 
   auto legBench = [](const ter::Clearance& cl, const std::vector<LegQuery>& q) {
     return [&cl, &q](benchmark::State& st) {
-      cycleQueries(st, q.size(), [&](std::size_t i) { return cl.legClear(q[i].foot, q[i].body); });
+      slipstep::bench::cycle(st, q.size(), [&](std::size_t i) { return cl.legClear(q[i].foot, q[i].body); });
     };
   };
   auto flightBench = [](const ter::Clearance& cl, const std::vector<FlightQuery>& q) {
     return [&cl, &q](benchmark::State& st) {
-      cycleQueries(st, q.size(), [&](std::size_t i) {
+      slipstep::bench::cycle(st, q.size(), [&](std::size_t i) {
         const FlightQuery& f = q[i];
         return cl.flightClearance(f.start, f.vx, f.vy, f.x_end);
       });

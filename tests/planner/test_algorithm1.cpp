@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/planner_support.hpp"
+
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -20,6 +22,8 @@
 
 namespace {
 
+using slipstep::planner::test::paperSlip;
+
 using slipstep::dynamics::ApexState;
 using slipstep::dynamics::Jump;
 using slipstep::dynamics::SlipSpec;
@@ -28,14 +32,6 @@ namespace terrain = slipstep::terrain;
 namespace dynamics = slipstep::dynamics;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-SlipSpec paperSlip() {
-  SlipSpec s;  // Piovan and Byl, section VI: k/m = 100, l_k0 = l_act0 = 0.5 m
-  s.k_over_m = 100.0;
-  s.l_k0 = 0.5;
-  s.l_act0 = 0.5;
-  return s;
-}
 
 terrain::TerrainSpec flat(double length, std::vector<terrain::ForbiddenInterval> forbidden) {
   terrain::TerrainSpec t;

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/planner_support.hpp"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -24,17 +26,11 @@
 namespace slipstep::planner {
 namespace {
 
+using slipstep::planner::test::paperSlip;
+
 using dynamics::ApexState;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::size_t kNoFoothold = std::numeric_limits<std::size_t>::max();
-
-dynamics::SlipSpec paperSlip() {
-  dynamics::SlipSpec s;
-  s.k_over_m = 100.0;
-  s.l_k0 = 0.5;
-  s.l_act0 = 0.5;
-  return s;
-}
 
 // Uniform numbers from the raw mt19937_64 output: the std distributions are
 // implementation-defined, and the scenarios must be the same everywhere.

@@ -10,26 +10,19 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/planner_support.hpp"
+
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
 namespace slipstep::planner {
 namespace {
 
+using slipstep::planner::test::paperSlip;
+using slipstep::planner::test::bundled;
+
 using std::chrono::duration;
 using std::chrono::duration_cast;
-
-dynamics::SlipSpec paperSlip() {
-  dynamics::SlipSpec s;
-  s.k_over_m = 100;
-  s.l_k0 = 0.5;
-  s.l_act0 = 0.5;
-  return s;
-}
-
-terrain::TerrainSpec bundled(const std::string& name) {
-  return terrain::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/" + name).spec();
-}
 
 terrain::TerrainSpec flat(double length) {
   terrain::TerrainSpec t;

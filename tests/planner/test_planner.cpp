@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "planner/planner_support.hpp"
+
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/generators.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
@@ -16,17 +18,8 @@
 namespace slipstep::planner {
 namespace {
 
-dynamics::SlipSpec paperSlip() {
-  dynamics::SlipSpec s;
-  s.k_over_m = 100;
-  s.l_k0 = 0.5;
-  s.l_act0 = 0.5;
-  return s;
-}
-
-terrain::TerrainSpec bundled(const std::string& name) {
-  return terrain::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/" + name).spec();
-}
+using slipstep::planner::test::paperSlip;
+using slipstep::planner::test::bundled;
 
 struct Scenario {
   std::string name;

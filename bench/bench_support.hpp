@@ -1,7 +1,7 @@
 #pragma once
-// Shared by the Google Benchmark programs: the console table as usual, plus the time per
-// iteration of every benchmark by name, so that a program can print a summary against its
-// targets after the table.
+// Shared by the Google Benchmark programs: a loop over varied inputs, and a reporter that
+// prints the console table as usual and keeps the time per iteration of every benchmark by
+// name, so that a program can print a summary against its targets after the table.
 #include <cmath>
 #include <limits>
 #include <map>
@@ -11,6 +11,23 @@
 #include <benchmark/benchmark.h>
 
 namespace slipstep::bench {
+
+/// Times fn(i) for i cycling over [0, n): varied inputs keep branch predictors and caches
+/// from learning one case.
+template <class Fn>
+void cycle(benchmark::State& state, std::size_t n, Fn fn) {
+  if (n == 0) {
+    state.SkipWithError("no input");
+    return;
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    auto result = fn(i);
+    benchmark::DoNotOptimize(result);
+    if (++i == n) i = 0;  // not i % n: a division per call is measurable at this scale
+  }
+  state.SetItemsProcessed(state.iterations());
+}
 
 class SummaryReporter : public benchmark::ConsoleReporter {
  public:
