@@ -145,9 +145,36 @@ Json toJson(const dynamics::SlipParams& p) {
   return j;
 }
 
+void writeStep(JsonWriter& w, const dynamics::Jump& j) {
+  auto state = [&](const char* name, const dynamics::FlightState& st) {
+    w.key(name).beginObject().field("x", st.x).field("y", st.y).field("vx", st.vx).field("vy", st.vy).endObject();
+  };
+  auto apex = [&](const char* name, const dynamics::ApexState& a) {
+    w.key(name).beginObject().field("x", a.x).field("y", a.y).field("vx", a.vx).endObject();
+  };
+  w.beginObject();
+  apex("apex", j.apex);
+  w.field("alpha_td", j.alpha_td);
+  w.key("foothold").beginObject().field("x", j.touchdown.foothold.x).field("y", j.touchdown.foothold.y).endObject();
+  state("touchdown", j.touchdown.state);
+  w.field("alpha_to", j.alpha_to).field("l_to", j.l_to);
+  state("takeoff", j.takeoff);
+  w.field("t_descent", j.t_descent).field("t_stance", j.t_stance).field("t_ascent", j.t_ascent);
+  apex("next_apex", j.next_apex);
+  if (j.actuator_checked)
+    w.key("actuator").beginObject().field("min", j.actuator.min).field("max", j.actuator.max).endObject();
+  if (j.stance) {
+    const auto& st = *j.stance;
+    w.key("stance").beginObject().field("A", st.A()).field("c1", st.c1()).field("c2", st.c2());
+    w.field("c4_squared", st.c4Squared()).key("c4_branch").plainString(branchName(st.branch())).endObject();
+  }
+  // The object stays open: callers may append members (the service adds "status").
+}
+
 Json stepToJson(const dynamics::Jump& j) {
   // Built by emplacing into the ordered map: nested initializer lists of Json would copy
-  // every value, and this is the service's hot path (one per `jump` request).
+  // every value. The same object as writeStep's (tests/server/test_codec.cpp holds them
+  // equal over thousands of jumps); a DOM is kept here because plans embed their steps.
   auto numbers = [](std::initializer_list<std::pair<const char*, double>> kv) {
     Json o = Json::object();
     auto& m = o.get_ref<Json::object_t&>();

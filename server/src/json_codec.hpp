@@ -11,6 +11,8 @@
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/dynamics/slip_params.hpp>
 
+#include "json_writer.hpp"
+
 namespace slipstep::server {
 
 using Json = nlohmann::ordered_json;  // keeps the contract's field order in output
@@ -59,5 +61,8 @@ Json toJson(const dynamics::ApexState& a);
 Json toJson(const dynamics::SlipParams& p);
 /// The contract's plan step object (plus `stance`: the closed-form coefficients).
 Json stepToJson(const dynamics::Jump& j);
+/// The same object streamed (the service's `jump` hot path, no DOM), left open so that the
+/// caller can add members and must close it with w.endObject().
+void writeStep(JsonWriter& w, const dynamics::Jump& j);
 
 }  // namespace slipstep::server

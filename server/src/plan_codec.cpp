@@ -100,7 +100,46 @@ PlannerOptions readPlanner(const Json& j) {
 
 }  // namespace
 
-planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir) {
+TerrainFileCache::TerrainFileCache(std::size_t entries, std::size_t points)
+    : max_entries_(std::max<std::size_t>(entries, 1)), max_points_(points) {}
+
+std::size_t TerrainFileCache::hits() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return hits_;
+}
+
+terrain::TerrainSpec TerrainFileCache::load(const std::string& path) {
+  std::error_code e1, e2;
+  const std::uintmax_t size = std::filesystem::file_size(path, e1);
+  const auto mtime = std::filesystem::last_write_time(path, e2);
+  if (e1 || e2) return terrain::loadTerrainFile(path).spec();  // let the loader say what is wrong
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+      if (it->path != path) continue;
+      if (it->size == size && it->mtime == mtime) {
+        entries_.splice(entries_.begin(), entries_, it);
+        ++hits_;
+        return entries_.front().spec;
+      }
+      entries_.erase(it);  // changed on disk: read it again
+      break;
+    }
+  }
+  terrain::TerrainSpec spec = terrain::loadTerrainFile(path).spec();
+  if (spec.profile.size() > max_points_) return spec;  // too large to keep
+  std::lock_guard<std::mutex> lock(mutex_);
+  entries_.push_front({path, size, mtime, spec});
+  std::size_t points = 0;
+  for (const Entry& en : entries_) points += en.spec.profile.size();
+  while (entries_.size() > max_entries_ || points > max_points_) {
+    points -= entries_.back().spec.profile.size();
+    entries_.pop_back();
+  }
+  return spec;
+}
+
+planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache) {
   if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
   planner::PlanRequest r;
   const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file");
@@ -113,7 +152,7 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir)
     std::filesystem::path f = string(j, "terrain_file", "terrain_file");
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
     try {
-      r.terrain = terrain::loadTerrainFile(f.string()).spec();
+      r.terrain = cache ? cache->load(f.string()) : terrain::loadTerrainFile(f.string()).spec();
     } catch (const terrain::TerrainError& e) {  // the field is terrain_file; the rule says where
       const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
       throw InputError("terrain_file", f.string() + ": " + where + e.rule());

@@ -2,9 +2,13 @@
 /// \file
 /// JSON for planning: the plan request (contract: "Plan request") and `slipstep.plan/1`.
 
+#include <filesystem>
+#include <list>
+#include <mutex>
 #include <string>
 
 #include <slipstep/planner/problem.hpp>
+#include <slipstep/terrain/terrain.hpp>
 
 #include "json_codec.hpp"
 
@@ -12,10 +16,37 @@ namespace slipstep::server {
 
 inline constexpr const char* kPlanFormat = "slipstep.plan/1";
 
+/// Terrain files kept by a long-running service while they are unchanged: a robot sends
+/// the same terrain file with request after request, and reading and validating it again
+/// each time was a tenth of a Fig 6 plan. An entry is used only while the file's size and
+/// modification time are still those it was read with (stat on every use). At most
+/// `entries` files and `points` profile points are kept; the least recently used go first.
+/// Thread-safe.
+class TerrainFileCache {
+ public:
+  explicit TerrainFileCache(std::size_t entries = 8, std::size_t points = 2'000'000);
+  /// The validated terrain in `path` (terrain::loadTerrainFile's errors when it is not).
+  [[nodiscard]] terrain::TerrainSpec load(const std::string& path);
+  [[nodiscard]] std::size_t hits() const;
+
+ private:
+  struct Entry {
+    std::string path;
+    std::uintmax_t size = 0;
+    std::filesystem::file_time_type mtime;
+    terrain::TerrainSpec spec;
+  };
+  mutable std::mutex mutex_;
+  std::list<Entry> entries_;  // most recently used first
+  std::size_t max_entries_, max_points_;
+  std::size_t hits_ = 0;
+};
+
 /// Reads a plan request. `base_dir` resolves a relative `terrain_file` (the request file's
-/// folder; "" for the working directory). Throws InputError / terrain::TerrainError naming
-/// the field and the rule.
-planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir);
+/// folder; "" for the working directory); `cache`, when given, serves terrain files read
+/// before. Throws InputError / terrain::TerrainError naming the field and the rule.
+planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
+                                     TerrainFileCache* cache = nullptr);
 
 /// The plan document: format, status, message, slip, start, goal, planner, steps, cost, stats.
 Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request);

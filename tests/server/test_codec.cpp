@@ -1,6 +1,11 @@
 // The JSON edge: requests are read with errors that name the field and the rule, and the
 // step object has every field of the contract.
+#include <cmath>
 #include <limits>
+#include <bit>
+#include <cstdint>
+#include <random>
+#include <vector>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -84,6 +89,78 @@ TEST(Codec, StepObjectHasEveryContractField) {
   // Round trip of the apex through the reader.
   const dynamics::ApexState a = readApex(s["next_apex"], "next_apex");
   EXPECT_DOUBLE_EQ(a.x, j.next_apex.x);
+}
+
+// The service streams `jump` answers with writeStep; plans embed stepToJson's DOM. Both must
+// be the same object, value for value and in the same order, for every kind of jump
+// (symmetric, given alpha_to, given l_to, with and without the actuator range).
+TEST(Codec, StreamedStepEqualsTheDomStep) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> y(1.1, 2.0), vx(0.5, 5.0), atd(1.0, 1.45), x(-50.0, 50.0),
+      km(30.0, 800.0), h(-0.3, 0.3), ato(1.7, 2.1), lto(0.9, 1.1);
+  int compared = 0;
+  for (int i = 0; i < 3000; ++i) {
+    JumpRequest r;
+    r.slip.k_over_m = km(rng);
+    r.apex = {x(rng), y(rng), vx(rng)};
+    r.alpha_td = atd(rng);
+    r.foothold_height = h(rng);
+    if (i % 3 == 1) {
+      r.has_alpha_to = true;
+      r.alpha_to = ato(rng);
+    } else if (i % 3 == 2) {
+      r.has_l_to = true;
+      r.l_to = lto(rng);
+    }
+    const dynamics::Jump j = evaluate(r);
+    if (!j.ok()) continue;
+    std::string text;
+    JsonWriter w(text);
+    writeStep(w, j);
+    w.endObject();
+    const Json streamed = Json::parse(text);
+    const Json dom = stepToJson(j);
+    ASSERT_EQ(streamed, dom) << text;
+    // Same member order too (ordered_json compares order-sensitively; dump to be explicit).
+    ASSERT_EQ(streamed.dump(), dom.dump());
+    ++compared;
+  }
+  EXPECT_GT(compared, 1500);  // most random jumps are feasible; the comparison is not vacuous
+}
+
+TEST(Codec, WriterNumbersReadBackExactlyAndNonFiniteIsNull) {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<std::uint64_t> bits;
+  std::string text;
+  JsonWriter w(text);
+  w.beginObject();
+  std::vector<double> values = {0.0, -0.0, 1.0, 2.0, -3.0, 1e300, -1e-300, 5e-324, 0.1, 1.0 / 3.0};
+  for (int i = 0; i < 2000; ++i) {
+    const double v = std::bit_cast<double>(bits(rng));
+    if (std::isfinite(v)) values.push_back(v);
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) w.field("v" + std::to_string(i), values[i]);
+  w.field("nan", std::numeric_limits<double>::quiet_NaN());
+  w.field("inf", -std::numeric_limits<double>::infinity());
+  w.endObject();
+  const Json j = Json::parse(text);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const Json& e = j["v" + std::to_string(i)];
+    ASSERT_TRUE(e.is_number_float()) << e.dump();  // "2.0", never the integer "2"
+    ASSERT_EQ(e.get<double>(), values[i]);
+  }
+  EXPECT_TRUE(j["nan"].is_null());
+  EXPECT_TRUE(j["inf"].is_null());
+}
+
+TEST(Codec, WriterSeparatesMembersAndNestedContainers) {
+  std::string text;
+  JsonWriter w(text);
+  w.beginObject().key("a").beginObject().endObject().field("b", 1.5).key("c").beginObject();
+  w.field("d", 2.0).key("e").plainString("x").endObject().key("f").raw("[1,2]").endObject();
+  EXPECT_EQ(text, R"({"a":{},"b":1.5,"c":{"d":2.0,"e":"x"},"f":[1,2]})");
+  const Json parsed = Json::parse(text);
+  EXPECT_TRUE(parsed.is_object());
 }
 
 }  // namespace

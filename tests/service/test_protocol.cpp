@@ -907,6 +907,34 @@ TEST(ServiceLimits, DuplicateKeysAreRefused) {
   s.expectAlive();
 }
 
+// An object with very many keys: parsing stays linear (nlohmann's ordered DOM builder inserts
+// each key by linear search, which made 200,000 keys take 25 s), a duplicate far into a large
+// object is still found, and a huge array of small objects is fine. The generous timeout
+// only guards against a hang; speed is measured by the load benchmark.
+TEST(ServiceLimits, ObjectsWithManyKeysParseInLinearTime) {
+  Service s;
+  auto wideParams = [](int n, bool duplicate_last) {
+    std::string p = "{";
+    for (int i = 0; i < n; ++i) p += "\"k" + std::to_string(i) + "\":" + std::to_string(i) + ",";
+    p += duplicate_last ? "\"k17\":0}" : "\"last\":0}";
+    return p;
+  };
+  const int n = 400000 / SLIPSTEP_SLOWDOWN;
+  {
+    const json r = s.callRaw(R"({"jsonrpc":"2.0","id":1,"method":"jump","params":)" + wideParams(n, false) + "}",
+                             60000);
+    EXPECT_EQ(errorCode(r), -32602) << r.dump().substr(0, 300);  // parsed, then refused: no apex
+    EXPECT_EQ(r["id"], 1);
+  }
+  {
+    const json r = s.callRaw(R"({"jsonrpc":"2.0","id":2,"method":"jump","params":)" + wideParams(n, true) + "}",
+                             60000);
+    EXPECT_EQ(errorCode(r), -32600) << r.dump().substr(0, 300);
+    EXPECT_NE(errorText(r).find("k17"), std::string::npos) << r.dump().substr(0, 300);
+  }
+  s.expectAlive();
+}
+
 // ====================================================================== cancel and time ==
 
 /// Starts the slow plan, checks the service is busy with it, then cancels it and checks the

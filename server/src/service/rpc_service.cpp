@@ -6,9 +6,11 @@
 #include <iostream>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <thread>
+#include <unordered_set>
 #include <vector>
 
 #include <unistd.h>
@@ -19,6 +21,7 @@
 #include <slipstep/terrain/terrain_json.hpp>
 
 #include "../json_codec.hpp"
+#include "../json_writer.hpp"
 #include "../plan_codec.hpp"
 
 namespace slipstep::server {
@@ -26,44 +29,53 @@ namespace {
 
 // ---------------------------------------------------------------------------------------
 // Parsing with limits, in one SAX pass that bounds the nesting depth and refuses duplicate
-// keys while it builds the DOM (by forwarding to nlohmann's own DOM builder): the DOM's
-// destructor, copy and dump recurse, so a million nested brackets must never become one.
+// keys while it builds the DOM: the DOM's destructor, copy and dump recurse, so a million
+// nested brackets must never become one.
+//
+// The DOM is built here rather than by nlohmann's json_sax_dom_parser because that one
+// inserts each key with ordered_map::operator[], a linear search: an object with n keys
+// costs O(n^2) (200,000 keys took 25 s). This builder has already proven each key unique,
+// so it appends to the ordered map's vector directly; keys are checked by a scan while an
+// object is small and by a hash set once it grows, so parsing is linear in the input.
 
 class LimitSax : public nlohmann::json_sax<Json> {
  public:
-  LimitSax(int max_depth, Json& result) : max_depth_(max_depth), dom_(result, false) {}
+  LimitSax(int max_depth, Json& result) : max_depth_(max_depth), root_(result) {}
   std::string error;
   int code = rpc_error::kParseError;
 
-  bool null() override { return dom_.null(); }
-  bool boolean(bool v) override { return dom_.boolean(v); }
-  bool number_integer(number_integer_t v) override { return dom_.number_integer(v); }
-  bool number_unsigned(number_unsigned_t v) override { return dom_.number_unsigned(v); }
-  bool number_float(number_float_t v, const string_t& s) override { return dom_.number_float(v, s); }
-  bool string(string_t& v) override { return dom_.string(v); }
-  bool binary(binary_t& v) override { return dom_.binary(v); }
-  bool start_object(std::size_t n) override {
-    keys_.emplace_back();
-    return deeper() && dom_.start_object(n);
-  }
+  bool null() override { return add(nullptr); }
+  bool boolean(bool v) override { return add(v); }
+  bool number_integer(number_integer_t v) override { return add(v); }
+  bool number_unsigned(number_unsigned_t v) override { return add(v); }
+  bool number_float(number_float_t v, const string_t&) override { return add(v); }
+  bool string(string_t& v) override { return add(std::move(v)); }
+  bool binary(binary_t& v) override { return add(Json::binary(std::move(v))); }
+  bool start_object(std::size_t) override { return open(Json::object()); }
   bool key(string_t& k) override {
-    if (!keys_.back().insert(k).second) {
+    Frame& f = stack_.back();
+    const auto& obj = f.value->get_ref<const Json::object_t&>();
+    bool duplicate = false;
+    if (!f.keys && obj.size() < kScanKeys) {
+      for (const auto& kv : obj) duplicate = duplicate || kv.first == k;
+    } else {
+      if (!f.keys) {
+        f.keys = std::make_unique<std::unordered_set<std::string>>();
+        for (const auto& kv : obj) f.keys->insert(kv.first);
+      }
+      duplicate = !f.keys->insert(k).second;
+    }
+    if (duplicate) {
       error = "duplicate key \"" + k + "\" in an object";
       code = rpc_error::kInvalidRequest;
       return false;
     }
-    return dom_.key(k);
+    key_ = std::move(k);
+    return true;
   }
-  bool end_object() override {
-    keys_.pop_back();
-    --depth_;
-    return dom_.end_object();
-  }
-  bool start_array(std::size_t n) override { return deeper() && dom_.start_array(n); }
-  bool end_array() override {
-    --depth_;
-    return dom_.end_array();
-  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(Json::array()); }
+  bool end_array() override { return close(); }
   bool parse_error(std::size_t position, const std::string&,
                    const nlohmann::detail::exception& ex) override {
     error = "not valid JSON at byte " + std::to_string(position) + ": " + ex.what();
@@ -71,18 +83,55 @@ class LimitSax : public nlohmann::json_sax<Json> {
   }
 
  private:
-  bool deeper() {
-    if (++depth_ > max_depth_) {
+  static constexpr std::size_t kScanKeys = 16;
+  struct Frame {
+    Json* value;
+    std::unique_ptr<std::unordered_set<std::string>> keys;  // once the object is large
+  };
+
+  // Places a value in the open container (or as the root) and returns where it went.
+  template <class V>
+  Json* place(V&& v) {
+    if (stack_.empty()) {
+      root_ = Json(std::forward<V>(v));
+      return &root_;
+    }
+    Json& top = *stack_.back().value;
+    if (top.is_array()) {
+      auto& a = top.get_ref<Json::array_t&>();
+      a.emplace_back(std::forward<V>(v));
+      return &a.back();
+    }
+    // The key was proven unique in key(): append without ordered_map's linear search.
+    auto& obj = top.get_ref<Json::object_t&>();
+    obj.Container::emplace_back(std::move(key_), Json(std::forward<V>(v)));
+    return &obj.back().second;
+  }
+  template <class V>
+  bool add(V&& v) {
+    place(std::forward<V>(v));
+    return true;
+  }
+  bool open(Json container) {
+    if (static_cast<int>(stack_.size()) >= max_depth_) {
       error = "JSON nested deeper than " + std::to_string(max_depth_) + " levels";
       code = rpc_error::kInvalidRequest;
       return false;
     }
+    // Safe to keep the pointer: a container's address changes only when its parent grows,
+    // and a parent does not grow while one of its children is open.
+    stack_.push_back({place(std::move(container)), nullptr});
     return true;
   }
+  bool close() {
+    stack_.pop_back();
+    return true;
+  }
+
   int max_depth_;
-  int depth_ = 0;
-  std::vector<std::set<std::string>> keys_;
-  nlohmann::detail::json_sax_dom_parser<Json> dom_;
+  Json& root_;
+  std::string key_;
+  std::vector<Frame> stack_;
 };
 
 struct Parsed {
@@ -212,9 +261,10 @@ struct RpcService::Impl {
   std::size_t busy = 0;  // queued + running
   bool stopping = false;
   std::atomic<bool> shutdown_requested{false};
+  TerrainFileCache terrain_files;
 
-  void write(const Json& response) {
-    const std::string line = serialise(response);
+  void write(const Json& response) { writeLine(serialise(response)); }
+  void writeLine(const std::string& line) {
     std::lock_guard<std::mutex> lock(write_mutex);
     writer(line);
   }
@@ -265,16 +315,42 @@ struct RpcService::Impl {
 
   // -------------------------------------------------------------------- methods
 
-  Json jump(const Json& params) {
+  // Reads and evaluates a jump request (throws on bad params; infeasible is a status).
+  static dynamics::Jump evaluateJump(const Json& params) {
     JumpRequest req;
     if (!params.contains("apex")) throw invalidParams("apex", "is required");
     if (!params.contains("alpha_td")) throw invalidParams("alpha_td", "is required");
     readJumpRequest(params, req);
-    const dynamics::Jump j = evaluate(req);
-    if (!j.ok()) return {{"status", toString(j.status)}, {"reason", j.reason}};
-    Json out = stepToJson(j);
-    out["status"] = "ok";
-    return out;
+    return evaluate(req);
+  }
+
+  // The `jump` method. A feasible jump is the service's hot path: when it is answered on
+  // its own (not inside a batch) its line is streamed straight from the Jump, without a DOM.
+  Json jump(const Json& id, bool has_id, const Json& req, std::vector<Json>* batch_out) {
+    std::optional<dynamics::Jump> j;
+    Json bad = guarded(id, [&]() -> Json {
+      j = evaluateJump(paramsObject(req));
+      return nullptr;
+    });
+    if (!j) return has_id ? bad : Json();
+    if (!has_id) return Json();
+    if (!j->ok()) return resultResponse(id, {{"status", toString(j->status)}, {"reason", j->reason}});
+    if (batch_out) {
+      Json step = stepToJson(*j);
+      step["status"] = "ok";
+      return resultResponse(id, std::move(step));
+    }
+    std::string line;
+    line.reserve(1536);  // a step is about 1 KB: one allocation
+    line += "{\"jsonrpc\":\"2.0\",\"id\":";
+    line += serialise(id);
+    line += ",\"result\":";
+    JsonWriter w(line);
+    writeStep(w, *j);
+    w.key("status").plainString("ok").endObject();
+    line += '}';
+    writeLine(line);
+    return Json();
   }
 
   Json segment(const Json& params) {
@@ -295,7 +371,7 @@ struct RpcService::Impl {
 
   // Reads and checks a plan request (on the reading thread, so bad params answer at once).
   planner::PlanRequest planRequest(const Json& params) {
-    planner::PlanRequest r = readPlanRequest(params, "");
+    planner::PlanRequest r = readPlanRequest(params, "", &terrain_files);
     const double n = (r.terrain.profile.back().x - r.terrain.profile.front().x) / r.options.resolution;
     if (n > 5e6)
       throw invalidParams("planner.resolution",
@@ -377,8 +453,8 @@ struct RpcService::Impl {
       return Json();
     }
     Json response;
-    if (method == "jump") response = guarded(id, [&] { return jump(paramsObject(req)); });
-    else if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
+    if (method == "jump") return jump(id, has_id, req, batch_out);
+    if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
     else if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
                                      {"methods", {"plan", "jump", "segment", "version", "shutdown"}}});
@@ -482,9 +558,28 @@ void RpcService::shutdown() {
 }
 
 int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOptions& options) {
-  RpcService service(options, [&out](const std::string& line) {
-    out << line << '\n';
+  // Answers written by the reading thread (the fast methods) are collected and flushed
+  // before it next waits for input, or every 16 KiB: one write(2) per block of requests
+  // instead of one per answer. Answers from the workers (plans) are flushed at once.
+  std::mutex out_mutex;
+  std::string pending;
+  constexpr std::size_t kFlushBytes = 16 * 1024;
+  const std::thread::id reader = std::this_thread::get_id();
+  auto flushLocked = [&] {
+    if (pending.empty()) return;
+    out.write(pending.data(), static_cast<std::streamsize>(pending.size()));
     out.flush();
+    pending.clear();
+  };
+  auto flush = [&] {
+    std::lock_guard<std::mutex> lock(out_mutex);
+    flushLocked();
+  };
+  RpcService service(options, [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(out_mutex);
+    pending += line;
+    pending += '\n';
+    if (std::this_thread::get_id() != reader || pending.size() >= kFlushBytes) flushLocked();
   });
   log << "slipstep serve " << serviceVersion() << ": ready (" << options.workers
       << " plan workers, max line " << options.limits.max_line << " bytes)" << std::endl;
@@ -495,6 +590,7 @@ int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOpt
   std::size_t overlong_size = 0;
   std::vector<char> buf(1 << 16);
   while (!service.shutdownRequested()) {
+    flush();  // everything answered so far goes out before the service waits for more
     const ssize_t got = ::read(in_fd, buf.data(), buf.size());
     if (got < 0 && errno == EINTR) continue;
     if (got <= 0) break;  // end of input (or an unreadable input: treated alike)
@@ -532,9 +628,12 @@ int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOpt
   if (!service.shutdownRequested()) {
     if (overlong) service.rejectOverlongLine(overlong_size);
     else if (!line.empty()) service.handleLine(line);  // a last line without its newline
+    flush();
     service.drain();  // end of input: let work in flight finish (it is time-limited)
   }
+  flush();
   service.shutdown();  // after `shutdown`: cancel work in flight; it answers -32800
+  flush();
   log << "slipstep serve: " << (service.shutdownRequested() ? "shutdown requested" : "end of input")
       << ", exiting" << std::endl;
   return 0;
