@@ -40,6 +40,7 @@ add_executable(test_planner
   planner/test_algorithm1.cpp
   planner/test_ompl.cpp
   planner/test_plan_svg.cpp
+  planner/test_world.cpp
 )
 target_link_libraries(test_planner PRIVATE slipstep::planner GTest::gtest_main)
 target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

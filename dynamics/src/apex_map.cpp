@@ -316,10 +316,28 @@ std::optional<double> alphaTdForFoothold(const SlipParams& p, const ApexState& a
   } else if (f_hi == 0.0) {
     a = hi;
   } else {
-    std::uintmax_t iters = 200;
-    const auto r = boost::math::tools::toms748_solve(
-        f, lo, hi, f_lo, f_hi, boost::math::tools::eps_tolerance<double>(52), iters);
-    a = 0.5 * (r.first + r.second);
+    // Newton from the regula-falsi point (safeguarded by the bracket in Boost's iteration):
+    // d is smooth and monotone, so it converges in a few steps, about half the function
+    // evaluations of the bracketing solver. d'(a) = -l0 (vx cos a / (g t) + sin a) with the
+    // fall time t; where t vanishes (the top of the bracket) d' is unbounded and Newton may
+    // stall, and the bracketing solver below takes over.
+    auto fd = [&](double x) {
+      const double s = std::sin(x), c = std::cos(x);
+      const double drop = std::max(apex.y - h - p.l0() * s, 0.0);
+      const double t = std::sqrt(2.0 * drop / p.g());
+      const double value = apex.vx * t + p.l0() * c - target;
+      const double slope = t > 0.0 ? -p.l0() * (apex.vx * c / (p.g() * t) + s) : -1e300;
+      return std::make_pair(value, slope);
+    };
+    const double guess = lo + (hi - lo) * f_lo / (f_lo - f_hi);
+    std::uintmax_t iters = 40;
+    a = boost::math::tools::newton_raphson_iterate(fd, guess, lo, hi, 50, iters);
+    if (!(a > 0.0 && a < kPi / 2) || !(std::fabs(d(a) - target) <= 1e-12 * (1.0 + std::fabs(target)))) {
+      iters = 200;
+      const auto r = boost::math::tools::toms748_solve(
+          f, lo, hi, f_lo, f_hi, boost::math::tools::eps_tolerance<double>(52), iters);
+      a = 0.5 * (r.first + r.second);
+    }
   }
   // The answer must be a touch-down angle that really lands there.
   if (!(a > 0.0 && a < kPi / 2) || !(std::fabs(d(a) - target) <= 1e-9 * (1.0 + std::fabs(target))))

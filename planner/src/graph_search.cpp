@@ -315,7 +315,9 @@ std::pair<ImplicitGraph::out_edge_iterator, ImplicitGraph::out_edge_iterator> Se
     const Key sink_key{0, 0, 0, true};
     if (symmetric_ && !mayImprove(u, goal ? sink_key : symmetricKeyAfter(key, c), c)) continue;
     for (std::size_t t = 0; t < takeoffs_.size(); ++t) {
-      const StepResult r = world_.evaluate(apex, c, takeoffs_[t]);
+      StepResult fresh;
+      const StepResult& r = p_.memo ? p_.memo->evaluate(apex, c, takeoffs_[t], t)
+                                    : (fresh = world_.evaluate(apex, c, takeoffs_[t]));
       ++stats_.evaluated;
       if (!r.ok()) continue;
       // The symmetric key relies on the jump's symmetry: same height and speed, x' = 2 f - x.

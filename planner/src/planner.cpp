@@ -125,8 +125,12 @@ Plan plan(const PlanRequest& request, StopToken stop) {
   const World world(request.terrain, request.slip, o.resolution);
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(o.time_limit));
+  // Only receding-horizon rounds revisit states; a single global search would only pay
+  // for the memo's bookkeeping.
+  EvaluationMemo memo(world);
   SearchProblem p{&world, request.start, request.goal_x,
-                  std::numeric_limits<double>::infinity(), &o, stop, deadline};
+                  std::numeric_limits<double>::infinity(), &o, stop, deadline,
+                  o.horizon ? &memo : nullptr};
 
   if (!o.horizon) {
     Plan out = runOnce(p);
@@ -161,6 +165,9 @@ Plan plan(const PlanRequest& request, StopToken stop) {
     }
     apex = out.steps.back().next_apex;
   }
+  // The rounds counted every judgement; those the memo answered were not evaluated again.
+  out.stats.reused = memo.hits();
+  out.stats.evaluated -= std::min(out.stats.evaluated, memo.hits());
   out.cost = planCost(world, out.steps, o.cost);
   if (reachesGoal(out.steps, request.goal_x)) {
     out.status = PlanStatus::reached;

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <limits>
 
 namespace slipstep::planner {
 namespace {
@@ -70,6 +72,56 @@ bool World::apexClear(const ApexState& apex) const {
   return apex.y - clearance_->groundHeight(apex.x) > slip_.l0();
 }
 
+// Exact checks against the ground polyline alone, for terrains without obstacles. Both
+// rest on one fact: between two consecutive "check points" (the path's ends and the ground
+// vertices inside its x range) the ground is linear, and so is a leg, while a flight is a
+// downward parabola; so (path - ground) is linear or concave there and is positive on the
+// whole interval once it is positive at both ends. They agree with the CGAL queries of
+// terrain::Clearance (tested in tests/planner) at a fraction of the cost.
+
+bool World::flightClearOfGround(const Point& start, double vx, double vy, double x_end) const {
+  const double g = slip_.g();
+  const double m = vy / vx, k = 0.5 * g / (vx * vx);
+  auto y_at = [&](double x) {
+    const double u = x - start.x;
+    return start.y + (m - k * u) * u;
+  };
+  if (!(start.y > terrain_->groundHeight(start.x)) || !(y_at(x_end) > terrain_->groundHeight(x_end)))
+    return false;
+  const auto& P = terrain_->profile();
+  auto it = std::upper_bound(P.begin(), P.end(), start.x, [](double x, const Point& q) { return x < q.x; });
+  for (; it != P.end() && it->x < x_end; ++it)
+    if (!(y_at(it->x) > it->y)) return false;
+  return true;
+}
+
+bool World::legClearOfGround(const Point& foot, const Point& body, double foot_tolerance) const {
+  const double dx = body.x - foot.x;
+  // A (nearly) vertical leg can run along a wall at the foot: leave it to the exact query.
+  if (std::fabs(dx) <= foot_tolerance) return clearance_->legClear(foot, body, foot_tolerance);
+  if (!(body.y > terrain_->groundHeight(body.x))) return false;
+  const double slope = (body.y - foot.y) / dx;
+  const double x0 = std::min(foot.x, body.x), x1 = std::max(foot.x, body.x);
+  const auto& P = terrain_->profile();
+  auto it = std::lower_bound(P.begin(), P.end(), x0 - foot_tolerance,
+                             [](const Point& q, double x) { return q.x < x; });
+  // A wall at the foot: the ground leaves x = foot.x toward the body from the last vertex
+  // there (body to the right) or the first (body to the left). If that vertex is above the
+  // foot, the leg starts inside the step; otherwise the vertices there are touched at most at
+  // the foot itself, which is allowed.
+  const bool right = dx > 0.0;
+  const Point* wall = nullptr;
+  for (; it != P.end() && it->x <= x1 + foot_tolerance; ++it) {
+    if (std::fabs(it->x - foot.x) <= foot_tolerance) {
+      if (right || wall == nullptr) wall = &*it;
+      continue;
+    }
+    if (it->x < x0 || it->x > x1) continue;
+    if (!(it->y < foot.y + slope * (it->x - foot.x))) return false;
+  }
+  return !(wall && wall->y > foot.y + foot_tolerance);
+}
+
 StepFailure World::check(const Jump& j) const {
   if (!j.ok()) return StepFailure::dynamics;
   const Point foot{j.touchdown.foothold.x, j.touchdown.foothold.y};
@@ -79,20 +131,23 @@ StepFailure World::check(const Jump& j) const {
     return StepFailure::foothold;
   if (!apexClear(j.next_apex)) return StepFailure::apex_clearance;
   const double g = slip_.g();
-  // A flight whose lowest point is above the highest ground cannot touch it: with no
-  // obstacles that settles the body's flights without a query (descent is lowest at
-  // touch-down, ascent at take-off).
+  // Without obstacles the ground polyline is all there is, and the exact scans above
+  // replace the AABB queries. A flight whose lowest point is above the highest ground
+  // cannot touch it at all (descent is lowest at touch-down, ascent at take-off).
   const bool open_sky = terrain_->obstacles().empty();
   const double ground_top = terrain_->yMax();
+  auto flightClear = [&](const Point& start, double vx, double vy, double x_end, double y_low) {
+    if (open_sky) return y_low > ground_top || flightClearOfGround(start, vx, vy, x_end);
+    return clearance_->flightClearance(start, vx, vy, x_end, g).clear;
+  };
   // Descent: the body, and the swing foot held at alpha_td (body + l0 (cos a, -sin a)).
   const double vx = j.apex.vx;
-  if (!(open_sky && j.touchdown.state.y > ground_top) &&
-      !clearance_->flightClearance({j.apex.x, j.apex.y}, vx, 0.0, j.touchdown.state.x, g).clear)
+  if (!flightClear({j.apex.x, j.apex.y}, vx, 0.0, j.touchdown.state.x, j.touchdown.state.y))
     return StepFailure::descent;
   const double l0 = slip_.l0();
   const Point foot_start{j.apex.x + l0 * j.touchdown.cos_alpha, j.apex.y - l0 * j.touchdown.sin_alpha};
   if (foot.x - kFootApproach > foot_start.x &&
-      !clearance_->flightClearance(foot_start, vx, 0.0, foot.x - kFootApproach, g).clear)
+      !flightClear(foot_start, vx, 0.0, foot.x - kFootApproach, -std::numeric_limits<double>::infinity()))
     return StepFailure::descent;
   // Stance: the leg from the foot to the body at touch-down, take-off and between.
   const dynamics::ActiveStance& st = *j.stance;
@@ -109,11 +164,10 @@ StepFailure World::check(const Jump& j) const {
   // the ground (each is above the foot everywhere but at the foot): no queries needed.
   if (!(open_sky && groundBelow(x_lo, x_hi, foot.y)))
     for (const Point& body : bodies)
-      if (!clearance_->legClear(foot, body)) return StepFailure::stance;
+      if (!(open_sky ? legClearOfGround(foot, body) : clearance_->legClear(foot, body)))
+        return StepFailure::stance;
   // Ascent to the next apex.
-  if (!(open_sky && j.takeoff.y > ground_top) &&
-      !clearance_->flightClearance({j.takeoff.x, j.takeoff.y}, j.takeoff.vx, j.takeoff.vy,
-                                   j.next_apex.x, g).clear)
+  if (!flightClear({j.takeoff.x, j.takeoff.y}, j.takeoff.vx, j.takeoff.vy, j.next_apex.x, j.takeoff.y))
     return StepFailure::ascent;
   return StepFailure::none;
 }
@@ -137,6 +191,34 @@ StepResult World::evaluate(const ApexState& apex, std::size_t c, const TakeOff& 
   }
   r.failure = check(r.jump);
   return r;
+}
+
+std::size_t EvaluationMemo::KeyHash::operator()(const Key& k) const {
+  // 64-bit mixing of the four words (splitmix64 finaliser on a running combination).
+  std::uint64_t h = 0x9e3779b97f4a7c15ULL;
+  for (std::uint64_t w : {k.x, k.y, k.vx, k.candidate_and_takeoff}) {
+    h ^= w + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+    h ^= h >> 31;
+    h *= 0xbf58476d1ce4e5b9ULL;
+  }
+  return static_cast<std::size_t>(h ^ (h >> 29));
+}
+
+const StepResult& EvaluationMemo::evaluate(const ApexState& apex, std::size_t c, const TakeOff& takeoff,
+                                           std::size_t takeoff_index) {
+  const Key key{std::bit_cast<std::uint64_t>(apex.x), std::bit_cast<std::uint64_t>(apex.y),
+                std::bit_cast<std::uint64_t>(apex.vx),
+                (static_cast<std::uint64_t>(c) << 8) | static_cast<std::uint64_t>(takeoff_index)};
+  auto it = map_.find(key);
+  if (it != map_.end()) {
+    ++hits_;
+    return it->second;
+  }
+  if (map_.size() >= kMaxEntries) {  // a memory bound: past it, judge without keeping
+    last_ = world_.evaluate(apex, c, takeoff);
+    return last_;
+  }
+  return map_.emplace(key, world_.evaluate(apex, c, takeoff)).first->second;
 }
 
 double stepCost(Cost cost, const StepResult& step, const terrain::Candidate& c,

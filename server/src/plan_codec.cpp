@@ -194,6 +194,7 @@ Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) 
           {"stats", {{"algorithm", st.algorithm},
                      {"expanded", st.expanded},
                      {"evaluated", st.evaluated},
+                     {"reused", st.reused},
                      {"time_ms", st.time_ms},
                      {"replans", st.replans},
                      {"bound_hit", st.bound_hit},

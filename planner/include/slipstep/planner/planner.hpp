@@ -28,6 +28,8 @@ struct SearchProblem {
   const PlannerOptions* options = nullptr;
   StopToken stop;
   Clock::time_point deadline = Clock::time_point::max();
+  /// Optional memo of jump evaluations shared by the rounds of one request (may be null).
+  EvaluationMemo* memo = nullptr;
 
   [[nodiscard]] bool shouldStop() const { return stop.cancelled() || Clock::now() >= deadline; }
 };

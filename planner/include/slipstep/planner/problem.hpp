@@ -62,6 +62,7 @@ struct PlanStats {
   std::string algorithm;
   std::size_t expanded = 0;   ///< search nodes expanded
   std::size_t evaluated = 0;  ///< jumps evaluated (closed form + clearance)
+  std::size_t reused = 0;     ///< jumps a receding-horizon round took from an earlier round
   double time_ms = 0.0;
   bool bound_hit = false;        ///< max_expansions reached: the answer may not be optimal
   bool time_limit_hit = false;   ///< time_limit reached

@@ -4,7 +4,9 @@
 /// clearance index and the SLIP. `World::evaluate` is the single place where a candidate
 /// jump is judged, so every algorithm returns plans valid by the same rules.
 
+#include <cstdint>
 #include <memory>
+#include <unordered_map>
 #include <string_view>
 #include <utility>
 #include <vector>
@@ -74,9 +76,21 @@ class World {
   /// Apex clearance rule alone: is an apex more than l0 above the ground below it.
   [[nodiscard]] bool apexClear(const dynamics::ApexState& apex) const;
 
+  /// Exact clearance against the ground polyline alone, ignoring obstacles (check() uses
+  /// these on terrains without obstacles, in place of the AABB queries of
+  /// terrain::Clearance, which they equal there): the ballistic path from `start` with
+  /// velocity (vx > 0, vy) under the SLIP's gravity is above the ground on [start.x, x_end];
+  /// the leg from `foot` to `body` meets the ground nowhere but within foot_tolerance of
+  /// the foot, and the body is above the ground.
+  [[nodiscard]] bool flightClearOfGround(const terrain::Point& start, double vx, double vy,
+                                         double x_end) const;
+  [[nodiscard]] bool legClearOfGround(const terrain::Point& foot, const terrain::Point& body,
+                                      double foot_tolerance = 1e-9) const;
+
  private:
   // True if the ground is nowhere above height y on [x0, x1].
   [[nodiscard]] bool groundBelow(double x0, double x1, double y) const;
+
 
   std::unique_ptr<terrain::Terrain> terrain_;
   dynamics::SlipParams slip_;
@@ -84,6 +98,37 @@ class World {
   std::vector<terrain::Candidate> candidates_;
   std::unique_ptr<terrain::Clearance> clearance_;
   double resolution_;
+};
+
+/// A memo of World::evaluate for one planning request. Receding-horizon rounds start from
+/// an apex the previous round already expanded, and evaluate is a pure function of (apex,
+/// candidate, take-off), so each round re-uses the jumps judged before instead of judging
+/// them again. Keys are the apex's exact bits: a round's start apex is the very value the
+/// previous round computed. One per request; not shared between threads.
+class EvaluationMemo {
+ public:
+  explicit EvaluationMemo(const World& world) : world_(world) {}
+  /// world.evaluate(apex, c, takeoff), computed once per (apex, c, takeoff_index). The
+  /// reference is valid until the next call.
+  [[nodiscard]] const StepResult& evaluate(const dynamics::ApexState& apex, std::size_t c,
+                                           const TakeOff& takeoff, std::size_t takeoff_index);
+  [[nodiscard]] std::size_t size() const { return map_.size(); }
+  [[nodiscard]] std::size_t hits() const { return hits_; }
+
+ private:
+  struct Key {
+    std::uint64_t x, y, vx, candidate_and_takeoff;
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const;
+  };
+  // About 64 MB of results at most; a request that needs more evaluates the rest afresh.
+  static constexpr std::size_t kMaxEntries = std::size_t{64} << 20 >> 9;
+  const World& world_;
+  std::unordered_map<Key, StepResult, KeyHash> map_;
+  StepResult last_;  // the result returned once the memo is full
+  std::size_t hits_ = 0;
 };
 
 /// Per-step cost of a feasible step under a cost function (all positive, so Dijkstra/A*

@@ -1,0 +1,146 @@
+// World's own pieces: the ground-only clearance scans that replace the AABB queries on
+// terrains without obstacles (they must equal the CGAL answers of terrain::Clearance), and
+// the evaluation memo of receding-horizon planning (it must return what evaluate returns).
+#include <bit>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "planner/planner_support.hpp"
+
+#include <slipstep/planner/planner.hpp>
+#include <slipstep/terrain/generators.hpp>
+
+namespace slipstep::planner {
+namespace {
+
+using terrain::Point;
+
+std::vector<std::pair<std::string, terrain::TerrainSpec>> groundOnlyTerrains() {
+  std::vector<std::pair<std::string, terrain::TerrainSpec>> out;
+  out.emplace_back("piovan_fig6", test::bundled("piovan_fig6.json"));
+  out.emplace_back("stairs_up", test::bundled("stairs_up.json"));
+  out.emplace_back("gaps", test::bundled("gaps.json"));
+  for (std::string kind : {"gaussian-steps", "stairs", "gaps", "ramp", "mixed"}) {
+    terrain::GeneratorParams g;
+    g.seed = 5;
+    g.length = 20.0;
+    out.emplace_back(kind, terrain::generate(kind, g));
+  }
+  return out;
+}
+
+TEST(WorldGroundChecks, EqualTheAabbQueriesOnTerrainsWithoutObstacles) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const auto& [name, spec] : groundOnlyTerrains()) {
+    SCOPED_TRACE(name);
+    const World w(spec, test::paperSlip(), 0.1);
+    ASSERT_TRUE(w.terrain().obstacles().empty());
+    const double x0 = w.terrain().xMin(), x1 = w.terrain().xMax();
+    const auto& P = w.terrain().profile();
+    int legs_clear = 0, legs_blocked = 0, flights_clear = 0, flights_blocked = 0;
+    for (int i = 0; i < 4000; ++i) {
+      // Feet on the ground: anywhere, or exactly at a vertex (the base or top of a step).
+      Point foot;
+      if (i % 4 == 0) {
+        foot = P[static_cast<std::size_t>(unit(rng) * static_cast<double>(P.size() - 1))];
+        foot.y = w.terrain().groundHeight(foot.x) == foot.y ? foot.y : w.terrain().groundHeight(foot.x);
+      } else {
+        foot.x = x0 + 1.0 + (x1 - x0 - 2.0) * unit(rng);
+        foot.y = w.terrain().groundHeight(foot.x);
+      }
+      const double a = 0.2 + 2.7 * unit(rng), l = 0.2 + 1.3 * unit(rng);
+      const Point body{foot.x - l * std::cos(a), foot.y + l * std::sin(a)};
+      const bool exact = w.clearance().legClear(foot, body);
+      ASSERT_EQ(w.legClearOfGround(foot, body), exact)
+          << "leg foot (" << foot.x << ", " << foot.y << ") body (" << body.x << ", " << body.y << ")";
+      (exact ? legs_clear : legs_blocked)++;
+
+      const double sx = x0 + (x1 - x0 - 3.0) * unit(rng);
+      const Point start{sx, w.terrain().groundHeight(sx) + 0.02 + 1.5 * unit(rng)};
+      const double vx = 0.3 + 4.0 * unit(rng), vy = -2.0 + 4.0 * unit(rng);
+      const double x_end = sx + 0.01 + 2.5 * unit(rng);
+      const bool fexact = w.clearance().flightClearance(start, vx, vy, x_end, w.slip().g()).clear;
+      ASSERT_EQ(w.flightClearOfGround(start, vx, vy, x_end), fexact)
+          << "flight from (" << start.x << ", " << start.y << ") v (" << vx << ", " << vy << ") to x " << x_end;
+      (fexact ? flights_clear : flights_blocked)++;
+    }
+    // Both answers occur often: the comparison is not vacuous on any terrain.
+    EXPECT_GT(legs_clear, 400);
+    EXPECT_GT(flights_clear, 400);
+    EXPECT_GT(flights_blocked, 400);
+    if (name == "piovan_fig6" || name == "stairs_up" || name == "gaussian-steps" || name == "stairs")
+      EXPECT_GT(legs_blocked, 40);  // steps are where legs meet the ground
+  }
+}
+
+TEST(WorldGroundChecks, ALegAlongAWallAtTheFootIsLeftToTheExactQuery) {
+  // A step up 0.3 m at x = 2: a vertical leg from its base runs along the wall.
+  terrain::TerrainSpec spec;
+  spec.profile = {{0.0, 0.0}, {2.0, 0.0}, {2.0, 0.3}, {6.0, 0.3}};
+  const World w(spec, test::paperSlip(), 0.1);
+  const Point foot{2.0, 0.0};
+  for (const Point& body : {Point{2.0, 1.0}, Point{1.9, 1.0}, Point{2.1, 1.0}, Point{1.0, 0.2}, Point{3.0, 0.35},
+                            Point{3.0, 0.25}}) {
+    EXPECT_EQ(w.legClearOfGround(foot, body), w.clearance().legClear(foot, body))
+        << "body (" << body.x << ", " << body.y << ")";
+  }
+  EXPECT_FALSE(w.legClearOfGround(foot, {2.1, 1.0}));  // through the step
+  EXPECT_TRUE(w.legClearOfGround(foot, {1.9, 1.0}));   // leaning back, away from it
+  // On top of the step at its edge: a leg leaning back over the drop is clear.
+  EXPECT_TRUE(w.legClearOfGround({2.0, 0.3}, {1.5, 1.0}));
+  EXPECT_EQ(w.legClearOfGround({2.0, 0.3}, {1.5, 1.0}), w.clearance().legClear({2.0, 0.3}, {1.5, 1.0}));
+}
+
+TEST(EvaluationMemo, ReturnsWhatEvaluateReturnsAndCountsReuse) {
+  const World w(test::bundled("piovan_fig6.json"), test::paperSlip(), 0.1);
+  EvaluationMemo memo(w);
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> x(0.0, 44.0), y(1.2, 1.7), vx(2.0, 4.0);
+  const std::vector<TakeOff> takeoffs = {TakeOff{}, {TakeOff::Kind::leg_length, 1.05}};
+  std::size_t calls = 0, ok = 0;
+  for (int i = 0; i < 200; ++i) {
+    const dynamics::ApexState apex{x(rng), y(rng), vx(rng)};
+    const auto [first, last] = w.candidatesIn(apex.x, apex.x + 3.0);
+    for (std::size_t c = first; c < last; c += 3) {
+      for (std::size_t t = 0; t < takeoffs.size(); ++t) {
+        const StepResult direct = w.evaluate(apex, c, takeoffs[t]);
+        for (int repeat = 0; repeat < 2; ++repeat) {
+          const StepResult& m = memo.evaluate(apex, c, takeoffs[t], t);
+          ++calls;
+          ASSERT_EQ(m.failure, direct.failure);
+          if (!direct.ok()) continue;
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(m.jump.next_apex.x), std::bit_cast<std::uint64_t>(direct.jump.next_apex.x));
+          EXPECT_EQ(m.jump.alpha_td, direct.jump.alpha_td);
+          EXPECT_EQ(m.jump.l_to, direct.jump.l_to);
+          ok += repeat == 0;
+        }
+      }
+    }
+  }
+  EXPECT_GT(ok, 100u);
+  EXPECT_EQ(memo.hits(), calls / 2);  // every second call was a repeat
+  EXPECT_EQ(memo.size(), calls / 2);
+}
+
+TEST(EvaluationMemo, RecedingHorizonRoundsReuseEarlierJudgements) {
+  PlanRequest r;
+  r.terrain = test::bundled("piovan_fig6.json");
+  r.slip = test::paperSlip();
+  r.start = {1.3, 1.4, 3.0};
+  r.goal_x = 48.0;
+  r.options.horizon = 10.0;
+  r.options.time_limit = 5.0 * SLIPSTEP_SLOWDOWN;
+  const Plan p = plan(r);
+  ASSERT_EQ(p.status, PlanStatus::reached) << p.message;
+  EXPECT_GT(p.stats.reused, p.stats.evaluated / 4) << "evaluated " << p.stats.evaluated;
+  // A global search has no rounds to share.
+  r.options.horizon.reset();
+  EXPECT_EQ(plan(r).stats.reused, 0u);
+}
+
+}  // namespace
+}  // namespace slipstep::planner
