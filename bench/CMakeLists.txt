@@ -25,3 +25,9 @@ target_compile_definitions(slipstep_load_service PRIVATE SLIPSTEP_BINARY="$<TARG
                                                          SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(slipstep_load_service slipstep)
 slipstep_set_warnings(slipstep_load_service)
+
+# slipstep_bench_multibody: M, h, constrained dynamics, impacts and hybrid simulation of the
+# planar robot models (see bench_multibody.cpp).
+add_executable(slipstep_bench_multibody bench_multibody.cpp)
+target_link_libraries(slipstep_bench_multibody PRIVATE slipstep::multibody benchmark::benchmark)
+slipstep_set_warnings(slipstep_bench_multibody)

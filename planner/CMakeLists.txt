@@ -13,3 +13,4 @@ target_link_libraries(slipstep_planner
   PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:slipstep_ompl>)
 # A static library hands OMPL's link line to its users.
 target_link_libraries(slipstep_planner INTERFACE $<INSTALL_INTERFACE:${OMPL_LIBRARIES}>)
+add_subdirectory(regulation)

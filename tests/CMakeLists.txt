@@ -48,6 +48,9 @@ target_compile_definitions(test_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOU
 slipstep_test_warnings(test_planner)
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 120)
 
+add_subdirectory(multibody)
+add_subdirectory(regulation)
+
 # The service as a child process, talked to through pipes.
 add_executable(test_service service/test_protocol.cpp)
 target_link_libraries(test_service PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
