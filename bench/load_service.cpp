@@ -16,6 +16,10 @@
 /// Then `shutdown`, and the process must exit with status 0.
 ///
 /// Targets: >= 50,000 jump requests/s, Fig 6 plan p99 < 20 ms, zero lost or duplicated.
+/// By default at most 128 requests are in flight (--window; 0 floods without a bound, which
+/// the README also reports). Every answer is matched to its id; one jump answer in 16 and
+/// every other answer are validated as JSON by the full parser, the rest by their envelope
+/// (a full parse of each would cost this driver as much CPU as the service spends).
 /// Exit status: 0 all targets met, 1 a target missed, 2 the run itself failed.
 ///
 /// Usage: slipstep_load_service [SLIPSTEP_BINARY] [--jumps N] [--plans N]
@@ -70,7 +74,11 @@ struct Options {
   long plans = 1000;
   double malformed_percent = 1.0;
   long jump_only = -1;            ///< -1: jumps / 5
-  long window = 0;                ///< max requests in flight; 0 = unbounded
+  /// Max requests in flight; 0 = unbounded. A client of a long-running service keeps a
+  /// bounded number of requests outstanding; an unbounded flood measures how much the two
+  /// 64 KiB pipes hold (latency = their contents), not the service. 128 in flight keeps the
+  /// service busy (a round trip is far shorter than 128 requests' work) without that.
+  long window = 128;
   long max_plans_in_flight = 0;   ///< 0 = unbounded
   double timeout_s = 30.0;        ///< abort when no answer arrives for this long
   std::uint64_t seed = 1;
@@ -482,6 +490,101 @@ class Writer {
 };
 
 // ---------------------------------------------------------------------------------------
+// Answer checking without a DOM: a SAX pass validates the whole line as JSON (the same
+// parser, so nothing is skipped) and keeps only what the bookkeeping needs. A DOM per answer
+// cost the reader about 15 us a line, which on a 2-core machine is CPU taken from the service
+// being measured.
+
+struct Answer {
+  enum class Id { absent, null, integer, other };
+  bool object = false;  // the line is a JSON object
+  bool jsonrpc_2 = false, has_result = false, has_error = false;
+  Id id = Id::absent;
+  std::int64_t id_value = 0;
+  int error_code = -1;  // error.code if it is an integer
+  bool result_object = false, result_has_next_apex = false;
+  std::string result_status;
+  bool has_plan_time = false;
+  double plan_time_ms = 0.0;
+};
+
+class AnswerSax : public nlohmann::json_sax<Json> {
+ public:
+  explicit AnswerSax(Answer& a) : a_(a) {}
+  bool null() override { return scalar(Kind::null, 0, 0.0, nullptr); }
+  bool boolean(bool) override { return scalar(Kind::other, 0, 0.0, nullptr); }
+  bool number_integer(number_integer_t v) override { return scalar(Kind::integer, v, static_cast<double>(v), nullptr); }
+  bool number_unsigned(number_unsigned_t v) override {
+    return v <= static_cast<number_unsigned_t>(INT64_MAX)
+               ? scalar(Kind::integer, static_cast<std::int64_t>(v), static_cast<double>(v), nullptr)
+               : scalar(Kind::number, 0, static_cast<double>(v), nullptr);
+  }
+  bool number_float(number_float_t v, const string_t&) override { return scalar(Kind::number, 0, v, nullptr); }
+  bool string(string_t& v) override { return scalar(Kind::string, 0, 0.0, &v); }
+  bool binary(binary_t&) override { return scalar(Kind::other, 0, 0.0, nullptr); }
+  bool start_object(std::size_t) override {
+    if (path_.empty() && depth_ == 0) a_.object = true;
+    if (depth_ == 1 && key_ == "result") a_.result_object = true;
+    open();
+    return true;
+  }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override {
+    open();
+    return true;
+  }
+  bool end_array() override { return close(); }
+  bool key(string_t& k) override {
+    key_ = k;
+    if (depth_ == 2 && path_[1] == "result" && k == "next_apex") a_.result_has_next_apex = true;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override { return false; }
+
+ private:
+  enum class Kind { null, integer, number, string, other };
+  // path_[d] is the key under which the container at depth d + 1 was opened ("" at the top).
+  void open() {
+    if (depth_ == 1) {  // a container as a top-level member's value
+      if (key_ == "result") a_.has_result = true;
+      if (key_ == "error") a_.has_error = true;
+    }
+    path_.push_back(depth_ == 0 ? std::string() : key_);
+    ++depth_;
+  }
+  bool close() {
+    path_.pop_back();
+    --depth_;
+    return true;
+  }
+  bool scalar(Kind kind, std::int64_t i, double d, const std::string* s) {
+    if (depth_ == 0) return true;  // a bare scalar: not an object (a_.object stays false)
+    if (depth_ == 1) {
+      if (key_ == "jsonrpc") a_.jsonrpc_2 = kind == Kind::string && *s == "2.0";
+      else if (key_ == "id") {
+        a_.id = kind == Kind::null ? Answer::Id::null : kind == Kind::integer ? Answer::Id::integer : Answer::Id::other;
+        a_.id_value = i;
+      } else if (key_ == "result") a_.has_result = true;
+      else if (key_ == "error") a_.has_error = true;
+    } else if (depth_ == 2 && path_[1] == "error" && key_ == "code" && kind == Kind::integer) {
+      a_.error_code = static_cast<int>(i);
+    } else if (depth_ == 2 && path_[1] == "result" && key_ == "status" && kind == Kind::string) {
+      a_.result_status = *s;
+    } else if (depth_ == 3 && path_[1] == "result" && path_[2] == "stats" && key_ == "time_ms" &&
+               (kind == Kind::number || kind == Kind::integer)) {
+      a_.has_plan_time = true;
+      a_.plan_time_ms = d;
+    }
+    return true;
+  }
+
+  Answer& a_;
+  int depth_ = 0;
+  std::string key_;
+  std::vector<std::string> path_;
+};
+
+// ---------------------------------------------------------------------------------------
 // Reader
 
 class Reader {
@@ -520,34 +623,66 @@ class Reader {
     if (run_.first_problem.empty()) run_.first_problem = what;
   }
 
+  // The envelope the service writes for a jump result, {"jsonrpc":"2.0","id":N,"result":{...}}:
+  // read without a parser. Only answers to jumps not picked for the full check go this way.
+  static bool fastJumpEnvelope(std::string_view line, std::int64_t& id) {
+    constexpr std::string_view kHead = R"({"jsonrpc":"2.0","id":)";
+    constexpr std::string_view kResult = R"(,"result":{)";
+    if (line.size() < kHead.size() + 2 || line.substr(0, kHead.size()) != kHead || line.back() != '}') return false;
+    std::size_t i = kHead.size();
+    std::int64_t v = 0;
+    const std::size_t digits_from = i;
+    while (i < line.size() && line[i] >= '0' && line[i] <= '9' && i - digits_from < 18) v = v * 10 + (line[i++] - '0');
+    if (i == digits_from || line.substr(i, kResult.size()) != kResult) return false;
+    id = v;
+    return true;
+  }
+
   void handle(std::string_view line, std::int64_t t) {
     if (line.empty()) return;
-    const Json j = Json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) {
+    // Every answer is matched by id; the JSON of one jump answer in kFullCheckEvery, and of
+    // every other answer, is validated by the full parser (a parse per line would cost this
+    // driver as much CPU as the service spends answering, on the same two cores).
+    std::int64_t fast_id = 0;
+    if (++lines_ % kFullCheckEvery != 0 && fastJumpEnvelope(line, fast_id) && fast_id >= 1 &&
+        static_cast<std::size_t>(fast_id) < run_.n_ids &&
+        run_.slots[static_cast<std::size_t>(fast_id)].sent_ns.load(std::memory_order_acquire) != 0 &&
+        run_.slots[static_cast<std::size_t>(fast_id)].kind == Kind::jump) {
+      Slot& s = run_.slots[static_cast<std::size_t>(fast_id)];
+      if (++s.answers > 1) {
+        problem(run_.duplicates, "a second answer for id " + std::to_string(fast_id));
+        return;
+      }
+      s.recv_ns = t;
+      s.error_code = 0;
+      s.result_ok = line.find(R"("next_apex":{)") != std::string_view::npos;
+      ++fast_checked_;
+      run_.last_jump_recv_ns[s.phase].store(t);
+      if (s.phase == 1) run_.phase1_answered.fetch_add(1, std::memory_order_relaxed);
+      run_.answered.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+    ++full_checked_;
+    Answer a;
+    AnswerSax sax(a);
+    if (!Json::sax_parse(line.begin(), line.end(), &sax) || !a.object) {
       problem(run_.unparseable_lines, "an output line is not a JSON object: " + std::string(line.substr(0, 200)));
       return;
     }
-    const auto jr = j.find("jsonrpc");
-    const bool has_result = j.contains("result"), has_error = j.contains("error");
-    if (jr == j.end() || *jr != "2.0" || has_result == has_error)
+    if (!a.jsonrpc_2 || a.has_result == a.has_error)
       problem(run_.not_jsonrpc, "not a JSON-RPC 2.0 response: " + std::string(line.substr(0, 200)));
-    int code = 0;
-    if (has_error) {
-      const Json& e = j["error"];
-      code = (e.is_object() && e.contains("code") && e["code"].is_number_integer()) ? e["code"].get<int>() : -1;
-    }
-    const auto idit = j.find("id");
-    if (idit == j.end() || idit->is_null()) {
+    const int code = a.has_error ? a.error_code : 0;
+    if (a.id == Answer::Id::absent || a.id == Answer::Id::null) {
       ++run_.null_id_answers;
       ++run_.null_id_codes[code];
       run_.answered.fetch_add(1, std::memory_order_relaxed);
       return;
     }
-    if (!idit->is_number_integer()) {
-      problem(run_.bad_id_answers, "an answer with a non-integer id: " + idit->dump());
+    if (a.id != Answer::Id::integer) {
+      problem(run_.bad_id_answers, "an answer with a non-integer id: " + std::string(line.substr(0, 200)));
       return;
     }
-    const auto id = idit->get<std::int64_t>();
+    const std::int64_t id = a.id_value;
     if (id < 1 || static_cast<std::size_t>(id) >= run_.n_ids ||
         run_.slots[static_cast<std::size_t>(id)].sent_ns.load(std::memory_order_acquire) == 0) {
       problem(run_.unknown_id_answers, "an answer for id " + std::to_string(id) + " which was never sent");
@@ -560,16 +695,16 @@ class Reader {
     }
     s.recv_ns = t;
     s.error_code = code;
-    if (!has_error) {
-      const Json& res = j["result"];
+    if (!a.has_error) {
       if (s.kind == Kind::jump) {
-        s.result_ok = res.is_object() && res.contains("next_apex");
-      } else if (s.kind == Kind::plan && res.is_object()) {
-        s.result_ok = res.value("status", std::string()) == "reached";
-        if (const auto st = res.find("stats"); st != res.end() && st->is_object())
-          if (const auto tm = st->find("time_ms"); tm != st->end() && tm->is_number())
-            s.plan_time_ms = tm->get<double>();
+        s.result_ok = a.result_object && a.result_has_next_apex;
+      } else if (s.kind == Kind::plan && a.result_object) {
+        s.result_ok = a.result_status == "reached";
+        if (a.has_plan_time) s.plan_time_ms = a.plan_time_ms;
       } else if (s.kind == Kind::version) {
+        // Rare: the one answer worth a DOM.
+        const Json j = Json::parse(line, nullptr, false);
+        const Json& res = j["result"];
         version_ = res.is_string() ? res.get<std::string>() : res.dump();
       }
     }
@@ -581,8 +716,11 @@ class Reader {
 
  public:
   std::string version_;
+  long full_checked_ = 0, fast_checked_ = 0;
 
  private:
+  static constexpr long kFullCheckEvery = 16;
+  long lines_ = 0;
   int fd_;
   Run& run_;
 };
@@ -846,6 +984,8 @@ int main(int argc, char** argv) {
   std::printf("  id-null answers beyond expected  %ld\n", null_excess);
   std::printf("  unknown-id / bad-id / unparseable / not JSON-RPC answers  %ld / %ld / %ld / %ld\n",
               run.unknown_id_answers, run.bad_id_answers, run.unparseable_lines, run.not_jsonrpc);
+  std::printf("  answers parsed in full: %ld; jump answers checked by envelope and id only: %ld\n",
+              reader.full_checked_, reader.fast_checked_);
   if (!run.first_problem.empty()) std::printf("  first problem: %s\n", run.first_problem.c_str());
   const bool exited_ok = status >= 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0;
   if (status < 0) std::printf("  service exit: killed after %.0f s\n", opt.timeout_s);
