@@ -972,6 +972,26 @@ TEST(ServiceTimeLimit, PlanAnswersWithinItsTimeLimit) {
   EXPECT_TRUE((*r)["result"]["stats"].value("time_limit_hit", false)) << (*r)["result"]["stats"].dump();
 }
 
+// Plans that wait for a worker spend their budget waiting: with one worker and three plans
+// of 0.3 s sent together, each is answered within 0.3 s of being sent (plus slack), not the
+// third after 0.9 s, and the answer still shows the time limit the request asked for.
+TEST(ServiceTimeLimit, QueuedPlansCountTheirTimeLimitFromArrival) {
+  Service s({"--workers", "1"});
+  s.expectAlive();
+  const auto t0 = Clock::now();
+  for (const char* id : {"q1", "q2", "q3"}) s.send(request("plan", slowPlanParams(0.3), id));
+  for (const char* id : {"q1", "q2", "q3"}) {
+    auto r = s.waitFor(id, 5000);
+    ASSERT_TRUE(r) << id;
+    const double ms = msSince(t0);
+    EXPECT_LT(ms, 300.0 + 150.0 * SLIPSTEP_SLOWDOWN) << id << " answered " << ms << " ms after it was sent";
+    ASSERT_TRUE(r->contains("result")) << r->dump().substr(0, 300);
+    EXPECT_TRUE((*r)["result"]["stats"].value("time_limit_hit", false)) << id;
+    EXPECT_DOUBLE_EQ((*r)["result"]["planner"]["time_limit"].get<double>(), 0.3) << id;
+  }
+  s.expectAlive();
+}
+
 // =========================================================================== concurrency ==
 
 TEST(ServiceConcurrency, JumpIsAnsweredWhileALongPlanRuns) {

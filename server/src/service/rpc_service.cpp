@@ -1,6 +1,7 @@
 #include "rpc_service.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <iostream>
@@ -26,6 +27,8 @@
 
 namespace slipstep::server {
 namespace {
+
+using Clock = std::chrono::steady_clock;
 
 // ---------------------------------------------------------------------------------------
 // Parsing with limits, in one SAX pass that bounds the nesting depth and refuses duplicate
@@ -383,10 +386,21 @@ struct RpcService::Impl {
     return r;
   }
 
-  void runPlan(const Json& id, const planner::PlanRequest& r, const std::shared_ptr<std::atomic<bool>>& flag,
-               std::vector<Json>* batch_out) {
+  // The time limit bounds the request's wall time from its arrival, so the time it waited
+  // for a worker is taken from its budget; a plan whose budget is spent before it starts is
+  // answered at once with what a search stopped by its time limit returns.
+  static void spendQueueTime(planner::PlanRequest& r, Clock::time_point received) {
+    const double waited = std::chrono::duration<double>(Clock::now() - received).count();
+    r.options.time_limit = std::max(r.options.time_limit - waited, 1e-6);
+  }
+
+  void runPlan(const Json& id, planner::PlanRequest r, const std::shared_ptr<std::atomic<bool>>& flag,
+               std::vector<Json>* batch_out, Clock::time_point received) {
+    const double asked = r.options.time_limit;
+    spendQueueTime(r, received);
     Json response = guarded(id, [&]() -> Json {
       const planner::Plan p = planner::plan(r, planner::StopToken(flag.get()));
+      r.options.time_limit = asked;  // the request's own limit in the answer's `planner`
       Json doc = planToJson(p, r);
       if (p.stats.cancelled)
         throw RpcError(rpc_error::kRequestCancelled, "request cancelled; data.plan is the best partial plan",
@@ -431,6 +445,7 @@ struct RpcService::Impl {
       return has_id ? r : Json();
     }
     if (method == "plan") {
+      const Clock::time_point received = Clock::now();
       planner::PlanRequest r;
       Json bad = guarded(id, [&]() -> Json {
         r = planRequest(paramsObject(req));
@@ -440,16 +455,21 @@ struct RpcService::Impl {
       const Json rid = has_id ? id : Json();
       auto flag = registerFlight(rid);
       if (!has_id) {  // a plan notification: run it, answer nothing
-        auto quiet = [r, flag]() { (void)planner::plan(r, planner::StopToken(flag.get())); };
+        auto quiet = [r, flag, received]() mutable {
+          spendQueueTime(r, received);
+          (void)planner::plan(r, planner::StopToken(flag.get()));
+        };
         if (batch_out) quiet();
         else submit(quiet);
         return Json();
       }
       if (batch_out) {  // inside a batch that already runs on a worker
-        runPlan(rid, r, flag, batch_out);
+        runPlan(rid, std::move(r), flag, batch_out, received);
         return Json();
       }
-      submit([this, rid, r, flag]() { runPlan(rid, r, flag, nullptr); });
+      submit([this, rid, r = std::move(r), flag, received]() mutable {
+        runPlan(rid, std::move(r), flag, nullptr, received);
+      });
       return Json();
     }
     Json response;
