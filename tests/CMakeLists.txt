@@ -69,6 +69,12 @@ target_link_libraries(test_codec PRIVATE slipstep_codec GTest::gtest_main)
 slipstep_test_warnings(test_codec)
 gtest_discover_tests(test_codec DISCOVERY_TIMEOUT 60)
 
+add_executable(test_experiment_codec server/test_experiment_codec.cpp)
+target_link_libraries(test_experiment_codec PRIVATE slipstep_codec GTest::gtest_main)
+target_compile_definitions(test_experiment_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_experiment_codec)
+gtest_discover_tests(test_experiment_codec DISCOVERY_TIMEOUT 60 TEST_PREFIX "experiment_codec.")
+
 # The executable as a user meets it: exit codes, JSON on stdout, messages on stderr.
 add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_jump_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
@@ -79,6 +85,10 @@ add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_te
 add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_plan_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli.plan PROPERTIES TIMEOUT 300)
+
+add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_experiment_test.sh
+                                     $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli.experiment PROPERTIES TIMEOUT 120)
 
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the

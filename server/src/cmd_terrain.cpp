@@ -3,11 +3,15 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include <type_traits>
+#include <variant>
 
 #include <slipstep/terrain/generators.hpp>
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/svg.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
+
+#include "generator_params.hpp"
 
 namespace slipstep::server {
 namespace {
@@ -34,28 +38,18 @@ class TerrainCommand final : public Command {
     for (std::string_view k : tr::generatorKinds()) kinds += (kinds.empty() ? "" : ", ") + std::string(k);
     gen_->add_option("kind", kind_, "one of: " + kinds)->required();
     gen_->add_option("-o,--output", output_, "output file ('-' for stdout)")->default_val("-");
-    tr::GeneratorParams& p = params_;
-    gen_->add_option("--seed", p.seed, "random seed")->capture_default_str();
-    gen_->add_option("--length", p.length, "total length [m] (gaussian-steps, water, mixed)")->capture_default_str();
-    gen_->add_option("--lead-in", p.lead_in, "flat start [m]")->capture_default_str();
-    gen_->add_option("--lead-out", p.lead_out, "flat end [m]")->capture_default_str();
-    gen_->add_option("--step", p.step, "piece length [m] (gaussian-steps)")->capture_default_str();
-    gen_->add_option("--sigma", p.sigma, "height standard deviation [m] (gaussian-steps)")->capture_default_str();
-    gen_->add_option("--direction", p.direction, "up or down (stairs)")->capture_default_str();
-    gen_->add_option("--rise", p.rise, "step height [m] (stairs)")->capture_default_str();
-    gen_->add_option("--run", p.run, "tread depth [m] (stairs)")->capture_default_str();
-    gen_->add_option("--count", p.count, "number of steps (stairs) or intervals (water)")->capture_default_str();
-    gen_->add_option("--widths", p.widths, "hole widths [m] (gaps)")->delimiter(',');
-    gen_->add_option("--spacing", p.spacing, "ground between holes [m] (gaps)")->capture_default_str();
-    gen_->add_option("--depth", p.depth, "hole depth [m] (gaps)")->capture_default_str();
-    gen_->add_option("--grade", p.grade, "slope dy/dx (ramp)")->capture_default_str();
-    gen_->add_option("--ramp-length", p.ramp_length, "horizontal length of the slope [m] (ramp)")->capture_default_str();
-    gen_->add_option("--width-min", p.width_min, "narrowest interval [m] (water)")->capture_default_str();
-    gen_->add_option("--width-max", p.width_max, "widest interval [m] (water)")->capture_default_str();
-    gen_->add_option("--min-gap", p.min_gap, "least dry land between intervals [m] (water)")->capture_default_str();
-    gen_->add_option("--max-abs-height", p.max_abs_height, "rule override [m]");
-    gen_->add_option("--max-slope", p.max_slope, "rule override");
-    gen_->add_option("--edge-margin", p.edge_margin, "rule override [m]");
+    // One table of parameters for these flags and the experiments' JSON `generator`.
+    for (const GeneratorField& f : generatorFields()) {
+      std::visit(
+          [&](auto m) {
+            auto& v = params_.*m;
+            using T = std::remove_reference_t<decltype(v)>;
+            CLI::Option* o = gen_->add_option(f.flag(), v, std::string(f.help));
+            if constexpr (std::is_same_v<T, std::vector<double>>) o->delimiter(',');
+            else if constexpr (!std::is_same_v<T, std::optional<double>>) o->capture_default_str();
+          },
+          f.member);
+    }
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

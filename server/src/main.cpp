@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_experiment.hpp"
 #include "cmd_jump.hpp"
 #include "cmd_plan.hpp"
 #include "cmd_serve.hpp"
@@ -30,6 +31,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeSegmentCommand(app));
   commands.push_back(makePlanCommand(app));
   commands.push_back(makeServeCommand(app));
+  commands.push_back(makeExperimentCommand(app));
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,166 @@
+#include "generator_params.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+namespace slipstep::server {
+namespace {
+
+using P = terrain::GeneratorParams;
+
+std::string join(const std::vector<std::string_view>& v) {
+  std::string s;
+  for (std::string_view k : v) s += (s.empty() ? "" : ", ") + std::string(k);
+  return s;
+}
+
+std::int64_t readInt(const Json& v, const std::string& path, std::int64_t lo, std::int64_t hi) {
+  std::string range = "[";  // appended, not operator+: GCC 12 -Wrestrict false positive
+  range.append(std::to_string(lo)).append(", ").append(std::to_string(hi)).append("]");
+  if (v.is_number_unsigned()) {
+    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
+      throw InputError(path, "must be an integer in " + range);
+    return static_cast<std::int64_t>(v.get<std::uint64_t>());
+  }
+  if (!v.is_number_integer()) throw InputError(path, "must be an integer");
+  const std::int64_t n = v.get<std::int64_t>();
+  if (n < lo || n > hi) throw InputError(path, "must be an integer in " + range);
+  return n;
+}
+
+double readFinite(const Json& v, const std::string& path) {
+  if (!v.is_number()) throw InputError(path, "must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw InputError(path, "must be finite");
+  return d;
+}
+
+}  // namespace
+
+std::string GeneratorField::flag() const {
+  std::string f = "--" + std::string(key);
+  std::replace(f.begin(), f.end(), '_', '-');
+  return f;
+}
+
+bool GeneratorField::usedBy(std::string_view kind) const {
+  return kinds.empty() || std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
+}
+
+const std::vector<GeneratorField>& generatorFields() {
+  // Which kind reads what: terrain::generate (terrain/src/generators.cpp).
+  static const std::vector<GeneratorField> fields{
+      {"seed", "random seed", {}, &P::seed},
+      {"length", "total length [m] (gaussian-steps, water, mixed)", {"gaussian-steps", "water", "mixed"}, &P::length},
+      {"lead_in", "flat start [m]", {}, &P::lead_in},
+      {"lead_out", "flat end [m] (stairs, gaps, ramp, water)", {"stairs", "gaps", "ramp", "water"}, &P::lead_out},
+      {"step", "piece length [m] (gaussian-steps)", {"gaussian-steps"}, &P::step},
+      {"sigma", "height standard deviation [m] (gaussian-steps)", {"gaussian-steps"}, &P::sigma},
+      {"direction", "up or down (stairs)", {"stairs"}, &P::direction},
+      {"rise", "step height [m] (stairs)", {"stairs"}, &P::rise},
+      {"run", "tread depth [m] (stairs)", {"stairs"}, &P::run},
+      {"count", "number of steps (stairs) or intervals (water)", {"stairs", "water"}, &P::count},
+      {"widths", "hole widths [m] (gaps)", {"gaps"}, &P::widths},
+      {"spacing", "ground between holes [m] (gaps)", {"gaps"}, &P::spacing},
+      {"depth", "hole depth [m] (gaps)", {"gaps"}, &P::depth},
+      {"grade", "slope dy/dx (ramp)", {"ramp"}, &P::grade},
+      {"ramp_length", "horizontal length of the slope [m] (ramp)", {"ramp"}, &P::ramp_length},
+      {"width_min", "narrowest interval [m] (water)", {"water"}, &P::width_min},
+      {"width_max", "widest interval [m] (water)", {"water"}, &P::width_max},
+      {"min_gap", "least dry land between intervals [m] (water)", {"water"}, &P::min_gap},
+      {"max_abs_height", "rule override [m]", {}, &P::max_abs_height},
+      {"max_slope", "rule override", {}, &P::max_slope},
+      {"edge_margin", "rule override [m]", {}, &P::edge_margin},
+  };
+  return fields;
+}
+
+GeneratorRequest readGenerator(const Json& j, const std::string& path) {
+  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  const std::vector<std::string_view> kinds = terrain::generatorKinds();
+  GeneratorRequest g;
+  if (!j.contains("kind")) throw InputError(path + ".kind", "is required: one of " + join(kinds));
+  if (!j.at("kind").is_string()) throw InputError(path + ".kind", "must be a string");
+  g.kind = j.at("kind").get<std::string>();
+  if (std::find(kinds.begin(), kinds.end(), g.kind) == kinds.end())
+    throw InputError(path + ".kind", "unknown '" + g.kind + "'; expected one of " + join(kinds));
+  const auto& fields = generatorFields();
+  for (const auto& [key, v] : j.items()) {
+    if (key == "kind") continue;
+    const std::string p = path + "." + key;
+    const auto f = std::find_if(fields.begin(), fields.end(),
+                                [&](const GeneratorField& x) { return x.key == key; });
+    if (f == fields.end()) {
+      std::vector<std::string_view> known;
+      for (const auto& x : fields)
+        if (x.usedBy(g.kind)) known.push_back(x.key);
+      throw InputError(p, "unknown field; " + g.kind + " reads kind, " + join(known));
+    }
+    if (!f->usedBy(g.kind))
+      throw InputError(p, "is not read by the " + g.kind + " generator (only by " + join(f->kinds) + ")");
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_reference_t<decltype(g.params.*m)>;
+          T& out = g.params.*m;
+          if constexpr (std::is_same_v<T, double>) {
+            out = readFinite(v, p);
+          } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+            out = readFinite(v, p);
+          } else if constexpr (std::is_same_v<T, int>) {
+            out = static_cast<int>(readInt(v, p, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+          } else if constexpr (std::is_same_v<T, std::uint64_t>) {
+            if (v.is_number_unsigned()) out = v.get<std::uint64_t>();
+            else out = static_cast<std::uint64_t>(readInt(v, p, 0, std::numeric_limits<std::int64_t>::max()));
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            if (!v.is_string()) throw InputError(p, "must be a string");
+            out = v.get<std::string>();
+          } else {
+            static_assert(std::is_same_v<T, std::vector<double>>);
+            if (!v.is_array()) throw InputError(p, "must be an array of numbers");
+            out.clear();
+            for (std::size_t i = 0; i < v.size(); ++i)
+              out.push_back(readFinite(v[i], p + "[" + std::to_string(i) + "]"));
+          }
+        },
+        f->member);
+  }
+  return g;
+}
+
+terrain::TerrainSpec generateTerrain(const GeneratorRequest& g, const std::string& path) {
+  try {
+    return terrain::generate(g.kind, g.params);
+  } catch (const std::invalid_argument& e) {
+    // The generators say "<param>: rule"; anchor the parameter at the request's path.
+    const std::string msg = e.what();
+    const auto colon = msg.find(": ");
+    if (colon == std::string::npos) throw InputError(path, msg);
+    throw InputError(path + "." + msg.substr(0, colon), msg.substr(colon + 2));
+  }
+}
+
+Json generatorToJson(const GeneratorRequest& g) {
+  Json j = Json::object();
+  j["kind"] = g.kind;
+  for (const GeneratorField& f : generatorFields()) {
+    if (!f.usedBy(g.kind)) continue;
+    const std::string key(f.key);
+    std::visit(
+        [&](auto m) {
+          const auto& v = g.params.*m;
+          using T = std::remove_cvref_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, std::optional<double>>) {
+            if (v) j[key] = *v;
+          } else {
+            j[key] = v;
+          }
+        },
+        f.member);
+  }
+  return j;
+}
+
+}  // namespace slipstep::server
