@@ -397,6 +397,31 @@ TEST(ServiceMethods, PlanWaterKeepsFeetDry) {
   EXPECT_GE(plan["steps"].back()["foothold"]["x"].get<double>(), 19.0);
 }
 
+// The regulation experiments (issue 6) over the wire: the bundled Fig 7(b) request with
+// "regulate" added answers the CLI's document; bad params name their field.
+TEST(ServiceMethods, ExperimentFig7bReachesItsTargetInOneStep) {
+  Service s;
+  std::ifstream in(dataPath("experiments/speed_fig7b.json"));
+  json p = json::parse(in);
+  p["regulate"] = "speed";
+  const json r = s.call("experiment", p, 31);
+  ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
+  EXPECT_EQ(r["result"]["format"], "slipstep.experiment/1");
+  EXPECT_EQ(r["result"]["status"], "completed");
+  EXPECT_EQ(r["result"]["steps_to_target"], 1);
+  EXPECT_EQ(r["result"]["steps"].size(), r["result"]["steps_requested"].get<std::size_t>());
+  p.erase("regulate");
+  json e = s.call("experiment", p, 32);
+  EXPECT_EQ(errorCode(e), -32602);
+  EXPECT_EQ(e["error"]["data"]["field"], "regulate") << e.dump();
+  p["regulate"] = "height";
+  p["targte"] = 1.0;
+  e = s.call("experiment", p, 33);
+  EXPECT_EQ(errorCode(e), -32602);
+  EXPECT_NE(errorText(e).find("targte"), std::string::npos) << e.dump();
+  s.expectAlive();
+}
+
 TEST(ServiceMethods, ShutdownAnswersAndExitsZero) {
   Service s;
   s.expectAlive();

@@ -21,6 +21,7 @@
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
+#include "../experiment_codec.hpp"
 #include "../json_codec.hpp"
 #include "../json_writer.hpp"
 #include "../plan_codec.hpp"
@@ -29,6 +30,9 @@ namespace slipstep::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// An experiment runs to its end (runExperiment takes no stop flag): its length is bounded.
+constexpr int kMaxServiceExperimentSteps = 10000;
 
 // ---------------------------------------------------------------------------------------
 // Parsing with limits, in one SAX pass that bounds the nesting depth and refuses duplicate
@@ -372,6 +376,20 @@ struct RpcService::Impl {
     return out;
   }
 
+  // An experiment request: the CLI's request document plus "regulate": "speed" | "height"
+  // (the subcommand's part). Relative terrain files resolve against the working directory.
+  static ExperimentRequest experimentRequest(const Json& params) {
+    if (!params.contains("regulate")) throw invalidParams("regulate", "is required: \"speed\" or \"height\"");
+    const Json& r = params["regulate"];
+    const auto kind = r.is_string() ? planner::parseRegulationTarget(r.get<std::string>()) : std::nullopt;
+    if (!kind) throw invalidParams("regulate", "must be \"speed\" or \"height\"");
+    ExperimentRequest er = readExperimentRequest(params, *kind, "");
+    if (er.spec.steps > kMaxServiceExperimentSteps)
+      throw invalidParams("steps", "at most " + std::to_string(kMaxServiceExperimentSteps) +
+                                       " in the service (a run cannot be cancelled)");
+    return er;
+  }
+
   // Reads and checks a plan request (on the reading thread, so bad params answer at once).
   planner::PlanRequest planRequest(const Json& params) {
     planner::PlanRequest r = readPlanRequest(params, "", &terrain_files);
@@ -472,18 +490,38 @@ struct RpcService::Impl {
       });
       return Json();
     }
+    if (method == "experiment") {
+      // Read on this thread (bad params answer at once), run on a worker: a long run must
+      // not hold up the jumps behind it.
+      std::optional<ExperimentRequest> er;
+      Json bad = guarded(id, [&]() -> Json {
+        er = experimentRequest(paramsObject(req));
+        return nullptr;
+      });
+      if (!er || !has_id) return has_id ? bad : Json();
+      auto run = [this, id, er = std::move(*er)]() {
+        return guarded(id, [&]() -> Json {
+          const dynamics::SlipParams params(er.slip);
+          const terrain::Terrain terrain(er.terrain);
+          return experimentToJson(er, planner::runExperiment(params, terrain, er.spec));
+        });
+      };
+      if (batch_out) return run();
+      submit([this, run]() { write(run()); });
+      return Json();
+    }
     Json response;
     if (method == "jump") return jump(id, has_id, req, batch_out);
     if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
     else if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
-                                     {"methods", {"plan", "jump", "segment", "version", "shutdown"}}});
+                                     {"methods", {"plan", "jump", "segment", "experiment", "version", "shutdown"}}});
     else if (method == "shutdown") {
       shutdown_requested.store(true);
       response = resultResponse(id, nullptr);
     } else
       response = errorResponse(id, rpc_error::kMethodNotFound,
-                               "method \"" + method + "\" not found; methods: plan, jump, segment, version, shutdown");
+                               "method \"" + method + "\" not found; methods: plan, jump, segment, experiment, version, shutdown");
     return has_id ? response : Json();
   }
 
