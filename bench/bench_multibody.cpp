@@ -5,6 +5,7 @@
 // contact < 3 us. Also timed: double support, the Guo flat foot, an impact, the fixed base.
 #include "bench_support.hpp"
 
+#include <slipstep/dynamics/multibody/hybrid.hpp>
 #include <slipstep/dynamics/multibody/multibody.hpp>
 
 #include <cstdio>
@@ -200,6 +201,68 @@ int main(int argc, char** argv) {
   std::printf("\nTargets (issue 7), floating-base biped, %d coordinates:\n", kBiped.nv());
   std::printf("  M and h together                        %8.0f ns   target < 1000 ns   %s\n", mh, verdict(mh, 1000.0));
   std::printf("  constrained dynamics, one point contact %8.0f ns   target < 3000 ns   %s\n", cfd, verdict(cfd, 3000.0));
+  const double hyb = reporter.ns("BM_HybridPassive2s_Tamaddoni3");
+  std::printf("  2 s passive hybrid 3-link, impacts    %8.2f ms   target < 20 ms     %s\n", hyb * 1e-6, verdict(hyb, 2e7));
   benchmark::Shutdown();
   return 0;
 }
+
+// --- hybrid simulation (issue 7 item 4) -------------------------------------------------------
+// 2 s of passive hybrid simulation of the Tamaddoni 3-link (Table 1) with impacts: the chain
+// hung by its ankle from a pin 0.244 m above flat ground and thrown (absolute angles
+// (0.77, 0.73, 0.50) rad, rates (-7.18, 1.29, 5.58) rad/s); its head strikes the ground three
+// times (the scenario of tests/multibody/test_hybrid.cpp). Tolerances 1e-8, trajectory recorded
+// at 100 Hz. Target < 20 ms (summary printed by main above).
+
+namespace {
+
+dyn::Model hangingTamaddoni() {
+  dyn::ModelSpec s;
+  s.name = "tamaddoni3_hanging";
+  s.base = dyn::BaseType::fixed;
+  auto l = [](const char* name, int parent, double y_joint, double mass, double inertia, double com_x) {
+    dyn::LinkSpec k = link(name, parent, parent < 0 ? Eigen::Vector2d(0.0, y_joint) : Eigen::Vector2d(0.1, 0.0), mass,
+                           inertia, com_x);
+    k.actuated = parent >= 0;
+    k.angle_zero = 1.5707963267948966;  // paper angles: clockwise from the upward vertical
+    k.angle_sign = -1.0;
+    return k;
+  };
+  s.links = {l("shank", -1, 0.244, 0.2, 0.02, 0.05), l("thigh", 0, 0, 0.2, 0.02, 0.05), l("torso", 1, 0, 0.5, 0.1, 0.03)};
+  s.points = {{"foot", 0, Eigen::Vector2d::Zero()}, {"knee", 0, Eigen::Vector2d(0.1, 0.0)},
+              {"hip", 1, Eigen::Vector2d(0.1, 0.0)}, {"head", 2, Eigen::Vector2d(0.1, 0.0)}};
+  dyn::ContactSpec head;
+  head.name = "head";
+  head.point = 3;
+  s.contacts = {head};
+  return dyn::Model(s);
+}
+
+void BM_HybridPassive2s_Tamaddoni3(benchmark::State& state) {
+  const dyn::Model m = hangingTamaddoni();
+  slipstep::terrain::TerrainSpec ts;
+  ts.profile = {{-100.0, 0.0}, {100.0, 0.0}};
+  const slipstep::terrain::Terrain ground(ts);
+  dyn::HybridInitialState x0;
+  x0.q = dyn::configurationFromAbsolute(m, Eigen::Vector3d(0.77, 0.73, 0.50));
+  x0.qd = dyn::velocityFromAbsolute(m, Eigen::Vector3d(-7.18, 1.29, 5.58));
+  dyn::HybridOptions o;
+  o.t_end = 2.0;
+  o.abs_tol = 1e-8;
+  o.rel_tol = 1e-8;
+  o.record_dt = 0.01;
+  int impacts = 0;
+  std::size_t steps = 0;
+  for (auto _ : state) {
+    const dyn::HybridResult r = dyn::simulateHybrid(m, ground, x0, {}, o);
+    if (r.status != dyn::HybridStatus::completed) state.SkipWithError(r.message.c_str());
+    impacts = r.impacts;
+    steps = r.steps;
+    benchmark::DoNotOptimize(r.q.data());
+  }
+  state.counters["impacts"] = impacts;
+  state.counters["steps"] = static_cast<double>(steps);
+}
+BENCHMARK(BM_HybridPassive2s_Tamaddoni3)->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -15,7 +15,7 @@ target_compile_definitions(slipstep_codec PRIVATE SLIPSTEP_VERSION="${PROJECT_VE
 slipstep_set_warnings(slipstep_codec)
 
 add_executable(slipstep src/main.cpp src/cmd_jump.cpp src/cmd_plan.cpp src/cmd_serve.cpp
-                        src/cmd_terrain.cpp src/cmd_experiment.cpp)
+                        src/cmd_terrain.cpp src/cmd_experiment.cpp src/cmd_model.cpp)
 target_compile_definitions(slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
-target_link_libraries(slipstep PRIVATE slipstep_codec CLI11::CLI11)
+target_link_libraries(slipstep PRIVATE slipstep_codec slipstep::multibody CLI11::CLI11)
 slipstep_set_warnings(slipstep)

@@ -9,6 +9,7 @@
 
 #include "cmd_experiment.hpp"
 #include "cmd_jump.hpp"
+#include "cmd_model.hpp"
 #include "cmd_plan.hpp"
 #include "cmd_serve.hpp"
 #include "cmd_terrain.hpp"
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
   commands.push_back(makePlanCommand(app));
   commands.push_back(makeServeCommand(app));
   commands.push_back(makeExperimentCommand(app));
+  commands.push_back(makeModelCommand(app));
 
   try {
     app.parse(argc, argv);
