@@ -50,6 +50,7 @@ gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 120)
 
 add_subdirectory(multibody)
 add_subdirectory(regulation)
+add_subdirectory(tracking)
 
 # The service as a child process, talked to through pipes.
 add_executable(test_service service/test_protocol.cpp)

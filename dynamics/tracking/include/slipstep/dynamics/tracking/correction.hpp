@@ -1,0 +1,60 @@
+#pragma once
+/// \file
+/// Step-to-step correction with the active-SLIP closed form (Piovan-Byl IV.B).
+///
+/// A plan step fixes alpha_td and l_to for the nominal apex. Execution never starts a step at
+/// exactly that apex, so the executor re-solves the two choices from what actually happened:
+/// - before touch-down, from the actual flight (the CoM's ballistic state after take-off gives
+///   the actual apex), the touch-down angle that lands on the planned foothold
+///   (alphaTdForFoothold);
+/// - after touch-down, from the actual touch-down state, the take-off leg length l_to (the
+///   variable take-off of IV.B) that reaches the planned next apex height or speed. This is
+///   the correction that acts *after* the impact, so it also absorbs touch-down errors.
+
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/dynamics/slip_params.hpp>
+#include <slipstep/dynamics/states.hpp>
+
+#include <Eigen/Core>
+
+namespace slipstep::dynamics {
+
+/// Which quantity of the planned next apex the take-off correction aims at.
+enum class TakeoffGoal { apex_height, apex_speed };
+
+/// What the corrections did at one step (planned vs applied and the predictions of the SLIP).
+struct StepCorrection {
+  // before touch-down
+  bool touchdown_corrected = false;     ///< false: alphaTdForFoothold found no angle, planned kept
+  ApexState actual_apex;                ///< apex of the actual flight (m, m/s)
+  double alpha_td_planned = 0.0, alpha_td_applied = 0.0;  ///< rad
+  double foothold_planned = 0.0;        ///< planned foothold x (m)
+  double foothold_uncorrected = 0.0;    ///< where alpha_td_planned would land from the actual flight (m)
+  double foothold_predicted = 0.0;      ///< where alpha_td_applied lands (m)
+  // after touch-down
+  bool takeoff_corrected = false;       ///< false: no l_to reaches the goal, planned kept
+  double l_to_planned = 0.0, l_to_applied = 0.0;          ///< m
+  double alpha_to_planned = 0.0, alpha_to_applied = 0.0;  ///< rad (applied: from the actual touch-down)
+  ApexState next_apex_planned;          ///< the plan's next apex
+  ApexState next_apex_uncorrected;      ///< predicted with the planned l_to from the actual touch-down
+  ApexState next_apex_predicted;        ///< predicted with the applied l_to
+  Jump jump;                            ///< the closed-form jump re-solved from the actual touch-down
+};
+
+/// Apex of a ballistic CoM state (vy may have either sign).
+[[nodiscard]] ApexState apexOf(double g, const FlightState& s);
+
+/// Before touch-down: fills the first half of \p c from the actual flight state \p com (CoM
+/// after take-off) and the planned step. Returns the touch-down angle to apply.
+double correctTouchdown(const SlipParams& p, const FlightState& com, const Jump& planned, StepCorrection& c);
+
+/// After touch-down: from the actual CoM state at touch-down (\p com_td, after the impact) and
+/// the actual foothold, chooses l_to within p's l_to bounds (or [0.5, 1.5] l0 if unbounded) so
+/// that the closed-form stance re-initialised there reaches the planned next apex height (or
+/// speed). Fills the second half of \p c; c.jump holds the re-solved jump (its stance is the
+/// reference to track, its alpha_to the take-off). Returns false if no feasible jump exists
+/// (c.jump then holds the planned l_to attempt).
+bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
+                    TakeoffGoal goal, StepCorrection& c);
+
+}  // namespace slipstep::dynamics

@@ -1,0 +1,93 @@
+#include "slipstep/dynamics/tracking/correction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace slipstep::dynamics {
+
+ApexState apexOf(double g, const FlightState& s) {
+  const double t = s.vy / g;  // to the apex; negative when already descending
+  return ApexState{s.x + s.vx * t, s.y + s.vy * t - 0.5 * g * t * t, s.vx};
+}
+
+double correctTouchdown(const SlipParams& p, const FlightState& com, const Jump& planned, StepCorrection& c) {
+  c.actual_apex = apexOf(p.g(), com);
+  c.alpha_td_planned = planned.alpha_td;
+  c.foothold_planned = planned.touchdown.foothold.x;
+  const double h = planned.touchdown.foothold.y;
+  const double d_unc = apexToFootholdDistance(p, c.actual_apex, planned.alpha_td, h);
+  c.foothold_uncorrected = d_unc >= 0.0 ? c.actual_apex.x + d_unc : std::numeric_limits<double>::quiet_NaN();
+  const std::optional<double> a = alphaTdForFoothold(p, c.actual_apex, h, c.foothold_planned);
+  c.touchdown_corrected = a.has_value();
+  c.alpha_td_applied = a ? *a : planned.alpha_td;
+  const double d = apexToFootholdDistance(p, c.actual_apex, c.alpha_td_applied, h);
+  c.foothold_predicted = d >= 0.0 ? c.actual_apex.x + d : std::numeric_limits<double>::quiet_NaN();
+  return c.alpha_td_applied;
+}
+
+bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
+                    TakeoffGoal goal, StepCorrection& c) {
+  const double g = p.g();
+  c.l_to_planned = planned.l_to;
+  c.alpha_to_planned = planned.alpha_to;
+  c.next_apex_planned = planned.next_apex;
+  // The actual touch-down as a virtual apex of the closed form: the ballistic state that
+  // descends onto it (exact when the leg touched down at l0, which the flight ensures).
+  const ApexState apex = apexOf(g, com_td);
+  const double alpha_td = std::atan2(com_td.y - foothold.y, foothold.x - com_td.x);
+  const double h = foothold.y;
+  const Jump unc = jumpWithLegLengthTo(p, apex, alpha_td, h, planned.l_to);
+  c.next_apex_uncorrected = unc.ok() ? unc.next_apex : ApexState{};
+  const double target = goal == TakeoffGoal::apex_height ? planned.next_apex.y : planned.next_apex.vx;
+  auto value = [&](const Jump& j) { return goal == TakeoffGoal::apex_height ? j.next_apex.y : j.next_apex.vx; };
+
+  const Bounds& b = p.lToBounds();
+  const double lo = std::isfinite(b.min) ? b.min : 0.5 * p.l0(), hi = std::isfinite(b.max) ? b.max : 1.5 * p.l0();
+  // Scan l_to, then bisect the first bracket nearest the planned l_to: the goal is monotone in
+  // l_to only piecewise (feasibility can cut the range).
+  constexpr int kScan = 48;
+  std::vector<double> ls, fs;
+  for (int i = 0; i <= kScan; ++i) {
+    const double l = lo + (hi - lo) * i / kScan;
+    const Jump j = jumpWithLegLengthTo(p, apex, alpha_td, h, l);
+    if (!j.ok()) continue;
+    ls.push_back(l);
+    fs.push_back(value(j) - target);
+  }
+  double best = std::numeric_limits<double>::quiet_NaN(), best_dist = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < ls.size(); ++i) {
+    if ((fs[i] > 0.0) == (fs[i + 1] > 0.0)) continue;
+    double a = ls[i], bb = ls[i + 1], fa = fs[i];
+    bool ok = true;
+    for (int it = 0; it < 60 && ok; ++it) {
+      const double m = 0.5 * (a + bb);
+      const Jump j = jumpWithLegLengthTo(p, apex, alpha_td, h, m);
+      if (!j.ok()) {
+        ok = false;
+        break;
+      }
+      const double fm = value(j) - target;
+      if ((fm > 0.0) == (fa > 0.0)) {
+        a = m;
+        fa = fm;
+      } else {
+        bb = m;
+      }
+    }
+    const double root = 0.5 * (a + bb);
+    if (ok && std::abs(root - planned.l_to) < best_dist) {
+      best = root;
+      best_dist = std::abs(root - planned.l_to);
+    }
+  }
+  c.takeoff_corrected = std::isfinite(best);
+  c.l_to_applied = c.takeoff_corrected ? best : planned.l_to;
+  c.jump = jumpWithLegLengthTo(p, apex, alpha_td, h, c.l_to_applied);
+  c.alpha_to_applied = c.jump.alpha_to;
+  c.next_apex_predicted = c.jump.ok() ? c.jump.next_apex : ApexState{};
+  return c.jump.ok();
+}
+
+}  // namespace slipstep::dynamics
