@@ -88,7 +88,11 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
   if (std::find(kinds.begin(), kinds.end(), g.kind) == kinds.end())
     throw InputError(path + ".kind", "unknown '" + g.kind + "'; expected one of " + join(kinds));
   const auto& fields = generatorFields();
-  for (const auto& [key, v] : j.items()) {
+  for (const auto& item : j.items()) {
+    // Named references, not a structured binding: lambdas below capture them (Clang 14,
+    // which builds the fuzzer, cannot capture structured bindings).
+    const std::string& key = item.key();
+    const Json& v = item.value();
     if (key == "kind") continue;
     const std::string p = path + "." + key;
     const auto f = std::find_if(fields.begin(), fields.end(),
