@@ -12,3 +12,5 @@ target_link_libraries(test_tracking PRIVATE slipstep::tracking GTest::gtest_main
 target_compile_definitions(test_tracking PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_tracking)
 gtest_discover_tests(test_tracking DISCOVERY_TIMEOUT 60)
+include(${CMAKE_CURRENT_SOURCE_DIR}/guo.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/executor.cmake)

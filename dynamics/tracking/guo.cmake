@@ -1,0 +1,1 @@
+# (filled in by its work; issue 8)
