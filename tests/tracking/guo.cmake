@@ -1,1 +1,10 @@
-# (filled in by its work; issue 8)
+# Tests of the Guo 4-link executor (issue 8 items 3, 4): static boundary optimisation, collision
+# model, single-shooting gait re-simulated independently by simulateHybrid, reproduction numbers.
+add_executable(test_guo
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_guo.cpp
+)
+target_include_directories(test_guo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(test_guo PRIVATE slipstep::tracking GTest::gtest_main Boost::headers)
+target_compile_definitions(test_guo PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_guo)
+gtest_discover_tests(test_guo DISCOVERY_TIMEOUT 60)
