@@ -7,15 +7,16 @@ add_library(slipstep_codec STATIC
   src/generator_params.cpp
   src/experiment_codec.cpp
   src/experiment_svg.cpp
+  src/execution_codec.cpp
 )
 target_include_directories(slipstep_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(slipstep_codec PUBLIC slipstep::planner slipstep::regulation nlohmann_json::nlohmann_json
+target_link_libraries(slipstep_codec PUBLIC slipstep::planner slipstep::regulation slipstep::tracking nlohmann_json::nlohmann_json
                                      PRIVATE Threads::Threads)
 target_compile_definitions(slipstep_codec PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
 slipstep_set_warnings(slipstep_codec)
 
 add_executable(slipstep src/main.cpp src/cmd_jump.cpp src/cmd_plan.cpp src/cmd_serve.cpp
-                        src/cmd_terrain.cpp src/cmd_experiment.cpp src/cmd_model.cpp)
+                        src/cmd_terrain.cpp src/cmd_experiment.cpp src/cmd_model.cpp src/cmd_execute.cpp)
 target_compile_definitions(slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(slipstep PRIVATE slipstep_codec slipstep::multibody CLI11::CLI11)
 slipstep_set_warnings(slipstep)

@@ -87,6 +87,10 @@ add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_plan_
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli.plan PROPERTIES TIMEOUT 300)
 
+add_test(NAME cli.execute COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_execute_test.sh
+                                  $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli.execute PROPERTIES TIMEOUT 120)
+
 add_test(NAME cli.model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_model_test.sh
                                 $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 

@@ -1,1 +1,3 @@
-# (filled in by its work; issue 8)
+# The plan executor (issue 8): runs a plan's jumps on the 3-link point-foot hopper through the
+# hybrid simulator, phase by phase, with the closed-form step-to-step corrections.
+target_sources(slipstep_tracking PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/executor.cpp)

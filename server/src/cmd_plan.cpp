@@ -71,7 +71,8 @@ class PlanCommand final : public Command {
 
     const planner::PlanRequest req = readPlanRequest(j, base_dir);
     const planner::Plan plan = planner::plan(req);
-    const std::string text = planToJson(plan, req).dump(compact_ ? -1 : 2) + "\n";
+    const std::string model_file = j.contains("model") && j["model"].is_string() ? j["model"].get<std::string>() : "";
+    const std::string text = planToJson(plan, req, model_file).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) {
       std::cout << text;
     } else {

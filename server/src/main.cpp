@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cmd_execute.hpp"
 #include "cmd_experiment.hpp"
 #include "cmd_jump.hpp"
 #include "cmd_model.hpp"
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeServeCommand(app));
   commands.push_back(makeExperimentCommand(app));
   commands.push_back(makeModelCommand(app));
+  commands.push_back(makeExecuteCommand(app));
 
   try {
     app.parse(argc, argv);

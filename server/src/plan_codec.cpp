@@ -7,6 +7,8 @@
 
 #include <slipstep/terrain/terrain_json.hpp>
 
+#include "execution_codec.hpp"
+
 namespace slipstep::server {
 namespace {
 
@@ -158,8 +160,17 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
       throw InputError("terrain_file", f.string() + ": " + where + e.rule());
     }
   }
-  if (j.contains("model"))
-    throw InputError("model", "robot models are not available in this version; give `slip`");
+  if (j.contains("model")) {
+    if (j.contains("slip")) throw InputError("model", "give slip or model, not both");
+    std::filesystem::path f = string(j, "model", "model");
+    if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
+    try {
+      r.slip = slipForModel(dynamics::loadModelFile(f.string()));
+    } catch (const dynamics::ModelError& e) {
+      const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
+      throw InputError("model", f.string() + ": " + where + e.rule());
+    }
+  }
   if (j.contains("slip")) r.slip = readSlip(j["slip"], "slip").spec();
   const Json& start = object(j, "start", "start");
   r.start = readApex(object(start, "apex", "start.apex"), "start.apex");
@@ -168,6 +179,15 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
   if (!(r.goal_x > r.start.x)) throw InputError("goal.x", "must be ahead of start.apex.x");
   r.options = readPlanner(j);
   return r;
+}
+
+Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request, const std::string& model_file) {
+  Json j = planToJson(plan, request);
+  if (!model_file.empty()) {
+    j["model"] = model_file;
+    j["terrain"] = terrain::toJson(request.terrain);
+  }
+  return j;
 }
 
 Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) {

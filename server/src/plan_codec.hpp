@@ -42,7 +42,9 @@ class TerrainFileCache {
   std::size_t hits_ = 0;
 };
 
-/// Reads a plan request. `base_dir` resolves a relative `terrain_file` (the request file's
+/// Reads a plan request. `model` (a `slipstep.model/1` file, relative paths like terrain_file)
+/// replaces `slip` with the model's SLIP template (slipForModel in execution_codec.hpp).
+/// `base_dir` resolves a relative `terrain_file` (the request file's
 /// folder; "" for the working directory); `cache`, when given, serves terrain files read
 /// before. Throws InputError / terrain::TerrainError naming the field and the rule.
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
@@ -50,5 +52,9 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
 
 /// The plan document: format, status, message, slip, start, goal, planner, steps, cost, stats.
 Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request);
+/// The same for a plan made for a robot model (`model` in the request): adds `model` (the
+/// path as given) and `terrain` (the terrain document), so that `slipstep execute` can run
+/// the plan on the model over the same ground. An empty \p model_file adds nothing.
+Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request, const std::string& model_file);
 
 }  // namespace slipstep::server

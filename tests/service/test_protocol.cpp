@@ -1279,3 +1279,28 @@ TEST(ServiceSoak, FiveThousandMixedLines) {
 }
 
 }  // namespace
+
+// `execute` (issue 8): the stored 3-link plan on flat ground runs on the worker pool and
+// answers a slipstep.execution/1 report; a tampered plan and a missing model name their field.
+TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
+  Service s;
+  json p = {{"plan", loadJson(dataPath("regression/tamaddoni3_flat.plan.json"))},
+            {"model", dataPath("models/tamaddoni3.json")}};
+  const json r = s.call("execute", p, 41, 20000);
+  ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
+  const json& rep = r["result"];
+  EXPECT_EQ(rep.value("format", ""), "slipstep.execution/1");
+  EXPECT_EQ(rep.value("status", ""), "tracked") << rep.value("message", "");
+  EXPECT_EQ(rep["steps"].size(), p["plan"]["steps"].size());
+  EXPECT_LT(rep["totals"]["max_foothold_error_rel_l0"].get<double>(), 0.02);
+
+  json bad = p;
+  bad["plan"]["steps"][1]["l_to"] = bad["plan"]["steps"][1]["l_to"].get<double>() + 1e-3;
+  expectInvalidParams(s.call("execute", bad, 42), "plan.steps[1].l_to", "tampered l_to");
+  json nomodel = p;
+  nomodel.erase("model");
+  expectInvalidParams(s.call("execute", nomodel, 43), "model", "execute without model");
+  json wrong = p;
+  wrong["model"] = dataPath("models/nope.json");
+  expectInvalidParams(s.call("execute", wrong, 44), "model", "missing model file");
+}

@@ -21,6 +21,7 @@
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
+#include "../execution_codec.hpp"
 #include "../experiment_codec.hpp"
 #include "../json_codec.hpp"
 #include "../json_writer.hpp"
@@ -390,6 +391,50 @@ struct RpcService::Impl {
     return er;
   }
 
+  // An execute request: {plan: <slipstep.plan/1 document>, model: <path>, terrain (optional,
+  // default the plan's own), corrections (optional bool, default true)}. Relative model paths
+  // resolve against the working directory.
+  struct ExecuteJob {
+    PlanDocument plan;
+    dynamics::LoadedModel robot;
+    terrain::TerrainSpec terrain;
+    bool corrections = true;
+  };
+  static ExecuteJob executeJob(const Json& params) {
+    if (!params.contains("plan") || !params["plan"].is_object())
+      throw invalidParams("plan", "is required: a slipstep.plan/1 document");
+    if (!params.contains("model") || !params["model"].is_string())
+      throw invalidParams("model", "is required: the path of a slipstep.model/1 file");
+    PlanDocument plan = [&] {
+      try {
+        return planFromJson(params["plan"]);
+      } catch (const InputError& e) {
+        throw invalidParams("plan." + e.path(), e.rule());
+      }
+    }();
+    if (plan.steps.empty()) throw invalidParams("plan.steps", "the plan has no steps to execute");
+    const std::string file = params["model"].get<std::string>();
+    dynamics::LoadedModel robot = [&] {
+      try {
+        return dynamics::loadModelFile(file);
+      } catch (const dynamics::ModelError& e) {
+        throw invalidParams("model", e.what());
+      }
+    }();
+    const std::string why = dynamics::executorSupports(robot);
+    if (!why.empty()) throw invalidParams("model", why);
+    terrain::TerrainSpec ts;
+    if (params.contains("terrain")) ts = terrain::terrainFromJson(params["terrain"], "terrain").spec();
+    else if (plan.terrain) ts = *plan.terrain;
+    else throw invalidParams("terrain", "is required when the plan carries no terrain");
+    bool corrections = true;
+    if (params.contains("corrections")) {
+      if (!params["corrections"].is_boolean()) throw invalidParams("corrections", "must be true or false");
+      corrections = params["corrections"].get<bool>();
+    }
+    return ExecuteJob{std::move(plan), std::move(robot), std::move(ts), corrections};
+  }
+
   // Reads and checks a plan request (on the reading thread, so bad params answer at once).
   planner::PlanRequest planRequest(const Json& params) {
     planner::PlanRequest r = readPlanRequest(params, "", &terrain_files);
@@ -510,18 +555,41 @@ struct RpcService::Impl {
       submit([this, run]() { write(run()); });
       return Json();
     }
+    if (method == "execute") {
+      // Read and check on this thread (the plan is re-evaluated step by step, the model
+      // loaded), simulate on a worker.
+      std::optional<ExecuteJob> job;
+      Json bad = guarded(id, [&]() -> Json {
+        job = executeJob(paramsObject(req));
+        return nullptr;
+      });
+      if (!job || !has_id) return has_id ? bad : Json();
+      auto run = [id, job = std::make_shared<ExecuteJob>(std::move(*job))]() {
+        return guarded(id, [&]() -> Json {
+          const terrain::Terrain terrain(job->terrain);
+          dynamics::ExecutorOptions o;
+          o.correct_touchdown = o.correct_takeoff = job->corrections;
+          setForbidden(terrain, o);
+          const dynamics::ExecutionResult r = dynamics::executePlan(job->robot, terrain, job->plan.slip, job->plan.steps, o);
+          return executionToJson(r, job->robot.name);
+        });
+      };
+      if (batch_out) return run();
+      submit([this, run]() { write(run()); });
+      return Json();
+    }
     Json response;
     if (method == "jump") return jump(id, has_id, req, batch_out);
     if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
     else if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
-                                     {"methods", {"plan", "jump", "segment", "experiment", "version", "shutdown"}}});
+                                     {"methods", {"plan", "jump", "segment", "experiment", "execute", "version", "shutdown"}}});
     else if (method == "shutdown") {
       shutdown_requested.store(true);
       response = resultResponse(id, nullptr);
     } else
       response = errorResponse(id, rpc_error::kMethodNotFound,
-                               "method \"" + method + "\" not found; methods: plan, jump, segment, experiment, version, shutdown");
+                               "method \"" + method + "\" not found; methods: plan, jump, segment, experiment, execute, version, shutdown");
     return has_id ? response : Json();
   }
 

@@ -1,0 +1,468 @@
+#include "slipstep/dynamics/tracking/executor.hpp"
+
+#include "slipstep/dynamics/multibody/kinematics.hpp"
+#include "slipstep/dynamics/tracking/stance_control.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace slipstep::dynamics {
+
+std::string_view toString(ExecutionStatus s) {
+  switch (s) {
+    case ExecutionStatus::tracked: return "tracked";
+    case ExecutionStatus::degraded: return "degraded";
+    case ExecutionStatus::failed: return "failed";
+  }
+  return "?";
+}
+
+std::string executorSupports(const LoadedModel& robot) {
+  const Model& m = robot.model;
+  if (!m.floatingBase()) return "the executor needs a floating-base model";
+  if (m.numLinks() != 3 || m.nu() != 2) return "the executor drives 3-link models with 2 actuated joints (the Tamaddoni hopper)";
+  if (m.numContacts() < 1 || m.contact(0).type != ContactType::point) return "the executor needs a point foot as contact 0";
+  if (robot.postures.empty()) return "the model has no nominal posture to start the flight from";
+  return "";
+}
+
+namespace {
+
+constexpr int kFootContact = 0;
+constexpr double kAlphaToReach = 0.2;  // rad: the take-off angles searched around the planned one
+constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
+
+std::string fmt(double v, int prec = 4) {
+  std::ostringstream s;
+  s.precision(prec);
+  s << v;
+  return s.str();
+}
+
+struct Phase {
+  HybridResult run;
+  bool ended_by_event = false;
+  double t = 0.0;
+  Eigen::VectorXd q, qd;
+};
+
+class Runner {
+ public:
+  Runner(const LoadedModel& robot, const terrain::Terrain& terrain, const SlipParams& p, const ExecutorOptions& o)
+      : robot_(robot), model_(robot.model), terrain_(terrain), p_(p), o_(o), data_(model_) {
+    foot_point_ = model_.contact(kFootContact).point;
+  }
+
+  ExecutionResult run(const std::vector<Jump>& steps) {
+    ExecutionResult r;
+    const double g = p_.g();
+    // Start at the first apex in the first nominal posture, absolute rates zero.
+    const ApexState a0{steps.front().apex.x + o_.start_offset.x, steps.front().apex.y + o_.start_offset.y,
+                       steps.front().apex.vx + o_.start_offset.vx};
+    const Eigen::VectorXd theta = absoluteAngles(model_, robot_.postures.front().q);
+    Eigen::VectorXd q = configurationFromAbsolute(model_, theta, Eigen::Vector2d::Zero());
+    const Eigen::Vector2d c0 = centerOfMass(model_, data_, q);
+    q = configurationFromAbsolute(model_, theta, Eigen::Vector2d(a0.x, a0.y) - c0);
+    Eigen::VectorXd qd = velocityFromAbsolute(model_, Eigen::VectorXd::Zero(model_.numLinks()), Eigen::Vector2d(a0.vx, 0.0));
+    double t = 0.0;
+    figure(r, t, q, "start");
+    {
+      const Eigen::Vector2d foot = pointPosition(model_, data_, q, foot_point_);
+      if (foot.y() <= terrain_.groundHeight(foot.x())) {
+        return fail(r, FaultReason::body_below_ground, t,
+                    "the start posture puts the foot below the ground (apex too low for the posture)");
+      }
+    }
+    const double l0 = p_.l0();
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      const Jump& planned = steps[i];
+      ExecutedStep s;
+      s.index = static_cast<int>(i);
+      s.apex_planned = planned.apex;
+      s.foothold_planned = planned.touchdown.foothold;
+      s.alpha_td_planned = planned.alpha_td;
+      s.alpha_to_planned = planned.alpha_to;
+      s.next_apex_planned = planned.next_apex;
+      for (int k = 0; k < model_.nu(); ++k) {
+        JointTorquePeak jp;
+        const int dof = model_.actuatedDofs()[static_cast<std::size_t>(k)];
+        int link = 0;
+        for (int li = 0; li < model_.numLinks(); ++li)
+          if (model_.jointDof(li) == dof) link = li;
+        jp.joint = model_.link(link).name;
+        jp.limit = std::max(std::abs(model_.link(link).tau_min), std::abs(model_.link(link).tau_max));
+        s.torques.push_back(jp);
+      }
+      // --- flight to the touch-down of step i
+      const FlightState com = comState(q, qd);
+      s.apex_achieved = apexOf(g, com);
+      StepCorrection& c = s.correction;
+      double alpha_td = planned.alpha_td;
+      if (o_.correct_touchdown) {
+        alpha_td = correctTouchdown(p_, com, planned, c);
+      } else {
+        StepCorrection tmp;
+        (void)correctTouchdown(p_, com, planned, tmp);  // the predictions, for the report
+        c = tmp;
+        c.touchdown_corrected = false;
+        c.alpha_td_applied = planned.alpha_td;
+        c.foothold_predicted = c.foothold_uncorrected;
+      }
+      s.alpha_td_applied = alpha_td;
+      const TouchdownTarget target{l0, alpha_td, planned.touchdown.foothold.y - o_.touchdown_lowering};
+      FlightOptions fo;
+      fo.foot_point = foot_point_;
+      fo.gains = o_.flight_gains;
+      const FlightPlan fp = planFlight(model_, q, qd, t, target, fo);
+      if (!fp.ok()) {
+        r.steps.push_back(s);
+        return fail(r, FaultReason::none, t, "step " + std::to_string(i) + ": no flight plan to the touch-down posture (alpha_td " +
+                                                 fmt(alpha_td) + " rad)");
+      }
+      const FlightController fc(model_, fp, o_.flight_gains);
+      const Controller flight_u = [&fc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, HybridMode,
+                                        ContactSet, Eigen::Ref<Eigen::VectorXd> u) { fc.torques(tt, qq, qqd, u); };
+      // The flight ends at the planned touch-down time (the foot meets the ground there at
+      // rest: the guard's double root), or earlier at a touch-down the simulator detects.
+      HybridOptions ho = phaseOptions(t + fp.T);
+      HybridResult fr = simulateHybrid(model_, terrain_, HybridInitialState{t, q, qd, {}}, flight_u, ho);
+      const HybridEvent* td = nullptr;
+      for (const HybridEvent& e : fr.events) {
+        if (e.type == HybridEventType::fault) break;
+        if (e.type == HybridEventType::impact) {
+          td = &e;
+          break;
+        }
+      }
+      const double t_end_flight = td ? td->t : fr.t_final;
+      absorbSamples(r, fr, t, t_end_flight, s, [&fc](double tt, const HybridSample& sm, Eigen::Ref<Eigen::VectorXd> u) {
+        fc.torques(tt, sm.q, sm.qd, u);
+      });
+      if (!td && fr.status == HybridStatus::fault) {
+        r.steps.push_back(s);
+        return fail(r, fr.fault, fr.t_final, "step " + std::to_string(i) + " flight: " + fr.message);
+      }
+      if (td) {
+        t = td->t;
+        q = td->q;
+        qd = td->qd;
+        s.impact_energy = td->energy_lost;
+      } else {
+        // At the planned time: the foot is anchored where it is (within the flight's tracking
+        // error of the ground) and its residual velocity removed by the impact map.
+        t = fr.t_final;
+        q = fr.q;
+        const Eigen::Vector2d f = pointPosition(model_, data_, q, foot_point_);
+        const double gap = f.y() - terrain_.groundHeight(f.x());
+        if (gap > kMaxTouchdownGap) {
+          r.steps.push_back(s);
+          return fail(r, FaultReason::none, t, "step " + std::to_string(i) + ": the foot is " + fmt(gap, 3) +
+                                                   " m above the ground at the planned touch-down");
+        }
+        const ImpactResult ir = impactMap(model_, data_, q, fr.qd, ContactSet(&kFootContact, 1));
+        if (ir.status != DynamicsStatus::ok) {
+          r.steps.push_back(s);
+          return fail(r, FaultReason::dynamics_singular, t, "step " + std::to_string(i) + ": touch-down impact singular");
+        }
+        qd = ir.qd_plus;
+        s.impact_energy = ir.energy_lost;
+      }
+      r.energy_lost += s.impact_energy;
+      s.t_touchdown = t;
+      figure(r, t, q, "touch_down");
+      const Eigen::Vector2d foot = pointPosition(model_, data_, q, foot_point_);
+      s.foothold_achieved = Foothold{foot.x(), foot.y()};
+      const FlightState com_td = comState(q, qd);
+      s.alpha_td_achieved = std::atan2(com_td.y - foot.y(), foot.x() - com_td.x);
+      s.l_td_achieved = std::hypot(com_td.y - foot.y(), foot.x() - com_td.x);
+      s.foothold_error = foot.x() - planned.touchdown.foothold.x;
+      s.foothold_error_rel = std::abs(s.foothold_error) / l0;
+      for (const Range& f : o_.forbidden)
+        if (foot.x() >= f.min && foot.x() <= f.max) s.foothold_forbidden = true;
+
+      // --- stance, re-initialised at the actual touch-down
+      const Foothold fh{foot.x(), foot.y()};
+      bool ok_to = false;
+      if (o_.correct_takeoff) {
+        ok_to = correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, c);
+      } else {
+        StepCorrection tmp = c;
+        ok_to = correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, tmp);  // predictions only
+        const ApexState va = apexOf(g, com_td);
+        const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
+        c.l_to_planned = planned.l_to;
+        c.alpha_to_planned = planned.alpha_to;
+        c.next_apex_planned = planned.next_apex;
+        c.next_apex_uncorrected = tmp.next_apex_uncorrected;
+        c.takeoff_corrected = false;
+        c.l_to_applied = planned.l_to;
+        c.jump = jumpWithLegLengthTo(p_, va, a_td, fh.y, planned.l_to);
+        c.alpha_to_applied = c.jump.alpha_to;
+        c.next_apex_predicted = c.jump.ok() ? c.jump.next_apex : ApexState{};
+        ok_to = c.jump.ok();
+      }
+      if (o_.correct_takeoff && o_.balanced_takeoff) {
+        const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
+        ok_to = balancedTakeoff(com_td, fh, planned, h_next, c) || ok_to;
+      }
+      if (!ok_to || !c.jump.stance) {
+        r.steps.push_back(s);
+        return fail(r, FaultReason::none, t, "step " + std::to_string(i) +
+                                                 ": no closed-form stance from the actual touch-down: " + c.jump.reason);
+      }
+      s.alpha_to_applied = c.jump.alpha_to;
+      const StanceController sc(model_, foot, t, ActiveSlipReference(g, *c.jump.stance, c.jump.alpha_to), o_.stance_gains);
+      const Controller stance_u = [&sc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, HybridMode,
+                                        ContactSet active, Eigen::Ref<Eigen::VectorXd> u) {
+        (void)sc.torques(tt, qq, qqd, active, u);
+      };
+      const double t_to = sc.takeoffTime();
+      HybridResult sr = simulateHybrid(model_, terrain_, HybridInitialState{t, q, qd, {kFootContact}}, stance_u, phaseOptions(t_to));
+      absorbSamples(r, sr, t, sr.t_final, s, [&sc](double tt, const HybridSample& sm, Eigen::Ref<Eigen::VectorXd> u) {
+        (void)sc.torques(tt, sm.q, sm.qd, ContactSet(sm.active), u);
+      });
+      for (const HybridSample& sm : sr.samples) {
+        const StanceOutputs out = sc.outputs(sm.t, sm.q, sm.qd);
+        if (out.ref.in_stance) s.max_stance_error = std::max(s.max_stance_error, std::abs(out.e[0]));
+      }
+      if (sr.status == HybridStatus::fault) {
+        r.steps.push_back(s);
+        return fail(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
+      }
+      for (const HybridEvent& e : sr.events)
+        if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
+      t = sr.t_final;
+      q = sr.q;
+      qd = sr.qd;
+      s.t_takeoff = t;
+      figure(r, t, q, "take_off");
+      const FlightState com_to = comState(q, qd);
+      s.alpha_to_achieved = std::atan2(com_to.y - foot.y(), foot.x() - com_to.x);
+      s.l_to_achieved = std::hypot(com_to.y - foot.y(), foot.x() - com_to.x);
+      s.next_apex_achieved = apexOf(g, com_to);
+      s.apex_height_error = s.next_apex_achieved.y - planned.next_apex.y;
+      s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
+      const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
+      s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
+      s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
+      // Tolerances and limits.
+      const ExecutionTolerance& tol = o_.tolerance;
+      std::string note;
+      if (s.foothold_forbidden) note += "foothold x = " + fmt(foot.x(), 6) + " m is forbidden; ";
+      if (s.foothold_error_rel > tol.foothold)
+        note += "foothold off by " + fmt(s.foothold_error, 3) + " m (" + fmt(100 * s.foothold_error_rel, 3) + "% of l0); ";
+      if (s.apex_height_error_rel > tol.apex_height)
+        note += "apex height off by " + fmt(s.apex_height_error, 3) + " m (" + fmt(100 * s.apex_height_error_rel, 3) + "%); ";
+      if (s.apex_speed_error_rel > tol.apex_speed)
+        note += "apex speed off by " + fmt(s.apex_speed_error, 3) + " m/s (" + fmt(100 * s.apex_speed_error_rel, 3) + "%); ";
+      for (const JointTorquePeak& jp : s.torques)
+        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + fmt(jp.peak) + " N m over its limit; ";
+      if (!note.empty()) {
+        note.resize(note.size() - 2);
+        s.within_tolerance = false;
+        s.note = note;
+        if (r.first_bad_step < 0) r.first_bad_step = s.index;
+      }
+      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
+      r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
+      r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
+      r.steps.push_back(std::move(s));
+      // Lift the foot clear of rounding below the ground so the next flight does not start
+      // with a touch-down (0.01 um; the CoM moves by the same).
+      if (i + 1 < steps.size()) {
+        const Eigen::Vector2d f = pointPosition(model_, data_, q, foot_point_);
+        const double clearance = f.y() - terrain_.groundHeight(f.x());
+        if (clearance < 1e-8) q[1] += 1e-8 - clearance;
+      }
+    }
+    r.duration = t;
+    if (r.first_bad_step >= 0) {
+      r.status = ExecutionStatus::degraded;
+      r.message = "step " + std::to_string(r.first_bad_step) + " out of tolerance: " +
+                  r.steps[static_cast<std::size_t>(r.first_bad_step)].note;
+    } else {
+      r.status = ExecutionStatus::tracked;
+      r.message = std::to_string(steps.size()) + " steps within tolerance";
+    }
+    return r;
+  }
+
+ private:
+  FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+    const Eigen::Vector2d c = centerOfMass(model_, data_, q);
+    const Eigen::Vector2d v = centerOfMassVelocity(model_, data_, q, qd);
+    return FlightState{c.x(), c.y(), v.x(), v.y()};
+  }
+
+  // The take-off length minimising the next apex's height and speed errors, each in units of
+  // its tolerance (one knob, two targets: the energy error is shared where it costs least),
+  // the apex not lower than planned.
+  // Replaces c's take-off part when it finds a feasible jump.
+  bool balancedTakeoff(const FlightState& com_td, const Foothold& fh, const Jump& planned, double h_next,
+                       StepCorrection& c) const {
+    const ApexState apex = apexOf(p_.g(), com_td);
+    const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
+    const double sy = o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9);
+    const double sv = o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9);
+    const Bounds& b = p_.lToBounds();
+    const double lo_l = std::isfinite(b.min) ? b.min : 0.5 * p_.l0(), hi_l = std::isfinite(b.max) ? b.max : 1.5 * p_.l0();
+    // Parametrised by alpha_to (jumpWithAlphaTo: one take-off per angle, continuous), the
+    // leg length there kept within the l_to bounds.
+    auto cost = [&](double alpha_to, Jump* out) {
+      Jump j = jumpWithAlphaTo(p_, apex, a_td, fh.y, alpha_to);
+      if (!j.ok() || j.l_to < lo_l || j.l_to > hi_l) return std::numeric_limits<double>::infinity();
+      // Never below the planned apex: the 3-link's foot has a few mm of clearance after
+      // take-off, and a lower apex makes it scuff the ground (measured: 1.9 mm lower does).
+      if (j.next_apex.y < planned.next_apex.y - 1e-9) return std::numeric_limits<double>::infinity();
+      const double dy = (j.next_apex.y - planned.next_apex.y) / sy, dv = (j.next_apex.vx - planned.next_apex.vx) / sv;
+      if (out) *out = std::move(j);
+      return dy * dy + dv * dv;
+    };
+    const double lo = std::max(0.5 * std::numbers::pi + 1e-6, planned.alpha_to - kAlphaToReach),
+                 hi = std::min(std::numbers::pi - 1e-6, planned.alpha_to + kAlphaToReach);
+    constexpr int kScan = 64;
+    double best_l = std::numeric_limits<double>::quiet_NaN(), best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= kScan; ++k) {
+      const double l = lo + (hi - lo) * k / kScan;
+      const double f = cost(l, nullptr);
+      if (f < best) {
+        best = f;
+        best_l = l;
+      }
+    }
+    if (!std::isfinite(best)) return false;
+    // Golden section on the bracket around the best scan point.
+    const double step = (hi - lo) / kScan;
+    double a = std::max(lo, best_l - step), d = std::min(hi, best_l + step);
+    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = d - gr * (d - a), x2 = a + gr * (d - a);
+    double f1 = cost(x1, nullptr), f2 = cost(x2, nullptr);
+    for (int it = 0; it < 60 && d - a > 1e-13; ++it) {
+      if (f1 < f2) {
+        d = x2;
+        x2 = x1;
+        f2 = f1;
+        x1 = d - gr * (d - a);
+        f1 = cost(x1, nullptr);
+      } else {
+        a = x1;
+        x1 = x2;
+        f1 = f2;
+        x2 = a + gr * (d - a);
+        f2 = cost(x2, nullptr);
+      }
+    }
+    double l = 0.5 * (a + d);
+    Jump j;
+    if (!(cost(l, &j) <= best)) {
+      l = best_l;
+      (void)cost(l, &j);
+    }
+    c.takeoff_corrected = true;
+    c.l_to_applied = j.l_to;
+    c.jump = std::move(j);
+    c.alpha_to_applied = c.jump.alpha_to;
+    c.next_apex_predicted = c.jump.next_apex;
+    return true;
+  }
+
+  HybridOptions phaseOptions(double t_end) const {
+    HybridOptions h = o_.hybrid;
+    h.t_end = t_end;
+    h.record_dt = o_.record_dt;
+    h.contact_law = ContactLaw::unilateral;
+    h.mu = o_.mu;
+    return h;
+  }
+
+  void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
+    StickFigure f;
+    f.t = t;
+    f.event = event;
+    forwardKinematics(model_, data_, q);
+    for (int i = 0; i < model_.numLinks(); ++i) {
+      const Eigen::Vector2d o = data_.link_origin_W[static_cast<std::size_t>(i)];
+      const double phi = data_.link_angle[static_cast<std::size_t>(i)];
+      const double len = static_cast<std::size_t>(i) < robot_.link_lengths.size() ? robot_.link_lengths[static_cast<std::size_t>(i)] : 0.0;
+      f.links.emplace_back(o, o + len * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
+    }
+    r.figures.push_back(std::move(f));
+  }
+
+  template <class TorqueFn>
+  void absorbSamples(ExecutionResult& r, const HybridResult& hr, double t_from, double t_to, ExecutedStep& s,
+                     const TorqueFn& torque) {
+    Eigen::VectorXd u(model_.nu());
+    bool first_stance_sample = true;
+    for (const HybridSample& sm : hr.samples) {
+      if (sm.t < t_from - 1e-12 || sm.t > t_to + 1e-12) continue;
+      const Eigen::Vector2d c = centerOfMass(model_, data_, sm.q);
+      r.com_path.emplace_back(sm.t, c.x(), c.y());
+      u.setZero();
+      torque(sm.t, sm, u);
+      for (int k = 0; k < model_.nu(); ++k) {
+        JointTorquePeak& jp = s.torques[static_cast<std::size_t>(k)];
+        jp.peak = std::max(jp.peak, std::abs(u[k]));
+      }
+      for (const ContactForce& f : sm.contact_forces) {
+        const Eigen::Vector2d n = groundNormal(f.reference_W.x());
+        const double fn = f.force_W.dot(n);
+        const double ft = std::abs(f.force_W.x() * n.y() - f.force_W.y() * n.x());
+        if (first_stance_sample || fn < s.min_normal_force) s.min_normal_force = fn;
+        first_stance_sample = false;
+        if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
+      }
+    }
+  }
+
+  Eigen::Vector2d groundNormal(double x) const {
+    const double dx = 1e-4;
+    const double slope = (terrain_.groundHeight(x + dx) - terrain_.groundHeight(x - dx)) / (2 * dx);
+    if (!std::isfinite(slope) || std::abs(slope) > 10.0) return Eigen::Vector2d::UnitY();
+    return Eigen::Vector2d(-slope, 1.0).normalized();
+  }
+
+  ExecutionResult& fail(ExecutionResult& r, FaultReason reason, double t, const std::string& why) {
+    r.status = ExecutionStatus::failed;
+    r.fault = reason;
+    r.fault_time = t;
+    r.duration = t;
+    r.message = why + " (t = " + fmt(t, 6) + " s)";
+    for (const ExecutedStep& s : r.steps) {
+      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
+      if (s.t_takeoff > 0.0) {
+        r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
+        r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
+      }
+    }
+    return r;
+  }
+
+  const LoadedModel& robot_;
+  const Model& model_;
+  const terrain::Terrain& terrain_;
+  const SlipParams& p_;
+  const ExecutorOptions& o_;
+  Data data_;
+  int foot_point_ = 0;
+};
+
+}  // namespace
+
+ExecutionResult executePlan(const LoadedModel& robot, const terrain::Terrain& terrain, const SlipParams& slip,
+                            const std::vector<Jump>& steps, const ExecutorOptions& options) {
+  const std::string why = executorSupports(robot);
+  if (!why.empty()) throw std::invalid_argument("model: " + why);
+  if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    if (!steps[i].ok() || !steps[i].stance) throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
+  Runner runner(robot, terrain, slip, options);
+  ExecutionResult r = runner.run(steps);
+  return r;
+}
+
+}  // namespace slipstep::dynamics

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Rewrites the stored planning-vs-execution reports of data/regression/ on purpose (after a
+# deliberate change to the planner, the models or the executor) and says what changed.
+# Usage: scripts/regenerate-regression.sh [path/to/slipstep]   (default: build/server/slipstep)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+bin=${1:-$root/build/server/slipstep}
+[ -x "$bin" ] || { echo "regenerate-regression: no slipstep binary at $bin (give its path)" >&2; exit 2; }
+reg=$root/data/regression
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+python3 - "$reg/cases.json" >"$tmp/cases.txt" <<'PY'
+import json, sys
+for c in json.load(open(sys.argv[1]))["cases"]:
+    print(c["name"], c["request"], c["model"], c["report"])
+PY
+while read -r name request model report; do
+  "$bin" plan "$reg/$request" -o "$tmp/$name.plan.json" 2>/dev/null || { echo "$name: planning failed" >&2; exit 1; }
+  cp "$tmp/$name.plan.json" "$reg/$name.plan.json"
+  rc=0; "$bin" execute "$reg/$name.plan.json" --model "$reg/$model" -o "$tmp/$name.report.json" 2>/dev/null || rc=$?
+  [ "$rc" -le 1 ] || { echo "$name: execute failed with exit $rc" >&2; exit 1; }
+  old=$reg/$report
+  python3 - "$name" "$old" "$tmp/$name.report.json" <<'PY'
+import json, os, sys
+name, old_path, new_path = sys.argv[1:]
+new = json.load(open(new_path))
+if not os.path.exists(old_path):
+    print(f"{name}: new report, {new['status']}, {len(new['steps'])} steps"); sys.exit(0)
+old = json.load(open(old_path))
+changes = []
+if old["status"] != new["status"]: changes.append(f"status {old['status']} -> {new['status']}")
+if len(old["steps"]) != len(new["steps"]): changes.append(f"steps {len(old['steps'])} -> {len(new['steps'])}")
+for k in ("max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_speed_error_rel", "energy_lost"):
+    a, b = old["totals"][k], new["totals"][k]
+    if abs(a - b) > 1e-9 * max(1.0, abs(a)): changes.append(f"{k} {a:.3g} -> {b:.3g}")
+print(f"{name}: " + ("; ".join(changes) if changes else "unchanged"))
+PY
+  cp "$tmp/$name.report.json" "$old"
+done <"$tmp/cases.txt"

@@ -1,0 +1,86 @@
+#include "cmd_execute.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <slipstep/dynamics/multibody/model_json.hpp>
+#include <slipstep/terrain/terrain_json.hpp>
+
+#include "execution_codec.hpp"
+
+namespace slipstep::server {
+namespace {
+
+class ExecuteCommand final : public Command {
+ public:
+  explicit ExecuteCommand(CLI::App& parent) {
+    app_ = parent.add_subcommand(
+        "execute", "Execute a plan (slipstep.plan/1) on a robot model in the hybrid simulator and write the "
+                   "execution report (slipstep.execution/1). Exit 0 tracked, 1 degraded or failed, 2 bad input.");
+    app_->add_option("plan", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
+    app_->add_option("--model", model_file_, "robot model (slipstep.model/1)")->required()->check(CLI::ExistingFile);
+    app_->add_option("--terrain", terrain_file_, "terrain document (default: the plan's own `terrain`)");
+    app_->add_option("-o,--output", output_, "write the report here (default: stdout)");
+    app_->add_option("--svg", svg_, "draw the robot's CoM path over the planned path (SVG)");
+    app_->add_flag("--no-correction", no_correction_, "fly the planned angles and lengths (no step-to-step correction)");
+    app_->add_flag("--compact", compact_, "print JSON on one line");
+  }
+
+  [[nodiscard]] CLI::App* app() const override { return app_; }
+
+  int run() override {
+    const Json pj = readRequestFile(plan_file_);
+    const PlanDocument plan = planFromJson(pj);
+    if (plan.steps.empty()) throw InputError("steps", "the plan has no steps to execute");
+    terrain::TerrainSpec ts;
+    if (terrain_file_) {
+      ts = terrain::loadTerrainFile(*terrain_file_).spec();
+    } else if (plan.terrain) {
+      ts = *plan.terrain;
+    } else {
+      throw InputError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
+    }
+    dynamics::LoadedModel robot = [&] {
+      try {
+        return dynamics::loadModelFile(model_file_);
+      } catch (const dynamics::ModelError& e) {
+        throw InputError("--model", e.what());
+      }
+    }();
+    const std::string why = dynamics::executorSupports(robot);
+    if (!why.empty()) throw InputError("--model", why);
+    const terrain::Terrain terrain(ts);
+    dynamics::ExecutorOptions o;
+    o.correct_touchdown = o.correct_takeoff = !no_correction_;
+    setForbidden(terrain, o);
+    const dynamics::ExecutionResult r = dynamics::executePlan(robot, terrain, plan.slip, plan.steps, o);
+    const std::string text = executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
+    if (output_.empty()) {
+      std::cout << text;
+    } else {
+      std::ofstream out(output_);
+      if (!out || !(out << text)) throw std::runtime_error(output_ + ": cannot write the file");
+    }
+    if (!svg_.empty()) writeExecutionSvg(svg_, ts, plan, r, robot.name);
+    std::cerr << "slipstep execute: " << toString(r.status) << ", " << r.steps.size() << " of " << plan.steps.size()
+              << " steps: " << r.message << "\n";
+    return r.status == dynamics::ExecutionStatus::tracked ? kExitOk : kExitInfeasible;
+  }
+
+ private:
+  CLI::App* app_ = nullptr;
+  std::string plan_file_, model_file_, output_, svg_;
+  std::optional<std::string> terrain_file_;
+  bool no_correction_ = false, compact_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> makeExecuteCommand(CLI::App& parent) {
+  return std::make_unique<ExecuteCommand>(parent);
+}
+
+}  // namespace slipstep::server

@@ -1,0 +1,234 @@
+#include "execution_codec.hpp"
+
+#include <algorithm>
+
+#include "plan_codec.hpp"
+#include <cmath>
+#include <numbers>
+
+#include <slipstep/dynamics/multibody/kinematics.hpp>
+#include <slipstep/planner/plan_svg.hpp>
+#include <slipstep/planner/world.hpp>
+#include <slipstep/terrain/segmentation.hpp>
+#include <slipstep/terrain/svg.hpp>
+#include <slipstep/terrain/terrain_json.hpp>
+
+namespace slipstep::server {
+namespace {
+
+using dynamics::ApexState;
+using dynamics::FlightState;
+using dynamics::Jump;
+
+const Json& member(const Json& j, const char* key, const std::string& path) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(path + "." + key, "is required");
+  return j.at(key);
+}
+
+double num(const Json& j, const char* key, const std::string& path) {
+  const Json& v = member(j, key, path);
+  if (!v.is_number()) throw InputError(path + "." + key, "must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw InputError(path + "." + key, "must be finite");
+  return d;
+}
+
+void agree(double stored, double computed, const std::string& path) {
+  const double tol = 1e-9 * std::max(1.0, std::abs(stored));
+  if (!(std::abs(stored - computed) <= tol))
+    throw InputError(path, "stored " + std::to_string(stored) + " disagrees with the apex map's " +
+                               std::to_string(computed) + " (beyond 1e-9)");
+}
+
+Json apexJson(const ApexState& a) { return Json{{"x", a.x}, {"y", a.y}, {"vx", a.vx}}; }
+Json limitJson(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+}  // namespace
+
+PlanDocument planFromJson(const Json& j) {
+  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  if (!j.contains("format") || !j["format"].is_string()) throw InputError("format", "is required (\"slipstep.plan/1\")");
+  if (j["format"].get<std::string>() != kPlanFormat)
+    throw InputError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
+  PlanDocument d;
+  d.slip = readSlip(member(j, "slip", "(document)"), "slip");
+  if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
+  if (j.contains("terrain")) d.terrain = terrain::terrainFromJson(j["terrain"], "terrain").spec();
+  const Json& steps = member(j, "steps", "(document)");
+  if (!steps.is_array()) throw InputError("steps", "must be an array");
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const std::string p = "steps[" + std::to_string(i) + "]";
+    const Json& s = steps[i];
+    if (!s.is_object()) throw InputError(p, "must be a JSON object");
+    const ApexState apex = readApex(member(s, "apex", p), p + ".apex");
+    const double alpha_td = num(s, "alpha_td", p);
+    const Json& fh = member(s, "foothold", p);
+    const double h = num(fh, "y", p + ".foothold");
+    const double alpha_to = num(s, "alpha_to", p);
+    const Jump jump = dynamics::jumpWithAlphaTo(d.slip, apex, alpha_td, h, alpha_to);
+    if (!jump.ok()) throw InputError(p, "the apex map refuses this step: " + jump.reason);
+    agree(num(fh, "x", p + ".foothold"), jump.touchdown.foothold.x, p + ".foothold.x");
+    agree(num(s, "l_to", p), jump.l_to, p + ".l_to");
+    const Json& td = member(s, "touchdown", p);
+    agree(num(td, "x", p + ".touchdown"), jump.touchdown.state.x, p + ".touchdown.x");
+    agree(num(td, "y", p + ".touchdown"), jump.touchdown.state.y, p + ".touchdown.y");
+    const Json& to = member(s, "takeoff", p);
+    agree(num(to, "x", p + ".takeoff"), jump.takeoff.x, p + ".takeoff.x");
+    agree(num(to, "y", p + ".takeoff"), jump.takeoff.y, p + ".takeoff.y");
+    agree(num(to, "vx", p + ".takeoff"), jump.takeoff.vx, p + ".takeoff.vx");
+    agree(num(to, "vy", p + ".takeoff"), jump.takeoff.vy, p + ".takeoff.vy");
+    const ApexState next = readApex(member(s, "next_apex", p), p + ".next_apex");
+    agree(next.x, jump.next_apex.x, p + ".next_apex.x");
+    agree(next.y, jump.next_apex.y, p + ".next_apex.y");
+    agree(next.vx, jump.next_apex.vx, p + ".next_apex.vx");
+    if (!d.steps.empty()) {
+      const ApexState& prev = d.steps.back().next_apex;
+      if (std::abs(prev.x - apex.x) > 1e-9 || std::abs(prev.y - apex.y) > 1e-9 || std::abs(prev.vx - apex.vx) > 1e-9)
+        throw InputError(p + ".apex", "must be the previous step's next_apex");
+    }
+    d.steps.push_back(jump);
+  }
+  return d;
+}
+
+dynamics::SlipSpec slipForModel(const dynamics::LoadedModel& robot) {
+  const dynamics::Model& m = robot.model;
+  dynamics::SlipSpec s;
+  s.g = m.gravity();
+  s.mass = robot.slip.mass;
+  s.k_over_m = robot.slip.k / robot.slip.mass;
+  s.l_k0 = 0.5 * robot.slip.l0;
+  s.l_act0 = 0.5 * robot.slip.l0;
+  const double l0 = robot.slip.l0;
+  // The straight posture: every relative joint angle zero (clamped into its limits).
+  double l_straight = 1.1 * l0;
+  if (m.floatingBase() && m.numContacts() > 0) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(m.nv());
+    for (int i = 1; i < m.numLinks(); ++i) {
+      const auto& L = m.link(i);
+      q[m.jointDof(i)] = std::clamp(0.0, L.q_min, L.q_max);
+    }
+    dynamics::Data data(m);
+    const Eigen::Vector2d c = dynamics::centerOfMass(m, data, q);
+    const Eigen::Vector2d f = dynamics::pointPosition(m, data, q, m.contact(0).point);
+    l_straight = (c - f).norm();
+  }
+  s.l_to.min = 0.9 * l0;
+  s.l_to.max = std::max(l0, std::min(1.1 * l0, 0.97 * l_straight));
+  s.alpha_td.min = 80.0 * std::numbers::pi / 180.0;
+  s.alpha_td.max = 88.0 * std::numbers::pi / 180.0;
+  return s;
+}
+
+void setForbidden(const terrain::Terrain& t, dynamics::ExecutorOptions& o) {
+  const terrain::Segmentation seg = terrain::segment(t);
+  for (const auto& f : seg.forbidden) o.forbidden.push_back(dynamics::Range{f.from, f.to});
+}
+
+Json executionToJson(const dynamics::ExecutionResult& r, const std::string& model_name) {
+  Json steps = Json::array();
+  for (const dynamics::ExecutedStep& s : r.steps) {
+    const auto& c = s.correction;
+    Json torques = Json::array();
+    for (const auto& jp : s.torques)
+      torques.push_back({{"joint", jp.joint}, {"peak", jp.peak}, {"limit", limitJson(jp.limit)}});
+    steps.push_back(
+        {{"index", s.index},
+         {"within_tolerance", s.within_tolerance},
+         {"note", s.note},
+         {"apex", {{"planned", apexJson(s.apex_planned)}, {"achieved", apexJson(s.apex_achieved)}}},
+         {"foothold",
+          {{"planned", {{"x", s.foothold_planned.x}, {"y", s.foothold_planned.y}}},
+           {"achieved", {{"x", s.foothold_achieved.x}, {"y", s.foothold_achieved.y}}},
+           {"error", s.foothold_error},
+           {"error_rel_l0", s.foothold_error_rel},
+           {"forbidden", s.foothold_forbidden}}},
+         {"alpha_td", {{"planned", s.alpha_td_planned}, {"applied", s.alpha_td_applied}, {"achieved", s.alpha_td_achieved}}},
+         {"alpha_to", {{"planned", s.alpha_to_planned}, {"applied", s.alpha_to_applied}, {"achieved", s.alpha_to_achieved}}},
+         {"l_td_achieved", s.l_td_achieved},
+         {"l_to", {{"planned", c.l_to_planned}, {"applied", c.l_to_applied}, {"achieved", s.l_to_achieved}}},
+         {"next_apex",
+          {{"planned", apexJson(s.next_apex_planned)},
+           {"achieved", apexJson(s.next_apex_achieved)},
+           {"height_error", s.apex_height_error},
+           {"height_error_rel", s.apex_height_error_rel},
+           {"speed_error", s.apex_speed_error},
+           {"speed_error_rel", s.apex_speed_error_rel}}},
+         {"corrections",
+          {{"touchdown_corrected", c.touchdown_corrected},
+           {"alpha_td_delta", c.alpha_td_applied - c.alpha_td_planned},
+           {"foothold_uncorrected", finiteOrNull(c.foothold_uncorrected)},
+           {"foothold_predicted", finiteOrNull(c.foothold_predicted)},
+           {"takeoff_corrected", c.takeoff_corrected},
+           {"l_to_delta", c.l_to_applied - c.l_to_planned},
+           {"next_apex_uncorrected", apexJson(c.next_apex_uncorrected)},
+           {"next_apex_predicted", apexJson(c.next_apex_predicted)}}},
+         {"t_touchdown", s.t_touchdown},
+         {"t_takeoff", s.t_takeoff},
+         {"impact_energy", s.impact_energy},
+         {"early_liftoff", s.early_liftoff},
+         {"torques", torques},
+         {"min_normal_force", s.min_normal_force},
+         {"peak_friction_use", s.peak_friction_use},
+         {"zmp_margin", nullptr},
+         {"max_stance_leg_error", s.max_stance_error}});
+  }
+  Json fault = nullptr;
+  if (r.status == dynamics::ExecutionStatus::failed)
+    fault = {{"reason", std::string(dynamics::toString(r.fault))}, {"t", finiteOrNull(r.fault_time)}};
+  return {{"format", kExecutionFormat},
+          {"status", std::string(dynamics::toString(r.status))},
+          {"message", r.message},
+          {"model", model_name},
+          {"first_bad_step", r.first_bad_step >= 0 ? Json(r.first_bad_step) : Json(nullptr)},
+          {"fault", fault},
+          {"steps", std::move(steps)},
+          {"totals",
+           {{"steps", r.steps.size()},
+            {"duration", r.duration},
+            {"max_foothold_error_rel_l0", r.max_foothold_error_rel},
+            {"max_apex_height_error_rel", r.max_apex_height_error_rel},
+            {"max_apex_speed_error_rel", r.max_apex_speed_error_rel},
+            {"energy_lost", r.energy_lost}}}};
+}
+
+void writeExecutionSvg(const std::string& file, const terrain::TerrainSpec& terrain_spec, const PlanDocument& plan,
+                       const dynamics::ExecutionResult& r, const std::string& model_name) {
+  const planner::World world(terrain_spec, plan.slip.spec(), 0.1);
+  planner::Plan p;
+  p.status = planner::PlanStatus::reached;
+  p.steps = plan.steps;
+  planner::PlanPlotOptions po;
+  po.margin = 0.05;
+  po.terrain.vertical_exaggeration = 1.0;
+  po.terrain.title = "execution of a " + std::to_string(plan.steps.size()) + "-step plan on " + model_name + ": " +
+                     std::string(dynamics::toString(r.status));
+  po.draw.legs = false;
+  terrain::SvgPlot plot = planner::plotPlan(world, p, po);
+  std::vector<terrain::Point> com;
+  for (const auto& c : r.com_path) com.push_back({c[1], c[2]});
+  terrain::Style cs;
+  cs.stroke = "#d62728";
+  cs.stroke_width = 1.4;
+  cs.css_class = "com-path";
+  if (com.size() >= 2) plot.polyline(com, cs);
+  plot.addLegendEntry("robot CoM (" + model_name + ")", cs);
+  terrain::Style ls;
+  ls.stroke = "#202020";
+  ls.stroke_width = 1.2;
+  ls.css_class = "stick";
+  terrain::Style lso = ls;
+  lso.stroke = "#2ca02c";
+  lso.css_class = "stick stick-takeoff";
+  for (const auto& f : r.figures) {
+    if (f.event == "start") continue;
+    const terrain::Style& st = f.event == "take_off" ? lso : ls;
+    for (const auto& [a, b] : f.links) plot.line({a.x(), a.y()}, {b.x(), b.y()}, st);
+  }
+  plot.addLegendEntry("robot at touch-down", ls);
+  plot.addLegendEntry("robot at take-off", lso);
+  plot.write(file);
+}
+
+}  // namespace slipstep::server

@@ -1,0 +1,56 @@
+#pragma once
+/// \file
+/// JSON for execution: reading a `slipstep.plan/1` document back into jumps, the execution
+/// report `slipstep.execution/1`, and its SVG (the robot's CoM path over the planned SLIP path).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/dynamics/multibody/model_json.hpp>
+#include <slipstep/dynamics/slip_params.hpp>
+#include <slipstep/dynamics/tracking/executor.hpp>
+#include <slipstep/terrain/terrain.hpp>
+
+#include "json_codec.hpp"
+
+namespace slipstep::server {
+
+inline constexpr const char* kExecutionFormat = "slipstep.execution/1";
+
+/// A plan read back: its slip, its steps re-evaluated by the apex map, and the terrain when
+/// the document carries one (plans made for a robot model do).
+struct PlanDocument {
+  dynamics::SlipParams slip;
+  std::string status;
+  std::vector<dynamics::Jump> steps;
+  std::optional<terrain::TerrainSpec> terrain;
+};
+
+/// Reads a `slipstep.plan/1` document. Each step is re-evaluated from its apex, alpha_td,
+/// foothold height and alpha_to (jumpWithAlphaTo) and must agree with the stored foothold,
+/// touch-down, take-off, l_to and next apex to 1e-9 (absolute, or relative for large values),
+/// else InputError naming steps[i].<field>.
+PlanDocument planFromJson(const Json& j);
+
+/// The SLIP of a robot model's template for planning: mass, l_k0 = l_act0 = l0 / 2,
+/// k_over_m = k / mass, l_to bounds [0.9 l0, min(1.1 l0, 0.97 l_straight)] with l_straight
+/// the foot-to-CoM distance of the straight posture (all joint angles zero; the decoupling
+/// matrix is singular at full extension), alpha_td bounds [80 deg, 88 deg]: measured on the
+/// Tamaddoni 3-link, whose foot scuffs the ground just after take-off (and the simulator
+/// stops on the pulling impulse) when the stance sweeps from below 80 deg (tests/tracking).
+dynamics::SlipSpec slipForModel(const dynamics::LoadedModel& robot);
+
+/// Executor options for a terrain: its forbidden stretches become the forbidden footholds.
+void setForbidden(const terrain::Terrain& terrain, dynamics::ExecutorOptions& options);
+
+/// The report: format, status, message, model, steps[], totals.
+Json executionToJson(const dynamics::ExecutionResult& r, const std::string& model_name);
+
+/// Writes the SVG: terrain, the planned SLIP path (sampled closed form and ballistic flights),
+/// the robot's CoM path and stick figures at touch-downs and take-offs.
+void writeExecutionSvg(const std::string& file, const terrain::TerrainSpec& terrain, const PlanDocument& plan,
+                       const dynamics::ExecutionResult& r, const std::string& model_name);
+
+}  // namespace slipstep::server

@@ -1,0 +1,87 @@
+// Planning-vs-execution regression (issue 8): every case of data/regression/cases.json is
+// re-planned from its request and re-executed on its model; the test fails when a foothold or
+// apex error grows past both its stored value plus a small slack and the absolute tolerance
+// (foothold 2% of l0, apex height 2%, speed 3%), when a torque limit is broken, when a
+// forbidden foothold is touched, or when the execution fails. The stored reports are
+// rewritten on purpose by scripts/regenerate-regression.sh.
+#include <slipstep/dynamics/tracking/executor.hpp>
+#include <slipstep/planner/planner.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "execution_codec.hpp"
+#include "json_codec.hpp"
+#include "plan_codec.hpp"
+
+using namespace slipstep;
+using server::Json;
+
+namespace {
+
+const std::string kRegDir = SLIPSTEP_DATA_DIR "/regression";
+constexpr double kSlack = 1e-3;  // relative units of each error (0.1% of l0, of the height, of the speed)
+
+struct Case {
+  std::string name, request, model, report;
+};
+
+std::vector<Case> cases() {
+  const Json j = server::readRequestFile(kRegDir + "/cases.json");
+  std::vector<Case> v;
+  for (const Json& c : j["cases"])
+    v.push_back({c["name"].get<std::string>(), kRegDir + "/" + c["request"].get<std::string>(),
+                 kRegDir + "/" + c["model"].get<std::string>(), kRegDir + "/" + c["report"].get<std::string>()});
+  return v;
+}
+
+void checkCase(const Case& c) {
+  SCOPED_TRACE(c.name);
+  const Json req = server::readRequestFile(c.request);
+  const planner::PlanRequest r =
+      server::readPlanRequest(req, std::filesystem::path(c.request).parent_path().string());
+  const planner::Plan plan = planner::plan(r);
+  ASSERT_EQ(plan.status, planner::PlanStatus::reached) << plan.message;
+  // The plan document reads back to the same jumps (planFromJson re-evaluates every step).
+  const server::PlanDocument doc = server::planFromJson(server::planToJson(plan, r, "model.json"));
+  ASSERT_EQ(doc.steps.size(), plan.steps.size());
+
+  const dynamics::LoadedModel robot = dynamics::loadModelFile(c.model);
+  const terrain::Terrain t(r.terrain);
+  dynamics::ExecutorOptions o;
+  server::setForbidden(t, o);
+  const dynamics::ExecutionResult e = dynamics::executePlan(robot, t, doc.slip, doc.steps, o);
+  ASSERT_NE(e.status, dynamics::ExecutionStatus::failed) << e.message;
+
+  const Json stored = server::readRequestFile(c.report);
+  const Json& ss = stored["steps"];
+  ASSERT_EQ(ss.size(), e.steps.size()) << "the plan changed its number of steps: regenerate on purpose";
+  const dynamics::ExecutionTolerance tol;
+  for (std::size_t i = 0; i < e.steps.size(); ++i) {
+    SCOPED_TRACE("step " + std::to_string(i));
+    const dynamics::ExecutedStep& s = e.steps[i];
+    const Json& st = ss[i];
+    const double f0 = st["foothold"]["error_rel_l0"].get<double>();
+    const double h0 = st["next_apex"]["height_error_rel"].get<double>();
+    const double v0 = st["next_apex"]["speed_error_rel"].get<double>();
+    EXPECT_FALSE(s.foothold_error_rel > f0 + kSlack && s.foothold_error_rel > tol.foothold)
+        << "foothold error " << s.foothold_error_rel << " (stored " << f0 << ")";
+    EXPECT_FALSE(s.apex_height_error_rel > h0 + kSlack && s.apex_height_error_rel > tol.apex_height)
+        << "apex height error " << s.apex_height_error_rel << " (stored " << h0 << ")";
+    EXPECT_FALSE(s.apex_speed_error_rel > v0 + kSlack && s.apex_speed_error_rel > tol.apex_speed)
+        << "apex speed error " << s.apex_speed_error_rel << " (stored " << v0 << ")";
+    EXPECT_FALSE(s.foothold_forbidden) << "foothold x = " << s.foothold_achieved.x << " is forbidden";
+    for (const auto& jp : s.torques) EXPECT_LE(jp.peak, jp.limit) << jp.joint;
+    EXPECT_GT(s.min_normal_force, 0.0);
+  }
+}
+
+}  // namespace
+
+TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 3u); }
+
+TEST(Regression, Tamaddoni3Flat) { checkCase(cases().at(0)); }
+TEST(Regression, Tamaddoni3Rough) { checkCase(cases().at(1)); }
+TEST(Regression, Tamaddoni3Water) { checkCase(cases().at(2)); }
