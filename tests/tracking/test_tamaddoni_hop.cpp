@@ -9,6 +9,10 @@
 //   l0 + delta_l0 (eq 34, delta_l0 = 2 mm). With eq 33 that injection would raise the energy
 //   every hop and no fixed point exists, so here delta_l0 = 0: the CoM is a conservative
 //   passive SLIP and the return map is taken at the energy of Table 2's state.
+// - The resulting open-loop fixed point is unstable (eta about 3.5). The last test adds a
+//   Raibert-style apex-height feedback on the touch-down angle (not in the paper) that makes
+//   the same fixed point stable (deadbeat by design). Modelling the paper's impact (eq 7) plus
+//   the eq (34) rebound extension as the energy regulation was not attempted here.
 // - Because the CoM tracks the SLIP exactly from a zero initial error (the reference starts at
 //   the robot's own touch-down state), the robot's apex map *is* the spring-mass map; the test
 //   checks that the full multibody simulation realises it.
@@ -72,14 +76,26 @@ struct HopSetup {
     const PolarState p = td0;
     return [p](const FlightState&) { return TouchdownTarget{p.l, p.alpha, 0.0}; };
   }
+  // Raibert-style apex-height feedback on the touch-down angle (a deviation from the paper):
+  // the flight after an apex of height h_apex lands at alpha_td + gain (h_apex - h_ref).
+  [[nodiscard]] std::function<TouchdownTarget(const FlightState&)> feedbackTarget(double h_ref, double gain) const {
+    const PolarState p = td0;
+    return [p, h_ref, gain](const FlightState& to) {
+      return TouchdownTarget{p.l, p.alpha + gain * (apexOf(kG, to).y - h_ref), 0.0};
+    };
+  }
   [[nodiscard]] HopCycle hop(double h) const {
     Eigen::VectorXd q, qd;
     state(h, q, qd);
     return hopCycle(Eigen::Vector2d::Zero(), q, qd, 0.0, reference(), target());
   }
   // The spring-mass return map alone (no robot): touch-down from apex h, stance, next apex.
-  [[nodiscard]] double slipMap(double h) const {
-    const PolarState td = polarAbout(Eigen::Vector2d::Zero(), c0, velocityFromApex(h));
+  [[nodiscard]] double slipMap(double h) const { return slipMap(h, td0.alpha); }
+  // ... with the leg at angle alpha (Piovan's convention) and Table 2's leg length at touch-down.
+  [[nodiscard]] double slipMap(double h, double alpha) const {
+    const Eigen::Vector2d c(-td0.l * std::cos(alpha), td0.l * std::sin(alpha));
+    const Eigen::Vector2d v(std::sqrt(2.0 * (e - kG * h)), -std::sqrt(2.0 * kG * (h - c.y())));
+    const PolarState td = polarAbout(Eigen::Vector2d::Zero(), c, v);
     const PassiveSlipReference r(kG, km, td, 0.0);
     const PolarState& to = r.takeoffState();
     const double vy = to.ldot * std::sin(to.alpha) + to.l * to.alphadot * std::cos(to.alpha);
@@ -135,11 +151,10 @@ TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
   const double eta_slip = (s.slipMap(h_slip + dh) - s.slipMap(h_slip - dh)) / (2 * dh);
   // The robot's map is the template's (exact tracking from a zero initial error).
   EXPECT_NEAR(eta_robot, eta_slip, 1e-3);
-  // NOT the paper's claim: here |eta| > 1. The conservative, impact-free spring-mass at this
-  // angle of attack and energy is outside the SLIP's self-stable region; the paper's gait is
-  // dissipative (touch-down impact) with energy injected by the 2 mm rebound extension, an
-  // energy regulation this reproduction leaves out (see the file comment and the report).
-  EXPECT_TRUE(std::isfinite(eta_robot));
+  // NOT the paper's claim: open loop, |eta| > 1. The conservative, impact-free spring-mass at
+  // this angle of attack and energy is outside the SLIP's self-stable region (the test below
+  // stabilises it with apex feedback on the touch-down angle, a deviation from the paper).
+  EXPECT_GT(std::abs(eta_robot), 1.0);
 
   // The periodic orbit: two more hops from the fixed point keep the apex (internal state free).
   Eigen::VectorXd q = c.q_next, qd = c.qd_next;
@@ -174,4 +189,99 @@ TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
   EXPECT_NEAR(t_stance / cycle, 0.75, 0.15);  // shorter flight: no rebound extension, lower apex
   EXPECT_NEAR(hop, 0.06, 0.015);
   EXPECT_NEAR(speed, 0.273, 0.07);
+}
+
+// Deviation from the paper (documented): the open-loop fixed point above is unstable, so the
+// flight's touch-down angle gets a Raibert-style apex-height feedback,
+//   alpha_td = alpha_td* + K (h_apex - h*),
+// with K chosen on the spring-mass template for a deadbeat return map (eta = dS/dh + dS/dalpha K
+// = 0). The same h* stays a fixed point (alpha_td = alpha_td* there); the robot's return map
+// h_i -> h_{i+1} (apex of one flight to the apex of the next, the feedback acting in between) is
+// simulated in full and its slope is taken by central differences at two step sizes.
+TEST(TamaddoniHop, ApexFeedbackOnTouchdownAngleMakesThePeriodicHopStable) {
+  HopSetup s;
+  const double h0 = s.apex0();
+  const double vx_star = brent(
+      [&](double vx) {
+        s.setTouchdownVx(vx);
+        return s.slipMap(h0) - h0;
+      },
+      0.30, 0.45);
+  s.setTouchdownVx(vx_star);
+  const double h_star = h0, a_star = s.td0.alpha;
+  const double d = 1e-6;
+  const double S_h = (s.slipMap(h_star + d) - s.slipMap(h_star - d)) / (2 * d);
+  const double S_a = (s.slipMap(h_star, a_star + d) - s.slipMap(h_star, a_star - d)) / (2 * d);
+  const double eta_design = 0.0;
+  const double gain = (eta_design - S_h) / S_a;  // rad/m
+  const auto target = s.feedbackTarget(h_star, gain);
+  const auto closedSlip = [&](double h) { return s.slipMap(h, a_star + gain * (h - h_star)); };
+  const double eta_slip = (closedSlip(h_star + 1e-5) - closedSlip(h_star - 1e-5)) / 2e-5;
+
+  // Two hops from Table 2's posture descending from apex h_prev: the first gives the apex h_i,
+  // the flight after it lands under the feedback, the second gives h_{i+1}.
+  struct Pair {
+    bool ok = false;
+    double h_i = 0.0, h_next = 0.0, alpha_td = 0.0;
+  };
+  const auto pairFrom = [&](double h_prev) {
+    Pair r;
+    Eigen::VectorXd q, qd;
+    s.state(h_prev, q, qd);
+    const HopCycle a = hopCycle(Eigen::Vector2d::Zero(), q, qd, 0.0, s.reference(), target);
+    if (!a.ok) return r;
+    const HopCycle b = hopCycle(a.next_foot, a.q_next, a.qd_next, a.t_next_td, s.reference(), target);
+    if (!b.ok) return r;
+    r.ok = true;
+    r.h_i = a.apex.y;
+    r.h_next = b.apex.y;
+    r.alpha_td = b.td_polar.alpha;
+    return r;
+  };
+  const Pair fp = pairFrom(h_star);
+  ASSERT_TRUE(fp.ok);
+  EXPECT_NEAR(fp.h_i, h_star, 1e-6);
+  EXPECT_NEAR(fp.h_next, h_star, 1e-6);  // still a fixed point of the simulated map
+  EXPECT_NEAR(fp.alpha_td, a_star, 1e-6);
+
+  // Slope of the robot's map by central differences, two step sizes.
+  double eta[2];
+  const double steps[2] = {1e-6, 1e-5};  // on h_prev; the step on h_i is |S_h| times that
+  for (int k = 0; k < 2; ++k) {
+    const Pair p = pairFrom(h_star + steps[k]), m = pairFrom(h_star - steps[k]);
+    ASSERT_TRUE(p.ok && m.ok);
+    eta[k] = (p.h_next - m.h_next) / (p.h_i - m.h_i);
+  }
+  EXPECT_NEAR(eta[0], eta[1], 2e-3);   // the finite difference has converged
+  EXPECT_NEAR(eta[1], eta_slip, 5e-3);  // the robot's map is the template's closed-loop map
+  EXPECT_LT(std::abs(eta[1]), 1.0);     // stable (eq 12)
+
+  // A perturbed apex decays hop by hop.
+  const double dh0 = 5e-4;
+  Eigen::VectorXd q, qd;
+  // The first hop (Table 2's posture, descending from a perturbed apex) leaves a perturbed apex
+  // of about h* + dh0; the feedback acts from its flight on.
+  s.state(h_star + dh0 / std::abs(S_h), q, qd);
+  Eigen::Vector2d foot = Eigen::Vector2d::Zero();
+  double t = 0.0;
+  double errs[5];
+  for (int i = 0; i < 5; ++i) {
+    const HopCycle n = hopCycle(foot, q, qd, t, s.reference(), target);
+    ASSERT_TRUE(n.ok) << n.why << " (hop " << i + 1 << ")";
+    errs[i] = n.apex.y - h_star;
+    q = n.q_next;
+    qd = n.qd_next;
+    foot = n.next_foot;
+    t = n.t_next_td;
+  }
+  EXPECT_LT(std::abs(errs[4]), 0.1 * std::abs(errs[0]));
+
+  std::printf("Apex feedback on the touch-down angle (deviation from the paper)\n");
+  std::printf("  open-loop slopes dS/dh %.5f, dS/dalpha %.5f 1/rad; gain K %.4f rad/m (%.3f deg/cm)\n", S_h, S_a,
+              gain, gain * 180 / kPi / 100);
+  std::printf("  strength of attraction eq (12)     in (-1,1)  %.6f (step 1e-6) / %.6f (step 1e-5); "
+              "template %.6f, design %.1f\n", eta[0], eta[1], eta_slip, eta_design);
+  std::printf("  apex error over 5 hops (mm):      ");
+  for (const double e : errs) std::printf(" %+.5f", e * 1e3);
+  std::printf("\n");
 }
