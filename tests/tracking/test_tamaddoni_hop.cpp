@@ -124,13 +124,10 @@ TEST(TamaddoniHop, Table2StateTracksTheSlipThroughAStance) {
   EXPECT_NEAR(h.H_takeoff, s.H0, 1e-7);  // ... and in stance (the SLIP force points through the CoM)
 }
 
-TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
-  HopSetup s;
-  // With the posture, the vertical touch-down speed and the angular momentum of Table 2, the
-  // horizontal touch-down speed is re-adjusted (the paper's own remedy, section 3) so that the
-  // apex height h0 that Table 2's state descends from is a fixed point: Brent on vx of the
-  // spring-mass map, then the robot's simulated map is checked at it.
-  const double h0 = s.apex0();
+// With the posture, the vertical touch-down speed and the angular momentum of Table 2, the
+// horizontal touch-down speed is re-adjusted (the paper's own remedy, section 3) so that apex
+// height h0 is a fixed point of the spring-mass map: Brent on vx. Returns that speed (set in s).
+double makeApexAFixedPoint(HopSetup& s, double h0) {
   const double vx_star = brent(
       [&](double vx) {
         s.setTouchdownVx(vx);
@@ -138,6 +135,17 @@ TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
       },
       0.30, 0.45);
   s.setTouchdownVx(vx_star);
+  return vx_star;
+}
+
+TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
+  HopSetup s;
+  // With the posture, the vertical touch-down speed and the angular momentum of Table 2, the
+  // horizontal touch-down speed is re-adjusted (the paper's own remedy, section 3) so that the
+  // apex height h0 that Table 2's state descends from is a fixed point: Brent on vx of the
+  // spring-mass map, then the robot's simulated map is checked at it.
+  const double h0 = s.apex0();
+  const double vx_star = makeApexAFixedPoint(s, h0);
   const double h_slip = h0, h_star = h0;
   const HopCycle c = s.hop(h_star);
   ASSERT_TRUE(c.ok) << c.why;
@@ -201,13 +209,7 @@ TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
 TEST(TamaddoniHop, ApexFeedbackOnTouchdownAngleMakesThePeriodicHopStable) {
   HopSetup s;
   const double h0 = s.apex0();
-  const double vx_star = brent(
-      [&](double vx) {
-        s.setTouchdownVx(vx);
-        return s.slipMap(h0) - h0;
-      },
-      0.30, 0.45);
-  s.setTouchdownVx(vx_star);
+  (void)makeApexAFixedPoint(s, h0);
   const double h_star = h0, a_star = s.td0.alpha;
   const double d = 1e-6;
   const double S_h = (s.slipMap(h_star + d) - s.slipMap(h_star - d)) / (2 * d);
