@@ -391,23 +391,4 @@ TEST(GuoReproduction, PaperGaitNumbers) {
   EXPECT_NEAR(g.cost_of_transport, (g.flight_energy + g.stance_energy) / (model.totalMass() * model.gravity() * 0.25), 1e-12);
 }
 
-// The same reproduction at a finer discretisation (about a minute; run by hand with
-// --gtest_also_run_disabled_tests --gtest_filter='*Fine*').
-TEST(GuoReproduction, DISABLED_PaperGaitFine) {
-  const Model& model = guo().model;
-  GuoShootingOptions o = coarse();
-  o.flight_intervals = 16;
-  o.stance_intervals = 20;
-  o.restoration_iterations = 400;
-  o.max_evaluations = 600;
-  const GuoGait g = optimiseGuoGait(model, GuoGaitParams{}, o);
-  const ResimCheck c = resimulate(model, g, o);
-  report("paper problem, fine (N = 16 / 20)", model, g, c);
-  GuoShootingOptions r = o;
-  r.liftoff_constraint = false;
-  const GuoGait gr = optimiseGuoGait(relaxedModel(), GuoGaitParams{}, r);
-  const ResimCheck cr = resimulate(relaxedModel(), gr, r);
-  report("relaxed problem, fine (N = 16 / 20)", relaxedModel(), gr, cr);
-}
-
 }  // namespace
