@@ -566,22 +566,24 @@ Eigen::MatrixXd stanceWarmStart(const Model& model, const Eigen::VectorXd& q0, c
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-Eigen::VectorXd guoConfiguration(const Model& model, const Eigen::Vector3d& theta, const Eigen::Vector2d& ankle_W) {
+namespace {
+// Per-link absolute values (the foot's 0) from the paper's (trunk, thigh, shank) triple.
+Eigen::VectorXd perLink(const Model& model, const Eigen::Vector3d& v) {
   const GuoIndex ix(model);
   Eigen::VectorXd abs = Eigen::VectorXd::Zero(model.numLinks());
-  abs[ix.trunk] = theta[0];
-  abs[ix.thigh] = theta[1];
-  abs[ix.shank] = theta[2];
-  return configurationFromAbsolute(model, abs, ankle_W);
+  abs[ix.trunk] = v[0];
+  abs[ix.thigh] = v[1];
+  abs[ix.shank] = v[2];
+  return abs;
+}
+}  // namespace
+
+Eigen::VectorXd guoConfiguration(const Model& model, const Eigen::Vector3d& theta, const Eigen::Vector2d& ankle_W) {
+  return configurationFromAbsolute(model, perLink(model, theta), ankle_W);
 }
 
 Eigen::VectorXd guoVelocity(const Model& model, const Eigen::Vector3d& thetadot, const Eigen::Vector2d& ankle_vel_W) {
-  const GuoIndex ix(model);
-  Eigen::VectorXd abs = Eigen::VectorXd::Zero(model.numLinks());
-  abs[ix.trunk] = thetadot[0];
-  abs[ix.thigh] = thetadot[1];
-  abs[ix.shank] = thetadot[2];
-  return velocityFromAbsolute(model, abs, ankle_vel_W);
+  return velocityFromAbsolute(model, perLink(model, thetadot), ankle_vel_W);
 }
 
 Eigen::Vector3d guoTheta(const Model& model, const Eigen::VectorXd& q) {
