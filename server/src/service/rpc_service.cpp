@@ -477,6 +477,27 @@ struct RpcService::Impl {
 
   // -------------------------------------------------------------------- dispatch
 
+  // A slow method: its params are read on this thread (bad params answer at once) and the
+  // work runs on a worker, so that it cannot hold up the jumps behind it (inside a batch,
+  // which already runs on a worker, at once). `read()` returns the job, `run(job)` the result.
+  template <class Read, class Run>
+  Json deferred(const Json& id, bool has_id, std::vector<Json>* batch_out, Read&& read, Run run) {
+    using Job = decltype(read());
+    std::optional<Job> job;
+    Json bad = guarded(id, [&]() -> Json {
+      job.emplace(read());
+      return nullptr;
+    });
+    if (!job || !has_id) return has_id ? bad : Json();
+    auto task = [id, shared = std::make_shared<Job>(std::move(*job)), run]() {
+      return guarded(id, [&]() -> Json { return run(*shared); });
+    };
+    if (batch_out) return task();
+    submit([this, task]() { write(task()); });
+    return Json();
+  }
+
+
   // Handles one request object. Returns a response for synchronous methods (null Json for
   // notifications or for plans answered later). `batch_out` collects the responses of a
   // batch run on a worker (plans then run synchronously inside it).
@@ -535,49 +556,24 @@ struct RpcService::Impl {
       });
       return Json();
     }
-    if (method == "experiment") {
-      // Read on this thread (bad params answer at once), run on a worker: a long run must
-      // not hold up the jumps behind it.
-      std::optional<ExperimentRequest> er;
-      Json bad = guarded(id, [&]() -> Json {
-        er = experimentRequest(paramsObject(req));
-        return nullptr;
-      });
-      if (!er || !has_id) return has_id ? bad : Json();
-      auto run = [this, id, er = std::move(*er)]() {
-        return guarded(id, [&]() -> Json {
-          const dynamics::SlipParams params(er.slip);
-          const terrain::Terrain terrain(er.terrain);
-          return experimentToJson(er, planner::runExperiment(params, terrain, er.spec));
-        });
-      };
-      if (batch_out) return run();
-      submit([this, run]() { write(run()); });
-      return Json();
-    }
-    if (method == "execute") {
-      // Read and check on this thread (the plan is re-evaluated step by step, the model
-      // loaded), simulate on a worker.
-      std::optional<ExecuteJob> job;
-      Json bad = guarded(id, [&]() -> Json {
-        job = executeJob(paramsObject(req));
-        return nullptr;
-      });
-      if (!job || !has_id) return has_id ? bad : Json();
-      auto run = [id, job = std::make_shared<ExecuteJob>(std::move(*job))]() {
-        return guarded(id, [&]() -> Json {
-          const terrain::Terrain terrain(job->terrain);
-          dynamics::ExecutorOptions o;
-          o.correct_touchdown = o.correct_takeoff = job->corrections;
-          setForbidden(terrain, o);
-          const dynamics::ExecutionResult r = dynamics::executePlan(job->robot, terrain, job->plan.slip, job->plan.steps, o);
-          return executionToJson(r, job->robot.name);
-        });
-      };
-      if (batch_out) return run();
-      submit([this, run]() { write(run()); });
-      return Json();
-    }
+    if (method == "experiment")
+      return deferred(id, has_id, batch_out, [&] { return experimentRequest(paramsObject(req)); },
+                      [](const ExperimentRequest& er) -> Json {
+                        const dynamics::SlipParams params(er.slip);
+                        const terrain::Terrain terrain(er.terrain);
+                        return experimentToJson(er, planner::runExperiment(params, terrain, er.spec));
+                      });
+    if (method == "execute")  // the plan is re-evaluated step by step and the model loaded first
+      return deferred(id, has_id, batch_out, [&] { return executeJob(paramsObject(req)); },
+                      [](const ExecuteJob& job) -> Json {
+                        const terrain::Terrain terrain(job.terrain);
+                        dynamics::ExecutorOptions o;
+                        o.correct_touchdown = o.correct_takeoff = job.corrections;
+                        setForbidden(terrain, o);
+                        return executionToJson(
+                            dynamics::executePlan(job.robot, terrain, job.plan.slip, job.plan.steps, o),
+                            job.robot.name);
+                      });
     Json response;
     if (method == "jump") return jump(id, has_id, req, batch_out);
     if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
