@@ -1032,7 +1032,9 @@ TEST(ServiceConcurrency, JumpIsAnsweredWhileALongPlanRuns) {
     ASSERT_TRUE(r);
     EXPECT_TRUE(r->contains("result")) << r->dump();
   }
-  EXPECT_LT(worst, 100.0) << "a jump waited " << worst << " ms behind a plan";
+  // Blocked behind the plan, a jump would wait its 30 s; the allowance only absorbs a busy
+  // machine (and the sanitizers' slowdown).
+  EXPECT_LT(worst, 100.0 * SLIPSTEP_SLOWDOWN) << "a jump waited " << worst << " ms behind a plan";
   ASSERT_FALSE(s.waitFor("long", 0)) << "the long plan should still be running";
   s.send(cancel("long"));
   auto r = s.waitFor("long", 2000);
