@@ -9,5 +9,6 @@ slipstep_add_module(dynamics
 )
 # Boost.Odeint and Boost.Math are header-only and used only in src/.
 target_link_libraries(slipstep_dynamics PRIVATE $<BUILD_INTERFACE:Boost::headers>)
+add_subdirectory(slip)
 add_subdirectory(multibody)
 add_subdirectory(tracking)

@@ -48,6 +48,7 @@ target_compile_definitions(test_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOU
 slipstep_test_warnings(test_planner)
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 120)
 
+add_subdirectory(slip)
 add_subdirectory(multibody)
 add_subdirectory(regulation)
 add_subdirectory(tracking)

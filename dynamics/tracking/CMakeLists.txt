@@ -8,9 +8,10 @@ slipstep_add_module(tracking
   src/flight_plan.cpp
   src/correction.cpp
 )
-target_link_libraries(slipstep_tracking PUBLIC slipstep_multibody slipstep_dynamics
+target_link_libraries(slipstep_tracking PUBLIC slipstep_multibody slipstep_dynamics slipstep_slip
                                         PRIVATE $<BUILD_INTERFACE:Boost::headers>)
 # The 4-link flat-foot hopper (Guo-Macnab: nearly-passive flight, direct shooting with NLopt)
 # and the plan executor each keep their sources in their own list file.
 include(${CMAKE_CURRENT_SOURCE_DIR}/guo.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/executor.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/biped.cmake)
