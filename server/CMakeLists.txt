@@ -2,6 +2,7 @@
 # service are a library so that tests and the fuzzer exercise them without a process.
 add_library(slipstep_codec STATIC
   src/json_codec.cpp
+  src/strict_json.cpp
   src/plan_codec.cpp
   src/service/rpc_service.cpp
   src/generator_params.cpp

@@ -19,71 +19,14 @@
 #include <slipstep/terrain/clearance.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
+#include "strict_json.hpp"
+
 namespace slipstep::server {
 namespace {
 
 using planner::ExperimentResult;
 using planner::ExperimentStep;
 using planner::RegulationTarget;
-
-// ---- strict reading ------------------------------------------------------------------------
-
-std::string sub(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : path + "." + std::string(key);
-}
-
-// Refuses a key of `j` that is not in `known` and does not start with '_' (a comment).
-void checkFields(const Json& j, const std::string& path, std::initializer_list<std::string_view> known) {
-  for (const auto& [key, v] : j.items()) {
-    if (!key.empty() && key[0] == '_') continue;
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-    std::string list;
-    for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-    throw InputError(sub(path, key), "unknown field; expected one of " + list +
-                                         " (a key starting with '_' is a comment)");
-  }
-}
-
-const Json& objectAt(const Json& j, std::string_view key, const std::string& path) {
-  const std::string p = sub(path, key);
-  if (!j.contains(key)) throw InputError(p, "is required");
-  const Json& v = j.at(std::string(key));
-  if (!v.is_object()) throw InputError(p, "must be a JSON object");
-  return v;
-}
-
-bool readBool(const Json& j, std::string_view key, const std::string& path, bool fallback) {
-  if (!j.contains(key)) return fallback;
-  const Json& v = j.at(std::string(key));
-  if (!v.is_boolean()) throw InputError(sub(path, key), "must be true or false");
-  return v.get<bool>();
-}
-
-std::int64_t readInteger(const Json& v, const std::string& p, std::int64_t lo, std::int64_t hi) {
-  std::string range = "[";  // appended, not operator+: GCC 12 -Wrestrict false positive
-  range.append(std::to_string(lo)).append(", ").append(std::to_string(hi)).append("]");
-  if (v.is_number_unsigned()) {
-    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-      throw InputError(p, "must be an integer in " + range);
-    return static_cast<std::int64_t>(v.get<std::uint64_t>());
-  }
-  if (!v.is_number_integer()) throw InputError(p, "must be an integer");
-  const std::int64_t n = v.get<std::int64_t>();
-  if (n < lo || n > hi) throw InputError(p, "must be an integer in " + range);
-  return n;
-}
-
-std::string readString(const Json& j, std::string_view key, const std::string& path) {
-  const Json& v = j.at(std::string(key));
-  if (!v.is_string()) throw InputError(sub(path, key), "must be a string");
-  return v.get<std::string>();
-}
-
-void checkFormat(const Json& j, const char* format) {
-  if (!j.contains("format")) return;
-  const std::string f = readString(j, "format", "");
-  if (f != format) throw InputError("format", "unknown format '" + f + "'; expected " + format);
-}
 
 void checkSlipFields(const Json& s) {
   if (!s.is_object()) throw InputError("slip", "must be a JSON object");

@@ -216,49 +216,13 @@ terrain::SvgPlot valuePanel(const ExperimentRequest& req, const ExperimentResult
   return plot;
 }
 
-// A panel's document without its XML declaration, as a nested <svg> at vertical offset y,
-// with its clip-path id made unique by `suffix` (ids are document-wide).
-std::string nested(const terrain::SvgPlot& plot, double y, const std::string& suffix) {
-  std::string s = plot.str();
-  if (s.rfind("<?xml", 0) == 0) s.erase(0, s.find('\n') + 1);
-  const std::string marker = "<clipPath id=\"";
-  const auto at = s.find(marker);
-  if (at != std::string::npos) {
-    const auto b = at + marker.size();
-    const std::string id = s.substr(b, s.find('"', b) - b);
-    for (const std::string& from : {"\"" + id + "\"", "#" + id + ")"}) {
-      const std::string to = from.front() == '"' ? "\"" + id + suffix + "\"" : "#" + id + suffix + ")";
-      for (auto p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);
-    }
-  }
-  const auto svg = s.find("<svg");
-  if (svg != std::string::npos) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, " x=\"0\" y=\"%.2f\"", y);
-    s.insert(svg + 4, buf);
-  }
-  return s;
-}
-
 }  // namespace
 
 std::string experimentSvg(const terrain::Terrain& terrain, const ExperimentRequest& req,
                           const ExperimentResult& res) {
   const terrain::SvgPlot top = terrainPanel(terrain, req, res);
   const terrain::SvgPlot bottom = valuePanel(req, res);
-  const double w = std::max(top.width(), bottom.width());
-  const double h = top.height() + bottom.height();
-  char head[256];
-  std::snprintf(head, sizeof head,
-                "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"%.2f\" "
-                "height=\"%.2f\" viewBox=\"0 0 %.2f %.2f\">\n",
-                w, h, w, h);
-  std::string out = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  out += head;
-  out += nested(top, 0.0, "-terrain");
-  out += nested(bottom, top.height(), "-value");
-  out += "</svg>\n";
-  return out;
+  return terrain::stackPlots({{&top, "terrain"}, {&bottom, "value"}});
 }
 
 }  // namespace slipstep::server

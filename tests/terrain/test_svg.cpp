@@ -727,3 +727,29 @@ TEST(SvgTerrain, LongFlatTerrainStaysReadable) {
   EXPECT_GT(plot.effectiveExaggeration(), 1.5);
   EXPECT_LE(plot.height(), 1000.0);
 }
+
+TEST(SvgStack, PanelsStackTopToBottomWithUniqueClipIds) {
+  st::PlotOptions wide;
+  wide.width_px = 900.0;
+  st::SvgPlot a(0.0, 1.0, 0.0, 1.0, wide);
+  a.line({0.0, 0.0}, {1.0, 1.0}, st::Style{});
+  st::SvgPlot b(0.0, 2.0, -1.0, 1.0);
+  b.line({0.0, 0.0}, {2.0, 0.5}, st::Style{});
+  const std::string doc = st::stackPlots({{&a, "top"}, {&b, "bottom"}});
+  const XmlDoc x = parseXml(doc);
+  // One root holding two nested panels, each with its own clip path.
+  EXPECT_EQ(countWhere(x, [](const Element& e) { return e.name == "svg"; }), 3u);
+  EXPECT_NE(doc.find("clipPath id=\"slipstep-plot-area-top\""), std::string::npos);
+  EXPECT_NE(doc.find("clipPath id=\"slipstep-plot-area-bottom\""), std::string::npos);
+  EXPECT_NE(doc.find("url(#slipstep-plot-area-bottom)"), std::string::npos);
+  EXPECT_EQ(doc.find("url(#slipstep-plot-area)"), std::string::npos);
+  // The root is as wide as the widest panel and as tall as both; the second panel starts
+  // where the first ends.
+  char size[128];
+  std::snprintf(size, sizeof size, "width=\"%.2f\" height=\"%.2f\"", std::max(a.width(), b.width()),
+                a.height() + b.height());
+  EXPECT_NE(doc.find(size), std::string::npos) << size;
+  char offset[64];
+  std::snprintf(offset, sizeof offset, "<svg x=\"0\" y=\"%.2f\"", a.height());
+  EXPECT_NE(doc.find(offset), std::string::npos) << offset;
+}

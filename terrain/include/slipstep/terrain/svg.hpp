@@ -191,6 +191,11 @@ inline constexpr std::string_view kObstacleStrokeColour = "#505050";
 /// Forbidden stretches are shades of red, one per reason, so the legend can tell them apart.
 [[nodiscard]] std::string_view forbidColour(ForbidReason reason);
 
+/// Panels stacked top to bottom in one SVG document (each a nested <svg>, its clip-path id
+/// made unique by "-" + its name, since ids are document-wide); the width is the widest
+/// panel's.
+[[nodiscard]] std::string stackPlots(const std::vector<std::pair<const SvgPlot*, std::string>>& panels);
+
 struct DrawTerrainOptions {
   double stretch_width_px = 6.0;      ///< stroke width of allowed/forbidden stretches [px]
   double ground_width_px = 1.5;       ///< stroke width of the ground line [px]
