@@ -12,7 +12,7 @@ namespace {
 TEST(BipedalSlipForce, IsMinusTheGradientOfTheSpringEnergy) {
   const BipedalSlipParams p;
   const Eigen::Vector2d foot(0.3, 0.0);
-  for (const Eigen::Vector2d x : {Eigen::Vector2d(0.0, 0.95), Eigen::Vector2d(0.5, 0.9), Eigen::Vector2d(-0.2, 1.1)}) {
+  for (const Eigen::Vector2d& x : {Eigen::Vector2d(0.0, 0.95), Eigen::Vector2d(0.5, 0.9), Eigen::Vector2d(-0.2, 1.1)}) {
     const double h = 1e-6;
     Eigen::Vector2d grad;
     for (int i = 0; i < 2; ++i) {
