@@ -21,11 +21,6 @@ namespace {
 
 using planner::RegulationTarget;
 
-void writeText(const std::string& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  if (!out || !(out << text) || !out.flush()) throw std::runtime_error(file + ": cannot write the file");
-}
-
 std::string baseDir(const std::string& file) {
   return std::filesystem::path(file).parent_path().string();
 }
@@ -112,9 +107,9 @@ class ExperimentCommand final : public Command {
 
     const std::string text = experimentToJson(req, res).dump(r.compact ? -1 : 2) + "\n";
     if (r.output.empty()) std::cout << text;
-    else writeText(r.output, text);
-    if (!r.csv.empty()) writeText(r.csv, experimentToCsv(req, res));
-    if (!r.svg.empty()) writeText(r.svg, experimentSvg(terrain, req, res));
+    else writeTextFile(r.output, text);
+    if (!r.csv.empty()) writeTextFile(r.csv, experimentToCsv(req, res));
+    if (!r.svg.empty()) writeTextFile(r.svg, experimentSvg(terrain, req, res));
 
     std::cerr << "slipstep experiment " << toString(r.kind) << ": " << toString(res.status) << ", "
               << res.steps.size() << " of " << req.spec.steps << " steps";
@@ -162,8 +157,8 @@ class ExperimentCommand final : public Command {
 
     const std::string text = sweepToJson(req, runs).dump(sweep_compact_ ? -1 : 2) + "\n";
     if (sweep_output_.empty()) std::cout << text;
-    else writeText(sweep_output_, text);
-    if (!sweep_csv_.empty()) writeText(sweep_csv_, sweepToCsv(req, runs));
+    else writeTextFile(sweep_output_, text);
+    if (!sweep_csv_.empty()) writeTextFile(sweep_csv_, sweepToCsv(req, runs));
     std::size_t ok = 0;
     for (const SweepRun& r : runs) ok += r.success();
     std::fprintf(stderr, "slipstep experiment sweep: %zu cells on %u threads in %.2f s; %zu reached and held the target\n",

@@ -3,6 +3,10 @@
 // after parsing; exit codes: 0 success, 1 a well-formed request with no feasible answer,
 // 2 bad usage or bad input (the message names the field and the rule).
 
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
 #include <CLI/CLI.hpp>
 
 namespace slipstep::server {
@@ -18,5 +22,11 @@ class Command {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInfeasible = 1;
 inline constexpr int kExitUsage = 2;
+
+/// Writes `text` to `file` (truncating); std::runtime_error naming the file if that fails.
+inline void writeTextFile(const std::string& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  if (!out || !(out << text) || !out.flush()) throw std::runtime_error(file + ": cannot write the file");
+}
 
 }  // namespace slipstep::server

@@ -373,7 +373,7 @@ std::string SvgPlot::axesSvg() const {
   }
   std::string y_label = options_.y_label;
   const double ex = effectiveExaggeration();
-  if (std::fabs(ex - 1.0) > 0.01) {
+  if (options_.note_exaggeration && std::fabs(ex - 1.0) > 0.01) {
     // Say so when the picture is not true to shape.
     y_label += (y_label.empty() ? "" : ", ") + std::string("vertical scale x") +
                fixed(ex, ex < 10 ? 1 : 0);

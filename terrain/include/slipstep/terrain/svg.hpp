@@ -50,6 +50,9 @@ struct PlotOptions {
   std::string x_label = "x [m]";
   std::string y_label = "y [m]";
   bool grid = true;                    ///< light grid lines at the ticks
+  /// Append "vertical scale xN" to the y label when the axes are not to scale (off for plots
+  /// whose axes have different units, e.g. against time).
+  bool note_exaggeration = true;
   LegendPlacement legend = LegendPlacement::below;
 };
 
