@@ -15,3 +15,4 @@ target_link_libraries(slipstep_tracking PUBLIC slipstep_multibody slipstep_dynam
 include(${CMAKE_CURRENT_SOURCE_DIR}/guo.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/executor.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/biped.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/biped_run.cmake)
