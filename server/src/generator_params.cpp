@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "strict_json.hpp"
+
 namespace slipstep::server {
 namespace {
 
@@ -15,20 +17,6 @@ std::string join(const std::vector<std::string_view>& v) {
   std::string s;
   for (std::string_view k : v) s += (s.empty() ? "" : ", ") + std::string(k);
   return s;
-}
-
-std::int64_t readInt(const Json& v, const std::string& path, std::int64_t lo, std::int64_t hi) {
-  std::string range = "[";  // appended, not operator+: GCC 12 -Wrestrict false positive
-  range.append(std::to_string(lo)).append(", ").append(std::to_string(hi)).append("]");
-  if (v.is_number_unsigned()) {
-    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-      throw InputError(path, "must be an integer in " + range);
-    return static_cast<std::int64_t>(v.get<std::uint64_t>());
-  }
-  if (!v.is_number_integer()) throw InputError(path, "must be an integer");
-  const std::int64_t n = v.get<std::int64_t>();
-  if (n < lo || n > hi) throw InputError(path, "must be an integer in " + range);
-  return n;
 }
 
 double readFinite(const Json& v, const std::string& path) {
@@ -114,10 +102,10 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
           } else if constexpr (std::is_same_v<T, std::optional<double>>) {
             out = readFinite(v, p);
           } else if constexpr (std::is_same_v<T, int>) {
-            out = static_cast<int>(readInt(v, p, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+            out = static_cast<int>(readInteger(v, p, std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
           } else if constexpr (std::is_same_v<T, std::uint64_t>) {
             if (v.is_number_unsigned()) out = v.get<std::uint64_t>();
-            else out = static_cast<std::uint64_t>(readInt(v, p, 0, std::numeric_limits<std::int64_t>::max()));
+            else out = static_cast<std::uint64_t>(readInteger(v, p, 0, std::numeric_limits<std::int64_t>::max()));
           } else if constexpr (std::is_same_v<T, std::string>) {
             if (!v.is_string()) throw InputError(p, "must be a string");
             out = v.get<std::string>();
