@@ -9,6 +9,8 @@ add_library(slipstep_codec STATIC
   src/experiment_codec.cpp
   src/experiment_svg.cpp
   src/execution_codec.cpp
+  src/walk_codec.cpp
+  src/walk_svg.cpp
 )
 target_include_directories(slipstep_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(slipstep_codec PUBLIC slipstep::planner slipstep::regulation slipstep::tracking nlohmann_json::nlohmann_json
@@ -17,7 +19,8 @@ target_compile_definitions(slipstep_codec PRIVATE SLIPSTEP_VERSION="${PROJECT_VE
 slipstep_set_warnings(slipstep_codec)
 
 add_executable(slipstep src/main.cpp src/cmd_jump.cpp src/cmd_plan.cpp src/cmd_serve.cpp
-                        src/cmd_terrain.cpp src/cmd_experiment.cpp src/cmd_model.cpp src/cmd_execute.cpp)
+                        src/cmd_terrain.cpp src/cmd_experiment.cpp src/cmd_model.cpp src/cmd_execute.cpp
+                        src/cmd_walk.cpp)
 target_compile_definitions(slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(slipstep PRIVATE slipstep_codec slipstep::multibody CLI11::CLI11)
 slipstep_set_warnings(slipstep)

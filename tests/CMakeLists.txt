@@ -99,6 +99,10 @@ add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli
                                      $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 set_tests_properties(cli.experiment PROPERTIES TIMEOUT 120)
 
+add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_walk_test.sh
+                               $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+set_tests_properties(cli.walk PROPERTIES TIMEOUT 300)
+
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the
 # installed static libraries would need the consumer to link the sanitizer runtimes too.

@@ -14,6 +14,7 @@
 #include "cmd_plan.hpp"
 #include "cmd_serve.hpp"
 #include "cmd_terrain.hpp"
+#include "cmd_walk.hpp"
 #include "commands.hpp"
 #include "json_codec.hpp"
 
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeExperimentCommand(app));
   commands.push_back(makeModelCommand(app));
   commands.push_back(makeExecuteCommand(app));
+  commands.push_back(makeWalkCommand(app));
 
   try {
     app.parse(argc, argv);

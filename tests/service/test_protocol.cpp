@@ -1306,3 +1306,39 @@ TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
   wrong["model"] = dataPath("models/nope.json");
   expectInvalidParams(s.call("execute", wrong, 44), "model", "missing model file");
 }
+
+// `walk` (issue 9): the template walk of Table I answers a slipstep.walk/1 result whose VLO
+// crossings keep the energy (the SLIP is conservative) and repeat the fixed point it reports;
+// bad fields are named.
+TEST(ServiceMethods, WalkTemplateAnswersAndNamesBadFields) {
+  Service s;
+  json p = {{"controller", "slip"}, {"model", dataPath("models/garofalo5.json")}, {"steps", 4}};
+  const json r = s.call("walk", p, 51, 20000);
+  ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
+  const json& w = r["result"];
+  EXPECT_EQ(w.value("format", ""), "slipstep.walk/1");
+  EXPECT_EQ(w.value("status", ""), "walked");
+  ASSERT_EQ(w["vlo"].size(), 4u);
+  const double h = w["slip_fixed_point"]["height"].get<double>();
+  for (const json& c : w["vlo"]) {
+    EXPECT_NEAR(c["energy"].get<double>(), 824.0, 1e-6);
+    EXPECT_NEAR(c["height"].get<double>(), h, 1e-8);
+  }
+  // The VLO state it starts from has that energy: m/2 v^2 + m g h + k/2 (l0 - h)^2 = E gives a
+  // real speed (the fixed point is on the section).
+  const double m = 80.0, g = 9.81, k = 15696.0;
+  EXPECT_GT(824.0 - m * g * h - 0.5 * k * (1.0 - h) * (1.0 - h), 0.0);
+
+  json bad = p;
+  bad["controller"] = "teleport";
+  expectInvalidParams(s.call("walk", bad, 52), "controller", "unknown controller");
+  json nomodel = {{"controller", "feedback_linearisation"}};
+  expectInvalidParams(s.call("walk", nomodel, 53), "model", "robot walk without model");
+  json push = p;
+  push["controller"] = "multi_priority";
+  push["pushes"] = json::array({{{"t_start", 1.0}, {"duration", 0.1}, {"force", {1.0}}}});
+  expectInvalidParams(s.call("walk", push, 54), "pushes[0].force", "force of one component");
+  json typo = p;
+  typo["stepz"] = 3;
+  expectInvalidParams(s.call("walk", typo, 55), "stepz", "unknown field");
+}

@@ -23,6 +23,7 @@
 
 #include "../execution_codec.hpp"
 #include "../experiment_codec.hpp"
+#include "../walk_codec.hpp"
 #include "../json_codec.hpp"
 #include "../json_writer.hpp"
 #include "../plan_codec.hpp"
@@ -574,18 +575,21 @@ struct RpcService::Impl {
                             dynamics::executePlan(job.robot, terrain, job.plan.slip, job.plan.steps, o),
                             job.robot.name);
                       });
+    if (method == "walk")  // the CLI's walk request; relative model paths resolve against the working directory
+      return deferred(id, has_id, batch_out, [&] { return readWalkRequest(paramsObject(req), ""); },
+                      [](const WalkRequest& wr) -> Json { return walkToJson(runWalk(wr)); });
     Json response;
     if (method == "jump") return jump(id, has_id, req, batch_out);
     if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
     else if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
-                                     {"methods", {"plan", "jump", "segment", "experiment", "execute", "version", "shutdown"}}});
+                                     {"methods", {"plan", "jump", "segment", "experiment", "execute", "walk", "version", "shutdown"}}});
     else if (method == "shutdown") {
       shutdown_requested.store(true);
       response = resultResponse(id, nullptr);
     } else
       response = errorResponse(id, rpc_error::kMethodNotFound,
-                               "method \"" + method + "\" not found; methods: plan, jump, segment, experiment, execute, version, shutdown");
+                               "method \"" + method + "\" not found; methods: plan, jump, segment, experiment, execute, walk, version, shutdown");
     return has_id ? response : Json();
   }
 
