@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <thread>
 #include <vector>
 
 #include <slipstep/dynamics/multibody/model_json.hpp>
@@ -94,7 +95,7 @@ const char* jointName(int i) {
 WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   checkFormat(j, kWalkRequestFormat);
   checkFields(j, "", {"format", "model", "controller", "k_E", "energy_desired", "steps", "t_max", "slip",
-                      "start", "pushes", "record_dt", "dt", "mu", "touchdown_loss"});
+                      "start", "pushes", "record_dt", "dt", "mu", "touchdown_loss", "basin"});
   WalkRequest r;
   std::string controller = "feedback_linearisation";
   if (j.contains("controller")) controller = readString(j, "controller", "");
@@ -199,6 +200,29 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     if (r.template_only && !o.pushes.empty())
       throw InputError("pushes", "apply to the robot only (controller \"slip\" has none)");
   }
+  if (j.contains("basin")) {
+    if (!r.template_only)
+      throw InputError("basin", "applies to controller \"slip\" only (the basin of the template's fixed point)");
+    const Json& b = objectAt(j, "basin", "");
+    checkFields(b, "basin", {"height_min", "height_max", "angle_min", "angle_max", "n_height", "n_angle",
+                             "max_steps", "tolerance"});
+    dynamics::VloBasinGrid g;
+    g.height_min = readNumber(b, "height_min", "basin", &g.height_min);
+    g.height_max = readNumber(b, "height_max", "basin", &g.height_max);
+    g.angle_min = readNumber(b, "angle_min", "basin", &g.angle_min);
+    g.angle_max = readNumber(b, "angle_max", "basin", &g.angle_max);
+    if (!(g.height_min > 0.0 && g.height_min <= g.height_max && g.height_max <= r.slip.l0))
+      throw InputError("basin.height_min", "must satisfy 0 < height_min <= height_max <= slip.l0");
+    if (!(g.angle_min > -std::numbers::pi / 2 && g.angle_min <= g.angle_max && g.angle_max < std::numbers::pi / 2))
+      throw InputError("basin.angle_min", "must satisfy -pi/2 < angle_min <= angle_max < pi/2");
+    if (b.contains("n_height")) g.n_height = static_cast<int>(readInteger(b.at("n_height"), "basin.n_height", 1, 200));
+    if (b.contains("n_angle")) g.n_angle = static_cast<int>(readInteger(b.at("n_angle"), "basin.n_angle", 1, 200));
+    if (b.contains("max_steps"))
+      r.basin_options.max_steps = static_cast<int>(readInteger(b.at("max_steps"), "basin.max_steps", 1, 1000));
+    r.basin_options.tolerance = readNumber(b, "tolerance", "basin", &r.basin_options.tolerance);
+    if (!(r.basin_options.tolerance > 0.0)) throw InputError("basin.tolerance", "must be > 0");
+    r.basin = g;
+  }
   return r;
 }
 
@@ -231,6 +255,11 @@ WalkRun runWalk(const WalkRequest& req) {
   so.record_dt = o.record_dt;
   if (req.template_only) so.stop_after_vlo = o.steps;
   run.slip = dynamics::simulateBipedalSlip(req.slip, dynamics::vloHybridState(req.slip, run.start, o.energy_desired), so);
+  if (req.basin && run.slip_fixed_point.converged) {
+    dynamics::VloBasinOptions bo = req.basin_options;
+    bo.threads = std::max(1u, std::thread::hardware_concurrency());
+    run.basin = dynamics::vloBasin(req.slip, run.slip_fixed_point.point, *req.basin, bo);
+  }
   return run;
 }
 
@@ -359,6 +388,20 @@ Json walkToJson(const WalkRun& run) {
     j["touchdown_loss"] = req.touchdown_loss;
   }
   j["com_height"] = height;
+  if (run.basin) {
+    const dynamics::VloBasin& b = *run.basin;
+    Json rows = Json::array();
+    for (int i = 0; i < b.grid.n_height; ++i) {
+      Json row = Json::array();
+      for (int k = 0; k < b.grid.n_angle; ++k)
+        row.push_back(toString(b.cells[static_cast<std::size_t>(i * b.grid.n_angle + k)].outcome));
+      rows.push_back(std::move(row));
+    }
+    j["basin"] = {{"height_min", b.grid.height_min}, {"height_max", b.grid.height_max}, {"n_height", b.grid.n_height},
+                  {"angle_min", b.grid.angle_min},   {"angle_max", b.grid.angle_max},   {"n_angle", b.grid.n_angle},
+                  {"max_steps", req.basin_options.max_steps}, {"tolerance", req.basin_options.tolerance},
+                  {"converged", b.converged}, {"cells", b.cells.size()}, {"outcomes", rows}};
+  }
   return j;
 }
 

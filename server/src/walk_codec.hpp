@@ -34,6 +34,9 @@ struct WalkRequest {
   dynamics::BipedalSlipParams slip;  ///< the model's template (or Table I), with the request's overrides
   dynamics::BipedWalkOptions options;
   double touchdown_loss = 0.0;  ///< template only: the stand-in for the robot's impact loss
+  /// Template only: also map the basin of attraction of the SLIP's fixed point over this grid.
+  std::optional<dynamics::VloBasinGrid> basin;
+  dynamics::VloBasinOptions basin_options;
 };
 
 /// Reads a walk request. `base_dir` resolves a relative model path ("" for the working
@@ -46,6 +49,8 @@ struct WalkRequest {
 ///   pushes [{t_start, duration, force: [fx, fy]}]  on the trunk CoM, at most 100
 ///   record_dt [1e-4, 0.1] s   dt (0, 0.01] s   mu > 0 or null (no friction check)
 ///   touchdown_loss [0, 1)   (template only)
+///   basin {height_min, height_max, angle_min, angle_max, n_height, n_angle, max_steps,
+///          tolerance}   (template only) the fixed point's basin over a grid of the section
 [[nodiscard]] WalkRequest readWalkRequest(const Json& j, const std::string& base_dir);
 
 /// A finished walk: what the request asked, the SLIP's fixed point and the runs.
@@ -58,6 +63,7 @@ struct WalkRun {
   /// The SLIP from the same start: the run itself for the template, the reference otherwise
   /// (no loss, same k_E, as long as the robot's run).
   dynamics::SlipSimulation slip;
+  std::optional<dynamics::VloBasin> basin;  ///< when the request asked for it
 };
 
 /// Loads the model, finds the SLIP fixed point, runs the walk and its SLIP reference. Throws

@@ -129,6 +129,18 @@ std::string walkSvg(const WalkRun& run) {
     h_lo = std::min(h_lo, p.y);
     h_hi = std::max(h_hi, p.y);
   }
+  // The basin's cells (template runs that asked for it): centres on the grid, half a spacing
+  // either side.
+  double da = 0.0, dh = 0.0;
+  if (run.basin) {
+    const dynamics::VloBasinGrid& g = run.basin->grid;
+    da = g.n_angle > 1 ? (g.angle_max - g.angle_min) / (g.n_angle - 1) : 0.01;
+    dh = g.n_height > 1 ? (g.height_max - g.height_min) / (g.n_height - 1) : 0.001;
+    a_lo = std::min(a_lo, g.angle_min - da / 2);
+    a_hi = std::max(a_hi, g.angle_max + da / 2);
+    h_lo = std::min(h_lo, g.height_min - dh / 2);
+    h_hi = std::max(h_hi, g.height_max + dh / 2);
+  }
   const double pa = std::max(0.1 * (a_hi - a_lo), 0.005), ph = std::max(0.1 * (h_hi - h_lo), 0.002);
   terrain::PlotOptions po;
   po.width_px = kWidthPx;
@@ -139,6 +151,19 @@ std::string walkSvg(const WalkRun& run) {
   po.y_label = "CoM height [m]";
   po.note_exaggeration = false;
   terrain::SvgPlot section(a_lo - pa, a_hi + pa, h_lo - ph, h_hi + ph, po);
+  if (run.basin) {
+    Style cell = line("none", 0.0, "", "basin-cell");
+    cell.fill = "#b7e4b0";
+    for (const dynamics::VloBasinCell& c : run.basin->cells) {
+      if (c.outcome != dynamics::VloBasinOutcome::converged) continue;
+      const double a = c.start.velocity_angle, h = c.start.height;
+      section.polygon({{a - da / 2, h - dh / 2}, {a + da / 2, h - dh / 2}, {a + da / 2, h + dh / 2}, {a - da / 2, h + dh / 2}},
+                      cell);
+    }
+    section.addLegendEntry("basin of attraction (" + std::to_string(run.basin->converged) + " of " +
+                               std::to_string(run.basin->cells.size()) + " cells converge)",
+                           cell, MarkerShape::square);
+  }
   const Style path = line(kRobotColour, 1.0, "", "section-path");
   section.polyline(pts, path);
   Style dot = line(kRobotColour, 1.0, "", "section-crossing");

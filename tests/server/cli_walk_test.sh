@@ -36,6 +36,42 @@ PY
 contains "$work/slip.svg" 'slipstep-plot-area-section' "the SVG has the section panel"
 contains "$work/slip.svg" 'slip-fixed-point' "the SVG marks the SLIP fixed point"
 
+# The basin (a coarse grid): a cell it calls converged, walked from there as a start, ends at
+# the fixed point; a cell it calls flight, walked, leaves the ground (exit 1, status failed).
+cat >"$work/basin.json" <<EOF
+{"model": "$data/models/garofalo5.json", "controller": "slip", "steps": 2,
+ "basin": {"height_min": 0.93, "height_max": 0.99, "n_height": 7, "angle_min": -0.3, "angle_max": 0.3, "n_angle": 7,
+           "max_steps": 60, "tolerance": 1e-3}}
+EOF
+expect 0 "basin of the template" -- walk "$work/basin.json" -o "$work/basin.out.json" --svg "$work/basin.svg"
+contains "$work/basin.svg" 'basin-cell' "the SVG draws the basin"
+"$py" - "$work/basin.out.json" "$data/models/garofalo5.json" "$work" <<'PY' || { echo "FAIL: basin cells to re-walk"; fails=$((fails + 1)); }
+import json, sys
+d = json.load(open(sys.argv[1])); b = d["basin"]
+assert 0 < b["converged"] < b["cells"], b["converged"]
+pick = {}
+for i, row in enumerate(b["outcomes"]):
+    for k, o in enumerate(row):
+        h = b["height_min"] + i * (b["height_max"] - b["height_min"]) / (b["n_height"] - 1)
+        a = b["angle_min"] + k * (b["angle_max"] - b["angle_min"]) / (b["n_angle"] - 1)
+        if abs(h - d["slip_fixed_point"]["height"]) < 0.005 and abs(a - d["slip_fixed_point"]["velocity_angle"]) < 0.05: continue
+        pick.setdefault(o, (h, a))
+assert "converged" in pick and "flight" in pick, pick.keys()
+for o in ("converged", "flight"):
+    h, a = pick[o]
+    json.dump({"model": sys.argv[2], "controller": "slip", "steps": b["max_steps"], "t_max": 600,
+               "start": {"height": h, "velocity_angle": a}}, open("%s/cell_%s.json" % (sys.argv[3], o), "w"))
+PY
+expect 0 "re-walk a converged cell" -- walk "$work/cell_converged.json" -o "$work/cell_c.out.json"
+check "it comes within the tolerance of the fixed point and keeps closing in" "$py" -c '
+import json, sys
+d = json.load(open(sys.argv[1])); fp = d["slip_fixed_point"]
+dist = [max(abs(c["height"] - fp["height"]), abs(c["velocity_angle"] - fp["velocity_angle"])) for c in d["vlo"]]
+assert min(dist) < 1e-3, min(dist)
+assert max(dist[-10:]) < 0.5 * max(dist[:10]), (dist[:10], dist[-10:])' "$work/cell_c.out.json"
+expect 1 "re-walk a flight cell" -- walk "$work/cell_flight.json" -o "$work/cell_f.out.json"
+contains "$work/cell_f.out.json" '"fault": "flight' "it leaves the ground"
+
 # A touch-down loss put back by the energy control: between touch-downs E_d - E decays as
 # exp(-k_E t) (eq 15), fitted here from the CSV.
 expect 0 "template with loss and energy control" -- walk "$walks/slip_loss_energy_control.json" -o "$work/loss.json" --csv "$work/loss.csv"
@@ -117,6 +153,9 @@ contains "$err" 'pushes\[0\].force' "names the push force"
 printf '{"model": "%s"}\n' "$data/models/tamaddoni3.json" >"$work/hopper.json"
 expect 2 "a model that is not the biped" -- walk "$work/hopper.json"
 contains "$err" 'model' "names the model"
+printf '{"model": "%s", "basin": {}}\n' "$data/models/garofalo5.json" >"$work/rbasin.json"
+expect 2 "basin for a robot walk" -- walk "$work/rbasin.json"
+contains "$err" 'basin: applies to controller' "names the basin"
 echo 'not json' >"$work/bad.json"
 expect 2 "not JSON" -- walk "$work/bad.json"
 finish
