@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Rewrites the stored planning-vs-execution reports of data/regression/ on purpose (after a
-# deliberate change to the planner, the models or the executor) and says what changed.
+# deliberate change to the planner, the models or the executors) and says what changed. The
+# 4-link (guo4) cases optimise their gaits on the way: about 10 s each.
 # Usage: scripts/regenerate-regression.sh [path/to/slipstep]   (default: build/server/slipstep)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -29,8 +30,12 @@ old = json.load(open(old_path))
 changes = []
 if old["status"] != new["status"]: changes.append(f"status {old['status']} -> {new['status']}")
 if len(old["steps"]) != len(new["steps"]): changes.append(f"steps {len(old['steps'])} -> {len(new['steps'])}")
-for k in ("max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_speed_error_rel", "energy_lost"):
-    a, b = old["totals"][k], new["totals"][k]
+for k in ("max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_speed_error_rel", "energy_lost",
+          "min_zmp_margin"):
+    a, b = old["totals"].get(k), new["totals"].get(k)
+    if a is None or b is None:  # the point foot has no ZMP (null)
+        if (a is None) != (b is None): changes.append(f"{k} {a} -> {b}")
+        continue
     if abs(a - b) > 1e-9 * max(1.0, abs(a)): changes.append(f"{k} {a:.3g} -> {b:.3g}")
 print(f"{name}: " + ("; ".join(changes) if changes else "unchanged"))
 PY

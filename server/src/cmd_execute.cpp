@@ -18,14 +18,17 @@ class ExecuteCommand final : public Command {
  public:
   explicit ExecuteCommand(CLI::App& parent) {
     app_ = parent.add_subcommand(
-        "execute", "Execute a plan (slipstep.plan/1) on a robot model in the hybrid simulator and write the "
-                   "execution report (slipstep.execution/1). Exit 0 tracked, 1 degraded or failed, 2 bad input.");
+        "execute", "Execute a plan (slipstep.plan/1) on a robot model (the 3-link point-foot or the 4-link "
+                   "flat-foot hopper) in the hybrid simulator and write the execution report "
+                   "(slipstep.execution/1). Exit 0 tracked, 1 degraded or failed, 2 bad input.");
     app_->add_option("plan", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
     app_->add_option("--model", model_file_, "robot model (slipstep.model/1)")->required()->check(CLI::ExistingFile);
     app_->add_option("--terrain", terrain_file_, "terrain document (default: the plan's own `terrain`)");
     app_->add_option("-o,--output", output_, "write the report here (default: stdout)");
     app_->add_option("--svg", svg_, "draw the robot's CoM path over the planned path (SVG)");
-    app_->add_flag("--no-correction", no_correction_, "fly the planned angles and lengths (no step-to-step correction)");
+    app_->add_flag("--no-correction", no_correction_,
+                   "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
+                   "planned, not the achieved, previous foothold)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
   }
 

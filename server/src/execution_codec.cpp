@@ -118,6 +118,14 @@ dynamics::SlipSpec slipForModel(const dynamics::LoadedModel& robot) {
   s.l_to.max = std::max(l0, std::min(1.1 * l0, 0.97 * l_straight));
   s.alpha_td.min = 80.0 * std::numbers::pi / 180.0;
   s.alpha_td.max = 88.0 * std::numbers::pi / 180.0;
+  // The 4-link flat-foot hopper executes each step as a Guo gait whose single shooting solves
+  // step lengths of about 0.18-0.25 m at 0.5 m/s, not 0.16 m nor 0.28 m or more (measured:
+  // the stance or the flight stays infeasible); from its nominal apex the SLIP steps 0.249 m
+  // at 85 deg, 0.189 m at 87 deg (0.31 m at 83, 0.159 m at 88).
+  if (m.numContacts() > 0 && m.contact(0).type == dynamics::ContactType::flat_foot) {
+    s.alpha_td.min = 85.0 * std::numbers::pi / 180.0;
+    s.alpha_td.max = 87.0 * std::numbers::pi / 180.0;
+  }
   return s;
 }
 
@@ -171,7 +179,13 @@ Json executionToJson(const dynamics::ExecutionResult& r, const std::string& mode
          {"torques", torques},
          {"min_normal_force", s.min_normal_force},
          {"peak_friction_use", s.peak_friction_use},
-         {"zmp_margin", nullptr},
+         {"zmp_margin", finiteOrNull(s.zmp_margin)},
+         {"commands", std::isfinite(s.step_length_command)
+                          ? Json{{"step_length", s.step_length_command},
+                                 {"step_height", finiteOrNull(s.step_height_command)},
+                                 {"speed", finiteOrNull(s.speed_command)},
+                                 {"gait_cost", finiteOrNull(s.gait_cost)}}
+                          : Json(nullptr)},
          {"max_stance_leg_error", s.max_stance_error}});
   }
   Json fault = nullptr;
@@ -181,6 +195,8 @@ Json executionToJson(const dynamics::ExecutionResult& r, const std::string& mode
           {"status", std::string(dynamics::toString(r.status))},
           {"message", r.message},
           {"model", model_name},
+          {"executor", r.executor},
+          {"relaxation", r.relaxation.empty() ? Json(nullptr) : Json(r.relaxation)},
           {"first_bad_step", r.first_bad_step >= 0 ? Json(r.first_bad_step) : Json(nullptr)},
           {"fault", fault},
           {"steps", std::move(steps)},
@@ -190,7 +206,9 @@ Json executionToJson(const dynamics::ExecutionResult& r, const std::string& mode
             {"max_foothold_error_rel_l0", r.max_foothold_error_rel},
             {"max_apex_height_error_rel", r.max_apex_height_error_rel},
             {"max_apex_speed_error_rel", r.max_apex_speed_error_rel},
-            {"energy_lost", r.energy_lost}}}};
+            {"energy_lost", r.energy_lost},
+            {"min_zmp_margin", finiteOrNull(r.min_zmp_margin)},
+            {"gaits_optimised", r.gaits_optimised}}}};
 }
 
 void writeExecutionSvg(const std::string& file, const terrain::TerrainSpec& terrain_spec, const PlanDocument& plan,

@@ -39,13 +39,16 @@ PlanDocument planFromJson(const Json& j);
 /// the foot-to-CoM distance of the straight posture (all joint angles zero; the decoupling
 /// matrix is singular at full extension), alpha_td bounds [80 deg, 88 deg]: measured on the
 /// Tamaddoni 3-link, whose foot scuffs the ground just after take-off (and the simulator
-/// stops on the pulling impulse) when the stance sweeps from below 80 deg (tests/tracking).
+/// stops on the pulling impulse) when the stance sweeps from below 80 deg (tests/tracking);
+/// [85 deg, 87 deg] for a flat-foot model (the Guo 4-link: its gait optimisation solves the
+/// step lengths these give, about 0.19-0.25 m, and not 0.16 m nor 0.28 m or more).
 dynamics::SlipSpec slipForModel(const dynamics::LoadedModel& robot);
 
 /// Executor options for a terrain: its forbidden stretches become the forbidden footholds.
 void setForbidden(const terrain::Terrain& terrain, dynamics::ExecutorOptions& options);
 
-/// The report: format, status, message, model, steps[], totals.
+/// The report: format, status, message, model, executor, relaxation, steps[] (with zmp_margin,
+/// null for a point foot, and the 4-link's gait commands), totals.
 Json executionToJson(const dynamics::ExecutionResult& r, const std::string& model_name);
 
 /// Writes the SVG: terrain, the planned SLIP path (sampled closed form and ballistic flights),

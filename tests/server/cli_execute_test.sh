@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # `slipstep execute` as a user meets it: plan for the 3-link with "model", execute it, the
-# report and the SVG; the plan "model" field; bad input and a degraded run.
+# report and the SVG; the same for the 4-link; the plan "model" field; bad input and a degraded run.
 # usage: cli_execute_test.sh SLIPSTEP DATA_DIR
 set -u
 bin=$1; data=$2
@@ -48,6 +48,18 @@ expect 0 "rough plan low apex" -- plan "$data/requests/tamaddoni_rough.json" --y
 expect 1 "rough low apex fails" -- execute "$work/rough.json" --model "$model" -o "$work/rough_report.json"
 contains "$work/rough_report.json" '"status": "failed"' "failed"
 contains "$work/rough_report.json" '"reason"' "fault reason"
+
+# The 4-link flat-foot hopper (Guo): planned with its template, executed with a Guo gait per
+# step (relaxed problem: degraded, the ZMP leaves the real sole), a numeric ZMP margin.
+guo=$data/models/guo4.json
+expect 0 "plan for the 4-link" -- plan "$data/requests/guo4_flat.json" -o "$work/guo_plan.json"
+expect 1 "execute 4-link degraded" -- execute "$work/guo_plan.json" --model "$guo" -o "$work/guo_report.json" --svg "$work/guo.svg"
+contains "$work/guo_report.json" '"status": "degraded"' "4-link degraded"
+contains "$work/guo_report.json" '"executor": "guo_shooting"' "4-link executor"
+contains "$work/guo_report.json" '"zmp_margin": -0.0' "4-link ZMP margin (negative: relaxed sole)"
+contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
+contains "$work/guo_report.json" 'outside the real sole' "4-link says why"
+contains "$work/guo.svg" 'stick' "4-link svg stick figures"
 
 # The plan "model" field.
 echo '{"terrain_file": "'"$data"'/terrains/tamaddoni_flat.json", "model": "'"$model"'", "slip": {"k_over_m": 100}, "start": {"apex": {"x": 0, "y": 0.172, "vx": 0.3}}, "goal": {"x": 0.3}}' >"$work/both.json"

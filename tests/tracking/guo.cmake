@@ -1,7 +1,9 @@
 # Tests of the Guo 4-link executor (issue 8 items 3, 4): static boundary optimisation, collision
-# model, single-shooting gait re-simulated independently by simulateHybrid, reproduction numbers.
+# model, single-shooting gait re-simulated independently by simulateHybrid, reproduction numbers;
+# the plan executor on the 4-link (test_guo_executor.cpp).
 add_executable(test_guo
   ${CMAKE_CURRENT_SOURCE_DIR}/test_guo.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/test_guo_executor.cpp
 )
 target_include_directories(test_guo PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(test_guo PRIVATE slipstep::tracking GTest::gtest_main Boost::headers)

@@ -2,13 +2,20 @@
 // re-planned from its request and re-executed on its model; the test fails when a foothold or
 // apex error grows past both its stored value plus a small slack and the absolute tolerance
 // (foothold 2% of l0, apex height 2%, speed 3%), when a torque limit is broken, when a
-// forbidden foothold is touched, or when the execution fails. The stored reports are
-// rewritten on purpose by scripts/regenerate-regression.sh.
+// forbidden foothold is touched, or when the execution fails. The 4-link (flat foot) cases
+// also fail when the friction use passes mu or the ZMP margin (against the real sole) drops
+// below both its stored value - 1 mm and zero (their gaits are the relaxed problem's: the
+// stored margins are negative and the status degraded, see data/regression/README.md). The
+// stored reports are rewritten on purpose by scripts/regenerate-regression.sh.
 #include <slipstep/dynamics/tracking/executor.hpp>
 #include <slipstep/planner/planner.hpp>
 
 #include <gtest/gtest.h>
 
+#include <slipstep/dynamics/tracking/guo_executor.hpp>
+
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -23,6 +30,7 @@ namespace {
 
 const std::string kRegDir = SLIPSTEP_DATA_DIR "/regression";
 constexpr double kSlack = 1e-3;  // relative units of each error (0.1% of l0, of the height, of the speed)
+constexpr double kZmpSlack = 1e-3;  // m
 
 struct Case {
   std::string name, request, model, report;
@@ -54,8 +62,10 @@ void checkCase(const Case& c) {
   server::setForbidden(t, o);
   const dynamics::ExecutionResult e = dynamics::executePlan(robot, t, doc.slip, doc.steps, o);
   ASSERT_NE(e.status, dynamics::ExecutionStatus::failed) << e.message;
+  const bool flat_foot = dynamics::isGuoHopper(robot);
 
   const Json stored = server::readRequestFile(c.report);
+  ASSERT_EQ(stored["status"].get<std::string>(), std::string(dynamics::toString(e.status)));
   const Json& ss = stored["steps"];
   ASSERT_EQ(ss.size(), e.steps.size()) << "the plan changed its number of steps: regenerate on purpose";
   const dynamics::ExecutionTolerance tol;
@@ -75,13 +85,22 @@ void checkCase(const Case& c) {
     EXPECT_FALSE(s.foothold_forbidden) << "foothold x = " << s.foothold_achieved.x << " is forbidden";
     for (const auto& jp : s.torques) EXPECT_LE(jp.peak, jp.limit) << jp.joint;
     EXPECT_GT(s.min_normal_force, 0.0);
+    if (flat_foot) {
+      EXPECT_LE(s.peak_friction_use, dynamics::GuoGaitParams{}.mu) << "friction cone";
+      ASSERT_TRUE(st["zmp_margin"].is_number());
+      const double z0 = st["zmp_margin"].get<double>();
+      EXPECT_FALSE(s.zmp_margin < std::min(0.0, z0 - kZmpSlack)) << "ZMP margin " << s.zmp_margin << " (stored " << z0 << ")";
+    }
   }
 }
 
 }  // namespace
 
-TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 3u); }
+TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 6u); }
 
 TEST(Regression, Tamaddoni3Flat) { checkCase(cases().at(0)); }
 TEST(Regression, Tamaddoni3Rough) { checkCase(cases().at(1)); }
 TEST(Regression, Tamaddoni3Water) { checkCase(cases().at(2)); }
+TEST(Regression, Guo4Flat) { checkCase(cases().at(3)); }
+TEST(Regression, Guo4Rough) { checkCase(cases().at(4)); }
+TEST(Regression, Guo4Water) { checkCase(cases().at(5)); }

@@ -1,6 +1,7 @@
 #include "slipstep/dynamics/tracking/executor.hpp"
 
 #include "slipstep/dynamics/multibody/kinematics.hpp"
+#include "slipstep/dynamics/tracking/guo_executor.hpp"
 #include "slipstep/dynamics/tracking/stance_control.hpp"
 
 #include <algorithm>
@@ -21,13 +22,22 @@ std::string_view toString(ExecutionStatus s) {
   return "?";
 }
 
-std::string executorSupports(const LoadedModel& robot) {
+namespace {
+std::string pointFootSupports(const LoadedModel& robot) {
   const Model& m = robot.model;
   if (!m.floatingBase()) return "the executor needs a floating-base model";
   if (m.numLinks() != 3 || m.nu() != 2) return "the executor drives 3-link models with 2 actuated joints (the Tamaddoni hopper)";
   if (m.numContacts() < 1 || m.contact(0).type != ContactType::point) return "the executor needs a point foot as contact 0";
   if (robot.postures.empty()) return "the model has no nominal posture to start the flight from";
   return "";
+}
+}  // namespace
+
+std::string executorSupports(const LoadedModel& robot) {
+  if (isGuoHopper(robot)) return guoExecutorSupports(robot);
+  const std::string why = pointFootSupports(robot);
+  if (why.empty()) return "";
+  return why + "; or the 4-link flat-foot hopper (Guo)";
 }
 
 namespace {
@@ -455,6 +465,7 @@ class Runner {
 
 ExecutionResult executePlan(const LoadedModel& robot, const terrain::Terrain& terrain, const SlipParams& slip,
                             const std::vector<Jump>& steps, const ExecutorOptions& options) {
+  if (isGuoHopper(robot)) return executeGuoPlan(robot, terrain, slip, steps, options);
   const std::string why = executorSupports(robot);
   if (!why.empty()) throw std::invalid_argument("model: " + why);
   if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
@@ -462,6 +473,7 @@ ExecutionResult executePlan(const LoadedModel& robot, const terrain::Terrain& te
     if (!steps[i].ok() || !steps[i].stance) throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
   Runner runner(robot, terrain, slip, options);
   ExecutionResult r = runner.run(steps);
+  r.executor = "slip_synchronisation";
   return r;
 }
 

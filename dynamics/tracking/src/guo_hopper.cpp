@@ -296,7 +296,7 @@ class Shooter {
     if (phase_ == Phase::flight) {
       // The foot stays above the ground between take-off and touch-down (sole level: ankle height).
       const bool boundary = (k == 0 && j == 0) || (k == n_int_ - 1 && j == S);
-      if (!boundary) c.push_back(-s.q[1]);
+      if (!boundary) c.push_back(std::min(0.0, params_.step_height) - s.q[1]);
       if (k == 0 && j == 0) {
         // The sole leaves the ground at rest: its upward acceleration at take-off must be >= 0,
         // or it dips below the ground before the first sample.
@@ -611,7 +611,7 @@ GuoFlightBoundary guoFlightBoundary(const Model& model, const GuoGaitParams& p) 
   Data data(model);
   const double g = model.gravity();
   b.q_to = guoConfiguration(model, p.theta_to, Eigen::Vector2d::Zero());
-  b.q_td = guoConfiguration(model, p.theta_td, Eigen::Vector2d(p.step_length, 0.0));
+  b.q_td = guoConfiguration(model, p.theta_td, Eigen::Vector2d(p.step_length, p.step_height));
   b.com_to = centerOfMass(model, data, b.q_to);
   b.com_td = centerOfMass(model, data, b.q_td);
   b.t_flight = (b.com_td[0] - b.com_to[0]) / p.speed;                               // (15)
@@ -694,6 +694,15 @@ GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params, const G
   gait.cost_of_transport =
       (gait.flight_energy + gait.stance_energy) / (model.totalMass() * model.gravity() * params.step_length);
   return gait;
+}
+
+Eigen::Vector3d guoFlightTorques(const Model& model, Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                 double knee, double hip, double kp, double kd) {
+  const GuoIndex ix(model);
+  Eigen::Vector3d u(0.0, knee, hip);
+  Eigen::VectorXd qdd(model.nv());
+  Shooter::levelledFlight(model, data, model.actuationMatrix(), ix.ankle_dof, kp, kd, q, qd, u, qdd);
+  return u;
 }
 
 Controller guoController(const Model& model, const GuoGait& gait, const GuoShootingOptions& options) {

@@ -2,7 +2,9 @@
 /// \file
 /// Plan executor for a point-footed hopper (the Tamaddoni 3-link): runs a plan's jumps on the
 /// articulated model through the event-driven hybrid simulator, one phase at a time, and
-/// says where the robot differs from the plan.
+/// says where the robot differs from the plan. executePlan hands the 4-link flat-foot hopper
+/// (Guo) to executeGuoPlan (guo_executor.hpp), which fills the same report; what follows
+/// describes the 3-link executor.
 ///
 /// Why phase by phase: each controller is fixed at the event that starts its phase (the flight
 /// plan at take-off, the stance reference at the actual touch-down), and the hybrid
@@ -49,6 +51,30 @@ struct ExecutionTolerance {
   double apex_speed = 0.03;    ///< |apex vx error| / planned vx
 };
 
+/// Settings of the 4-link flat-foot executor (guo_executor.hpp); ignored for the 3-link.
+struct GuoExecutorSettings {
+  /// Gaits are optimised (and cached) per command rounded to these grids: step length (m),
+  /// step height (m), speed (m/s).
+  double step_length_grid = 0.01;
+  double step_height_grid = 0.005;
+  double speed_grid = 0.05;
+  /// The relaxed problem (default): the sole lengthened by sole_extension (m) at toe and heel
+  /// and no lift-off condition (28), for the optimisation and the simulation alike; the ZMP
+  /// margin is still reported against the robot's real sole (a negative margin puts the step
+  /// out of tolerance). 0: the paper's problem on the real robot (its stance is infeasible at
+  /// Table II's postures: the gait's stance is then reported failed).
+  double sole_extension = 0.1;
+  int flight_intervals = 10;
+  int stance_intervals = 8;
+  /// Joint-space PD about the optimised trajectory (N m / rad, N m s / rad), added to the
+  /// piecewise-constant torques; the sum is saturated at the torque limits.
+  double kp = 150.0;
+  double kd = 15.0;
+  /// Use the process-wide gait cache (the gait depends only on the model, the rounded command
+  /// and these settings).
+  bool shared_cache = true;
+};
+
 struct ExecutorOptions {
   bool correct_touchdown = true;   ///< false: fly to the planned alpha_td whatever the flight
   bool correct_takeoff = true;     ///< false: leave at the planned l_to from the actual touch-down
@@ -71,6 +97,7 @@ struct ExecutorOptions {
   std::vector<Range> forbidden;
   ExecutionTolerance tolerance;
   HybridOptions hybrid;  ///< integrator settings; t_end, contact_law, mu, record_dt are set per phase
+  GuoExecutorSettings guo;  ///< the 4-link flat-foot executor only
 };
 
 enum class ExecutionStatus { tracked, degraded, failed };
@@ -100,6 +127,16 @@ struct ExecutedStep {
   double min_normal_force = 0.0;   ///< N over the stance samples
   double peak_friction_use = 0.0;  ///< max |ft| / fn over the stance samples
   double max_stance_error = 0.0;   ///< max |l - l_ref| (m) over the stance samples
+  /// Flat foot: minimum over the stance samples (normal force above 1% of the weight) of the
+  /// distance from the centre of pressure (ZMP) to the nearest edge of the robot's sole (m;
+  /// negative: outside). NaN for a point foot.
+  double zmp_margin = std::numeric_limits<double>::quiet_NaN();
+  /// 4-link: the gait's commands (rounded to the settings' grids): step length and height from
+  /// the achieved previous foothold to the planned one (m), speed (m/s); NaN for the 3-link.
+  double step_length_command = std::numeric_limits<double>::quiet_NaN();
+  double step_height_command = std::numeric_limits<double>::quiet_NaN();
+  double speed_command = std::numeric_limits<double>::quiet_NaN();
+  double gait_cost = std::numeric_limits<double>::quiet_NaN();  ///< 4-link: (32) of the gait, flight + stance
   // errors (absolute, then relative to the tolerance's reference)
   double foothold_error = 0.0;     ///< m, achieved - planned foothold x
   double apex_height_error = 0.0;  ///< m, next apex y achieved - planned
@@ -117,6 +154,17 @@ struct StickFigure {
   std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> links;
 };
 
+/// One recorded stance sample of a flat foot (4-link executor): the state, the applied torques
+/// (actuated order) and the ground reaction on the sole.
+struct ContactSample {
+  int step = 0;
+  double t = 0.0;                 ///< s
+  Eigen::VectorXd q, qd, u;
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< N, in W, on the robot
+  double moment = 0.0;            ///< N m about the sole's reference point (the ankle), CCW
+  double cop = std::numeric_limits<double>::quiet_NaN();  ///< m from the ankle toward the toe
+};
+
 struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::tracked;
   std::string message;
@@ -126,18 +174,25 @@ struct ExecutionResult {
   std::vector<ExecutedStep> steps;     ///< steps executed (a failed step is included when it got a touch-down)
   std::vector<Eigen::Vector3d> com_path;  ///< (t, x, y) of the robot's CoM
   std::vector<StickFigure> figures;
+  std::vector<ContactSample> contact_path;  ///< 4-link: every recorded stance sample (empty for the 3-link)
   double duration = 0.0;  ///< s simulated
   // totals
   double max_foothold_error_rel = 0.0, max_apex_height_error_rel = 0.0, max_apex_speed_error_rel = 0.0;
   double energy_lost = 0.0;  ///< J, impacts
+  double min_zmp_margin = std::numeric_limits<double>::quiet_NaN();  ///< m, over the steps (NaN: point foot)
+  std::string executor;  ///< "slip_synchronisation" (3-link) or "guo_shooting" (4-link)
+  std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
+  int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache)
 };
 
-/// Checks that the executor can drive \p robot: floating base, a point contact 0, two
-/// actuated joints, three links (the 3-link hopper). Returns "" or the reason.
+/// Checks that an executor can drive \p robot: the 3-link point-foot hopper (floating base, a
+/// point contact 0, two actuated joints, three links) or the 4-link flat-foot hopper
+/// (guoExecutorSupports). Returns "" or the reason.
 [[nodiscard]] std::string executorSupports(const LoadedModel& robot);
 
 /// Executes \p steps (a plan's jumps, each ok, steps[i].next_apex == steps[i+1].apex) made for
-/// \p slip on \p robot over \p terrain. Throws std::invalid_argument when executorSupports
+/// \p slip on \p robot over \p terrain; dispatched to executeGuoPlan (guo_executor.hpp) when
+/// \p robot is the 4-link flat-foot hopper (detected by its contact type and links). Throws std::invalid_argument when executorSupports
 /// refuses the model or steps is empty; everything that happens in simulation is a status.
 [[nodiscard]] ExecutionResult executePlan(const LoadedModel& robot, const terrain::Terrain& terrain,
                                           const SlipParams& slip, const std::vector<Jump>& steps,

@@ -47,6 +47,9 @@ namespace slipstep::dynamics {
 struct GuoGaitParams {
   double step_length = 0.25;  ///< Ls (m): foot displacement per hop
   double speed = 0.5;         ///< Vx (m/s): average forward speed
+  /// Height of the touch-down foothold above the take-off one (m; 0 in the paper, flat ground).
+  /// The touch-down posture is placed with its ankle at (Ls, step_height); (15)-(17) follow.
+  double step_height = 0.0;
   /// Paper Theta at take-off and touch-down (theta1 trunk, theta2 thigh, theta3 shank), rad.
   Eigen::Vector3d theta_to = Eigen::Vector3d(80.0, 110.0, 75.0) * (3.14159265358979323846 / 180.0);
   Eigen::Vector3d theta_td = Eigen::Vector3d(75.0, 115.0, 95.0) * (3.14159265358979323846 / 180.0);
@@ -180,6 +183,12 @@ struct GuoGait {
 /// forward differences of the fixed-step simulation, the cost gradient analytic.
 [[nodiscard]] GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params,
                                       const GuoShootingOptions& options = {});
+
+/// The flight's torques (actuated order) for hip and knee torques \p knee, \p hip: the ankle
+/// torque from the levelling law of the file comment (foot angular acceleration
+/// -kp theta_f - kd thetadot_f), as in the shooting. \p data is scratch.
+[[nodiscard]] Eigen::Vector3d guoFlightTorques(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                               const Eigen::VectorXd& qd, double knee, double hip, double kp, double kd);
 
 /// Replays the flight (from t = 0, hip and knee piecewise constant, ankle levelling) and then
 /// the stance (from t = T_fl of the plan, three torques piecewise constant) in simulateHybrid:
