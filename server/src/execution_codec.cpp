@@ -4,6 +4,7 @@
 
 #include "plan_codec.hpp"
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <slipstep/dynamics/multibody/kinematics.hpp>
@@ -218,7 +219,12 @@ void writeExecutionSvg(const std::string& file, const terrain::TerrainSpec& terr
   p.status = planner::PlanStatus::reached;
   p.steps = plan.steps;
   planner::PlanPlotOptions po;
-  po.margin = 0.05;
+  // Tall enough for the stick figures too (a trunk can reach above the CoM's apex).
+  double body_top = -std::numeric_limits<double>::infinity(), figure_top = body_top;
+  for (const auto& s : plan.steps) body_top = std::max({body_top, s.apex.y, s.next_apex.y});
+  for (const auto& f : r.figures)
+    for (const auto& [a, b] : f.links) figure_top = std::max({figure_top, a.y(), b.y()});
+  po.margin = std::isfinite(body_top) && std::isfinite(figure_top) ? std::max(0.05, figure_top - body_top + 0.05) : 0.05;
   po.terrain.vertical_exaggeration = 1.0;
   po.terrain.title = "execution of a " + std::to_string(plan.steps.size()) + "-step plan on " + model_name + ": " +
                      std::string(dynamics::toString(r.status));
