@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include <deque>
+
 #include <boost/numeric/odeint.hpp>
 
 #include <Eigen/Dense>
@@ -413,7 +415,8 @@ TEST(BipedWalk, InvalidOptionsAreRejectedWithTheField) {
 }
 
 const BipedWalkResult& walk(BipedControllerKind kind, double k_E, bool push, int steps = 30) {
-  static std::vector<std::pair<std::string, BipedWalkResult>> cache;
+  // A deque: references handed out stay valid when later runs are added.
+  static std::deque<std::pair<std::string, BipedWalkResult>> cache;
   const std::string key = std::string(toString(kind)) + std::to_string(k_E) + (push ? "p" : "") + std::to_string(steps);
   for (const auto& [k, r] : cache)
     if (k == key) return r;
