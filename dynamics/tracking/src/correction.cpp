@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <vector>
 
 namespace slipstep::dynamics {
@@ -88,6 +89,73 @@ bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Footho
   c.alpha_to_applied = c.jump.alpha_to;
   c.next_apex_predicted = c.jump.ok() ? c.jump.next_apex : ApexState{};
   return c.jump.ok();
+}
+
+bool balancedTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& fh, const Jump& planned,
+                   double height_tol, double speed_tol, double alpha_to_reach, StepCorrection& c) {
+  const ApexState apex = apexOf(p.g(), com_td);
+  const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
+  const Bounds& b = p.lToBounds();
+  const double lo_l = std::isfinite(b.min) ? b.min : 0.5 * p.l0(), hi_l = std::isfinite(b.max) ? b.max : 1.5 * p.l0();
+  // Parametrised by alpha_to (jumpWithAlphaTo: one take-off per angle, continuous), the
+  // leg length there kept within the l_to bounds.
+  auto cost = [&](double alpha_to, Jump* out) {
+    Jump j = jumpWithAlphaTo(p, apex, a_td, fh.y, alpha_to);
+    if (!j.ok() || j.l_to < lo_l || j.l_to > hi_l) return std::numeric_limits<double>::infinity();
+    // Never below the planned apex: the 3-link's foot has a few mm of clearance after
+    // take-off, and a lower apex makes it scuff the ground (measured: 1.9 mm lower does).
+    if (j.next_apex.y < planned.next_apex.y - 1e-9) return std::numeric_limits<double>::infinity();
+    const double dy = (j.next_apex.y - planned.next_apex.y) / height_tol;
+    const double dv = (j.next_apex.vx - planned.next_apex.vx) / speed_tol;
+    if (out) *out = std::move(j);
+    return dy * dy + dv * dv;
+  };
+  const double lo = std::max(0.5 * std::numbers::pi + 1e-6, planned.alpha_to - alpha_to_reach),
+               hi = std::min(std::numbers::pi - 1e-6, planned.alpha_to + alpha_to_reach);
+  constexpr int kScan = 64;
+  double best_l = std::numeric_limits<double>::quiet_NaN(), best = std::numeric_limits<double>::infinity();
+  for (int k = 0; k <= kScan; ++k) {
+    const double l = lo + (hi - lo) * k / kScan;
+    const double f = cost(l, nullptr);
+    if (f < best) {
+      best = f;
+      best_l = l;
+    }
+  }
+  if (!std::isfinite(best)) return false;
+  // Golden section on the bracket around the best scan point.
+  const double step = (hi - lo) / kScan;
+  double a = std::max(lo, best_l - step), d = std::min(hi, best_l + step);
+  const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = d - gr * (d - a), x2 = a + gr * (d - a);
+  double f1 = cost(x1, nullptr), f2 = cost(x2, nullptr);
+  for (int it = 0; it < 60 && d - a > 1e-13; ++it) {
+    if (f1 < f2) {
+      d = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = d - gr * (d - a);
+      f1 = cost(x1, nullptr);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + gr * (d - a);
+      f2 = cost(x2, nullptr);
+    }
+  }
+  double l = 0.5 * (a + d);
+  Jump j;
+  if (!(cost(l, &j) <= best)) {
+    l = best_l;
+    (void)cost(l, &j);
+  }
+  c.takeoff_corrected = true;
+  c.l_to_applied = j.l_to;
+  c.jump = std::move(j);
+  c.alpha_to_applied = c.jump.alpha_to;
+  c.next_apex_predicted = c.jump.next_apex;
+  return true;
 }
 
 }  // namespace slipstep::dynamics

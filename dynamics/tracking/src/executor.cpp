@@ -217,7 +217,11 @@ class Runner {
       }
       if (o_.correct_takeoff && o_.balanced_takeoff) {
         const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
-        ok_to = balancedTakeoff(com_td, fh, planned, h_next, c) || ok_to;
+        ok_to = balancedTakeoff(p_, com_td, fh, planned,
+                                o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9),
+                                o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9),
+                                kAlphaToReach, c) ||
+                ok_to;
       }
       if (!ok_to || !c.jump.stance) {
         r.steps.push_back(s);
@@ -306,78 +310,6 @@ class Runner {
     const Eigen::Vector2d c = centerOfMass(model_, data_, q);
     const Eigen::Vector2d v = centerOfMassVelocity(model_, data_, q, qd);
     return FlightState{c.x(), c.y(), v.x(), v.y()};
-  }
-
-  // The take-off length minimising the next apex's height and speed errors, each in units of
-  // its tolerance (one knob, two targets: the energy error is shared where it costs least),
-  // the apex not lower than planned.
-  // Replaces c's take-off part when it finds a feasible jump.
-  bool balancedTakeoff(const FlightState& com_td, const Foothold& fh, const Jump& planned, double h_next,
-                       StepCorrection& c) const {
-    const ApexState apex = apexOf(p_.g(), com_td);
-    const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
-    const double sy = o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9);
-    const double sv = o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9);
-    const Bounds& b = p_.lToBounds();
-    const double lo_l = std::isfinite(b.min) ? b.min : 0.5 * p_.l0(), hi_l = std::isfinite(b.max) ? b.max : 1.5 * p_.l0();
-    // Parametrised by alpha_to (jumpWithAlphaTo: one take-off per angle, continuous), the
-    // leg length there kept within the l_to bounds.
-    auto cost = [&](double alpha_to, Jump* out) {
-      Jump j = jumpWithAlphaTo(p_, apex, a_td, fh.y, alpha_to);
-      if (!j.ok() || j.l_to < lo_l || j.l_to > hi_l) return std::numeric_limits<double>::infinity();
-      // Never below the planned apex: the 3-link's foot has a few mm of clearance after
-      // take-off, and a lower apex makes it scuff the ground (measured: 1.9 mm lower does).
-      if (j.next_apex.y < planned.next_apex.y - 1e-9) return std::numeric_limits<double>::infinity();
-      const double dy = (j.next_apex.y - planned.next_apex.y) / sy, dv = (j.next_apex.vx - planned.next_apex.vx) / sv;
-      if (out) *out = std::move(j);
-      return dy * dy + dv * dv;
-    };
-    const double lo = std::max(0.5 * std::numbers::pi + 1e-6, planned.alpha_to - kAlphaToReach),
-                 hi = std::min(std::numbers::pi - 1e-6, planned.alpha_to + kAlphaToReach);
-    constexpr int kScan = 64;
-    double best_l = std::numeric_limits<double>::quiet_NaN(), best = std::numeric_limits<double>::infinity();
-    for (int k = 0; k <= kScan; ++k) {
-      const double l = lo + (hi - lo) * k / kScan;
-      const double f = cost(l, nullptr);
-      if (f < best) {
-        best = f;
-        best_l = l;
-      }
-    }
-    if (!std::isfinite(best)) return false;
-    // Golden section on the bracket around the best scan point.
-    const double step = (hi - lo) / kScan;
-    double a = std::max(lo, best_l - step), d = std::min(hi, best_l + step);
-    const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
-    double x1 = d - gr * (d - a), x2 = a + gr * (d - a);
-    double f1 = cost(x1, nullptr), f2 = cost(x2, nullptr);
-    for (int it = 0; it < 60 && d - a > 1e-13; ++it) {
-      if (f1 < f2) {
-        d = x2;
-        x2 = x1;
-        f2 = f1;
-        x1 = d - gr * (d - a);
-        f1 = cost(x1, nullptr);
-      } else {
-        a = x1;
-        x1 = x2;
-        f1 = f2;
-        x2 = a + gr * (d - a);
-        f2 = cost(x2, nullptr);
-      }
-    }
-    double l = 0.5 * (a + d);
-    Jump j;
-    if (!(cost(l, &j) <= best)) {
-      l = best_l;
-      (void)cost(l, &j);
-    }
-    c.takeoff_corrected = true;
-    c.l_to_applied = j.l_to;
-    c.jump = std::move(j);
-    c.alpha_to_applied = c.jump.alpha_to;
-    c.next_apex_predicted = c.jump.next_apex;
-    return true;
   }
 
   HybridOptions phaseOptions(double t_end) const {
