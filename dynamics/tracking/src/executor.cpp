@@ -33,6 +33,18 @@ std::string pointFootSupports(const LoadedModel& robot) {
 }
 }  // namespace
 
+void finishExecution(ExecutionResult& r, double duration) {
+  r.duration = duration;
+  if (r.first_bad_step >= 0) {
+    r.status = ExecutionStatus::degraded;
+    r.message = "step " + std::to_string(r.first_bad_step) + " out of tolerance: " +
+                r.steps[static_cast<std::size_t>(r.first_bad_step)].note;
+  } else {
+    r.status = ExecutionStatus::tracked;
+    r.message = std::to_string(r.steps.size()) + " steps within tolerance";
+  }
+}
+
 std::string executorSupports(const LoadedModel& robot) {
   if (isGuoHopper(robot)) return guoExecutorSupports(robot);
   const std::string why = pointFootSupports(robot);
@@ -293,15 +305,7 @@ class Runner {
         if (clearance < 1e-8) q[1] += 1e-8 - clearance;
       }
     }
-    r.duration = t;
-    if (r.first_bad_step >= 0) {
-      r.status = ExecutionStatus::degraded;
-      r.message = "step " + std::to_string(r.first_bad_step) + " out of tolerance: " +
-                  r.steps[static_cast<std::size_t>(r.first_bad_step)].note;
-    } else {
-      r.status = ExecutionStatus::tracked;
-      r.message = std::to_string(steps.size()) + " steps within tolerance";
-    }
+    finishExecution(r, t);
     return r;
   }
 

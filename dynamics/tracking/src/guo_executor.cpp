@@ -402,15 +402,7 @@ class GuoRunner {
       prev = o_.correct_touchdown ? foot : Eigen::Vector2d(planned.touchdown.foothold.x, planned.touchdown.foothold.y);
       q[1] += kLift;  // release the sole: the next flight starts just above the ground
     }
-    r.duration = t;
-    if (r.first_bad_step >= 0) {
-      r.status = ExecutionStatus::degraded;
-      r.message = "step " + std::to_string(r.first_bad_step) + " out of tolerance: " +
-                  r.steps[static_cast<std::size_t>(r.first_bad_step)].note;
-    } else {
-      r.status = ExecutionStatus::tracked;
-      r.message = std::to_string(steps.size()) + " steps within tolerance";
-    }
+    finishExecution(r, t);
     return r;
   }
 

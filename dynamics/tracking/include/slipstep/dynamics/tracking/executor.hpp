@@ -185,6 +185,10 @@ struct ExecutionResult {
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache)
 };
 
+/// Closes a run that went through all its steps: tracked, or degraded at r.first_bad_step
+/// with that step's note as the message. Every executor ends so.
+void finishExecution(ExecutionResult& r, double duration);
+
 /// Checks that an executor can drive \p robot: the 3-link point-foot hopper (floating base, a
 /// point contact 0, two actuated joints, three links) or the 4-link flat-foot hopper
 /// (guoExecutorSupports). Returns "" or the reason.
