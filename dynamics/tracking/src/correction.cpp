@@ -92,7 +92,8 @@ bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Footho
 }
 
 bool balancedTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& fh, const Jump& planned,
-                   double height_tol, double speed_tol, double alpha_to_reach, StepCorrection& c) {
+                   double height_tol, double speed_tol, double alpha_to_reach, StepCorrection& c,
+                     bool apex_floor) {
   const ApexState apex = apexOf(p.g(), com_td);
   const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
   const Bounds& b = p.lToBounds();
@@ -104,7 +105,7 @@ bool balancedTakeoff(const SlipParams& p, const FlightState& com_td, const Footh
     if (!j.ok() || j.l_to < lo_l || j.l_to > hi_l) return std::numeric_limits<double>::infinity();
     // Never below the planned apex: the 3-link's foot has a few mm of clearance after
     // take-off, and a lower apex makes it scuff the ground (measured: 1.9 mm lower does).
-    if (j.next_apex.y < planned.next_apex.y - 1e-9) return std::numeric_limits<double>::infinity();
+    if (apex_floor && j.next_apex.y < planned.next_apex.y - 1e-9) return std::numeric_limits<double>::infinity();
     const double dy = (j.next_apex.y - planned.next_apex.y) / height_tol;
     const double dv = (j.next_apex.vx - planned.next_apex.vx) / speed_tol;
     if (out) *out = std::move(j);

@@ -1,4 +1,5 @@
 #include "slipstep/dynamics/tracking/executor.hpp"
+#include "slipstep/dynamics/tracking/biped_run.hpp"
 
 #include "slipstep/dynamics/multibody/kinematics.hpp"
 #include "slipstep/dynamics/tracking/guo_executor.hpp"
@@ -47,9 +48,10 @@ void finishExecution(ExecutionResult& r, double duration) {
 
 std::string executorSupports(const LoadedModel& robot) {
   if (isGuoHopper(robot)) return guoExecutorSupports(robot);
+  if (bipedRunSupports(robot).empty()) return "";
   const std::string why = pointFootSupports(robot);
   if (why.empty()) return "";
-  return why + "; or the 4-link flat-foot hopper (Guo)";
+  return why + "; or the 4-link flat-foot hopper (Guo), or the 5-link biped (running)";
 }
 
 namespace {
@@ -402,6 +404,7 @@ class Runner {
 ExecutionResult executePlan(const LoadedModel& robot, const terrain::Terrain& terrain, const SlipParams& slip,
                             const std::vector<Jump>& steps, const ExecutorOptions& options) {
   if (isGuoHopper(robot)) return executeGuoPlan(robot, terrain, slip, steps, options);
+  if (bipedRunSupports(robot).empty()) return executeBipedRun(robot, terrain, slip, steps, options);
   const std::string why = executorSupports(robot);
   if (!why.empty()) throw std::invalid_argument("model: " + why);
   if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");

@@ -60,11 +60,13 @@ bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Footho
 /// After touch-down, the balanced goal: the take-off angle (within +-`alpha_to_reach` of the
 /// planned one, its l_to within p's bounds or [0.5, 1.5] l0) minimising the next apex's height
 /// and speed errors, each in units of its tolerance (`height_tol` m, `speed_tol` m/s): one knob,
-/// two targets, so the energy error goes where it costs least. The next apex is kept at or above
-/// the planned one (a hopper's foot has only mm of clearance after take-off). A 64-point scan
+/// two targets, so the energy error goes where it costs least. With `apex_floor` the next apex is
+/// kept at or above the planned one (the 3-link's foot has only mm of clearance after take-off;
+/// the biped's take-off length is capped at l0, where the floor can leave nothing). A 64-point scan
 /// and a golden-section refinement. Replaces \p c's take-off part and returns true when it finds
 /// a feasible jump; leaves \p c alone otherwise.
 bool balancedTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
-                     double height_tol, double speed_tol, double alpha_to_reach, StepCorrection& c);
+                     double height_tol, double speed_tol, double alpha_to_reach, StepCorrection& c,
+                     bool apex_floor = true);
 
 }  // namespace slipstep::dynamics
