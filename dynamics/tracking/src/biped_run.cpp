@@ -18,13 +18,6 @@ namespace {
 constexpr double kAlphaToReach = 0.2;      // rad: take-off angles searched around the planned one
 constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
 
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream s;
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
-
 // Indices of the biped's parts in the floating model.
 struct Parts {
   int trunk = -1;
@@ -232,7 +225,7 @@ class BipedRunner {
     for (int leg = 0; leg < 2; ++leg) {
       const Eigen::Vector2d f = pointPosition(model_, data_, q, parts_.foot_point[leg]);
       if (f.y() <= terrain_.groundHeight(f.x()))
-        return fail(r, FaultReason::body_below_ground, t,
+        return failExecution(r, FaultReason::body_below_ground, t,
                     "the start posture puts a foot below the ground (apex too low for the posture)");
     }
     for (std::size_t i = 0; i < steps.size(); ++i) {
@@ -277,9 +270,9 @@ class BipedRunner {
       const double T = ballisticTimeTo(g, com.y, com.vy, y_ground + l0 * std::sin(alpha_td));
       if (!(T > 1e-3)) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, t, "step " + std::to_string(i) +
+        return failExecution(r, FaultReason::none, t, "step " + std::to_string(i) +
                                                  ": the CoM does not descend to the touch-down height (alpha_td " +
-                                                 fmt(alpha_td) + " rad)");
+                                                 formatNumber(alpha_td) + " rad)");
       }
       Hermite2 foot_ref;
       {
@@ -314,13 +307,13 @@ class BipedRunner {
                     });
       if (td && td->contact != contact) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, td->t,
+        return failExecution(r, FaultReason::none, td->t,
                     "step " + std::to_string(i) + " flight: the wrong foot (" + model_.contact(td->contact).name +
                         ") touched the ground");
       }
       if (!td && fr.status == HybridStatus::fault) {
         r.steps.push_back(s);
-        return fail(r, fr.fault, fr.t_final, "step " + std::to_string(i) + " flight: " + fr.message);
+        return failExecution(r, fr.fault, fr.t_final, "step " + std::to_string(i) + " flight: " + fr.message);
       }
       if (td) {
         t = td->t;
@@ -334,13 +327,13 @@ class BipedRunner {
         const double gap = f.y() - terrain_.groundHeight(f.x());
         if (gap > kMaxTouchdownGap) {
           r.steps.push_back(s);
-          return fail(r, FaultReason::none, t,
-                      "step " + std::to_string(i) + ": the foot is " + fmt(gap, 3) + " m above the ground at the planned touch-down");
+          return failExecution(r, FaultReason::none, t,
+                      "step " + std::to_string(i) + ": the foot is " + formatNumber(gap, 3) + " m above the ground at the planned touch-down");
         }
         const ImpactResult ir = impactMap(model_, data_, q, fr.qd, ContactSet(&parts_.contact[leg], 1));
         if (ir.status != DynamicsStatus::ok) {
           r.steps.push_back(s);
-          return fail(r, FaultReason::dynamics_singular, t, "step " + std::to_string(i) + ": touch-down impact singular");
+          return failExecution(r, FaultReason::dynamics_singular, t, "step " + std::to_string(i) + ": touch-down impact singular");
         }
         qd = ir.qd_plus;
         s.impact_energy = ir.energy_lost;
@@ -391,7 +384,7 @@ class BipedRunner {
       }
       if (!ok_to || !c.jump.stance) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, t,
+        return failExecution(r, FaultReason::none, t,
                     "step " + std::to_string(i) + ": no closed-form stance from the actual touch-down: " + c.jump.reason);
       }
       s.alpha_to_applied = c.jump.alpha_to;
@@ -417,13 +410,13 @@ class BipedRunner {
           s.max_stance_error = std::max(s.max_stance_error, std::abs(sc.lengthError(sm.t, sm.q, sm.qd)));
       if (sr.status == HybridStatus::fault) {
         r.steps.push_back(s);
-        return fail(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
+        return failExecution(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
       }
       for (const HybridEvent& e : sr.events) {
         if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
         if ((e.type == HybridEventType::impact || e.type == HybridEventType::touch_down) && e.contact != contact) {
           r.steps.push_back(s);
-          return fail(r, FaultReason::none, e.t,
+          return failExecution(r, FaultReason::none, e.t,
                       "step " + std::to_string(i) + " stance: the swing foot (" + model_.contact(e.contact).name +
                           ") touched the ground");
         }
@@ -443,15 +436,15 @@ class BipedRunner {
       s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
       const ExecutionTolerance& tol = o_.tolerance;
       std::string note;
-      if (s.foothold_forbidden) note += "foothold x = " + fmt(foot.x(), 6) + " m is forbidden; ";
+      if (s.foothold_forbidden) note += "foothold x = " + formatNumber(foot.x(), 6) + " m is forbidden; ";
       if (s.foothold_error_rel > tol.foothold)
-        note += "foothold off by " + fmt(s.foothold_error, 3) + " m (" + fmt(100 * s.foothold_error_rel, 3) + "% of l0); ";
+        note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
       if (s.apex_height_error_rel > tol.apex_height)
-        note += "apex height off by " + fmt(s.apex_height_error, 3) + " m (" + fmt(100 * s.apex_height_error_rel, 3) + "%); ";
+        note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
       if (s.apex_speed_error_rel > tol.apex_speed)
-        note += "apex speed off by " + fmt(s.apex_speed_error, 3) + " m/s (" + fmt(100 * s.apex_speed_error_rel, 3) + "%); ";
+        note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
       for (const JointTorquePeak& jp : s.torques)
-        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + fmt(jp.peak) + " N m over its limit; ";
+        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
       if (!note.empty()) {
         note.resize(note.size() - 2);
         s.within_tolerance = false;
@@ -549,38 +542,8 @@ class BipedRunner {
         if (std::isfinite(u[k])) jp.peak = std::max(jp.peak, std::abs(u[k]));
         else jp.peak = std::numeric_limits<double>::infinity();
       }
-      for (const ContactForce& f : sm.contact_forces) {
-        const Eigen::Vector2d n = groundNormal(f.reference_W.x());
-        const double fn = f.force_W.dot(n);
-        const double ft = std::abs(f.force_W.x() * n.y() - f.force_W.y() * n.x());
-        if (first_stance_sample || fn < s.min_normal_force) s.min_normal_force = fn;
-        first_stance_sample = false;
-        if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
-      }
+      accountContactForces(terrain_, sm.contact_forces, s, first_stance_sample);
     }
-  }
-
-  Eigen::Vector2d groundNormal(double x) const {
-    const double dx = 1e-4;
-    const double slope = (terrain_.groundHeight(x + dx) - terrain_.groundHeight(x - dx)) / (2 * dx);
-    if (!std::isfinite(slope) || std::abs(slope) > 10.0) return Eigen::Vector2d::UnitY();
-    return Eigen::Vector2d(-slope, 1.0).normalized();
-  }
-
-  ExecutionResult& fail(ExecutionResult& r, FaultReason reason, double t, const std::string& why) {
-    r.status = ExecutionStatus::failed;
-    r.fault = reason;
-    r.fault_time = t;
-    r.duration = t;
-    r.message = why + " (t = " + fmt(t, 6) + " s)";
-    for (const ExecutedStep& s : r.steps) {
-      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
-      if (s.t_takeoff > 0.0) {
-        r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
-        r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
-      }
-    }
-    return r;
   }
 
   const LoadedModel& robot_;

@@ -34,6 +34,50 @@ std::string pointFootSupports(const LoadedModel& robot) {
 }
 }  // namespace
 
+ExecutionResult& failExecution(ExecutionResult& r, FaultReason reason, double t, const std::string& why) {
+  r.status = ExecutionStatus::failed;
+  r.fault = reason;
+  r.fault_time = t;
+  r.duration = t;
+  r.message = why + " (t = " + formatNumber(t, 6) + " s)";
+  for (const ExecutedStep& s : r.steps) {
+    r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
+    if (s.t_takeoff > 0.0) {
+      r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
+      r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
+    }
+    if (std::isfinite(s.zmp_margin))
+      r.min_zmp_margin = std::isfinite(r.min_zmp_margin) ? std::min(r.min_zmp_margin, s.zmp_margin) : s.zmp_margin;
+  }
+  return r;
+}
+
+Eigen::Vector2d terrainNormal(const terrain::Terrain& terrain, double x) {
+  const double dx = 1e-4;
+  const double slope = (terrain.groundHeight(x + dx) - terrain.groundHeight(x - dx)) / (2 * dx);
+  if (!std::isfinite(slope) || std::abs(slope) > 10.0) return Eigen::Vector2d::UnitY();
+  return Eigen::Vector2d(-slope, 1.0).normalized();
+}
+
+void accountContactForces(const terrain::Terrain& terrain, const std::vector<ContactForce>& forces, ExecutedStep& s,
+                          bool& first) {
+  for (const ContactForce& f : forces) {
+    const Eigen::Vector2d n = terrainNormal(terrain, f.reference_W.x());
+    const double fn = f.force_W.dot(n);
+    const double ft = std::abs(f.force_W.x() * n.y() - f.force_W.y() * n.x());
+    if (first || fn < s.min_normal_force) s.min_normal_force = fn;
+    first = false;
+    if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
+  }
+}
+
+std::string formatNumber(double v, int precision) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
 void finishExecution(ExecutionResult& r, double duration) {
   r.duration = duration;
   if (r.first_bad_step >= 0) {
@@ -59,13 +103,6 @@ namespace {
 constexpr int kFootContact = 0;
 constexpr double kAlphaToReach = 0.2;  // rad: the take-off angles searched around the planned one
 constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
-
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream s;
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
 
 struct Phase {
   HybridResult run;
@@ -97,7 +134,7 @@ class Runner {
     {
       const Eigen::Vector2d foot = pointPosition(model_, data_, q, foot_point_);
       if (foot.y() <= terrain_.groundHeight(foot.x())) {
-        return fail(r, FaultReason::body_below_ground, t,
+        return failExecution(r, FaultReason::body_below_ground, t,
                     "the start posture puts the foot below the ground (apex too low for the posture)");
       }
     }
@@ -144,8 +181,8 @@ class Runner {
       const FlightPlan fp = planFlight(model_, q, qd, t, target, fo);
       if (!fp.ok()) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, t, "step " + std::to_string(i) + ": no flight plan to the touch-down posture (alpha_td " +
-                                                 fmt(alpha_td) + " rad)");
+        return failExecution(r, FaultReason::none, t, "step " + std::to_string(i) + ": no flight plan to the touch-down posture (alpha_td " +
+                                                 formatNumber(alpha_td) + " rad)");
       }
       const FlightController fc(model_, fp, o_.flight_gains);
       const Controller flight_u = [&fc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, HybridMode,
@@ -168,7 +205,7 @@ class Runner {
       });
       if (!td && fr.status == HybridStatus::fault) {
         r.steps.push_back(s);
-        return fail(r, fr.fault, fr.t_final, "step " + std::to_string(i) + " flight: " + fr.message);
+        return failExecution(r, fr.fault, fr.t_final, "step " + std::to_string(i) + " flight: " + fr.message);
       }
       if (td) {
         t = td->t;
@@ -184,13 +221,13 @@ class Runner {
         const double gap = f.y() - terrain_.groundHeight(f.x());
         if (gap > kMaxTouchdownGap) {
           r.steps.push_back(s);
-          return fail(r, FaultReason::none, t, "step " + std::to_string(i) + ": the foot is " + fmt(gap, 3) +
+          return failExecution(r, FaultReason::none, t, "step " + std::to_string(i) + ": the foot is " + formatNumber(gap, 3) +
                                                    " m above the ground at the planned touch-down");
         }
         const ImpactResult ir = impactMap(model_, data_, q, fr.qd, ContactSet(&kFootContact, 1));
         if (ir.status != DynamicsStatus::ok) {
           r.steps.push_back(s);
-          return fail(r, FaultReason::dynamics_singular, t, "step " + std::to_string(i) + ": touch-down impact singular");
+          return failExecution(r, FaultReason::dynamics_singular, t, "step " + std::to_string(i) + ": touch-down impact singular");
         }
         qd = ir.qd_plus;
         s.impact_energy = ir.energy_lost;
@@ -239,7 +276,7 @@ class Runner {
       }
       if (!ok_to || !c.jump.stance) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, t, "step " + std::to_string(i) +
+        return failExecution(r, FaultReason::none, t, "step " + std::to_string(i) +
                                                  ": no closed-form stance from the actual touch-down: " + c.jump.reason);
       }
       s.alpha_to_applied = c.jump.alpha_to;
@@ -259,7 +296,7 @@ class Runner {
       }
       if (sr.status == HybridStatus::fault) {
         r.steps.push_back(s);
-        return fail(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
+        return failExecution(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
       }
       for (const HybridEvent& e : sr.events)
         if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
@@ -280,15 +317,15 @@ class Runner {
       // Tolerances and limits.
       const ExecutionTolerance& tol = o_.tolerance;
       std::string note;
-      if (s.foothold_forbidden) note += "foothold x = " + fmt(foot.x(), 6) + " m is forbidden; ";
+      if (s.foothold_forbidden) note += "foothold x = " + formatNumber(foot.x(), 6) + " m is forbidden; ";
       if (s.foothold_error_rel > tol.foothold)
-        note += "foothold off by " + fmt(s.foothold_error, 3) + " m (" + fmt(100 * s.foothold_error_rel, 3) + "% of l0); ";
+        note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
       if (s.apex_height_error_rel > tol.apex_height)
-        note += "apex height off by " + fmt(s.apex_height_error, 3) + " m (" + fmt(100 * s.apex_height_error_rel, 3) + "%); ";
+        note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
       if (s.apex_speed_error_rel > tol.apex_speed)
-        note += "apex speed off by " + fmt(s.apex_speed_error, 3) + " m/s (" + fmt(100 * s.apex_speed_error_rel, 3) + "%); ";
+        note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
       for (const JointTorquePeak& jp : s.torques)
-        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + fmt(jp.peak) + " N m over its limit; ";
+        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
       if (!note.empty()) {
         note.resize(note.size() - 2);
         s.within_tolerance = false;
@@ -356,38 +393,8 @@ class Runner {
         JointTorquePeak& jp = s.torques[static_cast<std::size_t>(k)];
         jp.peak = std::max(jp.peak, std::abs(u[k]));
       }
-      for (const ContactForce& f : sm.contact_forces) {
-        const Eigen::Vector2d n = groundNormal(f.reference_W.x());
-        const double fn = f.force_W.dot(n);
-        const double ft = std::abs(f.force_W.x() * n.y() - f.force_W.y() * n.x());
-        if (first_stance_sample || fn < s.min_normal_force) s.min_normal_force = fn;
-        first_stance_sample = false;
-        if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
-      }
+      accountContactForces(terrain_, sm.contact_forces, s, first_stance_sample);
     }
-  }
-
-  Eigen::Vector2d groundNormal(double x) const {
-    const double dx = 1e-4;
-    const double slope = (terrain_.groundHeight(x + dx) - terrain_.groundHeight(x - dx)) / (2 * dx);
-    if (!std::isfinite(slope) || std::abs(slope) > 10.0) return Eigen::Vector2d::UnitY();
-    return Eigen::Vector2d(-slope, 1.0).normalized();
-  }
-
-  ExecutionResult& fail(ExecutionResult& r, FaultReason reason, double t, const std::string& why) {
-    r.status = ExecutionStatus::failed;
-    r.fault = reason;
-    r.fault_time = t;
-    r.duration = t;
-    r.message = why + " (t = " + fmt(t, 6) + " s)";
-    for (const ExecutedStep& s : r.steps) {
-      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
-      if (s.t_takeoff > 0.0) {
-        r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
-        r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
-      }
-    }
-    return r;
   }
 
   const LoadedModel& robot_;

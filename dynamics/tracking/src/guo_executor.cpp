@@ -30,13 +30,6 @@ constexpr double kFlightSlack = 0.05;  // s
 // centre of pressure (the ZMP margin skips them).
 constexpr double kZmpForceFraction = 0.01;
 
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream s;
-  s.precision(prec);
-  s << v;
-  return s.str();
-}
-
 double roundTo(double v, double grid) { return (grid > 0.0 ? std::round(v / grid) * grid : v) + 0.0; }  // + 0: no -0
 
 // The link whose joint is velocity index dof (0 when none).
@@ -264,7 +257,7 @@ class GuoRunner {
     ExecutionResult r;
     r.executor = "guo_shooting";
     if (gs_.sole_extension > 0.0)
-      r.relaxation = "relaxed problem: the sole lengthened by " + fmt(gs_.sole_extension) +
+      r.relaxation = "relaxed problem: the sole lengthened by " + formatNumber(gs_.sole_extension) +
                      " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
                      "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
     const double g = p_.g();
@@ -292,8 +285,8 @@ class GuoRunner {
       const std::string where = "step " + std::to_string(i);
       if (!(cmd.step_length > 0.0) || !(cmd.speed > 0.0)) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, t, where + ": no forward gait for step length " + fmt(cmd.step_length) +
-                                                 " m at " + fmt(cmd.speed) + " m/s");
+        return failExecution(r, FaultReason::none, t, where + ": no forward gait for step length " + formatNumber(cmd.step_length) +
+                                                 " m at " + formatNumber(cmd.speed) + " m/s");
       }
       bool optimised = false;
       const std::shared_ptr<const GuoGait> gait = cache_.get(sim_, cmd, gs_, &optimised);
@@ -304,8 +297,8 @@ class GuoRunner {
         const std::string why = !gait->boundary.ok ? "boundary velocities: " + gait->boundary.message
                                 : !gait->flight.ok ? "flight shooting: " + gait->flight.message
                                                    : "stance shooting: " + gait->stance.message;
-        return fail(r, FaultReason::none, t, where + ": no gait for Ls = " + fmt(cmd.step_length) + " m, h = " +
-                                                 fmt(cmd.step_height) + " m, Vx = " + fmt(cmd.speed) + " m/s (" + why + ")");
+        return failExecution(r, FaultReason::none, t, where + ": no gait for Ls = " + formatNumber(cmd.step_length) + " m, h = " +
+                                                 formatNumber(cmd.step_height) + " m, Vx = " + formatNumber(cmd.speed) + " m/s (" + why + ")");
       }
       if (i == 0) {
         q = gait->boundary.q_to;
@@ -334,13 +327,13 @@ class GuoRunner {
       if (!td) {
         r.steps.push_back(s);
         if (fr.status == HybridStatus::fault)
-          return fail(r, fr.fault, fr.t_final, where + " flight: " + fr.message);
-        return fail(r, FaultReason::none, fr.t_final, where + ": no touch-down within " + fmt(kLatestTouchdown) +
+          return failExecution(r, fr.fault, fr.t_final, where + " flight: " + fr.message);
+        return failExecution(r, FaultReason::none, fr.t_final, where + ": no touch-down within " + formatNumber(kLatestTouchdown) +
                                                           " times the gait's flight");
       }
       if (td->t - t < kEarliestTouchdown * T_fl) {
         r.steps.push_back(s);
-        return fail(r, FaultReason::none, td->t, where + ": the foot met the ground " + fmt(td->t - t, 3) +
+        return failExecution(r, FaultReason::none, td->t, where + ": the foot met the ground " + formatNumber(td->t - t, 3) +
                                                      " s after take-off (a scuff, not the landing)");
       }
       t = td->t;
@@ -374,7 +367,7 @@ class GuoRunner {
       absorb(r, sr, t, sr.t_final, s, sc);
       if (sr.status == HybridStatus::fault) {
         r.steps.push_back(s);
-        return fail(r, sr.fault, sr.t_final, where + " stance: " + sr.message);
+        return failExecution(r, sr.fault, sr.t_final, where + " stance: " + sr.message);
       }
       for (const HybridEvent& e : sr.events)
         if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
@@ -434,17 +427,17 @@ class GuoRunner {
   void judge(ExecutionResult& r, ExecutedStep& s) const {
     const ExecutionTolerance& tol = o_.tolerance;
     std::string note;
-    if (s.foothold_forbidden) note += "the foothold x = " + fmt(s.foothold_achieved.x, 6) + " m is forbidden or its sole touches a forbidden stretch; ";
+    if (s.foothold_forbidden) note += "the foothold x = " + formatNumber(s.foothold_achieved.x, 6) + " m is forbidden or its sole touches a forbidden stretch; ";
     if (s.foothold_error_rel > tol.foothold)
-      note += "foothold off by " + fmt(s.foothold_error, 3) + " m (" + fmt(100 * s.foothold_error_rel, 3) + "% of l0); ";
+      note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
     if (s.apex_height_error_rel > tol.apex_height)
-      note += "apex height off by " + fmt(s.apex_height_error, 3) + " m (" + fmt(100 * s.apex_height_error_rel, 3) + "%); ";
+      note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
     if (s.apex_speed_error_rel > tol.apex_speed)
-      note += "apex speed off by " + fmt(s.apex_speed_error, 3) + " m/s (" + fmt(100 * s.apex_speed_error_rel, 3) + "%); ";
+      note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
     for (const JointTorquePeak& jp : s.torques)
-      if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + fmt(jp.peak) + " N m over its limit; ";
+      if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
     if (std::isfinite(s.zmp_margin) && s.zmp_margin < 0.0)
-      note += "ZMP " + fmt(-s.zmp_margin, 3) + " m outside the real sole; ";
+      note += "ZMP " + formatNumber(-s.zmp_margin, 3) + " m outside the real sole; ";
     if (!note.empty()) {
       note.resize(note.size() - 2);
       s.within_tolerance = false;
@@ -524,24 +517,6 @@ class GuoRunner {
         }
       }
     }
-  }
-
-  ExecutionResult& fail(ExecutionResult& r, FaultReason reason, double t, const std::string& why) {
-    r.status = ExecutionStatus::failed;
-    r.fault = reason;
-    r.fault_time = t;
-    r.duration = t;
-    r.message = why + " (t = " + fmt(t, 6) + " s)";
-    for (const ExecutedStep& s : r.steps) {
-      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
-      if (s.t_takeoff > 0.0) {
-        r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
-        r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
-      }
-      if (std::isfinite(s.zmp_margin))
-        r.min_zmp_margin = std::isfinite(r.min_zmp_margin) ? std::min(r.min_zmp_margin, s.zmp_margin) : s.zmp_margin;
-    }
-    return r;
   }
 
   const LoadedModel& robot_;

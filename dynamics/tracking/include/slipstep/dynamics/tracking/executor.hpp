@@ -185,6 +185,25 @@ struct ExecutionResult {
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache)
 };
 
+// ---- shared by the executors (executor.cpp, guo_executor.cpp, biped_run.cpp) ----
+
+/// Ends a run at a fault: status failed, the reason, time and the message "why (t = ... s)",
+/// and the totals over the steps done (apex errors of the steps that took off, the smallest
+/// ZMP margin).
+ExecutionResult& failExecution(ExecutionResult& r, FaultReason reason, double t, const std::string& why);
+
+/// Unit normal of the ground at x (central difference of the ground height; straight up where
+/// the ground is a wall or undefined).
+[[nodiscard]] Eigen::Vector2d terrainNormal(const terrain::Terrain& terrain, double x);
+
+/// Folds one sample's contact forces into the step's minimum normal force and peak friction
+/// use; `first` marks the step's first contact sample (it resets the minimum) and is cleared.
+void accountContactForces(const terrain::Terrain& terrain, const std::vector<ContactForce>& forces,
+                          ExecutedStep& s, bool& first);
+
+/// A number for messages (`precision` significant digits).
+[[nodiscard]] std::string formatNumber(double v, int precision = 4);
+
 /// Closes a run that went through all its steps: tracked, or degraded at r.first_bad_step
 /// with that step's note as the message. Every executor ends so.
 void finishExecution(ExecutionResult& r, double duration);
