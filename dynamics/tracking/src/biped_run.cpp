@@ -434,26 +434,7 @@ class BipedRunner {
       s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
       s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
       s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
-      const ExecutionTolerance& tol = o_.tolerance;
-      std::string note;
-      if (s.foothold_forbidden) note += "foothold x = " + formatNumber(foot.x(), 6) + " m is forbidden; ";
-      if (s.foothold_error_rel > tol.foothold)
-        note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
-      if (s.apex_height_error_rel > tol.apex_height)
-        note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
-      if (s.apex_speed_error_rel > tol.apex_speed)
-        note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
-      for (const JointTorquePeak& jp : s.torques)
-        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
-      if (!note.empty()) {
-        note.resize(note.size() - 2);
-        s.within_tolerance = false;
-        s.note = note;
-        if (r.first_bad_step < 0) r.first_bad_step = s.index;
-      }
-      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
-      r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
-      r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
+      judgeStep(r, s, o_.tolerance);
       r.steps.push_back(std::move(s));
       // Lift the foot clear of rounding below the ground so the next flight does not start
       // with a touch-down (0.01 um; the CoM moves by the same).

@@ -52,6 +52,33 @@ ExecutionResult& failExecution(ExecutionResult& r, FaultReason reason, double t,
   return r;
 }
 
+void judgeStep(ExecutionResult& r, ExecutedStep& s, const ExecutionTolerance& tol, std::string_view forbidden_detail) {
+  std::string note;
+  if (s.foothold_forbidden)
+    note += "foothold x = " + formatNumber(s.foothold_achieved.x, 6) + " m is forbidden" + std::string(forbidden_detail) + "; ";
+  if (s.foothold_error_rel > tol.foothold)
+    note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
+  if (s.apex_height_error_rel > tol.apex_height)
+    note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
+  if (s.apex_speed_error_rel > tol.apex_speed)
+    note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
+  for (const JointTorquePeak& jp : s.torques)
+    if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
+  if (std::isfinite(s.zmp_margin) && s.zmp_margin < 0.0)
+    note += "ZMP " + formatNumber(-s.zmp_margin, 3) + " m outside the real sole; ";
+  if (!note.empty()) {
+    note.resize(note.size() - 2);
+    s.within_tolerance = false;
+    s.note = note;
+    if (r.first_bad_step < 0) r.first_bad_step = s.index;
+  }
+  r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
+  r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
+  r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
+  if (std::isfinite(s.zmp_margin))
+    r.min_zmp_margin = std::isfinite(r.min_zmp_margin) ? std::min(r.min_zmp_margin, s.zmp_margin) : s.zmp_margin;
+}
+
 Eigen::Vector2d terrainNormal(const terrain::Terrain& terrain, double x) {
   const double dx = 1e-4;
   const double slope = (terrain.groundHeight(x + dx) - terrain.groundHeight(x - dx)) / (2 * dx);
@@ -314,27 +341,7 @@ class Runner {
       const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
       s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
       s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
-      // Tolerances and limits.
-      const ExecutionTolerance& tol = o_.tolerance;
-      std::string note;
-      if (s.foothold_forbidden) note += "foothold x = " + formatNumber(foot.x(), 6) + " m is forbidden; ";
-      if (s.foothold_error_rel > tol.foothold)
-        note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
-      if (s.apex_height_error_rel > tol.apex_height)
-        note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
-      if (s.apex_speed_error_rel > tol.apex_speed)
-        note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
-      for (const JointTorquePeak& jp : s.torques)
-        if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
-      if (!note.empty()) {
-        note.resize(note.size() - 2);
-        s.within_tolerance = false;
-        s.note = note;
-        if (r.first_bad_step < 0) r.first_bad_step = s.index;
-      }
-      r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
-      r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
-      r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
+      judgeStep(r, s, o_.tolerance);
       r.steps.push_back(std::move(s));
       // Lift the foot clear of rounding below the ground so the next flight does not start
       // with a touch-down (0.01 um; the CoM moves by the same).

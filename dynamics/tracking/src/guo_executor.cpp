@@ -425,30 +425,7 @@ class GuoRunner {
   }
 
   void judge(ExecutionResult& r, ExecutedStep& s) const {
-    const ExecutionTolerance& tol = o_.tolerance;
-    std::string note;
-    if (s.foothold_forbidden) note += "the foothold x = " + formatNumber(s.foothold_achieved.x, 6) + " m is forbidden or its sole touches a forbidden stretch; ";
-    if (s.foothold_error_rel > tol.foothold)
-      note += "foothold off by " + formatNumber(s.foothold_error, 3) + " m (" + formatNumber(100 * s.foothold_error_rel, 3) + "% of l0); ";
-    if (s.apex_height_error_rel > tol.apex_height)
-      note += "apex height off by " + formatNumber(s.apex_height_error, 3) + " m (" + formatNumber(100 * s.apex_height_error_rel, 3) + "%); ";
-    if (s.apex_speed_error_rel > tol.apex_speed)
-      note += "apex speed off by " + formatNumber(s.apex_speed_error, 3) + " m/s (" + formatNumber(100 * s.apex_speed_error_rel, 3) + "%); ";
-    for (const JointTorquePeak& jp : s.torques)
-      if (jp.peak > jp.limit) note += "torque of " + jp.joint + " " + formatNumber(jp.peak) + " N m over its limit; ";
-    if (std::isfinite(s.zmp_margin) && s.zmp_margin < 0.0)
-      note += "ZMP " + formatNumber(-s.zmp_margin, 3) + " m outside the real sole; ";
-    if (!note.empty()) {
-      note.resize(note.size() - 2);
-      s.within_tolerance = false;
-      s.note = note;
-      if (r.first_bad_step < 0) r.first_bad_step = s.index;
-    }
-    r.max_foothold_error_rel = std::max(r.max_foothold_error_rel, s.foothold_error_rel);
-    r.max_apex_height_error_rel = std::max(r.max_apex_height_error_rel, s.apex_height_error_rel);
-    r.max_apex_speed_error_rel = std::max(r.max_apex_speed_error_rel, s.apex_speed_error_rel);
-    if (std::isfinite(s.zmp_margin))
-      r.min_zmp_margin = std::isfinite(r.min_zmp_margin) ? std::min(r.min_zmp_margin, s.zmp_margin) : s.zmp_margin;
+    judgeStep(r, s, o_.tolerance, " or its sole touches a forbidden stretch");
   }
 
   FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {

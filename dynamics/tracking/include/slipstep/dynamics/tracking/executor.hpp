@@ -192,6 +192,12 @@ struct ExecutionResult {
 /// ZMP margin).
 ExecutionResult& failExecution(ExecutionResult& r, FaultReason reason, double t, const std::string& why);
 
+/// Judges a finished step against the tolerances and limits (foothold, apex height and speed,
+/// forbidden foothold, joint torques, a flat foot's ZMP margin): its note and within_tolerance,
+/// r.first_bad_step, and the run's totals. `forbidden_detail` extends the forbidden note.
+void judgeStep(ExecutionResult& r, ExecutedStep& s, const ExecutionTolerance& tol,
+               std::string_view forbidden_detail = "");
+
 /// Unit normal of the ground at x (central difference of the ground height; straight up where
 /// the ground is a wall or undefined).
 [[nodiscard]] Eigen::Vector2d terrainNormal(const terrain::Terrain& terrain, double x);
