@@ -5,6 +5,18 @@ include(GoogleTest)
 # and the macro's internal if/else trips it.
 # SLIPSTEP_SLOWDOWN scales the few wall-clock and memory allowances in tests: the
 # sanitizers make code several times slower and keep freed memory in quarantine.
+# Explicit CTest timeouts are multiplied by SLIPSTEP_TIMEOUT_SCALE for the same reason
+# (a 4-link execute re-optimises its gaits: ~15 s in Release, minutes under ASan).
+if(SLIPSTEP_SANITIZE)
+  set(SLIPSTEP_TIMEOUT_SCALE 6)
+else()
+  set(SLIPSTEP_TIMEOUT_SCALE 1)
+endif()
+function(slipstep_timeout seconds out)
+  math(EXPR scaled "${seconds} * ${SLIPSTEP_TIMEOUT_SCALE}")
+  set(${out} ${scaled} PARENT_SCOPE)
+endfunction()
+
 function(slipstep_test_warnings target)
   slipstep_set_warnings(${target})
   target_compile_options(${target} PRIVATE -Wno-dangling-else)
@@ -60,7 +72,8 @@ target_compile_definitions(test_service PRIVATE SLIPSTEP_BINARY="$<TARGET_FILE:s
                                                 SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(test_service slipstep)
 slipstep_test_warnings(test_service)
-gtest_discover_tests(test_service DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+slipstep_timeout(120 t)
+gtest_discover_tests(test_service DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t})
 
 if(SLIPSTEP_FUZZ)
   add_subdirectory(fuzz)
@@ -86,22 +99,26 @@ add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_te
 
 add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_plan_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
-set_tests_properties(cli.plan PROPERTIES TIMEOUT 300)
+slipstep_timeout(300 t)
+set_tests_properties(cli.plan PROPERTIES TIMEOUT ${t})
 
 add_test(NAME cli.execute COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_execute_test.sh
                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
-set_tests_properties(cli.execute PROPERTIES TIMEOUT 120)
+slipstep_timeout(120 t)
+set_tests_properties(cli.execute PROPERTIES TIMEOUT ${t})
 
 add_test(NAME cli.model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_model_test.sh
                                 $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
 add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_experiment_test.sh
                                      $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
-set_tests_properties(cli.experiment PROPERTIES TIMEOUT 120)
+slipstep_timeout(120 t)
+set_tests_properties(cli.experiment PROPERTIES TIMEOUT ${t})
 
 add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_walk_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
-set_tests_properties(cli.walk PROPERTIES TIMEOUT 300)
+slipstep_timeout(300 t)
+set_tests_properties(cli.walk PROPERTIES TIMEOUT ${t})
 
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the
@@ -111,5 +128,6 @@ add_test(NAME install.consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.sh
                  ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/install_consumer_work
                  ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer ${CMAKE_COMMAND})
-set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
+slipstep_timeout(600 t)
+set_tests_properties(install.consumer PROPERTIES TIMEOUT ${t})
 endif()
