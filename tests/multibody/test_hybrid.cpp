@@ -529,3 +529,35 @@ TEST(Hybrid, RecordingRateIsHonoured) {
 }
 
 }  // namespace
+
+// stop_when ends the run at its crossing: a body thrown up at vy0 stops when its CoM falls
+// back through its start height, at t = 2 vy0 / g (closed form), with status completed and
+// the state there; the condition's first value (0 at t0, rising) does not trigger it.
+TEST(Hybrid, StopConditionEndsTheRunAtItsCrossing) {
+  const Model& m = tamaddoni().model;
+  HybridInitialState x0;
+  x0.q = configurationFromAbsolute(m, Eigen::Vector3d::Zero(), Eigen::Vector2d(0.0, 2.0));
+  x0.qd = Eigen::VectorXd::Zero(m.nv());
+  x0.qd[0] = 0.4;
+  x0.qd[1] = 2.0;
+  const terrain::Terrain ground = flatGround(-1000.0);
+  Data d(m);
+  const double y0 = centerOfMass(m, d, x0.q).y();
+  HybridOptions o = tight(5.0);
+  o.stop_when = [&m, y0](double, const Eigen::VectorXd& q, const Eigen::VectorXd&) {
+    Data dd(m);
+    return centerOfMass(m, dd, q).y() - y0 + 1e-12;
+  };
+  const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+  ASSERT_EQ(r.status, HybridStatus::completed) << r.message;
+  EXPECT_TRUE(r.stopped);
+  EXPECT_NEAR(r.t_final, 2.0 * 2.0 / kG, 1e-9);
+  EXPECT_NEAR(centerOfMass(m, d, r.q).y(), y0, 1e-9);
+  EXPECT_NEAR(centerOfMassVelocity(m, d, r.q, r.qd).y(), -2.0, 1e-8);
+  ASSERT_FALSE(r.samples.empty());
+  EXPECT_LE(r.samples.back().t, r.t_final + 1e-12);
+  // Without the condition the same run goes on to t_end.
+  const HybridResult full = simulateHybrid(m, ground, x0, {}, tight(1.0));
+  EXPECT_FALSE(full.stopped);
+  EXPECT_NEAR(full.t_final, 1.0, 1e-12);
+}

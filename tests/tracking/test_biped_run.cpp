@@ -2,10 +2,11 @@
 // garofalo5 model's SLIP template is executed with alternating legs on the floating-base
 // multibody model by the hybrid simulator. Checked independently of the executor's own
 // bookkeeping, from the recorded states and the multibody functions:
-// - the stance CoM follows the active-SLIP closed form (ActiveStance, re-solved from the
-//   actual touch-down) about the actual foothold;
-// - in flight the CoM is ballistic and the angular momentum about the CoM constant;
-// - the footholds and apex heights against the plan.
+// - the stance CoM follows the active-SLIP closed form's path l(alpha) (ActiveStance, re-solved
+//   from the actual touch-down) about the actual foothold, and leaves at its alpha_to;
+// - in flight the CoM is ballistic and the angular momentum about the CoM constant (and near
+//   zero: the swing leg's take-off rate is searched for it);
+// - the footholds and next apexes against the plan, recomputed from the recorded states.
 #include <slipstep/dynamics/active_stance.hpp>
 #include <slipstep/dynamics/multibody/kinematics.hpp>
 #include <slipstep/dynamics/tracking/biped_run.hpp>
@@ -79,12 +80,26 @@ TEST(BipedRun, SupportsOnlyTheBiped) {
   EXPECT_THROW((void)executeBipedRun(biped(), p.terrain, p.doc.slip, {}, {}), std::invalid_argument);
 }
 
-// What is true today: the plan's first flight lands on the planned foothold and the first
-// stance follows the closed form, but late in that stance (t ~ 0.53 s of a take-off at
-// ~0.58 s) the integrator's step collapses (the stance leg near straight with the trunk
-// pitched back by the angular momentum the touch-down impact left), so the run stops there
-// with status failed. The test pins the part that works.
-TEST(BipedRun, FlatPlanFirstStepLandsOnThePlannedFoothold) {
+// Apex (height, speed) of the ballistic flight that starts at the first recorded sample of
+// step `step`'s flight phase whose time is t_from or later: from the CoM state by hand.
+ApexState apexFromTrace(const RunOutcome& run, int step, double t_from) {
+  const Model& m = biped().model;
+  Data d(m);
+  for (const BipedRunSample& sm : run.trace) {
+    if (sm.stance || sm.step != step || sm.t < t_from - 1e-12) continue;
+    const Eigen::Vector2d c = centerOfMass(m, d, sm.q), v = centerOfMassVelocity(m, d, sm.q, sm.qd);
+    const double g = m.gravity();
+    return ApexState{c.x() + v.x() * v.y() / g, c.y() + v.y() * v.y() / (2.0 * g), v.x()};
+  }
+  ADD_FAILURE() << "no flight sample of step " << step << " after t = " << t_from;
+  return {};
+}
+
+// The whole flat plan runs: every planned step is executed with alternating legs, each lands
+// within 2 % of l0 of its planned foothold with the shortened touch-down leg, and every next
+// apex (recomputed from the recorded flight after take-off, not from the report) is within the
+// tolerances (height 2 % of the apex height above the ground, speed 3 %).
+TEST(BipedRun, FlatPlanIsTrackedStepByStep) {
   const RunOutcome& run = flatRun();
   const ExecutionResult& r = run.result;
   const auto& steps = run.planned.doc.steps;
@@ -92,48 +107,87 @@ TEST(BipedRun, FlatPlanFirstStepLandsOnThePlannedFoothold) {
   ASSERT_LE(steps.size(), 5u);
   std::printf("  status %s: %s\n", std::string(toString(r.status)).c_str(), r.message.c_str());
   EXPECT_EQ(r.executor, "biped_running");
-  ASSERT_GE(r.steps.size(), 1u);
+  EXPECT_EQ(r.status, ExecutionStatus::tracked) << r.message;
+  ASSERT_EQ(r.steps.size(), steps.size());
   const double l0 = run.planned.doc.slip.l0();
-  const ExecutedStep& s = r.steps[0];
-  ASSERT_GT(s.t_touchdown, 0.0);
-  // Independent of the report's own relative errors: from the plan and the foothold.
-  EXPECT_LT(std::abs(s.foothold_achieved.x - steps[0].touchdown.foothold.x), 0.02 * l0);
-  EXPECT_NEAR(s.l_td_achieved, l0, 0.01 * l0);
-  std::printf("  step 0: foothold %+.3g%% l0, l_td %.4f m, alpha_td %.4f rad (applied %.4f), impact %.3g J\n",
-              100 * s.foothold_error / l0, s.l_td_achieved, s.alpha_td_achieved, s.alpha_td_applied, s.impact_energy);
-  // Whatever stops the run happens after the first touch-down (the flight and landing work).
-  if (r.status == ExecutionStatus::failed) EXPECT_GT(r.fault_time, s.t_touchdown) << r.message;
+  const BipedRunPostures post;
+  const Model& m = biped().model;
+  Data d(m);
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const ExecutedStep& s = r.steps[i];
+    // The landing foot alternates: left on even steps, right on odd ones.
+    const BipedRunSample* td = nullptr;
+    for (const BipedRunSample& sm : run.trace)
+      if (sm.stance && sm.step == static_cast<int>(i)) {
+        td = &sm;
+        break;
+      }
+    ASSERT_NE(td, nullptr) << "step " << i;
+    EXPECT_EQ(td->stance_leg, static_cast<int>(i % 2));
+    const Eigen::Vector2d foot = pointPosition(m, d, td->q, m.pointIndex(i % 2 ? "foot_r" : "foot_l"));
+    EXPECT_LT(std::abs(foot.x() - steps[i].touchdown.foothold.x), 0.02 * l0) << "step " << i;
+    EXPECT_NEAR(foot.y(), steps[i].touchdown.foothold.y, 1e-6);
+    EXPECT_NEAR(s.l_td_achieved, l0 - post.touchdown_shortening, 1e-6) << "step " << i;
+    const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : steps[i].touchdown.foothold.y;
+    if (i + 1 < steps.size()) {  // the run ends at the last take-off
+      const ApexState a = apexFromTrace(run, static_cast<int>(i + 1), s.t_takeoff);
+      EXPECT_LT(std::abs(a.y - steps[i].next_apex.y), 0.02 * (steps[i].next_apex.y - h_next)) << "step " << i;
+      EXPECT_LT(std::abs(a.vx - steps[i].next_apex.vx), 0.03 * steps[i].next_apex.vx) << "step " << i;
+    }
+    EXPECT_GT(s.min_normal_force, 0.0);
+    for (const JointTorquePeak& tp : s.torques) EXPECT_TRUE(std::isfinite(tp.peak)) << tp.joint;
+    std::printf("  step %zu: foothold %+.3g%% l0, next apex height %+.3g%%, speed %+.3g%%, impact %.3g J\n", i,
+                100 * s.foothold_error / l0, 100 * s.apex_height_error_rel * (s.apex_height_error < 0 ? -1 : 1),
+                100 * s.apex_speed_error_rel * (s.apex_speed_error < 0 ? -1 : 1), s.impact_energy);
+  }
 }
 
-TEST(BipedRun, StanceCoMFollowsTheClosedForm) {
+// Stance: the CoM stays on the closed form's path l(alpha) about the actual foothold (the
+// output is zero at the touch-down and the linearisation exact, so only the integrator's
+// error remains), and the stance ends when the leg angle reaches the applied alpha_to.
+TEST(BipedRun, StanceCoMFollowsTheClosedFormPath) {
   const RunOutcome& run = flatRun();
   const Model& m = biped().model;
   Data data(m);
-  const double g = run.planned.doc.slip.g();
   int checked = 0;
   for (const ExecutedStep& s : run.result.steps) {
-    if (!s.correction.jump.stance) continue;
+    ASSERT_TRUE(s.correction.jump.stance.has_value());
     const ActiveStance& st = *s.correction.jump.stance;
     const Eigen::Vector2d foot(s.foothold_achieved.x, s.foothold_achieved.y);
-    double err_l = 0.0, err_a = 0.0;
+    double err_l = 0.0, alpha_max = -1.0;
     for (const BipedRunSample& sm : run.trace) {
       if (!sm.stance || sm.step != s.index) continue;
       const Eigen::Vector2d c = centerOfMass(m, data, sm.q) - foot;
       const double l = c.norm(), alpha = std::atan2(c.y(), -c.x());
-      const double a_ref = st.alphaAt(sm.t - s.t_touchdown);
-      err_l = std::max(err_l, std::abs(l - st.legLength(a_ref)));
-      err_a = std::max(err_a, std::abs(alpha - a_ref));
+      err_l = std::max(err_l, std::abs(l - st.legLength(alpha)));
+      alpha_max = std::max(alpha_max, alpha);
       ++checked;
     }
-    std::printf("  step %d stance: max |l - l_ref| %.3g m, |alpha - alpha_ref| %.3g rad\n", s.index, err_l, err_a);
+    std::printf("  step %d stance: max |l - l(alpha)| %.3g m; alpha_to applied %.5f, achieved %.5f rad\n", s.index,
+                err_l, s.alpha_to_applied, s.alpha_to_achieved);
     EXPECT_LT(err_l, 1e-6);
-    EXPECT_LT(err_a, 1e-6);
+    EXPECT_LE(alpha_max, s.alpha_to_applied + 1e-9);
+    EXPECT_NEAR(s.alpha_to_achieved, s.alpha_to_applied, 1e-8);
+    EXPECT_NEAR(s.l_to_achieved, st.legLength(s.alpha_to_applied), 1e-6);
     // The closed form starts at the robot's actual touch-down state.
     EXPECT_NEAR(st.touchdown().alpha, s.alpha_td_achieved, 1e-9);
     EXPECT_NEAR(st.touchdown().l, s.l_td_achieved, 1e-9);
-    (void)g;
   }
   EXPECT_GT(checked, 50);
+}
+
+// The path's first derivative, by the rule the controller's hand derivation uses
+// (dl/dalpha = legRate / alphadot), against central differences of eq (5); the second
+// derivative is exercised by the path error above (a wrong l'' leaves a visible error).
+TEST(BipedRun, ClosedFormPathSlopeMatchesFiniteDifferences) {
+  const RunOutcome& run = flatRun();
+  const ActiveStance& st = *run.result.steps.front().correction.jump.stance;
+  const double a0 = st.touchdown().alpha, a1 = run.result.steps.front().alpha_to_applied;
+  for (int k = 1; k < 10; ++k) {
+    const double a = a0 + (a1 - a0) * k / 10.0, h = 1e-5;
+    const double fd = (st.legLength(a + h) - st.legLength(a - h)) / (2 * h);
+    EXPECT_NEAR(st.legRate(a) / st.alphadot(a), fd, 1e-7) << a;
+  }
 }
 
 TEST(BipedRun, FlightIsBallisticWithConstantAngularMomentum) {
@@ -169,18 +223,46 @@ TEST(BipedRun, FlightIsBallisticWithConstantAngularMomentum) {
                 s.index, err_c, err_h, h0);
     EXPECT_LT(err_c, 1e-6);
     EXPECT_LT(err_h, 1e-6);
+    // The take-off momentum search leaves |H| <= 0.05 kg m^2/s (0 before the first flight).
+    EXPECT_LT(std::abs(h0), 0.05 + 1e-9);
     ++phases;
   }
   EXPECT_GE(phases, 1);
 }
 
-TEST(BipedRun, RoughPlanReachesItsFirstTouchdown) {
+TEST(BipedRun, RoughPlanIsTrackedOffItsForbiddenFootholds) {
   const RunOutcome run = execute(SLIPSTEP_DATA_DIR "/requests/garofalo5_rough.json");
   std::printf("  status %s: %s\n", std::string(toString(run.result.status)).c_str(), run.result.message.c_str());
-  ASSERT_GE(run.result.steps.size(), 1u);
-  const ExecutedStep& s = run.result.steps[0];
-  EXPECT_GT(s.t_touchdown, 0.0);
-  EXPECT_LT(s.foothold_error_rel, 0.02);
-  EXPECT_FALSE(s.foothold_forbidden);
-  if (run.result.status == ExecutionStatus::failed) EXPECT_GT(run.result.fault_time, s.t_touchdown) << run.result.message;
+  EXPECT_EQ(run.result.status, ExecutionStatus::tracked) << run.result.message;
+  ASSERT_EQ(run.result.steps.size(), run.planned.doc.steps.size());
+  const Model& m = biped().model;
+  Data d(m);
+  for (const ExecutedStep& s : run.result.steps) {
+    EXPECT_LT(s.foothold_error_rel, 0.02);
+    EXPECT_FALSE(s.foothold_forbidden);
+    // Independently of the report: the foothold is not inside a forbidden stretch of the terrain.
+    for (const BipedRunSample& sm : run.trace)
+      if (sm.stance && sm.step == s.index) {
+        const Eigen::Vector2d f = pointPosition(m, d, sm.q, m.pointIndex(s.index % 2 ? "foot_r" : "foot_l"));
+        EXPECT_FALSE(run.planned.terrain.inForbiddenInterval(f.x())) << "step " << s.index << " at x = " << f.x();
+        break;
+      }
+  }
+}
+
+// With the swing rate search off the take-off momentum is left to the posture cubics; the
+// report still comes back (the run may degrade or fail, but says so with a step and time).
+TEST(BipedRun, WithoutTheMomentumSearchTheRunStillReports) {
+  RunOutcome run{planRequest(SLIPSTEP_DATA_DIR "/requests/garofalo5_flat.json"), {}, {}};
+  ExecutorOptions o;
+  server::setForbidden(run.planned.terrain, o);
+  BipedRunPostures post;
+  post.cancel_takeoff_momentum = false;
+  post.apex_iterations = 0;
+  run.result = executeBipedRun(biped(), run.planned.terrain, run.planned.doc.slip, run.planned.doc.steps, o, post,
+                               &run.trace);
+  std::printf("  status %s: %s\n", std::string(toString(run.result.status)).c_str(), run.result.message.c_str());
+  EXPECT_NE(run.result.status, ExecutionStatus::tracked);
+  EXPECT_FALSE(run.result.message.empty());
+  ASSERT_FALSE(run.result.steps.empty());
 }

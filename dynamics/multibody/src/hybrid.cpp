@@ -86,6 +86,7 @@ enum class GuardKind {
   torque_min,    // a: actuated index
   torque_max,
   below_ground,  // a: part index
+  stop,          // HybridOptions::stop_when
 };
 
 struct Guard {
@@ -142,6 +143,7 @@ class Simulator {
   }
   // Torques, then constrained dynamics at (t, q_, qd_): data_.qdd, data_.contact_forces.
   DynamicsStatus evalDynamics(double t) {
+    t_eval_ = t;
     u_.setZero();
     if (controller_) controller_(t, q_, qd_, modeOf(ids_.size()), ContactSet(ids_), u_);
     tau_.setZero();
@@ -178,7 +180,8 @@ class Simulator {
   bool evalGuards(double t, const State& x, std::vector<double>& g);
   double guardValue(const Guard& gd) const;
   bool isFault(const Guard& gd) const {
-    return gd.kind != GuardKind::touch_down && !(gd.kind == GuardKind::normal_force && opt_.contact_law == ContactLaw::unilateral);
+    return gd.kind != GuardKind::touch_down && gd.kind != GuardKind::stop &&
+           !(gd.kind == GuardKind::normal_force && opt_.contact_law == ContactLaw::unilateral);
   }
   FaultReason faultOf(const Guard& gd) const;
   std::string describe(const Guard& gd) const;
@@ -225,6 +228,7 @@ class Simulator {
   std::vector<Guard> guards_;
   bool rhs_failed_ = false;
   bool stopped_ = false;
+  double t_eval_ = 0.0;  // time of the last evalDynamics (the guards' time)
   int events_ = 0;
   HybridResult res_;
 };
@@ -295,6 +299,7 @@ void Simulator::buildGuards() {
     }
   if (opt_.check_body_below_ground)
     for (std::size_t k = 0; k < parts_.size(); ++k) guards_.push_back({GuardKind::below_ground, static_cast<int>(k)});
+  if (opt_.stop_when) guards_.push_back({GuardKind::stop});
 }
 
 Eigen::Vector2d Simulator::groundNormal(double x) const {
@@ -359,6 +364,7 @@ double Simulator::guardValue(const Guard& gd) const {
                                 Eigen::Vector2d(c * part.p_L.x() - s * part.p_L.y(), s * part.p_L.x() + c * part.p_L.y());
       return groundClearance(p);
     }
+    case GuardKind::stop: return opt_.stop_when(t_eval_, q_, qd_);
   }
   return 0.0;
 }
@@ -383,7 +389,8 @@ FaultReason Simulator::faultOf(const Guard& gd) const {
     case GuardKind::torque_min:
     case GuardKind::torque_max: return FaultReason::torque_limit;
     case GuardKind::below_ground: return FaultReason::body_below_ground;
-    case GuardKind::touch_down: break;
+    case GuardKind::touch_down:
+    case GuardKind::stop: break;
   }
   return FaultReason::none;
 }
@@ -402,6 +409,7 @@ std::string Simulator::describe(const Guard& gd) const {
     case GuardKind::torque_min: return "torque of joint '" + model_.link(gd.b).name + "' reached tau_min = " + fmt(model_.link(gd.b).tau_min) + " N m";
     case GuardKind::torque_max: return "torque of joint '" + model_.link(gd.b).name + "' reached tau_max = " + fmt(model_.link(gd.b).tau_max) + " N m";
     case GuardKind::below_ground: return parts_[static_cast<std::size_t>(gd.a)].name + " reached the ground";
+    case GuardKind::stop: return "the stop condition was met";
   }
   return "";
 }
@@ -812,6 +820,13 @@ HybridResult Simulator::run(const HybridInitialState& x0) {
                                 : -1;
         const int idx = gd.kind == GuardKind::below_ground ? parts_[static_cast<std::size_t>(gd.a)].id : gd.a;
         fault(t, faultOf(gd), describe(gd), contact, idx);
+        break;
+      }
+      if (gd.kind == GuardKind::stop) {
+        res_.stopped = true;
+        res_.status = HybridStatus::completed;
+        res_.t_final = t;
+        stopped_ = true;
         break;
       }
       bool ok = true;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,6 +18,12 @@ namespace {
 
 constexpr double kAlphaToReach = 0.2;      // rad: take-off angles searched around the planned one
 constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
+constexpr double kStanceTimeFactor = 1.5;
+constexpr int kMomentumIterations = 6;     // secant steps of the take-off momentum search
+constexpr double kFlightOvertime = 0.25;
+constexpr double kApexCostGoal = 0.25;     // stop re-aiming once the apex errors are within a quarter of their tolerances   // share of the planned flight time a late touch-down may take
+constexpr double kMomentumTolerance = 0.05;  // kg m^2/s about the CoM at take-off
+constexpr double kMaxSwingRate = 12.0;     // rad/s: bound on the swing leg's take-off rate  // a stance not at alpha_to by this times the closed form's time fails
 
 // Indices of the biped's parts in the floating model.
 struct Parts {
@@ -136,20 +143,57 @@ class RunFlightController {
   mutable Data data_;
 };
 
-// Stance: CoM polar coordinates about the foot on the active-SLIP closed form, the swing leg's
-// absolute angles on a cubic to the take-off posture.
+// The closed form's leg length as a function of the leg angle, with its first two
+// alpha-derivatives. Eq (5): l = g / (A w) + c2 / sqrt(w), w = alphadot(alpha) = A sin + c1
+// (eq 4), dw/dalpha = A cos alpha, so with f = g / w^2 + (A c2 / 2) w^-3/2:
+//   l'  = -cos(alpha) f,
+//   l'' = sin(alpha) f + cos^2(alpha) A (2 g / w^3 + (3/4) A c2 w^-5/2).
+// (l' w is ActiveStance::legRate, a check the tests make.) Outside [alpha_lo, alpha_hi] the
+// path continues as its second-order Taylor polynomial, so the output stays smooth when the
+// event search evaluates a little past take-off.
+struct SlipPath {
+  ActiveStance stance;
+  double g = 9.81, alpha_lo = 0.0, alpha_hi = 0.0;
+
+  void eval(double alpha, double& l, double& dl, double& ddl) const {
+    const double a = std::clamp(alpha, alpha_lo, alpha_hi);
+    const double sn = std::sin(a), cs = std::cos(a);
+    const double A = stance.A(), c2 = stance.c2();
+    const double w = stance.alphadot(a);
+    const double sw = std::sqrt(w);
+    const double f = g / (w * w) + 0.5 * A * c2 / (w * sw);
+    l = stance.legLength(a);
+    dl = -cs * f;
+    ddl = sn * f + cs * cs * A * (2.0 * g / (w * w * w) + 0.75 * A * c2 / (w * w * sw));
+    const double d = alpha - a;
+    l += dl * d + 0.5 * ddl * d * d;
+    dl += ddl * d;
+  }
+};
+
+// Stance: the hybrid zero dynamics of the SLIP path. Four outputs through the full dynamics:
+// y0 = l - l_ref(alpha), the CoM's distance from the foot on the closed form's path (a
+// function of the leg angle, not of time); the trunk's absolute angle on a cubic to upright
+// at the reference's take-off time; the swing leg's absolute thigh and shank angles on cubics
+// to the take-off posture. The leg angle alpha is not an output: with a point foot, the
+// angular momentum about the foot changes only by gravity's moment whatever the motors do,
+// so commanding alpha(t) as well (as the hopper executor does) can only be paid for by
+// rotating the trunk. Left free, alpha obeys d/dt(m l^2 alphadot) = -m g l cos(alpha) +
+// dH_c/dt (H_c: the links' momentum about the CoM, small with the trunk held), the point-mass
+// SLIP's own equation on its path. The stance ends when alpha reaches alpha_to.
 class RunStanceController {
  public:
-  RunStanceController(const Model& model, int contact, Eigen::Vector2d foot, double t_td, ActiveSlipReference ref,
-                      int thigh_o, int shank_o, Hermite2 swing, PdGains gains)
-      : model_(&model), contact_(contact), foot_(foot), t_td_(t_td), ref_(std::move(ref)), thigh_o_(thigh_o),
-        shank_o_(shank_o), swing_(swing), gains_(gains), A_(absoluteAngleMap(model)), data_(model) {}
+  RunStanceController(const Model& model, int contact, Eigen::Vector2d foot, SlipPath path, int trunk, int thigh_s,
+                      int thigh_o, int shank_o, Hermite2 trunk_ref, Hermite2 swing, PdGains gains)
+      : model_(&model), contact_(contact), foot_(foot), path_(std::move(path)), trunk_(trunk), thigh_s_(thigh_s),
+        thigh_o_(thigh_o), shank_o_(shank_o), trunk_ref_(trunk_ref), swing_(swing), gains_(gains),
+        A_(absoluteAngleMap(model)), data_(model) {}
 
   bool torques(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, ContactSet active,
                Eigen::Ref<Eigen::VectorXd> u) const {
     // The same torques whether the simulator holds the contact or has just released it (a
-    // lift-off before the reference's take-off): the torque law is then continuous across the
-    // normal force's zero, so the released foot rises instead of being driven into the ground.
+    // lift-off before alpha_to): the torque law is then continuous across the normal force's
+    // zero, so the released foot rises instead of being driven into the ground.
     (void)active;
     const Model& m = *model_;
     const AffineAcceleration acc = affineAcceleration(m, data_, q, qd, ContactSet(&contact_, 1));
@@ -158,41 +202,62 @@ class RunStanceController {
       return false;
     }
     const ComPolar pol = comPolar(m, data_, q, qd, foot_);
-    const SlipReferenceState ref = ref_.at(t - t_td_);
-    const Eigen::Vector2d ydd_t(ref.lddot + gains_.kd * (ref.ldot - pol.ldot) + gains_.kp * (ref.l - pol.l),
-                                ref.alphaddot + gains_.kd * (ref.alphadot - pol.alphadot) +
-                                    gains_.kp * (ref.alpha - pol.alpha));
+    double l_ref = 0.0, dl = 0.0, ddl = 0.0;
+    path_.eval(pol.alpha, l_ref, dl, ddl);
+    const double e = pol.l - l_ref, ed = pol.ldot - dl * pol.alphadot;
+    Eigen::MatrixXd Jy(4, m.nv());
+    Jy.row(0) = pol.J.row(0) - dl * pol.J.row(1);
+    Jy.row(1) = A_.row(trunk_);
+    Jy.row(2) = A_.row(thigh_o_);
+    Jy.row(3) = A_.row(shank_o_);
+    Eigen::VectorXd drift = Eigen::VectorXd::Zero(4), ydd(4);
+    drift[0] = pol.drift[0] - dl * pol.drift[1] - ddl * pol.alphadot * pol.alphadot;
+    ydd[0] = -gains_.kd * ed - gains_.kp * e;
     const Eigen::VectorXd th = absoluteAngles(m, q);
     const Eigen::VectorXd thd = A_ * qd;
-    Eigen::Vector2d ps, vs, as;
-    swing_.eval(t, ps, vs, as);
-    const Eigen::Vector2d y(th[thigh_o_], th[shank_o_]), yd(thd[thigh_o_], thd[shank_o_]);
-    const Eigen::Vector2d ydd_l = as + gains_.kd * (vs - yd) + gains_.kp * (ps - y);
-    if (!solveFour(acc, pol.J, pol.drift, ydd_t, A_, thigh_o_, shank_o_, ydd_l, u)) {
+    Eigen::Vector2d p, v, a;
+    trunk_ref_.eval(t, p, v, a);
+    ydd[1] = a.x() + gains_.kd * (v.x() - thd[trunk_]) + gains_.kp * (p.x() - th[trunk_]);
+    swing_.eval(t, p, v, a);
+    ydd[2] = a.x() + gains_.kd * (v.x() - thd[thigh_o_]) + gains_.kp * (p.x() - th[thigh_o_]);
+    ydd[3] = a.y() + gains_.kd * (v.y() - thd[shank_o_]) + gains_.kp * (p.y() - th[shank_o_]);
+    if (!linearisingTorques(acc, Jy, drift, ydd, u)) {
       u.setZero();
       return false;
     }
     return true;
   }
-  [[nodiscard]] double takeoffTime() const { return t_td_ + ref_.takeoffTime(); }
-  [[nodiscard]] double lengthError(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
+  /// l - l_ref(alpha) (m).
+  [[nodiscard]] double pathError(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
     const ComPolar pol = comPolar(*model_, data_, q, qd, foot_);
-    return pol.l - ref_.at(t - t_td_).l;
+    double l_ref = 0.0, dl = 0.0, ddl = 0.0;
+    path_.eval(pol.alpha, l_ref, dl, ddl);
+    return pol.l - l_ref;
   }
-  [[nodiscard]] int contact() const { return contact_; }
+  /// The leg angle of the CoM about the stance foot (rad).
+  [[nodiscard]] double legAngle(const Eigen::VectorXd& q) const {
+    const Eigen::Vector2d c = centerOfMass(*model_, data_, q) - foot_;
+    return std::atan2(c.y(), -c.x());
+  }
 
  private:
   const Model* model_;
   int contact_;
   Eigen::Vector2d foot_;
-  double t_td_;
-  ActiveSlipReference ref_;
-  int thigh_o_, shank_o_;
-  Hermite2 swing_;
+  SlipPath path_;
+  int trunk_, thigh_s_, thigh_o_, shank_o_;
+  Hermite2 trunk_ref_, swing_;
   PdGains gains_;
   Eigen::MatrixXd A_;
   mutable Data data_;
 };
+
+// The template with its rest length shortened by \p shortening (from the actuator's share).
+SlipParams touchdownTemplate(const SlipParams& p, double shortening) {
+  SlipSpec spec = p.spec();
+  spec.l_act0 -= shortening;
+  return SlipParams(spec);
+}
 
 class BipedRunner {
  public:
@@ -205,6 +270,12 @@ class BipedRunner {
     ExecutionResult r;
     const double g = p_.g();
     const double l0 = p_.l0();
+    // The touch-down leg: touchdown_shortening shorter than the template's l0, so that the
+    // take-off, up to the plan's l_to bound (l0: the leg is nearly straight there), can give
+    // back what the impact and the legs' momentum take (the plan's own jumps touch down at
+    // l0 and can only keep or remove energy). The closed form is used with this rest length.
+    const SlipParams pr = touchdownTemplate(p_, post_.touchdown_shortening);
+    const double l_td = pr.l0();
     // Start at the first apex: trunk upright, the first landing leg (left) below the hip, the
     // other leg tucked; absolute rates zero (H = 0).
     const ApexState a0{steps.front().apex.x + o_.start_offset.x, steps.front().apex.y + o_.start_offset.y,
@@ -256,10 +327,10 @@ class BipedRunner {
       StepCorrection& c = s.correction;
       double alpha_td = planned.alpha_td;
       if (o_.correct_touchdown) {
-        alpha_td = correctTouchdown(p_, com, planned, c);
+        alpha_td = correctTouchdown(pr, com, planned, c);
       } else {
         StepCorrection tmp;
-        (void)correctTouchdown(p_, com, planned, tmp);
+        (void)correctTouchdown(pr, com, planned, tmp);
         c = tmp;
         c.touchdown_corrected = false;
         c.alpha_td_applied = planned.alpha_td;
@@ -267,7 +338,7 @@ class BipedRunner {
       }
       s.alpha_td_applied = alpha_td;
       const double y_ground = planned.touchdown.foothold.y - o_.touchdown_lowering;
-      const double T = ballisticTimeTo(g, com.y, com.vy, y_ground + l0 * std::sin(alpha_td));
+      const double T = ballisticTimeTo(g, com.y, com.vy, y_ground + l_td * std::sin(alpha_td));
       if (!(T > 1e-3)) {
         r.steps.push_back(s);
         return failExecution(r, FaultReason::none, t, "step " + std::to_string(i) +
@@ -283,7 +354,7 @@ class BipedRunner {
         foot_ref.T = T;
         foot_ref.p0 = pointPosition(model_, data_, q, foot_point) - centerOfMass(model_, data_, q);
         foot_ref.v0 = (Jf - Jc) * qd;
-        foot_ref.p1 = l0 * Eigen::Vector2d(std::cos(alpha_td), -std::sin(alpha_td));
+        foot_ref.p1 = l_td * Eigen::Vector2d(std::cos(alpha_td), -std::sin(alpha_td));
         foot_ref.v1 = -Eigen::Vector2d(com.vx, post_.foot_rest_fraction * (com.vy - g * T));
       }
       const Hermite2 tuck_ref = angleRef(t, T, q, qd, other, post_.tuck_thigh, post_.tuck_shank);
@@ -291,7 +362,10 @@ class BipedRunner {
                                    o_.flight_gains);
       const Controller flight_u = [&fc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, HybridMode,
                                         ContactSet, Eigen::Ref<Eigen::VectorXd> u) { (void)fc.torques(tt, qq, qqd, u); };
-      HybridResult fr = simulateHybrid(model_, terrain_, HybridInitialState{t, q, qd, {}}, flight_u, phaseOptions(t + T));
+      // Past T the foot reference continues at its touch-down velocity, so a foot a little short
+      // of the ground at T still lands (within kFlightOvertime T).
+      HybridResult fr = simulateHybrid(model_, terrain_, HybridInitialState{t, q, qd, {}}, flight_u,
+                                       phaseOptions(t + (1.0 + kFlightOvertime) * T));
       const HybridEvent* td = nullptr;
       for (const HybridEvent& e : fr.events) {
         if (e.type == HybridEventType::fault) break;
@@ -328,7 +402,8 @@ class BipedRunner {
         if (gap > kMaxTouchdownGap) {
           r.steps.push_back(s);
           return failExecution(r, FaultReason::none, t,
-                      "step " + std::to_string(i) + ": the foot is " + formatNumber(gap, 3) + " m above the ground at the planned touch-down");
+                      "step " + std::to_string(i) + ": the foot is " + formatNumber(gap, 3) + " m above the ground " +
+                                   formatNumber(kFlightOvertime * T, 3) + " s after the planned touch-down");
         }
         const ImpactResult ir = impactMap(model_, data_, q, fr.qd, ContactSet(&parts_.contact[leg], 1));
         if (ir.status != DynamicsStatus::ok) {
@@ -354,66 +429,183 @@ class BipedRunner {
       // --- stance, re-initialised at the actual touch-down
       const Foothold fh{foot.x(), foot.y()};
       const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
-      bool ok_to = false;
-      if (o_.correct_takeoff) {
-        ok_to = correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, c);
-        // No apex floor, unlike the 3-link: the biped's other foot is tucked well clear of the
-        // ground, and l_to is capped at l0 by the almost straight leg.
-        if (o_.balanced_takeoff) {
-          const double height_tol = o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9);
-          const double speed_tol = o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9);
-          ok_to = balancedTakeoff(p_, com_td, fh, planned, height_tol, speed_tol, kAlphaToReach, c,
-                                  /*apex_floor=*/false) ||
-                  ok_to;
-        }
-      } else {
-        StepCorrection tmp = c;
-        (void)correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, tmp);
-        const ApexState va = apexOf(g, com_td);
-        const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
-        c.l_to_planned = planned.l_to;
-        c.alpha_to_planned = planned.alpha_to;
-        c.next_apex_planned = planned.next_apex;
-        c.next_apex_uncorrected = tmp.next_apex_uncorrected;
-        c.takeoff_corrected = false;
-        c.l_to_applied = planned.l_to;
-        c.jump = jumpWithLegLengthTo(p_, va, a_td, fh.y, planned.l_to);
-        c.alpha_to_applied = c.jump.alpha_to;
-        c.next_apex_predicted = c.jump.ok() ? c.jump.next_apex : ApexState{};
-        ok_to = c.jump.ok();
-      }
-      if (!ok_to || !c.jump.stance) {
-        r.steps.push_back(s);
-        return failExecution(r, FaultReason::none, t,
-                    "step " + std::to_string(i) + ": no closed-form stance from the actual touch-down: " + c.jump.reason);
-      }
-      s.alpha_to_applied = c.jump.alpha_to;
-      ActiveSlipReference ref(g, *c.jump.stance, c.jump.alpha_to);
-      const double t_to = t + ref.takeoffTime();
-      // Swing leg to its take-off posture; its thigh biased by the trunk's pitch now.
+      const double height_tol = o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9);
+      const double speed_tol = o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9);
       const double trunk_td = absoluteAngles(model_, q)[parts_.trunk];
-      const Hermite2 swing_ref = angleRef(t, t_to - t, q, qd, other, post_.swing_thigh + post_.trunk_feedback * trunk_td,
-                                          post_.swing_shank + post_.trunk_feedback * trunk_td);
-      const RunStanceController sc(model_, contact, foot, t, std::move(ref), parts_.thigh[other], parts_.shank[other],
-                                   swing_ref, o_.stance_gains);
-      const Controller stance_u = [&sc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, HybridMode,
-                                        ContactSet active, Eigen::Ref<Eigen::VectorXd> u) {
-        (void)sc.torques(tt, qq, qqd, active, u);
+      // One stance attempt aimed at `goal` (the planned jump, or one with its next apex shifted):
+      // the take-off correction from the actual touch-down, then the simulated stance with the
+      // swing rate searched for zero take-off momentum. Scored by the achieved next apex against
+      // the planned one, in units of the tolerances.
+      struct Attempt {
+        StepCorrection c;
+        std::optional<RunStanceController> ctl;
+        HybridResult sr;
+        double t_to_ref = 0.0;
+        double cost = std::numeric_limits<double>::infinity();
+        ApexState apex;
+        std::string fail;
       };
-      HybridResult sr = simulateHybrid(model_, terrain_, HybridInitialState{t, q, qd, {contact}}, stance_u, phaseOptions(t_to));
+      auto attempt = [&](const Jump& goal, Attempt& at) {
+        StepCorrection& cc = at.c;
+        cc = c;
+        bool ok_to = false;
+        if (o_.correct_takeoff) {
+          ok_to = correctTakeoff(pr, com_td, fh, goal, o_.takeoff_goal, cc);
+          // No apex floor, unlike the 3-link: the biped's other foot is tucked well clear of
+          // the ground.
+          if (o_.balanced_takeoff)
+            ok_to = balancedTakeoff(pr, com_td, fh, goal, height_tol, speed_tol, kAlphaToReach, cc,
+                                    /*apex_floor=*/false) ||
+                    ok_to;
+          cc.next_apex_planned = planned.next_apex;
+        } else {
+          StepCorrection tmp = cc;
+          (void)correctTakeoff(pr, com_td, fh, planned, o_.takeoff_goal, tmp);
+          const ApexState va = apexOf(g, com_td);
+          const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
+          cc.l_to_planned = planned.l_to;
+          cc.alpha_to_planned = planned.alpha_to;
+          cc.next_apex_planned = planned.next_apex;
+          cc.next_apex_uncorrected = tmp.next_apex_uncorrected;
+          cc.takeoff_corrected = false;
+          cc.l_to_applied = planned.l_to;
+          cc.jump = jumpWithLegLengthTo(pr, va, a_td, fh.y, planned.l_to);
+          cc.alpha_to_applied = cc.jump.alpha_to;
+          cc.next_apex_predicted = cc.jump.ok() ? cc.jump.next_apex : ApexState{};
+          ok_to = cc.jump.ok();
+        }
+        if (!ok_to || !cc.jump.stance) {
+          at.fail = "no closed-form stance from the actual touch-down: " + cc.jump.reason;
+          return;
+        }
+        const ActiveStance& st = *cc.jump.stance;
+        at.t_to_ref = st.timeTo(cc.jump.alpha_to);
+        if (!std::isfinite(at.t_to_ref) || !(at.t_to_ref > 0.0)) {
+          at.fail = "the closed-form stance never reaches alpha_to";
+          return;
+        }
+        const double t_to_ref = at.t_to_ref;
+        const SlipPath path{st, g, std::min(st.touchdown().alpha, cc.jump.alpha_to), cc.jump.alpha_to};
+        // Trunk to trunk_pitch by the reference's take-off, at rest.
+        Hermite2 trunk_ref;
+        {
+          const Eigen::VectorXd thd = A_ * qd;
+          trunk_ref.t0 = t;
+          trunk_ref.T = t_to_ref;
+          trunk_ref.p0 = Eigen::Vector2d(trunk_td, 0.0);
+          trunk_ref.v0 = Eigen::Vector2d(thd[parts_.trunk], 0.0);
+          trunk_ref.p1 = Eigen::Vector2d(post_.trunk_pitch, 0.0);
+          trunk_ref.v1.setZero();
+        }
+        // Swing leg: absolute thigh and shank angles on cubics to the take-off posture, reached
+        // swinging forward at a common rate omega. omega is searched (secant) so that the
+        // angular momentum about the CoM at take-off is zero: the stance leg, still while the
+        // body moves over it, leaves the stance with a large backward momentum about the CoM
+        // (~ -9 kg m^2/s for the flat plan) that the flight would turn into a forward spin of
+        // the whole body; the swing leg's forward rate cancels it. (The foot-to-CoM path, the
+        // trunk and the posture do not depend on omega, only the swing leg's take-off rate.)
+        const double alpha_to = cc.jump.alpha_to;
+        auto stanceWith = [&](double omega, std::optional<RunStanceController>& ctl) {
+          Hermite2 swing_ref = angleRef(t, t_to_ref, q, qd, other, post_.swing_thigh + post_.trunk_feedback * trunk_td,
+                                        post_.swing_shank + post_.trunk_feedback * trunk_td);
+          swing_ref.v1 = Eigen::Vector2d(omega, omega);
+          ctl.emplace(model_, contact, foot, path, parts_.trunk, parts_.thigh[leg], parts_.thigh[other],
+                      parts_.shank[other], trunk_ref, swing_ref, post_.stance_gains);
+          const RunStanceController* sc = &*ctl;
+          const Controller u_fn = [sc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, HybridMode,
+                                       ContactSet active, Eigen::Ref<Eigen::VectorXd> u) {
+            (void)sc->torques(tt, qq, qqd, active, u);
+          };
+          HybridOptions so = phaseOptions(t + kStanceTimeFactor * t_to_ref);
+          so.stop_when = [sc, alpha_to](double, const Eigen::VectorXd& qq, const Eigen::VectorXd&) {
+            return alpha_to - sc->legAngle(qq);
+          };
+          return simulateHybrid(model_, terrain_, HybridInitialState{t, q, qd, {contact}}, u_fn, so);
+        };
+        auto momentum = [&](const HybridResult& hr) {
+          return hr.status == HybridStatus::completed && hr.stopped
+                     ? angularMomentumAboutCom(model_, data_, hr.q, hr.qd)
+                     : std::numeric_limits<double>::quiet_NaN();
+        };
+        std::optional<RunStanceController>& ctl = at.ctl;
+        HybridResult& sr = at.sr;
+        double w0 = 0.0;
+        sr = stanceWith(w0, ctl);
+        double h0 = momentum(sr);
+        if (post_.cancel_takeoff_momentum && std::isfinite(h0)) {
+          double w1 = post_.omega_guess;
+          std::optional<RunStanceController> ctl1;
+          HybridResult sr1 = stanceWith(w1, ctl1);
+          double h1 = momentum(sr1);
+          for (int it = 0; it < kMomentumIterations && std::isfinite(h1); ++it) {
+            if (std::abs(h1) < std::abs(h0)) {
+              std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
+            }
+            if (std::abs(h0) < kMomentumTolerance || h1 == h0) break;
+            const double w2 = w0 - h0 * (w0 - w1) / (h0 - h1);
+            w1 = std::clamp(w2, -kMaxSwingRate, kMaxSwingRate);
+            sr1 = stanceWith(w1, ctl1);
+            h1 = momentum(sr1);
+          }
+          if (std::isfinite(h1) && std::abs(h1) < std::abs(h0)) {
+            std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
+          }
+        }
+        if (sr.status == HybridStatus::completed && sr.stopped) {
+          at.apex = apexOf(g, comState(sr.q, sr.qd));
+          at.cost = std::max(std::abs(at.apex.y - planned.next_apex.y) / height_tol,
+                             std::abs(at.apex.vx - planned.next_apex.vx) / speed_tol);
+        }
+      };
+      // The closed form does not know the legs' mass (their momentum about the CoM changes the
+      // leg angle's motion), so its prediction misses the achieved apex by a few per cent.
+      // Re-aim: shift the goal by the miss and re-solve, keeping the best of a few attempts.
+      Attempt best;
+      attempt(planned, best);
+      if (o_.correct_takeoff && std::isfinite(best.cost)) {
+        Jump goal = planned;
+        for (int k = 0; k < post_.apex_iterations && best.cost > kApexCostGoal; ++k) {
+          goal.next_apex.y += planned.next_apex.y - best.apex.y;
+          goal.next_apex.vx += planned.next_apex.vx - best.apex.vx;
+          Attempt next;
+          attempt(goal, next);
+          if (!(next.cost < best.cost)) break;
+          best = std::move(next);
+        }
+      }
+      if (!best.fail.empty()) {
+        r.steps.push_back(s);
+        return failExecution(r, FaultReason::none, t, "step " + std::to_string(i) + ": " + best.fail);
+      }
+      c = best.c;
+      s.alpha_to_applied = c.jump.alpha_to;
+      const double alpha_to = c.jump.alpha_to;
+      const double t_to_ref = best.t_to_ref;
+      const HybridResult& sr = best.sr;
+      const std::optional<RunStanceController>& ctl = best.ctl;
+      const RunStanceController& sc = *ctl;
       absorbSamples(r, sr, t, sr.t_final, s, static_cast<int>(i), leg,
                     [&sc](double tt, const HybridSample& sm, Eigen::Ref<Eigen::VectorXd> u) {
                       (void)sc.torques(tt, sm.q, sm.qd, ContactSet(sm.active), u);
                     });
       for (const HybridSample& sm : sr.samples)
         if (std::find(sm.active.begin(), sm.active.end(), contact) != sm.active.end())
-          s.max_stance_error = std::max(s.max_stance_error, std::abs(sc.lengthError(sm.t, sm.q, sm.qd)));
+          s.max_stance_error = std::max(s.max_stance_error, std::abs(sc.pathError(sm.q, sm.qd)));
       if (sr.status == HybridStatus::fault) {
         r.steps.push_back(s);
         return failExecution(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
       }
+      if (!sr.stopped) {
+        r.steps.push_back(s);
+        return failExecution(r, FaultReason::none, sr.t_final,
+                             "step " + std::to_string(i) + " stance: the leg did not reach alpha_to = " +
+                                 formatNumber(alpha_to) + " rad within " + formatNumber(kStanceTimeFactor) +
+                                 " times the closed form's stance time (leg angle " +
+                                 formatNumber(sc.legAngle(sr.q)) + " rad)");
+      }
+      const double t_to = t + t_to_ref;
       for (const HybridEvent& e : sr.events) {
-        if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
+        if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, sr.t_final - e.t);
         if ((e.type == HybridEventType::impact || e.type == HybridEventType::touch_down) && e.contact != contact) {
           r.steps.push_back(s);
           return failExecution(r, FaultReason::none, e.t,
@@ -421,6 +613,7 @@ class BipedRunner {
                           ") touched the ground");
         }
       }
+      (void)t_to;
       t = sr.t_final;
       q = sr.q;
       qd = sr.qd;

@@ -128,6 +128,10 @@ struct HybridOptions {
   bool record_events_state = true;  ///< fill HybridEvent::q / qd (off: cheaper)
   int max_events = 1000;
   std::size_t max_steps = 10'000'000;
+  /// Optional end condition s(t, q, qd): the run stops (status completed, HybridResult::stopped)
+  /// at the first crossing of s from >= 0 to < 0, located like the other events (to
+  /// event_time_tol). Must be a function of its arguments. Empty: run to t_end.
+  std::function<double(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd)> stop_when;
 };
 
 /// Controller: joint torques \p u (size nu, zeroed before the call, order of actuatedDofs) at
@@ -156,6 +160,7 @@ struct HybridResult {
   HybridMode mode = HybridMode::flight;
   std::vector<HybridSample> samples;
   std::vector<HybridEvent> events;
+  bool stopped = false;   ///< ended by HybridOptions::stop_when (t_final: its crossing)
   std::size_t steps = 0;  ///< accepted integrator steps
   int impacts = 0;
   double energy_lost = 0.0;  ///< J, sum over impacts

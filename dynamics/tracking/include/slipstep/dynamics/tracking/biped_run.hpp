@@ -52,8 +52,22 @@ struct BipedRunPostures {
   double tuck_thigh = -0.15;        ///< other leg in flight, thigh (behind the hip)
   double tuck_shank = -1.3;         ///< other leg in flight, shank (knee bent ~1.15 rad)
   double swing_thigh = 0.25;        ///< swing leg at take-off, thigh (ahead of the hip)
-  double swing_shank = -1.5;       ///< swing leg at take-off, shank
+  double swing_shank = -1.5;        ///< swing leg at take-off, shank
+  /// Search the swing leg's take-off rate so the angular momentum about the CoM at take-off
+  /// is zero (false: the swing leg arrives at rest).
+  bool cancel_takeoff_momentum = true;
+  /// Touch-down with the leg this much shorter than the template's l0 (m): the take-off, at
+  /// most the plan's l_to bound, can then add energy (the closed form is used with l0 minus
+  /// this as its rest length).
+  double touchdown_shortening = 0.03;
+  double omega_guess = 3.0;
+  /// Re-aimed stance attempts per step (the goal shifted by the previous attempt's apex miss);
+  /// 0: the closed form's take-off is used as it is.
+  int apex_iterations = 3;         ///< rad/s, the search's second point (the first: 0)
   double trunk_feedback = 0.0;      ///< rad of take-off thigh per rad of trunk pitch at touch-down
+  double trunk_pitch = 0.0;         ///< stance: trunk angle at take-off (0 upright)
+  /// Stance outputs (path, trunk, swing leg): e'' + kd e' + kp e = 0.
+  PdGains stance_gains{400.0, 40.0};
   double start_thigh = 0.35;        ///< landing leg at the first apex, thigh
   double start_shank = -0.35;      ///< landing leg at the first apex, shank
   /// Share of the CoM's vertical velocity the landing foot's velocity relative to the CoM
