@@ -1,5 +1,7 @@
 #include "execution_codec.hpp"
 
+#include <slipstep/dynamics/tracking/biped_run.hpp>
+
 #include <algorithm>
 
 #include "plan_codec.hpp"
@@ -127,6 +129,11 @@ dynamics::SlipSpec slipForModel(const dynamics::LoadedModel& robot) {
     s.alpha_td.min = 85.0 * std::numbers::pi / 180.0;
     s.alpha_td.max = 87.0 * std::numbers::pi / 180.0;
   }
+  // The running biped touches down with its leg 3 cm short of l0 and lands a little further
+  // on than the plan's l0 leg would, which its correction takes back with a steeper angle;
+  // at 88 deg there is no steeper one left (measured: 1.534 rad plans then miss by 2-3 % of
+  // l0, and near-vertical touch-downs need joint torques of several kN m).
+  if (dynamics::bipedRunSupports(robot).empty()) s.alpha_td.max = 86.0 * std::numbers::pi / 180.0;
   return s;
 }
 

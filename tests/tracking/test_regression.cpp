@@ -1,4 +1,4 @@
-// Planning-vs-execution regression (issue 8): every case of data/regression/cases.json is
+// Planning-vs-execution regression (issues 8 and 9: the hoppers and the running biped): every case of data/regression/cases.json is
 // re-planned from its request and re-executed on its model; the test fails when a foothold or
 // apex error grows past both its stored value plus a small slack and the absolute tolerance
 // (foothold 2% of l0, apex height 2%, speed 3%), when a torque limit is broken, when a
@@ -96,7 +96,7 @@ void checkCase(const Case& c) {
 
 }  // namespace
 
-TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 6u); }
+TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 9u); }
 
 TEST(Regression, Tamaddoni3Flat) { checkCase(cases().at(0)); }
 TEST(Regression, Tamaddoni3Rough) { checkCase(cases().at(1)); }
@@ -104,3 +104,6 @@ TEST(Regression, Tamaddoni3Water) { checkCase(cases().at(2)); }
 TEST(Regression, Guo4Flat) { checkCase(cases().at(3)); }
 TEST(Regression, Guo4Rough) { checkCase(cases().at(4)); }
 TEST(Regression, Guo4Water) { checkCase(cases().at(5)); }
+TEST(Regression, Garofalo5Flat) { checkCase(cases().at(6)); }
+TEST(Regression, Garofalo5Rough) { checkCase(cases().at(7)); }
+TEST(Regression, Garofalo5Water) { checkCase(cases().at(8)); }

@@ -21,6 +21,7 @@ constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the 
 constexpr double kStanceTimeFactor = 1.5;
 constexpr int kMomentumIterations = 6;     // secant steps of the take-off momentum search
 constexpr double kFlightOvertime = 0.25;
+constexpr double kAlphaTdMargin = 2.0 * std::numbers::pi / 180.0;  // the correction's room past the plan's steepest alpha_td
 constexpr double kApexCostGoal = 0.25;     // stop re-aiming once the apex errors are within a quarter of their tolerances   // share of the planned flight time a late touch-down may take
 constexpr double kMomentumTolerance = 0.05;  // kg m^2/s about the CoM at take-off
 constexpr double kMaxSwingRate = 12.0;     // rad/s: bound on the swing leg's take-off rate  // a stance not at alpha_to by this times the closed form's time fails
@@ -252,10 +253,13 @@ class RunStanceController {
   mutable Data data_;
 };
 
-// The template with its rest length shortened by \p shortening (from the actuator's share).
+// The executor's template: rest length shortened by \p shortening (from the actuator's share),
+// and touch-down angles up to kAlphaTdMargin steeper than the plan's bound for the correction
+// (the shortened leg lands further on; below pi/2).
 SlipParams touchdownTemplate(const SlipParams& p, double shortening) {
   SlipSpec spec = p.spec();
   spec.l_act0 -= shortening;
+  spec.alpha_td.max = std::min(spec.alpha_td.max + kAlphaTdMargin, std::numbers::pi / 2 - 1e-3);
   return SlipParams(spec);
 }
 
@@ -270,12 +274,6 @@ class BipedRunner {
     ExecutionResult r;
     const double g = p_.g();
     const double l0 = p_.l0();
-    // The touch-down leg: touchdown_shortening shorter than the template's l0, so that the
-    // take-off, up to the plan's l_to bound (l0: the leg is nearly straight there), can give
-    // back what the impact and the legs' momentum take (the plan's own jumps touch down at
-    // l0 and can only keep or remove energy). The closed form is used with this rest length.
-    const SlipParams pr = touchdownTemplate(p_, post_.touchdown_shortening);
-    const double l_td = pr.l0();
     // Start at the first apex: trunk upright, the first landing leg (left) below the hip, the
     // other leg tucked; absolute rates zero (H = 0).
     const ApexState a0{steps.front().apex.x + o_.start_offset.x, steps.front().apex.y + o_.start_offset.y,
@@ -326,6 +324,15 @@ class BipedRunner {
       s.apex_achieved = apexOf(g, com);
       StepCorrection& c = s.correction;
       double alpha_td = planned.alpha_td;
+      // The touch-down leg: up to touchdown_shortening shorter than the template's l0, so that
+      // the take-off, at most the plan's l_to bound (l0: the leg is nearly straight there), can
+      // give back what the impact and the legs' momentum take (the plan's own jumps touch down
+      // at l0 and can only keep or remove energy). A shorter leg lands later and further on,
+      // which the touch-down correction takes back with a steeper angle (plans for the biped
+      // keep alpha_td <= 86 deg for that: slipForModel). The closed form is used with this
+      // rest length.
+      const SlipParams pr = touchdownTemplate(p_, post_.touchdown_shortening);
+      const double l_td = pr.l0();
       if (o_.correct_touchdown) {
         alpha_td = correctTouchdown(pr, com, planned, c);
       } else {

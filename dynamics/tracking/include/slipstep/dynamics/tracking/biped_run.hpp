@@ -7,32 +7,39 @@
 ///
 /// Legs: step i lands on the left foot when i is even, on the right when odd. Per step:
 /// - flight (no contact, floating base, 4 motor torques): correctTouchdown from the actual
-///   ballistic CoM gives alpha_td. Four outputs are feedback-linearised through the full
-///   dynamics (output_tracking.hpp): the landing foot relative to the CoM (2), following a
-///   cubic Hermite in time from its take-off value and rate to l0 (cos alpha_td, -sin alpha_td)
-///   with rate -v_CoM(T) at the planned touch-down time T (the foot then reaches the planned
-///   posture at rest: Tamaddoni eq 33 for a foot point rather than joint cubics); and the other
-///   leg's absolute thigh and shank angles, cubics to a tucked posture behind the hip. The
-///   trunk is the unactuated coordinate: H about the CoM is conserved, and the trunk angle is
-///   what the simulator makes of it (the outputs are relative to the CoM, so the landing
-///   posture does not depend on it).
-/// - touch-down: at an impact the simulator detects, or at T, where the foot's residual
-///   velocity is removed by the impact map (as the hopper executor does);
-/// - stance (the stance foot's contact held by the simulator, unilateral): correctTakeoff (and
-///   the balanced take-off of the hopper executor) re-solves the active-SLIP closed form from
-///   the actual touch-down; outputs the CoM polar coordinates about the foot (l, alpha:
-///   Tamaddoni eqs 13-25, following ActiveSlipReference) and the swing leg's absolute thigh and
-///   shank angles (cubics from their touch-down values to a forward, tucked take-off posture).
-///   The trunk is again the unactuated coordinate: with the CoM prescribed, the moment of the
-///   ground force about the CoM, hence H about the CoM, is fixed by the reference (the SLIP's
-///   force is radial: H stays nearly constant), so the trunk can only be kept upright by what
-///   the legs do to H. What is done about it: the legs scissor (stance leg sweeping back while
-///   the swing leg sweeps forward, and the reverse in flight), which keeps the trunk's share of
-///   H small; the swing leg's take-off angles can be biased by the trunk's pitch at touch-down
-///   (trunk_feedback, off by default: its sign and gain are not tuned). The trunk pitch is in
-///   the trace. Known limit: the touch-down impact (foot_rest_fraction < 1) leaves H about the
-///   CoM of ~4 kg m^2/s that the stance cannot remove, the trunk pitches back, and late in the
-///   first stance the leg nears its singular straight posture (the run stops there: failed).
+///   ballistic CoM gives alpha_td for a touch-down leg touchdown_shortening (3 cm) shorter than
+///   the template's l0 (the plan's jumps touch down at l0 and their take-off is capped at l0 by
+///   the nearly straight leg, so they could only keep or remove energy; a shorter touch-down
+///   lets the take-off restore what the impact and the legs take). Four outputs are
+///   feedback-linearised through the full dynamics (output_tracking.hpp): the landing foot
+///   relative to the CoM (2), a cubic Hermite in time to l_td (cos alpha_td, -sin alpha_td)
+///   with rate -(v_x, foot_rest_fraction v_y) of the CoM at the planned touch-down time T; and
+///   the other leg's absolute thigh and shank angles, cubics to a tucked posture. The trunk is
+///   the unactuated coordinate (H about the CoM is conserved). A foot still short of the
+///   ground at T may land up to T/4 later.
+/// - touch-down: at an impact the simulator detects, or at the flight's end, where the foot's
+///   residual velocity is removed by the impact map.
+/// - stance (the contact held by the simulator, unilateral): the hybrid zero dynamics of the
+///   SLIP path. Outputs: l - l_ref(alpha), the CoM's distance from the foot on the active-SLIP
+///   closed form's path (eq 5, a function of the leg angle; the closed form re-solved from the
+///   actual touch-down by correctTakeoff / balancedTakeoff with rest length l_td); the trunk's
+///   absolute angle (a cubic to trunk_pitch); the swing leg's absolute thigh and shank angles
+///   (cubics to the take-off posture, arriving at a common rate omega). The leg angle alpha is
+///   left free: with a point foot the angular momentum about the foot changes only by
+///   gravity's moment, so commanding alpha(t) too (as the hopper executor does) could only be
+///   paid for by rotating the trunk (it turned 0.65 rad in the first stance when tried). Free,
+///   alpha obeys the point-mass SLIP's own angular equation on the path, perturbed only by the
+///   links' momentum about the CoM. The stance ends when alpha reaches alpha_to (the
+///   simulator's stop condition), so l_to is the closed form's exactly.
+/// - the swing rate omega is searched per stance (secant on whole simulated stances) for zero
+///   angular momentum about the CoM at take-off: otherwise the stance leg, still while the
+///   body passes over it, leaves ~ -9 kg m^2/s that the flight turns into a forward spin and a
+///   fall (measured on the flat plan).
+/// - the closed form ignores the legs' mass, so its predicted next apex misses by 3-5 %; the
+///   take-off is re-aimed up to apex_iterations times with the goal shifted by the miss, the
+///   best attempt kept.
+/// Plans for this model keep alpha_td <= 86 deg (slipForModel) and the correction may go 2 deg
+/// steeper, which the shortened leg's later landing needs.
 /// The report (ExecutedStep, ExecutionResult) is filled as by executePlan; the executor name is
 /// "biped_running". Faults of the simulator stop the run (status failed, fault and time).
 /// Frames: W; units SI; angles of the model's absolute convention (segments CCW from the
