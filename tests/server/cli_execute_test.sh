@@ -61,6 +61,29 @@ contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
 contains "$work/guo_report.json" 'outside the real sole' "4-link says why"
 contains "$work/guo.svg" 'stick' "4-link svg stick figures"
 
+# The 5-DOF biped runs a hopping plan with alternating legs (tracked); its alpha_td bound.
+biped=$data/models/garofalo5.json
+expect 0 "plan for the biped" -- plan "$data/requests/garofalo5_flat.json" -o "$work/biped_plan.json"
+check "biped plan alpha_td within its 86 deg bound" python3 - "$work/biped_plan.json" <<'PY'
+import json, math, sys
+p = json.load(open(sys.argv[1]))
+assert abs(p["slip"]["alpha_td"]["max"] - math.radians(86)) < 1e-12, p["slip"]["alpha_td"]
+assert all(s["alpha_td"] <= math.radians(86) + 1e-12 for s in p["steps"])
+PY
+expect 0 "execute biped tracked" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_report.json" --svg "$work/biped.svg"
+contains "$work/biped_report.json" '"status": "tracked"' "biped tracked"
+contains "$work/biped_report.json" '"executor": "biped_running"' "biped executor"
+check "biped report: footholds within 2 % of l0, touch-down leg 0.97 m, normal force > 0" python3 - "$work/biped_report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert len(r["steps"]) >= 3
+for s in r["steps"]:
+    assert s["foothold"]["error_rel_l0"] < 0.02 and not s["foothold"]["forbidden"], s["foothold"]
+    assert abs(s["l_td_achieved"] - 0.97) < 1e-6, s["l_td_achieved"]
+    assert s["min_normal_force"] > 0
+PY
+contains "$work/biped.svg" 'stick' "biped svg stick figures"
+
 # The plan "model" field.
 echo '{"terrain_file": "'"$data"'/terrains/tamaddoni_flat.json", "model": "'"$model"'", "slip": {"k_over_m": 100}, "start": {"apex": {"x": 0, "y": 0.172, "vx": 0.3}}, "goal": {"x": 0.3}}' >"$work/both.json"
 expect 2 "slip and model" -- plan "$work/both.json"; contains "$err" "model: give slip or model, not both" "names model"
