@@ -1307,6 +1307,23 @@ TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
   expectInvalidParams(s.call("execute", wrong, 44), "model", "missing model file");
 }
 
+// `execute` of a running plan on the 5-DOF biped (issue 9): the stored regression plan is
+// tracked with alternating legs by the biped executor, answered on the worker pool.
+TEST(ServiceMethods, ExecuteBipedRunningPlanIsTracked) {
+  Service s;
+  const json p = {{"plan", loadJson(dataPath("regression/garofalo5_flat.plan.json"))},
+                  {"model", dataPath("models/garofalo5.json")}};
+  const json r = s.call("execute", p, 45, 60000 * SLIPSTEP_SLOWDOWN);
+  ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
+  const json& rep = r["result"];
+  EXPECT_EQ(rep.value("executor", ""), "biped_running");
+  EXPECT_EQ(rep.value("status", ""), "tracked") << rep.value("message", "");
+  EXPECT_EQ(rep["steps"].size(), p["plan"]["steps"].size());
+  EXPECT_LT(rep["totals"]["max_foothold_error_rel_l0"].get<double>(), 0.02);
+  EXPECT_LT(rep["totals"]["max_apex_height_error_rel"].get<double>(), 0.02);
+  EXPECT_LT(rep["totals"]["max_apex_speed_error_rel"].get<double>(), 0.03);
+}
+
 // `walk` (issue 9): the template walk of Table I answers a slipstep.walk/1 result whose VLO
 // crossings keep the energy (the SLIP is conservative) and repeat the fixed point it reports;
 // bad fields are named.

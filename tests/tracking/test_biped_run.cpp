@@ -179,15 +179,27 @@ TEST(BipedRun, StanceCoMFollowsTheClosedFormPath) {
 // The path's first derivative, by the rule the controller's hand derivation uses
 // (dl/dalpha = legRate / alphadot), against central differences of eq (5); the second
 // derivative is exercised by the path error above (a wrong l'' leaves a visible error).
-TEST(BipedRun, ClosedFormPathSlopeMatchesFiniteDifferences) {
+// And why the leg angle may be left free: on its own path the closed form obeys the point
+// mass's angular momentum balance about the foot, d/dt(l^2 alphadot) = -g l cos(alpha)
+// (per unit mass, Piovan's angle), here with d/dt = alphadot d/dalpha by central differences.
+TEST(BipedRun, ClosedFormPathSlopeAndMomentumBalanceMatchFiniteDifferences) {
   const RunOutcome& run = flatRun();
-  const ActiveStance& st = *run.result.steps.front().correction.jump.stance;
-  const double a0 = st.touchdown().alpha, a1 = run.result.steps.front().alpha_to_applied;
-  for (int k = 1; k < 10; ++k) {
-    const double a = a0 + (a1 - a0) * k / 10.0, h = 1e-5;
-    const double fd = (st.legLength(a + h) - st.legLength(a - h)) / (2 * h);
-    EXPECT_NEAR(st.legRate(a) / st.alphadot(a), fd, 1e-7) << a;
+  const double g = run.planned.doc.slip.g();
+  int checked = 0;
+  for (const ExecutedStep& s : run.result.steps) {
+    const ActiveStance& st = *s.correction.jump.stance;
+    const double a0 = st.touchdown().alpha, a1 = s.alpha_to_applied;
+    auto H = [&st](double a) { return st.legLength(a) * st.legLength(a) * st.alphadot(a); };
+    for (int k = 1; k < 10; ++k) {
+      const double a = a0 + (a1 - a0) * k / 10.0, h = 1e-5;
+      const double fd = (st.legLength(a + h) - st.legLength(a - h)) / (2 * h);
+      EXPECT_NEAR(st.legRate(a) / st.alphadot(a), fd, 1e-7) << a;
+      const double dHdt = st.alphadot(a) * (H(a + h) - H(a - h)) / (2 * h);
+      EXPECT_NEAR(dHdt, -g * st.legLength(a) * std::cos(a), 1e-6) << a;
+      ++checked;
+    }
   }
+  EXPECT_GE(checked, 27);
 }
 
 TEST(BipedRun, FlightIsBallisticWithConstantAngularMomentum) {

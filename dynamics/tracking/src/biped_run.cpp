@@ -302,23 +302,7 @@ class BipedRunner {
       const int leg = static_cast<int>(i % 2), other = 1 - leg;
       const int contact = parts_.contact[leg];
       const int foot_point = parts_.foot_point[leg];
-      ExecutedStep s;
-      s.index = static_cast<int>(i);
-      s.apex_planned = planned.apex;
-      s.foothold_planned = planned.touchdown.foothold;
-      s.alpha_td_planned = planned.alpha_td;
-      s.alpha_to_planned = planned.alpha_to;
-      s.next_apex_planned = planned.next_apex;
-      for (int k = 0; k < model_.nu(); ++k) {
-        JointTorquePeak jp;
-        const int dof = model_.actuatedDofs()[static_cast<std::size_t>(k)];
-        int link = 0;
-        for (int li = 0; li < model_.numLinks(); ++li)
-          if (model_.jointDof(li) == dof) link = li;
-        jp.joint = model_.link(link).name;
-        jp.limit = std::max(std::abs(model_.link(link).tau_min), std::abs(model_.link(link).tau_max));
-        s.torques.push_back(jp);
-      }
+      ExecutedStep s = beginStep(model_, static_cast<int>(i), planned);
       // --- flight to the touch-down of step i
       const FlightState com = comState(q, qd);
       s.apex_achieved = apexOf(g, com);
@@ -466,20 +450,7 @@ class BipedRunner {
                     ok_to;
           cc.next_apex_planned = planned.next_apex;
         } else {
-          StepCorrection tmp = cc;
-          (void)correctTakeoff(pr, com_td, fh, planned, o_.takeoff_goal, tmp);
-          const ApexState va = apexOf(g, com_td);
-          const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
-          cc.l_to_planned = planned.l_to;
-          cc.alpha_to_planned = planned.alpha_to;
-          cc.next_apex_planned = planned.next_apex;
-          cc.next_apex_uncorrected = tmp.next_apex_uncorrected;
-          cc.takeoff_corrected = false;
-          cc.l_to_applied = planned.l_to;
-          cc.jump = jumpWithLegLengthTo(pr, va, a_td, fh.y, planned.l_to);
-          cc.alpha_to_applied = cc.jump.alpha_to;
-          cc.next_apex_predicted = cc.jump.ok() ? cc.jump.next_apex : ApexState{};
-          ok_to = cc.jump.ok();
+          ok_to = plannedTakeoff(pr, com_td, fh, planned, o_.takeoff_goal, cc);
         }
         if (!ok_to || !cc.jump.stance) {
           at.fail = "no closed-form stance from the actual touch-down: " + cc.jump.reason;
@@ -644,23 +615,13 @@ class BipedRunner {
         if (clearance < 1e-8) q[1] += 1e-8 - clearance;
       }
     }
-    r.duration = t;
-    if (r.first_bad_step >= 0) {
-      r.status = ExecutionStatus::degraded;
-      r.message = "step " + std::to_string(r.first_bad_step) + " out of tolerance: " +
-                  r.steps[static_cast<std::size_t>(r.first_bad_step)].note;
-    } else {
-      r.status = ExecutionStatus::tracked;
-      r.message = std::to_string(steps.size()) + " steps within tolerance";
-    }
+    finishExecution(r, t);
     return r;
   }
 
  private:
   FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-    const Eigen::Vector2d c = centerOfMass(model_, data_, q);
-    const Eigen::Vector2d v = centerOfMassVelocity(model_, data_, q, qd);
-    return FlightState{c.x(), c.y(), v.x(), v.y()};
+    return comFlightState(model_, data_, q, qd);
   }
 
   // Cubic from leg's current absolute (thigh, shank) angles and rates to (thigh, shank) at rest
@@ -680,30 +641,14 @@ class BipedRunner {
   }
 
   HybridOptions phaseOptions(double t_end) const {
-    HybridOptions h = o_.hybrid;
-    h.t_end = t_end;
-    h.record_dt = o_.record_dt;
-    h.contact_law = ContactLaw::unilateral;
-    h.mu = o_.mu;
+    HybridOptions h = phaseOptionsFor(o_, t_end);
     // A near-singular leg collapses the step size; stop such a phase in bounded time (a fault).
     h.max_steps = std::min<std::size_t>(h.max_steps, 20000);
     return h;
   }
 
   void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
-    StickFigure f;
-    f.t = t;
-    f.event = event;
-    forwardKinematics(model_, data_, q);
-    for (int i = 0; i < model_.numLinks(); ++i) {
-      const Eigen::Vector2d o = data_.link_origin_W[static_cast<std::size_t>(i)];
-      const double phi = data_.link_angle[static_cast<std::size_t>(i)];
-      const double len = static_cast<std::size_t>(i) < robot_.link_lengths.size()
-                             ? robot_.link_lengths[static_cast<std::size_t>(i)]
-                             : 0.0;
-      f.links.emplace_back(o, o + len * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
-    }
-    r.figures.push_back(std::move(f));
+    r.figures.push_back(stickFigure(robot_, model_, data_, q, t, event));
   }
 
   template <class TorqueFn>

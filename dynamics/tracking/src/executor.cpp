@@ -117,6 +117,65 @@ void finishExecution(ExecutionResult& r, double duration) {
   }
 }
 
+ExecutedStep beginStep(const Model& model, int index, const Jump& planned) {
+  ExecutedStep s;
+  s.index = index;
+  s.apex_planned = planned.apex;
+  s.foothold_planned = planned.touchdown.foothold;
+  s.alpha_td_planned = planned.alpha_td;
+  s.alpha_to_planned = planned.alpha_to;
+  s.next_apex_planned = planned.next_apex;
+  s.correction.alpha_td_planned = planned.alpha_td;
+  s.correction.alpha_to_planned = planned.alpha_to;
+  s.correction.foothold_planned = planned.touchdown.foothold.x;
+  s.correction.next_apex_planned = planned.next_apex;
+  s.correction.foothold_uncorrected = std::numeric_limits<double>::quiet_NaN();
+  s.correction.foothold_predicted = std::numeric_limits<double>::quiet_NaN();
+  for (const int dof : model.actuatedDofs()) {
+    for (int li = 0; li < model.numLinks(); ++li) {
+      if (model.jointDof(li) != dof) continue;
+      const LinkSpec& l = model.link(li);
+      JointTorquePeak jp;
+      jp.joint = l.name;
+      jp.limit = std::max(std::abs(l.tau_min), std::abs(l.tau_max));
+      s.torques.push_back(jp);
+      break;
+    }
+  }
+  return s;
+}
+
+FlightState comFlightState(const Model& model, Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+  const Eigen::Vector2d c = centerOfMass(model, data, q);
+  const Eigen::Vector2d v = centerOfMassVelocity(model, data, q, qd);
+  return FlightState{c.x(), c.y(), v.x(), v.y()};
+}
+
+HybridOptions phaseOptionsFor(const ExecutorOptions& options, double t_end) {
+  HybridOptions h = options.hybrid;
+  h.t_end = t_end;
+  h.record_dt = options.record_dt;
+  h.contact_law = ContactLaw::unilateral;
+  h.mu = options.mu;
+  return h;
+}
+
+StickFigure stickFigure(const LoadedModel& robot, const Model& model, Data& data, const Eigen::VectorXd& q, double t,
+                        const char* event) {
+  StickFigure f;
+  f.t = t;
+  f.event = event;
+  forwardKinematics(model, data, q);
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    const Eigen::Vector2d o = data.link_origin_W[k];
+    const double phi = data.link_angle[k];
+    const double len = k < robot.link_lengths.size() ? robot.link_lengths[k] : 0.0;
+    f.links.emplace_back(o, o + len * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
+  }
+  return f;
+}
+
 std::string executorSupports(const LoadedModel& robot) {
   if (isGuoHopper(robot)) return guoExecutorSupports(robot);
   if (bipedRunSupports(robot).empty()) return "";
@@ -168,23 +227,7 @@ class Runner {
     const double l0 = p_.l0();
     for (std::size_t i = 0; i < steps.size(); ++i) {
       const Jump& planned = steps[i];
-      ExecutedStep s;
-      s.index = static_cast<int>(i);
-      s.apex_planned = planned.apex;
-      s.foothold_planned = planned.touchdown.foothold;
-      s.alpha_td_planned = planned.alpha_td;
-      s.alpha_to_planned = planned.alpha_to;
-      s.next_apex_planned = planned.next_apex;
-      for (int k = 0; k < model_.nu(); ++k) {
-        JointTorquePeak jp;
-        const int dof = model_.actuatedDofs()[static_cast<std::size_t>(k)];
-        int link = 0;
-        for (int li = 0; li < model_.numLinks(); ++li)
-          if (model_.jointDof(li) == dof) link = li;
-        jp.joint = model_.link(link).name;
-        jp.limit = std::max(std::abs(model_.link(link).tau_min), std::abs(model_.link(link).tau_max));
-        s.torques.push_back(jp);
-      }
+      ExecutedStep s = beginStep(model_, static_cast<int>(i), planned);
       // --- flight to the touch-down of step i
       const FlightState com = comState(q, qd);
       s.apex_achieved = apexOf(g, com);
@@ -278,20 +321,7 @@ class Runner {
       if (o_.correct_takeoff) {
         ok_to = correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, c);
       } else {
-        StepCorrection tmp = c;
-        ok_to = correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, tmp);  // predictions only
-        const ApexState va = apexOf(g, com_td);
-        const double a_td = std::atan2(com_td.y - fh.y, fh.x - com_td.x);
-        c.l_to_planned = planned.l_to;
-        c.alpha_to_planned = planned.alpha_to;
-        c.next_apex_planned = planned.next_apex;
-        c.next_apex_uncorrected = tmp.next_apex_uncorrected;
-        c.takeoff_corrected = false;
-        c.l_to_applied = planned.l_to;
-        c.jump = jumpWithLegLengthTo(p_, va, a_td, fh.y, planned.l_to);
-        c.alpha_to_applied = c.jump.alpha_to;
-        c.next_apex_predicted = c.jump.ok() ? c.jump.next_apex : ApexState{};
-        ok_to = c.jump.ok();
+        ok_to = plannedTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, c);
       }
       if (o_.correct_takeoff && o_.balanced_takeoff) {
         const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
@@ -357,32 +387,13 @@ class Runner {
 
  private:
   FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-    const Eigen::Vector2d c = centerOfMass(model_, data_, q);
-    const Eigen::Vector2d v = centerOfMassVelocity(model_, data_, q, qd);
-    return FlightState{c.x(), c.y(), v.x(), v.y()};
+    return comFlightState(model_, data_, q, qd);
   }
 
-  HybridOptions phaseOptions(double t_end) const {
-    HybridOptions h = o_.hybrid;
-    h.t_end = t_end;
-    h.record_dt = o_.record_dt;
-    h.contact_law = ContactLaw::unilateral;
-    h.mu = o_.mu;
-    return h;
-  }
+  HybridOptions phaseOptions(double t_end) const { return phaseOptionsFor(o_, t_end); }
 
   void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
-    StickFigure f;
-    f.t = t;
-    f.event = event;
-    forwardKinematics(model_, data_, q);
-    for (int i = 0; i < model_.numLinks(); ++i) {
-      const Eigen::Vector2d o = data_.link_origin_W[static_cast<std::size_t>(i)];
-      const double phi = data_.link_angle[static_cast<std::size_t>(i)];
-      const double len = static_cast<std::size_t>(i) < robot_.link_lengths.size() ? robot_.link_lengths[static_cast<std::size_t>(i)] : 0.0;
-      f.links.emplace_back(o, o + len * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
-    }
-    r.figures.push_back(std::move(f));
+    r.figures.push_back(stickFigure(robot_, model_, data_, q, t, event));
   }
 
   template <class TorqueFn>

@@ -400,45 +400,18 @@ class GuoRunner {
   }
 
  private:
-  ExecutedStep newStep(int index, const Jump& planned) const {
-    ExecutedStep s;
-    s.index = index;
-    s.apex_planned = planned.apex;
-    s.foothold_planned = planned.touchdown.foothold;
-    s.alpha_td_planned = planned.alpha_td;
-    s.alpha_to_planned = planned.alpha_to;
-    s.next_apex_planned = planned.next_apex;
-    s.correction.alpha_td_planned = planned.alpha_td;
-    s.correction.alpha_to_planned = planned.alpha_to;
-    s.correction.foothold_planned = planned.touchdown.foothold.x;
-    s.correction.next_apex_planned = planned.next_apex;
-    s.correction.foothold_uncorrected = std::numeric_limits<double>::quiet_NaN();
-    s.correction.foothold_predicted = std::numeric_limits<double>::quiet_NaN();
-    for (const int dof : robot_.model.actuatedDofs()) {
-      const LinkSpec& l = robot_.model.link(linkOfDof(robot_.model, dof));
-      JointTorquePeak jp;
-      jp.joint = l.name;
-      jp.limit = std::max(std::abs(l.tau_min), std::abs(l.tau_max));
-      s.torques.push_back(jp);
-    }
-    return s;
-  }
+  ExecutedStep newStep(int index, const Jump& planned) const { return beginStep(robot_.model, index, planned); }
 
   void judge(ExecutionResult& r, ExecutedStep& s) const {
     judgeStep(r, s, o_.tolerance, " or its sole touches a forbidden stretch");
   }
 
   FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-    const Eigen::Vector2d c = centerOfMass(sim_, data_, q);
-    const Eigen::Vector2d v = centerOfMassVelocity(sim_, data_, q, qd);
-    return FlightState{c.x(), c.y(), v.x(), v.y()};
+    return comFlightState(sim_, data_, q, qd);
   }
 
   HybridOptions phaseOptions(double t_end) const {
-    HybridOptions h = o_.hybrid;
-    h.t_end = t_end;
-    h.record_dt = o_.record_dt;
-    h.contact_law = ContactLaw::unilateral;
+    HybridOptions h = phaseOptionsFor(o_, t_end);
     // The gait's friction coefficient (Table II) unless the options give one.
     h.mu = std::isfinite(o_.mu) ? o_.mu : GuoGaitParams{}.mu;
     // Piecewise-constant torques: the step size must not jump over an interval.
@@ -449,21 +422,12 @@ class GuoRunner {
   }
 
   void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
-    StickFigure f;
-    f.t = t;
-    f.event = event;
-    forwardKinematics(sim_, data_, q);
-    for (int i = 0; i < sim_.numLinks(); ++i) {
-      const Eigen::Vector2d o = data_.link_origin_W[static_cast<std::size_t>(i)];
-      const double phi = data_.link_angle[static_cast<std::size_t>(i)];
-      const Eigen::Vector2d dir(std::cos(phi), std::sin(phi));
-      if (i == 0) {
-        f.links.emplace_back(o - back_ * dir, o + front_ * dir);  // the real sole, heel to toe
-      } else {
-        const double len = static_cast<std::size_t>(i) < robot_.link_lengths.size() ? robot_.link_lengths[static_cast<std::size_t>(i)] : 0.0;
-        f.links.emplace_back(o, o + len * dir);
-      }
-    }
+    StickFigure f = stickFigure(robot_, sim_, data_, q, t, event);
+    // The foot (link 0) drawn as the real sole, heel to toe (stickFigure left data_'s
+    // kinematics at q).
+    const Eigen::Vector2d o = data_.link_origin_W[0];
+    const Eigen::Vector2d dir(std::cos(data_.link_angle[0]), std::sin(data_.link_angle[0]));
+    if (!f.links.empty()) f.links[0] = {o - back_ * dir, o + front_ * dir};
     r.figures.push_back(std::move(f));
   }
 

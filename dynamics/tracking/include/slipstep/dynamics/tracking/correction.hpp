@@ -57,6 +57,12 @@ double correctTouchdown(const SlipParams& p, const FlightState& com, const Jump&
 bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
                     TakeoffGoal goal, StepCorrection& c);
 
+/// After touch-down without a take-off correction: the planned l_to applied from the actual
+/// touch-down (c.jump, its alpha_to and next apex), with what correctTakeoff would have
+/// predicted recorded beside it (next_apex_uncorrected). Returns whether that jump is feasible.
+bool plannedTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
+                    TakeoffGoal goal, StepCorrection& c);
+
 /// After touch-down, the balanced goal: the take-off angle (within +-`alpha_to_reach` of the
 /// planned one, its l_to within p's bounds or [0.5, 1.5] l0) minimising the next apex's height
 /// and speed errors, each in units of its tolerance (`height_tol` m, `speed_tol` m/s): one knob,

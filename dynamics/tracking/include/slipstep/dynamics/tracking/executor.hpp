@@ -210,6 +210,24 @@ void accountContactForces(const terrain::Terrain& terrain, const std::vector<Con
 /// A number for messages (`precision` significant digits).
 [[nodiscard]] std::string formatNumber(double v, int precision = 4);
 
+/// A step's report as it starts: the planned apex, foothold, angles and next apex (also on the
+/// planned side of its correction; the predictions NaN until a correction fills them) and one
+/// torque entry per actuated joint, named after its link, with |limit| (inf: none).
+[[nodiscard]] ExecutedStep beginStep(const Model& model, int index, const Jump& planned);
+
+/// The CoM of \p model at (q, qd) as a point-mass flight state (m, m/s).
+[[nodiscard]] FlightState comFlightState(const Model& model, Data& data, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& qd);
+
+/// The hybrid options an executor's phase starts from: options.hybrid with \p t_end, the
+/// recording period, the unilateral contact law and the options' friction coefficient.
+[[nodiscard]] HybridOptions phaseOptionsFor(const ExecutorOptions& options, double t_end);
+
+/// A stick figure at (t, q): each link of \p model from its origin along its x axis for its
+/// length in robot.link_lengths (0 past the list).
+[[nodiscard]] StickFigure stickFigure(const LoadedModel& robot, const Model& model, Data& data,
+                                      const Eigen::VectorXd& q, double t, const char* event);
+
 /// Closes a run that went through all its steps: tracked, or degraded at r.first_bad_step
 /// with that step's note as the message. Every executor ends so.
 void finishExecution(ExecutionResult& r, double duration);
