@@ -558,7 +558,6 @@ class BipedRunner {
       c = best.c;
       s.alpha_to_applied = c.jump.alpha_to;
       const double alpha_to = c.jump.alpha_to;
-      const double t_to_ref = best.t_to_ref;
       const HybridResult& sr = best.sr;
       const std::optional<RunStanceController>& ctl = best.ctl;
       const RunStanceController& sc = *ctl;
@@ -581,7 +580,6 @@ class BipedRunner {
                                  " times the closed form's stance time (leg angle " +
                                  formatNumber(sc.legAngle(sr.q)) + " rad)");
       }
-      const double t_to = t + t_to_ref;
       for (const HybridEvent& e : sr.events) {
         if (e.type == HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, sr.t_final - e.t);
         if ((e.type == HybridEventType::impact || e.type == HybridEventType::touch_down) && e.contact != contact) {
@@ -591,7 +589,6 @@ class BipedRunner {
                           ") touched the ground");
         }
       }
-      (void)t_to;
       t = sr.t_final;
       q = sr.q;
       qd = sr.qd;
