@@ -450,7 +450,7 @@ class BipedRunner {
                     ok_to;
           cc.next_apex_planned = planned.next_apex;
         } else {
-          ok_to = plannedTakeoff(pr, com_td, fh, planned, o_.takeoff_goal, cc);
+          ok_to = plannedTakeoff(pr, com_td, fh, planned, cc);
         }
         if (!ok_to || !cc.jump.stance) {
           at.fail = "no closed-form stance from the actual touch-down: " + cc.jump.reason;

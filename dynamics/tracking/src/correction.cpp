@@ -29,20 +29,19 @@ double correctTouchdown(const SlipParams& p, const FlightState& com, const Jump&
 }
 
 bool plannedTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
-                    TakeoffGoal goal, StepCorrection& c) {
-  StepCorrection predicted = c;
-  (void)correctTakeoff(p, com_td, foothold, planned, goal, predicted);  // its predictions only
+                    StepCorrection& c) {
   const ApexState apex = apexOf(p.g(), com_td);
   const double alpha_td = std::atan2(com_td.y - foothold.y, foothold.x - com_td.x);
   c.l_to_planned = planned.l_to;
   c.alpha_to_planned = planned.alpha_to;
   c.next_apex_planned = planned.next_apex;
-  c.next_apex_uncorrected = predicted.next_apex_uncorrected;
   c.takeoff_corrected = false;
   c.l_to_applied = planned.l_to;
+  // The jump correctTakeoff calls "uncorrected" is exactly this one.
   c.jump = jumpWithLegLengthTo(p, apex, alpha_td, foothold.y, planned.l_to);
   c.alpha_to_applied = c.jump.alpha_to;
   c.next_apex_predicted = c.jump.ok() ? c.jump.next_apex : ApexState{};
+  c.next_apex_uncorrected = c.next_apex_predicted;
   return c.jump.ok();
 }
 

@@ -321,7 +321,7 @@ class Runner {
       if (o_.correct_takeoff) {
         ok_to = correctTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, c);
       } else {
-        ok_to = plannedTakeoff(p_, com_td, fh, planned, o_.takeoff_goal, c);
+        ok_to = plannedTakeoff(p_, com_td, fh, planned, c);
       }
       if (o_.correct_takeoff && o_.balanced_takeoff) {
         const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;

@@ -58,10 +58,10 @@ bool correctTakeoff(const SlipParams& p, const FlightState& com_td, const Footho
                     TakeoffGoal goal, StepCorrection& c);
 
 /// After touch-down without a take-off correction: the planned l_to applied from the actual
-/// touch-down (c.jump, its alpha_to and next apex), with what correctTakeoff would have
-/// predicted recorded beside it (next_apex_uncorrected). Returns whether that jump is feasible.
+/// touch-down (c.jump, its alpha_to and next apex; next_apex_uncorrected is the same jump's,
+/// as correctTakeoff records it). Returns whether that jump is feasible.
 bool plannedTakeoff(const SlipParams& p, const FlightState& com_td, const Foothold& foothold, const Jump& planned,
-                    TakeoffGoal goal, StepCorrection& c);
+                    StepCorrection& c);
 
 /// After touch-down, the balanced goal: the take-off angle (within +-`alpha_to_reach` of the
 /// planned one, its l_to within p's bounds or [0.5, 1.5] l0) minimising the next apex's height
