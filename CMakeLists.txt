@@ -21,6 +21,7 @@ include(SlipstepWarnings)       # slipstep_set_warnings(target)
 include(SlipstepModule)         # slipstep_add_module(name sources...)
 include(GNUInstallDirs)
 
+add_subdirectory(common)
 add_subdirectory(dynamics)
 add_subdirectory(terrain)
 add_subdirectory(planner)

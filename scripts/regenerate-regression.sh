@@ -15,8 +15,8 @@ for c in json.load(open(sys.argv[1]))["cases"]:
     print(c["name"], c["request"], c["model"], c["report"])
 PY
 while read -r name request model report; do
-  "$bin" plan "$reg/$request" -o "$tmp/$name.plan.json" 2>/dev/null || { echo "$name: planning failed" >&2; exit 1; }
-  cp "$tmp/$name.plan.json" "$reg/$name.plan.json"
+  # Written in place: the plan names its model's file relative to the plan's own folder.
+  "$bin" plan "$reg/$request" -o "$reg/$name.plan.json" 2>/dev/null || { echo "$name: planning failed" >&2; exit 1; }
   rc=0; "$bin" execute "$reg/$name.plan.json" --model "$reg/$model" -o "$tmp/$name.report.json" 2>/dev/null || rc=$?
   [ "$rc" -le 1 ] || { echo "$name: execute failed with exit $rc" >&2; exit 1; }
   old=$reg/$report

@@ -50,6 +50,9 @@ std::string describe(JumpStatus s, const StanceCheck& c, const Jump& j, const Sl
     case JumpStatus::l_to_out_of_bounds:
       return fmt("take-off leg length %.6g m is outside slip.l_to [%.6g, %.6g] m", j.l_to,
                  p.lToBounds().min, p.lToBounds().max);
+    case JumpStatus::stance_time_out_of_bounds:
+      return fmt("the stance lasts %.6g s, outside slip.t_stance [%.6g, %.6g] s", j.t_stance,
+                 p.stanceTimeBounds().min, p.stanceTimeBounds().max);
     default: return std::string(toString(s));
   }
 }
@@ -124,6 +127,10 @@ void finishJump(const SlipParams& p, Jump& j, double alpha_to, const JumpOptions
   }
   if (!p.lToBounds().contains(j.l_to)) {
     fail(j, JumpStatus::l_to_out_of_bounds, describe(JumpStatus::l_to_out_of_bounds, c, j, p));
+    return;
+  }
+  if (!p.stanceTimeBounds().contains(j.t_stance)) {
+    fail(j, JumpStatus::stance_time_out_of_bounds, describe(JumpStatus::stance_time_out_of_bounds, c, j, p));
     return;
   }
   if (c.actuator_checked && !(p.actuatorBounds().contains(c.actuator.min) &&

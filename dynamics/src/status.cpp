@@ -18,6 +18,7 @@ std::string_view toString(JumpStatus s) {
     case JumpStatus::actuator_out_of_bounds: return "actuator_out_of_bounds";
     case JumpStatus::l_to_out_of_bounds: return "l_to_out_of_bounds";
     case JumpStatus::l_to_unreachable: return "l_to_unreachable";
+    case JumpStatus::stance_time_out_of_bounds: return "stance_time_out_of_bounds";
     case JumpStatus::numerical_failure: return "numerical_failure";
   }
   return "unknown";

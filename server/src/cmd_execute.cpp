@@ -18,11 +18,14 @@ class ExecuteCommand final : public Command {
  public:
   explicit ExecuteCommand(CLI::App& parent) {
     app_ = parent.add_subcommand(
-        "execute", "Execute a plan (slipstep.plan/1) on a robot model (the 3-link point-foot or the 4-link "
-                   "flat-foot hopper) in the hybrid simulator and write the execution report "
-                   "(slipstep.execution/1). Exit 0 tracked, 1 degraded or failed, 2 bad input.");
+        "execute", "Execute a plan (slipstep.plan/1) on a robot model (the Tamaddoni 3-link point-foot hopper, the "
+                   "Guo 4-link flat-foot hopper or the Garofalo 5-DOF biped, running) in the hybrid simulator and "
+                   "write the execution report (slipstep.execution/1). Exit 0 tracked, 1 degraded or failed, 2 bad "
+                   "input (also: a model other than the plan's).");
     app_->add_option("plan", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
-    app_->add_option("--model", model_file_, "robot model (slipstep.model/1)")->required()->check(CLI::ExistingFile);
+    app_->add_option("--model", model_file_,
+                     "robot model (slipstep.model/1); default: the plan's own model. Must be the model the plan "
+                     "was made for")->check(CLI::ExistingFile);
     app_->add_option("--terrain", terrain_file_, "terrain document (default: the plan's own `terrain`)");
     app_->add_option("-o,--output", output_, "write the report here (default: stdout)");
     app_->add_option("--svg", svg_, "draw the robot's CoM path over the planned path (SVG)");
@@ -46,27 +49,16 @@ class ExecuteCommand final : public Command {
     } else {
       throw InputError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
     }
-    dynamics::LoadedModel robot = [&] {
-      try {
-        return dynamics::loadModelFile(model_file_);
-      } catch (const dynamics::ModelError& e) {
-        throw InputError("--model", e.what());
-      }
-    }();
-    const std::string why = dynamics::executorSupports(robot);
-    if (!why.empty()) throw InputError("--model", why);
+    const dynamics::LoadedModel robot =
+        modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(), model_file_, "--model");
     const terrain::Terrain terrain(ts);
     dynamics::ExecutorOptions o;
     o.correct_touchdown = o.correct_takeoff = !no_correction_;
     setForbidden(terrain, o);
     const dynamics::ExecutionResult r = dynamics::executePlan(robot, terrain, plan.slip, plan.steps, o);
     const std::string text = executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
-    if (output_.empty()) {
-      std::cout << text;
-    } else {
-      std::ofstream out(output_);
-      if (!out || !(out << text)) throw std::runtime_error(output_ + ": cannot write the file");
-    }
+    if (output_.empty()) std::cout << text;
+    else writeTextFile(output_, text);
     if (!svg_.empty()) writeExecutionSvg(svg_, ts, plan, r, robot.name);
     std::cerr << "slipstep execute: " << toString(r.status) << ", " << r.steps.size() << " of " << plan.steps.size()
               << " steps: " << r.message << "\n";
@@ -75,8 +67,8 @@ class ExecuteCommand final : public Command {
 
  private:
   CLI::App* app_ = nullptr;
-  std::string plan_file_, model_file_, output_, svg_;
-  std::optional<std::string> terrain_file_;
+  std::string plan_file_, output_, svg_;
+  std::optional<std::string> model_file_, terrain_file_;
   bool no_correction_ = false, compact_ = false;
 };
 

@@ -69,23 +69,30 @@ class PlanCommand final : public Command {
     if (seed_) planner()["seed"] = *seed_;
     if (resolution_) planner()["resolution"] = *resolution_;
 
-    const planner::PlanRequest req = readPlanRequest(j, base_dir);
-    const planner::Plan plan = planner::plan(req);
-    const std::string model_file = j.contains("model") && j["model"].is_string() ? j["model"].get<std::string>() : "";
-    const std::string text = planToJson(plan, req, model_file).dump(compact_ ? -1 : 2) + "\n";
-    if (output_.empty()) {
-      std::cout << text;
-    } else {
-      std::ofstream out(output_);
-      if (!out || !(out << text)) throw std::runtime_error(output_ + ": cannot write the file");
+    std::optional<PlanModel> model;
+    PlanModel m;
+    const planner::PlanRequest req = readPlanRequest(j, base_dir, nullptr, &m);
+    if (!m.name.empty()) {
+      // The plan names its model's file relative to the folder it is written to (the working
+      // directory for stdout), so that `slipstep execute PLAN` finds it without --model.
+      const std::filesystem::path out_dir =
+          output_.empty() ? std::filesystem::current_path()
+                          : std::filesystem::absolute(output_).parent_path();
+      m.file = std::filesystem::absolute(m.file).lexically_normal().lexically_relative(out_dir).string();
+      model = m;
     }
+    const planner::Plan plan = planner::plan(req);
+    const Json doc = model ? planToJson(plan, req, *model) : planToJson(plan, req);
+    const std::string text = doc.dump(compact_ ? -1 : 2) + "\n";
+    if (output_.empty()) std::cout << text;
+    else writeTextFile(output_, text);
     if (!svg_.empty()) {
       const planner::World world(req.terrain, req.slip, req.options.resolution);
       planner::plotPlan(world, plan).write(svg_);
     }
     std::cerr << "slipstep plan: " << toString(plan.status) << ", " << plan.steps.size()
               << " steps, cost " << plan.cost << ", " << plan.stats.time_ms << " ms: "
-              << plan.message << "\n";
+              << doc["message"].get<std::string>() << "\n";
     return plan.status == planner::PlanStatus::reached ? kExitOk : kExitInfeasible;
   }
 

@@ -3,6 +3,10 @@
 #include <slipstep/dynamics/tracking/biped_run.hpp>
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include <slipstep/common/strict_fields.hpp>
 
 #include "plan_codec.hpp"
 #include <cmath>
@@ -51,6 +55,8 @@ Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr);
 
 PlanDocument planFromJson(const Json& j) {
   if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  common::checkKnownFields<InputError>(j, "", {"format", "status", "message", "slip", "start", "goal", "planner", "steps",
+                                               "cost", "stats", "model", "terrain"});
   if (!j.contains("format") || !j["format"].is_string()) throw InputError("format", "is required (\"slipstep.plan/1\")");
   if (j["format"].get<std::string>() != kPlanFormat)
     throw InputError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
@@ -58,12 +64,22 @@ PlanDocument planFromJson(const Json& j) {
   d.slip = readSlip(member(j, "slip", "(document)"), "slip");
   if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
   if (j.contains("terrain")) d.terrain = terrain::terrainFromJson(j["terrain"], "terrain").spec();
+  if (j.contains("model")) {
+    const Json& m = j["model"];
+    if (!m.is_object()) throw InputError("model", "must be an object {name, file}");
+    common::checkKnownFields<InputError>(m, "model", {"name", "file"});
+    for (const char* k : {"name", "file"})
+      if (!m.contains(k) || !m[k].is_string()) throw InputError(std::string("model.") + k, "is required (a string)");
+    d.model = PlanModel{m["name"].get<std::string>(), m["file"].get<std::string>()};
+  }
   const Json& steps = member(j, "steps", "(document)");
   if (!steps.is_array()) throw InputError("steps", "must be an array");
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string p = "steps[" + std::to_string(i) + "]";
     const Json& s = steps[i];
     if (!s.is_object()) throw InputError(p, "must be a JSON object");
+    common::checkKnownFields<InputError>(s, p, {"apex", "alpha_td", "foothold", "touchdown", "alpha_to", "l_to", "takeoff",
+                                                "t_descent", "t_stance", "t_ascent", "next_apex", "actuator", "stance"});
     const ApexState apex = readApex(member(s, "apex", p), p + ".apex");
     const double alpha_td = num(s, "alpha_td", p);
     const Json& fh = member(s, "foothold", p);
@@ -93,6 +109,48 @@ PlanDocument planFromJson(const Json& j) {
     d.steps.push_back(jump);
   }
   return d;
+}
+
+dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
+                                   const std::optional<std::string>& model_file, const std::string& field) {
+  std::string file;
+  if (model_file) {
+    file = *model_file;
+  } else if (plan.model) {
+    std::filesystem::path f = plan.model->file;
+    if (f.is_relative() && !plan_dir.empty()) f = std::filesystem::path(plan_dir) / f;
+    file = f.lexically_normal().string();
+  } else {
+    throw InputError(field, "is required: the plan was made for no robot model (it has no `model`)");
+  }
+  dynamics::LoadedModel robot = [&] {
+    try {
+      return dynamics::loadModelFile(file);
+    } catch (const dynamics::ModelError& e) {
+      throw InputError(field, e.what());
+    }
+  }();
+  const dynamics::SlipSpec want = slipForModel(robot);
+  const dynamics::SlipParams& have = plan.slip;
+  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)); };
+  const bool template_matches = same(want.g, have.g()) && same(want.mass, have.mass()) &&
+                                same(want.k_over_m, have.kOverM()) && same(want.l_k0, have.lK0()) &&
+                                same(want.l_act0, have.lAct0());
+  char tmpl[320];
+  std::snprintf(tmpl, sizeof tmpl,
+                "its SLIP template has mass %.6g kg, k/m %.6g 1/s^2, l0 %.6g m; the plan's slip has mass %.6g kg, "
+                "k/m %.6g 1/s^2, l0 %.6g m",
+                want.mass, want.k_over_m, want.l_k0 + want.l_act0, have.mass(), have.kOverM(), have.l0());
+  const std::string made_for = plan.model ? "'" + plan.model->name + "'" : "no robot model (a bare SLIP)";
+  if (plan.model && plan.model->name != robot.name)
+    throw InputError(field, "the plan was made for " + made_for + " but " + file + " is '" + robot.name +
+                                "': plan for that model, or leave " + field + " out to use the plan's own");
+  if (!template_matches)
+    throw InputError(field, "the plan was made for " + made_for + ", not for '" + robot.name + "' (" + tmpl +
+                                "): plan with \"model\" in the request");
+  const std::string why = dynamics::executorSupports(robot);
+  if (!why.empty()) throw InputError(field, why);
+  return robot;
 }
 
 dynamics::SlipSpec slipForModel(const dynamics::LoadedModel& robot) {

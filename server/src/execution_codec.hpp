@@ -14,6 +14,7 @@
 #include <slipstep/terrain/terrain.hpp>
 
 #include "json_codec.hpp"
+#include "plan_codec.hpp"
 
 namespace slipstep::server {
 
@@ -26,13 +27,23 @@ struct PlanDocument {
   std::string status;
   std::vector<dynamics::Jump> steps;
   std::optional<terrain::TerrainSpec> terrain;
+  std::optional<PlanModel> model;  ///< the robot model the plan was made for, if any
 };
 
 /// Reads a `slipstep.plan/1` document. Each step is re-evaluated from its apex, alpha_td,
 /// foothold height and alpha_to (jumpWithAlphaTo) and must agree with the stored foothold,
 /// touch-down, take-off, l_to and next apex to 1e-9 (absolute, or relative for large values),
 /// else InputError naming steps[i].<field>.
+/// Unknown fields (at the top level and in each step) are errors.
 PlanDocument planFromJson(const Json& j);
+
+/// The robot to execute `plan` on. `model_file` (a path as the user gave it) when given,
+/// else the plan's own model (its file resolved against `plan_dir`). Refuses, naming both, a
+/// model whose name differs from the plan's model or whose SLIP template (slipForModel: g,
+/// mass, k/m, l_k0, l_act0) differs from the plan's `slip`, and a model the executors do not
+/// support. `field` names the option or parameter in errors ("--model" or "model").
+dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
+                                   const std::optional<std::string>& model_file, const std::string& field);
 
 /// The SLIP of a robot model's template for planning: mass, l_k0 = l_act0 = l0 / 2,
 /// k_over_m = k / mass, l_to bounds [0.9 l0, min(1.1 l0, 0.97 l_straight)] with l_straight

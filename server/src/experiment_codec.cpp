@@ -28,19 +28,11 @@ using planner::ExperimentResult;
 using planner::ExperimentStep;
 using planner::RegulationTarget;
 
-void checkSlipFields(const Json& s) {
-  if (!s.is_object()) throw InputError("slip", "must be a JSON object");
-  checkFields(s, "slip", {"g", "mass", "k_over_m", "l_k0", "l_act0", "actuator", "l_to", "alpha_td"});
-  for (const char* b : {"actuator", "l_to", "alpha_td"})
-    if (s.contains(b) && s.at(b).is_object()) checkFields(s.at(b), std::string("slip.") + b, {"min", "max"});
-}
-
 // The fields an experiment and a sweep share: slip, start, alpha_td, steps, options.
 void readCommon(const Json& j, ExperimentRequest& r) {
-  if (j.contains("slip")) {
-    checkSlipFields(j.at("slip"));
-    r.slip = readSlip(j.at("slip"), "slip").spec();
-  }
+  // Strict, with the physical defaults of absent bounds (as every `slip` object); no `slip`:
+  // the paper's (ExperimentRequest's default, the bounds of Figs 7-8 only).
+  if (j.contains("slip")) r.slip = readSlip(j.at("slip"), "slip").spec();
   const Json& start = objectAt(j, "start", "");
   checkFields(start, "start", {"apex"});
   const Json& apex = objectAt(start, "apex", "start");

@@ -1,9 +1,13 @@
 #include "json_codec.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <numbers>
+
+#include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::server {
 namespace {
@@ -18,17 +22,32 @@ void requireObject(const Json& j, const std::string& path) {
   if (!j.is_object()) throw InputError(path.empty() ? "(document)" : path, "must be a JSON object");
 }
 
-void readBounds(const Json& obj, const std::string& key, const std::string& path, Bounds& b) {
-  if (!obj.contains(key)) return;
+// One bound of the `slip` object. Absent: the physical default `def`; null: open; an object
+// {min, max} in which an absent end keeps the default's and a null end is open.
+Bounds readBounds(const Json& obj, const std::string& key, const std::string& path, const Bounds& def) {
+  if (!obj.contains(key)) return def;
   const Json& v = obj.at(key);
   const std::string p = join(path, key);
-  if (v.is_null()) return;
+  if (v.is_null()) return Bounds{};
   requireObject(v, p);
-  const double lo = -std::numeric_limits<double>::infinity();
-  const double hi = std::numeric_limits<double>::infinity();
-  b.min = readNumber(v, "min", p, &lo);
-  b.max = readNumber(v, "max", p, &hi);
+  common::checkKnownFields<InputError>(v, p, {"min", "max"});
+  Bounds b = def;
+  auto end = [&](const char* k, double& out, double open) {
+    if (!v.contains(k)) return;
+    out = v.at(k).is_null() ? open : readNumber(v, k, p, nullptr);
+  };
+  end("min", b.min, -std::numeric_limits<double>::infinity());
+  end("max", b.max, std::numeric_limits<double>::infinity());
   if (!(b.min <= b.max)) throw InputError(p, "min must be <= max");
+  return b;
+}
+
+// A number at obj[key] in [lo, hi] (the field's documented physical range).
+double readInRange(const Json& obj, const std::string& key, const std::string& path, const double* fallback,
+                   double lo, double hi, const char* range) {
+  const double v = readNumber(obj, key, path, fallback);
+  if (!(v >= lo && v <= hi)) throw InputError(join(path, key), std::string("must be in ") + range);
+  return v;
 }
 
 std::string_view branchName(dynamics::C4Branch b) {
@@ -67,15 +86,23 @@ double readNumber(const Json& obj, const std::string& key, const std::string& pa
 
 dynamics::SlipParams readSlip(const Json& j, const std::string& path) {
   requireObject(j, path);
+  common::checkKnownFields<InputError>(j, path, kSlipFields);
   dynamics::SlipSpec s;
   s.g = readNumber(j, "g", path, &s.g);
   s.mass = readNumber(j, "mass", path, &s.mass);
   s.k_over_m = readNumber(j, "k_over_m", path, &s.k_over_m);
   s.l_k0 = readNumber(j, "l_k0", path, &s.l_k0);
   s.l_act0 = readNumber(j, "l_act0", path, &s.l_act0);
-  readBounds(j, "actuator", path, s.actuator);
-  readBounds(j, "l_to", path, s.l_to);
-  readBounds(j, "alpha_td", path, s.alpha_td);
+  // The defaults depend on the scalars: validate those first, so that a default is never
+  // computed from a bad k/m or l_act0.
+  validateSlip(s, path);
+  for (dynamics::SlipBound b : dynamics::kSlipBounds)
+    dynamics::boundOf(s, b) =
+        readBounds(j, std::string(toString(b)), path, dynamics::physicalDefault(b, s));
+  return validateSlip(s, path);
+}
+
+dynamics::SlipParams validateSlip(const dynamics::SlipSpec& s, const std::string& path) {
   try {
     return dynamics::SlipParams(s);
   } catch (const std::invalid_argument& e) {
@@ -89,27 +116,30 @@ dynamics::SlipParams readSlip(const Json& j, const std::string& path) {
 
 dynamics::ApexState readApex(const Json& j, const std::string& path) {
   requireObject(j, path);
+  common::checkKnownFields<InputError>(j, path, {"x", "y", "vx"});
   dynamics::ApexState a;
-  a.x = readNumber(j, "x", path, nullptr);
-  a.y = readNumber(j, "y", path, nullptr);
+  a.x = readInRange(j, "x", path, nullptr, -1e6, 1e6, "[-1e6, 1e6] m");
+  a.y = readInRange(j, "y", path, nullptr, -1e4, 1e4, "[-1e4, 1e4] m");
   a.vx = readNumber(j, "vx", path, nullptr);
   if (!(a.vx > 0.0)) throw InputError(join(path, "vx"), "must be > 0 (forward motion)");
+  if (!(a.vx <= 100.0)) throw InputError(join(path, "vx"), "must be in (0, 100] m/s");
   return a;
 }
 
 void readJumpRequest(const Json& j, JumpRequest& req) {
   requireObject(j, "");
+  common::checkKnownFields<InputError>(j, "", {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"});
   if (j.contains("slip")) req.slip = readSlip(j.at("slip"), "slip").spec();
   if (j.contains("apex")) req.apex = readApex(j.at("apex"), "apex");
   req.alpha_td = readNumber(j, "alpha_td", "", &req.alpha_td);
-  req.foothold_height = readNumber(j, "foothold_height", "", &req.foothold_height);
+  req.foothold_height = readInRange(j, "foothold_height", "", &req.foothold_height, -1e4, 1e4, "[-1e4, 1e4] m");
   if (j.contains("alpha_to")) {
-    req.alpha_to = readNumber(j, "alpha_to", "", nullptr);
+    req.alpha_to = readInRange(j, "alpha_to", "", nullptr, 0.0, std::numbers::pi, "[0, pi] rad");
     req.has_alpha_to = true;
   }
   if (j.contains("l_to")) {
     req.l_to = readNumber(j, "l_to", "", nullptr);
-    if (!(req.l_to > 0.0)) throw InputError("l_to", "must be > 0 (a leg length)");
+    if (!(req.l_to > 0.0 && req.l_to <= 100.0)) throw InputError("l_to", "must be in (0, 100] m (a leg length)");
     req.has_l_to = true;
   }
 }
@@ -132,16 +162,13 @@ Json toJson(const dynamics::ApexState& a) { return {{"x", a.x}, {"y", a.y}, {"vx
 Json toJson(const dynamics::SlipParams& p) {
   Json j = {{"g", p.g()}, {"mass", p.mass()}, {"k_over_m", p.kOverM()},
             {"l_k0", p.lK0()}, {"l_act0", p.lAct0()}};
-  auto bounds = [&](const char* key, const Bounds& b) {
-    if (!b.isBounded()) return;
-    Json o = Json::object();
-    if (std::isfinite(b.min)) o["min"] = b.min;
-    if (std::isfinite(b.max)) o["max"] = b.max;
-    j[key] = o;
-  };
-  bounds("actuator", p.actuatorBounds());
-  bounds("l_to", p.lToBounds());
-  bounds("alpha_td", p.alphaTdBounds());
+  // Every bound is written, open ends as null, so that reading the document back (where an
+  // absent bound takes its physical default) gives the same SLIP.
+  auto end = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  for (dynamics::SlipBound b : dynamics::kSlipBounds) {
+    const Bounds& v = dynamics::boundOf(p.spec(), b);
+    j[std::string(toString(b))] = v.isBounded() ? Json{{"min", end(v.min)}, {"max", end(v.max)}} : Json(nullptr);
+  }
   return j;
 }
 
@@ -210,6 +237,37 @@ Json stepToJson(const dynamics::Jump& j) {
     m.emplace("stance", std::move(s));
   }
   return out;
+}
+
+std::string openBoundsNote(const dynamics::SlipParams& p, std::span<const dynamics::Jump> steps) {
+  std::string open;
+  for (dynamics::SlipBound b : dynamics::kSlipBounds) {
+    const Bounds& v = dynamics::boundOf(p.spec(), b);
+    if (std::isfinite(v.min) && std::isfinite(v.max)) continue;
+    open += (open.empty() ? "slip." : ", slip.") + std::string(toString(b));
+  }
+  if (open.empty()) return "";
+  std::string note = "no physical bound on " + open + " (null or open)";
+  if (steps.empty()) return note + ".";
+  std::size_t lo = 0, hi = 0;
+  double t_min = steps[0].t_stance, t_max = t_min, a_min = steps[0].alpha_td, a_max = a_min;
+  double l_min = steps[0].l_to, l_max = l_min;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const dynamics::Jump& j = steps[i];
+    if (j.actuator.min < steps[lo].actuator.min) lo = i;
+    if (j.actuator.max > steps[hi].actuator.max) hi = i;
+    t_min = std::min(t_min, j.t_stance), t_max = std::max(t_max, j.t_stance);
+    a_min = std::min(a_min, j.alpha_td), a_max = std::max(a_max, j.alpha_td);
+    l_min = std::min(l_min, j.l_to), l_max = std::max(l_max, j.l_to);
+  }
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                ": the actuator travels from %.4g m (step %zu) to %+.4g m (step %zu) on an actuator of "
+                "l_act0 = %.4g m; touch-down angles %.4g..%.4g deg, stance times %.4g..%.4g s, take-off "
+                "lengths %.4g..%.4g m.",
+                steps[lo].actuator.min, lo, steps[hi].actuator.max, hi, p.lAct0(), a_min * 180.0 / std::numbers::pi,
+                a_max * 180.0 / std::numbers::pi, t_min, t_max, l_min, l_max);
+  return note + buf;
 }
 
 }  // namespace slipstep::server

@@ -3,7 +3,11 @@
 /// JSON <-> value types for the interface contract (../shared/spec/INTERFACE.md).
 /// Readers validate at the edge: every error names the JSON path and the rule broken.
 
+#include <slipstep/common/field_error.hpp>
+#include <initializer_list>
+#include <span>
 #include <stdexcept>
+#include <string_view>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -19,15 +23,9 @@ using Json = nlohmann::ordered_json;  // keeps the contract's field order in out
 
 /// Bad input: `path` is the JSON path of the offending field (`slip.k_over_m`), `what()`
 /// the full sentence "path: rule".
-class InputError : public std::runtime_error {
+class InputError : public common::FieldError {
  public:
-  InputError(const std::string& path, const std::string& rule)
-      : std::runtime_error(path + ": " + rule), path_(path), rule_(rule) {}
-  [[nodiscard]] const std::string& path() const { return path_; }
-  [[nodiscard]] const std::string& rule() const { return rule_; }
-
- private:
-  std::string path_, rule_;
+  using common::FieldError::FieldError;
 };
 
 /// Reads a request file: a JSON object, or InputError naming the file (cannot open, not
@@ -40,7 +38,22 @@ double readNumber(const Json& obj, const std::string& key, const std::string& pa
 
 /// The contract's `slip` object. Absent fields take SlipSpec's defaults; validation by
 /// SlipParams is reported with the same path style.
+/// The fields a `slip` object may have.
+inline constexpr std::string_view kSlipFields[] = {
+    "g", "mass", "k_over_m", "l_k0", "l_act0", "actuator", "l_to", "alpha_td", "t_stance"};
+
+/// The contract's `slip` object, strictly: an unknown field is an error. Absent scalars take
+/// SlipSpec's defaults; an absent bound takes its physical default (dynamics::physicalDefault),
+/// `null` leaves it open, and in a {min, max} object an absent end keeps the default's end and
+/// a null end is open. Validation by SlipParams is reported with the same path style.
 dynamics::SlipParams readSlip(const Json& j, const std::string& path);
+/// Validates a spec as readSlip does, errors anchored at `path`.
+dynamics::SlipParams validateSlip(const dynamics::SlipSpec& s, const std::string& path);
+/// A sentence for the message of a plan or jump whose SLIP leaves a bound open at either end:
+/// which bounds, and what the steps then used (the actuator's extremes and the step at which
+/// each occurs, the touch-down angles, stance times and take-off lengths). "" when every bound
+/// is closed.
+std::string openBoundsNote(const dynamics::SlipParams& p, std::span<const dynamics::Jump> steps);
 dynamics::ApexState readApex(const Json& j, const std::string& path);
 
 /// A jump request: slip, apex, alpha_td, foothold_height, optional alpha_to or l_to.

@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <cstdio>
+
+#include <slipstep/common/strict_fields.hpp>
 
 #include <slipstep/terrain/terrain_json.hpp>
 
@@ -44,6 +47,8 @@ PlannerOptions readPlanner(const Json& j) {
   PlannerOptions o;
   if (!j.contains("planner")) return o;
   const Json& p = object(j, "planner", "planner");
+  common::checkKnownFields<InputError>(p, "planner", {"algorithm", "gait", "cost", "resolution", "horizon", "time_limit",
+                                                      "seed", "commit_steps", "max_expansions", "l_to_factors"});
   if (p.contains("algorithm")) {
     const std::string s = string(p, "algorithm", "planner.algorithm");
     const auto a = planner::algorithmFromString(s);
@@ -141,8 +146,10 @@ terrain::TerrainSpec TerrainFileCache::load(const std::string& path) {
   return spec;
 }
 
-planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache) {
+planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache,
+                                     PlanModel* model_out) {
   if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  common::checkKnownFields<InputError>(j, "", {"terrain", "terrain_file", "model", "slip", "start", "goal", "planner"});
   planner::PlanRequest r;
   const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file");
   if (has_terrain == has_file)
@@ -165,28 +172,40 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
     std::filesystem::path f = string(j, "model", "model");
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
     try {
-      r.slip = slipForModel(dynamics::loadModelFile(f.string()));
+      const dynamics::LoadedModel robot = dynamics::loadModelFile(f.string());
+      r.slip = slipForModel(robot);
+      if (model_out) *model_out = PlanModel{robot.name, f.lexically_normal().string()};
     } catch (const dynamics::ModelError& e) {
       const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
       throw InputError("model", f.string() + ": " + where + e.rule());
     }
   }
+  // No slip and no model: the default SLIP with its physical bounds (as "slip": {}).
   if (j.contains("slip")) r.slip = readSlip(j["slip"], "slip").spec();
+  else if (!j.contains("model")) r.slip = readSlip(Json::object(), "slip").spec();
   const Json& start = object(j, "start", "start");
+  common::checkKnownFields<InputError>(start, "start", {"apex"});
   r.start = readApex(object(start, "apex", "start.apex"), "start.apex");
   const Json& goal = object(j, "goal", "goal");
+  common::checkKnownFields<InputError>(goal, "goal", {"x"});
   r.goal_x = readNumber(goal, "x", "goal", nullptr);
   if (!(r.goal_x > r.start.x)) throw InputError("goal.x", "must be ahead of start.apex.x");
+  double terrain_end = -std::numeric_limits<double>::infinity();
+  for (const terrain::Point& p : r.terrain.profile) terrain_end = std::max(terrain_end, p.x);
+  if (r.goal_x > terrain_end + planner::kGoalTolerance) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "lies beyond the terrain's end at x = %.6g m (goal %.6g m): no foothold can reach it",
+                  terrain_end, r.goal_x);
+    throw InputError("goal.x", buf);
+  }
   r.options = readPlanner(j);
   return r;
 }
 
-Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request, const std::string& model_file) {
+Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request, const PlanModel& model) {
   Json j = planToJson(plan, request);
-  if (!model_file.empty()) {
-    j["model"] = model_file;
-    j["terrain"] = terrain::toJson(request.terrain);
-  }
+  j["model"] = {{"name", model.name}, {"file", model.file}};
+  j["terrain"] = terrain::toJson(request.terrain);
   return j;
 }
 
@@ -201,11 +220,18 @@ Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) 
                        {"time_limit", o.time_limit},
                        {"seed", o.seed}};
   if (o.horizon) planner_json["horizon"] = *o.horizon;
+  planner_json["commit_steps"] = o.commit_steps;
+  planner_json["max_expansions"] = o.max_expansions;
+  planner_json["l_to_factors"] = o.l_to_factors;
+  const dynamics::SlipParams slip(request.slip);
+  const std::string note = openBoundsNote(slip, plan.steps);
+  std::string message = plan.message;
+  if (!note.empty()) message += (message.empty() ? "" : "; ") + note;
   const auto& st = plan.stats;
   return {{"format", kPlanFormat},
           {"status", std::string(toString(plan.status))},
-          {"message", plan.message},
-          {"slip", toJson(dynamics::SlipParams(request.slip))},
+          {"message", message},
+          {"slip", toJson(slip)},
           {"start", {{"apex", toJson(request.start)}}},
           {"goal", {{"x", request.goal_x}}},
           {"planner", planner_json},

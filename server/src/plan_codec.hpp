@@ -47,14 +47,26 @@ class TerrainFileCache {
 /// `base_dir` resolves a relative `terrain_file` (the request file's
 /// folder; "" for the working directory); `cache`, when given, serves terrain files read
 /// before. Throws InputError / terrain::TerrainError naming the field and the rule.
+/// The robot model a plan was made for: its name and its file (as resolved against the
+/// request's folder).
+struct PlanModel {
+  std::string name;
+  std::string file;
+};
+
+/// Unknown fields anywhere in the request are errors; a request with neither `slip` nor
+/// `model` plans for the default SLIP with its physical bounds; a goal beyond the terrain's
+/// last profile point is refused. `model_out`, when given, receives the model of a request
+/// that names one (left unchanged otherwise).
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
-                                     TerrainFileCache* cache = nullptr);
+                                     TerrainFileCache* cache = nullptr, PlanModel* model_out = nullptr);
 
 /// The plan document: format, status, message, slip, start, goal, planner, steps, cost, stats.
 Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request);
-/// The same for a plan made for a robot model (`model` in the request): adds `model` (the
-/// path as given) and `terrain` (the terrain document), so that `slipstep execute` can run
-/// the plan on the model over the same ground. An empty \p model_file adds nothing.
-Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request, const std::string& model_file);
+/// The same for a plan made for a robot model (`model` in the request): adds `model` ({name,
+/// file}) and `terrain` (the terrain document), so that `slipstep execute` can run the plan on
+/// the model over the same ground. The caller states `model.file` relative to where the plan is
+/// written (see relativeTo).
+Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request, const PlanModel& model);
 
 }  // namespace slipstep::server

@@ -1,6 +1,6 @@
 #include "strict_json.hpp"
 
-#include <algorithm>
+#include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::server {
 
@@ -9,14 +9,7 @@ std::string sub(const std::string& path, std::string_view key) {
 }
 
 void checkFields(const Json& j, const std::string& path, std::initializer_list<std::string_view> known) {
-  for (const auto& [key, v] : j.items()) {
-    if (!key.empty() && key[0] == '_') continue;
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-    std::string list;
-    for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-    throw InputError(sub(path, key), "unknown field; expected one of " + list +
-                                         " (a key starting with '_' is a comment)");
-  }
+  common::checkKnownFields<InputError>(j, path, known);
 }
 
 const Json& objectAt(const Json& j, std::string_view key, const std::string& path) {

@@ -6,6 +6,8 @@
 #include <limits>
 #include <sstream>
 
+#include <slipstep/common/strict_fields.hpp>
+
 namespace slipstep::terrain {
 namespace {
 
@@ -36,6 +38,7 @@ const Json& array(const Json& obj, const char* key, const std::string& path) {
 
 TerrainSpec specFromJson(const Json& j, const std::string& path) {
   if (!j.is_object()) throw TerrainError(path.empty() ? "(document)" : path, "must be a JSON object");
+  common::checkKnownFields<TerrainError>(j, path, {"format", "name", "profile", "forbidden", "obstacles", "rules"});
   if (!j.contains("format")) throw TerrainError(join(path, "format"), "is required");
   if (!j["format"].is_string() || j["format"].get<std::string>() != kTerrainFormat)
     throw TerrainError(join(path, "format"),
@@ -59,6 +62,7 @@ TerrainSpec specFromJson(const Json& j, const std::string& path) {
       const std::string p = index(join(path, "forbidden"), i);
       const Json& f = fb[i];
       if (!f.is_object()) throw TerrainError(p, "must be an object {from, to, label}");
+      common::checkKnownFields<TerrainError>(f, p, {"from", "to", "label"});
       if (!f.contains("from")) throw TerrainError(p + ".from", "is required");
       if (!f.contains("to")) throw TerrainError(p + ".to", "is required");
       ForbiddenInterval fi{number(f["from"], p + ".from"), number(f["to"], p + ".to"), ""};
@@ -83,6 +87,7 @@ TerrainSpec specFromJson(const Json& j, const std::string& path) {
     const Json& r = j["rules"];
     const std::string p = join(path, "rules");
     if (!r.is_object()) throw TerrainError(p, "must be an object");
+    common::checkKnownFields<TerrainError>(r, p, {"max_abs_height", "max_slope", "edge_margin"});
     if (r.contains("max_abs_height")) s.rules.max_abs_height = number(r["max_abs_height"], p + ".max_abs_height");
     if (r.contains("max_slope")) s.rules.max_slope = number(r["max_slope"], p + ".max_slope");
     if (r.contains("edge_margin")) s.rules.edge_margin = number(r["edge_margin"], p + ".edge_margin");

@@ -108,6 +108,7 @@ TEST(Infeasible, EveryStatusIsReachableAndNothingIsNaN) {
   bounded.actuator = {-0.05, 0.05};
   bounded.l_to = {0.9, 1.1};
   bounded.alpha_td = {1.0, 1.45};
+  bounded.t_stance = {0.12, 0.4};
   const SlipParams plain = makeParams(100, 0.5, 0.5), tight(bounded);
   // A grid over apex states, angles and take-off choices, on both parameter sets.
   for (const SlipParams* p : {&plain, &tight})

@@ -37,10 +37,13 @@ TEST(SlipParams, RefusesEachBadFieldByName) {
       {[](SlipSpec& s) { s.mass = -1; }, "slip.mass: must be > 0"},
       {[](SlipSpec& s) { s.k_over_m = std::nan(""); }, "slip.k_over_m: must be a finite number"},
       {[](SlipSpec& s) { s.l_k0 = 0; }, "slip.l_k0: must be > 0"},
-      {[](SlipSpec& s) { s.l_act0 = -0.1; }, "slip.l_act0: must be in [0, 1000] m"},
+      {[](SlipSpec& s) { s.l_act0 = -0.1; }, "slip.l_act0: must be in [0, 100] m"},
       {[](SlipSpec& s) { s.actuator = {0.2, -0.2}; }, "slip.actuator: min must be <= max"},
       {[](SlipSpec& s) { s.l_to = {-1.0, -0.5}; }, "slip.l_to.max: must be > 0"},
       {[](SlipSpec& s) { s.alpha_td = {1.6, 2.0}; }, "slip.alpha_td: must overlap (0, pi/2)"},
+      {[](SlipSpec& s) { s.g = 1e-300; }, "slip.g: must be in [0.1, 100] m/s^2"},
+      {[](SlipSpec& s) { s.k_over_m = 1e7; }, "slip.k_over_m: must be in [0.1, 1e6] 1/s^2"},
+      {[](SlipSpec& s) { s.t_stance = {-1.0, -0.5}; }, "slip.t_stance.max: must be > 0 s"},
   };
   for (const Case& c : cases) {
     SlipSpec s;

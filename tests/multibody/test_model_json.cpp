@@ -247,7 +247,11 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
   const std::vector<Case> cases = {
       {[](Json& j) { j.erase("format"); }, "format: is required"},
       {[](Json& j) { j["format"] = "slipstep.model/2"; }, R"(format: unknown format "slipstep.model/2"; expected "slipstep.model/1")"},
-      {[](Json& j) { j["colour"] = "red"; }, "colour: unknown field"},
+      {[](Json& j) { j["colour"] = "red"; }, "colour: unknown field; expected one of format, name, source, conventions, angle_unit, base, gravity, links, "
+                                                "points, contacts, slip, postures, notes"},
+      {[](Json& j) { j["gravty"] = 9.81; }, "gravty: unknown field; did you mean 'gravity'? expected one of format, name, "
+                                            "source, conventions, angle_unit, base, gravity, links, points, contacts, "
+                                            "slip, postures, notes"},
       {[](Json& j) { j["name"] = ""; }, "name: must not be empty"},
       {[](Json& j) { j["name"] = 3; }, "name: must be a string"},
       {[](Json& j) { j.erase("source"); }, "source: is required"},
@@ -259,7 +263,9 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["links"] = Json::object(); }, "links: must be an array"},
       {[](Json& j) { j["links"] = Json::array(); }, "links: at least one link is required"},
       {[](Json& j) { j["links"][0] = 3; }, "links[0]: must be an object"},
-      {[](Json& j) { j["links"][1]["wings"] = 2; }, "links[1].wings: unknown field"},
+      {[](Json& j) { j["links"][1]["wings"] = 2; }, "links[1].wings: unknown field; expected one of name, parent, length, mass, inertia, com, "
+                                                           "com_ratio, joint_position, joint_angle_offset, actuated, q_limits, "
+                                                           "tau_limits, theta_limits, angle_zero, angle_sign, notes"},
       {[](Json& j) { j["links"][1].erase("name"); }, "links[1].name: is required"},
       {[](Json& j) { j["links"][1]["name"] = "a"; }, "links[1].name: duplicate link name 'a'"},
       {[](Json& j) { j["links"][1]["parent"] = "zz"; }, "links[1].parent: unknown link 'zz' (parents must precede their children)"},
@@ -288,7 +294,7 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["points"][0]["link"] = "zz"; }, "points[0].link: unknown link 'zz'"},
       {[](Json& j) { j["points"].push_back(j["points"][0]); }, "points[1].name: duplicate point name 'p'"},
       {[](Json& j) { j["points"][0]["name"] = ""; }, "points[0].name: must not be empty"},
-      {[](Json& j) { j["points"][0]["side"] = "left"; }, "points[0].side: unknown field"},
+      {[](Json& j) { j["points"][0]["side"] = "left"; }, "points[0].side: unknown field; expected one of name, link, position, notes"},
       {[](Json& j) { j["contacts"][0]["type"] = "hoof"; }, R"(contacts[0].type: must be "point" or "flat_foot")"},
       {[](Json& j) { j["contacts"][0]["point"] = "zz"; }, "contacts[0].point: unknown point 'zz'"},
       {[](Json& j) { j["contacts"][0]["front"] = 0.1; }, "contacts[0].front: only a flat_foot contact has this field"},
@@ -303,7 +309,7 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["slip"]["l0"] = -1; }, "slip.l0: must be > 0"},
       {[](Json& j) { j["slip"].erase("mass"); }, "slip.mass: is required"},
       {[](Json& j) { j["slip"]["origin"] = "guess"; }, R"(slip.origin: must be "paper" or "derived")"},
-      {[](Json& j) { j["slip"]["damping"] = 1; }, "slip.damping: unknown field"},
+      {[](Json& j) { j["slip"]["damping"] = 1; }, "slip.damping: unknown field; expected one of mass, l0, k, angle_of_attack, energy, origin, notes"},
       {[](Json& j) { j.erase("postures"); }, "postures: is required"},
       {[](Json& j) { j["postures"][0]["theta"].erase("b"); }, "postures[0].theta.b: is required (every link needs an angle)"},
       {[](Json& j) { j["postures"][0]["theta"]["zz"] = 0; }, "postures[0].theta.zz: unknown link 'zz'"},

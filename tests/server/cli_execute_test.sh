@@ -32,7 +32,18 @@ json.dump(p, open(sys.argv[2], "w"))
 PY
 expect 2 "tampered plan" -- execute "$work/bad.json" --model "$model"
 contains "$err" "steps\[2\].foothold.x" "names the step and field"
-expect 2 "missing model" -- execute "$work/plan.json"
+# The plan names its model: without --model it runs on that one; another robot, or a plan made
+# for no robot, is refused naming both (issue 14).
+expect 0 "the plan's own model" -- execute "$work/plan.json" --compact
+contains "$out" '"tracked"' "tracked on the plan's own model"
+expect 2 "another robot" -- execute "$work/plan.json" --model "$data/models/garofalo5.json"
+contains "$err" "made for 'tamaddoni3'" "names the plan's model"; contains "$err" "'garofalo5'" "names the given model"
+expect 0 "Fig 6 plan" -- plan "$data/requests/piovan_fig6.json" -o "$work/fig6.json"
+expect 2 "a bare-SLIP plan on a robot" -- execute "$work/fig6.json" --model "$model" --terrain "$data/terrains/piovan_fig6.json"
+contains "$err" "made for no robot model" "says the plan has no model"; contains "$err" "k/m 1111.11" "gives the model's template"
+contains "$err" "k/m 100" "gives the plan's slip"
+expect 2 "a bare-SLIP plan, no --model" -- execute "$work/fig6.json" --terrain "$data/terrains/piovan_fig6.json"
+contains "$err" "\-\-model: is required" "asks for --model"
 expect 2 "not a plan" -- execute "$model" --model "$model"
 contains "$err" "format" "names format"
 python3 - "$work/plan.json" "$work/noterrain.json" <<'PY'

@@ -31,7 +31,7 @@ expect 2 "nan height" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --foothold-height na
 contains "$err" "foothold_height: must be finite" "names foothold_height"
 expect 2 "nan alpha_to" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --alpha-to nan
 expect 2 "zero l_to flag" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --l-to 0
-contains "$err" "l_to: must be > 0" "names l_to"
+contains "$err" "l_to: must be in (0, 100\] m" "names l_to"
 expect 2 "tiny k" -- jump --k-over-m 1e-310 --y 1.2 --vx 2 --alpha-td 1.2
 contains "$err" "slip.k_over_m" "names k_over_m range"
 expect 2 "missing file" -- jump /nonexistent/request.json

@@ -15,7 +15,7 @@ for a in graph algorithm1 ompl:rrt ompl:kpiece ompl:sst; do
   expect 0 "algorithm $a" -- plan "$data/requests/piovan_fig6.json" --algorithm "$a" --time-limit 2 --compact
   contains "$out" "\"algorithm\":\"$a\"" "$a named in stats"
 done
-expect 0 "flags only" -- plan --terrain "$data/terrains/water.json" --x 0.8 --y 1.4 --vx 3 --goal 19 --compact
+expect 0 "flags only" -- plan --terrain "$data/terrains/water.json" --x 0.8 --y 1.3 --vx 2.5 --goal 19 --compact
 expect 1 "unreachable goal is not an error" -- plan --terrain "$data/terrains/water.json" --x 0.8 --y 0.9 --vx 3 --goal 19 --compact
 contains "$out" '"status":"infeasible"\|"status":"partial"' "status says why"
 expect 2 "bad algorithm" -- plan "$data/requests/piovan_fig6.json" --algorithm astar

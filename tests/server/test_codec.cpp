@@ -29,11 +29,18 @@ std::string errorOf(const std::string& text) {
 TEST(Codec, ReadsAFullRequest) {
   JumpRequest r;
   readJumpRequest(Json::parse(R"({"slip": {"k_over_m": 500, "l_k0": 0.5, "l_act0": 0.5,
-      "actuator": {"min": -0.3}}, "apex": {"x": 0, "y": 1.4, "vx": 2}, "alpha_td": 1.39,
-      "foothold_height": 0.1, "l_to": 1.1})"), r);
+      "actuator": {"min": -0.3}, "alpha_td": null, "t_stance": {"max": null}}, "apex": {"x": 0, "y": 1.4, "vx": 2},
+      "alpha_td": 1.39, "foothold_height": 0.1, "l_to": 1.1})"), r);
   EXPECT_DOUBLE_EQ(r.slip.k_over_m, 500);
+  // An absent end keeps the physical default's (actuator max = l_act0), a null bound or end is open,
+  // an absent bound is the default (l_to = [l_k0, l0 + l_act0]; t_stance min a quarter half period).
   EXPECT_DOUBLE_EQ(r.slip.actuator.min, -0.3);
-  EXPECT_TRUE(std::isinf(r.slip.actuator.max));
+  EXPECT_DOUBLE_EQ(r.slip.actuator.max, 0.5);
+  EXPECT_FALSE(r.slip.alpha_td.isBounded());
+  EXPECT_DOUBLE_EQ(r.slip.l_to.min, 0.5);
+  EXPECT_DOUBLE_EQ(r.slip.l_to.max, 1.5);
+  EXPECT_DOUBLE_EQ(r.slip.t_stance.min, 0.25 * std::numbers::pi / std::sqrt(500.0));
+  EXPECT_TRUE(std::isinf(r.slip.t_stance.max));
   EXPECT_DOUBLE_EQ(r.apex.y, 1.4);
   EXPECT_DOUBLE_EQ(r.foothold_height, 0.1);
   EXPECT_TRUE(r.has_l_to);
@@ -65,7 +72,7 @@ TEST(Codec, ErrorsNameTheFieldAndTheRule) {
             "alpha_td: must be in (0, pi/2) rad");
   EXPECT_EQ(errorOf("{" + base + R"(, "alpha_to": 2, "l_to": 1})"),
             "alpha_to: give alpha_to or l_to, not both");
-  EXPECT_EQ(errorOf("{" + base + R"(, "l_to": 0})"), "l_to: must be > 0 (a leg length)");
+  EXPECT_EQ(errorOf("{" + base + R"(, "l_to": 0})"), "l_to: must be in (0, 100] m (a leg length)");
   EXPECT_EQ(errorOf("{" + base + R"(, "foothold_height": true})"),
             "foothold_height: must be a number");
 }

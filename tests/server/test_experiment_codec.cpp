@@ -32,7 +32,8 @@ Json readFile(const std::string& f) { return readRequestFile(kData + "/experimen
 // A valid minimal request on a flat inline terrain.
 Json minimal() {
   return Json::parse(R"({
-    "slip": {"k_over_m": 100, "l_k0": 0.5, "l_act0": 0.5, "l_to": {"min": 0.8, "max": 1.2}},
+    "slip": {"k_over_m": 100, "l_k0": 0.5, "l_act0": 0.5, "l_to": {"min": 0.8, "max": 1.2},
+             "actuator": null, "alpha_td": null, "t_stance": null},
     "terrain": {"format": "slipstep.terrain/1", "profile": [[-1, 0], [100, 0]]},
     "start": {"apex": {"x": 0, "y": 1.3, "vx": 2.0}},
     "alpha_td": 1.3962634015954636, "target": 2.5, "steps": 4})");

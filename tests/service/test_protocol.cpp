@@ -78,11 +78,13 @@ json slowPlanParams(double time_limit) {
   return j;
 }
 
-/// A quick plan over the three ponds of water.json.
+/// A quick plan over the three ponds of water.json. From 1.4 m at 3 m/s the default bounds leave
+/// the symmetric gait one step length on flat ground (it lands in the second pond): 1.3 m at
+/// 2.5 m/s leaves several.
 json waterPlanParams() {
   return {{"terrain_file", dataPath("terrains/water.json")},
           {"slip", {{"k_over_m", 100}, {"l_k0", 0.5}, {"l_act0", 0.5}}},
-          {"start", {{"apex", {{"x", 0.8}, {"y", 1.4}, {"vx", 3.0}}}}},
+          {"start", {{"apex", {{"x", 0.8}, {"y", 1.3}, {"vx", 2.5}}}}},
           {"goal", {{"x", 19.0}}},
           {"planner", {{"algorithm", "graph"}, {"time_limit", 5.0}}}};
 }

@@ -47,7 +47,10 @@ TEST(TerrainLoader, EveryRuleNamesTheFieldAndTheRule) {
       {R"({"format": "slipstep.terrain/2", "profile": []})",
        R"(format: unknown format "slipstep.terrain/2"; expected "slipstep.terrain/1")"},
       {doc(R"("name": 3, )" + ok_profile), "name: must be a string"},
-      {doc(R"("x": 1)"), "profile: is required"},
+      {doc(R"("name": "a")"), "profile: is required"},
+      {doc(R"("x": 1)"), "x: unknown field; expected one of format, name, profile, forbidden, obstacles, rules"},
+      {doc(R"("profil": [])"), "profil: unknown field; did you mean 'profile'? expected one of format, name, profile, "
+                               "forbidden, obstacles, rules"},
       {doc(R"("profile": {"a": 1})"), "profile: must be an array"},
       {doc(R"("profile": [[0, 0]])"), "profile: needs at least 2 points"},
       {doc(R"("profile": [[0, 0], [1]])"), "profile[1]: must be an [x, y] pair"},

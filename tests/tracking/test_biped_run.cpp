@@ -45,7 +45,7 @@ Planned planRequest(const std::string& file) {
   const planner::PlanRequest r = server::readPlanRequest(req, std::filesystem::path(file).parent_path().string());
   const planner::Plan plan = planner::plan(r);
   EXPECT_EQ(plan.status, planner::PlanStatus::reached) << plan.message;
-  return Planned{server::planFromJson(server::planToJson(plan, r, "model.json")), terrain::Terrain(r.terrain)};
+  return Planned{server::planFromJson(server::planToJson(plan, r, server::PlanModel{"model", "model.json"})), terrain::Terrain(r.terrain)};
 }
 
 struct RunOutcome {

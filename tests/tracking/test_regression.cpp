@@ -53,7 +53,7 @@ void checkCase(const Case& c) {
   const planner::Plan plan = planner::plan(r);
   ASSERT_EQ(plan.status, planner::PlanStatus::reached) << plan.message;
   // The plan document reads back to the same jumps (planFromJson re-evaluates every step).
-  const server::PlanDocument doc = server::planFromJson(server::planToJson(plan, r, "model.json"));
+  const server::PlanDocument doc = server::planFromJson(server::planToJson(plan, r, server::PlanModel{"model", "model.json"}));
   ASSERT_EQ(doc.steps.size(), plan.steps.size());
 
   const dynamics::LoadedModel robot = dynamics::loadModelFile(c.model);

@@ -14,6 +14,9 @@
 #include <tuple>
 #include <unordered_map>
 #include <unordered_set>
+#include <vector>
+
+#include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::dynamics {
 namespace {
@@ -32,7 +35,10 @@ void onlyKeys(const Json& obj, const std::string& path, std::initializer_list<co
     }
     bool ok = false;
     for (const char* a : allowed) ok = ok || key == a;
-    if (!ok) throw ModelError(join(path, key), "unknown field");
+    if (ok) continue;
+    std::vector<std::string_view> known(allowed.begin(), allowed.end());
+    known.push_back("notes");
+    throw ModelError(join(path, key), common::unknownFieldRule(key, known));
   }
 }
 

@@ -404,8 +404,8 @@ struct RpcService::Impl {
   static ExecuteJob executeJob(const Json& params) {
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
-    if (!params.contains("model") || !params["model"].is_string())
-      throw invalidParams("model", "is required: the path of a slipstep.model/1 file");
+    if (params.contains("model") && !params["model"].is_string())
+      throw invalidParams("model", "must be the path of a slipstep.model/1 file");
     PlanDocument plan = [&] {
       try {
         return planFromJson(params["plan"]);
@@ -414,16 +414,15 @@ struct RpcService::Impl {
       }
     }();
     if (plan.steps.empty()) throw invalidParams("plan.steps", "the plan has no steps to execute");
-    const std::string file = params["model"].get<std::string>();
+    const std::optional<std::string> file =
+        params.contains("model") ? std::optional<std::string>(params["model"].get<std::string>()) : std::nullopt;
     dynamics::LoadedModel robot = [&] {
       try {
-        return dynamics::loadModelFile(file);
-      } catch (const dynamics::ModelError& e) {
-        throw invalidParams("model", e.what());
+        return modelForPlan(plan, "", file, "model");
+      } catch (const InputError& e) {
+        throw invalidParams(e.path(), e.rule());
       }
     }();
-    const std::string why = dynamics::executorSupports(robot);
-    if (!why.empty()) throw invalidParams("model", why);
     terrain::TerrainSpec ts;
     if (params.contains("terrain")) ts = terrain::terrainFromJson(params["terrain"], "terrain").spec();
     else if (plan.terrain) ts = *plan.terrain;
@@ -437,8 +436,15 @@ struct RpcService::Impl {
   }
 
   // Reads and checks a plan request (on the reading thread, so bad params answer at once).
-  planner::PlanRequest planRequest(const Json& params) {
-    planner::PlanRequest r = readPlanRequest(params, "", &terrain_files);
+  // A plan request and the robot model it names, if any (the plan document records it).
+  struct PlanJob {
+    planner::PlanRequest request;
+    std::optional<PlanModel> model;
+  };
+
+  PlanJob planRequest(const Json& params) {
+    PlanModel m;
+    planner::PlanRequest r = readPlanRequest(params, "", &terrain_files, &m);
     const double n = (r.terrain.profile.back().x - r.terrain.profile.front().x) / r.options.resolution;
     if (n > 5e6)
       throw invalidParams("planner.resolution",
@@ -447,7 +453,7 @@ struct RpcService::Impl {
                               "resolution or a shorter terrain)");
     if (options.max_plan_time > 0.0)
       r.options.time_limit = std::min(r.options.time_limit, options.max_plan_time);
-    return r;
+    return PlanJob{std::move(r), m.name.empty() ? std::nullopt : std::optional<PlanModel>(m)};
   }
 
   // The time limit bounds the request's wall time from its arrival, so the time it waited
@@ -458,14 +464,15 @@ struct RpcService::Impl {
     r.options.time_limit = std::max(r.options.time_limit - waited, 1e-6);
   }
 
-  void runPlan(const Json& id, planner::PlanRequest r, const std::shared_ptr<std::atomic<bool>>& flag,
+  void runPlan(const Json& id, PlanJob job, const std::shared_ptr<std::atomic<bool>>& flag,
                std::vector<Json>* batch_out, Clock::time_point received) {
+    planner::PlanRequest& r = job.request;
     const double asked = r.options.time_limit;
     spendQueueTime(r, received);
     Json response = guarded(id, [&]() -> Json {
       const planner::Plan p = planner::plan(r, planner::StopToken(flag.get()));
       r.options.time_limit = asked;  // the request's own limit in the answer's `planner`
-      Json doc = planToJson(p, r);
+      Json doc = job.model ? planToJson(p, r, *job.model) : planToJson(p, r);
       if (p.stats.cancelled)
         throw RpcError(rpc_error::kRequestCancelled, "request cancelled; data.plan is the best partial plan",
                        Json{{"plan", std::move(doc)}});
@@ -531,7 +538,7 @@ struct RpcService::Impl {
     }
     if (method == "plan") {
       const Clock::time_point received = Clock::now();
-      planner::PlanRequest r;
+      PlanJob r;
       Json bad = guarded(id, [&]() -> Json {
         r = planRequest(paramsObject(req));
         return nullptr;
@@ -541,8 +548,8 @@ struct RpcService::Impl {
       auto flag = registerFlight(rid);
       if (!has_id) {  // a plan notification: run it, answer nothing
         auto quiet = [r, flag, received]() mutable {
-          spendQueueTime(r, received);
-          (void)planner::plan(r, planner::StopToken(flag.get()));
+          spendQueueTime(r.request, received);
+          (void)planner::plan(r.request, planner::StopToken(flag.get()));
         };
         if (batch_out) quiet();
         else submit(quiet);

@@ -21,6 +21,7 @@ enum class JumpStatus {
   actuator_out_of_bounds,  ///< the eq (3) displacement leaves slip.actuator
   l_to_out_of_bounds,      ///< leg length at take-off outside slip.l_to
   l_to_unreachable,        ///< no take-off angle in [pi/2, pi) gives the requested l_to
+  stance_time_out_of_bounds,  ///< the stance lasts a time outside slip.t_stance
   numerical_failure,       ///< the closed form overflowed or lost its precision for this input
 };
 

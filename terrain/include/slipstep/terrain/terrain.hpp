@@ -4,6 +4,7 @@
 /// rules of the contract's `slipstep.terrain/1` format (../shared/spec/INTERFACE.md).
 /// World frame: x forward, y up, metres.
 
+#include <slipstep/common/field_error.hpp>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -44,15 +45,9 @@ struct TerrainSpec {
 };
 
 /// Bad terrain input: `path()` is the JSON path (`profile[3][0]`), `rule()` what it breaks.
-class TerrainError : public std::runtime_error {
+class TerrainError : public common::FieldError {
  public:
-  TerrainError(const std::string& path, const std::string& rule)
-      : std::runtime_error(path + ": " + rule), path_(path), rule_(rule) {}
-  [[nodiscard]] const std::string& path() const { return path_; }
-  [[nodiscard]] const std::string& rule() const { return rule_; }
-
- private:
-  std::string path_, rule_;
+  using common::FieldError::FieldError;
 };
 
 /// A validated, immutable terrain. Construction checks every rule of the format and throws

@@ -36,6 +36,7 @@
 ///                at `at` and at rest), contacts ([contact names] touching the ground)}
 /// Files larger than kMaxModelFileBytes and non-regular files are refused before reading.
 
+#include <slipstep/common/field_error.hpp>
 #include "slipstep/dynamics/multibody/model.hpp"
 
 #include <Eigen/Core>
@@ -55,15 +56,9 @@ inline constexpr std::size_t kMaxModelFileBytes = std::size_t{1} << 20;  ///< 1 
 
 /// Bad model input: `path()` is the JSON path (`links[2].mass`, or the file name for I/O and
 /// syntax errors), `rule()` what it breaks; what() is "path: rule".
-class ModelError : public std::runtime_error {
+class ModelError : public common::FieldError {
  public:
-  ModelError(const std::string& path, const std::string& rule)
-      : std::runtime_error(path + ": " + rule), path_(path), rule_(rule) {}
-  [[nodiscard]] const std::string& path() const { return path_; }
-  [[nodiscard]] const std::string& rule() const { return rule_; }
-
- private:
-  std::string path_, rule_;
+  using common::FieldError::FieldError;
 };
 
 /// The model's SLIP template (Piovan-Byl / Tamaddoni / Garofalo point mass on a spring leg).

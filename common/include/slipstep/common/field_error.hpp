@@ -1,0 +1,26 @@
+#pragma once
+/// \file
+/// The one shape of a bad-input error: the path of the offending field in its document
+/// (`slip.k_over_m`, `profile[3][1]`, or a file name) and the rule it breaks. Every reader
+/// (terrain, model, requests) throws a FieldError or a subclass that says which document it
+/// read, so a caller can catch either.
+
+#include <stdexcept>
+#include <string>
+
+namespace slipstep::common {
+
+class FieldError : public std::runtime_error {
+ public:
+  FieldError(const std::string& path, const std::string& rule)
+      : std::runtime_error(path + ": " + rule), path_(path), rule_(rule) {}
+  /// The field's path ("(document)" for the whole document).
+  [[nodiscard]] const std::string& path() const { return path_; }
+  /// The rule broken, as a sentence fragment ("must be > 0").
+  [[nodiscard]] const std::string& rule() const { return rule_; }
+
+ private:
+  std::string path_, rule_;
+};
+
+}  // namespace slipstep::common
