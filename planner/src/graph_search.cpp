@@ -24,6 +24,11 @@
 /// is frozen then (see Search::expand), so consecutive plan steps join exactly:
 /// steps[i].next_apex == steps[i + 1].apex.
 ///
+/// The goal is every foothold at or beyond horizonGoal(p): p.goal_x, or, in a receding-horizon
+/// round that clipped the goal to the horizon, the last l0 of the window; the search is optimal
+/// (fewest steps, ...) to that set. Aiming at x_limit itself would make nearly every round's
+/// goal unreachable (footholds are on the grid, x_limit is not), and the round exhaustive.
+///
 /// The only exception to exact optimality besides the bins: a distance step that advances
 /// less than 1 mm costs 1 mm (stepCost), which breaks the telescoping by at most that much.
 
@@ -191,6 +196,8 @@ class Search {
   const PlannerOptions& opt_;
   const std::vector<TakeOff> takeoffs_;
   const bool symmetric_;
+  // The footholds that end the search: at or beyond this x (see horizonGoal).
+  const double goal_x_;
   double reach_ = 0.0;  // symmetric gait: farthest foothold past any apex [m]
   // Symmetric gait: when 2 start.x is a grid multiple j * resolution, -start.x + m res is
   // start.x + (m - j) res, and keys are normalised to the + sign so the two merge.
@@ -249,7 +256,8 @@ Search::Search(const SearchProblem& p)
       world_(*p.world),
       opt_(*p.options),
       takeoffs_(takeOffChoices(world_, opt_)),
-      symmetric_(opt_.gait == Gait::symmetric) {
+      symmetric_(opt_.gait == Gait::symmetric),
+      goal_x_(horizonGoal(p, world_.slip().l0())) {
   // Symmetric jumps keep apex height and speed, so one reach bound holds for every state.
   // The slack only makes it larger (the heuristic smaller) against rounding.
   const auto [x0, x1] = world_.reach(p.start);
@@ -311,7 +319,7 @@ std::pair<ImplicitGraph::out_edge_iterator, ImplicitGraph::out_edge_iterator> Se
   const auto [x0, x1] = world_.reach(apex);
   const auto [first, last] = world_.candidatesIn(x0, std::min(x1, p_.x_limit));
   for (std::size_t c = first; c < last; ++c) {
-    const bool goal = reachesGoal(cands[c].x, p_.goal_x);
+    const bool goal = reachesGoal(cands[c].x, goal_x_);
     const Key sink_key{0, 0, 0, true};
     if (symmetric_ && !mayImprove(u, goal ? sink_key : symmetricKeyAfter(key, c), c)) continue;
     for (std::size_t t = 0; t < takeoffs_.size(); ++t) {
@@ -376,7 +384,7 @@ double Search::stepsLowerBound(const Node& n) const {
   // it, each further one at most R before plus R after its apex (a symmetric jump puts the
   // next apex as far past the foothold as the foothold is past the apex). Consistent: the
   // apex advances at most 2R per jump, so the bound drops by at most 1.
-  const double k = std::ceil(0.5 * ((p_.goal_x - n.apex.x) / reach_ + 1.0));
+  const double k = std::ceil(0.5 * ((goal_x_ - n.apex.x) / reach_ + 1.0));
   return std::max(k, 1.0);
 }
 
@@ -412,9 +420,14 @@ Plan Search::run() {
                                 EdgeWeightMap(), color_, IndexMap(), Compare(), Combine(),
                                 Rank{}, Rank{0.0, 0.0, 0.0});
   } catch (const GoalFound& found) {
-    Plan out = finish(found.v, PlanStatus::reached, "");
-    out.message = fmt("reached x = %.2f m", out.steps.back().touchdown.foothold.x) + " in " +
-                  std::to_string(out.steps.size()) + fmt(" steps (cost %.6g)", out.cost);
+    // Past goal_x_ but short of p.goal_x: a clipped round at the edge of what it sees, which
+    // is not the goal it was given (as the OMPL planners report it).
+    const bool edge = !reachesGoal(nodes_[found.v].foot_x, p_.goal_x);
+    Plan out = finish(found.v, edge ? PlanStatus::partial : PlanStatus::reached, "");
+    out.message = fmt(edge ? "reached the horizon edge: foothold x = %.2f m of x <= %.2f m"
+                           : "reached x = %.2f m",
+                      out.steps.back().touchdown.foothold.x, p_.x_limit) +
+                  " in " + std::to_string(out.steps.size()) + fmt(" steps (cost %.6g)", out.cost);
     return out;
   } catch (const SearchStopped&) {
     const char* why = stats_.cancelled        ? "cancelled"
@@ -448,7 +461,7 @@ Plan Search::finish(Vertex end, PlanStatus status, const std::string& why) {
   }
   out.stats = stats_;
   out.stats.algorithm = std::string(toString(Algorithm::graph));
-  if (status != PlanStatus::reached) {
+  if (!why.empty()) {  // stopped short of the goal; run() writes the message of a goal found
     const Node& b = nodes_[end];
     out.message = describeBlock(world_, b.apex, opt_, p_.x_limit) + "; search stopped (" + why +
                   ") after " + std::to_string(stats_.expanded) + " expansions";

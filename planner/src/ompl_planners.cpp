@@ -71,10 +71,6 @@ constexpr double kRefusedVx = -1.0;
 // usually the longest jump, and the tree piles up at a frontier that needs a short one
 // (water.json, 5 seeds: median 600 propagations with 1, 30000 with 4).
 constexpr unsigned kDirectedSamples = 1;
-// When a receding-horizon round clips the goal to the horizon (goal_x == x_limit), a
-// foothold must land in [x_limit - slack, x_limit]; slack = this * l0 (a measure-zero
-// target otherwise).
-constexpr double kHorizonSlackL0 = 1.0;
 // KPIECE1's grid cells over (apex x, y, vx) [m, m, m/s].
 constexpr double kCellX = 0.25, kCellY = 0.1, kCellVx = 0.25;
 // Continuity of the replayed path with the planner's states [m, m/s]; the replay is the
@@ -397,7 +393,7 @@ Plan searchOmpl(const SearchProblem& p) {
   ctx.seed = o.seed;
   ctx.foot_max = std::min(p.x_limit, terrain.xMax());
   const bool clipped = p.goal_x >= p.x_limit;  // receding horizon: the goal is the edge
-  ctx.goal_foot = clipped ? p.x_limit - kHorizonSlackL0 * l0 : p.goal_x;
+  ctx.goal_foot = horizonGoal(p, l0);  // clipped: a foothold in [x_limit - l0, x_limit]
   ctx.start_foot = p.start.x - l0 - 1.0;
 
   const double td_low = std::max(kAlphaTdLow, slip.alphaTdBounds().min);

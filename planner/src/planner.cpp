@@ -48,10 +48,16 @@ std::vector<TakeOff> takeOffChoices(const World& world, const PlannerOptions& o)
 std::string describeBlock(const World& world, const dynamics::ApexState& apex,
                           const PlannerOptions& o, double x_limit) {
   const auto [x0, x1] = world.reach(apex);
+  // An apex at or past the horizon sees nothing ahead of it: it is not blocked, and its reach
+  // clipped to the horizon would be an empty, inverted interval.
+  if (x_limit <= x0)
+    return fmt("the apex at x = %.2f m is past the horizon x = %.2f m: no foothold seen ahead of it",
+               apex.x, x_limit);
   const auto [first, last] = world.candidatesIn(x0, std::min(x1, x_limit));
   if (first == last)
-    return fmt("no allowed foothold within reach of the apex at x = %.2f m (reach [%.2f, %.2f] m)",
-               apex.x, x0, std::min(x1, x_limit));
+    return fmt("no allowed foothold within reach of the apex at x = %.2f m (reach [%.2f, %.2f] m",
+               apex.x, x0, x1) +
+           (x_limit < x1 ? fmt(", seen up to x = %.2f m)", x_limit) : std::string(")"));
   std::map<StepFailure, int> why;
   std::map<dynamics::JumpStatus, int> dyn;
   const std::vector<TakeOff> takeoffs = takeOffChoices(world, o);
@@ -159,10 +165,10 @@ Plan plan(const PlanRequest& request, StopToken stop) {
     const int n = std::min<int>(std::max(o.commit_steps, 1), static_cast<int>(round.steps.size()));
     for (int i = 0; i < n; ++i) out.steps.push_back(round.steps[i]);
     if (reachesGoal(out.steps, request.goal_x)) break;
-    if (n == 0 || out.stats.cancelled || out.stats.time_limit_hit) {
-      out.message = round.message;
-      break;
-    }
+    // The round's own message is not the request's: it describes the end of the round's plan
+    // (of which only n steps were committed) and counts that round's expansions alone. The
+    // message is written below, from the committed steps and the summed statistics.
+    if (n == 0 || out.stats.cancelled || out.stats.time_limit_hit) break;
     apex = out.steps.back().next_apex;
   }
   // The rounds counted every judgement; those the memo answered were not evaluated again.
@@ -175,9 +181,18 @@ Plan plan(const PlanRequest& request, StopToken stop) {
                       request.goal_x, static_cast<double>(out.steps.size()), *o.horizon);
   } else {
     out.status = out.steps.empty() ? PlanStatus::infeasible : PlanStatus::partial;
-    if (out.message.empty())
-      out.message = describeBlock(world, out.steps.empty() ? request.start : out.steps.back().next_apex,
-                                  o, std::numeric_limits<double>::infinity());
+    // Where the committed plan ends, with the horizon seen from there, and why the rounds
+    // ended; the numbers are those of out.steps and out.stats.
+    const dynamics::ApexState& end = out.steps.empty() ? request.start : out.steps.back().next_apex;
+    const char* why = out.stats.cancelled        ? "cancelled"
+                      : out.stats.time_limit_hit ? "time limit reached"
+                                                 : "no step found within the horizon";
+    out.message = describeBlock(world, end, o, end.x + *o.horizon) + "; receding horizon stopped (" + why +
+                  ") in round " + std::to_string(out.stats.replans) + " after " +
+                  std::to_string(out.stats.expanded) + " expansions";
+    if (!out.steps.empty())
+      out.message += fmt(", best progress: foothold x = %.2f m", out.steps.back().touchdown.foothold.x) +
+                     " after " + std::to_string(out.steps.size()) + " steps";
   }
   out.stats.time_ms = msSince(t0);
   return out;

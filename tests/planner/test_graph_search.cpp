@@ -1,10 +1,12 @@
 // Graph search (planner/src/graph_search.cpp): optimal against an exhaustive dynamic program
 // written here, on 100+ random terrains for both gaits and on the paper's Fig 6 scenario;
 // deterministic; every step valid and joined to the next; honest about infeasible problems,
-// cancellation and its work bound.
+// cancellation and its work bound; receding-horizon rounds that reach the edge of what they
+// see, and plans whose message agrees with their steps and statistics.
 
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/planner/world.hpp>
+#include <slipstep/terrain/generators.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
 #include <gtest/gtest.h>
@@ -421,6 +423,119 @@ TEST(GraphSearchBounds, StopFlagAndDeadlineStopTheSearch) {
   EXPECT_TRUE(late.stats.time_limit_hit);
   EXPECT_FALSE(late.stats.cancelled);
   EXPECT_NE(late.message.find("time limit"), std::string::npos);
+}
+
+// --- receding horizon ------------------------------------------------------------------
+
+// `slipstep terrain generate mixed` with its defaults (seed 1, 50 m), the paper's start.
+Scenario mixedTerrain() {
+  return {terrain::generate("mixed", terrain::GeneratorParams{}), {1.3, 1.4, 3.0}, 48.0};
+}
+
+// Every "reach [a, b]" interval a message quotes is ordered.
+void expectOrderedReach(const std::string& message) {
+  for (std::size_t at = message.find("reach ["); at != std::string::npos;
+       at = message.find("reach [", at + 1)) {
+    double a = 0.0, b = 0.0;
+    ASSERT_EQ(std::sscanf(message.c_str() + at, "reach [%lf, %lf]", &a, &b), 2) << message;
+    EXPECT_LE(a, b) << message;
+  }
+}
+
+TEST(GraphSearchHorizon, AClippedRoundReachesTheEdgeOfWhatItSees) {
+  // A round from an apex off the foothold grid: its edge x_limit = apex x + D is too, so no
+  // foothold lies exactly there. The round must still end at the edge (the last l0 of the
+  // window), in a few expansions, not by expanding every state of the window.
+  const Scenario s = mixedTerrain();
+  const World w(s.terrain, paperSlip(), 0.1);
+  for (Gait gait : {Gait::symmetric, Gait::variable}) {
+    PlannerOptions o;
+    o.gait = gait;
+    o.max_expansions = 20000;  // the whole window, for the variable gait, is many times more
+    SearchProblem p = problem(w, {s.terrain, {1.35, 1.4, 3.0}, 0.0}, o);
+    p.x_limit = p.start.x + 10.0;
+    p.goal_x = p.x_limit;  // as plan() sets a round's goal
+    const Plan plan = searchGraph(p);
+    SCOPED_TRACE(std::string(toString(gait)) + ": " + plan.message);
+    EXPECT_FALSE(plan.stats.bound_hit);
+    EXPECT_LT(plan.stats.expanded, 1000u);
+    ASSERT_FALSE(plan.steps.empty());
+    expectValidChain(w, plan, p);
+    // At the edge, which is not the goal it was given (no foothold lies at x_limit).
+    EXPECT_EQ(plan.status, PlanStatus::partial);
+    EXPECT_GE(plan.steps.back().touchdown.foothold.x, p.x_limit - w.slip().l0());
+    char edge[96];
+    std::snprintf(edge, sizeof edge, "reached the horizon edge: foothold x = %.2f m of x <= %.2f m in %zu steps",
+                  plan.steps.back().touchdown.foothold.x, p.x_limit, plan.steps.size());
+    EXPECT_NE(plan.message.find(edge), std::string::npos);
+  }
+}
+
+TEST(GraphSearchHorizon, AnApexPastTheHorizonIsNotReportedWithAnInvertedReach) {
+  const Scenario s = mixedTerrain();
+  const World w(s.terrain, paperSlip(), 0.1);
+  PlannerOptions o;
+  o.gait = Gait::variable;
+  // The apex a jump onto the last foothold of a window can land on: beyond the window.
+  const std::string m = describeBlock(w, {17.07, 5.0, 3.4}, o, 13.82);
+  expectOrderedReach(m);
+  EXPECT_NE(m.find("past the horizon x = 13.82 m"), std::string::npos) << m;
+  EXPECT_EQ(m.find("no allowed foothold"), std::string::npos) << m;
+}
+
+TEST(GraphSearchHorizon, RecedingHorizonPlanAgreesWithItsMessageAndStatistics) {
+  // Variable gait, D = 10 m, over the mixed terrain: every round reaches the edge it sees,
+  // so the request ends in a bounded amount of work, far inside its budget, and what the
+  // message says (progress, steps, expansions, reach) is what the plan holds. The symmetric
+  // gait on the same request for comparison.
+  const Scenario s = mixedTerrain();
+  const World w(s.terrain, paperSlip(), 0.1);
+  for (Gait gait : {Gait::symmetric, Gait::variable}) {
+    PlanRequest r;
+    r.terrain = s.terrain;
+    r.slip = paperSlip();
+    r.start = s.start;
+    r.goal_x = s.goal_x;
+    r.options.gait = gait;
+    r.options.horizon = 10.0;
+    r.options.time_limit = 5.0 * SLIPSTEP_SLOWDOWN;
+    const Plan out = plan(r);
+    SCOPED_TRACE(std::string(toString(gait)) + ": " + out.message);
+    EXPECT_FALSE(out.stats.time_limit_hit || out.stats.cancelled);
+    EXPECT_LT(out.stats.expanded, 20000u);
+    EXPECT_GT(out.stats.replans, 3);
+    ASSERT_FALSE(out.steps.empty());
+    PlannerOptions o = r.options;
+    expectValidChain(w, out, problem(w, s, o));
+    expectOrderedReach(out.message);
+    const std::string n_steps = " " + std::to_string(out.steps.size()) + " steps";
+    EXPECT_NE(out.message.find(n_steps), std::string::npos);
+    if (gait == Gait::symmetric) {
+      EXPECT_EQ(out.status, PlanStatus::reached);
+    }
+    if (out.status != PlanStatus::reached) {
+      char progress[96];
+      std::snprintf(progress, sizeof progress, "best progress: foothold x = %.2f m after %zu steps",
+                    out.steps.back().touchdown.foothold.x, out.steps.size());
+      EXPECT_NE(out.message.find(progress), std::string::npos);
+      const std::string work = "after " + std::to_string(out.stats.expanded) + " expansions";
+      EXPECT_NE(out.message.find(work), std::string::npos);
+    }
+  }
+  // A goal the variable gait's rounds reach.
+  PlanRequest r;
+  r.terrain = s.terrain;
+  r.slip = paperSlip();
+  r.start = s.start;
+  r.goal_x = 47.0;
+  r.options.gait = Gait::variable;
+  r.options.horizon = 10.0;
+  r.options.time_limit = 5.0 * SLIPSTEP_SLOWDOWN;
+  const Plan out = plan(r);
+  ASSERT_EQ(out.status, PlanStatus::reached) << out.message;
+  EXPECT_LT(out.stats.expanded, 20000u);
+  EXPECT_NE(out.message.find(" in " + std::to_string(out.steps.size()) + " steps"), std::string::npos)
+      << out.message;
 }
 
 }  // namespace

@@ -34,6 +34,18 @@ struct SearchProblem {
   [[nodiscard]] bool shouldStop() const { return stop.cancelled() || Clock::now() >= deadline; }
 };
 
+/// The goal a search aims at: footholds at or beyond the returned x. A receding-horizon round
+/// clips the request's goal to the edge of what it sees (goal_x >= x_limit), and a foothold
+/// exactly at x_limit = apex x + D is a measure-zero target: footholds lie on the resolution
+/// grid, the edge anywhere, so almost no round could reach it and every one would search its
+/// whole window (for the variable gait, hundreds of thousands of states). A clipped round aims
+/// at the last kHorizonEdgeL0 * l0 of the window instead, [x_limit - l0, x_limit], the same
+/// band the OMPL planners use; otherwise the goal is p.goal_x itself.
+inline constexpr double kHorizonEdgeL0 = 1.0;
+[[nodiscard]] inline double horizonGoal(const SearchProblem& p, double l0) {
+  return p.goal_x >= p.x_limit ? p.x_limit - kHorizonEdgeL0 * l0 : p.goal_x;
+}
+
 /// The take-off choices a search branches over: {symmetric} for the symmetric gait; for the
 /// variable gait the symmetric take-off plus a leg length l0 * f for each factor f != 1.
 [[nodiscard]] std::vector<TakeOff> takeOffChoices(const World& world, const PlannerOptions& o);
