@@ -72,7 +72,10 @@ bool beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, doub
     if (s == JumpStatus::invalid_input)
       why = "apex, alpha_td and foothold height must be finite and apex vx > 0";
     else if (s == JumpStatus::alpha_td_out_of_range)
-      why = fmt("alpha_td = %.6g rad is outside (0, pi/2) or slip.alpha_td", alpha_td);
+      why = (alpha_td > 0.0 && alpha_td < kPi / 2)
+                ? fmt("alpha_td = %.6g rad is outside slip.alpha_td [%.6g, %.6g] rad", alpha_td,
+                      p.alphaTdBounds().min, p.alphaTdBounds().max)
+                : fmt("alpha_td = %.6g rad is outside (0, pi/2) rad", alpha_td);
     else
       why = fmt("apex height %.6g m above the foothold is below l0 sin(alpha_td) = %.6g m",
                 apex.y - h, p.l0() * std::sin(alpha_td));

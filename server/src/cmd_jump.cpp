@@ -30,6 +30,13 @@ class JumpCommand final : public Command {
     slip->add_option("--actuator-max", act_max_, "upper bound on the eq (3) displacement [m]");
     slip->add_option("--l-to-min", lto_min_, "lower bound on the take-off leg length [m]");
     slip->add_option("--l-to-max", lto_max_, "upper bound on the take-off leg length [m]");
+    slip->add_option("--alpha-td-min", atd_min_, "lower bound on the touch-down angle [rad]");
+    slip->add_option("--alpha-td-max", atd_max_, "upper bound on the touch-down angle [rad]");
+    slip->add_option("--t-stance-min", ts_min_, "lower bound on the stance time [s]");
+    slip->add_option("--t-stance-max", ts_max_, "upper bound on the stance time [s]");
+    slip->add_flag("--unbounded", unbounded_,
+                   "leave every bound open (null) unless a bound flag sets it; absent bounds otherwise take "
+                   "their physical defaults (docs/INTERFACE.md)");
     auto* state = app_->add_option_group("jump", "The jump");
     state->add_option("--x", x_, "apex x [m] (default 0)");
     state->add_option("--y", y_, "apex height [m]");
@@ -39,6 +46,7 @@ class JumpCommand final : public Command {
     auto* ato = state->add_option("--alpha-to", alpha_to_, "take-off angle [rad] (variable gait)");
     auto* lto = state->add_option("--l-to", l_to_, "take-off leg length [m] (variable gait)");
     ato->excludes(lto);
+    app_->add_option("-o,--output", output_, "write the result here (default: stdout)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
   }
 
@@ -55,23 +63,29 @@ class JumpCommand final : public Command {
       if (!j.contains(key) || !j[key].is_object()) j[key] = Json::object();
       return j[key];
     };
-    if (g_ || mass_ || k_over_m_ || l_k0_ || l_act0_ || act_min_ || act_max_ || lto_min_ || lto_max_) {
+    if (g_ || mass_ || k_over_m_ || l_k0_ || l_act0_ || act_min_ || act_max_ || lto_min_ || lto_max_ || atd_min_ ||
+        atd_max_ || ts_min_ || ts_max_ || unbounded_) {
       Json& slip = sub("slip");
+      if (unbounded_)
+        for (dynamics::SlipBound b : dynamics::kSlipBounds)
+          if (!slip.contains(toString(b))) slip[std::string(toString(b))] = nullptr;
+      auto bound = [&](const char* key, const std::optional<double>& lo, const std::optional<double>& hi) {
+        if (!lo && !hi) return;
+        if (!slip.contains(key) || !slip[key].is_object()) slip[key] = Json::object();
+        put(slip[key], "min", lo);
+        put(slip[key], "max", hi);
+        // --unbounded plus one end: the other end is open too, not its default.
+        if (unbounded_) for (const char* e : {"min", "max"}) if (!slip[key].contains(e)) slip[key][e] = nullptr;
+      };
+      bound("alpha_td", atd_min_, atd_max_);
+      bound("t_stance", ts_min_, ts_max_);
       put(slip, "g", g_);
       put(slip, "mass", mass_);
       put(slip, "k_over_m", k_over_m_);
       put(slip, "l_k0", l_k0_);
       put(slip, "l_act0", l_act0_);
-      if (act_min_ || act_max_) {
-        if (!slip.contains("actuator") || !slip["actuator"].is_object()) slip["actuator"] = Json::object();
-        put(slip["actuator"], "min", act_min_);
-        put(slip["actuator"], "max", act_max_);
-      }
-      if (lto_min_ || lto_max_) {
-        if (!slip.contains("l_to") || !slip["l_to"].is_object()) slip["l_to"] = Json::object();
-        put(slip["l_to"], "min", lto_min_);
-        put(slip["l_to"], "max", lto_max_);
-      }
+      bound("actuator", act_min_, act_max_);
+      bound("l_to", lto_min_, lto_max_);
     }
     if (x_ || y_ || vx_) {
       Json& apex = sub("apex");
@@ -92,15 +106,15 @@ class JumpCommand final : public Command {
     JumpRequest req;
     readJumpRequest(j, req);
     const dynamics::Jump jump = evaluate(req);
-    const int indent = compact_ ? -1 : 2;
+    const Json out = jumpResultToJson(dynamics::SlipParams(req.slip), jump);
+    const std::string text = out.dump(compact_ ? -1 : 2) + "\n";
+    if (output_.empty()) std::cout << text;
+    else writeTextFile(output_, text);
+    if (out.contains("message")) std::cerr << "slipstep jump: note: " << out["message"].get<std::string>() << "\n";
     if (!jump.ok()) {
-      Json out = {{"status", toString(jump.status)}, {"reason", jump.reason}};
-      std::cout << out.dump(indent) << "\n";
-      std::cerr << "slipstep jump: infeasible (" << toString(jump.status) << "): " << jump.reason
-                << "\n";
+      std::cerr << "slipstep jump: infeasible (" << toString(jump.status) << "): " << jump.reason << "\n";
       return kExitInfeasible;
     }
-    std::cout << stepToJson(jump).dump(indent) << "\n";
     return kExitOk;
   }
 
@@ -108,8 +122,9 @@ class JumpCommand final : public Command {
   CLI::App* app_ = nullptr;
   std::string request_file_;
   std::optional<double> g_, mass_, k_over_m_, l_k0_, l_act0_, act_min_, act_max_, lto_min_,
-      lto_max_, x_, y_, vx_, alpha_td_, h_, alpha_to_, l_to_;
-  bool compact_ = false;
+      lto_max_, atd_min_, atd_max_, ts_min_, ts_max_, x_, y_, vx_, alpha_td_, h_, alpha_to_, l_to_;
+  std::string output_;
+  bool compact_ = false, unbounded_ = false;
 };
 
 }  // namespace

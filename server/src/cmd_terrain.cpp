@@ -12,6 +12,7 @@
 #include <slipstep/terrain/terrain_json.hpp>
 
 #include "generator_params.hpp"
+#include "plan_codec.hpp"
 
 namespace slipstep::server {
 namespace {
@@ -77,9 +78,8 @@ class SegmentCommand final : public Command {
         "segment", "Segment a terrain into allowed and forbidden footholds; print JSON "
                    "{allowed, forbidden[, candidates]}");
     app_->add_option("terrain", file_, "terrain document (slipstep.terrain/1)")->required();
-    app_->add_option("--resolution", resolution_, "candidate foothold spacing [m]")
-        ->capture_default_str()
-        ->check(CLI::PositiveNumber);
+    app_->add_option("--resolution", resolution_, "candidate foothold spacing [m], in [0.01, 10]; at most 5e6 candidates")
+        ->capture_default_str();
     app_->add_flag("--candidates", with_candidates_, "also list the candidate footholds");
     app_->add_option("--svg", svg_, "write an SVG picture of the segmentation here");
     app_->add_flag("--compact", compact_, "print JSON on one line");
@@ -89,14 +89,11 @@ class SegmentCommand final : public Command {
 
   int run() override {
     const tr::Terrain t = tr::loadTerrainFile(file_);
-    const tr::Segmentation seg = tr::segment(t);
-    tr::Json out = tr::toJson(seg);
-    if (with_candidates_) {
-      out["resolution"] = resolution_;
-      out["candidates"] = tr::toJson(tr::candidates(t, seg, resolution_));
-    }
+    checkResolution(resolution_, t.xMax() - t.xMin(), "--resolution");  // given or not, never ignored
+    const tr::Json out =
+        segmentToJson(t, with_candidates_ ? std::optional<double>(resolution_) : std::nullopt, "--resolution");
     std::cout << out.dump(compact_ ? -1 : 2) << "\n";
-    if (!svg_.empty()) tr::plotTerrain(t, seg).write(svg_);
+    if (!svg_.empty()) tr::plotTerrain(t, tr::segment(t)).write(svg_);
     return kExitOk;
   }
 

@@ -239,6 +239,40 @@ Json stepToJson(const dynamics::Jump& j) {
   return out;
 }
 
+Json jumpResultToJson(const dynamics::SlipParams& p, const dynamics::Jump& j) {
+  Json out = j.ok() ? stepToJson(j) : Json{{"status", toString(j.status)}, {"reason", j.reason}};
+  if (j.ok()) out["status"] = "ok";
+  out["slip"] = toJson(p);
+  const std::string note = openBoundsNote(p, j.ok() ? std::span<const dynamics::Jump>(&j, 1)
+                                                    : std::span<const dynamics::Jump>());
+  if (!note.empty()) out["message"] = note;
+  return out;
+}
+
+void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamics::Jump& j) {
+  if (j.ok()) {
+    writeStep(w, j);
+    w.key("status").plainString("ok");
+  } else {
+    // The reason is a sentence of the library's (no quotes or control characters), but it is
+    // escaped like any string to be safe: through nlohmann, off the hot path.
+    w.beginObject().key("status").plainString(toString(j.status)).key("reason").raw(Json(j.reason).dump());
+  }
+  w.key("slip").beginObject().field("g", p.g()).field("mass", p.mass()).field("k_over_m", p.kOverM());
+  w.field("l_k0", p.lK0()).field("l_act0", p.lAct0());
+  for (dynamics::SlipBound b : dynamics::kSlipBounds) {
+    const Bounds& v = dynamics::boundOf(p.spec(), b);
+    w.key(toString(b));
+    if (v.isBounded()) w.beginObject().field("min", v.min).field("max", v.max).endObject();  // open end: null
+    else w.raw("null");
+  }
+  w.endObject();
+  const std::string note =
+      openBoundsNote(p, j.ok() ? std::span<const dynamics::Jump>(&j, 1) : std::span<const dynamics::Jump>());
+  if (!note.empty()) w.key("message").raw(Json(note).dump());
+  w.endObject();
+}
+
 std::string openBoundsNote(const dynamics::SlipParams& p, std::span<const dynamics::Jump> steps) {
   std::string open;
   for (dynamics::SlipBound b : dynamics::kSlipBounds) {

@@ -58,7 +58,7 @@ dynamics::ApexState readApex(const Json& j, const std::string& path);
 
 /// A jump request: slip, apex, alpha_td, foothold_height, optional alpha_to or l_to.
 struct JumpRequest {
-  dynamics::SlipSpec slip;
+  dynamics::SlipSpec slip = dynamics::withPhysicalDefaults(dynamics::SlipSpec{});  ///< as "slip": {}
   dynamics::ApexState apex;
   double alpha_td = 0.0;
   double foothold_height = 0.0;
@@ -77,5 +77,12 @@ Json stepToJson(const dynamics::Jump& j);
 /// The same object streamed (the service's `jump` hot path, no DOM), left open so that the
 /// caller can add members and must close it with w.endObject().
 void writeStep(JsonWriter& w, const dynamics::Jump& j);
+
+/// The result of a jump request (CLI `jump`, service `jump`): the step object with "status":
+/// "ok" when feasible, {"status", "reason"} otherwise; both echo the `slip` used (every bound,
+/// open ends null) and, when a bound is open, a "message" saying so (openBoundsNote).
+Json jumpResultToJson(const dynamics::SlipParams& p, const dynamics::Jump& j);
+/// The same, streamed into `w` as a closed object.
+void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamics::Jump& j);
 
 }  // namespace slipstep::server

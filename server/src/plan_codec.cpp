@@ -8,6 +8,7 @@
 
 #include <slipstep/common/strict_fields.hpp>
 
+#include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
 #include "execution_codec.hpp"
@@ -69,11 +70,7 @@ PlannerOptions readPlanner(const Json& j) {
     if (!c) throw InputError("planner.cost", "unknown '" + s + "'; expected steps, distance, effort or margin");
     o.cost = *c;
   }
-  if (p.contains("resolution")) {
-    o.resolution = readNumber(p, "resolution", "planner", nullptr);
-    if (!(o.resolution >= 0.01 && o.resolution <= 10.0))
-      throw InputError("planner.resolution", "must be in [0.01, 10] m (finer grids make the search explode)");
-  }
+  if (p.contains("resolution")) o.resolution = readNumber(p, "resolution", "planner", nullptr);
   if (p.contains("horizon") && !p["horizon"].is_null()) {
     o.horizon = readNumber(p, "horizon", "planner", nullptr);
     if (!(*o.horizon >= 0.5)) throw InputError("planner.horizon", "must be >= 0.5 m (the perception range D)");
@@ -146,6 +143,30 @@ terrain::TerrainSpec TerrainFileCache::load(const std::string& path) {
   return spec;
 }
 
+void checkResolution(double resolution, double length, const std::string& field) {
+  if (!(resolution >= 0.01 && resolution <= 10.0))
+    throw InputError(field, "must be in [0.01, 10] m (finer grids make the search explode)");
+  const double n = length / resolution;
+  if (n > kMaxCandidates) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "would give ~%.3g candidate footholds over %.6g m of terrain; at most %.0f (a coarser resolution "
+                  "or a shorter terrain)", n, length, kMaxCandidates);
+    throw InputError(field, buf);
+  }
+}
+
+Json segmentToJson(const terrain::Terrain& t, std::optional<double> resolution, const std::string& field) {
+  if (resolution) checkResolution(*resolution, t.xMax() - t.xMin(), field);
+  const terrain::Segmentation seg = terrain::segment(t);
+  Json out = terrain::toJson(seg);
+  if (resolution) {
+    out["resolution"] = *resolution;
+    out["candidates"] = terrain::toJson(terrain::candidates(t, seg, *resolution));
+  }
+  return out;
+}
+
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache,
                                      PlanModel* model_out) {
   if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
@@ -199,6 +220,7 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
     throw InputError("goal.x", buf);
   }
   r.options = readPlanner(j);
+  checkResolution(r.options.resolution, terrain_end - r.terrain.profile.front().x, "planner.resolution");
   return r;
 }
 

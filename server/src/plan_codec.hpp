@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <list>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include <slipstep/planner/problem.hpp>
@@ -60,6 +61,18 @@ struct PlanModel {
 /// that names one (left unchanged otherwise).
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
                                      TerrainFileCache* cache = nullptr, PlanModel* model_out = nullptr);
+
+/// The most candidate footholds a request may ask for (segment --candidates, plan): past it a
+/// request is refused before anything is allocated.
+inline constexpr double kMaxCandidates = 5e6;
+
+/// Checks a candidate resolution [m] read from `field`: in [0.01, 10] m, and at most
+/// kMaxCandidates over `length` m of terrain; InputError naming the field otherwise.
+void checkResolution(double resolution, double length, const std::string& field);
+
+/// The segment result {allowed, forbidden[, resolution, candidates]} (candidates when a
+/// resolution is given, checked by checkResolution against `field`).
+Json segmentToJson(const terrain::Terrain& terrain, std::optional<double> resolution, const std::string& field);
 
 /// The plan document: format, status, message, slip, start, goal, planner, steps, cost, stats.
 Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request);

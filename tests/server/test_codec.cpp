@@ -108,7 +108,9 @@ TEST(Codec, StreamedStepEqualsTheDomStep) {
   int compared = 0;
   for (int i = 0; i < 3000; ++i) {
     JumpRequest r;
+    r.slip = dynamics::SlipSpec{};  // open bounds: compare the writers on as many jumps as possible
     r.slip.k_over_m = km(rng);
+    if (i % 2 == 0) r.slip = dynamics::withPhysicalDefaults(r.slip);  // and on bounded ones
     r.apex = {x(rng), y(rng), vx(rng)};
     r.alpha_td = atd(rng);
     r.foothold_height = h(rng);
@@ -120,6 +122,17 @@ TEST(Codec, StreamedStepEqualsTheDomStep) {
       r.l_to = lto(rng);
     }
     const dynamics::Jump j = evaluate(r);
+    // The whole jump result (slip echo, the open-bounds message, infeasible statuses too).
+    {
+      const dynamics::SlipParams p(r.slip);
+      std::string text;
+      JsonWriter w(text);
+      writeJumpResult(w, p, j);
+      const Json res = Json::parse(text);
+      ASSERT_EQ(res.dump(), jumpResultToJson(p, j).dump());  // same members, values, order
+      EXPECT_EQ(res.contains("message"), i % 2 == 1) << text;  // open bounds are said, closed ones not
+      EXPECT_EQ(dynamics::SlipParams(readSlip(res["slip"], "slip")).spec().t_stance.max, p.stanceTimeBounds().max);
+    }
     if (!j.ok()) continue;
     std::string text;
     JsonWriter w(text);
@@ -132,7 +145,7 @@ TEST(Codec, StreamedStepEqualsTheDomStep) {
     ASSERT_EQ(streamed.dump(), dom.dump());
     ++compared;
   }
-  EXPECT_GT(compared, 1500);  // most random jumps are feasible; the comparison is not vacuous
+  EXPECT_GT(compared, 1000);  // half the requests are bounded, and fewer of those feasible: still not vacuous
 }
 
 TEST(Codec, WriterNumbersReadBackExactlyAndNonFiniteIsNull) {

@@ -28,6 +28,8 @@
 #include "../json_writer.hpp"
 #include "../plan_codec.hpp"
 
+#include <slipstep/common/strict_fields.hpp>
+
 namespace slipstep::server {
 namespace {
 
@@ -325,57 +327,48 @@ struct RpcService::Impl {
   // -------------------------------------------------------------------- methods
 
   // Reads and evaluates a jump request (throws on bad params; infeasible is a status).
-  static dynamics::Jump evaluateJump(const Json& params) {
+  struct EvaluatedJump {
+    dynamics::SlipParams slip;
+    dynamics::Jump jump;
+  };
+  static EvaluatedJump evaluateJump(const Json& params) {
     JumpRequest req;
     if (!params.contains("apex")) throw invalidParams("apex", "is required");
     if (!params.contains("alpha_td")) throw invalidParams("alpha_td", "is required");
     readJumpRequest(params, req);
-    return evaluate(req);
+    return {dynamics::SlipParams(req.slip), evaluate(req)};
   }
 
   // The `jump` method. A feasible jump is the service's hot path: when it is answered on
   // its own (not inside a batch) its line is streamed straight from the Jump, without a DOM.
   Json jump(const Json& id, bool has_id, const Json& req, std::vector<Json>* batch_out) {
-    std::optional<dynamics::Jump> j;
+    std::optional<EvaluatedJump> e;
     Json bad = guarded(id, [&]() -> Json {
-      j = evaluateJump(paramsObject(req));
+      e = evaluateJump(paramsObject(req));
       return nullptr;
     });
-    if (!j) return has_id ? bad : Json();
+    if (!e) return has_id ? bad : Json();
     if (!has_id) return Json();
-    if (!j->ok()) return resultResponse(id, {{"status", toString(j->status)}, {"reason", j->reason}});
-    if (batch_out) {
-      Json step = stepToJson(*j);
-      step["status"] = "ok";
-      return resultResponse(id, std::move(step));
-    }
+    if (batch_out || !e->jump.ok()) return resultResponse(id, jumpResultToJson(e->slip, e->jump));
     std::string line;
     line.reserve(1536);  // a step is about 1 KB: one allocation
     line += "{\"jsonrpc\":\"2.0\",\"id\":";
     line += serialise(id);
     line += ",\"result\":";
     JsonWriter w(line);
-    writeStep(w, *j);
-    w.key("status").plainString("ok").endObject();
+    writeJumpResult(w, e->slip, e->jump);
     line += '}';
     writeLine(line);
     return Json();
   }
 
   Json segment(const Json& params) {
+    common::checkKnownFields<InputError>(params, "", {"terrain", "resolution"});
     if (!params.contains("terrain")) throw invalidParams("terrain", "is required");
     const terrain::Terrain t = terrain::terrainFromJson(params["terrain"], "terrain");
-    const terrain::Segmentation seg = terrain::segment(t);
-    Json out = terrain::toJson(seg);
-    if (params.contains("resolution")) {
-      const double r = readNumber(params, "resolution", "", nullptr);
-      if (!(r >= 0.01)) throw invalidParams("resolution", "must be >= 0.01 m");
-      const double n = (t.xMax() - t.xMin()) / r;
-      if (n > 5e6) throw invalidParams("resolution", "would give ~" + std::to_string(static_cast<long long>(n)) +
-                                                         " candidates; at most 5000000");
-      out["candidates"] = terrain::toJson(terrain::candidates(t, seg, r));
-    }
-    return out;
+    std::optional<double> r;
+    if (params.contains("resolution")) r = readNumber(params, "resolution", "", nullptr);
+    return segmentToJson(t, r, "resolution");
   }
 
   // An experiment request: the CLI's request document plus "regulate": "speed" | "height"
@@ -445,12 +438,6 @@ struct RpcService::Impl {
   PlanJob planRequest(const Json& params) {
     PlanModel m;
     planner::PlanRequest r = readPlanRequest(params, "", &terrain_files, &m);
-    const double n = (r.terrain.profile.back().x - r.terrain.profile.front().x) / r.options.resolution;
-    if (n > 5e6)
-      throw invalidParams("planner.resolution",
-                          "would give ~" + std::to_string(static_cast<long long>(n)) +
-                              " candidate footholds over the terrain; at most 5000000 (coarser "
-                              "resolution or a shorter terrain)");
     if (options.max_plan_time > 0.0)
       r.options.time_limit = std::min(r.options.time_limit, options.max_plan_time);
     return PlanJob{std::move(r), m.name.empty() ? std::nullopt : std::optional<PlanModel>(m)};
