@@ -891,6 +891,8 @@ TEST(ServiceLimits, NumbersOverflowingDoubleAreParseErrors) {
   s.expectAlive();
 }
 
+// A line refused for invalid UTF-8 is answered with its id when the id itself is readable (a
+// pipelining client waits for that id, issue 14); an id holding the bad byte is not.
 TEST(ServiceLimits, InvalidUtf8IsAParseError) {
   Service s;
   for (const std::string& bad : std::vector<std::string>{std::string("\xff"), std::string("\xc0\xaf"), std::string("\xed\xa0\x80"),
@@ -899,7 +901,10 @@ TEST(ServiceLimits, InvalidUtf8IsAParseError) {
     expectCode(s.callRaw(R"({"jsonrpc":"2.0","id":"x)" + bad + R"(","method":"version"})"), -32700, nullptr);
     expectCode(s.callRaw(R"({"jsonrpc":"2.0","id":3,"method":"segment","params":{"terrain":{"name":")" + bad +
                          R"("}}})"),
-               -32700, nullptr);
+               -32700, 3);
+    expectCode(s.callRaw(R"({"jsonrpc":"2.0","method":"segment","params":{"terrain":{"name":")" + bad +
+                         R"("}},"id":"after"})"),
+               -32700, "after");
   }
   // Valid multi-byte UTF-8 is fine (and echoed).
   expectCode(s.callRaw("{\"jsonrpc\":\"2.0\",\"id\":\"\xc3\xa9\xe2\x82\xac\",\"method\":\"nope\"}"), -32601,
@@ -930,7 +935,12 @@ TEST(ServiceLimits, DuplicateKeysAreRefused) {
     const json r = s.callRaw(c.line);
     EXPECT_TRUE(errorCode(r) == -32600 || errorCode(r) == -32602) << r.dump();
     EXPECT_NE(errorText(r).find(c.key), std::string::npos) << "the error should name '" << c.key << "': " << r.dump();
+    // Answered with the request's id (issue 14), unless the id is the duplicate.
+    EXPECT_EQ(r["id"], c.key == "id" ? json(nullptr) : json(5)) << r.dump();
   }
+  // The id after the duplicate is read too.
+  const json late = s.callRaw(R"({"jsonrpc":"2.0","method":"version","method":"nope","id":"late"})");
+  EXPECT_EQ(late["id"], "late") << late.dump();
   s.expectAlive();
 }
 
@@ -1238,7 +1248,7 @@ TEST(ServiceSoak, FiveThousandMixedLines) {
     } else if (kind < 94) {  // duplicate key
       line = request("jump", randomJump(), id).dump();
       line.insert(line.find("\"params\":{") + 10, "\"alpha_td\":1.4,");
-      expectId(id, {-32600, -32602}, true);
+      expectId(id, {-32600, -32602});  // answered with its id, never null (issue 14)
     } else if (kind < 97) {  // overflowing number
       json p = randomJump();
       p["foothold_height"] = 0.125;

@@ -54,6 +54,7 @@ class LimitSax : public nlohmann::json_sax<Json> {
   LimitSax(int max_depth, Json& result) : max_depth_(max_depth), root_(result) {}
   std::string error;
   int code = rpc_error::kParseError;
+  bool id_ambiguous = false;  ///< the top-level object has "id" twice
 
   bool null() override { return add(nullptr); }
   bool boolean(bool v) override { return add(v); }
@@ -77,9 +78,14 @@ class LimitSax : public nlohmann::json_sax<Json> {
       duplicate = !f.keys->insert(k).second;
     }
     if (duplicate) {
-      error = "duplicate key \"" + k + "\" in an object";
-      code = rpc_error::kInvalidRequest;
-      return false;
+      // Refused, but the parse goes on so that the request's id can still be read and the
+      // error answered with it (a pipelining client waits for that id). The duplicate is
+      // appended (find() sees the first); an id that is itself duplicated is not readable.
+      if (error.empty()) {
+        error = "duplicate key \"" + k + "\" in an object";
+        code = rpc_error::kInvalidRequest;
+      }
+      if (stack_.size() == 1 && k == "id") id_ambiguous = true;
     }
     key_ = std::move(k);
     return true;
@@ -150,23 +156,75 @@ struct Parsed {
   Json value;
   int code = rpc_error::kParseError;
   std::string error;
+  Json id;  ///< when !ok: the request's id if it could still be read (else null)
 };
 
-Parsed parseLimited(std::string_view line, int max_depth) {
+// A JSON-RPC id: a string or a number (null and anything else: not an id to answer with).
+Json readableId(const Json& doc) {
+  if (!doc.is_object()) return nullptr;
+  const auto it = doc.find("id");
+  if (it == doc.end() || !(it->is_string() || it->is_number())) return nullptr;
+  return *it;
+}
+
+// `line` with every byte that is not part of well-formed UTF-8 replaced by '?': only to read
+// the id of a line that is refused for its invalid UTF-8.
+std::string replaceInvalidUtf8(std::string_view line, char replacement) {
+  std::string out;
+  out.reserve(line.size());
+  for (std::size_t i = 0; i < line.size();) {
+    const auto c = static_cast<unsigned char>(line[i]);
+    const std::size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = n > 0 && i + n <= line.size() && !(n == 2 && c < 0xC2) && !(n == 4 && c > 0xF4);
+    for (std::size_t k = 1; ok && k < n; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xC0) == 0x80;
+    if (ok && n == 3) {  // no overlong forms, no surrogates
+      const auto c1 = static_cast<unsigned char>(line[i + 1]);
+      ok = !(c == 0xE0 && c1 < 0xA0) && !(c == 0xED && c1 >= 0xA0);
+    }
+    if (ok && n == 4) {
+      const auto c1 = static_cast<unsigned char>(line[i + 1]);
+      ok = !(c == 0xF0 && c1 < 0x90) && !(c == 0xF4 && c1 >= 0x90);
+    }
+    if (ok) out.append(line.substr(i, n)), i += n;
+    else out += replacement, ++i;
+  }
+  return out;
+}
+
+Parsed parseOnce(std::string_view line, int max_depth) {
   Parsed out;
   try {
     Json value;
     LimitSax sax(max_depth, value);
-    if (!Json::sax_parse(line.begin(), line.end(), &sax) || !sax.error.empty()) {
+    const bool parsed = Json::sax_parse(line.begin(), line.end(), &sax);
+    if (!parsed || !sax.error.empty()) {
       out.code = sax.code;
       out.error = sax.error.empty() ? "not valid JSON" : sax.error;
-      // A partial DOM may be deep only up to max_depth: safe to destroy.
+      // A whole document refused for a duplicate key still says its id, unless the id is the
+      // duplicate. A partial DOM may be deep only up to max_depth: safe to destroy.
+      if (parsed && !sax.id_ambiguous) out.id = readableId(value);
       return out;
     }
     out.value = std::move(value);
     out.ok = true;
   } catch (const std::exception& e) {
     out.error = std::string("not valid JSON: ") + e.what();
+  }
+  return out;
+}
+
+Parsed parseLimited(std::string_view line, int max_depth) {
+  Parsed out = parseOnce(line, max_depth);
+  if (out.ok || out.code != rpc_error::kParseError) return out;
+  // Refused as JSON: if only its UTF-8 is at fault, the id is still readable (the answer is the
+  // parse error all the same). Repaired with two different bytes: an id that differs between
+  // them held an invalid byte itself and is not the client's id.
+  const std::string a = replaceInvalidUtf8(line, '?');
+  if (a == line) return out;
+  const Parsed pa = parseOnce(a, max_depth), pb = parseOnce(replaceInvalidUtf8(line, '!'), max_depth);
+  if (pa.ok && pb.ok) {
+    const Json ia = readableId(pa.value), ib = readableId(pb.value);
+    if (ia == ib) out.id = ia;
   }
   return out;
 }
@@ -629,8 +687,8 @@ struct RpcService::Impl {
       if (first == std::string_view::npos) return;  // blank lines are ignored
       Parsed p = parseLimited(line, options.limits.max_depth);
       if (!p.ok) {
-        write(errorResponse(nullptr, p.code, p.code == rpc_error::kParseError ? "parse error: " + p.error
-                                                                             : "invalid request: " + p.error));
+        write(errorResponse(p.id, p.code, p.code == rpc_error::kParseError ? "parse error: " + p.error
+                                                                          : "invalid request: " + p.error));
         return;
       }
       if (p.value.is_array()) {
