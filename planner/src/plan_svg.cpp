@@ -175,4 +175,89 @@ terrain::SvgPlot plotPlan(const World& world, const Plan& plan, const PlanPlotOp
   return plot;
 }
 
+void drawPlanMarks(terrain::SvgPlot& plot, const Plan& plan, const dynamics::ApexState& start, double goal_x) {
+  terrain::Style start_style = strokeStyle("#1f3fd6", 1.5, {}, "start");
+  start_style.fill = "white";
+  plot.circle(apexPoint(start), 5.0, start_style);
+  terrain::TextStyle label;
+  label.size_px = 11.0;
+  label.dy_px = -9.0;
+  label.anchor = terrain::TextAnchor::middle;
+  label.css_class = "start-label";
+  plot.text(apexPoint(start), "start", label);
+  plot.addLegendEntry("start apex", start_style, terrain::MarkerShape::circle);
+
+  const terrain::Style goal = strokeStyle("#b8860b", 1.5, "6 3", "goal");
+  plot.line({goal_x, plot.yMin()}, {goal_x, plot.yMax()}, goal);
+  label.css_class = "goal-label";
+  label.anchor = terrain::TextAnchor::end;
+  label.dx_px = -4.0;
+  label.dy_px = 14.0;
+  plot.text({goal_x, plot.yMax()}, "goal", label);
+  plot.addLegendEntry("goal", goal);
+
+  terrain::TextStyle number;
+  number.size_px = 10.0;
+  number.anchor = terrain::TextAnchor::middle;
+  number.dy_px = 14.0;
+  number.css_class = "step-number";
+  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+    const dynamics::Jump& j = plan.steps[i];
+    if (!drawable(j)) continue;
+    plot.text({j.touchdown.foothold.x, j.touchdown.foothold.y}, std::to_string(i + 1), number);
+  }
+
+  const terrain::Style round = strokeStyle("#7f7f7f", 1.0, "2 4", "round");
+  bool any = false;
+  for (std::size_t r = 1; r < plan.round_starts.size(); ++r) {
+    const std::size_t k = plan.round_starts[r];
+    if (k >= plan.steps.size()) continue;
+    const double x = plan.steps[k].apex.x;
+    plot.line({x, plot.yMin()}, {x, plot.yMax()}, round);
+    any = true;
+  }
+  if (any) plot.addLegendEntry("replanned here (receding horizon)", round);
+}
+
+terrain::SvgPlot plotActuator(const World& world, const Plan& plan, double width_px) {
+  const dynamics::Bounds& b = world.slip().actuatorBounds();
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const dynamics::Jump& j : plan.steps) {
+    if (!drawable(j) || !j.actuator_checked) continue;
+    lo = std::min(lo, j.actuator.min);
+    hi = std::max(hi, j.actuator.max);
+  }
+  if (std::isfinite(b.min)) lo = std::min(lo, b.min);
+  if (std::isfinite(b.max)) hi = std::max(hi, b.max);
+  if (!(std::isfinite(lo) && std::isfinite(hi))) lo = -0.1, hi = 0.1;  // no steps, no bounds
+  const double pad = 0.08 * std::max(hi - lo, 1e-3);
+  terrain::PlotOptions po;
+  po.width_px = width_px;
+  po.min_plot_height_px = po.max_plot_height_px = 160.0;
+  po.note_exaggeration = false;
+  po.y_label = "actuator [m]";
+  po.title = "actuator displacement over each stance (eq 3) against slip.actuator";
+  if (!b.isBounded()) po.title += " (open: no bound)";
+  terrain::SvgPlot plot(world.terrain().xMin(), world.terrain().xMax(), lo - pad, hi + pad, po);
+  const terrain::Style bound = strokeStyle("#d62728", 1.2, "6 3", "actuator-bound");
+  for (double v : {b.min, b.max})
+    if (std::isfinite(v)) plot.line({plot.xMin(), v}, {plot.xMax(), v}, bound);
+  const terrain::Style bar = strokeStyle("#1f3fd6", 3.0, {}, "actuator-range");
+  for (const dynamics::Jump& j : plan.steps) {
+    if (!drawable(j) || !j.actuator_checked) continue;
+    plot.line({j.touchdown.foothold.x, j.actuator.min}, {j.touchdown.foothold.x, j.actuator.max}, bar);
+  }
+  plot.addLegendEntry("actuator range of a step (at its foothold)", bar);
+  if (b.isBounded()) plot.addLegendEntry("slip.actuator bound", bound);
+  return plot;
+}
+
+std::string planSvg(const World& world, const Plan& plan, const dynamics::ApexState& start, double goal_x,
+                    const PlanPlotOptions& options) {
+  terrain::SvgPlot top = plotPlan(world, plan, options);
+  drawPlanMarks(top, plan, start, goal_x);
+  const terrain::SvgPlot bottom = plotActuator(world, plan, options.terrain.width_px);
+  return terrain::stackPlots({{&top, "plan"}, {&bottom, "actuator"}});
+}
+
 }  // namespace slipstep::planner

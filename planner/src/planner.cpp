@@ -163,6 +163,7 @@ Plan plan(const PlanRequest& request, StopToken stop) {
     out.stats.cancelled = out.stats.cancelled || round.stats.cancelled;
     out.stats.time_limit_hit = out.stats.time_limit_hit || round.stats.time_limit_hit;
     const int n = std::min<int>(std::max(o.commit_steps, 1), static_cast<int>(round.steps.size()));
+    if (n > 0) out.round_starts.push_back(out.steps.size());
     for (int i = 0; i < n; ++i) out.steps.push_back(round.steps[i]);
     if (reachesGoal(out.steps, request.goal_x)) break;
     // The round's own message is not the request's: it describes the end of the round's plan

@@ -88,7 +88,7 @@ class PlanCommand final : public Command {
     else writeTextFile(output_, text);
     if (!svg_.empty()) {
       const planner::World world(req.terrain, req.slip, req.options.resolution);
-      planner::plotPlan(world, plan).write(svg_);
+      writeTextFile(svg_, planner::planSvg(world, plan, req.start, req.goal_x));
     }
     std::cerr << "slipstep plan: " << toString(plan.status) << ", " << plan.steps.size()
               << " steps, cost " << plan.cost << ", " << plan.stats.time_ms << " ms: "

@@ -7,6 +7,8 @@
 
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/planner/plan_svg.hpp>
+#include <slipstep/planner/planner.hpp>
+#include <slipstep/terrain/terrain_json.hpp>
 #include <slipstep/planner/world.hpp>
 
 #include <algorithm>
@@ -323,4 +325,52 @@ TEST(PlanSvgPlot, TitleOfAnEmptyPlanAndACustomTitle) {
   EXPECT_EQ(tagBalanceProblem(svg), "");
   EXPECT_NE(svg.find("my title"), std::string::npos);
   EXPECT_EQ(countOf(svg, "class=\"foothold\""), 0u);
+}
+
+// ------------------------------------------------------------------------------------------
+// planSvg: the marks a person needs to read a plan (issue 14) and the actuator panel
+
+// A receding-horizon plan of the Fig 6 scenario under the physical default bounds: every step
+// numbered, the start and goal marked, one line per replanning round after the first, and the
+// actuator panel with one range per step inside two bound lines.
+TEST(PlanSvgDocument, NumbersStepsMarksStartGoalRoundsAndDrawsTheActuatorAgainstItsBounds) {
+  sp::PlanRequest req;
+  req.terrain = st::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json").spec();
+  req.slip = sd::withPhysicalDefaults(testSpec());
+  req.start = {1.3, 1.4, 3.0};
+  req.goal_x = 20.0;
+  req.options.horizon = 10.0;
+  const sp::Plan plan = sp::plan(req);
+  ASSERT_EQ(plan.status, sp::PlanStatus::reached) << plan.message;
+  ASSERT_GE(plan.round_starts.size(), 2u);
+  // One round per committed step (commit_steps = 1), in order.
+  ASSERT_EQ(plan.round_starts.size(), plan.steps.size());
+  for (std::size_t r = 0; r < plan.round_starts.size(); ++r) EXPECT_EQ(plan.round_starts[r], r);
+
+  const sp::World world(req.terrain, req.slip, req.options.resolution);
+  const std::string svg = sp::planSvg(world, plan, req.start, req.goal_x);
+  EXPECT_EQ(tagBalanceProblem(svg), "");
+  const std::size_t n = plan.steps.size();
+  EXPECT_EQ(countOf(svg, "class=\"step-number\""), n);
+  for (std::size_t i = 1; i <= n; ++i)
+    EXPECT_NE(svg.find(">" + std::to_string(i) + "</text>"), std::string::npos) << "step " << i;
+  EXPECT_EQ(countOf(svg, "class=\"start\""), 1u);
+  EXPECT_EQ(countOf(svg, "class=\"goal\""), 1u);
+  EXPECT_EQ(countOf(svg, "class=\"round\""), plan.round_starts.size() - 1);
+  EXPECT_EQ(countOf(svg, "class=\"actuator-range\""), n);
+  EXPECT_EQ(countOf(svg, "class=\"actuator-bound\""), 2u);
+  EXPECT_EQ(countOf(svg, "class=\"foothold\""), n);
+
+  // Open bounds: no bound line, and the panel's title says so; a global plan has no rounds.
+  sp::PlanRequest open = req;
+  open.slip = testSpec();
+  open.options.horizon.reset();
+  const sp::Plan global = sp::plan(open);
+  ASSERT_EQ(global.status, sp::PlanStatus::reached) << global.message;
+  EXPECT_TRUE(global.round_starts.empty());
+  const sp::World open_world(open.terrain, open.slip, open.options.resolution);
+  const std::string svg2 = sp::planSvg(open_world, global, open.start, open.goal_x);
+  EXPECT_EQ(countOf(svg2, "class=\"actuator-bound\""), 0u);
+  EXPECT_EQ(countOf(svg2, "class=\"round\""), 0u);
+  EXPECT_NE(svg2.find("(open: no bound)"), std::string::npos);
 }

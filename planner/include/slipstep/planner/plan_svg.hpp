@@ -77,4 +77,21 @@ struct PlanPlotOptions {
 [[nodiscard]] terrain::SvgPlot plotPlan(const World& world, const Plan& plan,
                                         const PlanPlotOptions& options = {});
 
+/// Marks on a plan's terrain panel: the start apex (class "start"), the goal as a vertical
+/// line at goal_x (class "goal"), each step's number beside its foothold (class
+/// "step-number", 1-based as a person counts), and for a receding-horizon plan a vertical
+/// line at the apex where each round after the first started (class "round").
+void drawPlanMarks(terrain::SvgPlot& plot, const Plan& plan, const dynamics::ApexState& start, double goal_x);
+
+/// The actuator panel: per step, at its foothold x, the eq (3) actuator range [min, max] as a
+/// vertical bar (class "actuator-range"), beside the SLIP's actuator bounds as horizontal
+/// lines (class "actuator-bound"; an open bound is drawn nowhere and said in the title).
+/// The x range is the terrain's, so it sits under the terrain panel.
+[[nodiscard]] terrain::SvgPlot plotActuator(const World& world, const Plan& plan, double width_px);
+
+/// The whole plan picture: plotPlan with drawPlanMarks on top, the actuator panel below it
+/// (terrain::stackPlots).
+[[nodiscard]] std::string planSvg(const World& world, const Plan& plan, const dynamics::ApexState& start,
+                                  double goal_x, const PlanPlotOptions& options = {});
+
 }  // namespace slipstep::planner

@@ -74,6 +74,9 @@ struct Plan {
   PlanStatus status = PlanStatus::infeasible;
   std::string message;               ///< for a person: what happened, what blocked
   std::vector<dynamics::Jump> steps;  ///< each ok; steps[i].next_apex == steps[i+1].apex
+  /// Receding horizon: the index of the first step each round committed (empty for a global
+  /// plan); pictures mark where each round started.
+  std::vector<std::size_t> round_starts;
   double cost = 0.0;
   PlanStats stats;
 };
