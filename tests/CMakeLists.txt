@@ -91,6 +91,21 @@ target_compile_definitions(test_experiment_codec PRIVATE SLIPSTEP_DATA_DIR="${PR
 slipstep_test_warnings(test_experiment_codec)
 gtest_discover_tests(test_experiment_codec DISCOVERY_TIMEOUT 60 TEST_PREFIX "experiment_codec.")
 
+# The README's main job (scripts/run-default.sh) writes out/piovan_fig6.plan.json; the fixture
+# runs that same command, and the test reads the file through the independent validator.
+add_test(NAME default_job.plan
+         COMMAND bash -c "mkdir -p out && \"$1\" plan data/requests/piovan_fig6.json -o out/piovan_fig6.plan.json --svg out/piovan_fig6.plan.svg"
+                 default_job $<TARGET_FILE:slipstep>
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(default_job.plan PROPERTIES FIXTURES_SETUP default_job)
+add_executable(test_default_job server/test_default_job.cpp)
+target_link_libraries(test_default_job PRIVATE slipstep_codec GTest::gtest_main)
+target_include_directories(test_default_job PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_default_job PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                           SLIPSTEP_DEFAULT_PLAN="${PROJECT_SOURCE_DIR}/out/piovan_fig6.plan.json")
+slipstep_test_warnings(test_default_job)
+gtest_discover_tests(test_default_job DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED default_job)
+
 # The executable as a user meets it: exit codes, JSON on stdout, messages on stderr.
 add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_jump_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)

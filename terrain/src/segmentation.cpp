@@ -221,8 +221,8 @@ std::vector<Candidate> candidates(const Terrain& t, const Segmentation& seg, dou
     const double k0 = std::floor(iv.from / resolution) + 1.0;
     for (double k = k0;; k += 1.0) {
       const double x = k * resolution;
-      if (!(x < iv.to)) break;
-      if (x <= iv.from) continue;
+      if (!(x < iv.to - kCandidateInset)) break;
+      if (x <= iv.from + kCandidateInset) continue;
       out.push_back({x, ground(x), std::min(x - iv.from, iv.to - x)});
     }
   }

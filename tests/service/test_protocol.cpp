@@ -68,9 +68,11 @@ json fig6Params() {
   return j;
 }
 
-/// A plan that cannot finish in a test's lifetime: Algorithm 1 over the whole Fig 6 terrain.
+/// A plan that cannot finish in a test's lifetime: Algorithm 1 over the whole Fig 6 terrain with
+/// the bounds open (every jump the closed form allows; the default bounds prune it to seconds).
 json slowPlanParams(double time_limit) {
   json j = fig6Params();
+  for (const char* b : {"actuator", "l_to", "alpha_td", "t_stance"}) j["slip"][b] = nullptr;
   j["planner"]["algorithm"] = "algorithm1";
   j["planner"].erase("horizon");
   j["planner"]["max_expansions"] = 1000000000;

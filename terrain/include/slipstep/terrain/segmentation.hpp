@@ -47,8 +47,14 @@ struct Candidate {
   double margin = 0.0;  ///< distance to the nearest end of its allowed interval [m]
 };
 
-/// Candidates on the grid x = k * resolution (k integer) that lie strictly inside an
-/// allowed interval, ascending in x. Precondition: resolution > 0.
+/// A candidate must lie this far inside its allowed interval [m]. Grid points and interval
+/// ends often coincide in exact arithmetic (a 0.1 m grid, 0.6 m pieces, a 0.1 m edge margin),
+/// and in floating point a point may then be "inside" by 4e-15 m: a foothold that any
+/// re-evaluation of its jump (rounding) moves out of the allowed set.
+inline constexpr double kCandidateInset = 1e-9;
+
+/// Candidates on the grid x = k * resolution (k integer) that lie inside an allowed interval
+/// by more than kCandidateInset, ascending in x. Precondition: resolution > 0.
 [[nodiscard]] std::vector<Candidate> candidates(const Terrain& terrain, const Segmentation& seg,
                                                 double resolution);
 
