@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include <slipstep/common/json_parse.hpp>
 #include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::server {
@@ -64,8 +65,7 @@ std::string_view branchName(dynamics::C4Branch b) {
 Json readRequestFile(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw InputError(file, "cannot open the file");
-  Json j = Json::parse(in, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) throw InputError(file, "is not valid JSON");
+  Json j = common::parseJsonNoDuplicateKeys<Json, InputError>(in, file);
   if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
   return j;
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include <slipstep/common/json_parse.hpp>
 #include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::terrain {
@@ -116,13 +117,7 @@ Terrain loadTerrainFile(const std::string& file) {
     throw TerrainError(file, "is larger than 1 GiB");
   std::ifstream in(file);
   if (!in) throw TerrainError(file, "cannot open the file");
-  Json j;
-  try {
-    j = Json::parse(in);
-  } catch (const Json::exception& e) {
-    throw TerrainError(file, std::string("is not valid JSON: ") + e.what());
-  }
-  return terrainFromJson(j, "");
+  return terrainFromJson(common::parseJsonNoDuplicateKeys<Json, TerrainError>(in, file), "");
 }
 
 Json toJson(const TerrainSpec& spec) {

@@ -237,3 +237,27 @@ TEST(InputRanges, JumpResultsAreFiniteOverTheWholeInputRange) {
 
 }  // namespace
 }  // namespace slipstep::server
+
+namespace slipstep::server {
+namespace {
+
+// A key twice in one object of a file is refused, naming the file and the key (nlohmann would
+// keep the last one silently): request files and terrain files alike.
+TEST(StrictReaders, FilesWithAKeyTwiceAreRefused) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "slipstep_dup_keys";
+  std::filesystem::create_directories(dir);
+  const std::string req = (dir / "jump.json").string(), ter = (dir / "terrain.json").string();
+  std::ofstream(req) << R"({"slip": {"k_over_m": 300, "k_over_m": 100}, "apex": {"x": 0, "y": 1.3, "vx": 2}, "alpha_td": 1.2})";
+  std::ofstream(ter) << R"({"format": "slipstep.terrain/1", "profile": [[0, 0], [5, 0]], "rules": {"edge_margin": 0.1, "edge_margin": 0}})";
+  EXPECT_EQ(errorOf([&](const Json&) { (void)readRequestFile(req); }, Json::object()),
+            req + ": has the key \"k_over_m\" twice in one object (which one was meant?)");
+  EXPECT_EQ(errorOf([&](const Json&) { (void)terrain::loadTerrainFile(ter); }, Json::object()),
+            ter + ": has the key \"edge_margin\" twice in one object (which one was meant?)");
+  // The same key in two different objects is fine.
+  std::ofstream(req) << R"({"apex": {"x": 0, "y": 1.3, "vx": 2}, "slip": {"actuator": {"min": -0.1}, "l_to": {"min": 0.9}}, "alpha_td": 1.2})";
+  EXPECT_EQ(errorOf([&](const Json&) { (void)readRequestFile(req); }, Json::object()), "");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace slipstep::server
