@@ -20,9 +20,8 @@ class ExecuteCommand final : public Command {
     app_ = parent.add_subcommand(
         "execute", "Execute a plan (slipstep.plan/1) on a robot model (the Tamaddoni 3-link point-foot hopper, the "
                    "Guo 4-link flat-foot hopper or the Garofalo 5-DOF biped, running) in the hybrid simulator and "
-                   "write the execution report (slipstep.execution/1). Exit 0 tracked, 1 degraded or failed, 2 bad "
-                   "input (also: a model other than the plan's).");
-    app_->add_option("plan", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
+                   "write the execution report (slipstep.execution/1).");
+    app_->add_option("PLAN", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
     app_->add_option("--model", model_file_,
                      "robot model (slipstep.model/1); default: the plan's own model. Must be the model the plan "
                      "was made for")->check(CLI::ExistingFile);
@@ -33,6 +32,9 @@ class ExecuteCommand final : public Command {
                    "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
                    "planned, not the achieved, previous foothold)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->footer(exitCodesFooter("the plan is tracked",
+                                 "the execution is degraded or failed; the report, with the reason, is still written",
+                                 "a model other than the one the plan was made for"));
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

@@ -31,9 +31,11 @@ class ExperimentCommand final : public Command {
     app_ = parent.add_subcommand(
         "experiment",
         "Speed and apex-height regulation of the active SLIP on unknown rough terrain "
-        "(Piovan-Byl V.B, VI.B, Figs 7-8). Exit 0: target reached and held (sweep: all cells "
-        "ran); 1: run stopped or target not reached/held; 2: bad input.");
+        "(Piovan-Byl V.B, VI.B, Figs 7-8): one blind run (speed, height) or a grid of runs (sweep).");
     app_->require_subcommand(1);
+    app_->footer(exitCodesFooter("speed, height: the target is reached and held; sweep: every cell ran",
+                                 "speed, height: the run stopped, or the target was not reached or not held (the "
+                                 "result is still written); sweep never exits 1"));
     for (RegulationTarget k : {RegulationTarget::speed, RegulationTarget::height}) {
       const bool speed = k == RegulationTarget::speed;
       Run& r = speed ? speed_ : height_;
@@ -45,7 +47,7 @@ class ExperimentCommand final : public Command {
                 : "Regulate each apex's height above the previous landing point to `target` "
                   "delta_y_d [m] (eq 13), blind on the request's terrain; write the "
                   "slipstep.experiment/1 result");
-      r.app->add_option("request", r.request, "experiment request JSON (data/experiments/README.md)")
+      r.app->add_option("REQUEST", r.request, "experiment request JSON (data/experiments/README.md)")
           ->required()
           ->check(CLI::ExistingFile);
       r.app->add_option("-o,--output", r.output, "write the result JSON here (default: stdout)");
@@ -56,20 +58,24 @@ class ExperimentCommand final : public Command {
       r.app->add_option("--steps", r.steps, "override the number of jumps");
       r.app->add_option("--l-to-max", r.l_to_max, "override slip.l_to.max, the take-off leg length limit [m]");
       r.app->add_flag("--compact", r.compact, "print JSON on one line");
+      r.app->footer(exitCodesFooter("the target is reached and held",
+                                    "the run stopped, or the target was not reached or not held; the result is "
+                                    "still written"));
     }
     sweep_ = app_->add_subcommand(
         "sweep",
         "Run a grid of experiments (targets x terrain seeds x roughness sigmas) in parallel and "
         "write the summary table (slipstep.sweep_summary/1) as JSON and CSV");
-    sweep_->add_option("sweep", sweep_file_, "sweep request JSON (data/experiments/README.md)")
+    sweep_->add_option("SWEEP", sweep_file_, "sweep request JSON (data/experiments/README.md)")
         ->required()
         ->check(CLI::ExistingFile);
     sweep_->add_option("-o,--output", sweep_output_, "write the summary JSON here (default: stdout)");
     sweep_->add_option("--csv", sweep_csv_, "write the summary table (one row per target x sigma) here");
-    sweep_->add_option("--jobs", jobs_, "worker threads (default: all cores)")
-        ->check(CLI::Range(1u, 1024u));
+    sweep_->add_option("--jobs", jobs_, "worker threads, 1 to 1024 (default: all cores)")
+        ->check(integerIn(1u, 1024u));
     sweep_->add_flag("--quiet", quiet_, "no progress on stderr");
     sweep_->add_flag("--compact", sweep_compact_, "print JSON on one line");
+    sweep_->footer(exitCodesFooter("every cell ran (each cell's outcome is in the summary)", ""));
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

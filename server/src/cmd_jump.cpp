@@ -15,9 +15,9 @@ class JumpCommand final : public Command {
   explicit JumpCommand(CLI::App& parent) {
     app_ = parent.add_subcommand(
         "jump",
-        "Evaluate one apex-to-apex map of the active SLIP (closed form) and print the step "
-        "object as JSON. Inputs come from REQUEST.json and/or flags (flags win).");
-    app_->add_option("request", request_file_,
+        "Evaluate one apex-to-apex map of the active SLIP (closed form) and write the step "
+        "object as JSON. Inputs come from REQUEST and/or flags (flags win).");
+    app_->add_option("REQUEST", request_file_,
                      "JSON request: {slip, apex, alpha_td, foothold_height, [alpha_to | l_to]}")
         ->check(CLI::ExistingFile);
     auto* slip = app_->add_option_group("slip", "SLIP parameters (SI units)");
@@ -37,17 +37,25 @@ class JumpCommand final : public Command {
     slip->add_flag("--unbounded", unbounded_,
                    "leave every bound open (null) unless a bound flag sets it; absent bounds otherwise take "
                    "their physical defaults (docs/INTERFACE.md)");
-    auto* state = app_->add_option_group("jump", "The jump");
+    auto* state = app_->add_option_group("jump", "The jump: its apex, touch-down and take-off (flags win over REQUEST)");
     state->add_option("--x", x_, "apex x [m] (default 0)");
     state->add_option("--y", y_, "apex height [m]");
     state->add_option("--vx", vx_, "apex forward speed [m/s], > 0");
     state->add_option("--alpha-td", alpha_td_, "touch-down angle [rad], in (0, pi/2)");
     state->add_option("--foothold-height", h_, "ground height at the foothold [m] (default 0)");
-    auto* ato = state->add_option("--alpha-to", alpha_to_, "take-off angle [rad] (variable gait)");
-    auto* lto = state->add_option("--l-to", l_to_, "take-off leg length [m] (variable gait)");
-    ato->excludes(lto);
+    state->add_option("--alpha-to", alpha_to_, "take-off angle [rad] (variable gait; not with --l-to)");
+    state->add_option("--l-to", l_to_, "take-off leg length [m] (variable gait; not with --alpha-to)");
     app_->add_option("-o,--output", output_, "write the result here (default: stdout)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->footer(exitCodesFooter("the jump is feasible; the step object is written",
+                                 "the jump is infeasible; the object with its status is still written and the "
+                                 "reason is on stderr"));
+    // Checked here rather than with CLI11's excludes(), whose message is CLI11's ("--alpha-to
+    // excludes --l-to", or "At Most 1 required but received 2" for an option group).
+    app_->callback([this] {
+      if (alpha_to_ && l_to_)
+        throw UsageError("--alpha-to and --l-to exclude each other (give one take-off choice)");
+    });
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

@@ -136,13 +136,14 @@ class ModelCommand final : public Command {
         "Load a robot model (slipstep.model/1), print its summary and, for one state, M, h, the CoM and "
         "its velocity and Jacobian, energies, and every named point's position, velocity and Jacobian. "
         "The state is --q/--qd, or a nominal posture of the file (default: its first).");
-    app_->add_option("model", model_file_, "model document (data/models/*.json)")->required();
+    app_->add_option("MODEL", model_file_, "model document (slipstep.model/1, data/models/*.json)")->required();
     app_->add_option("--q", q_, "generalised coordinates, comma separated (nq values)")->delimiter(',');
     app_->add_option("--qd", qd_, "generalised velocities, comma separated (nv values; default 0)")
         ->delimiter(',');
     app_->add_option("--posture", posture_, "state from the named nominal posture");
     app_->add_option("-o,--output", output_, "write the JSON here (default: stdout)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->footer(exitCodesFooter("the report is written", ""));
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

@@ -20,7 +20,9 @@ class PlanCommand final : public Command {
     app_ = parent.add_subcommand(
         "plan", "Plan a sequence of jumps over a terrain and write the plan (slipstep.plan/1). "
                 "Flags override the request's fields.");
-    app_->add_option("request", request_file_, "plan request JSON")->check(CLI::ExistingFile);
+    const planner::PlannerOptions defaults;
+    app_->add_option("REQUEST", request_file_, "plan request JSON (docs/INTERFACE.md, the plan request)")
+        ->check(CLI::ExistingFile);
     app_->add_option("-o,--output", output_, "write the plan here (default: stdout)");
     app_->add_option("--svg", svg_, "draw the plan on the terrain (SVG)");
     app_->add_option("--terrain", terrain_file_, "terrain document (replaces the request's terrain)");
@@ -28,14 +30,22 @@ class PlanCommand final : public Command {
     app_->add_option("--y", y_, "start apex height [m]");
     app_->add_option("--vx", vx_, "start apex forward speed [m/s]");
     app_->add_option("--goal", goal_, "goal x [m]: reached when a foothold lies at or beyond it");
-    app_->add_option("--algorithm", algorithm_, "graph | algorithm1 | ompl:rrt | ompl:kpiece | ompl:sst");
-    app_->add_option("--gait", gait_, "symmetric | variable");
-    app_->add_option("--cost", cost_, "steps | distance | effort | margin");
-    app_->add_option("--horizon", horizon_, "perception range D [m] (receding horizon)");
-    app_->add_option("--time-limit", time_limit_, "wall-clock limit [s]");
-    app_->add_option("--seed", seed_, "random seed (OMPL planners)");
-    app_->add_option("--resolution", resolution_, "candidate foothold spacing [m]");
+    auto dflt = [](auto v) { return " (default " + std::string(v) + ")"; };
+    app_->add_option("--algorithm", algorithm_,
+                     "graph | algorithm1 | ompl:rrt | ompl:kpiece | ompl:sst" + dflt(toString(defaults.algorithm)));
+    app_->add_option("--gait", gait_, "symmetric | variable" + dflt(toString(defaults.gait)));
+    app_->add_option("--cost", cost_, "steps | distance | effort | margin" + dflt(toString(defaults.cost)));
+    app_->add_option("--horizon", horizon_,
+                     "perception range D [m], >= 0.5: plan with a receding horizon (default: plan globally)");
+    app_->add_option("--time-limit", time_limit_,
+                     "wall-clock limit [s], in (0, 3600]" + dflt(CLI::detail::to_string(defaults.time_limit)));
+    app_->add_option("--seed", seed_, "random seed of the OMPL planners" + dflt(std::to_string(defaults.seed)));
+    app_->add_option("--resolution", resolution_,
+                     "candidate foothold spacing [m], in [0.01, 10]" + dflt(CLI::detail::to_string(defaults.resolution)));
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->footer(exitCodesFooter("the goal is reached; the plan is written",
+                                 "the goal is not reached (status partial or infeasible); the plan, with what was "
+                                 "found and why it stopped, is still written"));
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

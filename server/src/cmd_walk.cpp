@@ -17,8 +17,8 @@ class WalkCommand final : public Command {
         "walk",
         "Walk the 5-DOF biped on the bipedal SLIP with energy control (Garofalo-Ott: feedback "
         "linearisation or multi-priority control), or run the SLIP template alone; writes "
-        "slipstep.walk/1 (data/walks/README.md). Exit 0 walked, 1 fault or fall, 2 bad input.");
-    app_->add_option("request", request_, "walk request JSON (slipstep.walk_request/1)")
+        "slipstep.walk/1 (data/walks/README.md).");
+    app_->add_option("REQUEST", request_, "walk request JSON (slipstep.walk_request/1)")
         ->required()
         ->check(CLI::ExistingFile);
     app_->add_option("-o,--output", output_, "write the result JSON here (default: stdout)");
@@ -28,6 +28,8 @@ class WalkCommand final : public Command {
     app_->add_option("--k-e", k_e_, "override the energy gain k_E [1/s]");
     app_->add_option("--steps", steps_, "override the number of steps");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->footer(exitCodesFooter("the walk completed its steps",
+                                 "a fault or a fall stopped the walk; the result, with the fault, is still written"));
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }

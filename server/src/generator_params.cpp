@@ -38,32 +38,63 @@ bool GeneratorField::usedBy(std::string_view kind) const {
   return kinds.empty() || std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
 }
 
+std::string_view GeneratorField::helpFor(std::string_view kind) const {
+  for (const auto& [k, h] : help_by_kind)
+    if (k == kind) return h;
+  return help;
+}
+
 const std::vector<GeneratorField>& generatorFields() {
-  // Which kind reads what: terrain::generate (terrain/src/generators.cpp).
+  // Which kind reads what: terrain::generate (terrain/src/generators.cpp); the rules in the
+  // help lines are the generators' own (terrain/include/slipstep/terrain/generators.hpp).
   static const std::vector<GeneratorField> fields{
-      {"seed", "random seed", {}, &P::seed},
-      {"length", "total length [m] (gaussian-steps, water, mixed)", {"gaussian-steps", "water", "mixed"}, &P::length},
-      {"lead_in", "flat start [m]", {}, &P::lead_in},
-      {"lead_out", "flat end [m] (stairs, gaps, ramp, water)", {"stairs", "gaps", "ramp", "water"}, &P::lead_out},
-      {"step", "piece length [m] (gaussian-steps)", {"gaussian-steps"}, &P::step},
-      {"sigma", "height standard deviation [m] (gaussian-steps)", {"gaussian-steps"}, &P::sigma},
-      {"direction", "up or down (stairs)", {"stairs"}, &P::direction},
-      {"rise", "step height [m] (stairs)", {"stairs"}, &P::rise},
-      {"run", "tread depth [m] (stairs)", {"stairs"}, &P::run},
-      {"count", "number of steps (stairs) or intervals (water)", {"stairs", "water"}, &P::count},
-      {"widths", "hole widths [m] (gaps)", {"gaps"}, &P::widths},
-      {"spacing", "ground between holes [m] (gaps)", {"gaps"}, &P::spacing},
-      {"depth", "hole depth [m] (gaps)", {"gaps"}, &P::depth},
-      {"grade", "slope dy/dx (ramp)", {"ramp"}, &P::grade},
-      {"ramp_length", "horizontal length of the slope [m] (ramp)", {"ramp"}, &P::ramp_length},
-      {"width_min", "narrowest interval [m] (water)", {"water"}, &P::width_min},
-      {"width_max", "widest interval [m] (water)", {"water"}, &P::width_max},
-      {"min_gap", "least dry land between intervals [m] (water)", {"water"}, &P::min_gap},
-      {"max_abs_height", "rule override [m]", {}, &P::max_abs_height},
-      {"max_slope", "rule override", {}, &P::max_slope},
-      {"edge_margin", "rule override [m]", {}, &P::edge_margin},
+      {"seed", "random seed (the same seed gives the same terrain)", {}, &P::seed,
+       {{"stairs", "names the terrain only (the geometry is not random)"},
+        {"gaps", "names the terrain only (the geometry is not random)"},
+        {"ramp", "names the terrain only (the geometry is not random)"}}},
+      {"length", "total length [m]", {"gaussian-steps", "water", "mixed"}, &P::length},
+      {"lead_in", "flat start at height 0 [m], >= 0", {}, &P::lead_in},
+      {"lead_out", "flat end [m], >= 0", {"stairs", "gaps", "ramp", "water"}, &P::lead_out,
+       {{"stairs", "flat after the last tread [m], >= 0"},
+        {"gaps", "flat after the last hole [m], >= 0"},
+        {"ramp", "flat after the slope [m], >= 0"}}},
+      {"step", "length of one constant-height piece [m], > 0", {"gaussian-steps"}, &P::step},
+      {"sigma", "standard deviation of the piece heights [m], >= 0", {"gaussian-steps"}, &P::sigma},
+      {"direction", "up or down", {"stairs"}, &P::direction},
+      {"rise", "height of one step [m], > 0", {"stairs"}, &P::rise},
+      {"run", "depth of one tread [m], > 0", {"stairs"}, &P::run},
+      {"count", "how many: steps (stairs) or water intervals (water)", {"stairs", "water"}, &P::count,
+       {{"stairs", "number of steps, >= 1"}, {"water", "number of water intervals, >= 0"}}},
+      {"widths", "hole widths in order [m], comma separated, each > 0", {"gaps"}, &P::widths},
+      {"spacing", "flat ground between two holes [m], > 0", {"gaps"}, &P::spacing},
+      {"depth", "depth of the holes [m], > 0", {"gaps"}, &P::depth},
+      {"grade", "slope dy/dx (< 0: downhill)", {"ramp"}, &P::grade},
+      {"ramp_length", "horizontal length of the slope [m], > 0", {"ramp"}, &P::ramp_length},
+      {"width_min", "narrowest water interval [m], > 0", {"water"}, &P::width_min},
+      {"width_max", "widest water interval [m], >= --width-min", {"water"}, &P::width_max},
+      {"min_gap", "least dry land between two water intervals [m], >= 0", {"water"}, &P::min_gap},
+      {"max_abs_height", "rule: ground at |height| >= this is forbidden [m]", {}, &P::max_abs_height},
+      {"max_slope", "rule: ground steeper than this |dy/dx| is forbidden", {}, &P::max_slope},
+      {"edge_margin", "rule: footholds this close to a vertical step or a forbidden interval are forbidden [m]", {},
+       &P::edge_margin},
   };
   return fields;
+}
+
+std::string_view generatorKindHelp(std::string_view kind) {
+  static constexpr std::pair<std::string_view, std::string_view> kHelp[] = {
+      {"gaussian-steps",
+       "The paper's rough terrain (Piovan-Byl VI.A): a flat start, then piecewise-constant heights drawn "
+       "from N(0, sigma^2), one every --step metres"},
+      {"stairs", "A flat start, --count steps of --rise up or down with treads of --run, a flat end"},
+      {"gaps", "Flat ground with holes of the given --widths and --depth (forbidden footholds), --spacing apart"},
+      {"ramp", "Flat, a straight slope of --grade over --ramp-length, flat"},
+      {"water", "Flat ground with --count forbidden water intervals placed at random (by --seed)"},
+      {"mixed", "A random sequence (by --seed) of gaussian-steps, stairs, gaps, ramp and water pieces"},
+  };
+  for (const auto& [k, h] : kHelp)
+    if (k == kind) return h;
+  return {};
 }
 
 GeneratorRequest readGenerator(const Json& j, const std::string& path) {

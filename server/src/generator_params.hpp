@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -28,19 +29,30 @@ struct GeneratorField {
   using Member = std::variant<double P::*, std::optional<double> P::*, int P::*,
                               std::uint64_t P::*, std::string P::*, std::vector<double> P::*>;
   std::string_view key;    ///< JSON key, = the member name
-  std::string_view help;   ///< one line for --help, with the unit
+  /// One line for --help, with the unit. It does not name the kinds: `terrain generate KIND
+  /// --help` shows only the fields KIND reads.
+  std::string_view help;
   /// The generator kinds that read it; empty: every kind.
   std::vector<std::string_view> kinds;
   Member member;
+  /// Kinds that read the field with a meaning of their own (`count`: steps for stairs, water
+  /// intervals for water), and the help line for each; the others use `help`.
+  std::vector<std::pair<std::string_view, std::string_view>> help_by_kind{};
 
   /// "--" + key with '-' for '_'.
   [[nodiscard]] std::string flag() const;
   /// True if generate(kind, ...) reads this field.
   [[nodiscard]] bool usedBy(std::string_view kind) const;
+  /// The help line for `kind` (which must read the field).
+  [[nodiscard]] std::string_view helpFor(std::string_view kind) const;
 };
 
-/// Every field of GeneratorParams, in the order `terrain generate --help` lists them.
+/// Every field of GeneratorParams, in the order `terrain generate KIND --help` lists them.
 [[nodiscard]] const std::vector<GeneratorField>& generatorFields();
+
+/// One line saying what terrain a kind (one of terrain::generatorKinds()) builds, for
+/// `terrain generate --help`; empty for an unknown kind.
+[[nodiscard]] std::string_view generatorKindHelp(std::string_view kind);
 
 /// A generator request: the kind and its parameters.
 struct GeneratorRequest {

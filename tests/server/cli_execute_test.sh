@@ -46,6 +46,7 @@ expect 2 "a bare-SLIP plan, no --model" -- execute "$work/fig6.json" --terrain "
 contains "$err" "\-\-model: is required" "asks for --model"
 expect 2 "not a plan" -- execute "$model" --model "$model"
 contains "$err" "format" "names format"
+usage_error "slipstep execute" "missing PLAN: plan JSON (slipstep.plan/1)" usage "no plan" -- execute --model "$model"
 python3 - "$work/plan.json" "$work/noterrain.json" <<'PY'
 import json, sys
 p = json.load(open(sys.argv[1])); del p["terrain"]

@@ -113,7 +113,8 @@ contains "$err" "36 cells on 2 threads" "sweep: summary on stderr"
 expect 0 "sweep to stdout, quiet" -- experiment sweep "$ex/sweep.json" --quiet --compact
 contains "$out" '"format":"slipstep.sweep_summary/1"' "sweep stdout document"
 check "sweep: quiet means no progress lines" bash -c "! grep -q 'cells$' '$err'"
-expect 2 "sweep --jobs 0" -- experiment sweep "$ex/sweep.json" --jobs 0
+usage_error "slipstep experiment sweep" "--jobs: must be an integer in [1, 1024], got '0'" usage "sweep --jobs 0" -- experiment sweep "$ex/sweep.json" --jobs 0
+usage_error "slipstep experiment sweep" "--jobs: must be an integer in [1, 1024], got '-3'" usage "sweep --jobs -3" -- experiment sweep "$ex/sweep.json" --jobs -3
 
 # ---- bad input: exit 2, the field and the rule on stderr ----
 bad() {  # bad DESCRIPTION PYTHON-EDIT PATTERN [KIND [BASE]]: edit a copy of a request, expect exit 2
@@ -146,7 +147,8 @@ check "no result written on bad input" test ! -e "$work/never.json"
 echo 'not json' >"$work/garbage.json"
 expect 2 "not JSON" -- experiment speed "$work/garbage.json";  contains "$err" "is not valid JSON" "names the file"
 expect 2 "no such request" -- experiment speed "$work/none.json"
-expect 2 "no experiment kind" -- experiment
+usage_error "slipstep experiment" "a subcommand is required: one of speed, height, sweep" list "no experiment kind" -- experiment
+usage_error "slipstep experiment speed" "--steps: expected an integer, got '2.5'" usage "--steps not an integer" -- experiment speed "$ex/speed_fig7b.json" --steps 2.5
 expect 2 "unwritable output" -- experiment speed "$ex/speed_fig7b.json" --svg /nonexistent/dir/x.svg
 contains "$err" "/nonexistent/dir/x.svg" "names the svg path"
 # Sweep requests

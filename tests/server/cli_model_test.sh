@@ -63,5 +63,6 @@ json.dump(d, open(sys.argv[2], "w"))
 PY
 expect 2 "negative mass" -- model "$work/bad.json"
 contains "$err" "links\[1\].mass" "names the field"
-expect 2 "no model" -- model
+usage_error "slipstep model" "missing MODEL: model document (slipstep.model/1, data/models/*.json)" usage "no model" -- model
+usage_error "slipstep model" "--q: expected a number, got '0,x'" usage "--q not numbers" -- model "$data/models/guo4.json" --q 0,x
 finish

@@ -21,6 +21,8 @@ contains "$out" '"status":"infeasible"\|"status":"partial"' "status says why"
 expect 2 "bad algorithm" -- plan "$data/requests/piovan_fig6.json" --algorithm astar
 contains "$err" "planner.algorithm: unknown 'astar'" "names the field"
 expect 2 "bad gait" -- plan "$data/requests/piovan_fig6.json" --gait hopping
+usage_error "slipstep plan" "unknown option '--goall'; did you mean '--goal'?" usage "misspelt flag" -- plan "$data/requests/piovan_fig6.json" --goall 3
+usage_error "slipstep plan" "REQUEST: no such file: $work/none.json" usage "no such request" -- plan "$work/none.json"
 expect 2 "bad resolution" -- plan "$data/requests/piovan_fig6.json" --resolution 0.0001
 contains "$err" "planner.resolution" "names resolution"
 expect 2 "goal behind" -- plan "$data/requests/piovan_fig6.json" --goal 0

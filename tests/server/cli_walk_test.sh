@@ -158,4 +158,5 @@ expect 2 "basin for a robot walk" -- walk "$work/rbasin.json"
 contains "$err" 'basin: applies to controller' "names the basin"
 echo 'not json' >"$work/bad.json"
 expect 2 "not JSON" -- walk "$work/bad.json"
+usage_error "slipstep walk" "unknown option '--stepz'; did you mean '--steps'?" usage "misspelt flag" -- walk "$walks/slip_table1.json" --stepz 3
 finish
