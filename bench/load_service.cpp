@@ -1,6 +1,6 @@
 /// \file
 /// slipstep_load_service: a load driver for `slipstep serve` (JSON-RPC 2.0, one request per
-/// line; ../shared/spec/INTERFACE.md, service section).
+/// line; docs/INTERFACE.md, service section).
 ///
 /// Why it is shaped like this: the service is a separate process behind two pipes, so the
 /// driver is too. One writer thread pushes requests as fast as the pipe takes them while one

@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// JSON <-> value types for the interface contract (../shared/spec/INTERFACE.md).
+/// JSON <-> value types for the interface contract (docs/INTERFACE.md).
 /// Readers validate at the edge: every error names the JSON path and the rule broken.
 
 #include <slipstep/common/field_error.hpp>

@@ -1,5 +1,5 @@
 // `slipstep serve` as a client meets it: newline-delimited JSON-RPC 2.0 over the pipes of a
-// real process (../shared/spec/INTERFACE.md, service section). Every line the service writes
+// real process (docs/INTERFACE.md, service section). Every line the service writes
 // is checked to be one JSON-RPC response (or a batch of them); the tests never look inside
 // the service, so they hold for any implementation of the protocol.
 #include <chrono>

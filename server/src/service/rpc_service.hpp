@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// `slipstep serve`: newline-delimited JSON-RPC 2.0 (../shared/spec/INTERFACE.md, service
+/// `slipstep serve`: newline-delimited JSON-RPC 2.0 (docs/INTERFACE.md, service
 /// section). One request per input line, one response per output line.
 ///
 /// Why it is shaped like this: `RpcService::handleLine` is the whole protocol for one line

@@ -62,7 +62,8 @@ inline constexpr SlipBound kSlipBounds[] = {SlipBound::actuator, SlipBound::l_to
 /// - actuator in [-l_act0, +l_act0]: a series actuator can neither retract through its own
 ///   length nor extend beyond twice it (one telescoping stage). This is the geometric limit,
 ///   not a design's: Piovan and Byl's section V assumes a stroke of 20 % of l0, under which
-///   their Fig 6 start (apex 1.4 m, 3 m/s, k/m = 100) has no feasible jump at all.
+///   their Fig 6 start (apex 1.4 m, 3 m/s, k/m = 100) has no feasible jump at all (the least
+///   stroke any touch-down angle needs there is 0.34 m).
 /// - l_to in [l0 - l_act0, l0 + l_act0] = [l_k0, l0 + l_act0]: the spring leaves unloaded, so
 ///   the take-off length is l0 plus the actuator displacement then, inside that stroke.
 /// - t_stance in [0.25, 2] x pi / sqrt(k/m): from a quarter to twice the spring's passive half

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// What a planner is asked and what it answers: the plan request and the plan of the
-/// contract (../shared/spec/INTERFACE.md), as plain value types.
+/// contract (docs/INTERFACE.md), as plain value types.
 
 #include <atomic>
 #include <cstdint>

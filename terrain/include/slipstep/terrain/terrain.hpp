@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// A terrain: the ground polyline, forbidden x intervals, obstacle polygons and the foothold
-/// rules of the contract's `slipstep.terrain/1` format (../shared/spec/INTERFACE.md).
+/// rules of the contract's `slipstep.terrain/1` format (docs/INTERFACE.md).
 /// World frame: x forward, y up, metres.
 
 #include <slipstep/common/field_error.hpp>

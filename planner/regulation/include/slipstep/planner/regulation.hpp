@@ -19,7 +19,7 @@
 /// all functions of sin(alpha_to) only. Eq (10) times 2 A^2 z^2 is the quintic
 ///   A c2 z^5 + 2 (g c1 - A^2 vx_d) z^2 + A c2 c4^2 z + 2 g c4^2 = 0
 /// (the paper's printed version drops the z^2); eq (13) is a polynomial of degree 10 in z.
-/// Units: SI (m, s, rad); frames as in ../shared/spec/INTERFACE.md.
+/// Units: SI (m, s, rad); frames as in docs/INTERFACE.md.
 
 #include <cstdint>
 #include <optional>
