@@ -16,6 +16,8 @@
 #include <slipstep/dynamics/multibody/model_json.hpp>
 #include <slipstep/terrain/terrain_json.hpp>
 
+#include <slipstep/planner/planner.hpp>
+
 #include "execution_codec.hpp"
 #include "experiment_codec.hpp"
 #include "json_codec.hpp"
@@ -257,6 +259,46 @@ TEST(StrictReaders, FilesWithAKeyTwiceAreRefused) {
   std::ofstream(req) << R"({"apex": {"x": 0, "y": 1.3, "vx": 2}, "slip": {"actuator": {"min": -0.1}, "l_to": {"min": 0.9}}, "alpha_td": 1.2})";
   EXPECT_EQ(errorOf([&](const Json&) { (void)readRequestFile(req); }, Json::object()), "");
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace slipstep::server
+
+namespace slipstep::server {
+namespace {
+
+// The reported absurd jump: a touch-down angle 1e-13 rad short of vertical exited 0 with a 1e-13 s
+// stance and an actuator minimum of 5e11 m. Under the default bounds it is refused with the
+// bounds named; asked for with every bound open it is evaluated, and the result says so with
+// the actuator travel it needs. A plan with an open bound says so too.
+TEST(InputRanges, OpenBoundsAreSaidAndDefaultsRefuseTheAbsurdJump) {
+  Json j = {{"apex", {{"x", 0.0}, {"y", 1.3}, {"vx", 2.0}}}, {"alpha_td", 1.5707963267948}};
+  JumpRequest r;
+  readJumpRequest(j, r);
+  const dynamics::Jump bounded = evaluate(r);
+  EXPECT_EQ(bounded.status, dynamics::JumpStatus::alpha_td_out_of_range);
+  EXPECT_NE(bounded.reason.find("slip.alpha_td [0.785398, 1.48353] rad"), std::string::npos) << bounded.reason;
+  EXPECT_FALSE(jumpResultToJson(dynamics::SlipParams(r.slip), bounded).contains("message"));
+
+  j["slip"] = {{"actuator", nullptr}, {"l_to", nullptr}, {"alpha_td", nullptr}, {"t_stance", nullptr}};
+  JumpRequest open;
+  readJumpRequest(j, open);
+  const dynamics::Jump absurd = evaluate(open);
+  ASSERT_TRUE(absurd.ok()) << absurd.reason;
+  const Json res = jumpResultToJson(dynamics::SlipParams(open.slip), absurd);
+  const std::string msg = res.at("message").get<std::string>();
+  EXPECT_EQ(msg.rfind("no physical bound on slip.actuator, slip.l_to, slip.alpha_td, slip.t_stance", 0), 0u) << msg;
+  EXPECT_NE(msg.find("the actuator travels from"), std::string::npos) << msg;
+  EXPECT_GT(absurd.actuator.max, 1e6);  // the reason the defaults exist
+
+  Json plan = load("requests/piovan_fig6.json");
+  plan["terrain_file"] = kData + "/terrains/piovan_fig6.json";
+  plan["slip"]["actuator"] = nullptr;
+  const planner::PlanRequest pr = readPlanRequest(plan, "");
+  const planner::Plan p = planner::plan(pr);
+  const std::string pm = planToJson(p, pr)["message"].get<std::string>();
+  EXPECT_NE(pm.find("no physical bound on slip.actuator (null or open): the actuator travels from"), std::string::npos)
+      << pm;
 }
 
 }  // namespace

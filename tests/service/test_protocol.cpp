@@ -337,6 +337,28 @@ TEST(ServiceMethods, JumpTakesAnExplicitTakeoffLength) {
   EXPECT_GT(r["result"]["next_apex"]["y"].get<double>(), p["apex"]["y"].get<double>());
 }
 
+// Typos in a method's params are refused, not dropped (issue 14): the service's segment took
+// "resolutoin" for no resolution at all, and a jump's slip typo for the default.
+TEST(ServiceMethods, ParamTyposAreRefusedWithTheNearestName) {
+  Service s;
+  const json seg = s.call("segment", {{"terrain", loadJson(dataPath("terrains/water.json"))}, {"resolutoin", 0.1}}, 1);
+  expectInvalidParams(seg, "resolutoin", "segment");
+  EXPECT_NE(errorText(seg).find("did you mean 'resolution'?"), std::string::npos) << seg.dump();
+  json p = jumpParams();
+  p["slip"]["k_over_mm"] = 300;
+  const json jump = s.call("jump", p, 2);
+  expectInvalidParams(jump, "slip.k_over_mm", "jump");
+  EXPECT_NE(errorText(jump).find("did you mean 'k_over_m'?"), std::string::npos) << jump.dump();
+  json q = fig6Params();
+  q["planner"]["horizn"] = 5.0;
+  expectInvalidParams(s.call("plan", q, 3), "planner.horizn", "plan");
+  // And a jump's result echoes the slip it used, every bound included.
+  const json ok = s.call("jump", jumpParams(), 4);
+  ASSERT_TRUE(ok.contains("result")) << ok.dump();
+  for (const char* b : {"actuator", "l_to", "alpha_td", "t_stance"})
+    EXPECT_TRUE(ok["result"]["slip"].contains(b)) << b << ": " << ok.dump();
+}
+
 TEST(ServiceMethods, SegmentWaterTerrain) {
   Service s;
   const json r = s.call("segment", {{"terrain", loadJson(dataPath("terrains/water.json"))}}, 3);
