@@ -27,8 +27,6 @@ void requireBounds(const Bounds& b, const std::string& field) {
 }  // namespace
 
 SlipParams::SlipParams(const SlipSpec& spec) : spec_(spec) {
-  // Ranges far wider than any robot, narrow enough that no product in the maps overflows
-  // (a subnormal k/m would make 1/k infinite).
   // Physical ranges (docs/INTERFACE.md): wider than any robot or planet, narrow enough that
   // no product in the maps over- or underflows.
   requirePositive(spec.g, "g");
@@ -82,9 +80,11 @@ const Bounds& boundOf(const SlipSpec& spec, SlipBound b) { return boundOf(const_
 Bounds physicalDefault(SlipBound b, const SlipSpec& spec) {
   constexpr double kDeg = std::numbers::pi / 180.0;
   const double l0 = spec.l_k0 + spec.l_act0;
+  // Rounding slack: a passive leg (l_act0 = 0) takes off at l0 to the last bit, not exactly.
+  const double slack = 1e-9 * l0;
   switch (b) {
-    case SlipBound::actuator: return {-spec.l_act0, spec.l_act0};
-    case SlipBound::l_to: return {l0 - spec.l_act0, l0 + spec.l_act0};
+    case SlipBound::actuator: return {-spec.l_act0 - slack, spec.l_act0 + slack};
+    case SlipBound::l_to: return {l0 - spec.l_act0 - slack, l0 + spec.l_act0 + slack};
     case SlipBound::alpha_td: return {45.0 * kDeg, 85.0 * kDeg};
     case SlipBound::t_stance: {
       const double half_period = std::numbers::pi / std::sqrt(spec.k_over_m);

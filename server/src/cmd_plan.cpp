@@ -83,12 +83,12 @@ class PlanCommand final : public Command {
     PlanModel m;
     const planner::PlanRequest req = readPlanRequest(j, base_dir, nullptr, &m);
     if (!m.name.empty()) {
-      // The plan names its model's file relative to the folder it is written to (the working
-      // directory for stdout), so that `slipstep execute PLAN` finds it without --model.
-      const std::filesystem::path out_dir =
-          output_.empty() ? std::filesystem::current_path()
-                          : std::filesystem::absolute(output_).parent_path();
-      m.file = std::filesystem::absolute(m.file).lexically_normal().lexically_relative(out_dir).string();
+      // The plan names its model's file relative to the folder it is written to, so that
+      // `slipstep execute PLAN` finds it without --model wherever the two are moved together;
+      // on stdout the plan's folder is unknown, and the file is named by its absolute path.
+      const std::filesystem::path abs = std::filesystem::absolute(m.file).lexically_normal();
+      m.file = output_.empty() ? abs.string()
+                               : abs.lexically_relative(std::filesystem::absolute(output_).parent_path()).string();
       model = m;
     }
     const planner::Plan plan = planner::plan(req);

@@ -217,7 +217,8 @@ class SegmentCommand final : public Command {
 
   int run() override {
     const tr::Terrain t = tr::loadTerrainFile(file_);
-    checkResolution(resolution_, t.xMax() - t.xMin(), "--resolution");  // given or not, never ignored
+    // Given or not, never ignored: its range always, the candidate count only when they are built.
+    checkResolution(resolution_, with_candidates_ ? t.xMax() - t.xMin() : 0.0, "--resolution");
     const tr::Json out =
         segmentToJson(t, with_candidates_ ? std::optional<double>(resolution_) : std::nullopt, "--resolution");
     const std::string text = out.dump(compact_ ? -1 : 2) + "\n";

@@ -61,12 +61,19 @@ PlanDocument planFromJson(const Json& j) {
   if (j["format"].get<std::string>() != kPlanFormat)
     throw InputError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
   PlanDocument d;
-  d.slip = readSlip(member(j, "slip", "(document)"), "slip");
+  d.slip = readSlip(member(j, "slip", "(document)"), "slip", AbsentBound::open);
   if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
   if (j.contains("terrain")) d.terrain = terrain::terrainFromJson(j["terrain"], "terrain").spec();
   if (j.contains("model")) {
     const Json& m = j["model"];
-    if (!m.is_object()) throw InputError("model", "must be an object {name, file}");
+    if (m.is_string()) {  // plans written before models were named: the file alone
+      d.model = PlanModel{"", m.get<std::string>()};
+    } else if (!m.is_object()) {
+      throw InputError("model", "must be an object {name, file}");
+    }
+  }
+  if (j.contains("model") && j["model"].is_object()) {
+    const Json& m = j["model"];
     common::checkKnownFields<InputError>(m, "model", {"name", "file"});
     for (const char* k : {"name", "file"})
       if (!m.contains(k) || !m[k].is_string()) throw InputError(std::string("model.") + k, "is required (a string)");
@@ -112,7 +119,8 @@ PlanDocument planFromJson(const Json& j) {
 }
 
 dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
-                                   const std::optional<std::string>& model_file, const std::string& field) {
+                                   const std::optional<std::string>& model_file, const std::string& field,
+                                   const std::string& plan_field) {
   std::string file;
   if (model_file) {
     file = *model_file;
@@ -127,7 +135,8 @@ dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& 
     try {
       return dynamics::loadModelFile(file);
     } catch (const dynamics::ModelError& e) {
-      throw InputError(field, e.what());
+      if (model_file) throw InputError(field, e.what());
+      throw InputError(plan_field + "model.file", std::string("the plan's model: ") + e.what() + "; give " + field);
     }
   }();
   const dynamics::SlipSpec want = slipForModel(robot);
@@ -136,18 +145,22 @@ dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& 
   const bool template_matches = same(want.g, have.g()) && same(want.mass, have.mass()) &&
                                 same(want.k_over_m, have.kOverM()) && same(want.l_k0, have.lK0()) &&
                                 same(want.l_act0, have.lAct0());
-  char tmpl[320];
+  char tmpl[400];
   std::snprintf(tmpl, sizeof tmpl,
-                "its SLIP template has mass %.6g kg, k/m %.6g 1/s^2, l0 %.6g m; the plan's slip has mass %.6g kg, "
-                "k/m %.6g 1/s^2, l0 %.6g m",
-                want.mass, want.k_over_m, want.l_k0 + want.l_act0, have.mass(), have.kOverM(), have.l0());
-  const std::string made_for = plan.model ? "'" + plan.model->name + "'" : "no robot model (a bare SLIP)";
-  if (plan.model && plan.model->name != robot.name)
-    throw InputError(field, "the plan was made for " + made_for + " but " + file + " is '" + robot.name +
+                "its SLIP template has g %.6g m/s^2, mass %.6g kg, k/m %.6g 1/s^2, l_k0 %.6g m, l_act0 %.6g m; the "
+                "plan's slip has g %.6g, mass %.6g, k/m %.6g, l_k0 %.6g, l_act0 %.6g",
+                want.g, want.mass, want.k_over_m, want.l_k0, want.l_act0, have.g(), have.mass(), have.kOverM(),
+                have.lK0(), have.lAct0());
+  const bool named = plan.model && !plan.model->name.empty();
+  if (named && plan.model->name != robot.name)
+    throw InputError(field, "the plan was made for '" + plan.model->name + "' but " + file + " is '" + robot.name +
                                 "': plan for that model, or leave " + field + " out to use the plan's own");
+  if (!template_matches && named)
+    throw InputError(field, file + " is '" + robot.name + "', but not the '" + robot.name +
+                                "' the plan was made for (" + tmpl + "): plan again for this file");
   if (!template_matches)
-    throw InputError(field, "the plan was made for " + made_for + ", not for '" + robot.name + "' (" + tmpl +
-                                "): plan with \"model\" in the request");
+    throw InputError(field, "the plan was made for no robot model (a bare SLIP), not for '" + robot.name + "' (" +
+                                tmpl + "): plan with \"model\" in the request");
   const std::string why = dynamics::executorSupports(robot);
   if (!why.empty()) throw InputError(field, why);
   return robot;

@@ -84,7 +84,7 @@ double readNumber(const Json& obj, const std::string& key, const std::string& pa
   return d;
 }
 
-dynamics::SlipParams readSlip(const Json& j, const std::string& path) {
+dynamics::SlipParams readSlip(const Json& j, const std::string& path, AbsentBound absent_bounds) {
   requireObject(j, path);
   common::checkKnownFields<InputError>(j, path, kSlipFields);
   dynamics::SlipSpec s;
@@ -97,8 +97,8 @@ dynamics::SlipParams readSlip(const Json& j, const std::string& path) {
   // computed from a bad k/m or l_act0.
   validateSlip(s, path);
   for (dynamics::SlipBound b : dynamics::kSlipBounds)
-    dynamics::boundOf(s, b) =
-        readBounds(j, std::string(toString(b)), path, dynamics::physicalDefault(b, s));
+    dynamics::boundOf(s, b) = readBounds(j, std::string(toString(b)), path,
+                                         absent_bounds == AbsentBound::open ? Bounds{} : dynamics::physicalDefault(b, s));
   return validateSlip(s, path);
 }
 
@@ -279,6 +279,7 @@ std::string openBoundsNote(const dynamics::SlipParams& p, std::span<const dynami
     const Bounds& v = dynamics::boundOf(p.spec(), b);
     if (std::isfinite(v.min) && std::isfinite(v.max)) continue;
     open += (open.empty() ? "slip." : ", slip.") + std::string(toString(b));
+    if (std::isfinite(v.min) || std::isfinite(v.max)) open += std::isfinite(v.min) ? " (max)" : " (min)";
   }
   if (open.empty()) return "";
   std::string note = "no physical bound on " + open + " (null or open)";
@@ -296,10 +297,10 @@ std::string openBoundsNote(const dynamics::SlipParams& p, std::span<const dynami
   }
   char buf[400];
   std::snprintf(buf, sizeof buf,
-                ": the actuator travels from %.4g m (step %zu) to %+.4g m (step %zu) on an actuator of "
+                ": the actuator travels from %+.4g m (step %zu) to %+.4g m (step %zu) on an actuator of "
                 "l_act0 = %.4g m; touch-down angles %.4g..%.4g deg, stance times %.4g..%.4g s, take-off "
                 "lengths %.4g..%.4g m.",
-                steps[lo].actuator.min, lo, steps[hi].actuator.max, hi, p.lAct0(), a_min * 180.0 / std::numbers::pi,
+                steps[lo].actuator.min, lo + 1, steps[hi].actuator.max, hi + 1, p.lAct0(), a_min * 180.0 / std::numbers::pi,
                 a_max * 180.0 / std::numbers::pi, t_min, t_max, l_min, l_max);
   return note + buf;
 }

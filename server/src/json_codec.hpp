@@ -36,8 +36,6 @@ Json readRequestFile(const std::string& file);
 double readNumber(const Json& obj, const std::string& key, const std::string& path,
                   const double* fallback);
 
-/// The contract's `slip` object. Absent fields take SlipSpec's defaults; validation by
-/// SlipParams is reported with the same path style.
 /// The fields a `slip` object may have.
 inline constexpr std::string_view kSlipFields[] = {
     "g", "mass", "k_over_m", "l_k0", "l_act0", "actuator", "l_to", "alpha_td", "t_stance"};
@@ -46,7 +44,12 @@ inline constexpr std::string_view kSlipFields[] = {
 /// SlipSpec's defaults; an absent bound takes its physical default (dynamics::physicalDefault),
 /// `null` leaves it open, and in a {min, max} object an absent end keeps the default's end and
 /// a null end is open. Validation by SlipParams is reported with the same path style.
-dynamics::SlipParams readSlip(const Json& j, const std::string& path);
+/// `absent_bounds` says what an absent bound means: its physical default (requests), or open
+/// (plan documents: every writer since the defaults writes every bound, so a bound missing from
+/// a plan comes from a writer for which absent meant open).
+enum class AbsentBound { physical_default, open };
+dynamics::SlipParams readSlip(const Json& j, const std::string& path,
+                              AbsentBound absent_bounds = AbsentBound::physical_default);
 /// Validates a spec as readSlip does, errors anchored at `path`.
 dynamics::SlipParams validateSlip(const dynamics::SlipSpec& s, const std::string& path);
 /// A sentence for the message of a plan or jump whose SLIP leaves a bound open at either end:

@@ -197,6 +197,9 @@ int reportParseError(CLI::App& app, const CLI::ParseError& e, const Commands& co
     const std::string name = message.substr(0, message.find(": "));
     message = name + ": needs " + typeForPeople(deepest.get_option_no_throw(name)) + " after it";
   }
+  // "--vx: At Most 1 required but received 2": the flag was given twice.
+  if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) != nullptr && message.find("At Most 1 required") != std::string::npos)
+    message = message.substr(0, message.find(": ")) + ": given more than once (give it once)";
   // CLI::ExistingFile's "REQUEST: File does not exist: x.json".
   constexpr std::string_view kNoFile = "File does not exist: ";
   if (const std::size_t at = message.find(kNoFile); at != std::string::npos)

@@ -195,6 +195,9 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
     try {
       const dynamics::LoadedModel robot = dynamics::loadModelFile(f.string());
       r.slip = slipForModel(robot);
+      // The template is derived: a model valid in its own format (gravity 0, say) must not fail
+      // later as a `slip` field the request never had.
+      (void)validateSlip(r.slip, "model (its SLIP template)");
       if (model_out) *model_out = PlanModel{robot.name, f.lexically_normal().string()};
     } catch (const dynamics::ModelError& e) {
       const std::string where = e.path() == f.string() ? "" : e.path() + ": ";

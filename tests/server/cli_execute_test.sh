@@ -42,6 +42,10 @@ expect 0 "Fig 6 plan" -- plan "$data/requests/piovan_fig6.json" -o "$work/fig6.j
 expect 2 "a bare-SLIP plan on a robot" -- execute "$work/fig6.json" --model "$model" --terrain "$data/terrains/piovan_fig6.json"
 contains "$err" "made for no robot model" "says the plan has no model"; contains "$err" "k/m 1111.11" "gives the model's template"
 contains "$err" "k/m 100" "gives the plan's slip"
+# A plan written to stdout names its model by an absolute path: executable from anywhere.
+expect 0 "plan to stdout" -- plan "$data/requests/tamaddoni_flat.json"
+mkdir -p "$work/elsewhere"; cp "$out" "$work/elsewhere/stdout.plan.json"
+expect 0 "stdout plan executed from another folder" -- execute "$work/elsewhere/stdout.plan.json" --compact
 expect 2 "a bare-SLIP plan, no --model" -- execute "$work/fig6.json" --terrain "$data/terrains/piovan_fig6.json"
 contains "$err" "\-\-model: is required" "asks for --model"
 expect 2 "not a plan" -- execute "$model" --model "$model"

@@ -90,4 +90,10 @@ expect 2 "bad resolution" -- segment "$data/terrains/water.json" --candidates --
 expect 2 "unwritable svg" -- segment "$data/terrains/water.json" --svg /nonexistent/dir/x.svg
 contains "$err" "/nonexistent/dir/x.svg" "names the svg path"
 
+# A long terrain segments without candidates (the candidate count is checked only for them).
+python3 -c 'import json; print(json.dumps({"format": "slipstep.terrain/1", "profile": [[0, 0], [1e6, 0]]}))' >"$work/long.json"
+expect 0 "long terrain, no candidates" -- segment "$work/long.json" --compact
+expect 2 "long terrain with candidates" -- segment "$work/long.json" --candidates
+contains "$err" "would give ~1e+07 candidate footholds" "says the candidate count"
+
 finish

@@ -35,10 +35,10 @@ TEST(Codec, ReadsAFullRequest) {
   // An absent end keeps the physical default's (actuator max = l_act0), a null bound or end is open,
   // an absent bound is the default (l_to = [l_k0, l0 + l_act0]; t_stance min a quarter half period).
   EXPECT_DOUBLE_EQ(r.slip.actuator.min, -0.3);
-  EXPECT_DOUBLE_EQ(r.slip.actuator.max, 0.5);
+  EXPECT_DOUBLE_EQ(r.slip.actuator.max, 0.5 + 1e-9);  // l_act0 plus 1e-9 l0 of rounding slack
   EXPECT_FALSE(r.slip.alpha_td.isBounded());
-  EXPECT_DOUBLE_EQ(r.slip.l_to.min, 0.5);
-  EXPECT_DOUBLE_EQ(r.slip.l_to.max, 1.5);
+  EXPECT_DOUBLE_EQ(r.slip.l_to.min, 0.5 - 1e-9);
+  EXPECT_DOUBLE_EQ(r.slip.l_to.max, 1.5 + 1e-9);
   EXPECT_DOUBLE_EQ(r.slip.t_stance.min, 0.25 * std::numbers::pi / std::sqrt(500.0));
   EXPECT_TRUE(std::isinf(r.slip.t_stance.max));
   EXPECT_DOUBLE_EQ(r.apex.y, 1.4);

@@ -72,7 +72,9 @@ namespace slipstep::server {
 namespace {
 
 // The README's "Fig 6 under the default bounds" table and the claims beside it, at the
-// precision printed there (scripts/fig6-bounds.sh prints the same table).
+// precision printed there (scripts/fig6-bounds.sh prints the same table). A snapshot of the
+// planner's answers, so that the README cannot drift from them; their validity is checked by
+// the validator test above and the planner suites, not here.
 TEST(DefaultJob, Fig6TableOfTheReadme) {
   struct Row {
     const char* name;

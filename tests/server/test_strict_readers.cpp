@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <unistd.h>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -112,8 +113,7 @@ TEST(StrictReaders, PlanDocumentAsExecuteReadsIt) {
                   "steps[1].alpha_tdd: unknown field; did you mean 'alpha_td'?", ""},
                  {"step wrong type", [](Json& j) { j["steps"][0]["alpha_to"] = "x"; }, "steps[0].alpha_to: must be a number", ""},
                  {"model unknown", [](Json& j) { j["model"]["path"] = "x"; }, "model.path: unknown field", ""},
-                 {"model wrong type", [](Json& j) { j["model"] = "../models/tamaddoni3.json"; },
-                  "model: must be an object {name, file}", ""}});
+                 {"model wrong type", [](Json& j) { j["model"] = 3; }, "model: must be an object {name, file}", ""}});
 }
 
 TEST(StrictReaders, Terrain) {
@@ -246,7 +246,8 @@ namespace {
 // A key twice in one object of a file is refused, naming the file and the key (nlohmann would
 // keep the last one silently): request files and terrain files alike.
 TEST(StrictReaders, FilesWithAKeyTwiceAreRefused) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "slipstep_dup_keys";
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("slipstep_dup_keys_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string req = (dir / "jump.json").string(), ter = (dir / "terrain.json").string();
   std::ofstream(req) << R"({"slip": {"k_over_m": 300, "k_over_m": 100}, "apex": {"x": 0, "y": 1.3, "vx": 2}, "alpha_td": 1.2})";
@@ -299,6 +300,40 @@ TEST(InputRanges, OpenBoundsAreSaidAndDefaultsRefuseTheAbsurdJump) {
   const std::string pm = planToJson(p, pr)["message"].get<std::string>();
   EXPECT_NE(pm.find("no physical bound on slip.actuator (null or open): the actuator travels from"), std::string::npos)
       << pm;
+}
+
+}  // namespace
+}  // namespace slipstep::server
+
+namespace slipstep::server {
+namespace {
+
+// A passive leg (l_act0 = 0) under the default bounds keeps its exactly passive jumps: its
+// take-off length is l0 to rounding (0.9999999999999999 for l0 = 1), inside the rounding slack.
+TEST(InputRanges, APassiveLegKeepsItsPassiveJumpsUnderTheDefaults) {
+  JumpRequest r;
+  readJumpRequest({{"slip", {{"l_k0", 1.0}, {"l_act0", 0.0}}}, {"apex", {{"x", 0.0}, {"y", 1.4}, {"vx", 2.0}}},
+                   {"alpha_td", 1.3}},
+                  r);
+  const dynamics::Jump j = evaluate(r);
+  EXPECT_NE(j.status, dynamics::JumpStatus::l_to_out_of_bounds) << j.reason;
+  // Whatever it is, it is not refused for its take-off length, which is l0 to rounding.
+  if (j.ok()) EXPECT_NEAR(j.l_to, 1.0, 1e-12);
+}
+
+// Plans written before the defaults (model as a plain path, open bounds left out) still read:
+// a bound absent from a plan document is open, as its writer meant.
+TEST(StrictReaders, PlanDocumentsFromEarlierWritersStillRead) {
+  Json old = load("regression/tamaddoni3_flat.plan.json");
+  old["model"] = "../models/tamaddoni3.json";
+  old["slip"].erase("actuator");
+  old["slip"].erase("t_stance");
+  const PlanDocument d = planFromJson(old);
+  EXPECT_FALSE(d.slip.actuatorBounds().isBounded());
+  EXPECT_FALSE(d.slip.stanceTimeBounds().isBounded());
+  ASSERT_TRUE(d.model.has_value());
+  EXPECT_EQ(d.model->file, "../models/tamaddoni3.json");
+  EXPECT_EQ(d.model->name, "");
 }
 
 }  // namespace

@@ -352,6 +352,12 @@ TEST(ServiceMethods, ParamTyposAreRefusedWithTheNearestName) {
   json q = fig6Params();
   q["planner"]["horizn"] = 5.0;
   expectInvalidParams(s.call("plan", q, 3), "planner.horizn", "plan");
+  // A misspelt envelope member, and execute params.
+  const json env = s.callRaw(R"({"jsonrpc":"2.0","id":5,"method":"jump","parms":{}})");
+  expectCode(env, -32600, 5);
+  EXPECT_NE(errorText(env).find("did you mean 'params'?"), std::string::npos) << env.dump();
+  json ex = {{"plan", loadJson(dataPath("regression/tamaddoni3_flat.plan.json"))}, {"correction", false}};
+  expectInvalidParams(s.call("execute", ex, 6), "correction", "execute");
   // And a jump's result echoes the slip it used, every bound included.
   const json ok = s.call("jump", jumpParams(), 4);
   ASSERT_TRUE(ok.contains("result")) << ok.dump();
@@ -962,6 +968,8 @@ TEST(ServiceLimits, DuplicateKeysAreRefused) {
     // Answered with the request's id (issue 14), unless the id is the duplicate.
     EXPECT_EQ(r["id"], c.key == "id" ? json(nullptr) : json(5)) << r.dump();
   }
+  // A duplicate key and then a syntax error: the line is not JSON (-32700), not -32600.
+  expectCode(s.callRaw(R"({"jsonrpc":"2.0","id":6,"method":"version","method":"x")"), -32700, nullptr);
   // The id after the duplicate is read too.
   const json late = s.callRaw(R"({"jsonrpc":"2.0","method":"version","method":"nope","id":"late"})");
   EXPECT_EQ(late["id"], "late") << late.dump();
@@ -1335,9 +1343,14 @@ TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
   json bad = p;
   bad["plan"]["steps"][1]["l_to"] = bad["plan"]["steps"][1]["l_to"].get<double>() + 1e-3;
   expectInvalidParams(s.call("execute", bad, 42), "plan.steps[1].l_to", "tampered l_to");
+  // Without `model` the plan's own model is used; its file is relative to the plan's folder,
+  // which the service does not know (it resolves against its working directory), so here it
+  // is not found, and the error names the plan's field and says to give `model`.
   json nomodel = p;
   nomodel.erase("model");
-  expectInvalidParams(s.call("execute", nomodel, 43), "model", "execute without model");
+  const json r43 = s.call("execute", nomodel, 43);
+  expectInvalidParams(r43, "plan.model.file", "execute without model");
+  EXPECT_NE(errorText(r43).find("give model"), std::string::npos) << r43.dump();
   json wrong = p;
   wrong["model"] = dataPath("models/nope.json");
   expectInvalidParams(s.call("execute", wrong, 44), "model", "missing model file");

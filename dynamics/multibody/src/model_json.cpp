@@ -33,6 +33,7 @@ void onlyKeys(const Json& obj, const std::string& path, std::initializer_list<co
       if (!value.is_string()) throw ModelError(join(path, key), "must be a string");
       continue;
     }
+    if (!key.empty() && key[0] == '_') continue;  // a comment, as in every document
     bool ok = false;
     for (const char* a : allowed) ok = ok || key == a;
     if (ok) continue;

@@ -1,5 +1,6 @@
 #include "rpc_service.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -45,8 +46,9 @@ constexpr int kMaxServiceExperimentSteps = 10000;
 //
 // The DOM is built here rather than by nlohmann's json_sax_dom_parser because that one
 // inserts each key with ordered_map::operator[], a linear search: an object with n keys
-// costs O(n^2) (200,000 keys took 25 s). This builder has already proven each key unique,
-// so it appends to the ordered map's vector directly; keys are checked by a scan while an
+// costs O(n^2) (200,000 keys took 25 s). This builder has already checked each key (a duplicate
+// is recorded as the line's error, and kept only to read the id), so it appends to the ordered
+// map's vector directly; keys are checked by a scan while an
 // object is small and by a hash set once it grows, so parsing is linear in the input.
 
 class LimitSax : public nlohmann::json_sax<Json> {
@@ -96,6 +98,7 @@ class LimitSax : public nlohmann::json_sax<Json> {
   bool parse_error(std::size_t position, const std::string&,
                    const nlohmann::detail::exception& ex) override {
     error = "not valid JSON at byte " + std::to_string(position) + ": " + ex.what();
+    code = rpc_error::kParseError;  // even after a duplicate key: the line is not JSON
     return false;
   }
 
@@ -119,7 +122,7 @@ class LimitSax : public nlohmann::json_sax<Json> {
       a.emplace_back(std::forward<V>(v));
       return &a.back();
     }
-    // The key was proven unique in key(): append without ordered_map's linear search.
+    // The key was checked in key(): append without ordered_map's linear search.
     auto& obj = top.get_ref<Json::object_t&>();
     obj.Container::emplace_back(std::move(key_), Json(std::forward<V>(v)));
     return &obj.back().second;
@@ -453,6 +456,7 @@ struct RpcService::Impl {
     bool corrections = true;
   };
   static ExecuteJob executeJob(const Json& params) {
+    common::checkKnownFields<InputError>(params, "", {"plan", "model", "terrain", "corrections"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
@@ -469,7 +473,7 @@ struct RpcService::Impl {
         params.contains("model") ? std::optional<std::string>(params["model"].get<std::string>()) : std::nullopt;
     dynamics::LoadedModel robot = [&] {
       try {
-        return modelForPlan(plan, "", file, "model");
+        return modelForPlan(plan, "", file, "model", "plan.");
       } catch (const InputError& e) {
         throw invalidParams(e.path(), e.rule());
       }
@@ -568,6 +572,12 @@ struct RpcService::Impl {
       return errorResponse(id, rpc_error::kInvalidRequest, "invalid request: \"method\" must be a string");
     if (req.contains("params") && !req["params"].is_object() && !req["params"].is_array())
       return errorResponse(id, rpc_error::kInvalidRequest, "invalid request: \"params\" must be an object or an array");
+    // A misspelt member ("parms") would otherwise run the method without its params.
+    static constexpr std::string_view kEnvelope[] = {"jsonrpc", "method", "params", "id"};
+    for (const auto& item : req.items())
+      if (std::find(std::begin(kEnvelope), std::end(kEnvelope), item.key()) == std::end(kEnvelope))
+        return errorResponse(id, rpc_error::kInvalidRequest,
+                             "invalid request: " + item.key() + ": " + common::unknownFieldRule(item.key(), kEnvelope));
     const std::string method = req["method"].get<std::string>();
 
     if (method == "$/cancelRequest") {

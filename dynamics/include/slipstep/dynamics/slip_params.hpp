@@ -66,6 +66,8 @@ inline constexpr SlipBound kSlipBounds[] = {SlipBound::actuator, SlipBound::l_to
 ///   stroke any touch-down angle needs there is 0.34 m).
 /// - l_to in [l0 - l_act0, l0 + l_act0] = [l_k0, l0 + l_act0]: the spring leaves unloaded, so
 ///   the take-off length is l0 plus the actuator displacement then, inside that stroke.
+///   (Both widened by 1e-9 l0 of rounding slack, so that a passive leg, l_act0 = 0, keeps its
+///   exactly passive jumps.)
 /// - t_stance in [0.25, 2] x pi / sqrt(k/m): from a quarter to twice the spring's passive half
 ///   period; shorter stances need impulsive actuation, longer ones hold the body on the
 ///   spring by the actuator alone.
