@@ -21,11 +21,20 @@ include(SlipstepWarnings)       # slipstep_set_warnings(target)
 include(SlipstepModule)         # slipstep_add_module(name sources...)
 include(GNUInstallDirs)
 
-add_subdirectory(common)
-add_subdirectory(dynamics)
-add_subdirectory(terrain)
-add_subdirectory(planner)
-add_subdirectory(server)
+# The layers, lowest first; each module uses only those above it in this list (README,
+# "Architecture").
+add_subdirectory(common)        # slipstep::common   field errors, strict field names, Point
+add_subdirectory(plot)          # slipstep::plot     SVG canvas
+add_subdirectory(terrain)       # slipstep::terrain  terrain, generators, segmentation (CGAL), clearance
+add_subdirectory(dynamics)      # slipstep::dynamics the active SLIP: closed form, apex maps, oracle
+add_subdirectory(bipedal_slip)  # slipstep::bipedal_slip  the walking SLIP template
+add_subdirectory(multibody)     # slipstep::multibody planar rigid-body dynamics, hybrid simulator
+add_subdirectory(execution)     # slipstep::execution controllers, executors, robots
+add_subdirectory(planner)       # slipstep::planner  Algorithm 1, Boost.Graph, OMPL
+add_subdirectory(regulation)    # slipstep::regulation speed and apex-height regulation
+add_subdirectory(io)            # slipstep::io       every JSON document (nlohmann-json only here)
+add_subdirectory(render)        # slipstep::render   SVG drawings of terrains, plans, executions, ...
+add_subdirectory(app)           # the `slipstep` executable: jobs, CLI, JSON-RPC service
 
 if(SLIPSTEP_BUILD_BENCH)
   add_subdirectory(bench)

@@ -7,12 +7,12 @@ slipstep_set_warnings(slipstep_bench)
 # slipstep_bench_terrain: segmentation, candidates and clearance queries on a 1 km terrain
 # (see bench_terrain.cpp).
 add_executable(slipstep_bench_terrain bench_terrain.cpp)
-target_link_libraries(slipstep_bench_terrain PRIVATE slipstep::terrain benchmark::benchmark)
+target_link_libraries(slipstep_bench_terrain PRIVATE slipstep::terrain slipstep::io slipstep::render benchmark::benchmark)
 slipstep_set_warnings(slipstep_bench_terrain)
 
 # slipstep_bench_planner: each planner on Piovan Fig 6 and graph on 1 km (see the file).
 add_executable(slipstep_bench_planner bench_planner.cpp)
-target_link_libraries(slipstep_bench_planner PRIVATE slipstep::planner)
+target_link_libraries(slipstep_bench_planner PRIVATE slipstep::planner slipstep::io)
 target_compile_definitions(slipstep_bench_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_set_warnings(slipstep_bench_planner)
 
@@ -29,5 +29,5 @@ slipstep_set_warnings(slipstep_load_service)
 # slipstep_bench_multibody: M, h, constrained dynamics, impacts and hybrid simulation of the
 # planar robot models (see bench_multibody.cpp).
 add_executable(slipstep_bench_multibody bench_multibody.cpp)
-target_link_libraries(slipstep_bench_multibody PRIVATE slipstep::multibody benchmark::benchmark)
+target_link_libraries(slipstep_bench_multibody PRIVATE slipstep::multibody slipstep::terrain slipstep::io benchmark::benchmark)
 slipstep_set_warnings(slipstep_bench_multibody)

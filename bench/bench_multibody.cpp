@@ -5,8 +5,10 @@
 // contact < 3 us. Also timed: double support, the Guo flat foot, an impact, the fixed base.
 #include "bench_support.hpp"
 
-#include <slipstep/dynamics/multibody/hybrid.hpp>
-#include <slipstep/dynamics/multibody/multibody.hpp>
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/terrain/ground.hpp>
+#include <slipstep/multibody/hybrid.hpp>
+#include <slipstep/multibody/multibody.hpp>
 
 #include <cstdio>
 #include <random>
@@ -14,7 +16,8 @@
 
 namespace {
 
-namespace dyn = slipstep::dynamics;
+namespace dyn = slipstep::multibody;
+using slipstep::io::loadModelFile;
 
 dyn::LinkSpec link(const char* name, int parent, Eigen::Vector2d joint, double mass, double inertia, double com_x) {
   dyn::LinkSpec l;
@@ -254,7 +257,7 @@ void BM_HybridPassive2s_Tamaddoni3(benchmark::State& state) {
   int impacts = 0;
   std::size_t steps = 0;
   for (auto _ : state) {
-    const dyn::HybridResult r = dyn::simulateHybrid(m, ground, x0, {}, o);
+    const dyn::HybridResult r = dyn::simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
     if (r.status != dyn::HybridStatus::completed) state.SkipWithError(r.message.c_str());
     impacts = r.impacts;
     steps = r.steps;

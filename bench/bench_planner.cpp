@@ -16,7 +16,7 @@
 
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/generators.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 namespace {
 
@@ -34,7 +34,7 @@ struct Row {
 
 planner::PlanRequest fig6(Algorithm a, std::optional<double> horizon, std::uint64_t seed) {
   planner::PlanRequest r;
-  r.terrain = terrain::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json").spec();
+  r.terrain = slipstep::io::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json").spec();
   r.slip.k_over_m = 100;
   r.slip.l_k0 = r.slip.l_act0 = 0.5;
   r.start = {1.3, 1.4, 3.0};

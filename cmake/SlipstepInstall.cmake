@@ -4,13 +4,15 @@ include(CMakePackageConfigHelpers)
 
 set(SLIPSTEP_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/slipstep")
 
-install(TARGETS slipstep_common slipstep_dynamics slipstep_slip slipstep_multibody slipstep_tracking slipstep_terrain slipstep_planner slipstep_regulation
+install(TARGETS slipstep_common slipstep_plot slipstep_terrain slipstep_dynamics slipstep_bipedal_slip
+                slipstep_multibody slipstep_execution slipstep_planner slipstep_regulation slipstep_io
+                slipstep_render
         EXPORT slipstepTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS slipstep RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(module common dynamics dynamics/slip dynamics/multibody dynamics/tracking terrain planner planner/regulation)
+foreach(module common plot terrain dynamics bipedal_slip multibody execution planner regulation io render)
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/${module}/include/"
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 endforeach()

@@ -9,6 +9,3 @@ slipstep_add_module(dynamics
 )
 # Boost.Odeint and Boost.Math are header-only and used only in src/.
 target_link_libraries(slipstep_dynamics PUBLIC slipstep::common PRIVATE $<BUILD_INTERFACE:Boost::headers>)
-add_subdirectory(slip)
-add_subdirectory(multibody)
-add_subdirectory(tracking)

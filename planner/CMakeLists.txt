@@ -4,7 +4,6 @@ slipstep_add_module(planner
   src/algorithm1.cpp
   src/graph_search.cpp
   src/ompl_planners.cpp
-  src/plan_svg.cpp
   src/planner.cpp
   src/world.cpp
 )
@@ -13,4 +12,3 @@ target_link_libraries(slipstep_planner
   PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:slipstep_ompl>)
 # A static library hands OMPL's link line to its users.
 target_link_libraries(slipstep_planner INTERFACE $<INSTALL_INTERFACE:${OMPL_LIBRARIES}>)
-add_subdirectory(regulation)

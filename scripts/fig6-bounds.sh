@@ -4,10 +4,10 @@
 # every bound open (what an absent bound meant before the defaults), and the paper's own
 # actuator stroke of 20 % of l0 (section V). The README's "Fig 6 under the default bounds"
 # table is this script's output.
-# Usage: scripts/fig6-bounds.sh [path/to/slipstep]   (default: build/server/slipstep)
+# Usage: scripts/fig6-bounds.sh [path/to/slipstep]   (default: build/app/slipstep)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin=${1:-$root/build/server/slipstep}
+bin=${1:-$root/build/app/slipstep}
 [ -x "$bin" ] || { echo "fig6-bounds: no slipstep binary at $bin (give its path)" >&2; exit 2; }
 python3 - "$bin" "$root" <<'PY'
 import json, math, subprocess, sys, tempfile, os

@@ -2,10 +2,10 @@
 # Rewrites the stored planning-vs-execution reports of data/regression/ on purpose (after a
 # deliberate change to the planner, the models or the executors) and says what changed. The
 # 4-link (guo4) cases optimise their gaits on the way: about 10 s each.
-# Usage: scripts/regenerate-regression.sh [path/to/slipstep]   (default: build/server/slipstep)
+# Usage: scripts/regenerate-regression.sh [path/to/slipstep]   (default: build/app/slipstep)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-bin=${1:-$root/build/server/slipstep}
+bin=${1:-$root/build/app/slipstep}
 [ -x "$bin" ] || { echo "regenerate-regression: no slipstep binary at $bin (give its path)" >&2; exit 2; }
 reg=$root/data/regression
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT

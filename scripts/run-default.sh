@@ -7,6 +7,6 @@ cd "$(dirname "$0")/.."
 bash scripts/setup-debian.sh
 bash scripts/build.sh
 mkdir -p out
-./build/server/slipstep plan data/requests/piovan_fig6.json -o out/piovan_fig6.plan.json \
+./build/app/slipstep plan data/requests/piovan_fig6.json -o out/piovan_fig6.plan.json \
   --svg out/piovan_fig6.plan.svg
 echo "wrote out/piovan_fig6.plan.json and out/piovan_fig6.plan.svg"

@@ -39,9 +39,8 @@ add_executable(test_terrain
   terrain/test_segmentation.cpp
   terrain/test_clearance.cpp
   terrain/test_generators.cpp
-  terrain/test_svg.cpp
 )
-target_link_libraries(test_terrain PRIVATE slipstep::terrain GTest::gtest_main)
+target_link_libraries(test_terrain PRIVATE slipstep::terrain slipstep::io GTest::gtest_main)
 target_compile_definitions(test_terrain PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_terrain)
 gtest_discover_tests(test_terrain DISCOVERY_TIMEOUT 60)
@@ -51,22 +50,29 @@ add_executable(test_planner
   planner/test_graph_search.cpp
   planner/test_algorithm1.cpp
   planner/test_ompl.cpp
-  planner/test_plan_svg.cpp
   planner/test_world.cpp
 )
-target_link_libraries(test_planner PRIVATE slipstep::planner GTest::gtest_main)
+target_link_libraries(test_planner PRIVATE slipstep::planner slipstep::io GTest::gtest_main)
 target_include_directories(test_planner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_planner PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_planner)
 gtest_discover_tests(test_planner DISCOVERY_TIMEOUT 120)
 
-add_subdirectory(slip)
+# The SVG canvas and the drawings (plot, render).
+add_executable(test_render render/test_svg.cpp render/test_plan_svg.cpp)
+target_link_libraries(test_render PRIVATE slipstep::render GTest::gtest_main)
+target_include_directories(test_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_render PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_render)
+gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60)
+
+add_subdirectory(bipedal_slip)
 add_subdirectory(multibody)
 add_subdirectory(regulation)
-add_subdirectory(tracking)
+add_subdirectory(execution)
 
 # The service as a child process, talked to through pipes.
-add_executable(test_service service/test_protocol.cpp)
+add_executable(test_service app/service/test_protocol.cpp)
 target_link_libraries(test_service PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_service PRIVATE SLIPSTEP_BINARY="$<TARGET_FILE:slipstep>"
                                                 SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -79,14 +85,14 @@ if(SLIPSTEP_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-add_executable(test_codec server/test_codec.cpp server/test_strict_readers.cpp)
-target_link_libraries(test_codec PRIVATE slipstep_codec GTest::gtest_main)
+add_executable(test_codec io/test_codec.cpp io/test_strict_readers.cpp)
+target_link_libraries(test_codec PRIVATE slipstep_app GTest::gtest_main)
 target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_codec)
 gtest_discover_tests(test_codec DISCOVERY_TIMEOUT 60)
 
-add_executable(test_experiment_codec server/test_experiment_codec.cpp)
-target_link_libraries(test_experiment_codec PRIVATE slipstep_codec GTest::gtest_main)
+add_executable(test_experiment_codec io/test_experiment_codec.cpp)
+target_link_libraries(test_experiment_codec PRIVATE slipstep_app GTest::gtest_main)
 target_compile_definitions(test_experiment_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_experiment_codec)
 gtest_discover_tests(test_experiment_codec DISCOVERY_TIMEOUT 60 TEST_PREFIX "experiment_codec.")
@@ -98,8 +104,8 @@ add_test(NAME default_job.plan
                  default_job $<TARGET_FILE:slipstep>
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(default_job.plan PROPERTIES FIXTURES_SETUP default_job)
-add_executable(test_default_job server/test_default_job.cpp)
-target_link_libraries(test_default_job PRIVATE slipstep_codec GTest::gtest_main)
+add_executable(test_default_job app/test_default_job.cpp)
+target_link_libraries(test_default_job PRIVATE slipstep_app GTest::gtest_main)
 target_include_directories(test_default_job PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_default_job PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                            SLIPSTEP_DEFAULT_PLAN="${PROJECT_SOURCE_DIR}/out/piovan_fig6.plan.json")
@@ -107,31 +113,31 @@ slipstep_test_warnings(test_default_job)
 gtest_discover_tests(test_default_job DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED default_job)
 
 # The executable as a user meets it: exit codes, JSON on stdout, messages on stderr.
-add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_jump_test.sh
+add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_jump_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
-add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_terrain_test.sh
+add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_terrain_test.sh
                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
-add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_plan_test.sh
+add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_plan_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 slipstep_timeout(300 t)
 set_tests_properties(cli.plan PROPERTIES TIMEOUT ${t})
 
-add_test(NAME cli.execute COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_execute_test.sh
+add_test(NAME cli.execute COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_execute_test.sh
                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 slipstep_timeout(120 t)
 set_tests_properties(cli.execute PROPERTIES TIMEOUT ${t})
 
-add_test(NAME cli.model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_model_test.sh
+add_test(NAME cli.model COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_model_test.sh
                                 $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
-add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_experiment_test.sh
+add_test(NAME cli.experiment COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_experiment_test.sh
                                      $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 slipstep_timeout(120 t)
 set_tests_properties(cli.experiment PROPERTIES TIMEOUT ${t})
 
-add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_walk_test.sh
+add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_walk_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 slipstep_timeout(300 t)
 set_tests_properties(cli.walk PROPERTIES TIMEOUT ${t})

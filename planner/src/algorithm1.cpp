@@ -112,10 +112,10 @@ class Enumerator {
  private:
   /// The edges out of the vertex reached at `apex` (foothold `foothold_x`, the apex itself
   /// for the start), in enumeration order: footholds ascending in x, then take-offs.
-  std::vector<Edge> expand(const ApexState& apex, double foothold_x);
-  const dynamics::TouchdownWindow& window(const ApexState& apex, double h);
-  std::shared_ptr<const StepResult> evaluate(const ApexState& apex, std::size_t c, std::size_t t);
-  std::vector<Jump> currentPath() const;
+  std::vector<Edge> expand(const dynamics::ApexState& apex, double foothold_x);
+  const dynamics::TouchdownWindow& window(const dynamics::ApexState& apex, double h);
+  std::shared_ptr<const StepResult> evaluate(const dynamics::ApexState& apex, std::size_t c, std::size_t t);
+  std::vector<dynamics::Jump> currentPath() const;
   std::vector<double> currentWeights() const;
   bool stopRequested(Plan& out) const;
 
@@ -135,7 +135,7 @@ class Enumerator {
   std::size_t evaluated_ = 0;
 };
 
-const dynamics::TouchdownWindow& Enumerator::window(const ApexState& apex, double h) {
+const dynamics::TouchdownWindow& Enumerator::window(const dynamics::ApexState& apex, double h) {
   // eq (9) does not depend on the apex's x: key on what it depends on.
   const std::array<std::uint64_t, 3> key{bits(apex.y), bits(apex.vx), bits(h)};
   auto it = windows_.find(key);
@@ -143,7 +143,7 @@ const dynamics::TouchdownWindow& Enumerator::window(const ApexState& apex, doubl
   return it->second;
 }
 
-std::shared_ptr<const StepResult> Enumerator::evaluate(const ApexState& apex, std::size_t c,
+std::shared_ptr<const StepResult> Enumerator::evaluate(const dynamics::ApexState& apex, std::size_t c,
                                                        std::size_t t) {
   const ApexKey key{bits(apex.x), bits(apex.y), bits(apex.vx)};
   const std::size_t slot = c * takeoffs_.size() + t;
@@ -167,7 +167,7 @@ std::shared_ptr<const StepResult> Enumerator::evaluate(const ApexState& apex, st
   return out;
 }
 
-std::vector<Edge> Enumerator::expand(const ApexState& apex, double foothold_x) {
+std::vector<Edge> Enumerator::expand(const dynamics::ApexState& apex, double foothold_x) {
   std::vector<Edge> edges;
   const auto [reach_lo, reach_hi] = w_.reach(apex);
   double hi = std::min(reach_hi, p_.x_limit);
@@ -194,8 +194,8 @@ std::vector<Edge> Enumerator::expand(const ApexState& apex, double foothold_x) {
   return edges;
 }
 
-std::vector<Jump> Enumerator::currentPath() const {
-  std::vector<Jump> steps;
+std::vector<dynamics::Jump> Enumerator::currentPath() const {
+  std::vector<dynamics::Jump> steps;
   steps.reserve(stack_.size());
   for (const Frame& f : stack_) steps.push_back(f.edges[f.next - 1].step->jump);
   return steps;
@@ -228,10 +228,10 @@ Plan Enumerator::run() {
 
   // Best complete path (lowest cost, then fewer steps, then first found) and the furthest
   // path (greatest foothold x, then lowest cost, then fewer steps, then first found).
-  std::vector<Jump> best;
+  std::vector<dynamics::Jump> best;
   double best_cost = 0.0;
   bool have_best = false;
-  std::vector<Jump> furthest;
+  std::vector<dynamics::Jump> furthest;
   double furthest_x = -std::numeric_limits<double>::infinity();
   double furthest_cost = 0.0;
 
@@ -263,7 +263,7 @@ Plan Enumerator::run() {
     const Edge& e = f.edges[f.next++];
     ++extensions;
     const double cost = f.path_cost + e.cost;
-    const Jump& j = e.step->jump;
+    const dynamics::Jump& j = e.step->jump;
     // The vertex's x, not the jump's foothold x: the closed form reproduces the foothold only
     // to rounding (4.9999999999999991 for 5.0), and the goal set is a set of vertices.
     const double fx = w_.candidates()[e.candidate].x;
@@ -283,7 +283,7 @@ Plan Enumerator::run() {
       }
       continue;  // the path ends in the goal set
     }
-    const ApexState next = j.next_apex;
+    const dynamics::ApexState next = j.next_apex;
     std::vector<Edge> edges = expand(next, fx);
     stack_.push_back({std::move(edges), 0, cost});
   }
@@ -316,7 +316,7 @@ Plan Enumerator::run() {
     return out;
   }
 
-  const ApexState stuck = furthest.empty() ? p_.start : furthest.back().next_apex;
+  const dynamics::ApexState stuck = furthest.empty() ? p_.start : furthest.back().next_apex;
   const std::string progress =
       furthest.empty() ? std::string("no valid jump from the start")
                        : fmt("furthest foothold x = %.2f m (goal x = %.2f m)", furthest_x, p_.goal_x);

@@ -74,7 +74,7 @@ struct Key {
 /// no foothold (cand == kNoCandidate); its foot_x is the start apex x, which is what stepCost
 /// measures the first advance from.
 struct Node {
-  ApexState apex;                   ///< apex this state continues from
+  dynamics::ApexState apex;                   ///< apex this state continues from
   double foot_x = 0.0;              ///< [m]
   std::size_t cand = kNoCandidate;  ///< foothold candidate index of the cheapest arrival
   std::size_t takeoff = 0;          ///< its take-off choice (index into the choices)
@@ -98,7 +98,7 @@ struct Edge {
   Vertex source = 0, target = 0;
   double weight = 0.0;
   std::size_t cand = 0, takeoff = 0;
-  ApexState next_apex;
+  dynamics::ApexState next_apex;
   bool operator==(const Edge& o) const {
     return source == o.source && target == o.target && cand == o.cand && takeoff == o.takeoff;
   }
@@ -185,7 +185,7 @@ class Search {
 
  private:
   Vertex vertexFor(const Node& arrival);
-  Key keyOf(const ApexState& apex) const;
+  Key keyOf(const dynamics::ApexState& apex) const;
   Key symmetricKeyAfter(const Key& from, std::size_t cand) const;
   bool mayImprove(Vertex u, const Key& to, std::size_t cand) const;
   double stepsLowerBound(const Node& n) const;
@@ -267,7 +267,7 @@ Search::Search(const SearchProblem& p)
     start_flip_ = std::llround(j);
 }
 
-Key Search::keyOf(const ApexState& a) const {
+Key Search::keyOf(const dynamics::ApexState& a) const {
   if (symmetric_) return {0, 1, 0, false};  // only ever asked for the start: m = 0, sign +
   return {std::llround(a.x / kVariableBin), std::llround(a.y / kVariableBin),
           std::llround(a.vx / kVariableBin), false};
@@ -312,7 +312,7 @@ std::pair<ImplicitGraph::out_edge_iterator, ImplicitGraph::out_edge_iterator> Se
     Vertex u) {
   out_.clear();
   // Copies: vertexFor below may reallocate nodes_.
-  const ApexState apex = nodes_[u].apex;
+  const dynamics::ApexState apex = nodes_[u].apex;
   const double foot_x = nodes_[u].foot_x;
   const Key key = nodes_[u].key;
   const std::vector<terrain::Candidate>& cands = world_.candidates();
@@ -447,7 +447,7 @@ Plan Search::finish(Vertex end, PlanStatus status, const std::string& why) {
   std::vector<Vertex> chain;
   for (Vertex v = end; get(pred_, v) != v; v = get(pred_, v)) chain.push_back(v);
   std::reverse(chain.begin(), chain.end());
-  ApexState apex = p_.start;
+  dynamics::ApexState apex = p_.start;
   for (Vertex v : chain) {
     const Node& n = nodes_[v];
     StepResult r = world_.evaluate(apex, n.cand, takeoffs_[n.takeoff]);

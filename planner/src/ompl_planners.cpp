@@ -117,7 +117,7 @@ struct Context {
 
   /// The jump from `apex` with touch-down angle a_td (and take-off angle a_to for the
   /// variable gait) onto wherever the swing foot first meets the ground, if valid.
-  [[nodiscard]] std::optional<Jump> jump(const ApexState& apex, double a_td, double a_to) const {
+  [[nodiscard]] std::optional<dynamics::Jump> jump(const dynamics::ApexState& apex, double a_td, double a_to) const {
     const dynamics::SlipParams& slip = world->slip();
     const terrain::Clearance& cl = world->clearance();
     const double l0 = slip.l0();
@@ -129,7 +129,7 @@ struct Context {
     const std::optional<terrain::Point> contact =
         cl.firstGroundContact(foot, apex.vx, 0.0, foot_max, slip.g());
     if (!contact) return std::nullopt;
-    Jump j = variable ? dynamics::jumpWithAlphaTo(slip, apex, a_td, contact->y, a_to)
+    dynamics::Jump j = variable ? dynamics::jumpWithAlphaTo(slip, apex, a_td, contact->y, a_to)
                       : dynamics::symmetricJump(slip, apex, a_td, contact->y);
     if (!j.ok() || j.touchdown.foothold.x > foot_max || !(j.next_apex.vx > 0.0)) return std::nullopt;
     if (world->check(j) != StepFailure::none) return std::nullopt;
@@ -149,7 +149,7 @@ class JumpPropagator : public oc::StatePropagator {
     const double* s = values(state);
     const double* u = control->as<oc::RealVectorControlSpace::ControlType>()->values;
     double* r = values(result);
-    const std::optional<Jump> j = ctx_.jump({s[kX], s[kY], s[kVx]}, u[0], u[1]);
+    const std::optional<dynamics::Jump> j = ctx_.jump({s[kX], s[kY], s[kVx]}, u[0], u[1]);
     if (!j) {
       r[kX] = s[kX];
       r[kY] = s[kY];
@@ -338,17 +338,17 @@ void quietOmpl() {
   std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_WARN); });
 }
 
-bool sameApex(const ApexState& a, const double* s) {
+bool sameApex(const dynamics::ApexState& a, const double* s) {
   return std::fabs(a.x - s[kX]) <= kContinuityTol && std::fabs(a.y - s[kY]) <= kContinuityTol &&
          std::fabs(a.vx - s[kVx]) <= kContinuityTol;
 }
 
 /// Replays the solution's controls from the start apex: the plan steps, exactly the jumps
 /// the planner propagated (stops at the first that does not match, which should not happen).
-std::vector<Jump> replay(const Context& ctx, const ApexState& start, oc::PathControl& path,
+std::vector<dynamics::Jump> replay(const Context& ctx, const dynamics::ApexState& start, oc::PathControl& path,
                          double step_size) {
-  std::vector<Jump> steps;
-  ApexState apex = start;
+  std::vector<dynamics::Jump> steps;
+  dynamics::ApexState apex = start;
   const std::vector<ob::State*>& states = path.getStates();
   const std::vector<oc::Control*>& controls = path.getControls();
   const std::vector<double>& durations = path.getControlDurations();
@@ -356,7 +356,7 @@ std::vector<Jump> replay(const Context& ctx, const ApexState& start, oc::PathCon
     const double* u = controls[i]->as<oc::RealVectorControlSpace::ControlType>()->values;
     const long n = std::max(1L, std::lround(durations[i] / step_size));
     for (long k = 0; k < n; ++k) {
-      const std::optional<Jump> j = ctx.jump(apex, u[0], u[1]);
+      const std::optional<dynamics::Jump> j = ctx.jump(apex, u[0], u[1]);
       if (!j) return steps;
       steps.push_back(*j);
       apex = j->next_apex;
@@ -504,7 +504,7 @@ Plan searchOmpl(const SearchProblem& p) {
     return finish(out);
   }
   out.status = out.steps.empty() ? PlanStatus::infeasible : PlanStatus::partial;
-  const ApexState& last_apex = out.steps.empty() ? p.start : out.steps.back().next_apex;
+  const dynamics::ApexState& last_apex = out.steps.empty() ? p.start : out.steps.back().next_apex;
   if (clipped && !out.steps.empty() && last_foot >= ctx.goal_foot) {
     out.message = name + fmt(" reached the horizon edge: last foothold x = %.2f m of x <= %.2f m",
                              last_foot, p.x_limit) + work;

@@ -99,7 +99,7 @@ std::string describeBlock(const World& world, const dynamics::ApexState& apex,
     msg += " (jump statuses:";
     for (const auto& [s, n] : dyn) {
       msg += ' ';
-      msg += dynamics::toString(s);
+      msg += toString(s);
       msg += " x";
       msg += std::to_string(n);
     }

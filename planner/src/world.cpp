@@ -52,7 +52,7 @@ std::pair<std::size_t, std::size_t> World::candidatesIn(double x0, double x1) co
           static_cast<std::size_t>(hi - candidates_.begin())};
 }
 
-std::pair<double, double> World::reach(const ApexState& apex) const {
+std::pair<double, double> World::reach(const dynamics::ApexState& apex) const {
   // Longest: the lowest ground, the flattest leg; shortest: straight down (distance >= 0).
   const double drop = std::max(0.0, apex.y - terrain_->yMin());
   return {apex.x, apex.x + apex.vx * std::sqrt(2.0 * drop / slip_.g()) + slip_.l0()};
@@ -68,7 +68,7 @@ bool World::groundBelow(double x0, double x1, double y) const {
   return true;
 }
 
-bool World::apexClear(const ApexState& apex) const {
+bool World::apexClear(const dynamics::ApexState& apex) const {
   return apex.y - clearance_->groundHeight(apex.x) > slip_.l0();
 }
 
@@ -122,7 +122,7 @@ bool World::legClearOfGround(const Point& foot, const Point& body, double foot_t
   return !(wall && wall->y > foot.y + foot_tolerance);
 }
 
-StepFailure World::check(const Jump& j) const {
+StepFailure World::check(const dynamics::Jump& j) const {
   if (!j.ok()) return StepFailure::dynamics;
   const Point foot{j.touchdown.foothold.x, j.touchdown.foothold.y};
   // Cheapest first: the rules that need no geometry queries.
@@ -172,7 +172,7 @@ StepFailure World::check(const Jump& j) const {
   return StepFailure::none;
 }
 
-StepResult World::evaluate(const ApexState& apex, std::size_t c, const TakeOff& takeoff) const {
+StepResult World::evaluate(const dynamics::ApexState& apex, std::size_t c, const TakeOff& takeoff) const {
   StepResult r;
   const terrain::Candidate& cand = candidates_[c];
   const auto alpha = dynamics::alphaTdForFoothold(slip_, apex, cand.y, cand.x);
@@ -204,7 +204,7 @@ std::size_t EvaluationMemo::KeyHash::operator()(const Key& k) const {
   return static_cast<std::size_t>(h ^ (h >> 29));
 }
 
-const StepResult& EvaluationMemo::evaluate(const ApexState& apex, std::size_t c, const TakeOff& takeoff,
+const StepResult& EvaluationMemo::evaluate(const dynamics::ApexState& apex, std::size_t c, const TakeOff& takeoff,
                                            std::size_t takeoff_index) {
   const Key key{std::bit_cast<std::uint64_t>(apex.x), std::bit_cast<std::uint64_t>(apex.y),
                 std::bit_cast<std::uint64_t>(apex.vx),

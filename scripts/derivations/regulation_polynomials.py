@@ -10,7 +10,7 @@ the take-off velocity (body = foot + l (-cos a, sin a)) is
     vx = -ldot cos a + l w sin a,   vy = ldot sin a + l w cos a.
 Both, and the eq (13) apex height l s + vy^2/(2g), depend on alpha only through s, so
 substituting s = (z^2 - c1)/A gives rational functions of z. This script checks the
-compact forms used in planner/regulation/src/regulation.cpp and prints the polynomial
+compact forms used in regulation/src/regulation.cpp and prints the polynomial
 coefficients (ascending powers of z) that the C++ implements.
 
 Run: python3 scripts/derivations/regulation_polynomials.py

@@ -13,5 +13,5 @@ set(SLIPSTEP_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-omit-frame-poin
 add_executable(fuzz_rpc fuzz_rpc.cpp)
 target_compile_options(fuzz_rpc PRIVATE ${SLIPSTEP_FUZZ_FLAGS})
 target_link_options(fuzz_rpc PRIVATE ${SLIPSTEP_FUZZ_FLAGS})
-target_link_libraries(fuzz_rpc PRIVATE slipstep_codec nlohmann_json::nlohmann_json)
+target_link_libraries(fuzz_rpc PRIVATE slipstep_app nlohmann_json::nlohmann_json)
 slipstep_set_warnings(fuzz_rpc)

@@ -32,8 +32,8 @@
 namespace {
 
 using Json = nlohmann::ordered_json;
-using slipstep::server::RpcService;
-using slipstep::server::ServiceOptions;
+using slipstep::app::RpcService;
+using slipstep::app::ServiceOptions;
 
 constexpr double kFuzzTimeLimit = 0.05;     // s, per plan request
 constexpr int kPlanBudget = 16;             // plan requests per fuzz input
@@ -165,7 +165,7 @@ Json checkResponseObject(const Json& r) {
     FUZZ_CHECK(e.is_object());
     FUZZ_CHECK(e.contains("code") && (e["code"].is_number_integer() || e["code"].is_number_unsigned()));
     FUZZ_CHECK(e.contains("message") && e["message"].is_string());
-    if (e["code"] == slipstep::server::rpc_error::kInvalidParams) {
+    if (e["code"] == slipstep::app::rpc_error::kInvalidParams) {
       FUZZ_CHECK(e.contains("data") && e["data"].is_object());
       FUZZ_CHECK(e["data"].contains("field") && e["data"]["field"].is_string());
       FUZZ_CHECK(e["data"].contains("rule") && e["data"]["rule"].is_string());

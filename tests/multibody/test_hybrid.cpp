@@ -2,9 +2,10 @@
 // (flight and pinned stance), touch-down times of rigid drops against closed forms, impacts
 // against the formula of Garofalo eq (6), lift-off against the closed-form normal force of a
 // rod pivoting on its end, each fault by a constructed scenario with its time, the recording rate.
-#include <slipstep/dynamics/multibody/hybrid.hpp>
-#include <slipstep/dynamics/multibody/model_json.hpp>
-#include <slipstep/dynamics/multibody/multibody.hpp>
+#include <slipstep/terrain/ground.hpp>
+#include <slipstep/multibody/hybrid.hpp>
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/multibody/multibody.hpp>
 
 #include <gtest/gtest.h>
 
@@ -20,7 +21,8 @@
 
 namespace {
 
-using namespace slipstep::dynamics;
+using namespace slipstep::multibody;
+using namespace slipstep::io;
 namespace terrain = slipstep::terrain;
 constexpr double kPi = std::numbers::pi;
 constexpr double kG = 9.81;
@@ -33,12 +35,12 @@ terrain::Terrain flatGround(double h) {
   return terrain::Terrain(s);
 }
 
-const LoadedModel& tamaddoni() {
-  static const LoadedModel m = loadModelFile(modelPath("tamaddoni3"));
+const slipstep::multibody::Robot& tamaddoni() {
+  static const slipstep::multibody::Robot m = loadModelFile(modelPath("tamaddoni3"));
   return m;
 }
-const LoadedModel& guo() {
-  static const LoadedModel m = loadModelFile(modelPath("guo4"));
+const slipstep::multibody::Robot& guo() {
+  static const slipstep::multibody::Robot m = loadModelFile(modelPath("guo4"));
   return m;
 }
 
@@ -107,7 +109,7 @@ TEST(Hybrid, FlightConservesEnergyAndTheCoMFallsWithG) {
   x0.qd[0] += 0.7;
   x0.qd[1] += 3.0;
   const terrain::Terrain ground = flatGround(-1000.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, tight(2.0));
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, tight(2.0));
   ASSERT_EQ(r.status, HybridStatus::completed) << r.message;
   EXPECT_TRUE(r.events.empty());
   Data d(m);
@@ -136,7 +138,7 @@ TEST(Hybrid, PinnedStanceConservesEnergy) {
   HybridOptions o = tight(2.0);
   o.contact_law = ContactLaw::bilateral;
   const terrain::Terrain ground = flatGround(-1000.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
   ASSERT_EQ(r.status, HybridStatus::completed) << r.message;
   EXPECT_EQ(r.impacts, 0);
   Data d(m);
@@ -157,7 +159,7 @@ TEST(Hybrid, PinnedStanceConservesEnergy) {
   HybridInitialState y0;
   y0.q = configurationFromAbsolute(fixed, theta);
   y0.qd = velocityFromAbsolute(fixed, rates);
-  const HybridResult rf = simulateHybrid(fixed, ground, y0, {}, tight(2.0));
+  const HybridResult rf = simulateHybrid(fixed, slipstep::terrain::TerrainGround(ground), y0, {}, tight(2.0));
   ASSERT_EQ(rf.status, HybridStatus::completed) << rf.message;
   Data df(fixed);
   const double E0 = mechanicalEnergy(fixed, df, y0.q, y0.qd);
@@ -179,7 +181,7 @@ TEST(Hybrid, TouchDownOfARigidDropMatchesTheClosedForm) {
   x0.qd[1] = 1.0;
   const terrain::Terrain ground = flatGround(0.0);
   const double t_td = (1.0 + std::sqrt(1.0 + 2.0 * kG * 0.5)) / kG;
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, tight(t_td + 1e-3));
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, tight(t_td + 1e-3));
   const HybridEvent* td = firstEvent(r, HybridEventType::touch_down);
   ASSERT_NE(td, nullptr);
   EXPECT_EQ(td->contact, m.contactIndex("foot"));
@@ -209,7 +211,7 @@ TEST(Hybrid, TouchDownOfASpinningRodMatchesTheClosedFormAndTheImpactMatchesEq6) 
   const terrain::Terrain ground = flatGround(0.0);
   HybridOptions o = tight(t_td + 1e-4);
   o.contact_law = ContactLaw::bilateral;  // keep the pivot: this test is about the instant
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
   ASSERT_EQ(r.status, HybridStatus::completed) << r.message;
   const HybridEvent* td = firstEvent(r, HybridEventType::touch_down);
   const HybridEvent* im = firstEvent(r, HybridEventType::impact);
@@ -264,7 +266,7 @@ double liftOffCos() {
 TEST(Hybrid, LiftOffHappensWhenTheNormalForceCrossesZero) {
   const Model m = rod(BaseType::floating);
   const terrain::Terrain ground = flatGround(0.0);
-  const HybridResult r = simulateHybrid(m, ground, tippingRod(), {}, tight(0.8));
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), tippingRod(), {}, tight(0.8));
   const HybridEvent* lo = firstEvent(r, HybridEventType::lift_off);
   ASSERT_NE(lo, nullptr) << r.message;
   EXPECT_EQ(lo->contact, 0);
@@ -305,12 +307,12 @@ TEST(Hybrid, LiftOffHappensWhenTheNormalForceCrossesZero) {
 TEST(Hybrid, FaultNormalForceNegativeWhenTheContactIsHeld) {
   const Model m = rod(BaseType::floating);
   const terrain::Terrain ground = flatGround(0.0);
-  const HybridResult free = simulateHybrid(m, ground, tippingRod(), {}, tight(0.8));
+  const HybridResult free = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), tippingRod(), {}, tight(0.8));
   const HybridEvent* lo = firstEvent(free, HybridEventType::lift_off);
   ASSERT_NE(lo, nullptr);
   HybridOptions o = tight(0.8);
   o.contact_law = ContactLaw::held;
-  const HybridResult r = simulateHybrid(m, ground, tippingRod(), {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), tippingRod(), {}, o);
   ASSERT_EQ(r.status, HybridStatus::fault);
   EXPECT_EQ(r.fault, FaultReason::normal_force_negative);
   EXPECT_EQ(r.events.back().type, HybridEventType::fault);
@@ -324,7 +326,7 @@ TEST(Hybrid, FaultFrictionConeAtTheClosedFormRatio) {
   const terrain::Terrain ground = flatGround(0.0);
   HybridOptions o = tight(0.8);
   o.mu = 0.3;
-  const HybridResult r = simulateHybrid(m, ground, tippingRod(), {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), tippingRod(), {}, o);
   ASSERT_EQ(r.status, HybridStatus::fault);
   EXPECT_EQ(r.fault, FaultReason::friction_cone);
   const HybridEvent& f = r.events.back();
@@ -335,11 +337,11 @@ TEST(Hybrid, FaultFrictionConeAtTheClosedFormRatio) {
   const double thdd = 1.5 * kG * s, thd2 = kW0 * kW0 + 3.0 * kG * (1.0 - c);
   const double F = 0.5 * (c * thdd - s * thd2);
   EXPECT_NEAR(std::abs(F) / N, 0.3, 1e-9);
-  EXPECT_LT(r.t_final, firstEvent(simulateHybrid(m, ground, tippingRod(), {}, tight(0.8)), HybridEventType::lift_off)->t);
+  EXPECT_LT(r.t_final, firstEvent(simulateHybrid(m, slipstep::terrain::TerrainGround(ground), tippingRod(), {}, tight(0.8)), HybridEventType::lift_off)->t);
 }
 
 TEST(Hybrid, FaultZmpOutsideTheFlatFoot) {
-  const LoadedModel& g = guo();
+  const slipstep::multibody::Robot& g = guo();
   const Model& m = g.model;
   const NominalPosture& p = *g.posture("take_off");
   const int ankle = m.jointDof(m.linkIndex("shank")), knee = m.jointDof(m.linkIndex("thigh")),
@@ -358,7 +360,7 @@ TEST(Hybrid, FaultZmpOutsideTheFlatFoot) {
   o.check_joint_limits = false;
   o.check_torque_limits = false;
   const terrain::Terrain ground = flatGround(0.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, ctrl, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, ctrl, o);
   ASSERT_EQ(r.status, HybridStatus::fault) << r.message;
   EXPECT_EQ(r.fault, FaultReason::zmp_outside_foot) << r.message;
   // At the fault the centre of pressure is at the toe or the heel.
@@ -381,7 +383,7 @@ TEST(Hybrid, FaultJointLimitAtTheClosedFormTime) {
   x0.q = Eigen::VectorXd::Zero(1);
   x0.qd = Eigen::VectorXd::Constant(1, 2.0);
   const terrain::Terrain ground = flatGround(-100.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, tight(1.0));
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, tight(1.0));
   ASSERT_EQ(r.status, HybridStatus::fault);
   EXPECT_EQ(r.fault, FaultReason::joint_limit);
   EXPECT_EQ(r.events.back().index, 0);
@@ -397,7 +399,7 @@ TEST(Hybrid, FaultTorqueLimitAtTheClosedFormTime) {
   const Controller ramp = [](double t, const Eigen::VectorXd&, const Eigen::VectorXd&, HybridMode, ContactSet,
                              Eigen::Ref<Eigen::VectorXd> u) { u[0] = -4.0 * t; };
   const terrain::Terrain ground = flatGround(-100.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, ramp, tight(1.0));
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, ramp, tight(1.0));
   ASSERT_EQ(r.status, HybridStatus::fault);
   EXPECT_EQ(r.fault, FaultReason::torque_limit);
   EXPECT_EQ(r.events.back().index, 0);
@@ -413,7 +415,7 @@ TEST(Hybrid, FaultBodyBelowGroundWhenTheHeadLandsFirst) {
   x0.q = configurationFromAbsolute(m, Eigen::Vector3d::Constant(kPi), Eigen::Vector2d(0.0, 1.0));
   x0.qd = Eigen::VectorXd::Zero(m.nv());
   const terrain::Terrain ground = flatGround(0.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, tight(1.0));
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, tight(1.0));
   ASSERT_EQ(r.status, HybridStatus::fault);
   EXPECT_EQ(r.fault, FaultReason::body_below_ground);
   EXPECT_EQ(r.events.back().index, m.pointIndex("head"));
@@ -422,7 +424,7 @@ TEST(Hybrid, FaultBodyBelowGroundWhenTheHeadLandsFirst) {
 }
 
 TEST(Hybrid, FaultFootNotFlatWhenTheSoleLandsTilted) {
-  const LoadedModel& g = guo();
+  const slipstep::multibody::Robot& g = guo();
   const Model& m = g.model;
   HybridInitialState x0;
   x0.q = g.posture("take_off")->q;
@@ -434,7 +436,7 @@ TEST(Hybrid, FaultFootNotFlatWhenTheSoleLandsTilted) {
   const double heel = d.point_W[m.pointIndex("heel")].y();
   const terrain::Terrain ground = flatGround(0.0);
   HybridOptions o = tight(1.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
   ASSERT_EQ(r.status, HybridStatus::fault) << r.message;
   EXPECT_EQ(r.fault, FaultReason::foot_not_flat);
   EXPECT_NEAR(r.t_final, std::sqrt(2.0 * heel / kG), 1e-9);
@@ -470,7 +472,7 @@ TEST(Hybrid, PassiveThreeLinkStrikesTheGroundRepeatedly) {
   x0.qd = velocityFromAbsolute(m, Eigen::Vector3d(-7.18, 1.29, 5.58));
   HybridOptions o = tight(2.0);
   const terrain::Terrain ground = flatGround(0.0);
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
   ASSERT_EQ(r.status, HybridStatus::completed) << r.message;
   EXPECT_GE(r.impacts, 3);
   Data d(m);
@@ -515,7 +517,7 @@ TEST(Hybrid, RecordingRateIsHonoured) {
     HybridOptions o;
     o.t_end = 1.5;
     o.record_dt = dt;
-    const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+    const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
     ASSERT_EQ(r.status, HybridStatus::completed);
     const std::size_t expected = static_cast<std::size_t>(std::floor(1.0 / dt + 1e-9)) + 1;
     ASSERT_EQ(r.samples.size(), expected) << dt;
@@ -525,7 +527,7 @@ TEST(Hybrid, RecordingRateIsHonoured) {
   HybridOptions none;
   none.t_end = 1.0;
   none.record_dt = 0.0;
-  EXPECT_TRUE(simulateHybrid(m, ground, x0, {}, none).samples.empty());
+  EXPECT_TRUE(simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, none).samples.empty());
 }
 
 }  // namespace
@@ -548,7 +550,7 @@ TEST(Hybrid, StopConditionEndsTheRunAtItsCrossing) {
     Data dd(m);
     return centerOfMass(m, dd, q).y() - y0 + 1e-12;
   };
-  const HybridResult r = simulateHybrid(m, ground, x0, {}, o);
+  const HybridResult r = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, o);
   ASSERT_EQ(r.status, HybridStatus::completed) << r.message;
   EXPECT_TRUE(r.stopped);
   EXPECT_NEAR(r.t_final, 2.0 * 2.0 / kG, 1e-9);
@@ -557,7 +559,7 @@ TEST(Hybrid, StopConditionEndsTheRunAtItsCrossing) {
   ASSERT_FALSE(r.samples.empty());
   EXPECT_LE(r.samples.back().t, r.t_final + 1e-12);
   // Without the condition the same run goes on to t_end.
-  const HybridResult full = simulateHybrid(m, ground, x0, {}, tight(1.0));
+  const HybridResult full = simulateHybrid(m, slipstep::terrain::TerrainGround(ground), x0, {}, tight(1.0));
   EXPECT_FALSE(full.stopped);
   EXPECT_NEAR(full.t_final, 1.0, 1e-12);
 }

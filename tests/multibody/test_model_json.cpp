@@ -1,8 +1,8 @@
 // The `slipstep.model/1` loader: the three robot files load with the papers' numbers, their
 // nominal postures are physically sensible, the SLIP templates follow from the postures as the
 // files' notes say, and every loader rule refuses bad input naming the JSON path and the rule.
-#include <slipstep/dynamics/multibody/model_json.hpp>
-#include <slipstep/dynamics/multibody/multibody.hpp>
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/multibody/multibody.hpp>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -16,7 +16,8 @@
 
 namespace {
 
-using namespace slipstep::dynamics;
+using namespace slipstep::multibody;
+using namespace slipstep::io;
 using Json = nlohmann::ordered_json;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
@@ -26,7 +27,7 @@ std::string modelPath(const std::string& name) { return std::string(SLIPSTEP_DAT
 // --- the three files -------------------------------------------------------------------------
 
 TEST(ModelFiles, TamaddoniLoadsWithTable1) {
-  const LoadedModel m = loadModelFile(modelPath("tamaddoni3"));
+  const slipstep::multibody::Robot m = loadModelFile(modelPath("tamaddoni3"));
   EXPECT_EQ(m.name, "tamaddoni3");
   EXPECT_TRUE(m.model.floatingBase());
   EXPECT_EQ(m.model.nv(), 5);
@@ -55,7 +56,7 @@ TEST(ModelFiles, TamaddoniLoadsWithTable1) {
 }
 
 TEST(ModelFiles, GuoLoadsWithTableI) {
-  const LoadedModel m = loadModelFile(modelPath("guo4"));
+  const slipstep::multibody::Robot m = loadModelFile(modelPath("guo4"));
   EXPECT_EQ(m.model.nv(), 6);
   EXPECT_EQ(m.model.nu(), 3);
   EXPECT_NEAR(m.model.totalMass(), 10.8, 1e-14);
@@ -83,7 +84,7 @@ TEST(ModelFiles, GuoLoadsWithTableI) {
 }
 
 TEST(ModelFiles, GarofaloLoadsWithTablesIAndII) {
-  const LoadedModel m = loadModelFile(modelPath("garofalo5"));
+  const slipstep::multibody::Robot m = loadModelFile(modelPath("garofalo5"));
   EXPECT_EQ(m.model.nv(), 7);  // 3 base + 4 joints (issue 7's "8 coordinates" miscounts)
   EXPECT_EQ(m.model.nu(), 4);
   EXPECT_NEAR(m.model.totalMass(), 80.0, 1e-13);
@@ -107,17 +108,17 @@ TEST(ModelFiles, GarofaloLoadsWithTablesIAndII) {
 // the postures the files' notes name.
 TEST(ModelFiles, SlipTemplatesFollowFromTheModels) {
   for (const char* name : {"tamaddoni3", "guo4", "garofalo5"}) {
-    const LoadedModel m = loadModelFile(modelPath(name));
+    const slipstep::multibody::Robot m = loadModelFile(modelPath(name));
     EXPECT_NEAR(m.slip.mass, m.model.totalMass(), 1e-12) << name;
   }
-  auto leg = [](const LoadedModel& m, const char* posture, const char* foot) {
+  auto leg = [](const slipstep::multibody::Robot& m, const char* posture, const char* foot) {
     Data d(m.model);
     const Eigen::VectorXd& q = m.posture(posture)->q;
     return (centerOfMass(m.model, d, q) - pointPosition(m.model, d, q, m.model.pointIndex(foot))).norm();
   };
-  const LoadedModel t = loadModelFile(modelPath("tamaddoni3"));
+  const slipstep::multibody::Robot t = loadModelFile(modelPath("tamaddoni3"));
   EXPECT_NEAR(t.slip.l0, leg(t, "initial", "foot"), 1e-6);  // eq (34): eta at t = 0
-  const LoadedModel g = loadModelFile(modelPath("guo4"));
+  const slipstep::multibody::Robot g = loadModelFile(modelPath("guo4"));
   EXPECT_NEAR(g.slip.l0, leg(g, "touch_down", "ankle"), 1e-4);
 }
 
@@ -125,7 +126,7 @@ TEST(ModelFiles, SlipTemplatesFollowFromTheModels) {
 // gait (Ls = 0.25 m, Vx = 0.5 m/s) leaves T_st = Ls/Vx - T_fl of stance, T_fl from eq (15);
 // k = m (pi / T_st)^2 (half a spring-mass period).
 TEST(ModelFiles, GuoStiffnessMatchesTheCommandedStanceTime) {
-  const LoadedModel g = loadModelFile(modelPath("guo4"));
+  const slipstep::multibody::Robot g = loadModelFile(modelPath("guo4"));
   Data d(g.model);
   const int ankle = g.model.pointIndex("ankle");
   auto comOffset = [&](const char* posture) -> Eigen::Vector2d {
@@ -153,7 +154,7 @@ struct Leg {
 };
 
 void checkPostures(const char* file, const std::vector<Leg>& legs) {
-  const LoadedModel m = loadModelFile(modelPath(file));
+  const slipstep::multibody::Robot m = loadModelFile(modelPath(file));
   const Model& model = m.model;
   Data d(model);
   ASSERT_FALSE(m.postures.empty()) << file;
@@ -227,7 +228,7 @@ std::string errorOf(const std::function<void(Json&)>& edit) {
 
 TEST(ModelLoader, TheMinimalDocumentLoads) {
   EXPECT_EQ(errorOf([](Json&) {}), "");
-  const LoadedModel m = modelFromJsonText(minimalDoc().dump());
+  const slipstep::multibody::Robot m = modelFromJsonText(minimalDoc().dump());
   EXPECT_EQ(m.model.nv(), 4);
   EXPECT_DOUBLE_EQ(m.model.link(1).com.x(), 0.5);
   Data d(m.model);

@@ -13,7 +13,8 @@
 //   (60 kg, 1 kg m^2, 0.48 m), CoMs at mid-segment, point feet at the shank ends. Floating
 //   base on the trunk (7 coordinates), or fixed base pinned at the stance foot (5, the paper's).
 
-#include <slipstep/dynamics/multibody/multibody.hpp>
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/multibody/multibody.hpp>
 
 #include <Eigen/Core>
 
@@ -26,7 +27,8 @@
 
 namespace mbtest {
 
-using namespace slipstep::dynamics;
+using namespace slipstep::multibody;
+using namespace slipstep::io;
 inline constexpr double kPi = std::numbers::pi;
 
 inline LinkSpec link(std::string name, int parent, Eigen::Vector2d joint, double mass, double inertia,

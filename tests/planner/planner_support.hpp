@@ -3,7 +3,7 @@
 #include <string>
 
 #include <slipstep/dynamics/slip_params.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 namespace slipstep::planner::test {
 
@@ -18,7 +18,7 @@ inline dynamics::SlipSpec paperSlip() {
 
 /// A terrain from data/terrains/.
 inline terrain::TerrainSpec bundled(const std::string& name) {
-  return terrain::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/" + name).spec();
+  return slipstep::io::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/" + name).spec();
 }
 
 }  // namespace slipstep::planner::test

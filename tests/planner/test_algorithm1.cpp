@@ -17,7 +17,7 @@
 #include <vector>
 
 #include <slipstep/planner/planner.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 
 namespace {
@@ -460,7 +460,7 @@ TEST(Algorithm1Infeasible, GapAfterSomeStepsIsPartial) {
 class Algorithm1Fig6 : public ::testing::Test {
  protected:
   static terrain::TerrainSpec fig6() {
-    return terrain::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json")
+    return slipstep::io::loadTerrainFile(std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json")
         .spec();
   }
   ApexState start_{1.3, 1.4, 3.0};

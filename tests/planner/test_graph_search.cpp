@@ -7,7 +7,7 @@
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/planner/world.hpp>
 #include <slipstep/terrain/generators.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -89,7 +89,7 @@ Scenario randomScenario(std::uint64_t seed, double max_length = 15.0) {
 // The paper's section VI.A scenario.
 Scenario fig6() {
   const std::string file = std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json";
-  return {terrain::loadTerrainFile(file).spec(), {1.3, 1.4, 3.0}, 48.0};
+  return {slipstep::io::loadTerrainFile(file).spec(), {1.3, 1.4, 3.0}, 48.0};
 }
 
 SearchProblem problem(const World& w, const Scenario& s, const PlannerOptions& o) {

@@ -13,7 +13,7 @@
 #include "planner/planner_support.hpp"
 
 #include <slipstep/planner/planner.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 namespace slipstep::planner {
 namespace {

@@ -11,7 +11,7 @@
 
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/generators.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 #include "planner/plan_validator.hpp"
 

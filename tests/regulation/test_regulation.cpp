@@ -13,10 +13,10 @@
 #include <gtest/gtest.h>
 
 #include <slipstep/dynamics/slip_integrator.hpp>
-#include <slipstep/planner/regulation.hpp>
+#include <slipstep/regulation/regulation.hpp>
 #include <slipstep/terrain/generators.hpp>
 
-namespace slipstep::planner {
+namespace slipstep::regulation {
 namespace {
 using namespace slipstep::dynamics;
 constexpr double kPi = std::numbers::pi;
@@ -477,4 +477,4 @@ TEST(Experiment, LegClearanceCheckCatchesRiserLandings) {
 }
 
 }  // namespace
-}  // namespace slipstep::planner
+}  // namespace slipstep::regulation

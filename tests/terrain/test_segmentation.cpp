@@ -8,11 +8,14 @@
 #include <gtest/gtest.h>
 
 #include <slipstep/terrain/segmentation.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 #include "random_terrain.hpp"
 
 namespace slipstep::terrain {
+
+using slipstep::io::Json;
+using slipstep::io::toJson;
 namespace {
 
 Terrain make(std::vector<Point> profile, Rules rules = {}, std::vector<ForbiddenInterval> fb = {},

@@ -7,9 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <slipstep/terrain/terrain.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 namespace slipstep::terrain {
+
+using slipstep::io::Json;
+using slipstep::io::loadTerrainFile;
+using slipstep::io::terrainFromJson;
+using slipstep::io::toJson;
 namespace {
 
 std::string errorOf(const std::string& text, const std::string& path = "") {

@@ -6,9 +6,14 @@
 
 #include <slipstep/terrain/clearance.hpp>
 #include <slipstep/terrain/segmentation.hpp>
-#include <slipstep/terrain/terrain_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
 
 namespace slipstep::terrain {
+
+using slipstep::io::Json;
+using slipstep::io::loadTerrainFile;
+using slipstep::io::terrainFromJson;
+using slipstep::io::toJson;
 namespace {
 
 Terrain bundled(const std::string& name) {

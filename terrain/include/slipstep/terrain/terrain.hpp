@@ -5,6 +5,8 @@
 /// World frame: x forward, y up, metres.
 
 #include <slipstep/common/field_error.hpp>
+#include <slipstep/common/point.hpp>
+
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -12,10 +14,7 @@
 
 namespace slipstep::terrain {
 
-struct Point {
-  double x = 0.0;
-  double y = 0.0;
-};
+using common::Point;  ///< m, frame W
 
 /// An x interval where no foot may land (a hole, water). `label` is free text.
 struct ForbiddenInterval {

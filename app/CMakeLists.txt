@@ -1,0 +1,23 @@
+# The `slipstep` executable: the CLI subcommands (cli/) and the JSON-RPC service (service/).
+# Everything but main.cpp is a library so that tests and the fuzzer exercise it without a process.
+add_library(slipstep_app STATIC
+  service/rpc_service.cpp
+  cli/cmd_jump.cpp
+  cli/cmd_plan.cpp
+  cli/cmd_serve.cpp
+  cli/cmd_terrain.cpp
+  cli/cmd_experiment.cpp
+  cli/cmd_model.cpp
+  cli/cmd_execute.cpp
+  cli/cmd_walk.cpp
+)
+target_include_directories(slipstep_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(slipstep_app PUBLIC slipstep::io slipstep::render CLI11::CLI11
+                                   PRIVATE Threads::Threads)
+target_compile_definitions(slipstep_app PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
+slipstep_set_warnings(slipstep_app)
+
+add_executable(slipstep cli/main.cpp)
+target_compile_definitions(slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
+target_link_libraries(slipstep PRIVATE slipstep_app)
+slipstep_set_warnings(slipstep)

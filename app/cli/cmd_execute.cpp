@@ -1,0 +1,86 @@
+#include "commands.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <slipstep/render/execution_svg.hpp>
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/io/terrain_json.hpp>
+
+#include <slipstep/io/execution_codec.hpp>
+
+namespace slipstep::app {
+
+using io::Json;
+namespace {
+
+class ExecuteCommand final : public Command {
+ public:
+  explicit ExecuteCommand(CLI::App& parent) {
+    app_ = parent.add_subcommand(
+        "execute", "Execute a plan (slipstep.plan/1) on a robot model (the Tamaddoni 3-link point-foot hopper, the "
+                   "Guo 4-link flat-foot hopper or the Garofalo 5-DOF biped, running) in the hybrid simulator and "
+                   "write the execution report (slipstep.execution/1).");
+    app_->add_option("PLAN", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
+    app_->add_option("--model", model_file_,
+                     "robot model (slipstep.model/1); default: the plan's own model. Must be the model the plan "
+                     "was made for")->check(CLI::ExistingFile);
+    app_->add_option("--terrain", terrain_file_, "terrain document (default: the plan's own `terrain`)");
+    app_->add_option("-o,--output", output_, "write the report here (default: stdout)");
+    app_->add_option("--svg", svg_, "draw the robot's CoM path over the planned path (SVG)");
+    app_->add_flag("--no-correction", no_correction_,
+                   "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
+                   "planned, not the achieved, previous foothold)");
+    app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->footer(exitCodesFooter("the plan is tracked",
+                                 "the execution is degraded or failed; the report, with the reason, is still written",
+                                 "a model other than the one the plan was made for"));
+  }
+
+  [[nodiscard]] CLI::App* app() const override { return app_; }
+
+  int run() override {
+    const Json pj = io::readRequestFile(plan_file_);
+    const io::PlanDocument plan = io::planFromJson(pj);
+    if (plan.steps.empty()) throw io::InputError("steps", "the plan has no steps to execute");
+    terrain::TerrainSpec ts;
+    if (terrain_file_) {
+      ts = io::loadTerrainFile(*terrain_file_).spec();
+    } else if (plan.terrain) {
+      ts = *plan.terrain;
+    } else {
+      throw io::InputError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
+    }
+    const multibody::Robot robot =
+        io::modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(), model_file_, "--model");
+    const terrain::Terrain terrain(ts);
+    execution::ExecutorOptions o;
+    o.correct_touchdown = o.correct_takeoff = !no_correction_;
+    io::setForbidden(terrain, o);
+    const execution::ExecutionResult r = execution::executePlan(robot, terrain, plan.slip, plan.steps, o);
+    const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
+    if (output_.empty()) std::cout << text;
+    else writeTextFile(output_, text);
+    if (!svg_.empty()) render::writeExecutionSvg(svg_, ts, plan, r, robot.name);
+    std::cerr << "slipstep execute: " << toString(r.status) << ", " << r.steps.size() << " of " << plan.steps.size()
+              << " steps: " << r.message << "\n";
+    return r.status == execution::ExecutionStatus::tracked ? kExitOk : kExitInfeasible;
+  }
+
+ private:
+  CLI::App* app_ = nullptr;
+  std::string plan_file_, output_, svg_;
+  std::optional<std::string> model_file_, terrain_file_;
+  bool no_correction_ = false, compact_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Command> makeExecuteCommand(CLI::App& parent) {
+  return std::make_unique<ExecuteCommand>(parent);
+}
+
+}  // namespace slipstep::app

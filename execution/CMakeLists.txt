@@ -1,0 +1,23 @@
+# slipstep::execution — making articulated robots follow SLIP plans (issues 8, 9):
+#   control/  output feedback linearisation of the CoM polar coordinates in stance (Tamaddoni eqs
+#             13-25), cubic joint profiles over the reduced flight dynamics (eqs 28-33), step-to-
+#             step correction with the active-SLIP closed form (Piovan-Byl IV.B);
+#   robots/   the executors and controllers of each robot: tamaddoni3 (3-link point foot), guo4
+#             (4-link flat foot, gaits by direct shooting with NLopt), garofalo5 (5-DOF biped:
+#             running plans, walking on the bipedal SLIP);
+#   executor  the robot-neutral report and the dispatch over the robots.
+slipstep_add_module(execution
+  src/control/output_tracking.cpp
+  src/control/stance_control.cpp
+  src/control/flight_control.cpp
+  src/control/correction.cpp
+  src/executor.cpp
+  src/robots/guo4.cpp
+  src/robots/guo4_gait.cpp
+  src/robots/garofalo5_model.cpp
+  src/robots/garofalo5_control.cpp
+  src/robots/garofalo5_walk.cpp
+  src/robots/garofalo5_run.cpp
+)
+target_link_libraries(slipstep_execution PUBLIC slipstep_multibody slipstep_dynamics slipstep_bipedal_slip slipstep_terrain
+                                         PRIVATE $<BUILD_INTERFACE:Boost::headers> NLopt::nlopt)

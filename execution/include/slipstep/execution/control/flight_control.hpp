@@ -1,0 +1,103 @@
+#pragma once
+/// \file
+/// Flight: cubic profiles of the actuated absolute angles (Tamaddoni eq 28) over the reduced
+/// flight dynamics (eqs 29-31), shaped so that the foot reaches the touch-down posture at the
+/// touch-down time with zero velocity relative to the ground (eq 33).
+///
+/// Reduced dynamics used here. In flight the CoM is ballistic and the angular momentum about
+/// the CoM, H, is conserved; H is linear in the absolute rates, H = sum_i h_i(theta) thetadot_i,
+/// so once the profiled angles (the links in FlightOptions::profiled_links, shank and thigh for
+/// the 3-link hopper) are known functions of time, the remaining (free) link angle obeys the
+/// first-order ODE thetadot_free = (H - sum_profiled h_i thetadot_i) / h_free. That is the
+/// integral of eqs (29)-(31)'s unactuated rows, and needs no garbled eq (2).
+///
+/// Touch-down target. The plan's leg at touch-down: CoM at distance l_td and angle alpha_td
+/// (Piovan's convention) from the foot, the foot on ground height y_ground. The touch-down time
+/// T is when the ballistic CoM descends to y_ground + l_td sin(alpha_td). The four end values
+/// of the two cubics (angles and rates at T) are found by Newton so that at T
+///   CoM - foot = l_td (-cos alpha_td, sin alpha_td)          (posture, 2 equations)
+///   d/dt(CoM - foot) = CoM velocity   (foot at rest: eq 33)   (2 equations),
+/// with the free angle from the reduced ODE. The foot then lands without impact.
+
+#include <slipstep/execution/control/output_tracking.hpp>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <vector>
+
+namespace slipstep::execution {
+
+/// Where and how the leg should meet the ground.
+struct TouchdownTarget {
+  double l_td = 0.0;      ///< CoM-to-foot distance at touch-down (m)
+  double alpha_td = 0.0;  ///< leg angle at touch-down, Piovan's convention (rad)
+  double y_ground = 0.0;  ///< ground height at the foothold (m)
+};
+
+struct FlightOptions {
+  std::array<int, 2> profiled_links{0, 1};  ///< links whose absolute angles follow cubics
+  int foot_point = 0;                       ///< model point that touches down
+  int ode_steps = 400;                      ///< RK4 steps of the reduced ODE over the flight
+  int max_newton = 30;
+  double tolerance = 1e-12;                 ///< Newton residual (m, m/s)
+  PdGains gains{2500.0, 100.0};             ///< computed-torque PD on the profiled angles
+};
+
+enum class FlightPlanStatus { ok, no_touchdown, not_converged, singular };
+
+/// The flight of one step, planned at take-off.
+struct FlightPlan {
+  FlightPlanStatus status = FlightPlanStatus::ok;
+  double t0 = 0.0, T = 0.0;  ///< take-off time and flight duration (s)
+  TouchdownTarget target;
+  std::array<int, 2> profiled_links{0, 1};
+  int free_link = 2;
+  int foot_point = 0;                   ///< model point that touches down
+  /// Cubic coefficients per profiled link: theta(t0 + s) = c0 + c1 s + c2 s^2 + c3 s^3 (rad).
+  std::array<std::array<double, 4>, 2> cubic{};
+  double H = 0.0;                       ///< angular momentum about the CoM (kg m^2/s)
+  Eigen::Vector2d com0_W = Eigen::Vector2d::Zero(), comvel0_W = Eigen::Vector2d::Zero();  ///< at take-off
+  double free0 = 0.0;                   ///< free link absolute angle at take-off (rad)
+  double residual = 0.0;                ///< final Newton residual norm
+  int iterations = 0;
+
+  /// Profiled angles, rates and accelerations at time t (simulation clock), clamped to [t0, t0 + T].
+  void profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const;
+  [[nodiscard]] bool ok() const { return status == FlightPlanStatus::ok; }
+};
+
+/// Absolute angles/rates and foot state predicted by the reduced model at the end of a flight.
+struct FlightPrediction {
+  Eigen::VectorXd theta, thetadot;  ///< absolute (paper) angles and rates of every link
+  Eigen::Vector2d com_W, comvel_W, foot_W, footvel_W;
+};
+
+/// Plans the flight from the take-off state (q, qd) of the floating-base \p model (time t0).
+[[nodiscard]] FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                    double t0, const TouchdownTarget& target, const FlightOptions& options = {});
+
+/// Integrates the reduced dynamics of \p plan to time t0 + s (s in [0, T]).
+[[nodiscard]] FlightPrediction predictFlight(const multibody::Model& model, const FlightPlan& plan, double s,
+                                             int ode_steps = 400);
+
+/// Time for a ballistic point from (y, vy) to descend to height y_end (s); NaN if never.
+[[nodiscard]] double ballisticTimeTo(double g, double y, double vy, double y_end);
+
+/// Computed-torque flight controller: the profiled absolute angles follow the cubics exactly
+/// (their accelerations fed forward) with PD on the errors. A value; torques() is pure.
+class FlightController {
+ public:
+  FlightController(const multibody::Model& model, FlightPlan plan, PdGains gains = {2500.0, 100.0});
+  bool torques(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, Eigen::Ref<Eigen::VectorXd> u) const;
+  [[nodiscard]] const FlightPlan& plan() const { return plan_; }
+
+ private:
+  const multibody::Model* model_;
+  FlightPlan plan_;
+  PdGains gains_;
+  Eigen::MatrixXd Jy_;  // 2 x nv rows of absoluteAngleMap for the profiled links
+  mutable multibody::Data data_;
+};
+
+}  // namespace slipstep::execution

@@ -1,0 +1,246 @@
+#pragma once
+/// \file
+/// Plan executor for a point-footed hopper (the Tamaddoni 3-link): runs a plan's jumps on the
+/// articulated model through the event-driven hybrid simulator, one phase at a time, and
+/// says where the robot differs from the plan. executePlan hands the 4-link flat-foot hopper
+/// (Guo) to executeGuoPlan (guo_executor.hpp), which fills the same report; what follows
+/// describes the 3-link executor.
+///
+/// Why phase by phase: each controller is fixed at the event that starts its phase (the flight
+/// plan at take-off, the stance reference at the actual touch-down), and the hybrid
+/// simulator's Controller must be a pure function. So every flight and every stance is its own
+/// simulateHybrid run, restarted from the event state of the previous one:
+/// - start: at the first planned apex, CoM there with velocity (vx, 0), the links in the
+///   model's first nominal posture (absolute angles) with zero absolute rates (H = 0);
+/// - flight: correctTouchdown from the actual (ballistic) CoM gives alpha_td; planFlight shapes
+///   the leg to touch down at l0 and that angle with the foot at rest (eq 33); the phase ends
+///   at the planned touch-down time (the foot's height has a double root there, so the
+///   simulator's guard may not see it), where the foot contact is made by the impact map, or
+///   earlier at a touch-down the simulator detects (then its impact);
+/// - stance: correctTakeoff from the actual CoM after the impact (variable take-off length,
+///   Piovan-Byl IV.B) gives the re-solved closed-form jump; StanceController tracks it with
+///   the foot contact held by the simulator (unilateral); the phase ends at the reference's
+///   take-off time, where the contact is switched off by starting the next flight without it.
+/// The apex after a take-off is the CoM's ballistic apex (exact: nothing but gravity acts on
+/// the CoM in flight); the flight after the last take-off is not simulated.
+/// Faults of the simulator (friction cone, limits, body below ground...) stop the run: status
+/// failed with the fault and its time. Frames: W; units SI.
+
+#include <slipstep/common/format.hpp>
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/multibody/hybrid.hpp>
+#include <slipstep/multibody/robot.hpp>
+#include <slipstep/dynamics/slip_params.hpp>
+#include <slipstep/execution/control/correction.hpp>
+#include <slipstep/execution/control/flight_control.hpp>
+#include <slipstep/execution/control/output_tracking.hpp>
+#include <slipstep/terrain/terrain.hpp>
+
+#include <Eigen/Core>
+
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace slipstep::execution {
+
+/// Tolerances of a tracked execution (the regression tests' absolute tolerances).
+struct ExecutionTolerance {
+  double foothold = 0.02;      ///< |foothold x error| / l0
+  double apex_height = 0.02;   ///< |apex y error| / planned apex height above the next foothold's ground
+  double apex_speed = 0.03;    ///< |apex vx error| / planned vx
+};
+
+/// Settings of the 4-link flat-foot executor (guo_executor.hpp); ignored for the 3-link.
+struct GuoExecutorSettings {
+  /// Gaits are optimised (and cached) per command rounded to these grids: step length (m),
+  /// step height (m), speed (m/s).
+  double step_length_grid = 0.01;
+  double step_height_grid = 0.005;
+  double speed_grid = 0.05;
+  /// The relaxed problem (default): the sole lengthened by sole_extension (m) at toe and heel
+  /// and no lift-off condition (28), for the optimisation and the simulation alike; the ZMP
+  /// margin is still reported against the robot's real sole (a negative margin puts the step
+  /// out of tolerance). 0: the paper's problem on the real robot (its stance is infeasible at
+  /// Table II's postures: the gait's stance is then reported failed).
+  double sole_extension = 0.1;
+  int flight_intervals = 10;
+  int stance_intervals = 8;
+  /// Joint-space PD about the optimised trajectory (N m / rad, N m s / rad), added to the
+  /// piecewise-constant torques; the sum is saturated at the torque limits.
+  double kp = 150.0;
+  double kd = 15.0;
+  /// Use the process-wide gait cache (the gait depends only on the model, the rounded command
+  /// and these settings).
+  bool shared_cache = true;
+};
+
+struct ExecutorOptions {
+  bool correct_touchdown = true;   ///< false: fly to the planned alpha_td whatever the flight
+  bool correct_takeoff = true;     ///< false: leave at the planned l_to from the actual touch-down
+  /// Goal of correctTakeoff when balanced_takeoff is off.
+  TakeoffGoal takeoff_goal = TakeoffGoal::apex_height;
+  /// Choose l_to minimising the next apex's height and speed errors, each divided by its
+  /// tolerance (sum of squares), instead of zeroing one of them. One knob cannot zero both:
+  /// aiming at the speed alone dumps an energy excess into the height (a 10% speed excess
+  /// costs ~1 cm of apex, and the 3-link's foot then scuffs the ground after take-off);
+  /// aiming at the height alone keeps the whole speed error. The next apex is kept at or
+  /// above its planned height (the foot's clearance after take-off is a few mm).
+  bool balanced_takeoff = true;
+  PdGains stance_gains{2500.0, 100.0};  ///< CoM polar outputs (eq 24); fast: the stance is ~0.15 s
+  PdGains flight_gains{2500.0, 100.0};
+  double touchdown_lowering = 0.0;  ///< m, target ground lowered (the foot crosses it before the planned time)
+  double mu = std::numeric_limits<double>::infinity();  ///< friction coefficient for the simulator's check
+  double record_dt = 1e-3;           ///< s, sampling of the recorded CoM path and the force/torque peaks
+  dynamics::ApexState start_offset{0.0, 0.0, 0.0};  ///< added to the first planned apex (perturbed starts)
+  /// Foothold x intervals that must not be touched (the terrain's forbidden stretches).
+  std::vector<dynamics::Range> forbidden;
+  ExecutionTolerance tolerance;
+  multibody::HybridOptions hybrid;  ///< integrator settings; t_end, contact_law, mu, record_dt are set per phase
+  GuoExecutorSettings guo;  ///< the 4-link flat-foot executor only
+};
+
+enum class ExecutionStatus { tracked, degraded, failed };
+[[nodiscard]] std::string_view toString(ExecutionStatus s);
+
+/// Peak |torque| of one actuated joint over a step (flight before it and its stance).
+struct JointTorquePeak {
+  std::string joint;  ///< link name of the joint
+  double peak = 0.0;  ///< N m
+  double limit = std::numeric_limits<double>::infinity();  ///< max(|tau_min|, |tau_max|), inf: none
+};
+
+/// What one planned step became.
+struct ExecutedStep {
+  int index = 0;
+  dynamics::ApexState apex_planned, apex_achieved;  ///< the apex the step starts from
+  dynamics::Foothold foothold_planned, foothold_achieved;
+  double alpha_td_planned = 0.0, alpha_td_applied = 0.0, alpha_td_achieved = 0.0;  ///< rad
+  double alpha_to_planned = 0.0, alpha_to_applied = 0.0, alpha_to_achieved = 0.0;  ///< rad
+  double l_td_achieved = 0.0, l_to_achieved = 0.0;  ///< m, CoM to foot
+  StepCorrection correction;
+  dynamics::ApexState next_apex_planned, next_apex_achieved;
+  double t_touchdown = 0.0, t_takeoff = 0.0;  ///< s
+  double impact_energy = 0.0;                 ///< J lost at the touch-down impact
+  double early_liftoff = 0.0;                 ///< s the contact left before the planned take-off (0: none)
+  std::vector<JointTorquePeak> torques;
+  double min_normal_force = 0.0;   ///< N over the stance samples
+  double peak_friction_use = 0.0;  ///< max |ft| / fn over the stance samples
+  double max_stance_error = 0.0;   ///< max |l - l_ref| (m) over the stance samples
+  /// Flat foot: minimum over the stance samples (normal force above 1% of the weight) of the
+  /// distance from the centre of pressure (ZMP) to the nearest edge of the robot's sole (m;
+  /// negative: outside). NaN for a point foot.
+  double zmp_margin = std::numeric_limits<double>::quiet_NaN();
+  /// 4-link: the gait's commands (rounded to the settings' grids): step length and height from
+  /// the achieved previous foothold to the planned one (m), speed (m/s); NaN for the 3-link.
+  double step_length_command = std::numeric_limits<double>::quiet_NaN();
+  double step_height_command = std::numeric_limits<double>::quiet_NaN();
+  double speed_command = std::numeric_limits<double>::quiet_NaN();
+  double gait_cost = std::numeric_limits<double>::quiet_NaN();  ///< 4-link: (32) of the gait, flight + stance
+  // errors (absolute, then relative to the tolerance's reference)
+  double foothold_error = 0.0;     ///< m, achieved - planned foothold x
+  double apex_height_error = 0.0;  ///< m, next apex y achieved - planned
+  double apex_speed_error = 0.0;   ///< m/s
+  double foothold_error_rel = 0.0, apex_height_error_rel = 0.0, apex_speed_error_rel = 0.0;
+  bool foothold_forbidden = false;
+  bool within_tolerance = true;
+  std::string note;  ///< why not within tolerance ("" when it is)
+};
+
+/// A stick figure: the links as segments (origin to end, in W).
+struct StickFigure {
+  double t = 0.0;
+  std::string event;  ///< "touch_down", "take_off", "start"
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> links;
+};
+
+/// One recorded stance sample of a flat foot (4-link executor): the state, the applied torques
+/// (actuated order) and the ground reaction on the sole.
+struct ContactSample {
+  int step = 0;
+  double t = 0.0;                 ///< s
+  Eigen::VectorXd q, qd, u;
+  Eigen::Vector2d force = Eigen::Vector2d::Zero();  ///< N, in W, on the robot
+  double moment = 0.0;            ///< N m about the sole's reference point (the ankle), CCW
+  double cop = std::numeric_limits<double>::quiet_NaN();  ///< m from the ankle toward the toe
+};
+
+struct ExecutionResult {
+  ExecutionStatus status = ExecutionStatus::tracked;
+  std::string message;
+  int first_bad_step = -1;             ///< degraded: first step out of tolerance
+  multibody::FaultReason fault = multibody::FaultReason::none;
+  double fault_time = std::numeric_limits<double>::quiet_NaN();  ///< s (failed)
+  std::vector<ExecutedStep> steps;     ///< steps executed (a failed step is included when it got a touch-down)
+  std::vector<Eigen::Vector3d> com_path;  ///< (t, x, y) of the robot's CoM
+  std::vector<StickFigure> figures;
+  std::vector<ContactSample> contact_path;  ///< 4-link: every recorded stance sample (empty for the 3-link)
+  double duration = 0.0;  ///< s simulated
+  // totals
+  double max_foothold_error_rel = 0.0, max_apex_height_error_rel = 0.0, max_apex_speed_error_rel = 0.0;
+  double energy_lost = 0.0;  ///< J, impacts
+  double min_zmp_margin = std::numeric_limits<double>::quiet_NaN();  ///< m, over the steps (NaN: point foot)
+  std::string executor;  ///< "slip_synchronisation" (3-link) or "guo_shooting" (4-link)
+  std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
+  int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache)
+};
+
+// ---- shared by the executors (executor.cpp, guo_executor.cpp, biped_run.cpp) ----
+
+/// Ends a run at a fault: status failed, the reason, time and the message "why (t = ... s)",
+/// and the totals over the steps done (apex errors of the steps that took off, the smallest
+/// ZMP margin).
+ExecutionResult& failExecution(ExecutionResult& r, multibody::FaultReason reason, double t, const std::string& why);
+
+/// Judges a finished step against the tolerances and limits (foothold, apex height and speed,
+/// forbidden foothold, joint torques, a flat foot's ZMP margin): its note and within_tolerance,
+/// r.first_bad_step, and the run's totals. `forbidden_detail` extends the forbidden note.
+void judgeStep(ExecutionResult& r, ExecutedStep& s, const ExecutionTolerance& tol,
+               std::string_view forbidden_detail = "");
+
+/// Unit normal of the ground at x (central difference of the ground height; straight up where
+/// the ground is a wall or undefined).
+[[nodiscard]] Eigen::Vector2d terrainNormal(const terrain::Terrain& terrain, double x);
+
+/// Folds one sample's contact forces into the step's minimum normal force and peak friction
+/// use; `first` marks the step's first contact sample (it resets the minimum) and is cleared.
+void accountContactForces(const terrain::Terrain& terrain, const std::vector<multibody::ContactForce>& forces,
+                          ExecutedStep& s, bool& first);
+
+/// A step's report as it starts: the planned apex, foothold, angles and next apex (also on the
+/// planned side of its correction; the predictions NaN until a correction fills them) and one
+/// torque entry per actuated joint, named after its link, with |limit| (inf: none).
+[[nodiscard]] ExecutedStep beginStep(const multibody::Model& model, int index, const dynamics::Jump& planned);
+
+/// The CoM of \p model at (q, qd) as a point-mass flight state (m, m/s).
+[[nodiscard]] dynamics::FlightState comFlightState(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& qd);
+
+/// The hybrid options an executor's phase starts from: options.hybrid with \p t_end, the
+/// recording period, the unilateral contact law and the options' friction coefficient.
+[[nodiscard]] multibody::HybridOptions phaseOptionsFor(const ExecutorOptions& options, double t_end);
+
+/// A stick figure at (t, q): each link of \p model from its origin along its x axis for its
+/// length in robot.link_lengths (0 past the list).
+[[nodiscard]] StickFigure stickFigure(const multibody::Robot& robot, const multibody::Model& model, multibody::Data& data,
+                                      const Eigen::VectorXd& q, double t, const char* event);
+
+/// Closes a run that went through all its steps: tracked, or degraded at r.first_bad_step
+/// with that step's note as the message. Every executor ends so.
+void finishExecution(ExecutionResult& r, double duration);
+
+/// Checks that an executor can drive \p robot: the 3-link point-foot hopper (floating base, a
+/// point contact 0, two actuated joints, three links) or the 4-link flat-foot hopper
+/// (guoExecutorSupports). Returns "" or the reason.
+[[nodiscard]] std::string executorSupports(const multibody::Robot& robot);
+
+/// Executes \p steps (a plan's jumps, each ok, steps[i].next_apex == steps[i+1].apex) made for
+/// \p slip on \p robot over \p terrain; dispatched to executeGuoPlan (guo_executor.hpp) when
+/// \p robot is the 4-link flat-foot hopper (detected by its contact type and links). Throws std::invalid_argument when executorSupports
+/// refuses the model or steps is empty; everything that happens in simulation is a status.
+[[nodiscard]] ExecutionResult executePlan(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                          const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                          const ExecutorOptions& options = {});
+
+}  // namespace slipstep::execution

@@ -1,0 +1,79 @@
+#pragma once
+/// \file
+/// Plan executor for Guo and MacNab's 4-link flat-foot hopper: each planned step's commands
+/// become a Guo gait (guo_hopper.hpp), executed in the hybrid simulator from the actual state,
+/// step after step.
+///
+/// Commands of step i: step length Ls_i = planned foothold_i.x - achieved foothold_{i-1}.x and
+/// step height h_i = planned foothold_i.y - achieved foothold_{i-1}.y (so a foothold error is
+/// corrected at the next step; ExecutorOptions::correct_touchdown off: from the planned previous
+/// foothold), speed Vx_i = the planned apex vx of step i; each rounded to
+/// GuoExecutorSettings' grids. Step 0 starts in the gait's take-off state (sole on the ground,
+/// boundary velocities of the static optimisation) with its ankle Ls_0 behind the planned
+/// foothold, Ls_0 the SLIP step's apex-to-apex distance.
+///
+/// Gaits are optimised by optimiseGuoGait (single shooting, seconds each) and cached per
+/// rounded command (process-wide unless the settings say otherwise); a new command is warm
+/// started from the nearest cached gait's torques.
+///
+/// Per step, phase by phase (each controller fixed at the event that starts its phase):
+/// - flight from the take-off state: the gait's hip and knee torques plus a joint PD about the
+///   optimised flight trajectory, the ankle by the levelling law (guoFlightTorques), time from
+///   the actual take-off; it ends at the first touch-down impact the simulator detects (a
+///   touch-down earlier than 30% of the gait's flight is a scuff: failed);
+/// - stance from the post-impact state, the sole held unilaterally: the gait's stance torques
+///   plus the PD about the optimised stance trajectory, time from the actual touch-down, for
+///   the gait's T_st; the contact is then released (the relaxed problem has no F_y(T_st) = 0).
+/// The apex of a step is the ballistic apex of the CoM at its take-off (exact in flight).
+///
+/// Relaxed problem (GuoExecutorSettings::sole_extension > 0, the default): the paper's stance
+/// is infeasible at Table II's postures (the ZMP would sit behind the heel after touch-down),
+/// so gaits are optimised, and simulated, with the sole lengthened and no (28). The report's
+/// ZMP margin is measured against the robot's real sole: where it is negative the step is out
+/// of tolerance ("degraded"), and ExecutionResult::relaxation says what was relaxed.
+
+#include <slipstep/execution/executor.hpp>
+#include <slipstep/execution/robots/guo4_gait.hpp>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace slipstep::execution {
+
+/// True when \p robot looks like the Guo 4-link hopper: floating base, links foot (root),
+/// shank, thigh, trunk, a flat-foot contact "sole", a point "ankle", three actuated joints.
+[[nodiscard]] bool isGuoHopper(const multibody::Robot& robot);
+/// "" when the 4-link executor can drive \p robot, else the reason.
+[[nodiscard]] std::string guoExecutorSupports(const multibody::Robot& robot);
+
+/// The gait commands of one step, after rounding.
+struct GuoCommand {
+  double step_length = 0.25, step_height = 0.0, speed = 0.5;
+};
+
+/// The model the gaits of \p settings are optimised and simulated on (the sole lengthened by
+/// the relaxation), and the shooting options they use.
+[[nodiscard]] multibody::Model guoExecutionModel(const multibody::Model& robot, const GuoExecutorSettings& settings);
+[[nodiscard]] GuoShootingOptions guoExecutorShooting(const GuoExecutorSettings& settings);
+
+/// The gait for \p command on \p model (guoExecutionModel) from the cache or optimised (and
+/// cached). \p optimised is set true when it had to be solved. Never null.
+[[nodiscard]] std::shared_ptr<const GuoGait> guoGaitFor(const multibody::Model& model, const GuoCommand& command,
+                                                        const GuoExecutorSettings& settings, bool* optimised = nullptr);
+
+/// The controller of one phase of a gait: flight (hip and knee feed-forward + PD about the
+/// optimised flight samples, ankle levelling) or stance (three torques + PD about the stance
+/// samples), time measured from \p t0; saturated at the model's torque limits. A pure function
+/// of its arguments (private scratch Data: one per simulation run).
+[[nodiscard]] multibody::Controller guoPhaseController(const multibody::Model& model, std::shared_ptr<const GuoGait> gait, bool stance,
+                                            double t0, const GuoExecutorSettings& settings);
+
+/// Executes \p steps on the 4-link hopper \p robot (see the file comment). Throws
+/// std::invalid_argument when guoExecutorSupports refuses the model, steps is empty or a step
+/// is not a feasible jump; everything that happens in simulation is a status.
+[[nodiscard]] ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                             const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                             const ExecutorOptions& options = {});
+
+}  // namespace slipstep::execution

@@ -1,0 +1,497 @@
+#include "slipstep/execution/robots/guo4.hpp"
+#include "slipstep/terrain/ground.hpp"
+
+#include "slipstep/multibody/kinematics.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace slipstep::execution {
+
+namespace {
+
+// The take-off state has the sole on the ground; each flight starts it this much above so
+// that the simulator does not read the first instant as a touch-down (m; 10 um: the relaxed
+// sole's toe, 0.25 m ahead, dips 0.1 um for a 0.4 urad tilt of the levelled foot).
+constexpr double kLift = 1e-5;
+// A touch-down earlier than this fraction of the gait's flight is a scuff, not the landing.
+constexpr double kEarliestTouchdown = 0.3;
+// Flights longer than this many times the gait's flight (plus kFlightSlack) have missed the ground.
+constexpr double kLatestTouchdown = 1.6;
+constexpr double kFlightSlack = 0.05;  // s
+// Stance samples whose normal force is below this fraction of the weight have no meaningful
+// centre of pressure (the ZMP margin skips them).
+constexpr double kZmpForceFraction = 0.01;
+
+double roundTo(double v, double grid) { return (grid > 0.0 ? std::round(v / grid) * grid : v) + 0.0; }  // + 0: no -0
+
+// The link whose joint is velocity index dof (0 when none).
+int linkOfDof(const multibody::Model& m, int dof) {
+  for (int l = 0; l < m.numLinks(); ++l)
+    if (m.jointDof(l) == dof) return l;
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gait cache: the gait is a function of the model, the rounded command and the settings only,
+// so a cached gait is exactly what a new optimisation would return. Single shooting from a cold
+// start fails for many commands (measured at 0.5 m/s: Ls 0.22 and 0.28 m cold; warm started
+// from the nominal gait 0.19-0.25 m solve), so every command other than the nominal one
+// (Ls 0.25 m, h 0, its own speed) is warm started from the nominal gait of its speed, itself
+// solved cold, and solved cold only when that fails. Never from whichever neighbour happens to
+// be cached: the gait (and every report) would then depend on the history of the process.
+class GaitCache {
+ public:
+  std::shared_ptr<const GuoGait> get(const multibody::Model& model, const GuoCommand& c, const GuoExecutorSettings& s,
+                                     bool* optimised) {
+    const std::string key = keyOf(model, c, s);
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      const auto it = gaits_.find(key);
+      if (it != gaits_.end()) {
+        if (optimised) *optimised = false;
+        return it->second;
+      }
+    }
+    GuoGaitParams p;
+    p.step_length = c.step_length;
+    p.step_height = c.step_height;
+    p.speed = c.speed;
+    const GuoShootingOptions cold = guoExecutorShooting(s);
+    const GuoCommand nominal{GuoGaitParams{}.step_length, 0.0, c.speed};
+    std::shared_ptr<const GuoGait> gait;
+    if (keyOf(model, nominal, s) == key) {
+      gait = std::make_shared<const GuoGait>(optimiseGuoGait(model, p, cold));
+    } else {
+      const std::shared_ptr<const GuoGait> anchor = get(model, nominal, s, nullptr);
+      GuoShootingOptions warm = cold;
+      if (anchor->flight.ok) warm.flight_start = anchor->flight.torques;
+      if (anchor->stance.ok) warm.stance_start = anchor->stance.torques;
+      GuoGait g = optimiseGuoGait(model, p, warm);
+      if (!g.ok()) {
+        GuoGait g2 = optimiseGuoGait(model, p, cold);
+        if (g2.ok()) g = std::move(g2);
+      }
+      gait = std::make_shared<const GuoGait>(std::move(g));
+    }
+    if (optimised) *optimised = true;
+    const std::lock_guard<std::mutex> lock(mutex_);
+    return gaits_.emplace(key, std::move(gait)).first->second;  // a concurrent solve of the same key: first wins
+  }
+
+ private:
+  static std::string keyOf(const multibody::Model& model, const GuoCommand& c, const GuoExecutorSettings& s) {
+    std::ostringstream k;
+    k.precision(12);
+    k << model.nv() << '|' << model.totalMass() << '|' << model.gravity();
+    for (int i = 0; i < model.numLinks(); ++i) {
+      const multibody::LinkSpec& l = model.link(i);
+      k << '|' << l.name << ':' << l.mass << ':' << l.inertia << ':' << l.tau_min << ':' << l.tau_max << ':' << l.q_min
+        << ':' << l.q_max;
+    }
+    for (int i = 0; i < model.numContacts(); ++i) k << '|' << model.contact(i).front << ':' << model.contact(i).back;
+    k << "|cmd " << c.step_length << ' ' << c.step_height << ' ' << c.speed << "|set " << s.sole_extension << ' '
+      << s.flight_intervals << ' ' << s.stance_intervals;
+    return k.str();
+  }
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<const GuoGait>> gaits_;
+};
+
+GaitCache& sharedCache() {
+  static GaitCache c;
+  return c;
+}
+
+// Linear interpolation of the optimised samples (t from the phase start) at time tau.
+struct Reference {
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> q, qd;
+  explicit Reference(const std::vector<GuoSample>& samples) {
+    for (const GuoSample& s : samples) {
+      if (!t.empty() && s.t <= t.back()) continue;  // interval boundaries are sampled twice
+      t.push_back(s.t);
+      q.push_back(s.q);
+      qd.push_back(s.qd);
+    }
+  }
+  void at(double tau, Eigen::VectorXd& qr, Eigen::VectorXd& qdr) const {
+    if (t.empty()) return;
+    if (tau <= t.front()) {
+      qr = q.front();
+      qdr = qd.front();
+      return;
+    }
+    if (tau >= t.back()) {
+      qr = q.back();
+      qdr = qd.back();
+      return;
+    }
+    const auto k = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), tau) - t.begin());
+    const double w = (tau - t[k - 1]) / (t[k] - t[k - 1]);
+    qr = (1.0 - w) * q[k - 1] + w * q[k];
+    qdr = (1.0 - w) * qd[k - 1] + w * qd[k];
+  }
+};
+
+}  // namespace
+
+bool isGuoHopper(const multibody::Robot& robot) {
+  const multibody::Model& m = robot.model;
+  if (!m.floatingBase() || m.numLinks() != 4 || m.nu() != 3) return false;
+  const int sole = m.contactIndex("sole");
+  if (sole < 0 || m.contact(sole).type != multibody::ContactType::flat_foot) return false;
+  return m.linkIndex("foot") == 0 && m.linkIndex("shank") >= 0 && m.linkIndex("thigh") >= 0 && m.linkIndex("trunk") >= 0 &&
+         m.pointIndex("ankle") >= 0;
+}
+
+std::string guoExecutorSupports(const multibody::Robot& robot) {
+  if (!isGuoHopper(robot))
+    return "the 4-link executor drives the Guo hopper (floating foot root; links shank, thigh, trunk; flat-foot contact "
+           "sole; point ankle; three actuated joints)";
+  return "";
+}
+
+multibody::Model guoExecutionModel(const multibody::Model& robot, const GuoExecutorSettings& s) {
+  if (!(s.sole_extension > 0.0)) return robot;
+  multibody::ModelSpec spec = robot.spec();
+  for (multibody::ContactSpec& c : spec.contacts)
+    if (c.type == multibody::ContactType::flat_foot) {
+      c.front += s.sole_extension;
+      c.back += s.sole_extension;
+    }
+  return multibody::Model(spec);
+}
+
+GuoShootingOptions guoExecutorShooting(const GuoExecutorSettings& s) {
+  GuoShootingOptions o;
+  o.flight_intervals = s.flight_intervals;
+  o.stance_intervals = s.stance_intervals;
+  o.substeps = 8;
+  o.samples_per_interval = 4;
+  o.angle_margin = 3e-3;
+  o.restoration_iterations = 150;
+  o.max_evaluations = 200;
+  o.liftoff_constraint = !(s.sole_extension > 0.0);
+  return o;
+}
+
+std::shared_ptr<const GuoGait> guoGaitFor(const multibody::Model& model, const GuoCommand& command, const GuoExecutorSettings& s,
+                                          bool* optimised) {
+  return sharedCache().get(model, command, s, optimised);
+}
+
+multibody::Controller guoPhaseController(const multibody::Model& model, std::shared_ptr<const GuoGait> gait, bool stance, double t0,
+                              const GuoExecutorSettings& settings) {
+  struct Ctx {
+    multibody::Model model;
+    multibody::Data data;
+    std::shared_ptr<const GuoGait> gait;
+    bool stance;
+    double t0, kp, kd, level_kp, level_kd;
+    Reference ref;
+    std::vector<int> dofs;
+    Eigen::Vector3d lo, hi;
+    Eigen::VectorXd qr, qdr;
+    Ctx(const multibody::Model& m, std::shared_ptr<const GuoGait> g, bool st, double t00, const GuoExecutorSettings& s)
+        : model(m), data(model), gait(std::move(g)), stance(st), t0(t00), kp(s.kp), kd(s.kd),
+          level_kp(GuoShootingOptions{}.level_kp), level_kd(GuoShootingOptions{}.level_kd),
+          ref(st ? gait->stance.samples : gait->flight.samples), dofs(model.actuatedDofs().begin(), model.actuatedDofs().end()),
+          qr(model.nv()), qdr(model.nv()) {
+      for (int a = 0; a < 3; ++a) {
+        const multibody::LinkSpec& l = model.link(linkOfDof(model, dofs[static_cast<std::size_t>(a)]));
+        lo[a] = l.tau_min;
+        hi[a] = l.tau_max;
+      }
+    }
+  };
+  auto ctx = std::make_shared<Ctx>(model, std::move(gait), stance, t0, settings);
+  return [ctx](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, multibody::HybridMode, multibody::ContactSet,
+               Eigen::Ref<Eigen::VectorXd> u) {
+    Ctx& c = *ctx;
+    const GuoPhase& ph = c.stance ? c.gait->stance : c.gait->flight;
+    const double tau = t - c.t0;
+    const auto k = static_cast<int>(
+        std::clamp(std::floor(tau / ph.dt), 0.0, static_cast<double>(ph.torques.rows() - 1)));
+    c.ref.at(tau, c.qr, c.qdr);
+    Eigen::Vector3d uu = ph.torques.row(k).transpose();
+    for (int a = c.stance ? 0 : 1; a < 3; ++a) {
+      const int d = c.dofs[static_cast<std::size_t>(a)];
+      uu[a] += c.kp * (c.qr[d] - q[d]) + c.kd * (c.qdr[d] - qd[d]);
+    }
+    if (!c.stance) uu = guoFlightTorques(c.model, c.data, q, qd, uu[1], uu[2], c.level_kp, c.level_kd);
+    for (int a = 0; a < 3; ++a) uu[a] = std::clamp(uu[a], c.lo[a], c.hi[a]);
+    u = uu;
+  };
+}
+
+namespace {
+
+class GuoRunner {
+ public:
+  GuoRunner(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& p, const ExecutorOptions& o,
+            GaitCache& cache)
+      : robot_(robot),
+        sim_(guoExecutionModel(robot.model, o.guo)),
+        terrain_(terrain),
+        p_(p),
+        o_(o),
+        gs_(o.guo),
+        cache_(cache),
+        data_(sim_),
+        ankle_(sim_.pointIndex("ankle")),
+        sole_(sim_.contactIndex("sole")) {
+    const multibody::ContactSpec& real = robot.model.contact(robot.model.contactIndex("sole"));
+    front_ = real.front;
+    back_ = real.back;
+  }
+
+  ExecutionResult run(const std::vector<dynamics::Jump>& steps) {
+    ExecutionResult r;
+    r.executor = "guo_shooting";
+    if (gs_.sole_extension > 0.0)
+      r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(gs_.sole_extension) +
+                     " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
+                     "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
+    const double g = p_.g();
+    const double l0 = p_.l0();
+    // Step 0 starts in its gait's take-off state, Ls_0 (the SLIP step's apex-to-apex distance)
+    // behind the first planned foothold.
+    const dynamics::Jump& first = steps.front();
+    const double ls0 = roundTo(first.next_apex.x - first.apex.x, gs_.step_length_grid);
+    Eigen::Vector2d prev(first.touchdown.foothold.x - ls0, 0.0);
+    prev.y() = terrain_.groundHeight(prev.x());
+    double t = 0.0;
+    Eigen::VectorXd q, qd;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      const dynamics::Jump& planned = steps[i];
+      ExecutedStep s = newStep(static_cast<int>(i), planned);
+      stance_seen_ = false;
+      GuoCommand cmd;
+      cmd.step_length = roundTo(planned.touchdown.foothold.x - prev.x(), gs_.step_length_grid);
+      cmd.step_height = roundTo(planned.touchdown.foothold.y - prev.y(), gs_.step_height_grid);
+      cmd.speed = roundTo(planned.apex.vx, gs_.speed_grid);
+      s.correction.touchdown_corrected = o_.correct_touchdown && i > 0;
+      s.step_length_command = cmd.step_length;
+      s.step_height_command = cmd.step_height;
+      s.speed_command = cmd.speed;
+      const std::string where = "step " + std::to_string(i);
+      if (!(cmd.step_length > 0.0) || !(cmd.speed > 0.0)) {
+        r.steps.push_back(s);
+        return failExecution(r, multibody::FaultReason::none, t, where + ": no forward gait for step length " + common::formatNumber(cmd.step_length) +
+                                                 " m at " + common::formatNumber(cmd.speed) + " m/s");
+      }
+      bool optimised = false;
+      const std::shared_ptr<const GuoGait> gait = cache_.get(sim_, cmd, gs_, &optimised);
+      if (optimised) ++r.gaits_optimised;
+      s.gait_cost = gait->flight.cost + gait->stance.cost;
+      if (!gait->ok()) {
+        r.steps.push_back(s);
+        const std::string why = !gait->boundary.ok ? "boundary velocities: " + gait->boundary.message
+                                : !gait->flight.ok ? "flight shooting: " + gait->flight.message
+                                                   : "stance shooting: " + gait->stance.message;
+        return failExecution(r, multibody::FaultReason::none, t, where + ": no gait for Ls = " + common::formatNumber(cmd.step_length) + " m, h = " +
+                                                 common::formatNumber(cmd.step_height) + " m, Vx = " + common::formatNumber(cmd.speed) + " m/s (" + why + ")");
+      }
+      if (i == 0) {
+        q = gait->boundary.q_to;
+        q[0] += prev.x();
+        q[1] += prev.y() + kLift;
+        qd = gait->boundary.qd_to;
+        figure(r, t, q, "start");
+      }
+      s.apex_achieved = apexOf(g, comState(q, qd));
+
+      // --- flight: from the actual take-off to the first touch-down the simulator detects
+      const double T_fl = gait->flight.duration;
+      const multibody::Controller fc = guoPhaseController(sim_, gait, false, t, gs_);
+      const multibody::HybridResult fr = simulateHybrid(sim_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {}}, fc,
+                                             phaseOptions(t + kLatestTouchdown * T_fl + kFlightSlack));
+      const multibody::HybridEvent* td = nullptr;
+      for (const multibody::HybridEvent& e : fr.events) {
+        if (e.type == multibody::HybridEventType::fault) break;
+        if (e.type == multibody::HybridEventType::impact) {
+          td = &e;
+          break;
+        }
+      }
+      const double t_flight_end = td ? td->t : fr.t_final;
+      absorb(r, fr, t, t_flight_end, s, fc);
+      if (!td) {
+        r.steps.push_back(s);
+        if (fr.status == multibody::HybridStatus::fault)
+          return failExecution(r, fr.fault, fr.t_final, where + " flight: " + fr.message);
+        return failExecution(r, multibody::FaultReason::none, fr.t_final, where + ": no touch-down within " + common::formatNumber(kLatestTouchdown) +
+                                                          " times the gait's flight");
+      }
+      if (td->t - t < kEarliestTouchdown * T_fl) {
+        r.steps.push_back(s);
+        return failExecution(r, multibody::FaultReason::none, td->t, where + ": the foot met the ground " + common::formatNumber(td->t - t, 3) +
+                                                     " s after take-off (a scuff, not the landing)");
+      }
+      t = td->t;
+      q = td->q;
+      qd = td->qd;
+      s.impact_energy = td->energy_lost;
+      r.energy_lost += s.impact_energy;
+      s.t_touchdown = t;
+      figure(r, t, q, "touch_down");
+      const Eigen::Vector2d foot = pointPosition(sim_, data_, q, ankle_);
+      s.foothold_achieved = dynamics::Foothold{foot.x(), foot.y()};
+      const dynamics::FlightState com_td = comState(q, qd);
+      s.alpha_td_achieved = std::atan2(com_td.y - foot.y(), foot.x() - com_td.x);
+      s.alpha_td_applied = s.alpha_td_achieved;  // the gait's posture; no angle is commanded
+      s.l_td_achieved = std::hypot(com_td.y - foot.y(), foot.x() - com_td.x);
+      s.foothold_error = foot.x() - planned.touchdown.foothold.x;
+      s.foothold_error_rel = std::abs(s.foothold_error) / l0;
+      // The foothold (the ankle) must not be in a forbidden foothold interval (the options', with
+      // the terrain's margins), and no part of the real sole on a forbidden stretch of the terrain.
+      for (const dynamics::Range& f : o_.forbidden)
+        if (foot.x() >= f.min && foot.x() <= f.max) s.foothold_forbidden = true;
+      for (const terrain::ForbiddenInterval& f : terrain_.forbidden())
+        if (foot.x() + front_ >= f.from && foot.x() - back_ <= f.to) s.foothold_forbidden = true;
+
+      // --- stance: the sole held unilaterally for the gait's T_st from the actual touch-down
+      const multibody::Controller sc = guoPhaseController(sim_, gait, true, t, gs_);
+      const double t_to = t + gait->stance.duration;
+      const std::array<int, 1> active{sole_};
+      multibody::HybridResult sr = simulateHybrid(sim_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {active.begin(), active.end()}}, sc,
+                                       phaseOptions(t_to));
+      absorb(r, sr, t, sr.t_final, s, sc);
+      if (sr.status == multibody::HybridStatus::fault) {
+        r.steps.push_back(s);
+        return failExecution(r, sr.fault, sr.t_final, where + " stance: " + sr.message);
+      }
+      for (const multibody::HybridEvent& e : sr.events)
+        if (e.type == multibody::HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
+      t = sr.t_final;
+      q = sr.q;
+      qd = sr.qd;
+      s.t_takeoff = t;
+      figure(r, t, q, "take_off");
+      const dynamics::FlightState com_to = comState(q, qd);
+      s.alpha_to_achieved = std::atan2(com_to.y - foot.y(), foot.x() - com_to.x);
+      s.alpha_to_applied = s.alpha_to_achieved;
+      s.l_to_achieved = std::hypot(com_to.y - foot.y(), foot.x() - com_to.x);
+      s.correction.l_to_planned = planned.l_to;
+      s.correction.l_to_applied = s.l_to_achieved;
+      s.next_apex_achieved = apexOf(g, com_to);
+      s.apex_height_error = s.next_apex_achieved.y - planned.next_apex.y;
+      s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
+      const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
+      s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
+      s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
+      judge(r, s);
+      r.steps.push_back(std::move(s));
+      // The next step's commands start from the achieved foothold (the correction), or from
+      // the planned one when the corrections are off.
+      prev = o_.correct_touchdown ? foot : Eigen::Vector2d(planned.touchdown.foothold.x, planned.touchdown.foothold.y);
+      q[1] += kLift;  // release the sole: the next flight starts just above the ground
+    }
+    finishExecution(r, t);
+    return r;
+  }
+
+ private:
+  ExecutedStep newStep(int index, const dynamics::Jump& planned) const { return beginStep(robot_.model, index, planned); }
+
+  void judge(ExecutionResult& r, ExecutedStep& s) const {
+    judgeStep(r, s, o_.tolerance, " or its sole touches a forbidden stretch");
+  }
+
+  dynamics::FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+    return comFlightState(sim_, data_, q, qd);
+  }
+
+  multibody::HybridOptions phaseOptions(double t_end) const {
+    multibody::HybridOptions h = phaseOptionsFor(o_, t_end);
+    // The gait's friction coefficient (Table II) unless the options give one.
+    h.mu = std::isfinite(o_.mu) ? o_.mu : GuoGaitParams{}.mu;
+    // Piecewise-constant torques: the step size must not jump over an interval.
+    h.abs_tol = std::max(h.abs_tol, 1e-9);
+    h.rel_tol = std::max(h.rel_tol, 1e-9);
+    h.max_dt = std::min(h.max_dt, 2e-3);
+    return h;
+  }
+
+  void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
+    StickFigure f = stickFigure(robot_, sim_, data_, q, t, event);
+    // The foot (link 0) drawn as the real sole, heel to toe (stickFigure left data_'s
+    // kinematics at q).
+    const Eigen::Vector2d o = data_.link_origin_W[0];
+    const Eigen::Vector2d dir(std::cos(data_.link_angle[0]), std::sin(data_.link_angle[0]));
+    if (!f.links.empty()) f.links[0] = {o - back_ * dir, o + front_ * dir};
+    r.figures.push_back(std::move(f));
+  }
+
+  void absorb(ExecutionResult& r, const multibody::HybridResult& hr, double t_from, double t_to, ExecutedStep& s,
+              const multibody::Controller& ctrl) {
+    Eigen::VectorXd u(sim_.nu());
+    const double weight = sim_.totalMass() * sim_.gravity();
+    for (const multibody::HybridSample& sm : hr.samples) {
+      if (sm.t < t_from - 1e-12 || sm.t > t_to + 1e-12) continue;
+      const Eigen::Vector2d c = centerOfMass(sim_, data_, sm.q);
+      r.com_path.emplace_back(sm.t, c.x(), c.y());
+      u.setZero();
+      ctrl(sm.t, sm.q, sm.qd, sm.mode, multibody::ContactSet(sm.active), u);
+      for (int k = 0; k < sim_.nu(); ++k) {
+        JointTorquePeak& jp = s.torques[static_cast<std::size_t>(k)];
+        jp.peak = std::max(jp.peak, std::abs(u[k]));
+      }
+      for (const multibody::ContactForce& f : sm.contact_forces) {
+        r.contact_path.push_back(ContactSample{s.index, sm.t, sm.q, sm.qd, u, f.force_W, f.moment, f.cop_offset});
+        const double fn = f.force_W.dot(f.normal_W);
+        const double ft = std::abs(f.force_W.dot(f.sole_direction_W));
+        if (!stance_seen_ || fn < s.min_normal_force) s.min_normal_force = fn;
+        stance_seen_ = true;
+        if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
+        if (fn > kZmpForceFraction * weight && std::isfinite(f.cop_offset)) {
+          const double m = std::min(front_ - f.cop_offset, f.cop_offset + back_);
+          s.zmp_margin = std::isfinite(s.zmp_margin) ? std::min(s.zmp_margin, m) : m;
+        }
+      }
+    }
+  }
+
+  const multibody::Robot& robot_;
+  const multibody::Model sim_;
+  const terrain::Terrain& terrain_;
+  const dynamics::SlipParams& p_;
+  const ExecutorOptions& o_;
+  const GuoExecutorSettings& gs_;
+  GaitCache& cache_;
+  multibody::Data data_;
+  int ankle_ = -1, sole_ = -1;
+  double front_ = 0.0, back_ = 0.0;
+  bool stance_seen_ = false;  // the current step has a stance sample (min_normal_force set)
+};
+
+}  // namespace
+
+ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
+                               const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
+  const std::string why = guoExecutorSupports(robot);
+  if (!why.empty()) throw std::invalid_argument("model: " + why);
+  if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
+  for (std::size_t i = 0; i < steps.size(); ++i)
+    if (!steps[i].ok() || !steps[i].stance) throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
+  const GuoExecutorSettings& s = options.guo;
+  if (!(s.step_length_grid >= 0.0) || !(s.step_height_grid >= 0.0) || !(s.speed_grid >= 0.0))
+    throw std::invalid_argument("guo: grids must be >= 0");
+  if (!(s.sole_extension >= 0.0)) throw std::invalid_argument("guo.sole_extension: must be >= 0");
+  if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
+  if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
+  GaitCache local;
+  GuoRunner runner(robot, terrain, slip, options, s.shared_cache ? sharedCache() : local);
+  return runner.run(steps);
+}
+
+}  // namespace slipstep::execution

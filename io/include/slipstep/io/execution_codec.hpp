@@ -1,0 +1,67 @@
+#pragma once
+/// \file
+/// JSON for execution: reading a `slipstep.plan/1` document back into jumps, the execution
+/// report `slipstep.execution/1`, and its SVG (the robot's CoM path over the planned SLIP path).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <slipstep/dynamics/apex_map.hpp>
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/dynamics/slip_params.hpp>
+#include <slipstep/execution/executor.hpp>
+#include <slipstep/terrain/terrain.hpp>
+
+#include <slipstep/io/json_codec.hpp>
+#include <slipstep/io/plan_codec.hpp>
+
+namespace slipstep::io {
+
+inline constexpr const char* kExecutionFormat = "slipstep.execution/1";
+
+/// A plan read back: its slip, its steps re-evaluated by the apex map, and the terrain when
+/// the document carries one (plans made for a robot model do).
+struct PlanDocument {
+  dynamics::SlipParams slip;
+  std::string status;
+  std::vector<dynamics::Jump> steps;
+  std::optional<terrain::TerrainSpec> terrain;
+  std::optional<PlanModel> model;  ///< the robot model the plan was made for, if any
+};
+
+/// Reads a `slipstep.plan/1` document. Each step is re-evaluated from its apex, alpha_td,
+/// foothold height and alpha_to (jumpWithAlphaTo) and must agree with the stored foothold,
+/// touch-down, take-off, l_to and next apex to 1e-9 (absolute, or relative for large values),
+/// else InputError naming steps[i].<field>.
+/// Unknown fields (at the top level and in each step) are errors.
+PlanDocument planFromJson(const Json& j);
+
+/// The robot to execute `plan` on. `model_file` (a path as the user gave it) when given,
+/// else the plan's own model (its file resolved against `plan_dir`). Refuses, naming both, a
+/// model whose name differs from the plan's model or whose SLIP template (slipForModel: g,
+/// mass, k/m, l_k0, l_act0) differs from the plan's `slip`, and a model the executors do not
+/// support. `field` names the option or parameter in errors ("--model" or "model"), and
+/// `plan_field` prefixes the plan's own fields ("" for a plan file, "plan." in the service).
+multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
+                                   const std::optional<std::string>& model_file, const std::string& field,
+                                   const std::string& plan_field = "");
+
+/// The SLIP of a robot model's template for planning: mass, l_k0 = l_act0 = l0 / 2,
+/// k_over_m = k / mass, l_to bounds [0.9 l0, min(1.1 l0, 0.97 l_straight)] with l_straight
+/// the foot-to-CoM distance of the straight posture (all joint angles zero; the decoupling
+/// matrix is singular at full extension), alpha_td bounds [80 deg, 88 deg]: measured on the
+/// Tamaddoni 3-link, whose foot scuffs the ground just after take-off (and the simulator
+/// stops on the pulling impulse) when the stance sweeps from below 80 deg (tests/execution);
+/// [85 deg, 87 deg] for a flat-foot model (the Guo 4-link: its gait optimisation solves the
+/// step lengths these give, about 0.19-0.25 m, and not 0.16 m nor 0.28 m or more).
+dynamics::SlipSpec slipForModel(const multibody::Robot& robot);
+
+/// Executor options for a terrain: its forbidden stretches become the forbidden footholds.
+void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& options);
+
+/// The report: format, status, message, model, executor, relaxation, steps[] (with zmp_margin,
+/// null for a point foot, and the 4-link's gait commands), totals.
+Json executionToJson(const execution::ExecutionResult& r, const std::string& model_name);
+
+}  // namespace slipstep::io

@@ -1,0 +1,46 @@
+#pragma once
+/// \file
+/// Parsing a JSON document from a file so that a key given twice in one object is an error:
+/// nlohmann keeps the last one silently, so a request with "k_over_m" twice would be read as
+/// whichever came last. Generic over the JSON type (nlohmann::basic_json), so this header
+/// needs no JSON library; the service's own parser refuses duplicates the same way.
+
+#include <istream>
+#include <string>
+#include <unordered_set>
+#include <vector>
+
+#include <slipstep/common/field_error.hpp>
+
+namespace slipstep::io {
+
+/// Parses `in` as one JSON document (nlohmann's parse with a callback). Throws Error(`what`,
+/// rule) when the text is not JSON or when an object has a key twice; `what` names the file.
+template <class Json, class Error = common::FieldError>
+Json parseJsonNoDuplicateKeys(std::istream& in, const std::string& what) {
+  using Event = typename Json::parse_event_t;
+  std::vector<std::unordered_set<std::string>> open;  // the keys of each object being read
+  std::string duplicate, path;
+  auto callback = [&](int, Event event, Json& parsed) -> bool {
+    if (event == Event::object_start) {
+      open.emplace_back();
+    } else if (event == Event::object_end) {
+      if (!open.empty()) open.pop_back();
+    } else if (event == Event::key && !open.empty() && duplicate.empty()) {
+      const std::string key = parsed.template get<std::string>();
+      if (!open.back().insert(key).second) duplicate = key;
+    }
+    return true;
+  };
+  Json j;
+  try {
+    j = Json::parse(in, callback);
+  } catch (const typename Json::exception& e) {
+    throw Error(what, std::string("is not valid JSON: ") + e.what());
+  }
+  if (!duplicate.empty())
+    throw Error(what, "has the key \"" + duplicate + "\" twice in one object (which one was meant?)");
+  return j;
+}
+
+}  // namespace slipstep::io

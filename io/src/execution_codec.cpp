@@ -1,0 +1,291 @@
+#include <slipstep/io/execution_codec.hpp>
+
+#include <slipstep/execution/robots/garofalo5_run.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include <slipstep/common/strict_fields.hpp>
+
+#include <slipstep/io/plan_codec.hpp>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <slipstep/multibody/kinematics.hpp>
+#include <slipstep/planner/world.hpp>
+#include <slipstep/terrain/segmentation.hpp>
+#include <slipstep/io/terrain_json.hpp>
+
+namespace slipstep::io {
+namespace {
+
+using dynamics::ApexState;
+using dynamics::FlightState;
+using dynamics::Jump;
+
+const Json& member(const Json& j, const char* key, const std::string& path) {
+  if (!j.is_object() || !j.contains(key)) throw InputError(path + "." + key, "is required");
+  return j.at(key);
+}
+
+double num(const Json& j, const char* key, const std::string& path) {
+  const Json& v = member(j, key, path);
+  if (!v.is_number()) throw InputError(path + "." + key, "must be a number");
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw InputError(path + "." + key, "must be finite");
+  return d;
+}
+
+void agree(double stored, double computed, const std::string& path) {
+  const double tol = 1e-9 * std::max(1.0, std::abs(stored));
+  if (!(std::abs(stored - computed) <= tol))
+    throw InputError(path, "stored " + std::to_string(stored) + " disagrees with the apex map's " +
+                               std::to_string(computed) + " (beyond 1e-9)");
+}
+
+Json apexJson(const dynamics::ApexState& a) { return Json{{"x", a.x}, {"y", a.y}, {"vx", a.vx}}; }
+Json limitJson(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+}  // namespace
+
+PlanDocument planFromJson(const Json& j) {
+  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  common::checkKnownFields<InputError>(j, "", {"format", "status", "message", "slip", "start", "goal", "planner", "steps",
+                                               "cost", "stats", "model", "terrain"});
+  if (!j.contains("format") || !j["format"].is_string()) throw InputError("format", "is required (\"slipstep.plan/1\")");
+  if (j["format"].get<std::string>() != kPlanFormat)
+    throw InputError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
+  PlanDocument d;
+  d.slip = readSlip(member(j, "slip", "(document)"), "slip", AbsentBound::open);
+  if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
+  if (j.contains("terrain")) d.terrain = io::terrainFromJson(j["terrain"], "terrain").spec();
+  if (j.contains("model")) {
+    const Json& m = j["model"];
+    if (m.is_string()) {  // plans written before models were named: the file alone
+      d.model = PlanModel{"", m.get<std::string>()};
+    } else if (!m.is_object()) {
+      throw InputError("model", "must be an object {name, file}");
+    }
+  }
+  if (j.contains("model") && j["model"].is_object()) {
+    const Json& m = j["model"];
+    common::checkKnownFields<InputError>(m, "model", {"name", "file"});
+    for (const char* k : {"name", "file"})
+      if (!m.contains(k) || !m[k].is_string()) throw InputError(std::string("model.") + k, "is required (a string)");
+    d.model = PlanModel{m["name"].get<std::string>(), m["file"].get<std::string>()};
+  }
+  const Json& steps = member(j, "steps", "(document)");
+  if (!steps.is_array()) throw InputError("steps", "must be an array");
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const std::string p = "steps[" + std::to_string(i) + "]";
+    const Json& s = steps[i];
+    if (!s.is_object()) throw InputError(p, "must be a JSON object");
+    common::checkKnownFields<InputError>(s, p, {"apex", "alpha_td", "foothold", "touchdown", "alpha_to", "l_to", "takeoff",
+                                                "t_descent", "t_stance", "t_ascent", "next_apex", "actuator", "stance"});
+    const dynamics::ApexState apex = readApex(member(s, "apex", p), p + ".apex");
+    const double alpha_td = num(s, "alpha_td", p);
+    const Json& fh = member(s, "foothold", p);
+    const double h = num(fh, "y", p + ".foothold");
+    const double alpha_to = num(s, "alpha_to", p);
+    const dynamics::Jump jump = dynamics::jumpWithAlphaTo(d.slip, apex, alpha_td, h, alpha_to);
+    if (!jump.ok()) throw InputError(p, "the apex map refuses this step: " + jump.reason);
+    agree(num(fh, "x", p + ".foothold"), jump.touchdown.foothold.x, p + ".foothold.x");
+    agree(num(s, "l_to", p), jump.l_to, p + ".l_to");
+    const Json& td = member(s, "touchdown", p);
+    agree(num(td, "x", p + ".touchdown"), jump.touchdown.state.x, p + ".touchdown.x");
+    agree(num(td, "y", p + ".touchdown"), jump.touchdown.state.y, p + ".touchdown.y");
+    const Json& to = member(s, "takeoff", p);
+    agree(num(to, "x", p + ".takeoff"), jump.takeoff.x, p + ".takeoff.x");
+    agree(num(to, "y", p + ".takeoff"), jump.takeoff.y, p + ".takeoff.y");
+    agree(num(to, "vx", p + ".takeoff"), jump.takeoff.vx, p + ".takeoff.vx");
+    agree(num(to, "vy", p + ".takeoff"), jump.takeoff.vy, p + ".takeoff.vy");
+    const dynamics::ApexState next = readApex(member(s, "next_apex", p), p + ".next_apex");
+    agree(next.x, jump.next_apex.x, p + ".next_apex.x");
+    agree(next.y, jump.next_apex.y, p + ".next_apex.y");
+    agree(next.vx, jump.next_apex.vx, p + ".next_apex.vx");
+    if (!d.steps.empty()) {
+      const dynamics::ApexState& prev = d.steps.back().next_apex;
+      if (std::abs(prev.x - apex.x) > 1e-9 || std::abs(prev.y - apex.y) > 1e-9 || std::abs(prev.vx - apex.vx) > 1e-9)
+        throw InputError(p + ".apex", "must be the previous step's next_apex");
+    }
+    d.steps.push_back(jump);
+  }
+  return d;
+}
+
+multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
+                                   const std::optional<std::string>& model_file, const std::string& field,
+                                   const std::string& plan_field) {
+  std::string file;
+  if (model_file) {
+    file = *model_file;
+  } else if (plan.model) {
+    std::filesystem::path f = plan.model->file;
+    if (f.is_relative() && !plan_dir.empty()) f = std::filesystem::path(plan_dir) / f;
+    file = f.lexically_normal().string();
+  } else {
+    throw InputError(field, "is required: the plan was made for no robot model (it has no `model`)");
+  }
+  multibody::Robot robot = [&] {
+    try {
+      return io::loadModelFile(file);
+    } catch (const io::ModelError& e) {
+      if (model_file) throw InputError(field, e.what());
+      throw InputError(plan_field + "model.file", std::string("the plan's model: ") + e.what() + "; give " + field);
+    }
+  }();
+  const dynamics::SlipSpec want = slipForModel(robot);
+  const dynamics::SlipParams& have = plan.slip;
+  auto same = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)); };
+  const bool template_matches = same(want.g, have.g()) && same(want.mass, have.mass()) &&
+                                same(want.k_over_m, have.kOverM()) && same(want.l_k0, have.lK0()) &&
+                                same(want.l_act0, have.lAct0());
+  char tmpl[400];
+  std::snprintf(tmpl, sizeof tmpl,
+                "its SLIP template has g %.6g m/s^2, mass %.6g kg, k/m %.6g 1/s^2, l_k0 %.6g m, l_act0 %.6g m; the "
+                "plan's slip has g %.6g, mass %.6g, k/m %.6g, l_k0 %.6g, l_act0 %.6g",
+                want.g, want.mass, want.k_over_m, want.l_k0, want.l_act0, have.g(), have.mass(), have.kOverM(),
+                have.lK0(), have.lAct0());
+  const bool named = plan.model && !plan.model->name.empty();
+  if (named && plan.model->name != robot.name)
+    throw InputError(field, "the plan was made for '" + plan.model->name + "' but " + file + " is '" + robot.name +
+                                "': plan for that model, or leave " + field + " out to use the plan's own");
+  if (!template_matches && named)
+    throw InputError(field, file + " is '" + robot.name + "', but not the '" + robot.name +
+                                "' the plan was made for (" + tmpl + "): plan again for this file");
+  if (!template_matches)
+    throw InputError(field, "the plan was made for no robot model (a bare SLIP), not for '" + robot.name + "' (" +
+                                tmpl + "): plan with \"model\" in the request");
+  const std::string why = execution::executorSupports(robot);
+  if (!why.empty()) throw InputError(field, why);
+  return robot;
+}
+
+dynamics::SlipSpec slipForModel(const multibody::Robot& robot) {
+  const multibody::Model& m = robot.model;
+  dynamics::SlipSpec s;
+  s.g = m.gravity();
+  s.mass = robot.slip.mass;
+  s.k_over_m = robot.slip.k / robot.slip.mass;
+  s.l_k0 = 0.5 * robot.slip.l0;
+  s.l_act0 = 0.5 * robot.slip.l0;
+  const double l0 = robot.slip.l0;
+  // The straight posture: every relative joint angle zero (clamped into its limits).
+  double l_straight = 1.1 * l0;
+  if (m.floatingBase() && m.numContacts() > 0) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(m.nv());
+    for (int i = 1; i < m.numLinks(); ++i) {
+      const auto& L = m.link(i);
+      q[m.jointDof(i)] = std::clamp(0.0, L.q_min, L.q_max);
+    }
+    multibody::Data data(m);
+    const Eigen::Vector2d c = multibody::centerOfMass(m, data, q);
+    const Eigen::Vector2d f = multibody::pointPosition(m, data, q, m.contact(0).point);
+    l_straight = (c - f).norm();
+  }
+  s.l_to.min = 0.9 * l0;
+  s.l_to.max = std::max(l0, std::min(1.1 * l0, 0.97 * l_straight));
+  s.alpha_td.min = 80.0 * std::numbers::pi / 180.0;
+  s.alpha_td.max = 88.0 * std::numbers::pi / 180.0;
+  // The 4-link flat-foot hopper executes each step as a Guo gait whose single shooting solves
+  // step lengths of about 0.18-0.25 m at 0.5 m/s, not 0.16 m nor 0.28 m or more (measured:
+  // the stance or the flight stays infeasible); from its nominal apex the SLIP steps 0.249 m
+  // at 85 deg, 0.189 m at 87 deg (0.31 m at 83, 0.159 m at 88).
+  if (m.numContacts() > 0 && m.contact(0).type == multibody::ContactType::flat_foot) {
+    s.alpha_td.min = 85.0 * std::numbers::pi / 180.0;
+    s.alpha_td.max = 87.0 * std::numbers::pi / 180.0;
+  }
+  // The running biped touches down with its leg 3 cm short of l0 and lands a little further
+  // on than the plan's l0 leg would, which its correction takes back with a steeper angle;
+  // at 88 deg there is no steeper one left (measured: 1.534 rad plans then miss by 2-3 % of
+  // l0, and near-vertical touch-downs need joint torques of several kN m).
+  if (execution::bipedRunSupports(robot).empty()) s.alpha_td.max = 86.0 * std::numbers::pi / 180.0;
+  return s;
+}
+
+void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {
+  const terrain::Segmentation seg = terrain::segment(t);
+  for (const auto& f : seg.forbidden) o.forbidden.push_back(dynamics::Range{f.from, f.to});
+}
+
+Json executionToJson(const execution::ExecutionResult& r, const std::string& model_name) {
+  Json steps = Json::array();
+  for (const execution::ExecutedStep& s : r.steps) {
+    const auto& c = s.correction;
+    Json torques = Json::array();
+    for (const auto& jp : s.torques)
+      torques.push_back({{"joint", jp.joint}, {"peak", jp.peak}, {"limit", limitJson(jp.limit)}});
+    steps.push_back(
+        {{"index", s.index},
+         {"within_tolerance", s.within_tolerance},
+         {"note", s.note},
+         {"apex", {{"planned", apexJson(s.apex_planned)}, {"achieved", apexJson(s.apex_achieved)}}},
+         {"foothold",
+          {{"planned", {{"x", s.foothold_planned.x}, {"y", s.foothold_planned.y}}},
+           {"achieved", {{"x", s.foothold_achieved.x}, {"y", s.foothold_achieved.y}}},
+           {"error", s.foothold_error},
+           {"error_rel_l0", s.foothold_error_rel},
+           {"forbidden", s.foothold_forbidden}}},
+         {"alpha_td", {{"planned", s.alpha_td_planned}, {"applied", s.alpha_td_applied}, {"achieved", s.alpha_td_achieved}}},
+         {"alpha_to", {{"planned", s.alpha_to_planned}, {"applied", s.alpha_to_applied}, {"achieved", s.alpha_to_achieved}}},
+         {"l_td_achieved", s.l_td_achieved},
+         {"l_to", {{"planned", c.l_to_planned}, {"applied", c.l_to_applied}, {"achieved", s.l_to_achieved}}},
+         {"next_apex",
+          {{"planned", apexJson(s.next_apex_planned)},
+           {"achieved", apexJson(s.next_apex_achieved)},
+           {"height_error", s.apex_height_error},
+           {"height_error_rel", s.apex_height_error_rel},
+           {"speed_error", s.apex_speed_error},
+           {"speed_error_rel", s.apex_speed_error_rel}}},
+         {"corrections",
+          {{"touchdown_corrected", c.touchdown_corrected},
+           {"alpha_td_delta", c.alpha_td_applied - c.alpha_td_planned},
+           {"foothold_uncorrected", finiteOrNull(c.foothold_uncorrected)},
+           {"foothold_predicted", finiteOrNull(c.foothold_predicted)},
+           {"takeoff_corrected", c.takeoff_corrected},
+           {"l_to_delta", c.l_to_applied - c.l_to_planned},
+           {"next_apex_uncorrected", apexJson(c.next_apex_uncorrected)},
+           {"next_apex_predicted", apexJson(c.next_apex_predicted)}}},
+         {"t_touchdown", s.t_touchdown},
+         {"t_takeoff", s.t_takeoff},
+         {"impact_energy", s.impact_energy},
+         {"early_liftoff", s.early_liftoff},
+         {"torques", torques},
+         {"min_normal_force", s.min_normal_force},
+         {"peak_friction_use", s.peak_friction_use},
+         {"zmp_margin", finiteOrNull(s.zmp_margin)},
+         {"commands", std::isfinite(s.step_length_command)
+                          ? Json{{"step_length", s.step_length_command},
+                                 {"step_height", finiteOrNull(s.step_height_command)},
+                                 {"speed", finiteOrNull(s.speed_command)},
+                                 {"gait_cost", finiteOrNull(s.gait_cost)}}
+                          : Json(nullptr)},
+         {"max_stance_leg_error", s.max_stance_error}});
+  }
+  Json fault = nullptr;
+  if (r.status == execution::ExecutionStatus::failed)
+    fault = {{"reason", std::string(toString(r.fault))}, {"t", finiteOrNull(r.fault_time)}};
+  return {{"format", kExecutionFormat},
+          {"status", std::string(toString(r.status))},
+          {"message", r.message},
+          {"model", model_name},
+          {"executor", r.executor},
+          {"relaxation", r.relaxation.empty() ? Json(nullptr) : Json(r.relaxation)},
+          {"first_bad_step", r.first_bad_step >= 0 ? Json(r.first_bad_step) : Json(nullptr)},
+          {"fault", fault},
+          {"steps", std::move(steps)},
+          {"totals",
+           {{"steps", r.steps.size()},
+            {"duration", r.duration},
+            {"max_foothold_error_rel_l0", r.max_foothold_error_rel},
+            {"max_apex_height_error_rel", r.max_apex_height_error_rel},
+            {"max_apex_speed_error_rel", r.max_apex_speed_error_rel},
+            {"energy_lost", r.energy_lost},
+            {"min_zmp_margin", finiteOrNull(r.min_zmp_margin)},
+            {"gaits_optimised", r.gaits_optimised}}}};
+}
+
+}  // namespace slipstep::io

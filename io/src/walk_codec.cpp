@@ -1,0 +1,444 @@
+#include <slipstep/io/walk_codec.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/execution/robots/garofalo5_model.hpp>
+
+#include <slipstep/io/strict_json.hpp>
+
+namespace slipstep::io {
+namespace {
+
+using bipedal_slip::BipedalSlipParams;
+using execution::BipedWalkResult;
+using bipedal_slip::SlipSimulation;
+
+// The SLIP's walking fixed point is searched from here, in units of l0 (Table I's gait has its
+// VLO at 0.979 l0 with a level velocity).
+constexpr double kFixedPointGuessHeight = 0.98;
+
+void readSlipOverrides(const Json& s, bipedal_slip::BipedalSlipParams& p) {
+  if (!s.is_object()) throw InputError("slip", "must be a JSON object");
+  checkFields(s, "slip", {"mass", "l0", "k", "angle_of_attack", "energy", "gravity"});
+  p.mass = readNumber(s, "mass", "slip", &p.mass);
+  p.l0 = readNumber(s, "l0", "slip", &p.l0);
+  p.k = readNumber(s, "k", "slip", &p.k);
+  p.angle_of_attack = readNumber(s, "angle_of_attack", "slip", &p.angle_of_attack);
+  p.energy = readNumber(s, "energy", "slip", &p.energy);
+  p.gravity = readNumber(s, "gravity", "slip", &p.gravity);
+}
+
+// The model's SLIP template where it gives one (Table I for garofalo5.json).
+bipedal_slip::BipedalSlipParams templateOf(const multibody::Robot& m) {
+  bipedal_slip::BipedalSlipParams p;
+  const multibody::SlipTemplate& t = m.slip;
+  if (t.mass > 0.0) p.mass = t.mass;
+  if (t.l0 > 0.0) p.l0 = t.l0;
+  if (t.k > 0.0) p.k = t.k;
+  if (std::isfinite(t.angle_of_attack)) p.angle_of_attack = t.angle_of_attack;
+  if (std::isfinite(t.energy)) p.energy = t.energy;
+  p.gravity = m.model.gravity();
+  return p;
+}
+
+multibody::Robot loadModel(const std::string& file) {
+  try {
+    return io::loadModelFile(file);
+  } catch (const io::ModelError& e) {
+    throw InputError("model", e.what());
+  }
+}
+
+double positive(const Json& j, const char* key, double fallback, double hi, const char* unit) {
+  const double v = readNumber(j, key, "", &fallback);
+  if (!(v > 0.0 && v <= hi))
+    throw InputError(key, "must be in (0, " + Json(hi).dump() + "] " + unit);
+  return v;
+}
+
+Json xy(const Eigen::Vector2d& v) { return Json::array({v.x(), v.y()}); }
+Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+bool slipRunOk(const bipedal_slip::SlipSimulation& s) {
+  using bipedal_slip::SlipSimStatus;
+  return s.status == bipedal_slip::SlipSimStatus::vlo_reached || s.status == bipedal_slip::SlipSimStatus::time_limit ||
+         s.status == bipedal_slip::SlipSimStatus::step_limit;
+}
+
+// The SLIP height at time t (linear between samples; NaN outside the samples).
+double slipHeightAt(const bipedal_slip::SlipSimulation& s, double t) {
+  const auto& v = s.samples;
+  if (v.empty() || t < v.front().t || t > v.back().t) return std::numeric_limits<double>::quiet_NaN();
+  const auto it = std::lower_bound(v.begin(), v.end(), t, [](const bipedal_slip::SlipSample& a, double x) { return a.t < x; });
+  if (it == v.begin()) return it->x.y();
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double w = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
+  return a.x.y() + w * (b.x.y() - a.x.y());
+}
+
+const char* jointName(int i) {
+  static constexpr const char* kNames[] = {"ankle_l", "ankle_r", "hip_l", "knee_l", "hip_r", "knee_r"};
+  return i >= 0 && i < 6 ? kNames[i] : "joint";
+}
+
+}  // namespace
+
+WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
+  checkFormat(j, kWalkRequestFormat);
+  checkFields(j, "", {"format", "model", "controller", "k_E", "energy_desired", "steps", "t_max", "slip",
+                      "start", "pushes", "record_dt", "dt", "mu", "touchdown_loss", "basin"});
+  WalkRequest r;
+  std::string controller = "feedback_linearisation";
+  if (j.contains("controller")) controller = readString(j, "controller", "");
+  if (controller == "slip") {
+    r.template_only = true;
+  } else if (controller == "feedback_linearisation" || controller == "multi_priority") {
+    r.options.controller = execution::parseBipedControllerKind(controller);
+  } else {
+    throw InputError("controller", "unknown '" + controller +
+                                       "'; expected feedback_linearisation, multi_priority or slip");
+  }
+  if (j.contains("model")) {
+    const std::string m = readString(j, "model", "");
+    std::filesystem::path p(m);
+    if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+    r.model_file = p.string();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(r.model_file, ec))
+      throw InputError("model", "no such file '" + r.model_file + "'");
+    const multibody::Robot lm = loadModel(r.model_file);
+    r.slip = templateOf(lm);
+    if (!r.template_only) {
+      try {
+        (void)execution::BipedModel(lm.model);  // two legs and a trunk, or why not
+      } catch (const std::invalid_argument& e) {
+        throw InputError("model", std::string("not a walking biped (data/models/garofalo5.json): ") + e.what());
+      }
+    }
+  } else if (!r.template_only) {
+    throw InputError("model", "is required for a robot walk: the path of a slipstep.model/1 biped "
+                              "(data/models/garofalo5.json); controller \"slip\" runs the template alone");
+  }
+  if (j.contains("slip")) readSlipOverrides(j.at("slip"), r.slip);
+  try {
+    bipedal_slip::validateBipedalSlipParams(r.slip);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("slip", e.what());
+  }
+
+  execution::BipedWalkOptions& o = r.options;
+  o.k_E = readNumber(j, "k_E", "", &o.k_E);
+  if (!(o.k_E >= 0.0 && o.k_E <= 1000.0)) throw InputError("k_E", "must be in [0, 1000] 1/s");
+  const double e_default = r.slip.energy;
+  o.energy_desired = readNumber(j, "energy_desired", "", &e_default);
+  if (!(o.energy_desired > 0.0)) throw InputError("energy_desired", "must be > 0 J");
+  if (j.contains("steps")) o.steps = static_cast<int>(readInteger(j.at("steps"), "steps", 1, kMaxWalkSteps));
+  o.t_max = positive(j, "t_max", o.t_max, 600.0, "s");
+  o.dt = positive(j, "dt", o.dt, 0.01, "s");
+  o.record_dt = readNumber(j, "record_dt", "", &o.record_dt);
+  if (!(o.record_dt >= 1e-4 && o.record_dt <= 0.1)) throw InputError("record_dt", "must be in [1e-4, 0.1] s");
+  if (j.contains("mu")) {
+    if (j.at("mu").is_null()) {
+      o.mu = std::numeric_limits<double>::infinity();
+    } else {
+      o.mu = readNumber(j, "mu", "", nullptr);
+      if (!(o.mu > 0.0)) throw InputError("mu", "must be > 0 (null: no friction check)");
+    }
+  }
+  if (j.contains("touchdown_loss")) {
+    if (!r.template_only)
+      throw InputError("touchdown_loss", "applies to controller \"slip\" only (the robot loses energy by its impacts)");
+    r.touchdown_loss = readNumber(j, "touchdown_loss", "", nullptr);
+    if (!(r.touchdown_loss >= 0.0 && r.touchdown_loss < 1.0)) throw InputError("touchdown_loss", "must be in [0, 1)");
+  }
+  if (j.contains("start")) {
+    const Json& s = objectAt(j, "start", "");
+    checkFields(s, "start", {"height", "velocity_angle"});
+    o.initial_height = readNumber(s, "height", "start", nullptr);
+    o.initial_velocity_angle = readNumber(s, "velocity_angle", "start", nullptr);
+    if (!(o.initial_height > 0.0 && o.initial_height <= r.slip.l0))
+      throw InputError("start.height", "must be in (0, slip.l0] m (the stance leg is vertical and not stretched)");
+    if (!(std::fabs(o.initial_velocity_angle) < std::numbers::pi / 2))
+      throw InputError("start.velocity_angle", "must be in (-pi/2, pi/2) rad (walking forward)");
+    try {
+      (void)bipedal_slip::vloState(r.slip, {o.initial_height, o.initial_velocity_angle}, o.energy_desired);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("start", e.what());
+    }
+  }
+  if (j.contains("pushes")) {
+    const Json& a = j.at("pushes");
+    if (!a.is_array()) throw InputError("pushes", "must be an array of {t_start, duration, force}");
+    if (a.size() > 100) throw InputError("pushes", "at most 100 pushes");
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string p = "pushes[" + std::to_string(i) + "]";
+      if (!a[i].is_object()) throw InputError(p, "must be a JSON object {t_start, duration, force}");
+      checkFields(a[i], p, {"t_start", "duration", "force"});
+      execution::BipedPush push;
+      push.t_start = readNumber(a[i], "t_start", p, nullptr);
+      push.duration = readNumber(a[i], "duration", p, nullptr);
+      if (!(push.t_start >= 0.0)) throw InputError(p + ".t_start", "must be >= 0 s");
+      if (!(push.duration > 0.0 && push.duration <= 10.0)) throw InputError(p + ".duration", "must be in (0, 10] s");
+      if (!a[i].contains("force")) throw InputError(p + ".force", "is required: [fx, fy] in N");
+      const Json& f = a[i].at("force");
+      if (!f.is_array() || f.size() != 2 || !f[0].is_number() || !f[1].is_number())
+        throw InputError(p + ".force", "must be [fx, fy], two numbers in N");
+      push.force = {f[0].get<double>(), f[1].get<double>()};
+      if (!push.force.allFinite() || push.force.norm() > 1e5)
+        throw InputError(p + ".force", "must be finite and at most 1e5 N");
+      o.pushes.push_back(push);
+    }
+    if (r.template_only && !o.pushes.empty())
+      throw InputError("pushes", "apply to the robot only (controller \"slip\" has none)");
+  }
+  if (j.contains("basin")) {
+    if (!r.template_only)
+      throw InputError("basin", "applies to controller \"slip\" only (the basin of the template's fixed point)");
+    const Json& b = objectAt(j, "basin", "");
+    checkFields(b, "basin", {"height_min", "height_max", "angle_min", "angle_max", "n_height", "n_angle",
+                             "max_steps", "tolerance"});
+    bipedal_slip::VloBasinGrid g;
+    g.height_min = readNumber(b, "height_min", "basin", &g.height_min);
+    g.height_max = readNumber(b, "height_max", "basin", &g.height_max);
+    g.angle_min = readNumber(b, "angle_min", "basin", &g.angle_min);
+    g.angle_max = readNumber(b, "angle_max", "basin", &g.angle_max);
+    if (!(g.height_min > 0.0 && g.height_min <= g.height_max && g.height_max <= r.slip.l0))
+      throw InputError("basin.height_min", "must satisfy 0 < height_min <= height_max <= slip.l0");
+    if (!(g.angle_min > -std::numbers::pi / 2 && g.angle_min <= g.angle_max && g.angle_max < std::numbers::pi / 2))
+      throw InputError("basin.angle_min", "must satisfy -pi/2 < angle_min <= angle_max < pi/2");
+    if (b.contains("n_height")) g.n_height = static_cast<int>(readInteger(b.at("n_height"), "basin.n_height", 1, 200));
+    if (b.contains("n_angle")) g.n_angle = static_cast<int>(readInteger(b.at("n_angle"), "basin.n_angle", 1, 200));
+    if (b.contains("max_steps"))
+      r.basin_options.max_steps = static_cast<int>(readInteger(b.at("max_steps"), "basin.max_steps", 1, 1000));
+    r.basin_options.tolerance = readNumber(b, "tolerance", "basin", &r.basin_options.tolerance);
+    if (!(r.basin_options.tolerance > 0.0)) throw InputError("basin.tolerance", "must be > 0");
+    r.basin = g;
+  }
+  return r;
+}
+
+WalkRun runWalk(const WalkRequest& req) {
+  WalkRun run;
+  run.request = req;
+  run.slip_fixed_point = bipedal_slip::findVloFixedPoint(req.slip, {kFixedPointGuessHeight * req.slip.l0, 0.0});
+  const execution::BipedWalkOptions& o = req.options;
+  run.start = std::isfinite(o.initial_height) ? bipedal_slip::VloPoint{o.initial_height, o.initial_velocity_angle}
+                                              : run.slip_fixed_point.point;
+  double duration = o.t_max;
+  if (!req.template_only) {
+    const multibody::Robot lm = loadModel(req.model_file);
+    run.model_name = lm.name;
+    execution::BipedWalkOptions ro = o;
+    ro.initial_height = run.start.height;
+    ro.initial_velocity_angle = run.start.velocity_angle;
+    try {
+      run.robot = execution::simulateBipedWalk(lm.model, req.slip, ro);
+    } catch (const std::invalid_argument& e) {
+      throw InputError("model", e.what());
+    }
+    duration = std::max(run.robot->t_final, o.record_dt);
+  }
+  bipedal_slip::SlipSimOptions so;
+  so.k_E = o.k_E;
+  so.energy_desired = o.energy_desired;
+  so.touchdown_loss = req.touchdown_loss;
+  so.t_max = duration;
+  so.record_dt = o.record_dt;
+  if (req.template_only) so.stop_after_vlo = o.steps;
+  run.slip = bipedal_slip::simulateBipedalSlip(req.slip, bipedal_slip::vloHybridState(req.slip, run.start, o.energy_desired), so);
+  if (req.basin && run.slip_fixed_point.converged) {
+    bipedal_slip::VloBasinOptions bo = req.basin_options;
+    bo.threads = std::max(1u, std::thread::hardware_concurrency());
+    run.basin = bipedal_slip::vloBasin(req.slip, run.slip_fixed_point.point, *req.basin, bo);
+  }
+  return run;
+}
+
+bool walkSucceeded(const WalkRun& run) {
+  return run.robot ? run.robot->ok : slipRunOk(run.slip);
+}
+
+Json walkToJson(const WalkRun& run) {
+  const WalkRequest& req = run.request;
+  const execution::BipedWalkOptions& o = req.options;
+  Json j;
+  j["format"] = kWalkFormat;
+  j["model"] = run.model_name.empty() ? Json(nullptr) : Json(run.model_name);
+  j["controller"] = req.template_only ? std::string("slip") : std::string(toString(o.controller));
+  j["k_E"] = o.k_E;
+  j["energy_desired"] = o.energy_desired;
+  j["slip"] = {{"mass", req.slip.mass}, {"l0", req.slip.l0}, {"k", req.slip.k},
+               {"angle_of_attack", req.slip.angle_of_attack}, {"energy", req.slip.energy},
+               {"gravity", req.slip.gravity}};
+  const bool ok = walkSucceeded(run);
+  j["status"] = ok ? "walked" : "failed";
+  const bipedal_slip::VloFixedPoint& fp = run.slip_fixed_point;
+  Json eig = Json::array();
+  for (int i = 0; i < 2; ++i)
+    eig.push_back({{"re", fp.eigenvalues[i].real()}, {"im", fp.eigenvalues[i].imag()}, {"abs", std::abs(fp.eigenvalues[i])}});
+  j["slip_fixed_point"] = {{"height", fp.point.height},
+                           {"velocity_angle", fp.point.velocity_angle},
+                           {"converged", fp.converged},
+                           {"residual", fp.residual},
+                           {"eigenvalues", eig},
+                           {"step_time", fp.step.step_time},
+                           {"step_length", fp.step.step_length},
+                           {"double_support_time", fp.step.double_support_time}};
+  j["start"] = {{"height", run.start.height}, {"velocity_angle", run.start.velocity_angle}};
+
+  // The VLO crossings, the impacts and the energy, of the robot or of the template.
+  Json vlo = Json::array(), impacts = Json::array();
+  std::vector<double> energies;
+  double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+  if (run.robot) {
+    const execution::BipedWalkResult& r = *run.robot;
+    j["fault"] = r.ok ? Json(nullptr) : Json(r.fault);
+    j["fault_time"] = r.ok ? Json(nullptr) : Json(r.fault_time);
+    j["steps_requested"] = o.steps;
+    j["steps_completed"] = r.steps_completed;
+    j["duration"] = r.t_final;
+    for (const auto& c : r.vlo)
+      vlo.push_back({{"t", c.t}, {"step", c.step}, {"height", c.height}, {"velocity_angle", c.velocity_angle}, {"energy", c.energy}});
+    for (const auto& i : r.impacts) impacts.push_back({{"t", i.t}, {"leg", i.leg == 0 ? "left" : "right"}, {"energy_lost", i.energy_lost}});
+    for (const auto& s : r.samples) {
+      energies.push_back(s.slip_energy);
+      y_min = std::min(y_min, s.com.y());
+      y_max = std::max(y_max, s.com.y());
+    }
+  } else {
+    const bipedal_slip::SlipSimulation& s = run.slip;
+    j["fault"] = slipRunOk(s) ? Json(nullptr) : Json(std::string(toString(s.status)) + (s.reason.empty() ? "" : ": " + s.reason));
+    j["fault_time"] = slipRunOk(s) ? Json(nullptr) : Json(s.final_state.t);
+    j["steps_requested"] = o.steps;
+    j["steps_completed"] = s.touchdowns;
+    j["duration"] = s.final_state.t;
+    int step = 0;
+    for (const auto& c : s.vlo)
+      vlo.push_back({{"t", c.t}, {"step", step++}, {"height", c.height}, {"velocity_angle", c.velocity_angle}, {"energy", c.energy}});
+    for (const auto& e : s.events)
+      if (e.kind == bipedal_slip::SlipEventKind::touchdown)
+        impacts.push_back({{"t", e.after.t}, {"leg", e.leg == bipedal_slip::kSlipLeft ? "left" : "right"},
+                           {"energy_lost", e.energy_before - e.energy_after}});
+    for (const auto& sm : s.samples) {
+      energies.push_back(sm.energy);
+      y_min = std::min(y_min, sm.x.y());
+      y_max = std::max(y_max, sm.x.y());
+    }
+  }
+  j["vlo"] = vlo;
+  // The run's own fixed point: where its last VLO crossings settle (last_change says how well).
+  if (vlo.size() >= 2) {
+    const Json& a = vlo[vlo.size() - 2];
+    const Json& b = vlo.back();
+    const double change = std::max(std::fabs(b["height"].get<double>() - a["height"].get<double>()),
+                                   std::fabs(b["velocity_angle"].get<double>() - a["velocity_angle"].get<double>()));
+    j["fixed_point"] = {{"height", b["height"]}, {"velocity_angle", b["velocity_angle"]}, {"last_change", change},
+                        {"distance_to_slip", std::hypot(b["height"].get<double>() - fp.point.height,
+                                                        b["velocity_angle"].get<double>() - fp.point.velocity_angle)}};
+  } else {
+    j["fixed_point"] = nullptr;
+  }
+  j["impacts"] = impacts;
+  if (energies.empty()) {
+    j["energy"] = nullptr;
+  } else {
+    const auto [lo, hi] = std::minmax_element(energies.begin(), energies.end());
+    j["energy"] = {{"initial", energies.front()}, {"final", energies.back()}, {"min", *lo}, {"max", *hi}};
+  }
+  Json height = {{"min", finiteOrNull(y_min)}, {"max", finiteOrNull(y_max)}};
+  if (run.robot) {
+    // Fig 7: the robot's CoM height against the SLIP's from the same start, at the same time.
+    double dev = 0.0, dev_first = 0.0;
+    const double t_first = run.robot->vlo.size() >= 2 ? run.robot->vlo[1].t : run.robot->t_final;
+    for (const auto& s : run.robot->samples) {
+      const double ys = slipHeightAt(run.slip, s.t);
+      if (!std::isfinite(ys)) continue;
+      dev = std::max(dev, std::fabs(s.com.y() - ys));
+      if (s.t <= t_first) dev_first = std::max(dev_first, std::fabs(s.com.y() - ys));
+    }
+    double s_lo = std::numeric_limits<double>::infinity(), s_hi = -s_lo;
+    for (const auto& s : run.slip.samples) {
+      s_lo = std::min(s_lo, s.x.y());
+      s_hi = std::max(s_hi, s.x.y());
+    }
+    height["slip_min"] = finiteOrNull(s_lo);
+    height["slip_max"] = finiteOrNull(s_hi);
+    height["max_deviation_from_slip"] = dev;
+    height["max_deviation_first_step"] = dev_first;
+    const execution::BipedWalkResult& r = *run.robot;
+    Json peaks;
+    for (Eigen::Index i = 0; i < r.peak_torque.size(); ++i) peaks[jointName(static_cast<int>(i))] = r.peak_torque[i];
+    j["peak_torque"] = peaks;
+    j["min_normal_force"] = r.min_normal_force;
+    j["peak_friction_ratio"] = r.peak_friction_ratio;
+    j["mu"] = finiteOrNull(o.mu);
+    Json pushes = Json::array();
+    for (const auto& p : o.pushes) pushes.push_back({{"t_start", p.t_start}, {"duration", p.duration}, {"force", xy(p.force)}});
+    j["pushes"] = pushes;
+  } else {
+    j["touchdown_loss"] = req.touchdown_loss;
+  }
+  j["com_height"] = height;
+  if (run.basin) {
+    const bipedal_slip::VloBasin& b = *run.basin;
+    Json rows = Json::array();
+    for (int i = 0; i < b.grid.n_height; ++i) {
+      Json row = Json::array();
+      for (int k = 0; k < b.grid.n_angle; ++k)
+        row.push_back(toString(b.cells[static_cast<std::size_t>(i * b.grid.n_angle + k)].outcome));
+      rows.push_back(std::move(row));
+    }
+    j["basin"] = {{"height_min", b.grid.height_min}, {"height_max", b.grid.height_max}, {"n_height", b.grid.n_height},
+                  {"angle_min", b.grid.angle_min},   {"angle_max", b.grid.angle_max},   {"n_angle", b.grid.n_angle},
+                  {"max_steps", req.basin_options.max_steps}, {"tolerance", req.basin_options.tolerance},
+                  {"converged", b.converged}, {"cells", b.cells.size()}, {"outcomes", rows}};
+  }
+  return j;
+}
+
+std::string walkToCsv(const WalkRun& run) {
+  std::ostringstream out;
+  out.precision(10);
+  if (run.robot) {
+    out << "t,support,com_x,com_y,com_vx,com_vy,energy,slip_energy,spring_left_x,spring_left_y,spring_right_x,"
+           "spring_right_y,grf_left_x,grf_left_y,grf_right_x,grf_right_y,trunk,slip_com_y";
+    for (int i = 0; i < 6; ++i) out << ",tau_" << jointName(i);
+    out << "\n";
+    for (const auto& s : run.robot->samples) {
+      const double ys = slipHeightAt(run.slip, s.t);
+      out << s.t << ',' << s.support << ',' << s.com.x() << ',' << s.com.y() << ',' << s.com_velocity.x() << ','
+          << s.com_velocity.y() << ',' << s.energy << ',' << s.slip_energy << ',' << s.spring_left.x() << ','
+          << s.spring_left.y() << ',' << s.spring_right.x() << ',' << s.spring_right.y() << ',' << s.grf_left.x()
+          << ',' << s.grf_left.y() << ',' << s.grf_right.x() << ',' << s.grf_right.y() << ',' << s.trunk << ',';
+      if (std::isfinite(ys)) out << ys;
+      for (int i = 0; i < 6; ++i) {
+        out << ',';
+        if (i < s.tau.size()) out << s.tau[i];
+      }
+      out << "\n";
+    }
+  } else {
+    out << "t,support,com_x,com_y,com_vx,com_vy,energy,force_left_x,force_left_y,force_right_x,force_right_y\n";
+    for (const auto& s : run.slip.samples) {
+      const int support = s.support == bipedal_slip::SlipSupport::double_support ? 0
+                          : s.support == bipedal_slip::SlipSupport::left         ? 1
+                          : s.support == bipedal_slip::SlipSupport::right        ? 2
+                                                                             : 3;
+      out << s.t << ',' << support << ',' << s.x.x() << ',' << s.x.y() << ',' << s.v.x() << ',' << s.v.y() << ','
+          << s.energy << ',' << s.f_left.x() << ',' << s.f_left.y() << ',' << s.f_right.x() << ',' << s.f_right.y()
+          << "\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace slipstep::io

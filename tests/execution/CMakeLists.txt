@@ -1,0 +1,23 @@
+# Tests of slipstep::execution: the controllers against their own closed-loop claims, checked
+# by independent Boost.Odeint integration of the full multibody dynamics (a pinned stance model
+# and a floating flight model), the Tamaddoni 2010 periodic-hop reproduction, the executors and
+# the planning-vs-execution regression.
+function(slipstep_execution_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  target_link_libraries(${name} PRIVATE slipstep::execution slipstep::io GTest::gtest_main Boost::headers)
+  target_compile_definitions(${name} PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+  slipstep_test_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+slipstep_execution_test(test_tracking test_stance.cpp test_flight.cpp test_correction.cpp test_tamaddoni_hop.cpp)
+# Guo 4-link: static boundary optimisation, collision model, single-shooting gait re-simulated
+# independently by simulateHybrid, reproduction numbers; the plan executor on the 4-link.
+slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp)
+# The 5-DOF biped: pinned and reduced dynamics against the floating model's constrained
+# dynamics, the walking controllers' closed-loop claims, walks; running plans.
+slipstep_execution_test(test_biped test_biped.cpp)
+slipstep_execution_test(test_biped_run test_biped_run.cpp)
+# The plan executor and the planning-vs-execution regression (re-plans each stored case).
+slipstep_execution_test(test_execution test_executor.cpp test_regression.cpp)

@@ -1,0 +1,124 @@
+// The plan executor on the Tamaddoni 3-link: a planned step on flat ground is tracked within
+// tolerance, the closed-form corrections reduce the errors after a perturbed start, and a
+// simulator fault is reported as a failed execution with its time. The plans are chains of
+// closed-form jumps (apex_map.hpp) for the model's SLIP template; the achieved numbers come
+// from the hybrid simulator of the full multibody dynamics, an independent computation.
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/dynamics/states.hpp>
+#include <slipstep/bipedal_slip/bipedal_slip.hpp>
+#include <slipstep/execution/executor.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace slipstep::dynamics;
+using namespace slipstep::multibody;
+using namespace slipstep::execution;
+using namespace slipstep::bipedal_slip;
+using namespace slipstep::io;
+namespace terrain = slipstep::terrain;
+
+namespace {
+
+const slipstep::multibody::Robot& robot() {
+  static const slipstep::multibody::Robot m = loadModelFile(SLIPSTEP_DATA_DIR "/models/tamaddoni3.json");
+  return m;
+}
+
+SlipParams templateParams() {
+  const SlipTemplate& t = robot().slip;
+  SlipSpec s;
+  s.mass = t.mass;
+  s.k_over_m = t.k / t.mass;
+  s.l_k0 = 0.5 * t.l0;
+  s.l_act0 = 0.5 * t.l0;
+  return SlipParams(s);
+}
+
+terrain::Terrain flat() {
+  terrain::TerrainSpec s;
+  s.name = "flat";
+  s.profile = {{-1.0, 0.0}, {3.0, 0.0}};
+  return terrain::Terrain(s);
+}
+
+// n symmetric jumps from apex a at alpha_td on flat ground.
+std::vector<Jump> chain(const SlipParams& p, ApexState a, double alpha_td, int n) {
+  std::vector<Jump> v;
+  for (int i = 0; i < n; ++i) {
+    v.push_back(symmetricJump(p, a, alpha_td, 0.0));
+    EXPECT_TRUE(v.back().ok()) << v.back().reason;
+    a = v.back().next_apex;
+  }
+  return v;
+}
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+}  // namespace
+
+TEST(Executor, SinglePlannedStepOnFlatGroundIsTracked) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 1);
+  const ExecutionResult r = executePlan(robot(), flat(), p, steps);
+  ASSERT_EQ(r.status, ExecutionStatus::tracked) << r.message;
+  ASSERT_EQ(r.steps.size(), 1u);
+  const ExecutedStep& s = r.steps[0];
+  EXPECT_LT(s.foothold_error_rel, 0.02);
+  EXPECT_LT(s.apex_height_error_rel, 0.02);
+  EXPECT_LT(s.apex_speed_error_rel, 0.03);
+  EXPECT_GT(s.min_normal_force, 0.0);
+  EXPECT_EQ(s.torques.size(), 2u);
+  EXPECT_GT(s.t_takeoff, s.t_touchdown);
+  EXPECT_FALSE(r.com_path.empty());
+  EXPECT_EQ(r.figures.size(), 3u);  // start, touch-down, take-off
+  std::printf("  foothold %.3g%% l0, apex height %.3g%%, speed %.3g%%, impact %.3g J, torques %.3g %.3g N m\n",
+              100 * s.foothold_error_rel, 100 * s.apex_height_error_rel, 100 * s.apex_speed_error_rel, s.impact_energy,
+              s.torques[0].peak, s.torques[1].peak);
+}
+
+TEST(Executor, CorrectionsReduceErrorsAfterAPerturbedStart) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 3);
+  ExecutorOptions on;
+  on.start_offset = ApexState{0.0, 0.0, 0.03};  // 10% fast at the first apex
+  ExecutorOptions off = on;
+  off.correct_touchdown = false;
+  off.correct_takeoff = false;
+  const ExecutionResult a = executePlan(robot(), flat(), p, steps, on);
+  const ExecutionResult b = executePlan(robot(), flat(), p, steps, off);
+  ASSERT_NE(a.status, ExecutionStatus::failed) << a.message;
+  ASSERT_NE(b.status, ExecutionStatus::failed) << b.message;
+  ASSERT_EQ(a.steps.size(), 3u);
+  ASSERT_EQ(b.steps.size(), 3u);
+  double fa = 0, fb = 0, ha = 0, hb = 0;
+  for (int i = 0; i < 3; ++i) {
+    fa = std::max(fa, a.steps[i].foothold_error_rel);
+    fb = std::max(fb, b.steps[i].foothold_error_rel);
+    ha = std::max(ha, a.steps[i].apex_height_error_rel);
+    hb = std::max(hb, b.steps[i].apex_height_error_rel);
+    std::printf("  step %d: corrected foothold %.3g%% apex %.3g%% | uncorrected %.3g%% %.3g%%\n", i,
+                100 * a.steps[i].foothold_error_rel, 100 * a.steps[i].apex_height_error_rel,
+                100 * b.steps[i].foothold_error_rel, 100 * b.steps[i].apex_height_error_rel);
+  }
+  EXPECT_LT(fa, 0.5 * fb);
+  EXPECT_TRUE(a.steps[0].correction.touchdown_corrected);
+  EXPECT_TRUE(a.steps[0].correction.takeoff_corrected);
+  EXPECT_NE(a.steps[0].alpha_td_applied, a.steps[0].alpha_td_planned);
+}
+
+TEST(Executor, FrictionFaultIsReportedAsFailedWithItsTime) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 2);
+  ExecutorOptions o;
+  o.mu = 0.01;  // ice: the stance's tangential force leaves the cone at once
+  const ExecutionResult r = executePlan(robot(), flat(), p, steps, o);
+  ASSERT_EQ(r.status, ExecutionStatus::failed) << r.message;
+  EXPECT_EQ(r.fault, FaultReason::friction_cone) << r.message;
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_GE(r.fault_time, r.steps[0].t_touchdown);
+  EXPECT_LT(r.fault_time, r.steps[0].t_touchdown + 0.3);
+  EXPECT_NE(r.message.find("t = "), std::string::npos);
+}
