@@ -1,6 +1,10 @@
-# The `slipstep` executable: the CLI subcommands (cli/) and the JSON-RPC service (service/).
+# The `slipstep` executable: the use cases (jobs/, one function each, shared by the two front
+# ends), the CLI subcommands (cli/) and the JSON-RPC service (service/).
 # Everything but main.cpp is a library so that tests and the fuzzer exercise it without a process.
 add_library(slipstep_app STATIC
+  jobs/execute.cpp
+  jobs/sweep.cpp
+  jobs/walk.cpp
   service/rpc_service.cpp
   cli/cmd_jump.cpp
   cli/cmd_plan.cpp

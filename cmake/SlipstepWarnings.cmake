@@ -7,6 +7,12 @@ endfunction()
 if(SLIPSTEP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  if(SLIPSTEP_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # One tree for the sanitized suite and the libFuzzer targets (tests/fuzz): every library is
+    # coverage-instrumented for the fuzzer; the tests, linked without libFuzzer, get the
+    # sanitizer runtime's no-op coverage hooks.
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  endif()
   # Eigen 3.4 stops trusting malloc's 16-byte alignment when __SANITIZE_ADDRESS__ is defined and
   # switches to its own offset allocation; the system's libompl (built without ASan) frees Eigen
   # storage with plain free(). Once the executable instantiates an Eigen routine that libompl

@@ -1,31 +1,19 @@
 #!/usr/bin/env bash
 # Fuzzes the JSON-RPC line handler (tests/fuzz/fuzz_rpc.cpp) for SECONDS (default 120) with
-# libFuzzer + ASan + UBSan. The whole project is built with Clang in ./build-fuzz, coverage-
-# instrumented (-fsanitize=fuzzer-no-link), and the fuzzer runs on a copy of the seed corpus so
-# the repository is never modified. Exits non-zero on any crash, leak, sanitizer report or
-# timeout; the reproducer is left in build-fuzz/fuzz-artifacts/. Needs clang-14 and
+# libFuzzer + ASan + UBSan. It is built in ./build-sanitize (scripts/sanitize-config.sh: the
+# whole project with clang, coverage-instrumented, shared with scripts/test-sanitizers.sh, so
+# after that script only the fuzzer itself is linked), and it runs on a copy of the seed corpus
+# so the repository is never modified. Exits non-zero on any crash, leak, sanitizer report or
+# timeout; the reproducer is left in build-sanitize/fuzz-artifacts/. Needs clang-14 and
 # libclang-rt-14-dev besides the packages of scripts/setup-debian.sh.
 # Usage: scripts/fuzz.sh [SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-120}"
-dir=build-fuzz
 jobs="${SLIPSTEP_JOBS:-2}"
-cxx="${SLIPSTEP_FUZZ_CXX:-}"
-if [ -z "$cxx" ]; then  # Debian's clang-14 package installs clang++-14; `clang` adds clang++
-  cxx=clang++-14
-  command -v "$cxx" >/dev/null 2>&1 || cxx=clang++
-fi
-command -v "$cxx" >/dev/null 2>&1 || { echo "fuzz: $cxx not found (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 2; }
-
-generator=()
-command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
-[ -f "$dir/CMakeCache.txt" ] && generator=()   # keep the generator of an existing dir
 
 start=$(date +%s)
-cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_CXX_FLAGS="-g -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-  -DSLIPSTEP_FUZZ=ON -DSLIPSTEP_BUILD_TESTS=ON -DSLIPSTEP_BUILD_BENCH=OFF
+source scripts/sanitize-config.sh   # the tree of scripts/test-sanitizers.sh: only fuzz_rpc is new
 cmake --build "$dir" -j"$jobs" --target fuzz_rpc
 built=$(date +%s)
 

@@ -1,19 +1,15 @@
 #!/usr/bin/env bash
-# The whole test suite under AddressSanitizer + UBSan (gcc, the default compiler), in its own
-# build dir ./build-asan so the Release build in ./build is untouched. Exits non-zero on any
-# build failure, test failure or sanitizer report (both sanitizers abort on the first error).
-# Extra arguments go to CMake's configure. Expects the dependencies of scripts/setup-debian.sh.
+# The whole test suite under AddressSanitizer + UBSan, in its own build dir ./build-sanitize
+# (scripts/sanitize-config.sh: clang-14, -O1, coverage-instrumented so that scripts/fuzz.sh
+# reuses the tree), so the Release build in ./build is untouched. Exits non-zero on any build
+# failure, test failure or sanitizer report (both sanitizers abort on the first error). Extra
+# arguments go to CMake's configure. Expects the dependencies of scripts/setup-debian.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-dir=build-asan
 jobs="${SLIPSTEP_JOBS:-2}"
-generator=()
-command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
-[ -f "$dir/CMakeCache.txt" ] && generator=()   # keep the generator of an existing dir
 
 start=$(date +%s)
-cmake -S . -B "$dir" "${generator[@]}" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DSLIPSTEP_SANITIZE=ON -DSLIPSTEP_BUILD_TESTS=ON -DSLIPSTEP_BUILD_BENCH=OFF "$@"
+source scripts/sanitize-config.sh "$@"
 
 # Set before the build too: gtest_discover_tests runs the test binaries at build time.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"

@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "jobs/jobs.hpp"
 
 #include <filesystem>
 #include <fstream>
@@ -56,11 +57,7 @@ class ExecuteCommand final : public Command {
     }
     const multibody::Robot robot =
         io::modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(), model_file_, "--model");
-    const terrain::Terrain terrain(ts);
-    execution::ExecutorOptions o;
-    o.correct_touchdown = o.correct_takeoff = !no_correction_;
-    io::setForbidden(terrain, o);
-    const execution::ExecutionResult r = execution::executePlan(robot, terrain, plan.slip, plan.steps, o);
+    const execution::ExecutionResult r = jobs::execute({plan, robot, ts, !no_correction_});
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
     else writeTextFile(output_, text);

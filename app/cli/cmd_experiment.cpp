@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "jobs/jobs.hpp"
 
 #include <unistd.h>
 
@@ -159,7 +160,7 @@ class ExperimentCommand final : public Command {
         if (crossed) std::fprintf(stderr, "slipstep experiment sweep: %zu/%zu cells\n", done, total);
       }
     };
-    const std::vector<io::SweepRun> runs = io::runSweep(req, jobs, progress, tty ? 100 : 250);
+    const std::vector<io::SweepRun> runs = app::jobs::sweep(req, jobs, progress, tty ? 100 : 250);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (tty && !quiet_) std::fprintf(stderr, "\n");
 

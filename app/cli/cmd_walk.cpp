@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "jobs/jobs.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -43,7 +44,7 @@ class WalkCommand final : public Command {
     if (k_e_) j["k_E"] = *k_e_;
     if (steps_) j["steps"] = *steps_;
     const io::WalkRequest req = io::readWalkRequest(j, std::filesystem::path(request_).parent_path().string());
-    const io::WalkRun run = io::runWalk(req);
+    const io::WalkRun run = jobs::walk(req);
     const Json summary = io::walkToJson(run);
     const std::string text = summary.dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;

@@ -1,10 +1,13 @@
 #include "rpc_service.hpp"
+#include "jobs/jobs.hpp"
 
 #include <algorithm>
 #include <atomic>
+#include <cassert>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <mutex>
@@ -306,6 +309,32 @@ const Json& paramsObject(const Json& req) {
   return p;
 }
 
+// The service's methods, one row each. The `version` list and the not-found message are made
+// from this table, so a method is named once. `worker`: the request is read and checked on the
+// reading thread and run on the worker pool (a response arrives later); otherwise it is
+// answered on the reading thread. Plans and jumps have their own paths (cancellation, queue
+// time, the fast writer); `$/cancelRequest` is the protocol's, not a method of slipstep.
+struct Method {
+  std::string_view name;
+  bool worker;
+};
+constexpr Method kMethods[] = {
+    {"plan", true},     {"jump", false}, {"segment", false}, {"experiment", true},
+    {"execute", true},  {"walk", true},  {"version", false}, {"shutdown", false},
+};
+
+Json methodNamesJson() {
+  Json names = Json::array();
+  for (const Method& m : kMethods) names.push_back(m.name);
+  return names;
+}
+
+std::string methodNames() {
+  std::string s;
+  for (const Method& m : kMethods) s += (s.empty() ? "" : ", ") + std::string(m.name);
+  return s;
+}
+
 }  // namespace
 
 std::string serviceVersion() {
@@ -451,12 +480,7 @@ struct RpcService::Impl {
   // An execute request: {plan: <slipstep.plan/1 document>, model: <path>, terrain (optional,
   // default the plan's own), corrections (optional bool, default true)}. Relative model paths
   // resolve against the working directory.
-  struct ExecuteJob {
-    io::PlanDocument plan;
-    multibody::Robot robot;
-    terrain::TerrainSpec terrain;
-    bool corrections = true;
-  };
+  using ExecuteJob = jobs::ExecuteInput;
   static ExecuteJob executeJob(const Json& params) {
     common::checkKnownFields<io::InputError>(params, "", {"plan", "model", "terrain", "corrections"});
     if (!params.contains("plan") || !params["plan"].is_object())
@@ -539,6 +563,42 @@ struct RpcService::Impl {
   // A slow method: its params are read on this thread (bad params answer at once) and the
   // work runs on a worker, so that it cannot hold up the jumps behind it (inside a batch,
   // which already runs on a worker, at once). `read()` returns the job, `run(job)` the result.
+  // The worker methods other than plan: each reader checks the params on the reading thread
+  // and returns the job to run on a worker (the use case, then its document).
+  using PreparedJob = std::function<Json()>;
+  using JobReader = std::function<PreparedJob(const Json& params)>;
+  static const std::map<std::string, JobReader, std::less<>>& jobReaders() {
+    static const std::map<std::string, JobReader, std::less<>> readers{
+        {"experiment",
+         [](const Json& params) -> PreparedJob {
+           return [er = experimentRequest(params)] {
+             const dynamics::SlipParams slip(er.slip);
+             const terrain::Terrain terrain(er.terrain);
+             return io::experimentToJson(er, regulation::runExperiment(slip, terrain, er.spec));
+           };
+         }},
+        // the plan is re-evaluated step by step and the model loaded first
+        {"execute",
+         [](const Json& params) -> PreparedJob {
+           return [job = executeJob(params)] { return io::executionToJson(jobs::execute(job), job.robot.name); };
+         }},
+        // the CLI's walk request; relative model paths resolve against the working directory
+        {"walk",
+         [](const Json& params) -> PreparedJob {
+           return [wr = io::readWalkRequest(params, "")] { return io::walkToJson(jobs::walk(wr)); };
+         }},
+    };
+    [[maybe_unused]] static const bool in_table = [] {  // every reader is a worker method of the table
+      for (const auto& entry : readers) {
+        (void)entry;
+        assert(std::any_of(std::begin(kMethods), std::end(kMethods),
+                           [&](const Method& m) { return m.name == entry.first && m.worker; }));
+      }
+      return true;
+    }();
+    return readers;
+  }
+
   template <class Read, class Run>
   Json deferred(const Json& id, bool has_id, std::vector<Json>* batch_out, Read&& read, Run run) {
     using Job = decltype(read());
@@ -621,39 +681,21 @@ struct RpcService::Impl {
       });
       return Json();
     }
-    if (method == "experiment")
-      return deferred(id, has_id, batch_out, [&] { return experimentRequest(paramsObject(req)); },
-                      [](const io::ExperimentRequest& er) -> Json {
-                        const dynamics::SlipParams params(er.slip);
-                        const terrain::Terrain terrain(er.terrain);
-                        return io::experimentToJson(er, regulation::runExperiment(params, terrain, er.spec));
-                      });
-    if (method == "execute")  // the plan is re-evaluated step by step and the model loaded first
-      return deferred(id, has_id, batch_out, [&] { return executeJob(paramsObject(req)); },
-                      [](const ExecuteJob& job) -> Json {
-                        const terrain::Terrain terrain(job.terrain);
-                        execution::ExecutorOptions o;
-                        o.correct_touchdown = o.correct_takeoff = job.corrections;
-                        io::setForbidden(terrain, o);
-                        return io::executionToJson(
-                            execution::executePlan(job.robot, terrain, job.plan.slip, job.plan.steps, o),
-                            job.robot.name);
-                      });
-    if (method == "walk")  // the CLI's walk request; relative model paths resolve against the working directory
-      return deferred(id, has_id, batch_out, [&] { return io::readWalkRequest(paramsObject(req), ""); },
-                      [](const io::WalkRequest& wr) -> Json { return io::walkToJson(io::runWalk(wr)); });
+    if (const auto it = jobReaders().find(method); it != jobReaders().end())
+      return deferred(id, has_id, batch_out, [&] { return it->second(paramsObject(req)); },
+                      [](const PreparedJob& run) -> Json { return run(); });
     Json response;
     if (method == "jump") return jump(id, has_id, req, batch_out);
     if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
     else if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
-                                     {"methods", {"plan", "jump", "segment", "experiment", "execute", "walk", "version", "shutdown"}}});
+                                     {"methods", methodNamesJson()}});
     else if (method == "shutdown") {
       shutdown_requested.store(true);
       response = resultResponse(id, nullptr);
     } else
       response = errorResponse(id, rpc_error::kMethodNotFound,
-                               "method \"" + method + "\" not found; methods: plan, jump, segment, experiment, execute, walk, version, shutdown");
+                               "method \"" + method + "\" not found; methods: " + methodNames());
     return has_id ? response : Json();
   }
 

@@ -206,11 +206,6 @@ dynamics::SlipSpec slipForModel(const multibody::Robot& robot) {
   return s;
 }
 
-void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {
-  const terrain::Segmentation seg = terrain::segment(t);
-  for (const auto& f : seg.forbidden) o.forbidden.push_back(dynamics::Range{f.from, f.to});
-}
-
 Json executionToJson(const execution::ExecutionResult& r, const std::string& model_name) {
   Json steps = Json::array();
   for (const execution::ExecutedStep& s : r.steps) {

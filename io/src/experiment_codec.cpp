@@ -88,7 +88,7 @@ terrain::TerrainSpec readTerrainFile(const Json& j, const std::string& base_dir,
   }
 }
 
-terrain::TerrainSpec generated(const GeneratorRequest& g) {
+terrain::TerrainSpec generatedSpec(const GeneratorRequest& g) {
   terrain::TerrainSpec spec = generateTerrain(g, "generator");
   try {
     (void)terrain::Terrain(spec);
@@ -226,7 +226,7 @@ ExperimentRequest readExperimentRequest(const Json& j, regulation::RegulationTar
   } else {
     r.source.kind = TerrainSource::Kind::generator;
     r.source.generator = readGenerator(j.at("generator"), "generator");
-    r.terrain = generated(*r.source.generator);
+    r.terrain = generatedSpec(*r.source.generator);
   }
   return r;
 }
@@ -372,116 +372,13 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
   GeneratorRequest first = r.generator;
   first.params.seed = r.seeds.front();
   first.params.sigma = r.sigmas.front();
-  (void)generated(first);
+  (void)generatedSpec(first);
   r.base.source.kind = TerrainSource::Kind::generator;
   r.base.source.generator = r.generator;
   return r;
 }
 
-std::vector<SweepRun> runSweep(const SweepRequest& req, unsigned jobs,
-                               const std::function<void(std::size_t, std::size_t)>& progress,
-                               int progress_interval_ms) {
-  struct Cell {
-    double sigma;
-    std::uint64_t seed;
-    double target;
-  };
-  std::vector<Cell> cells;
-  cells.reserve(req.cells());
-  for (double sigma : req.sigmas)
-    for (std::uint64_t seed : req.seeds)
-      for (double target : req.targets) cells.push_back({sigma, seed, target});
-  const std::size_t n = cells.size();
-  std::vector<SweepRun> out(n);
-  if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
-  jobs = static_cast<unsigned>(std::min<std::size_t>(jobs, std::max<std::size_t>(n, 1)));
-  const dynamics::SlipParams params(req.base.slip);
-
-  // Work units: whole terrains (all targets of one (seed, sigma): the terrain and its index
-  // are built once) when there are enough of them to keep every thread busy, else cells.
-  const std::size_t per_terrain = req.targets.size();
-  const bool by_terrain = n / per_terrain >= 2 * static_cast<std::size_t>(jobs);
-  const std::size_t unit = by_terrain ? per_terrain : 1;
-  const std::size_t units = n / unit;
-  std::atomic<std::size_t> next{0}, done{0};
-  std::atomic<bool> abort{false};
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::exception_ptr error;
-
-  auto worker = [&]() {
-    // This thread's terrain and its index, rebuilt when the cell's (seed, sigma) changes.
-    std::optional<std::pair<std::uint64_t, double>> key;
-    std::unique_ptr<terrain::Terrain> terrain;
-    std::unique_ptr<terrain::Clearance> ground;
-    auto runCell = [&](std::size_t i) {
-      const Cell& c = cells[i];
-      if (!key || key->first != c.seed || key->second != c.sigma) {
-        ground.reset();  // it refers to the terrain
-        GeneratorRequest g = req.generator;
-        g.params.seed = c.seed;
-        g.params.sigma = c.sigma;
-        terrain = std::make_unique<terrain::Terrain>(generated(g));
-        ground = std::make_unique<terrain::Clearance>(*terrain);
-        key.emplace(c.seed, c.sigma);
-      }
-      regulation::ExperimentSpec spec = req.base.spec;
-      spec.target = c.target;
-      const regulation::ExperimentResult r = regulation::runExperiment(params, *ground, spec);
-      SweepRun& o = out[i];
-      o.target = c.target;
-      o.sigma = c.sigma;
-      o.seed = c.seed;
-      o.status = r.status;
-      o.failure = r.failure;
-      o.message = r.message;
-      o.steps_run = static_cast<int>(r.steps.size());
-      o.steps_to_target = r.steps_to_target;
-      o.held = r.held;
-      o.worst_error_after_reach = r.worst_error_after_reach;
-    };
-    for (std::size_t u = next.fetch_add(1); u < units && !abort.load(); u = next.fetch_add(1)) {
-      for (std::size_t i = u * unit; i < (u + 1) * unit && !abort.load(); ++i) {
-        try {
-          runCell(i);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (!error) error = std::current_exception();
-          abort.store(true);
-        }
-        // Only the last cell wakes the caller early; otherwise it polls at its interval.
-        if (done.fetch_add(1) + 1 == n) {
-          { std::lock_guard<std::mutex> lock(mutex); }  // no lost wake-up between check and wait
-          cv.notify_one();
-        }
-      }
-    }
-    if (abort.load()) {
-      { std::lock_guard<std::mutex> lock(mutex); }
-      cv.notify_one();
-    }
-  };
-
-  std::vector<std::thread> pool;
-  pool.reserve(jobs);
-  for (unsigned k = 0; k < jobs; ++k) pool.emplace_back(worker);
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    const auto interval = std::chrono::milliseconds(std::max(1, progress_interval_ms));
-    while (done.load() < n && !abort.load()) {
-      cv.wait_for(lock, interval, [&] { return done.load() >= n || abort.load(); });
-      if (progress && done.load() < n && !abort.load()) {
-        lock.unlock();
-        progress(done.load(), n);
-        lock.lock();
-      }
-    }
-  }
-  for (std::thread& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  if (progress) progress(n, n);
-  return out;
-}
+terrain::TerrainSpec generatedTerrain(const GeneratorRequest& generator) { return generatedSpec(generator); }
 
 std::vector<SweepSummaryRow> summarizeSweep(const SweepRequest& req, const std::vector<SweepRun>& runs) {
   std::vector<SweepSummaryRow> rows;

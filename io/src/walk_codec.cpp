@@ -21,10 +21,6 @@ using bipedal_slip::BipedalSlipParams;
 using execution::BipedWalkResult;
 using bipedal_slip::SlipSimulation;
 
-// The SLIP's walking fixed point is searched from here, in units of l0 (Table I's gait has its
-// VLO at 0.979 l0 with a level velocity).
-constexpr double kFixedPointGuessHeight = 0.98;
-
 void readSlipOverrides(const Json& s, bipedal_slip::BipedalSlipParams& p) {
   if (!s.is_object()) throw InputError("slip", "must be a JSON object");
   checkFields(s, "slip", {"mass", "l0", "k", "angle_of_attack", "energy", "gravity"});
@@ -115,7 +111,8 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(r.model_file, ec))
       throw InputError("model", "no such file '" + r.model_file + "'");
-    const multibody::Robot lm = loadModel(r.model_file);
+    r.robot = loadModel(r.model_file);
+    const multibody::Robot& lm = *r.robot;
     r.slip = templateOf(lm);
     if (!r.template_only) {
       try {
@@ -226,42 +223,6 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   return r;
 }
 
-WalkRun runWalk(const WalkRequest& req) {
-  WalkRun run;
-  run.request = req;
-  run.slip_fixed_point = bipedal_slip::findVloFixedPoint(req.slip, {kFixedPointGuessHeight * req.slip.l0, 0.0});
-  const execution::BipedWalkOptions& o = req.options;
-  run.start = std::isfinite(o.initial_height) ? bipedal_slip::VloPoint{o.initial_height, o.initial_velocity_angle}
-                                              : run.slip_fixed_point.point;
-  double duration = o.t_max;
-  if (!req.template_only) {
-    const multibody::Robot lm = loadModel(req.model_file);
-    run.model_name = lm.name;
-    execution::BipedWalkOptions ro = o;
-    ro.initial_height = run.start.height;
-    ro.initial_velocity_angle = run.start.velocity_angle;
-    try {
-      run.robot = execution::simulateBipedWalk(lm.model, req.slip, ro);
-    } catch (const std::invalid_argument& e) {
-      throw InputError("model", e.what());
-    }
-    duration = std::max(run.robot->t_final, o.record_dt);
-  }
-  bipedal_slip::SlipSimOptions so;
-  so.k_E = o.k_E;
-  so.energy_desired = o.energy_desired;
-  so.touchdown_loss = req.touchdown_loss;
-  so.t_max = duration;
-  so.record_dt = o.record_dt;
-  if (req.template_only) so.stop_after_vlo = o.steps;
-  run.slip = bipedal_slip::simulateBipedalSlip(req.slip, bipedal_slip::vloHybridState(req.slip, run.start, o.energy_desired), so);
-  if (req.basin && run.slip_fixed_point.converged) {
-    bipedal_slip::VloBasinOptions bo = req.basin_options;
-    bo.threads = std::max(1u, std::thread::hardware_concurrency());
-    run.basin = bipedal_slip::vloBasin(req.slip, run.slip_fixed_point.point, *req.basin, bo);
-  }
-  return run;
-}
 
 bool walkSucceeded(const WalkRun& run) {
   return run.robot ? run.robot->ok : slipRunOk(run.slip);

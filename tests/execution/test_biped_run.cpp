@@ -7,6 +7,7 @@
 // - in flight the CoM is ballistic and the angular momentum about the CoM constant (and near
 //   zero: the swing leg's take-off rate is searched for it);
 // - the footholds and next apexes against the plan, recomputed from the recorded states.
+#include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/dynamics/states.hpp>
 #include <slipstep/bipedal_slip/bipedal_slip.hpp>
@@ -64,7 +65,7 @@ struct RunOutcome {
 RunOutcome execute(const std::string& file) {
   RunOutcome run{planRequest(file), {}, {}};
   ExecutorOptions o;
-  slipstep::io::setForbidden(run.planned.terrain, o);
+  for (const auto& f : slipstep::terrain::segment(run.planned.terrain).forbidden) o.forbidden.push_back({f.from, f.to});
   const BipedRunPostures post;
   run.result = executeBipedRun(biped(), run.planned.terrain, run.planned.doc.slip, run.planned.doc.steps, o,
                                post, &run.trace);
@@ -274,7 +275,7 @@ TEST(BipedRun, RoughPlanIsTrackedOffItsForbiddenFootholds) {
 TEST(BipedRun, WithoutTheMomentumSearchTheRunStillReports) {
   RunOutcome run{planRequest(SLIPSTEP_DATA_DIR "/requests/garofalo5_flat.json"), {}, {}};
   ExecutorOptions o;
-  slipstep::io::setForbidden(run.planned.terrain, o);
+  for (const auto& f : slipstep::terrain::segment(run.planned.terrain).forbidden) o.forbidden.push_back({f.from, f.to});
   BipedRunPostures post;
   post.cancel_takeoff_momentum = false;
   post.apex_iterations = 0;

@@ -7,6 +7,7 @@
 // below both its stored value - 1 mm and zero (their gaits are the relaxed problem's: the
 // stored margins are negative and the status degraded, see data/regression/README.md). The
 // stored reports are rewritten on purpose by scripts/regenerate-regression.sh.
+#include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/planner/planner.hpp>
 
@@ -59,7 +60,7 @@ void checkCase(const Case& c) {
   const slipstep::multibody::Robot robot = slipstep::io::loadModelFile(c.model);
   const terrain::Terrain t(r.terrain);
   slipstep::execution::ExecutorOptions o;
-  slipstep::io::setForbidden(t, o);
+  for (const auto& f : slipstep::terrain::segment(t).forbidden) o.forbidden.push_back({f.from, f.to});
   const slipstep::execution::ExecutionResult e = slipstep::execution::executePlan(robot, t, doc.slip, doc.steps, o);
   ASSERT_NE(e.status, slipstep::execution::ExecutionStatus::failed) << e.message;
   const bool flat_foot = slipstep::execution::isGuoHopper(robot);

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "jobs/jobs.hpp"
 #include <slipstep/terrain/generators.hpp>
 #include <slipstep/io/terrain_json.hpp>
 
@@ -374,7 +375,7 @@ TEST(Sweep, ResultDoesNotDependOnThreadsAndEachCellIsOneExperiment) {
   const SweepRequest req = readSweepRequest(sweepJson(), "");
   ASSERT_EQ(req.cells(), 12u);
   std::size_t calls = 0, last_done = 0;
-  const auto runs1 = runSweep(req, 1, [&](std::size_t done, std::size_t total) {
+  const auto runs1 = slipstep::app::jobs::sweep(req, 1, [&](std::size_t done, std::size_t total) {
     ++calls;
     EXPECT_EQ(total, 12u);
     EXPECT_GE(done, last_done);
@@ -382,8 +383,8 @@ TEST(Sweep, ResultDoesNotDependOnThreadsAndEachCellIsOneExperiment) {
   });
   EXPECT_GE(calls, 1u);
   EXPECT_EQ(last_done, 12u);
-  const auto runs3 = runSweep(req, 3);
-  const auto runs0 = runSweep(req, 0);
+  const auto runs3 = slipstep::app::jobs::sweep(req, 3);
+  const auto runs0 = slipstep::app::jobs::sweep(req, 0);
   EXPECT_EQ(sweepToJson(req, runs1).dump(), sweepToJson(req, runs3).dump());
   EXPECT_EQ(sweepToJson(req, runs1).dump(), sweepToJson(req, runs0).dump());
   EXPECT_EQ(sweepToCsv(req, runs1), sweepToCsv(req, runs3));

@@ -57,8 +57,6 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
 /// step lengths these give, about 0.19-0.25 m, and not 0.16 m nor 0.28 m or more).
 dynamics::SlipSpec slipForModel(const multibody::Robot& robot);
 
-/// Executor options for a terrain: its forbidden stretches become the forbidden footholds.
-void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& options);
 
 /// The report: format, status, message, model, executor, relaxation, steps[] (with zmp_margin,
 /// null for a point foot, and the 4-link's gait commands), totals.

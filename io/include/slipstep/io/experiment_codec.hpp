@@ -112,17 +112,8 @@ struct SweepRun {
   }
 };
 
-/// Runs every cell (order: sigma, then seed, then target; that is also the order of the
-/// result) on `jobs` threads (0: std::thread::hardware_concurrency()). Each thread builds
-/// its own terrain and Clearance, reused while consecutive cells share (seed, sigma); the
-/// threads take whole terrains (all targets of one seed and sigma) when there are at least
-/// 2 jobs of them, single cells otherwise. The result does not depend on `jobs`. `progress(done, total)` is called from the calling
-/// thread about every `progress_interval_ms` and once at the end. Throws InputError if a
-/// cell's terrain cannot be generated.
-[[nodiscard]] std::vector<SweepRun> runSweep(
-    const SweepRequest& req, unsigned jobs,
-    const std::function<void(std::size_t done, std::size_t total)>& progress = {},
-    int progress_interval_ms = 100);
+/// The terrain of one sweep cell: generated and validated (InputError naming `generator`).
+[[nodiscard]] terrain::TerrainSpec generatedTerrain(const GeneratorRequest& generator);
 
 /// One row of the summary table: the runs of one (target, sigma) over all seeds.
 struct SweepSummaryRow {

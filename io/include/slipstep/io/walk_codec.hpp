@@ -16,6 +16,7 @@
 #include <slipstep/bipedal_slip/bipedal_slip_sim.hpp>
 #include <slipstep/bipedal_slip/vlo_map.hpp>
 #include <slipstep/execution/robots/garofalo5_walk.hpp>
+#include <slipstep/multibody/robot.hpp>
 
 #include <slipstep/io/json_codec.hpp>
 
@@ -31,6 +32,8 @@ struct WalkRequest {
   /// "slip": the template alone (no model needed); otherwise the robot under `options.controller`.
   bool template_only = false;
   std::string model_file;  ///< resolved path ("" when template_only and no model given)
+  /// The model read from model_file (absent when template_only and no model given).
+  std::optional<multibody::Robot> robot;
   bipedal_slip::BipedalSlipParams slip;  ///< the model's template (or Table I), with the request's overrides
   execution::BipedWalkOptions options;
   double touchdown_loss = 0.0;  ///< template only: the stand-in for the robot's impact loss
@@ -65,10 +68,6 @@ struct WalkRun {
   bipedal_slip::SlipSimulation slip;
   std::optional<bipedal_slip::VloBasin> basin;  ///< when the request asked for it
 };
-
-/// Loads the model, finds the SLIP fixed point, runs the walk and its SLIP reference. Throws
-/// InputError for a model file that cannot be loaded or is not a two-legged point-foot biped.
-[[nodiscard]] WalkRun runWalk(const WalkRequest& req);
 
 /// True if the walk ended without a fault with all its steps (or its time) done.
 [[nodiscard]] bool walkSucceeded(const WalkRun& run);

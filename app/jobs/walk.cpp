@@ -1,0 +1,57 @@
+#include "jobs/jobs.hpp"
+
+#include <slipstep/bipedal_slip/bipedal_slip_sim.hpp>
+#include <slipstep/bipedal_slip/vlo_map.hpp>
+#include <slipstep/execution/robots/garofalo5_walk.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <thread>
+
+namespace slipstep::app::jobs {
+
+namespace {
+// The SLIP's walking fixed point is searched from here, in units of l0 (Table I's gait has its
+// VLO at 0.979 l0 with a level velocity).
+constexpr double kFixedPointGuessHeight = 0.98;
+}  // namespace
+
+io::WalkRun walk(const io::WalkRequest& req) {
+  io::WalkRun run;
+  run.request = req;
+  run.slip_fixed_point = bipedal_slip::findVloFixedPoint(req.slip, {kFixedPointGuessHeight * req.slip.l0, 0.0});
+  const execution::BipedWalkOptions& o = req.options;
+  run.start = std::isfinite(o.initial_height) ? bipedal_slip::VloPoint{o.initial_height, o.initial_velocity_angle}
+                                              : run.slip_fixed_point.point;
+  double duration = o.t_max;
+  if (!req.template_only) {
+    const multibody::Robot& lm = *req.robot;
+    run.model_name = lm.name;
+    execution::BipedWalkOptions ro = o;
+    ro.initial_height = run.start.height;
+    ro.initial_velocity_angle = run.start.velocity_angle;
+    try {
+      run.robot = execution::simulateBipedWalk(lm.model, req.slip, ro);
+    } catch (const std::invalid_argument& e) {
+      throw io::InputError("model", e.what());
+    }
+    duration = std::max(run.robot->t_final, o.record_dt);
+  }
+  bipedal_slip::SlipSimOptions so;
+  so.k_E = o.k_E;
+  so.energy_desired = o.energy_desired;
+  so.touchdown_loss = req.touchdown_loss;
+  so.t_max = duration;
+  so.record_dt = o.record_dt;
+  if (req.template_only) so.stop_after_vlo = o.steps;
+  run.slip = bipedal_slip::simulateBipedalSlip(req.slip, bipedal_slip::vloHybridState(req.slip, run.start, o.energy_desired), so);
+  if (req.basin && run.slip_fixed_point.converged) {
+    bipedal_slip::VloBasinOptions bo = req.basin_options;
+    bo.threads = std::max(1u, std::thread::hardware_concurrency());
+    run.basin = bipedal_slip::vloBasin(req.slip, run.slip_fixed_point.point, *req.basin, bo);
+  }
+  return run;
+}
+
+}  // namespace slipstep::app::jobs
