@@ -471,8 +471,14 @@ void restoreFeasibility(ShootingProblem& prob, const std::vector<double>& lb, co
   }
 }
 
-GuoPhase solvePhase(Shooter& shooter, const Model& model, const GuoShootingOptions& opt, const Eigen::MatrixXd& start) {
-  GuoPhase ph;
+// What SLSQP (and the feasibility steps around it) ended at.
+struct PhaseSolution {
+  std::vector<double> x;
+  nlopt_result result = NLOPT_FAILURE;
+  int evaluations = 0;
+};
+
+PhaseSolution optimisePhase(Shooter& shooter, const Model& model, const GuoShootingOptions& opt, const Eigen::MatrixXd& start) {
   const int n = shooter.numVariables();
   const int per = shooter.variablesPerInterval();
   std::vector<double> x(static_cast<std::size_t>(n), 0.0), lb(x.size()), ub(x.size());
@@ -508,14 +514,30 @@ GuoPhase solvePhase(Shooter& shooter, const Model& model, const GuoShootingOptio
   nlopt_set_ftol_rel(o, opt.ftol_rel);
   nlopt_set_maxeval(o, opt.max_evaluations);
   double f = 0.0;
-  const nlopt_result r = nlopt_optimize(o, x.data(), &f);
-  ph.evaluations = nlopt_get_numevals(o);
+  PhaseSolution sol;
+  sol.result = nlopt_optimize(o, x.data(), &f);
+  sol.evaluations = nlopt_get_numevals(o);
   nlopt_destroy(o);
-  ph.message = nloptMessage(r);
   // SLSQP may stop (maxeval, xtol) slightly outside the feasible set: a few Gauss-Newton steps
   // from its answer restore feasibility with a minimal change of the torques.
   restoreFeasibility(prob, lb, ub, x, opt);
+  sol.x = std::move(x);
+  return sol;
+}
 
+// The phase at the decision variables x: one simulation of the final torques. Everything in
+// the result is a function of the shooter, x and NLopt's outcome, which is what lets a stored
+// gait be rebuilt bit for bit (rebuildGuoGait) from x alone.
+GuoPhase finishPhase(Shooter& shooter, const GuoShootingOptions& opt, const PhaseSolution& sol) {
+  GuoPhase ph;
+  const int n = shooter.numVariables();
+  const std::vector<double>& x = sol.x;
+  const nlopt_result r = sol.result;
+  ph.evaluations = sol.evaluations;
+  ph.nlopt_result = static_cast<int>(r);
+  ph.message = nloptMessage(r);
+  ShootingProblem prob;  // the cost reads only the shooter's interval length
+  prob.shooter = &shooter;
   const Outcome out = shooter.simulate(x.data());
   ph.dt = shooter.dt();
   ph.duration = shooter.dt() * shooter.intervals();
@@ -666,7 +688,14 @@ ImpactResult guoCollision(const Model& model, const Eigen::VectorXd& q, const Ei
   return impactMap(model, data, q, qd_minus, std::span<const int>(active.data(), 1));
 }
 
-GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params, const GuoShootingOptions& options) {
+namespace {
+// The hop: boundary velocities, the flight from the take-off state, the impact at the flight's
+// end, the stance from the post-impact state. `solve(shooter, phase, warm_start)` gives each
+// phase's decision variables (optimised, or stored); the warm start is computed only when
+// asked for (`need_start`), since it matters only to the optimiser.
+template <class Solve>
+GuoGait hop(const Model& model, const GuoGaitParams& params, const GuoShootingOptions& options, bool need_start,
+            Solve&& solve) {
   GuoGait gait;
   gait.params = params;
   gait.boundary = guoFlightBoundary(model, params);
@@ -674,7 +703,7 @@ GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params, const G
   if (!b.ok) return gait;
 
   Shooter flight(model, params, options, Phase::flight, b.q_to, b.qd_to, b.t_flight, params.theta_td, b.thetadot_td);
-  gait.flight = solvePhase(flight, model, options, options.flight_start);
+  gait.flight = finishPhase(flight, options, solve(flight, Phase::flight, options.flight_start));
 
   // The true touch-down state is the flight's end (the paper: Thetadot_td found by the dynamic
   // optimisation); the stance starts from its image under the collision model (24).
@@ -683,17 +712,65 @@ GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params, const G
   Shooter stance(model, params, options, Phase::stance, q_td, gait.impact.qd_plus, b.t_stance, params.theta_to,
                  b.thetadot_to);
   const Eigen::MatrixXd start =
-      options.stance_start.size() > 0
+      !need_start || options.stance_start.size() > 0
           ? options.stance_start
           : stanceWarmStart(model, q_td, gait.impact.qd_plus, params.theta_to, b.thetadot_to, b.t_stance,
                             options.stance_intervals);
-  gait.stance = solvePhase(stance, model, options, start);
+  gait.stance = finishPhase(stance, options, solve(stance, Phase::stance, start));
 
   gait.flight_energy = gait.flight.energy;
   gait.stance_energy = gait.stance.energy;
   gait.cost_of_transport =
       (gait.flight_energy + gait.stance_energy) / (model.totalMass() * model.gravity() * params.step_length);
   return gait;
+}
+
+// A phase's stored decisions as the optimiser's solution (x in the shooter's order).
+PhaseSolution storedSolution(const Shooter& shooter, const GuoPhaseDecisions& d, const char* phase) {
+  const int per = shooter.variablesPerInterval();
+  if (d.torques.rows() != shooter.intervals() || d.torques.cols() != per)
+    throw std::invalid_argument(std::string("gait decisions: the ") + phase + " has " +
+                                std::to_string(d.torques.rows()) + " x " + std::to_string(d.torques.cols()) +
+                                " torques, the options " + std::to_string(shooter.intervals()) + " x " +
+                                std::to_string(per));
+  PhaseSolution sol;
+  sol.x.resize(static_cast<std::size_t>(shooter.numVariables()));
+  for (int k = 0; k < shooter.intervals(); ++k)
+    for (int a = 0; a < per; ++a) sol.x[static_cast<std::size_t>(k * per + a)] = d.torques(k, a);
+  sol.result = static_cast<nlopt_result>(d.nlopt_result);
+  sol.evaluations = d.evaluations;
+  return sol;
+}
+}  // namespace
+
+GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params, const GuoShootingOptions& options) {
+  return hop(model, params, options, true, [&](Shooter& shooter, Phase, const Eigen::MatrixXd& start) {
+    return optimisePhase(shooter, model, options, start);
+  });
+}
+
+GuoGait rebuildGuoGait(const Model& model, const GuoGaitParams& params, const GuoShootingOptions& options,
+                       const GuoGaitDecisions& decisions) {
+  GuoGait gait = hop(model, params, options, false, [&](Shooter& shooter, Phase phase, const Eigen::MatrixXd&) {
+    return phase == Phase::flight ? storedSolution(shooter, decisions.flight, "flight")
+                                  : storedSolution(shooter, decisions.stance, "stance");
+  });
+  if (!gait.boundary.ok && (decisions.flight.torques.size() > 0 || decisions.stance.torques.size() > 0))
+    throw std::invalid_argument("gait decisions: phases stored for a gait whose boundary optimisation fails (" +
+                                gait.boundary.message + ")");
+  return gait;
+}
+
+GuoGaitDecisions guoGaitDecisions(const GuoGait& gait) {
+  GuoGaitDecisions d;
+  if (!gait.boundary.ok) return d;
+  d.flight.torques = gait.flight.torques.rightCols(2);  // knee, hip (the ankle column is the levelling law's 0)
+  d.flight.nlopt_result = gait.flight.nlopt_result;
+  d.flight.evaluations = gait.flight.evaluations;
+  d.stance.torques = gait.stance.torques;
+  d.stance.nlopt_result = gait.stance.nlopt_result;
+  d.stance.evaluations = gait.stance.evaluations;
+  return d;
 }
 
 Eigen::Vector3d guoFlightTorques(const Model& model, Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,

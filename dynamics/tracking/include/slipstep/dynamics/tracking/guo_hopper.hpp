@@ -43,7 +43,9 @@
 
 namespace slipstep::dynamics {
 
-/// The commanded step and the hand-picked quantities of Table II.
+/// The commanded step and the hand-picked quantities of Table II. (A field added here that
+/// changes the gait must join guoOptionsDescription, guo_gait_library.cpp: stored gaits are
+/// keyed by it.)
 struct GuoGaitParams {
   double step_length = 0.25;  ///< Ls (m): foot displacement per hop
   double speed = 0.5;         ///< Vx (m/s): average forward speed
@@ -107,6 +109,8 @@ struct GuoFlightBoundary {
 /// impactMap. \p q, \p qd_minus the state just before the impact.
 [[nodiscard]] ImpactResult guoCollision(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus);
 
+/// (A field added here that changes the gait must join guoOptionsDescription,
+/// guo_gait_library.cpp: stored gaits are keyed by it.)
 struct GuoShootingOptions {
   int flight_intervals = 6;    ///< N of the flight
   int stance_intervals = 10;   ///< N of the stance
@@ -159,6 +163,7 @@ struct GuoPhase {
   double max_equality_error = 0.0;
   double max_inequality_violation = 0.0;
   int evaluations = 0;
+  int nlopt_result = 0;            ///< NLopt's return code of the SLSQP run (`message` starts with it in words)
   Eigen::VectorXd q_end, qd_end;   ///< shooting result at the end of the phase
   std::vector<GuoSample> samples;
 };
@@ -183,6 +188,34 @@ struct GuoGait {
 /// forward differences of the fixed-step simulation, the cost gradient analytic.
 [[nodiscard]] GuoGait optimiseGuoGait(const Model& model, const GuoGaitParams& params,
                                       const GuoShootingOptions& options = {});
+
+/// What the optimisation of one phase decided: its decision variables, rows = intervals, columns
+/// = the phase's variables per interval (flight: knee, hip, N m; the ankle follows the levelling
+/// law; stance: ankle, knee, hip), and NLopt's outcome (return code, evaluations). With the
+/// model, the params and the options these are everything the GuoPhase is computed from.
+struct GuoPhaseDecisions {
+  Eigen::MatrixXd torques;
+  int nlopt_result = 0;
+  int evaluations = 0;
+};
+/// Both phases' decisions (empty torques when the boundary optimisation failed: no phase was solved).
+struct GuoGaitDecisions {
+  GuoPhaseDecisions flight, stance;
+};
+
+/// The decisions of an optimised gait (for storing it: guo_gait_library.hpp).
+[[nodiscard]] GuoGaitDecisions guoGaitDecisions(const GuoGait& gait);
+
+/// The gait optimiseGuoGait(model, params, options) returned when its phases ended at
+/// \p decisions: the boundary velocities solved again (a small deterministic SLSQP), then each
+/// phase re-simulated from its decision variables by the code that builds the optimiser's own
+/// result (the same shooting simulation, cost, constraint errors and `ok`), the impact between
+/// them. Equal bit for bit to the optimised gait when the decisions are its own (tests/tracking
+/// check it), at the price of one simulation per phase instead of an optimisation. Throws
+/// std::invalid_argument when the decisions do not fit the options (interval counts, columns)
+/// or the boundary's outcome (phases present exactly when it succeeds).
+[[nodiscard]] GuoGait rebuildGuoGait(const Model& model, const GuoGaitParams& params, const GuoShootingOptions& options,
+                                     const GuoGaitDecisions& decisions);
 
 /// The flight's torques (actuated order) for hip and knee torques \p knee, \p hip: the ankle
 /// torque from the levelling law of the file comment (foot angular acceleration
