@@ -1,6 +1,7 @@
 #include "slipstep/dynamics/tracking/guo_executor.hpp"
 
 #include "slipstep/dynamics/multibody/kinematics.hpp"
+#include "slipstep/dynamics/tracking/guo_gait_library.hpp"
 
 #include <algorithm>
 #include <array>
@@ -47,6 +48,10 @@ int linkOfDof(const Model& m, int dof) {
 // (Ls 0.25 m, h 0, its own speed) is warm started from the nominal gait of its speed, itself
 // solved cold, and solved cold only when that fails. Never from whichever neighbour happens to
 // be cached: the gait (and every report) would then depend on the history of the process.
+// A gait the settings' library holds (guo_gait_library.hpp) is rebuilt from its stored torques
+// instead: the same gait bit for bit, without the optimisation (and not counted as optimised).
+// The in-memory key (keyOf) is the cache's own; the library's key (guoGaitKey) is exact and
+// covers the whole model and every option, since a stored gait outlives the process.
 class GaitCache {
  public:
   std::shared_ptr<const GuoGait> get(const Model& model, const GuoCommand& c, const GuoExecutorSettings& s,
@@ -57,7 +62,7 @@ class GaitCache {
       const auto it = gaits_.find(key);
       if (it != gaits_.end()) {
         if (optimised) *optimised = false;
-        return it->second;
+        return it->second.gait;
       }
     }
     GuoGaitParams p;
@@ -65,6 +70,12 @@ class GaitCache {
     p.step_height = c.step_height;
     p.speed = c.speed;
     const GuoShootingOptions cold = guoExecutorShooting(s);
+    const std::string library_key = guoGaitKey(model, p, cold);
+    if (s.gait_library)
+      if (const GuoGaitDecisions* stored = s.gait_library->find(library_key)) {
+        if (optimised) *optimised = false;
+        return insert(key, library_key, std::make_shared<const GuoGait>(rebuildGuoGait(model, p, cold, *stored)));
+      }
     const GuoCommand nominal{GuoGaitParams{}.step_length, 0.0, c.speed};
     std::shared_ptr<const GuoGait> gait;
     if (keyOf(model, nominal, s) == key) {
@@ -82,11 +93,29 @@ class GaitCache {
       gait = std::make_shared<const GuoGait>(std::move(g));
     }
     if (optimised) *optimised = true;
+    return insert(key, library_key, std::move(gait));
+  }
+
+  // Every cached gait under its library key.
+  GuoGaitLibrary library() {
+    GuoGaitLibrary lib;
     const std::lock_guard<std::mutex> lock(mutex_);
-    return gaits_.emplace(key, std::move(gait)).first->second;  // a concurrent solve of the same key: first wins
+    for (const auto& [key, entry] : gaits_) lib.gaits.emplace(entry.library_key, guoGaitDecisions(*entry.gait));
+    return lib;
   }
 
  private:
+  struct Entry {
+    std::shared_ptr<const GuoGait> gait;
+    std::string library_key;
+  };
+  std::shared_ptr<const GuoGait> insert(const std::string& key, const std::string& library_key,
+                                        std::shared_ptr<const GuoGait> gait) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    // A concurrent solve of the same key: first wins.
+    return gaits_.emplace(key, Entry{std::move(gait), library_key}).first->second.gait;
+  }
+
   static std::string keyOf(const Model& model, const GuoCommand& c, const GuoExecutorSettings& s) {
     std::ostringstream k;
     k.precision(12);
@@ -102,7 +131,7 @@ class GaitCache {
     return k.str();
   }
   std::mutex mutex_;
-  std::map<std::string, std::shared_ptr<const GuoGait>> gaits_;
+  std::map<std::string, Entry> gaits_;
 };
 
 GaitCache& sharedCache() {
@@ -187,6 +216,8 @@ std::shared_ptr<const GuoGait> guoGaitFor(const Model& model, const GuoCommand& 
                                           bool* optimised) {
   return sharedCache().get(model, command, s, optimised);
 }
+
+GuoGaitLibrary guoCachedGaits() { return sharedCache().library(); }
 
 Controller guoPhaseController(const Model& model, std::shared_ptr<const GuoGait> gait, bool stance, double t0,
                               const GuoExecutorSettings& settings) {

@@ -38,6 +38,7 @@
 #include <Eigen/Core>
 
 #include <limits>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,6 +51,8 @@ struct ExecutionTolerance {
   double apex_height = 0.02;   ///< |apex y error| / planned apex height above the next foothold's ground
   double apex_speed = 0.03;    ///< |apex vx error| / planned vx
 };
+
+struct GuoGaitLibrary;  // guo_gait_library.hpp
 
 /// Settings of the 4-link flat-foot executor (guo_executor.hpp); ignored for the 3-link.
 struct GuoExecutorSettings {
@@ -73,6 +76,10 @@ struct GuoExecutorSettings {
   /// Use the process-wide gait cache (the gait depends only on the model, the rounded command
   /// and these settings).
   bool shared_cache = true;
+  /// Stored gaits (data/gaits/, guo_gait_library.hpp): a gait the cache lacks and the library
+  /// holds (same model, settings and command: guoGaitKey) is rebuilt from its stored torques,
+  /// identical to what the optimisation would return, instead of optimised. Null: none.
+  std::shared_ptr<const GuoGaitLibrary> gait_library;
 };
 
 struct ExecutorOptions {
@@ -182,7 +189,7 @@ struct ExecutionResult {
   double min_zmp_margin = std::numeric_limits<double>::quiet_NaN();  ///< m, over the steps (NaN: point foot)
   std::string executor;  ///< "slip_synchronisation" (3-link) or "guo_shooting" (4-link)
   std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
-  int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache)
+  int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache or rebuilt from the gait library)
 };
 
 // ---- shared by the executors (executor.cpp, guo_executor.cpp, biped_run.cpp) ----

@@ -13,8 +13,10 @@
 /// foothold, Ls_0 the SLIP step's apex-to-apex distance.
 ///
 /// Gaits are optimised by optimiseGuoGait (single shooting, seconds each) and cached per
-/// rounded command (process-wide unless the settings say otherwise); a new command is warm
-/// started from the nearest cached gait's torques.
+/// rounded command (process-wide unless the settings say otherwise); a command other than the
+/// nominal one (Ls 0.25 m, h 0) is warm started from the nominal gait of its speed. A gait
+/// stored in GuoExecutorSettings::gait_library (guo_gait_library.hpp; data/gaits/) is rebuilt
+/// from its torques instead: the same gait, without the optimisation.
 ///
 /// Per step, phase by phase (each controller fixed at the event that starts its phase):
 /// - flight from the take-off state: the gait's hip and knee torques plus a joint PD about the
@@ -33,6 +35,7 @@
 /// of tolerance ("degraded"), and ExecutionResult::relaxation says what was relaxed.
 
 #include <slipstep/dynamics/tracking/executor.hpp>
+#include <slipstep/dynamics/tracking/guo_gait_library.hpp>
 #include <slipstep/dynamics/tracking/guo_hopper.hpp>
 
 #include <memory>
@@ -57,10 +60,15 @@ struct GuoCommand {
 [[nodiscard]] Model guoExecutionModel(const Model& robot, const GuoExecutorSettings& settings);
 [[nodiscard]] GuoShootingOptions guoExecutorShooting(const GuoExecutorSettings& settings);
 
-/// The gait for \p command on \p model (guoExecutionModel) from the cache or optimised (and
-/// cached). \p optimised is set true when it had to be solved. Never null.
+/// The gait for \p command on \p model (guoExecutionModel) from the process-wide cache, else
+/// rebuilt from settings.gait_library when it holds the gait, else optimised (and cached).
+/// \p optimised is set true when it had to be solved. Never null.
 [[nodiscard]] std::shared_ptr<const GuoGait> guoGaitFor(const Model& model, const GuoCommand& command,
                                                         const GuoExecutorSettings& settings, bool* optimised = nullptr);
+
+/// Every gait the process-wide cache holds (optimised or rebuilt in this process), keyed by
+/// guoGaitKey: what scripts/regenerate-gaits.sh stores after executing the bundled plans.
+[[nodiscard]] GuoGaitLibrary guoCachedGaits();
 
 /// The controller of one phase of a gait: flight (hip and knee feed-forward + PD about the
 /// optimised flight samples, ankle levelling) or stance (three torques + PD about the stance
