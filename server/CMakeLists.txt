@@ -9,6 +9,7 @@ add_library(slipstep_codec STATIC
   src/experiment_codec.cpp
   src/experiment_svg.cpp
   src/execution_codec.cpp
+  src/gait_codec.cpp
   src/walk_codec.cpp
   src/walk_svg.cpp
 )

@@ -10,6 +10,7 @@
 #include <slipstep/terrain/terrain_json.hpp>
 
 #include "execution_codec.hpp"
+#include "gait_codec.hpp"
 
 namespace slipstep::server {
 namespace {
@@ -31,7 +32,17 @@ class ExecuteCommand final : public Command {
     app_->add_flag("--no-correction", no_correction_,
                    "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
                    "planned, not the achieved, previous foothold)");
+    app_->add_option("--gaits", gaits_file_,
+                     "4-link: stored gaits (slipstep.gaits/1), rebuilt instead of optimised (a gait it lacks is "
+                     "optimised); default: ../gaits/NAME.gaits.json from the folder of the model file NAME.json, "
+                     "when it exists (data/models/guo4.json: data/gaits/guo4.gaits.json)")
+        ->check(CLI::ExistingFile);
+    app_->add_flag("--no-gaits", no_gaits_, "4-link: optimise every gait, read no stored gaits");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    // Checked here rather than with CLI11's excludes(), whose message is CLI11's.
+    app_->callback([this] {
+      if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
+    });
     app_->footer(exitCodesFooter("the plan is tracked",
                                  "the execution is degraded or failed; the report, with the reason, is still written",
                                  "a model other than the one the plan was made for"));
@@ -51,11 +62,16 @@ class ExecuteCommand final : public Command {
     } else {
       throw InputError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
     }
-    const dynamics::LoadedModel robot =
-        modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(), model_file_, "--model");
+    std::string model_file;
+    const dynamics::LoadedModel robot = modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(),
+                                                     model_file_, "--model", "", &model_file);
+    GaitLibraryChoice gaits;
+    if (no_gaits_) gaits.mode = GaitLibraryChoice::Mode::none;
+    else if (gaits_file_) gaits = {GaitLibraryChoice::Mode::file, *gaits_file_};
     const terrain::Terrain terrain(ts);
     dynamics::ExecutorOptions o;
     o.correct_touchdown = o.correct_takeoff = !no_correction_;
+    o.guo.gait_library = gaitLibraryFor(robot, model_file, gaits, "--gaits");
     setForbidden(terrain, o);
     const dynamics::ExecutionResult r = dynamics::executePlan(robot, terrain, plan.slip, plan.steps, o);
     const std::string text = executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
@@ -70,8 +86,8 @@ class ExecuteCommand final : public Command {
  private:
   CLI::App* app_ = nullptr;
   std::string plan_file_, output_, svg_;
-  std::optional<std::string> model_file_, terrain_file_;
-  bool no_correction_ = false, compact_ = false;
+  std::optional<std::string> model_file_, terrain_file_, gaits_file_;
+  bool no_correction_ = false, compact_ = false, no_gaits_ = false;
 };
 
 }  // namespace

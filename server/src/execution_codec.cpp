@@ -120,7 +120,7 @@ PlanDocument planFromJson(const Json& j) {
 
 dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
                                    const std::optional<std::string>& model_file, const std::string& field,
-                                   const std::string& plan_field) {
+                                   const std::string& plan_field, std::string* file_out) {
   std::string file;
   if (model_file) {
     file = *model_file;
@@ -163,6 +163,7 @@ dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& 
                                 tmpl + "): plan with \"model\" in the request");
   const std::string why = dynamics::executorSupports(robot);
   if (!why.empty()) throw InputError(field, why);
+  if (file_out) *file_out = file;
   return robot;
 }
 

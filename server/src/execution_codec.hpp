@@ -43,9 +43,10 @@ PlanDocument planFromJson(const Json& j);
 /// mass, k/m, l_k0, l_act0) differs from the plan's `slip`, and a model the executors do not
 /// support. `field` names the option or parameter in errors ("--model" or "model"), and
 /// `plan_field` prefixes the plan's own fields ("" for a plan file, "plan." in the service).
+/// `file_out`, when given, receives the model file read (where gaitLibraryFor looks).
 dynamics::LoadedModel modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
                                    const std::optional<std::string>& model_file, const std::string& field,
-                                   const std::string& plan_field = "");
+                                   const std::string& plan_field = "", std::string* file_out = nullptr);
 
 /// The SLIP of a robot model's template for planning: mass, l_k0 = l_act0 = l0 / 2,
 /// k_over_m = k / mass, l_to bounds [0.9 l0, min(1.1 l0, 0.97 l_straight)] with l_straight

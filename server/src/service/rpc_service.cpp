@@ -24,6 +24,7 @@
 
 #include "../execution_codec.hpp"
 #include "../experiment_codec.hpp"
+#include "../gait_codec.hpp"
 #include "../walk_codec.hpp"
 #include "../json_codec.hpp"
 #include "../json_writer.hpp"
@@ -454,9 +455,10 @@ struct RpcService::Impl {
     dynamics::LoadedModel robot;
     terrain::TerrainSpec terrain;
     bool corrections = true;
+    std::shared_ptr<const dynamics::GuoGaitLibrary> gaits;  ///< 4-link: stored gaits (null: none)
   };
   static ExecuteJob executeJob(const Json& params) {
-    common::checkKnownFields<InputError>(params, "", {"plan", "model", "terrain", "corrections"});
+    common::checkKnownFields<InputError>(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
@@ -471,9 +473,25 @@ struct RpcService::Impl {
     if (plan.steps.empty()) throw invalidParams("plan.steps", "the plan has no steps to execute");
     const std::optional<std::string> file =
         params.contains("model") ? std::optional<std::string>(params["model"].get<std::string>()) : std::nullopt;
+    std::string model_file;
     dynamics::LoadedModel robot = [&] {
       try {
-        return modelForPlan(plan, "", file, "model", "plan.");
+        return modelForPlan(plan, "", file, "model", "plan.", &model_file);
+      } catch (const InputError& e) {
+        throw invalidParams(e.path(), e.rule());
+      }
+    }();
+    // The CLI's --gaits / --no-gaits: a file, false for none; absent: the model's conventional file.
+    GaitLibraryChoice choice;
+    if (params.contains("gaits")) {
+      const Json& g = params["gaits"];
+      if (g.is_string()) choice = {GaitLibraryChoice::Mode::file, g.get<std::string>()};
+      else if (g.is_boolean() && !g.get<bool>()) choice.mode = GaitLibraryChoice::Mode::none;
+      else throw invalidParams("gaits", "must be the path of a slipstep.gaits/1 file, or false for none");
+    }
+    std::shared_ptr<const dynamics::GuoGaitLibrary> gaits = [&] {
+      try {
+        return gaitLibraryFor(robot, model_file, choice, "gaits");
       } catch (const InputError& e) {
         throw invalidParams(e.path(), e.rule());
       }
@@ -487,7 +505,7 @@ struct RpcService::Impl {
       if (!params["corrections"].is_boolean()) throw invalidParams("corrections", "must be true or false");
       corrections = params["corrections"].get<bool>();
     }
-    return ExecuteJob{std::move(plan), std::move(robot), std::move(ts), corrections};
+    return ExecuteJob{std::move(plan), std::move(robot), std::move(ts), corrections, std::move(gaits)};
   }
 
   // Reads and checks a plan request (on the reading thread, so bad params answer at once).
@@ -632,6 +650,7 @@ struct RpcService::Impl {
                         const terrain::Terrain terrain(job.terrain);
                         dynamics::ExecutorOptions o;
                         o.correct_touchdown = o.correct_takeoff = job.corrections;
+                        o.guo.gait_library = job.gaits;
                         setForbidden(terrain, o);
                         return executionToJson(
                             dynamics::executePlan(job.robot, terrain, job.plan.slip, job.plan.steps, o),

@@ -1,0 +1,177 @@
+#include "gait_codec.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string_view>
+
+#include <slipstep/common/strict_fields.hpp>
+#include <slipstep/dynamics/tracking/guo_executor.hpp>
+
+namespace slipstep::server {
+namespace {
+
+using dynamics::GuoGaitDecisions;
+using dynamics::GuoGaitLibrary;
+using dynamics::GuoPhaseDecisions;
+
+constexpr std::string_view kKeyPrefix = "guo-gait/1 ";
+
+const Json& required(const Json& j, const char* key, const std::string& path) {
+  if (!j.contains(key)) throw InputError(common::joinPath(path, key), "is required");
+  return j.at(key);
+}
+
+int integer(const Json& j, const char* key, const std::string& path, long long lo, long long hi) {
+  const Json& v = required(j, key, path);
+  const std::string p = common::joinPath(path, key);
+  if (!v.is_number_integer()) throw InputError(p, "must be an integer");
+  const long long x = v.get<long long>();
+  if (x < lo || x > hi) throw InputError(p, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return static_cast<int>(x);
+}
+
+GuoPhaseDecisions readPhase(const Json& j, const std::string& path, int columns) {
+  if (!j.is_object()) throw InputError(path, "must be an object");
+  common::checkKnownFields<InputError>(j, path, {"nlopt_result", "evaluations", "torques"});
+  GuoPhaseDecisions d;
+  d.nlopt_result = integer(j, "nlopt_result", path, -5, 6);  // NLopt's codes: NLOPT_FORCED_STOP .. NLOPT_MAXTIME_REACHED
+  d.evaluations = integer(j, "evaluations", path, 0, 1000000000);
+  const std::string tp = common::joinPath(path, "torques");
+  const Json& t = required(j, "torques", path);
+  if (!t.is_array() || t.empty()) throw InputError(tp, "must be a non-empty array of rows (one per interval)");
+  d.torques.resize(static_cast<Eigen::Index>(t.size()), columns);
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    const std::string rp = tp + "[" + std::to_string(k) + "]";
+    const Json& row = t[k];
+    if (!row.is_array() || row.size() != static_cast<std::size_t>(columns))
+      throw InputError(rp, "must be an array of " + std::to_string(columns) +
+                               (columns == 2 ? " torques (knee, hip; N m)" : " torques (ankle, knee, hip; N m)"));
+    for (std::size_t a = 0; a < row.size(); ++a) {
+      const std::string ap = rp + "[" + std::to_string(a) + "]";
+      if (!row[a].is_number()) throw InputError(ap, "must be a number");
+      const double v = row[a].get<double>();
+      if (!std::isfinite(v)) throw InputError(ap, "must be finite");
+      d.torques(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(a)) = v;
+    }
+  }
+  return d;
+}
+
+// 17 significant digits read back to the same double; "-0.0" and "3.0" so that the reader
+// sees floating-point numbers (a JSON "-0" is the integer 0: the sign would be lost).
+std::string exactNumber(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s(buf);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quoted(const std::string& s) { return Json(s).dump(); }
+
+void writePhase(std::string& out, const char* name, const GuoPhaseDecisions& d) {
+  out += "      \"";
+  out += name;
+  out += "\": {\"nlopt_result\": " + std::to_string(d.nlopt_result) + ", \"evaluations\": " +
+         std::to_string(d.evaluations) + ", \"torques\": [\n";
+  for (Eigen::Index k = 0; k < d.torques.rows(); ++k) {
+    out += "        [";
+    for (Eigen::Index a = 0; a < d.torques.cols(); ++a) out += (a > 0 ? ", " : "") + exactNumber(d.torques(k, a));
+    out += k + 1 < d.torques.rows() ? "],\n" : "]\n";
+  }
+  out += "      ]}";
+}
+
+}  // namespace
+
+GuoGaitLibrary gaitLibraryFromJson(const Json& j) {
+  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  common::checkKnownFields<InputError>(j, "", {"format", "notes", "gaits"});
+  const Json& f = required(j, "format", "");
+  if (!f.is_string() || f.get<std::string>() != kGaitLibraryFormat)
+    throw InputError("format", std::string("must be \"") + kGaitLibraryFormat + "\"");
+  if (j.contains("notes") && !j["notes"].is_string()) throw InputError("notes", "must be a string");
+  const Json& gaits = required(j, "gaits", "");
+  if (!gaits.is_array()) throw InputError("gaits", "must be an array");
+  GuoGaitLibrary lib;
+  std::map<std::string, std::size_t> first;
+  for (std::size_t i = 0; i < gaits.size(); ++i) {
+    const std::string p = "gaits[" + std::to_string(i) + "]";
+    const Json& e = gaits[i];
+    if (!e.is_object()) throw InputError(p, "must be an object");
+    common::checkKnownFields<InputError>(e, p, {"key", "flight", "stance"});
+    const Json& k = required(e, "key", p);
+    if (!k.is_string() || k.get<std::string>().rfind(kKeyPrefix, 0) != 0)
+      throw InputError(p + ".key", "must be a string starting with \"" + std::string(kKeyPrefix) + "\"");
+    const std::string key = k.get<std::string>();
+    if (const auto it = first.find(key); it != first.end())
+      throw InputError(p + ".key", "repeats the key of gaits[" + std::to_string(it->second) + "]");
+    first.emplace(key, i);
+    GuoGaitDecisions d;
+    const bool fl = e.contains("flight"), st = e.contains("stance");
+    if (fl != st) throw InputError(p + (fl ? ".stance" : ".flight"), "is required with " + std::string(fl ? "flight" : "stance"));
+    if (fl) {
+      d.flight = readPhase(e["flight"], p + ".flight", 2);
+      d.stance = readPhase(e["stance"], p + ".stance", 3);
+    }
+    lib.gaits.emplace(key, std::move(d));
+  }
+  return lib;
+}
+
+std::string gaitLibraryToText(const GuoGaitLibrary& library) {
+  std::string out = "{\n  \"format\": \"";
+  out += kGaitLibraryFormat;
+  out += "\",\n  \"notes\": \"Stored Guo 4-link gaits: the decision variables of each optimised gait, keyed by model, "
+         "options and command (data/gaits/README.md). Regenerate with scripts/regenerate-gaits.sh.\",\n";
+  out += "  \"gaits\": [";
+  bool first = true;
+  for (const auto& [key, d] : library.gaits) {
+    out += first ? "\n" : ",\n";
+    first = false;
+    out += "    {\n      \"key\": " + quoted(key);
+    if (d.flight.torques.size() > 0 || d.stance.torques.size() > 0) {
+      out += ",\n";
+      writePhase(out, "flight", d.flight);
+      out += ",\n";
+      writePhase(out, "stance", d.stance);
+    }
+    out += "\n    }";
+  }
+  out += first ? "]\n}\n" : "\n  ]\n}\n";
+  return out;
+}
+
+std::shared_ptr<const GuoGaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field) {
+  try {
+    return std::make_shared<const GuoGaitLibrary>(gaitLibraryFromJson(readRequestFile(file)));
+  } catch (const InputError& e) {
+    const std::string where = e.path() == file ? "" : e.path() + ": ";
+    throw InputError(field, file + ": " + where + e.rule());
+  }
+}
+
+std::string conventionalGaitLibraryFile(const std::string& model_file) {
+  const std::filesystem::path m(model_file);
+  return (m.parent_path() / ".." / "gaits" / (m.stem().string() + ".gaits.json")).lexically_normal().string();
+}
+
+std::shared_ptr<const GuoGaitLibrary> gaitLibraryFor(const dynamics::LoadedModel& robot, const std::string& model_file,
+                                                     const GaitLibraryChoice& choice, const std::string& field) {
+  using Mode = GaitLibraryChoice::Mode;
+  if (!dynamics::isGuoHopper(robot)) {
+    if (choice.mode == Mode::file)
+      throw InputError(field, "'" + robot.name + "' optimises no gaits: only the Guo 4-link hopper's executor reads a gait library");
+    return nullptr;
+  }
+  if (choice.mode == Mode::none) return nullptr;
+  if (choice.mode == Mode::file) return loadGaitLibrary(choice.file, field);
+  const std::string file = conventionalGaitLibraryFile(model_file);
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return nullptr;
+  return loadGaitLibrary(file, field);
+}
+
+}  // namespace slipstep::server
