@@ -25,3 +25,9 @@ add_executable(slipstep src/main.cpp src/cmd_jump.cpp src/cmd_plan.cpp src/cmd_s
 target_compile_definitions(slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(slipstep PRIVATE slipstep_codec slipstep::multibody CLI11::CLI11)
 slipstep_set_warnings(slipstep)
+
+# The maintenance tool of scripts/regenerate-gaits.sh: optimises the 4-link's gaits from scratch
+# and writes them as a stored gait library (data/gaits/). Built beside slipstep, not installed.
+add_executable(slipstep_gaits src/gaits_tool.cpp)
+target_link_libraries(slipstep_gaits PRIVATE slipstep_codec CLI11::CLI11)
+slipstep_set_warnings(slipstep_gaits)

@@ -1,0 +1,113 @@
+// slipstep_gaits: the maintenance tool behind scripts/regenerate-gaits.sh. Optimises Guo 4-link
+// gaits from scratch (no stored library is read) the way `slipstep execute` does, and writes
+// every gait it solved as a `slipstep.gaits/1` library (data/gaits/README.md). Not installed.
+//
+// The gaits of a plan are known only by executing it: each step's step length is measured from
+// the foothold the previous step achieved in simulation. So plans are executed (as `execute`
+// does, corrections on) and explicit commands are solved besides.
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <slipstep/dynamics/multibody/model_json.hpp>
+#include <slipstep/dynamics/tracking/guo_executor.hpp>
+#include <slipstep/terrain/terrain.hpp>
+
+#include "commands.hpp"
+#include "execution_codec.hpp"
+#include "gait_codec.hpp"
+
+namespace {
+
+using namespace slipstep;
+using server::InputError;
+
+dynamics::GuoCommand parseCommand(const std::string& text) {
+  dynamics::GuoCommand c;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &c.step_length, &c.step_height, &c.speed, &tail) != 3)
+    throw InputError("--command", "must be LS,H,VX (step length m, step height m, speed m/s), got '" + text + "'");
+  return c;
+}
+
+int run(const std::string& model_file, const std::vector<std::string>& plans, const std::vector<std::string>& commands,
+        double sole_extension, const std::optional<std::string>& merge, const std::string& output) {
+  const dynamics::LoadedModel robot = [&] {
+    try {
+      return dynamics::loadModelFile(model_file);
+    } catch (const dynamics::ModelError& e) {
+      throw InputError("MODEL", e.what());
+    }
+  }();
+  if (!dynamics::isGuoHopper(robot)) throw InputError("MODEL", "'" + robot.name + "' is not the Guo 4-link hopper");
+  dynamics::GuoExecutorSettings settings;
+  settings.sole_extension = sole_extension;  // no gait_library: every gait is solved
+  bool all_ok = true;
+  for (const std::string& file : plans) {
+    const server::PlanDocument plan = server::planFromJson(server::readRequestFile(file));
+    if (!plan.terrain) throw InputError("--plan", file + ": the plan carries no terrain");
+    const dynamics::LoadedModel r = server::modelForPlan(plan, std::filesystem::path(file).parent_path().string(),
+                                                         model_file, "MODEL");
+    const terrain::Terrain terrain(*plan.terrain);
+    dynamics::ExecutorOptions o;
+    o.guo = settings;
+    server::setForbidden(terrain, o);
+    const dynamics::ExecutionResult e = dynamics::executePlan(r, terrain, plan.slip, plan.steps, o);
+    std::cerr << "slipstep_gaits: " << file << ": " << toString(e.status) << ", " << e.steps.size() << " of "
+              << plan.steps.size() << " steps, " << e.gaits_optimised << " gaits optimised\n";
+    all_ok = all_ok && e.status != dynamics::ExecutionStatus::failed;
+  }
+  const dynamics::Model sim = dynamics::guoExecutionModel(robot.model, settings);
+  for (const std::string& text : commands) {
+    const dynamics::GuoCommand c = parseCommand(text);
+    if (!(c.step_length > 0.0) || !(c.speed > 0.0)) throw InputError("--command", "step length and speed must be > 0");
+    bool solved = false;
+    const auto gait = dynamics::guoGaitFor(sim, c, settings, &solved);
+    std::cerr << "slipstep_gaits: command " << text << ": " << (gait->ok() ? "ok" : "no feasible gait (stored as it is)")
+              << (solved ? "" : " (already solved)") << "\n";
+    all_ok = all_ok && gait->ok();
+  }
+  dynamics::GuoGaitLibrary lib = dynamics::guoCachedGaits();
+  for (const auto& [key, d] : lib.gaits) std::cerr << "  " << key << "\n";
+  if (merge) {
+    const auto old = server::loadGaitLibrary(*merge, "--merge");
+    for (const auto& [key, d] : old->gaits) lib.gaits.emplace(key, d);  // this run's solves win
+  }
+  server::writeTextFile(output, server::gaitLibraryToText(lib));
+  std::cerr << "slipstep_gaits: " << lib.gaits.size() << " gaits written to " << output << "\n";
+  return all_ok ? server::kExitOk : server::kExitInfeasible;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app("Optimise Guo 4-link gaits from scratch, as `slipstep execute` does, and write them as a "
+               "slipstep.gaits/1 library (scripts/regenerate-gaits.sh).",
+               "slipstep_gaits");
+  std::string model_file, output;
+  std::vector<std::string> plans, commands;
+  double sole_extension = dynamics::GuoExecutorSettings{}.sole_extension;
+  std::optional<std::string> merge;
+  app.add_option("MODEL", model_file, "the Guo 4-link model (slipstep.model/1)")->required()->check(CLI::ExistingFile);
+  app.add_option("--plan", plans, "execute this plan (slipstep.plan/1, made for MODEL) and keep its gaits")
+      ->check(CLI::ExistingFile);
+  app.add_option("--command", commands, "solve the gait of this command LS,H,VX (m, m, m/s)");
+  app.add_option("--sole-extension", sole_extension, "GuoExecutorSettings::sole_extension (m; 0: the paper's problem)");
+  app.add_option("--merge", merge, "also keep this library's gaits (this run's solves win)")->check(CLI::ExistingFile);
+  app.add_option("-o,--output", output, "the library to write")->required();
+  app.footer(server::exitCodesFooter("every plan ran and every command has a feasible gait",
+                                     "a plan failed or a command has no feasible gait (its gait is stored as it is)"));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(model_file, plans, commands, sole_extension, merge, output);
+  } catch (const std::exception& e) {
+    std::cerr << "slipstep_gaits: " << e.what() << "\n";
+    return server::kExitUsage;
+  }
+}
