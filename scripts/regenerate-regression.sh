@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Rewrites the stored planning-vs-execution reports of data/regression/ on purpose (after a
 # deliberate change to the planner, the models or the executors) and says what changed. The
-# 4-link (guo4) cases optimise their gaits on the way: about 10 s each.
+# 4-link (guo4) cases optimise their gaits on the way, from scratch (--no-gaits: the stored
+# gaits of data/gaits are not read, so these reports depend on nothing stored and count the
+# gaits solved in `gaits_optimised`): about 10 s each. The tests and `slipstep execute` rebuild
+# the same gaits from data/gaits (identical reports but gaits_optimised 0); after a change that
+# alters the gaits, run scripts/regenerate-gaits.sh too.
 # Usage: scripts/regenerate-regression.sh [path/to/slipstep]   (default: build/server/slipstep)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -17,7 +21,7 @@ PY
 while read -r name request model report; do
   # Written in place: the plan names its model's file relative to the plan's own folder.
   "$bin" plan "$reg/$request" -o "$reg/$name.plan.json" 2>/dev/null || { echo "$name: planning failed" >&2; exit 1; }
-  rc=0; "$bin" execute "$reg/$name.plan.json" --model "$reg/$model" -o "$tmp/$name.report.json" 2>/dev/null || rc=$?
+  rc=0; "$bin" execute "$reg/$name.plan.json" --model "$reg/$model" --no-gaits -o "$tmp/$name.report.json" 2>/dev/null || rc=$?
   [ "$rc" -le 1 ] || { echo "$name: execute failed with exit $rc" >&2; exit 1; }
   old=$reg/$report
   python3 - "$name" "$old" "$tmp/$name.report.json" <<'PY'

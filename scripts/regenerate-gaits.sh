@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Rewrites the stored Guo 4-link gaits, data/gaits/guo4.gaits.json, from scratch: every gait the
+# bundled tests, the regression cases and the README's 4-link examples execute is optimised
+# again (no stored gait is read) and written with its decision variables (data/gaits/README.md).
+# Run it after a deliberate change to the 4-link model, the executor's settings or the gait
+# optimisation; the tests fail until then (a gait they need is no longer stored: they assert
+# that nothing is re-optimised). About a minute in Release.
+# Usage: scripts/regenerate-gaits.sh [path/to/build]   (default: build; needs its slipstep and slipstep_gaits)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+bin=$build/server/slipstep
+tool=$build/server/slipstep_gaits
+for b in "$bin" "$tool"; do
+  [ -x "$b" ] || { echo "regenerate-gaits: no $(basename "$b") at $b (build it, or give the build folder)" >&2; exit 2; }
+done
+model=$root/data/models/guo4.json
+out=$root/data/gaits/guo4.gaits.json
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+# The regression cases on the 4-link (data/regression/cases.json; tests/tracking/test_regression.cpp
+# and, for guo4_flat, tests/server/cli_execute_test.sh plan the same requests): planned as the
+# tests plan them and executed, since a step's command depends on the foothold the previous step
+# achieved in simulation.
+plans=()
+while read -r name request; do
+  "$bin" plan "$root/data/regression/$request" -o "$tmp/$name.plan.json" 2>/dev/null ||
+    { echo "regenerate-gaits: $name: planning failed" >&2; exit 1; }
+  plans+=(--plan "$tmp/$name.plan.json")
+done < <(python3 - "$root/data/regression/cases.json" <<'PY'
+import json, sys
+for c in json.load(open(sys.argv[1]))["cases"]:
+    if c["model"].endswith("/guo4.json"):
+        print(c["name"], c["request"])
+PY
+)
+
+# Under the executor's default settings (the relaxed problem): the regression plans, and the
+# nominal gait Ls 0.25 m, h 0, Vx 0.5 m/s (tests/tracking/test_guo.cpp's relaxed hop and
+# test_guo_executor.cpp's two-step plan, whose steps both round to it).
+"$tool" "$model" "${plans[@]}" --command 0.25,0,0.5 -o "$tmp/relaxed.json"
+# The paper's problem (sole_extension 0: the real sole, F_y(T_st) = 0): test_guo.cpp's paper gait.
+# Its stance is infeasible (README, "4-link hopper"): stored as the optimiser leaves it, so the
+# tool's exit status 1 is expected here.
+rc=0; "$tool" "$model" --sole-extension 0 --command 0.25,0,0.5 --merge "$tmp/relaxed.json" -o "$tmp/all.json" || rc=$?
+[ "$rc" -le 1 ] || { echo "regenerate-gaits: slipstep_gaits failed with exit $rc" >&2; exit 1; }
+mkdir -p "$(dirname "$out")"
+if [ -f "$out" ] && cmp -s "$tmp/all.json" "$out"; then
+  echo "regenerate-gaits: $out unchanged"
+else
+  cp "$tmp/all.json" "$out"
+  echo "regenerate-gaits: wrote $out ($(grep -c '"key"' "$out") gaits)"
+fi
