@@ -79,7 +79,7 @@ if(SLIPSTEP_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-add_executable(test_codec server/test_codec.cpp server/test_strict_readers.cpp)
+add_executable(test_codec server/test_codec.cpp server/test_strict_readers.cpp server/test_gait_codec.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_codec GTest::gtest_main)
 target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_codec)

@@ -76,6 +76,17 @@ contains "$work/guo_report.json" '"zmp_margin": -0.0' "4-link ZMP margin (negati
 contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
 contains "$work/guo_report.json" 'outside the real sole' "4-link says why"
 contains "$work/guo.svg" 'stick' "4-link svg stick figures"
+# Its gaits are the stored ones, found beside the model (data/gaits/guo4.gaits.json): none optimised.
+contains "$work/guo_report.json" '"gaits_optimised": 0' "4-link gaits rebuilt from data/gaits"
+expect 1 "4-link with the library given" -- execute "$work/guo_plan.json" --gaits "$data/gaits/guo4.gaits.json" -o "$work/guo_report2.json"
+check "the same report either way" cmp -s "$work/guo_report.json" "$work/guo_report2.json"
+usage_error "slipstep execute" "--gaits and --no-gaits exclude each other" usage "--gaits with --no-gaits" -- \
+  execute "$work/guo_plan.json" --gaits "$data/gaits/guo4.gaits.json" --no-gaits
+expect 2 "--gaits for the 3-link" -- execute "$work/plan.json" --gaits "$data/gaits/guo4.gaits.json"
+contains "$err" "'tamaddoni3' optimises no gaits" "says the 3-link reads no gaits"
+echo '{"format": "slipstep.gaits/1", "gaits": [{"key": "0.25"}]}' >"$work/bad.gaits.json"
+expect 2 "a broken gait library" -- execute "$work/guo_plan.json" --gaits "$work/bad.gaits.json"
+contains "$err" "bad.gaits.json: gaits\[0\].key: must be a string starting with" "names the file, the field and the rule"
 
 # The 5-DOF biped runs a hopping plan with alternating legs (tracked); its alpha_td bound.
 biped=$data/models/garofalo5.json

@@ -21,6 +21,7 @@
 
 #include "execution_codec.hpp"
 #include "experiment_codec.hpp"
+#include "gait_codec.hpp"
 #include "json_codec.hpp"
 #include "plan_codec.hpp"
 #include "walk_codec.hpp"
@@ -156,6 +157,34 @@ TEST(StrictReaders, ExperimentSweepAndWalkRequests) {
                 {{"unknown top-level", [](Json& j) { j["zzz"] = 1; }, "zzz: unknown field", ""},
                  {"near miss", [](Json& j) { j["controler"] = "x"; }, "controler: unknown field; did you mean 'controller'?", ""},
                  {"wrong type", [](Json& j) { j["k_E"] = "high"; }, "k_E: must be a number", ""}});
+}
+
+TEST(StrictReaders, GaitLibrary) {
+  const Reader read = [](const Json& j) { (void)gaitLibraryFromJson(j); };
+  checkDocument("gait library", read, load("gaits/guo4.gaits.json"),
+                {{"unknown top-level", [](Json& j) { j["zzz"] = 1; }, "zzz: unknown field", ""},
+                 {"near miss", [](Json& j) { j["gait"] = Json::array(); }, "gait: unknown field; did you mean 'gaits'?", ""},
+                 {"format", [](Json& j) { j["format"] = "slipstep.gaits/2"; }, "format: must be \"slipstep.gaits/1\"", ""},
+                 {"entry near miss", [](Json& j) { j["gaits"][0]["stanse"] = 1; },
+                  "gaits[0].stanse: unknown field; did you mean 'stance'?", ""},
+                 {"phase near miss", [](Json& j) { j["gaits"][1]["flight"]["torque"] = 1; },
+                  "gaits[1].flight.torque: unknown field; did you mean 'torques'?", ""},
+                 {"key of another format", [](Json& j) { j["gaits"][0]["key"] = "gait 0.25"; },
+                  "gaits[0].key: must be a string starting with \"guo-gait/1 \"", ""},
+                 {"repeated key", [](Json& j) { j["gaits"][1]["key"] = j["gaits"][0]["key"]; },
+                  "gaits[1].key: repeats the key of gaits[0]", ""},
+                 {"stance without flight", [](Json& j) { j["gaits"][0].erase("flight"); },
+                  "gaits[0].flight: is required with stance", ""},
+                 {"flight row of 3", [](Json& j) { j["gaits"][0]["flight"]["torques"][2] = Json::array({1.0, 2.0, 3.0}); },
+                  "gaits[0].flight.torques[2]: must be an array of 2 torques (knee, hip; N m)", ""},
+                 {"stance torque not a number", [](Json& j) { j["gaits"][0]["stance"]["torques"][1][2] = "x"; },
+                  "gaits[0].stance.torques[1][2]: must be a number", ""},
+                 {"no torques", [](Json& j) { j["gaits"][0]["stance"]["torques"] = Json::array(); },
+                  "gaits[0].stance.torques: must be a non-empty array", ""},
+                 {"nlopt code", [](Json& j) { j["gaits"][0]["stance"]["nlopt_result"] = 7; },
+                  "gaits[0].stance.nlopt_result: must be in [-5, 6]", ""},
+                 {"evaluations not an integer", [](Json& j) { j["gaits"][0]["flight"]["evaluations"] = 2.5; },
+                  "gaits[0].flight.evaluations: must be an integer", ""}});
 }
 
 }  // namespace

@@ -1356,6 +1356,33 @@ TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
   expectInvalidParams(s.call("execute", wrong, 44), "model", "missing model file");
 }
 
+// `execute` on the 4-link (Guo): its gaits are the stored ones found beside the model
+// (data/gaits/guo4.gaits.json), so none is optimised; `gaits` names another library or false
+// for none, and is refused for a robot that optimises no gaits.
+TEST(ServiceMethods, ExecuteGuoPlanRebuildsTheStoredGaits) {
+  Service s;
+  const json p = {{"plan", loadJson(dataPath("regression/guo4_flat.plan.json"))},
+                  {"model", dataPath("models/guo4.json")}};
+  const json r = s.call("execute", p, 46, 60000 * SLIPSTEP_SLOWDOWN);
+  ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
+  const json& rep = r["result"];
+  EXPECT_EQ(rep.value("executor", ""), "guo_shooting");
+  EXPECT_EQ(rep["totals"]["gaits_optimised"], 0) << "a gait of this plan is not in data/gaits";
+  EXPECT_EQ(rep["steps"], loadJson(dataPath("regression/guo4_flat.report.json"))["steps"]) << "the stored report's steps";
+
+  json bad = p;
+  bad["gaits"] = 3;
+  expectInvalidParams(s.call("execute", bad, 47), "gaits", "gaits of the wrong type");
+  bad["gaits"] = true;
+  expectInvalidParams(s.call("execute", bad, 48), "gaits", "gaits true");
+  bad["gaits"] = dataPath("gaits/nope.json");
+  expectInvalidParams(s.call("execute", bad, 49), "gaits", "a missing library");
+  json t3 = {{"plan", loadJson(dataPath("regression/tamaddoni3_flat.plan.json"))},
+             {"model", dataPath("models/tamaddoni3.json")},
+             {"gaits", dataPath("gaits/guo4.gaits.json")}};
+  expectInvalidParams(s.call("execute", t3, 50), "gaits", "a library for the 3-link");
+}
+
 // `execute` of a running plan on the 5-DOF biped (issue 9): the stored regression plan is
 // tracked with alternating legs by the biped executor, answered on the worker pool.
 TEST(ServiceMethods, ExecuteBipedRunningPlanIsTracked) {

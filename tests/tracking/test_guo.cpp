@@ -2,7 +2,9 @@
 // velocities, the collision model (24), direct single shooting of the flight and the stance,
 // and the reproduction of the paper's Ls = 0.25 m, Vx = 0.5 m/s gait. Every optimised
 // trajectory is re-simulated independently by simulateHybrid (adaptive Dormand-Prince, event
-// location, its own contact checks) under the piecewise-constant torques.
+// location, its own contact checks) under the piecewise-constant torques. The optimised gaits
+// are the stored ones (data/gaits, rebuilt by re-simulation: the same gaits bit for bit); the
+// optimisation itself is run once, by test_guo_library.cpp.
 
 #include <slipstep/dynamics/multibody/contact.hpp>
 #include <slipstep/dynamics/multibody/dynamics.hpp>
@@ -20,6 +22,8 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+
+#include "guo_gaits.hpp"
 
 namespace {
 
@@ -233,13 +237,15 @@ GuoShootingOptions coarse() {
   return o;
 }
 
-// The paper's problem (Tables I, II, every constraint), optimised once for the suite.
+// The paper's problem (Tables I, II, every constraint): its optimised gait, rebuilt from the
+// stored torques (data/gaits; identical to a fresh optimisation, test_guo_library.cpp).
+GuoShootingOptions paperOptions() {
+  GuoShootingOptions o = coarse();
+  o.stance_intervals = 8;
+  return o;
+}
 const GuoGait& paperGait() {
-  static const GuoGait g = [] {
-    GuoShootingOptions o = coarse();
-    o.stance_intervals = 8;
-    return optimiseGuoGait(guo().model, GuoGaitParams{}, o);
-  }();
+  static const GuoGait g = guo_gaits::storedGait(guo().model, GuoGaitParams{}, paperOptions());
   return g;
 }
 
@@ -264,7 +270,7 @@ GuoShootingOptions relaxedOptions() {
   return o;
 }
 const GuoGait& relaxedGait() {
-  static const GuoGait g = optimiseGuoGait(relaxedModel(), GuoGaitParams{}, relaxedOptions());
+  static const GuoGait g = guo_gaits::storedGait(relaxedModel(), GuoGaitParams{}, relaxedOptions());
   return g;
 }
 

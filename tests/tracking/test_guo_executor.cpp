@@ -23,6 +23,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "guo_gaits.hpp"
+
 namespace {
 
 using namespace slipstep::dynamics;
@@ -61,7 +63,7 @@ double nominalApexHeight() {
 }
 
 // n symmetric jumps; at 85 deg from the nominal apex the SLIP steps 0.249 m, so every command
-// rounds to the nominal gait (Ls 0.25 m): one optimisation for the whole suite.
+// rounds to the nominal gait (Ls 0.25 m): one gait for the whole suite, rebuilt from data/gaits.
 std::vector<Jump> chain(const SlipParams& p, ApexState a, double alpha_td, int n) {
   std::vector<Jump> v;
   for (int i = 0; i < n; ++i) {
@@ -80,7 +82,9 @@ const PlanRun& flatRun() {
   static const PlanRun run = [] {
     PlanRun x;
     x.steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDeg, 2);
-    x.r = executePlan(guo(), flat(), templateParams(), x.steps);
+    ExecutorOptions o;
+    o.guo.gait_library = guo_gaits::library();
+    x.r = executePlan(guo(), flat(), templateParams(), x.steps, o);
     return x;
   }();
   return run;
@@ -115,6 +119,7 @@ TEST(GuoExecutor, FlatPlanIsExecutedStepByStep) {
   ASSERT_EQ(r.steps.size(), 2u);
   EXPECT_EQ(r.executor, "guo_shooting");
   EXPECT_FALSE(r.relaxation.empty());
+  EXPECT_EQ(r.gaits_optimised, 0) << "a gait of this plan is not in data/gaits: run scripts/regenerate-gaits.sh";
   for (const ExecutedStep& s : r.steps) {
     SCOPED_TRACE("step " + std::to_string(s.index));
     EXPECT_LT(s.foothold_error_rel, 0.02) << s.note;
@@ -154,7 +159,8 @@ void firstStepAgreesWithTheGaitAloneAndTheShooting() {
   ASSERT_FALSE(run.r.steps.empty());
   const ExecutedStep& s0 = run.r.steps.front();
   ASSERT_GT(s0.t_touchdown, 0.0) << run.r.message;
-  const GuoExecutorSettings gs;
+  GuoExecutorSettings gs;
+  gs.gait_library = guo_gaits::library();
   const Model sim = guoExecutionModel(guo().model, gs);
   GuoCommand c;
   c.step_length = s0.step_length_command;

@@ -6,7 +6,9 @@
 // also fail when the friction use passes mu or the ZMP margin (against the real sole) drops
 // below both its stored value - 1 mm and zero (their gaits are the relaxed problem's: the
 // stored margins are negative and the status degraded, see data/regression/README.md). The
-// stored reports are rewritten on purpose by scripts/regenerate-regression.sh.
+// stored reports are rewritten on purpose by scripts/regenerate-regression.sh. The 4-link
+// cases rebuild their gaits from data/gaits (as `slipstep execute` does) and fail if one had
+// to be optimised.
 #include <slipstep/dynamics/tracking/executor.hpp>
 #include <slipstep/planner/planner.hpp>
 
@@ -20,6 +22,7 @@
 #include <string>
 
 #include "execution_codec.hpp"
+#include "gait_codec.hpp"
 #include "json_codec.hpp"
 #include "plan_codec.hpp"
 
@@ -60,9 +63,15 @@ void checkCase(const Case& c) {
   const terrain::Terrain t(r.terrain);
   dynamics::ExecutorOptions o;
   server::setForbidden(t, o);
+  // The 4-link's stored gaits, found as `slipstep execute` finds them (beside the model file).
+  o.guo.gait_library = server::gaitLibraryFor(robot, c.model, server::GaitLibraryChoice{}, "gaits");
   const dynamics::ExecutionResult e = dynamics::executePlan(robot, t, doc.slip, doc.steps, o);
   ASSERT_NE(e.status, dynamics::ExecutionStatus::failed) << e.message;
   const bool flat_foot = dynamics::isGuoHopper(robot);
+  if (flat_foot) {
+    ASSERT_NE(o.guo.gait_library, nullptr) << "no data/gaits library beside " << c.model;
+    EXPECT_EQ(e.gaits_optimised, 0) << "a gait of this case is not in data/gaits: run scripts/regenerate-gaits.sh";
+  }
 
   const Json stored = server::readRequestFile(c.report);
   ASSERT_EQ(stored["status"].get<std::string>(), std::string(dynamics::toString(e.status)));

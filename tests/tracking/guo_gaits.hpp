@@ -1,0 +1,50 @@
+#pragma once
+// The stored 4-link gaits (data/gaits/guo4.gaits.json) for the tests that execute or inspect
+// Guo gaits: found as `slipstep execute` finds them (beside data/models/guo4.json), so that no
+// test but test_guo_library's one cold solve re-optimises a gait. A test whose gait is missing
+// from the file fails and says to run scripts/regenerate-gaits.sh.
+
+#include <slipstep/dynamics/tracking/guo_gait_library.hpp>
+#include <slipstep/dynamics/tracking/guo_hopper.hpp>
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+
+#include "gait_codec.hpp"
+
+namespace guo_gaits {
+
+inline const std::string& modelFile() {
+  static const std::string f = std::string(SLIPSTEP_DATA_DIR) + "/models/guo4.json";
+  return f;
+}
+
+inline std::shared_ptr<const slipstep::dynamics::GuoGaitLibrary> library() {
+  static const auto lib =
+      slipstep::server::loadGaitLibrary(slipstep::server::conventionalGaitLibraryFile(modelFile()), "gaits");
+  return lib;
+}
+
+// What optimiseGuoGait(model, params, options) returns, rebuilt from the stored torques (the
+// stored gaits of the nominal command are cold optimisations, as here). Missing: a test
+// failure, and the gait optimised so that the calling test still checks it.
+inline slipstep::dynamics::GuoGait storedGait(const slipstep::dynamics::Model& model,
+                                              const slipstep::dynamics::GuoGaitParams& params,
+                                              const slipstep::dynamics::GuoShootingOptions& options) {
+  using namespace slipstep::dynamics;
+  const GuoGaitParams nominal;
+  EXPECT_TRUE(params.step_length == nominal.step_length && params.step_height == 0.0)
+      << "only the nominal command's stored gait is a cold optimisation";
+  const std::string key = guoGaitKey(model, params, options);
+  const GuoGaitDecisions* d = library()->find(key);
+  if (d == nullptr) {
+    ADD_FAILURE() << "data/gaits/guo4.gaits.json has no gait '" << key
+                  << "' (optimised instead): run scripts/regenerate-gaits.sh";
+    return optimiseGuoGait(model, params, options);
+  }
+  return rebuildGuoGait(model, params, options, *d);
+}
+
+}  // namespace guo_gaits
