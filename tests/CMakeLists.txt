@@ -6,7 +6,8 @@ include(GoogleTest)
 # SLIPSTEP_SLOWDOWN scales the few wall-clock and memory allowances in tests: the
 # sanitizers make code several times slower and keep freed memory in quarantine.
 # Explicit CTest timeouts are multiplied by SLIPSTEP_TIMEOUT_SCALE for the same reason
-# (a 4-link execute re-optimises its gaits: ~15 s in Release, minutes under ASan).
+# (a 4-link gait optimisation takes seconds in Release, minutes under ASan; the tests rebuild
+# the stored gaits of data/gaits instead, but for GuoGaitLibrary's one cold solve).
 if(SLIPSTEP_SANITIZE)
   set(SLIPSTEP_TIMEOUT_SCALE 6)
 else()
