@@ -103,7 +103,12 @@ int main(int argc, char** argv) {
   app.add_option("-o,--output", output, "the library to write")->required();
   app.footer(server::exitCodesFooter("every plan ran and every command has a feasible gait",
                                      "a plan failed or a command has no feasible gait (its gait is stored as it is)"));
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int help = app.exit(e);  // prints the help, or the error
+    return e.get_exit_code() == 0 ? help : server::kExitUsage;
+  }
   try {
     return run(model_file, plans, commands, sole_extension, merge, output);
   } catch (const std::exception& e) {
