@@ -25,3 +25,9 @@ add_executable(slipstep cli/main.cpp)
 target_compile_definitions(slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
 target_link_libraries(slipstep PRIVATE slipstep_app)
 slipstep_set_warnings(slipstep)
+
+# The maintenance tool of scripts/regenerate-gaits.sh: optimises the 4-link's gaits from scratch
+# and writes them as a stored gait library (data/gaits/). Built beside slipstep, not installed.
+add_executable(slipstep_gaits gaits_tool.cpp)
+target_link_libraries(slipstep_gaits PRIVATE slipstep_app)
+slipstep_set_warnings(slipstep_gaits)

@@ -14,6 +14,7 @@ slipstep_add_module(execution
   src/executor.cpp
   src/robots/guo4.cpp
   src/robots/guo4_gait.cpp
+  src/robots/guo4_gait_library.cpp
   src/robots/garofalo5_model.cpp
   src/robots/garofalo5_control.cpp
   src/robots/garofalo5_walk.cpp

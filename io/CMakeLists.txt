@@ -10,6 +10,7 @@ slipstep_add_module(io
   src/generator_params.cpp
   src/plan_codec.cpp
   src/execution_codec.cpp
+  src/gait_codec.cpp
   src/experiment_codec.cpp
   src/walk_codec.cpp
 )

@@ -12,6 +12,7 @@
 #include <slipstep/io/terrain_json.hpp>
 
 #include <slipstep/io/execution_codec.hpp>
+#include <slipstep/io/gait_codec.hpp>
 
 namespace slipstep::app {
 
@@ -35,7 +36,17 @@ class ExecuteCommand final : public Command {
     app_->add_flag("--no-correction", no_correction_,
                    "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
                    "planned, not the achieved, previous foothold)");
+    app_->add_option("--gaits", gaits_file_,
+                     "4-link: stored gaits (slipstep.gaits/1), rebuilt instead of optimised (a gait it lacks is "
+                     "optimised); default: ../gaits/NAME.gaits.json from the folder of the model file NAME.json, "
+                     "when it exists (data/models/guo4.json: data/gaits/guo4.gaits.json)")
+        ->check(CLI::ExistingFile);
+    app_->add_flag("--no-gaits", no_gaits_, "4-link: optimise every gait, read no stored gaits");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    // Checked here rather than with CLI11's excludes(), whose message is CLI11's.
+    app_->callback([this] {
+      if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
+    });
     app_->footer(exitCodesFooter("the plan is tracked",
                                  "the execution is degraded or failed; the report, with the reason, is still written",
                                  "a model other than the one the plan was made for"));
@@ -55,9 +66,15 @@ class ExecuteCommand final : public Command {
     } else {
       throw io::InputError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
     }
-    const multibody::Robot robot =
-        io::modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(), model_file_, "--model");
-    const execution::ExecutionResult r = jobs::execute({plan, robot, ts, !no_correction_});
+    std::string model_file;
+    const multibody::Robot robot = io::modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(),
+                                                    model_file_, "--model", "", &model_file);
+    io::GaitLibraryChoice gaits;
+    if (no_gaits_) gaits.mode = io::GaitLibraryChoice::Mode::none;
+    else if (gaits_file_) gaits = {io::GaitLibraryChoice::Mode::file, *gaits_file_};
+    jobs::ExecuteInput input{plan, robot, ts, !no_correction_};
+    input.gait_library = io::gaitLibraryFor(robot, model_file, gaits, "--gaits");
+    const execution::ExecutionResult r = jobs::execute(input);
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
     else writeTextFile(output_, text);
@@ -70,8 +87,8 @@ class ExecuteCommand final : public Command {
  private:
   CLI::App* app_ = nullptr;
   std::string plan_file_, output_, svg_;
-  std::optional<std::string> model_file_, terrain_file_;
-  bool no_correction_ = false, compact_ = false;
+  std::optional<std::string> model_file_, terrain_file_, gaits_file_;
+  bool no_correction_ = false, compact_ = false, no_gaits_ = false;
 };
 
 }  // namespace

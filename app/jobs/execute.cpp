@@ -13,6 +13,7 @@ execution::ExecutionResult execute(const ExecuteInput& in) {
   const terrain::Terrain terrain(in.terrain);
   execution::ExecutorOptions o;
   o.correct_touchdown = o.correct_takeoff = in.corrections;
+  o.guo.gait_library = in.gait_library;
   setForbidden(terrain, o);
   return execution::executePlan(in.robot, terrain, in.plan.slip, in.plan.steps, o);
 }

@@ -10,6 +10,7 @@
 /// - execute, sweep, walk: below (each more than one call, or with threads).
 
 #include <slipstep/execution/executor.hpp>
+#include <slipstep/execution/robots/guo4_gait_library.hpp>
 #include <slipstep/io/execution_codec.hpp>
 #include <slipstep/io/experiment_codec.hpp>
 #include <slipstep/io/plan_codec.hpp>
@@ -19,6 +20,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <vector>
 
 namespace slipstep::app::jobs {
@@ -30,6 +32,8 @@ struct ExecuteInput {
   multibody::Robot robot;
   terrain::TerrainSpec terrain;
   bool corrections = true;  ///< the step-to-step corrections (false: fly the planned angles and lengths)
+  /// The 4-link's stored gaits (io::gaitLibraryFor); null: every gait is optimised.
+  std::shared_ptr<const execution::GuoGaitLibrary> gait_library;
 };
 
 /// Executor options for a terrain: its forbidden stretches (segmentation) become the

@@ -27,6 +27,7 @@
 
 #include <slipstep/io/execution_codec.hpp>
 #include <slipstep/io/experiment_codec.hpp>
+#include <slipstep/io/gait_codec.hpp>
 #include <slipstep/io/walk_codec.hpp>
 #include <slipstep/io/json_codec.hpp>
 #include <slipstep/io/json_writer.hpp>
@@ -482,7 +483,7 @@ struct RpcService::Impl {
   // resolve against the working directory.
   using ExecuteJob = jobs::ExecuteInput;
   static ExecuteJob executeJob(const Json& params) {
-    common::checkKnownFields<io::InputError>(params, "", {"plan", "model", "terrain", "corrections"});
+    common::checkKnownFields<io::InputError>(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
@@ -497,9 +498,25 @@ struct RpcService::Impl {
     if (plan.steps.empty()) throw invalidParams("plan.steps", "the plan has no steps to execute");
     const std::optional<std::string> file =
         params.contains("model") ? std::optional<std::string>(params["model"].get<std::string>()) : std::nullopt;
+    std::string model_file;
     multibody::Robot robot = [&] {
       try {
-        return io::modelForPlan(plan, "", file, "model", "plan.");
+        return io::modelForPlan(plan, "", file, "model", "plan.", &model_file);
+      } catch (const io::InputError& e) {
+        throw invalidParams(e.path(), e.rule());
+      }
+    }();
+    // The CLI's --gaits / --no-gaits: a file, false for none; absent: the model's conventional file.
+    io::GaitLibraryChoice choice;
+    if (params.contains("gaits")) {
+      const Json& g = params["gaits"];
+      if (g.is_string()) choice = {io::GaitLibraryChoice::Mode::file, g.get<std::string>()};
+      else if (g.is_boolean() && !g.get<bool>()) choice.mode = io::GaitLibraryChoice::Mode::none;
+      else throw invalidParams("gaits", "must be the path of a slipstep.gaits/1 file, or false for none");
+    }
+    std::shared_ptr<const execution::GuoGaitLibrary> gaits = [&] {
+      try {
+        return io::gaitLibraryFor(robot, model_file, choice, "gaits");
       } catch (const io::InputError& e) {
         throw invalidParams(e.path(), e.rule());
       }
@@ -513,7 +530,9 @@ struct RpcService::Impl {
       if (!params["corrections"].is_boolean()) throw invalidParams("corrections", "must be true or false");
       corrections = params["corrections"].get<bool>();
     }
-    return ExecuteJob{std::move(plan), std::move(robot), std::move(ts), corrections};
+    ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections};
+    job.gait_library = std::move(gaits);
+    return job;
   }
 
   // Reads and checks a plan request (on the reading thread, so bad params answer at once).

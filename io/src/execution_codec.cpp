@@ -118,7 +118,7 @@ PlanDocument planFromJson(const Json& j) {
 
 multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_dir,
                                    const std::optional<std::string>& model_file, const std::string& field,
-                                   const std::string& plan_field) {
+                                   const std::string& plan_field, std::string* file_out) {
   std::string file;
   if (model_file) {
     file = *model_file;
@@ -161,6 +161,7 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
                                 tmpl + "): plan with \"model\" in the request");
   const std::string why = execution::executorSupports(robot);
   if (!why.empty()) throw InputError(field, why);
+  if (file_out) *file_out = file;
   return robot;
 }
 

@@ -13,8 +13,10 @@ endfunction()
 
 slipstep_execution_test(test_tracking test_stance.cpp test_flight.cpp test_correction.cpp test_tamaddoni_hop.cpp)
 # Guo 4-link: static boundary optimisation, collision model, single-shooting gait re-simulated
-# independently by simulateHybrid, reproduction numbers; the plan executor on the 4-link.
-slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp)
+# independently by simulateHybrid, reproduction numbers; the plan executor on the 4-link; the
+# stored gaits (test_guo_library.cpp: the suite's one gait optimisation; the other tests rebuild
+# data/gaits' gaits, read by the codec).
+slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp test_guo_library.cpp)
 # The 5-DOF biped: pinned and reduced dynamics against the floating model's constrained
 # dynamics, the walking controllers' closed-loop claims, walks; running plans.
 slipstep_execution_test(test_biped test_biped.cpp)

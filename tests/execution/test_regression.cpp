@@ -6,7 +6,9 @@
 // also fail when the friction use passes mu or the ZMP margin (against the real sole) drops
 // below both its stored value - 1 mm and zero (their gaits are the relaxed problem's: the
 // stored margins are negative and the status degraded, see data/regression/README.md). The
-// stored reports are rewritten on purpose by scripts/regenerate-regression.sh.
+// stored reports are rewritten on purpose by scripts/regenerate-regression.sh. The 4-link
+// cases rebuild their gaits from data/gaits (as `slipstep execute` does) and fail if one had
+// to be optimised.
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/planner/planner.hpp>
@@ -21,6 +23,7 @@
 #include <string>
 
 #include <slipstep/io/execution_codec.hpp>
+#include <slipstep/io/gait_codec.hpp>
 #include <slipstep/io/json_codec.hpp>
 #include <slipstep/io/plan_codec.hpp>
 
@@ -61,9 +64,15 @@ void checkCase(const Case& c) {
   const terrain::Terrain t(r.terrain);
   slipstep::execution::ExecutorOptions o;
   for (const auto& f : slipstep::terrain::segment(t).forbidden) o.forbidden.push_back({f.from, f.to});
+  // The 4-link's stored gaits, found as `slipstep execute` finds them (beside the model file).
+  o.guo.gait_library = slipstep::io::gaitLibraryFor(robot, c.model, slipstep::io::GaitLibraryChoice{}, "gaits");
   const slipstep::execution::ExecutionResult e = slipstep::execution::executePlan(robot, t, doc.slip, doc.steps, o);
   ASSERT_NE(e.status, slipstep::execution::ExecutionStatus::failed) << e.message;
   const bool flat_foot = slipstep::execution::isGuoHopper(robot);
+  if (flat_foot) {
+    ASSERT_NE(o.guo.gait_library, nullptr) << "no data/gaits library beside " << c.model;
+    EXPECT_EQ(e.gaits_optimised, 0) << "a gait of this case is not in data/gaits: run scripts/regenerate-gaits.sh";
+  }
 
   const Json stored = slipstep::io::readRequestFile(c.report);
   ASSERT_EQ(stored["status"].get<std::string>(), std::string(toString(e.status)));
