@@ -21,3 +21,11 @@ slipstep_execution_test(test_biped test_biped.cpp)
 slipstep_execution_test(test_biped_run test_biped_run.cpp)
 # The plan executor and the planning-vs-execution regression (re-plans each stored case).
 slipstep_execution_test(test_execution test_executor.cpp test_regression.cpp)
+# Golden dump of the executors (a tool, not a test): every field of every report at %.17g, for
+# the regression cases and variants of the options; a refactor of the executors compares it
+# byte for byte before and after (floating-point output is a property of one build, so the dump
+# is not stored). Usage: dump_execution OUT_DIR [CASE_SUBSTRING...].
+add_executable(dump_execution dump_execution.cpp)
+target_link_libraries(dump_execution PRIVATE slipstep::execution slipstep::io)
+target_compile_definitions(dump_execution PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(dump_execution)
