@@ -5,13 +5,18 @@
 #   robots/   the executors and controllers of each robot: tamaddoni3 (3-link point foot), guo4
 #             (4-link flat foot, gaits by direct shooting with NLopt), garofalo5 (5-DOF biped:
 #             running plans, walking on the bipedal SLIP);
-#   executor  the robot-neutral report and the dispatch over the robots.
+#   executor  the robot-neutral report and the dispatch over the robots;
+#   plant     the robot as the executors see it (sensors, torques, contacts): plant.hpp, public;
+#             the home hybrid simulator as a Plant in src/plants/ (private);
+#   loop/     the report helpers the executors share (private).
 slipstep_add_module(execution
   src/control/output_tracking.cpp
   src/control/stance_control.cpp
   src/control/flight_control.cpp
   src/control/correction.cpp
   src/executor.cpp
+  src/loop/report.cpp
+  src/plants/home_plant.cpp
   src/robots/guo4.cpp
   src/robots/guo4_gait.cpp
   src/robots/garofalo5_model.cpp
@@ -21,3 +26,5 @@ slipstep_add_module(execution
 )
 target_link_libraries(slipstep_execution PUBLIC slipstep_multibody slipstep_dynamics slipstep_bipedal_slip slipstep_terrain
                                          PRIVATE $<BUILD_INTERFACE:Boost::headers> NLopt::nlopt)
+# Private headers of the module (src/loop, src/plants), for its sources and its white-box tests.
+target_include_directories(slipstep_execution PRIVATE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)

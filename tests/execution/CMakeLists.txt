@@ -29,3 +29,7 @@ add_executable(dump_execution dump_execution.cpp)
 target_link_libraries(dump_execution PRIVATE slipstep::execution slipstep::io)
 target_compile_definitions(dump_execution PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(dump_execution)
+# The home hybrid simulator as a Plant against direct simulateHybrid runs (white box: the plant
+# is private to the module).
+slipstep_execution_test(test_home_plant test_home_plant.cpp)
+target_include_directories(test_home_plant PRIVATE ${PROJECT_SOURCE_DIR}/execution/src)

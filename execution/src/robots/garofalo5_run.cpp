@@ -1,4 +1,5 @@
 #include "slipstep/execution/robots/garofalo5_run.hpp"
+#include "loop/report.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"

@@ -1,4 +1,5 @@
 #include "slipstep/execution/robots/guo4.hpp"
+#include "loop/report.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
