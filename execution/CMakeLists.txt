@@ -8,7 +8,8 @@
 #   executor  the robot-neutral report and the dispatch over the robots;
 #   plant     the robot as the executors see it (sensors, torques, contacts): plant.hpp, public;
 #             the home hybrid simulator as a Plant in src/plants/ (private);
-#   loop/     the report helpers the executors share (private).
+#   loop/     the one phase loop every executor runs over a Plant, with per-robot hooks, and
+#             the report helpers the executors share (private).
 slipstep_add_module(execution
   src/control/output_tracking.cpp
   src/control/stance_control.cpp
@@ -17,6 +18,8 @@ slipstep_add_module(execution
   src/executor.cpp
   src/loop/report.cpp
   src/plants/home_plant.cpp
+  src/loop/phase_loop.cpp
+  src/robots/tamaddoni3/tamaddoni3.cpp
   src/robots/guo4.cpp
   src/robots/guo4_gait.cpp
   src/robots/garofalo5_model.cpp

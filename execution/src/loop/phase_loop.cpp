@@ -1,0 +1,178 @@
+#include "loop/phase_loop.hpp"
+
+#include <slipstep/common/format.hpp>
+#include <slipstep/execution/control/correction.hpp>
+#include <slipstep/multibody/kinematics.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace slipstep::execution {
+
+namespace {
+
+constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
+
+// Folds a phase's samples into the report: the CoM path, the torque peaks, the contact forces.
+void absorb(RobotHooks& h, const StepEnv& env, multibody::Data& data, const std::vector<PlantSample>& samples,
+            bool stance, ExecutedStep& s, ExecutionResult& r, bool& first) {
+  const multibody::Model& m = h.model();
+  const bool inf = h.nonFiniteTorqueIsInfinite();
+  for (const PlantSample& sm : samples) {
+    const Eigen::Vector2d c = centerOfMass(m, data, sm.q);
+    r.com_path.emplace_back(sm.t, c.x(), c.y());
+    for (int k = 0; k < m.nu(); ++k) {
+      JointTorquePeak& jp = s.torques[static_cast<std::size_t>(k)];
+      if (!inf) jp.peak = std::max(jp.peak, std::abs(sm.u[k]));
+      else if (std::isfinite(sm.u[k])) jp.peak = std::max(jp.peak, std::abs(sm.u[k]));
+      else jp.peak = std::numeric_limits<double>::infinity();
+    }
+    h.accountForces(env, stance, sm, s, r, first);
+  }
+}
+
+}  // namespace
+
+ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamics::Jump>& steps, const ExecutorOptions& o,
+                          const terrain::Terrain& terrain, const dynamics::SlipParams& slip, ExecutionResult r) {
+  const multibody::Model& m = h.model();
+  multibody::Data data(m);
+  const double g = slip.g();
+  const double l0 = slip.l0();
+  double t = 0.0;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const dynamics::Jump& planned = steps[i];
+    const StepEnv env{steps, i, planned, o, terrain, slip};
+    const std::string where = "step " + std::to_string(i);
+    ExecutedStep s = beginStep(m, static_cast<int>(i), planned);
+    bool first = true;  // the step's first contact-force sample is still to come
+    if (const std::string why = h.prepareStep(env, s, r); !why.empty()) {
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, t, where + ": " + why);
+    }
+    if (i == 0) {
+      const auto [q0, qd0] = h.startState(env);
+      plant.reset(0.0, q0, qd0);
+      const SensorState x0 = plant.read();
+      h.figure(r, x0, "start");
+      if (const std::string why = h.startProblem(x0); !why.empty())
+        return failExecution(r, multibody::FaultReason::body_below_ground, x0.t, why);
+    }
+    // --- flight to the touch-down of step i
+    const SensorState x = plant.read();
+    t = x.t;
+    s.apex_achieved = apexOf(g, comFlightState(m, data, x.q, x.qd));
+    const FlightSetup F = h.flight(env, x, s);
+    if (!F.fail.empty()) {
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, t, where + ": " + F.fail);
+    }
+    const PhaseReport fr = plant.run(F.law, PhaseRequest{F.t_end, {}, EndOn::first_touchdown, {}});
+    first = h.firstForceSample(false, first, s);
+    absorb(h, env, data, fr.samples, false, s, r, first);
+    if (fr.touchdown && F.landing_contact >= 0 && fr.touchdown->contact != F.landing_contact) {
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, fr.touchdown->t,
+                           where + " flight: the wrong foot (" + m.contact(fr.touchdown->contact).name +
+                               ") touched the ground");
+    }
+    if (!fr.touchdown && fr.end == PhaseEnd::fault) {
+      r.steps.push_back(s);
+      return failExecution(r, fr.fault, fr.t, where + " flight: " + fr.message);
+    }
+    if (fr.touchdown) {
+      if (F.check_touchdown) {
+        if (const std::string why = F.check_touchdown(fr.touchdown->t); !why.empty()) {
+          r.steps.push_back(s);
+          return failExecution(r, multibody::FaultReason::none, fr.touchdown->t, where + ": " + why);
+        }
+      }
+      s.impact_energy = fr.touchdown->energy_lost;
+    } else if (!F.close_at_horizon) {
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, fr.t, where + ": " + F.no_touchdown);
+    } else {
+      // At the planned time: the foot is anchored where it is (within the flight's tracking
+      // error of the ground) and its residual velocity removed.
+      const CloseResult cr = plant.closeContact(F.landing_contact, kMaxTouchdownGap);
+      if (cr.status == CloseStatus::too_high) {
+        r.steps.push_back(s);
+        return failExecution(r, multibody::FaultReason::none, fr.t,
+                             where + ": the foot is " + common::formatNumber(cr.gap, 3) + " m above the ground" +
+                                 F.miss_suffix);
+      }
+      if (cr.status == CloseStatus::singular) {
+        r.steps.push_back(s);
+        return failExecution(r, multibody::FaultReason::dynamics_singular, fr.t, where + ": touch-down impact singular");
+      }
+      s.impact_energy = cr.energy_lost;
+    }
+    const SensorState xt = plant.read();
+    t = xt.t;
+    r.energy_lost += s.impact_energy;
+    s.t_touchdown = t;
+    h.figure(r, xt, "touch_down");
+    const Eigen::Vector2d foot = pointPosition(m, data, xt.q, h.footholdPoint(env));
+    s.foothold_achieved = dynamics::Foothold{foot.x(), foot.y()};
+    const dynamics::FlightState com_td = comFlightState(m, data, xt.q, xt.qd);
+    s.alpha_td_achieved = std::atan2(com_td.y - foot.y(), foot.x() - com_td.x);
+    s.l_td_achieved = std::hypot(com_td.y - foot.y(), foot.x() - com_td.x);
+    s.foothold_error = foot.x() - planned.touchdown.foothold.x;
+    s.foothold_error_rel = std::abs(s.foothold_error) / l0;
+    for (const dynamics::Range& f : o.forbidden)
+      if (foot.x() >= f.min && foot.x() <= f.max) s.foothold_forbidden = true;
+    h.touchedDown(env, foot, s);
+
+    // --- stance, from the actual touch-down
+    const StanceSetup S = h.stance(env, xt, foot, s);
+    if (!S.fail.empty()) {
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, t, where + ": " + S.fail);
+    }
+    const PhaseReport sr = plant.run(S.law, PhaseRequest{S.t_end, {S.contact}, EndOn::horizon, S.stop});
+    first = h.firstForceSample(true, first, s);
+    absorb(h, env, data, sr.samples, true, s, r, first);
+    if (S.stance_error)
+      for (const PlantSample& sm : sr.samples)
+        if (const std::optional<double> e = S.stance_error(sm)) s.max_stance_error = std::max(s.max_stance_error, std::abs(*e));
+    if (sr.end == PhaseEnd::fault) {
+      r.steps.push_back(s);
+      return failExecution(r, sr.fault, sr.t, where + " stance: " + sr.message);
+    }
+    if (S.stop && sr.end != PhaseEnd::stopped) {
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, sr.t, where + " stance: " + S.not_stopped(plant.read()));
+    }
+    const double t_ref = std::isnan(S.liftoff_reference) ? sr.t : S.liftoff_reference;
+    for (const PlantEvent& e : sr.events) {
+      if (e.kind == PlantEventKind::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_ref - e.t);
+      if (S.other_touchdown_fails && e.kind == PlantEventKind::touch_down && e.contact != S.contact) {
+        r.steps.push_back(s);
+        return failExecution(r, multibody::FaultReason::none, e.t,
+                             where + " stance: the swing foot (" + m.contact(e.contact).name + ") touched the ground");
+      }
+    }
+    const SensorState xo = plant.read();
+    t = xo.t;
+    s.t_takeoff = t;
+    h.figure(r, xo, "take_off");
+    const dynamics::FlightState com_to = comFlightState(m, data, xo.q, xo.qd);
+    s.alpha_to_achieved = std::atan2(com_to.y - foot.y(), foot.x() - com_to.x);
+    s.l_to_achieved = std::hypot(com_to.y - foot.y(), foot.x() - com_to.x);
+    s.next_apex_achieved = apexOf(g, com_to);
+    s.apex_height_error = s.next_apex_achieved.y - planned.next_apex.y;
+    s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
+    const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
+    s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
+    s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
+    h.tookOff(env, foot, s);
+    judgeStep(r, s, o.tolerance, h.forbiddenDetail());
+    r.steps.push_back(std::move(s));
+    if (i + 1 < steps.size()) plant.clearGround(h.clearance(env));
+  }
+  finishExecution(r, t);
+  return r;
+}
+
+}  // namespace slipstep::execution

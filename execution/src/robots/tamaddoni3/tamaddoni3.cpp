@@ -1,0 +1,175 @@
+#include "robots/tamaddoni3/tamaddoni3.hpp"
+
+#include "loop/phase_loop.hpp"
+#include "loop/report.hpp"
+
+#include <slipstep/common/format.hpp>
+#include <slipstep/execution/control/correction.hpp>
+#include <slipstep/execution/control/flight_control.hpp>
+#include <slipstep/execution/control/stance_control.hpp>
+#include <slipstep/multibody/kinematics.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+namespace slipstep::execution {
+
+namespace {
+
+constexpr int kFootContact = 0;
+constexpr double kAlphaToReach = 0.2;  // rad: the take-off angles searched around the planned one
+
+class Tamaddoni3Hooks final : public RobotHooks {
+ public:
+  Tamaddoni3Hooks(const multibody::Robot& robot, const terrain::Terrain& terrain)
+      : robot_(robot), model_(robot.model), terrain_(terrain), data_(model_),
+        foot_point_(model_.contact(kFootContact).point) {}
+
+  [[nodiscard]] const multibody::Model& model() const override { return model_; }
+
+  // At the first apex (plus start_offset) in the first nominal posture, absolute rates zero (H = 0).
+  [[nodiscard]] std::pair<Eigen::VectorXd, Eigen::VectorXd> startState(const StepEnv& env) override {
+    const ExecutorOptions& o = env.o;
+    const dynamics::ApexState a0{env.steps.front().apex.x + o.start_offset.x, env.steps.front().apex.y + o.start_offset.y,
+                                 env.steps.front().apex.vx + o.start_offset.vx};
+    const Eigen::VectorXd theta = absoluteAngles(model_, robot_.postures.front().q);
+    Eigen::VectorXd q = configurationFromAbsolute(model_, theta, Eigen::Vector2d::Zero());
+    const Eigen::Vector2d c0 = centerOfMass(model_, data_, q);
+    q = configurationFromAbsolute(model_, theta, Eigen::Vector2d(a0.x, a0.y) - c0);
+    Eigen::VectorXd qd = velocityFromAbsolute(model_, Eigen::VectorXd::Zero(model_.numLinks()), Eigen::Vector2d(a0.vx, 0.0));
+    return {std::move(q), std::move(qd)};
+  }
+
+  [[nodiscard]] std::string startProblem(const SensorState& x) override {
+    const Eigen::Vector2d foot = pointPosition(model_, data_, x.q, foot_point_);
+    if (foot.y() <= terrain_.groundHeight(foot.x()))
+      return "the start posture puts the foot below the ground (apex too low for the posture)";
+    return "";
+  }
+
+  // correctTouchdown from the actual (ballistic) CoM gives alpha_td; planFlight shapes the leg to
+  // touch down at l0 and that angle with the foot at rest (eq 33); the flight ends at the
+  // planned touch-down time (the foot meets the ground there at rest: the guard's double
+  // root), or earlier at a touch-down the simulator detects.
+  FlightSetup flight(const StepEnv& env, const SensorState& x, ExecutedStep& s) override {
+    const ExecutorOptions& o = env.o;
+    const dynamics::Jump& planned = env.planned;
+    const dynamics::FlightState com = comFlightState(model_, data_, x.q, x.qd);
+    StepCorrection& c = s.correction;
+    double alpha_td = planned.alpha_td;
+    if (o.correct_touchdown) {
+      alpha_td = correctTouchdown(env.slip, com, planned, c);
+    } else {
+      StepCorrection tmp;
+      (void)correctTouchdown(env.slip, com, planned, tmp);  // the predictions, for the report
+      c = tmp;
+      c.touchdown_corrected = false;
+      c.alpha_td_applied = planned.alpha_td;
+      c.foothold_predicted = c.foothold_uncorrected;
+    }
+    s.alpha_td_applied = alpha_td;
+    const TouchdownTarget target{env.slip.l0(), alpha_td, planned.touchdown.foothold.y - o.touchdown_lowering};
+    FlightOptions fo;
+    fo.foot_point = foot_point_;
+    fo.gains = o.flight_gains;
+    const FlightPlan fp = planFlight(model_, x.q, x.qd, x.t, target, fo);
+    FlightSetup f;
+    if (!fp.ok()) {
+      f.fail = "no flight plan to the touch-down posture (alpha_td " + common::formatNumber(alpha_td) + " rad)";
+      return f;
+    }
+    const auto fc = std::make_shared<const FlightController>(model_, fp, o.flight_gains);
+    f.law = [fc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)fc->torques(v.t, v.q, v.qd, u); };
+    f.t_end = x.t + fp.T;
+    f.landing_contact = kFootContact;
+    f.close_at_horizon = true;
+    f.miss_suffix = " at the planned touch-down";
+    return f;
+  }
+
+  [[nodiscard]] int footholdPoint(const StepEnv&) const override { return foot_point_; }
+
+  // correctTakeoff from the actual CoM after the impact (variable take-off length, Piovan-Byl
+  // IV.B) gives the re-solved closed-form jump; StanceController tracks it to its take-off time.
+  StanceSetup stance(const StepEnv& env, const SensorState& x, const Eigen::Vector2d& foot, ExecutedStep& s) override {
+    const ExecutorOptions& o = env.o;
+    const dynamics::Jump& planned = env.planned;
+    const dynamics::SlipParams& p = env.slip;
+    StepCorrection& c = s.correction;
+    const dynamics::FlightState com_td = comFlightState(model_, data_, x.q, x.qd);
+    const dynamics::Foothold fh{foot.x(), foot.y()};
+    bool ok_to = false;
+    if (o.correct_takeoff) {
+      ok_to = correctTakeoff(p, com_td, fh, planned, o.takeoff_goal, c);
+    } else {
+      ok_to = plannedTakeoff(p, com_td, fh, planned, c);
+    }
+    if (o.correct_takeoff && o.balanced_takeoff) {
+      const double h_next =
+          env.i + 1 < env.steps.size() ? env.steps[env.i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
+      ok_to = balancedTakeoff(p, com_td, fh, planned, o.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9),
+                              o.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9), kAlphaToReach, c) ||
+              ok_to;
+    }
+    StanceSetup st;
+    if (!ok_to || !c.jump.stance) {
+      st.fail = "no closed-form stance from the actual touch-down: " + c.jump.reason;
+      return st;
+    }
+    s.alpha_to_applied = c.jump.alpha_to;
+    const auto sc = std::make_shared<const StanceController>(
+        model_, foot, x.t, ActiveSlipReference(p.g(), *c.jump.stance, c.jump.alpha_to), o.stance_gains);
+    st.law = [sc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)sc->torques(v.t, v.q, v.qd, v.contacts, u); };
+    st.contact = kFootContact;
+    st.t_end = sc->takeoffTime();
+    st.liftoff_reference = st.t_end;
+    st.stance_error = [sc](const PlantSample& sm) -> std::optional<double> {
+      const StanceOutputs out = sc->outputs(sm.t, sm.q, sm.qd);
+      if (!out.ref.in_stance) return std::nullopt;
+      return out.e[0];
+    };
+    return st;
+  }
+
+  // Lift the foot clear of rounding below the ground so the next flight does not start with a
+  // touch-down (0.01 um; the CoM moves by the same).
+  [[nodiscard]] Clearance clearance(const StepEnv&) const override { return Clearance{foot_point_, 1e-8, 0.0}; }
+
+  [[nodiscard]] bool firstForceSample(bool, bool, const ExecutedStep&) const override { return true; }
+
+  void accountForces(const StepEnv&, bool, const PlantSample& sm, ExecutedStep& s, ExecutionResult&, bool& first) override {
+    accountContactForces(terrain_, sm.forces, s, first);
+  }
+
+  void figure(ExecutionResult& r, const SensorState& x, const char* event) override {
+    r.figures.push_back(stickFigure(robot_, model_, data_, x.q, x.t, event));
+  }
+
+ private:
+  const multibody::Robot& robot_;
+  const multibody::Model& model_;
+  const terrain::Terrain& terrain_;
+  multibody::Data data_;
+  int foot_point_ = 0;
+};
+
+}  // namespace
+
+std::string tamaddoni3Supports(const multibody::Robot& robot) {
+  const multibody::Model& m = robot.model;
+  if (!m.floatingBase()) return "the executor needs a floating-base model";
+  if (m.numLinks() != 3 || m.nu() != 2) return "the executor drives 3-link models with 2 actuated joints (the Tamaddoni hopper)";
+  if (m.numContacts() < 1 || m.contact(0).type != multibody::ContactType::point) return "the executor needs a point foot as contact 0";
+  if (robot.postures.empty()) return "the model has no nominal posture to start the flight from";
+  return "";
+}
+
+ExecutionResult executeTamaddoni3(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                  const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                  const ExecutorOptions& options, Plant& plant) {
+  Tamaddoni3Hooks hooks(robot, terrain);
+  return runPhases(hooks, plant, steps, options, terrain, slip);
+}
+
+}  // namespace slipstep::execution
