@@ -1,5 +1,7 @@
 #include "slipstep/execution/robots/guo4.hpp"
+#include "loop/phase_loop.hpp"
 #include "loop/report.hpp"
+#include "plants/home_plant.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
@@ -236,15 +238,13 @@ multibody::Controller guoPhaseController(const multibody::Model& model, std::sha
 
 namespace {
 
-class GuoRunner {
+// The 4-link's hooks of the phase loop: each step's commands become a gait (from the cache),
+// whose flight and stance controllers run from the actual take-off and touch-down.
+class GuoHooks final : public RobotHooks {
  public:
-  GuoRunner(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& p, const ExecutorOptions& o,
-            GaitCache& cache)
+  GuoHooks(const multibody::Robot& robot, const ExecutorOptions& o, GaitCache& cache)
       : robot_(robot),
         sim_(guoExecutionModel(robot.model, o.guo)),
-        terrain_(terrain),
-        p_(p),
-        o_(o),
         gs_(o.guo),
         cache_(cache),
         data_(sim_),
@@ -255,176 +255,123 @@ class GuoRunner {
     back_ = real.back;
   }
 
-  ExecutionResult run(const std::vector<dynamics::Jump>& steps) {
-    ExecutionResult r;
-    r.executor = "guo_shooting";
-    if (gs_.sole_extension > 0.0)
-      r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(gs_.sole_extension) +
-                     " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
-                     "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
-    const double g = p_.g();
-    const double l0 = p_.l0();
-    // Step 0 starts in its gait's take-off state, Ls_0 (the SLIP step's apex-to-apex distance)
-    // behind the first planned foothold.
-    const dynamics::Jump& first = steps.front();
-    const double ls0 = roundTo(first.next_apex.x - first.apex.x, gs_.step_length_grid);
-    Eigen::Vector2d prev(first.touchdown.foothold.x - ls0, 0.0);
-    prev.y() = terrain_.groundHeight(prev.x());
-    double t = 0.0;
-    Eigen::VectorXd q, qd;
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      const dynamics::Jump& planned = steps[i];
-      ExecutedStep s = newStep(static_cast<int>(i), planned);
-      stance_seen_ = false;
-      GuoCommand cmd;
-      cmd.step_length = roundTo(planned.touchdown.foothold.x - prev.x(), gs_.step_length_grid);
-      cmd.step_height = roundTo(planned.touchdown.foothold.y - prev.y(), gs_.step_height_grid);
-      cmd.speed = roundTo(planned.apex.vx, gs_.speed_grid);
-      s.correction.touchdown_corrected = o_.correct_touchdown && i > 0;
-      s.step_length_command = cmd.step_length;
-      s.step_height_command = cmd.step_height;
-      s.speed_command = cmd.speed;
-      const std::string where = "step " + std::to_string(i);
-      if (!(cmd.step_length > 0.0) || !(cmd.speed > 0.0)) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, t, where + ": no forward gait for step length " + common::formatNumber(cmd.step_length) +
-                                                 " m at " + common::formatNumber(cmd.speed) + " m/s");
-      }
-      bool optimised = false;
-      const std::shared_ptr<const GuoGait> gait = cache_.get(sim_, cmd, gs_, &optimised);
-      if (optimised) ++r.gaits_optimised;
-      s.gait_cost = gait->flight.cost + gait->stance.cost;
-      if (!gait->ok()) {
-        r.steps.push_back(s);
-        const std::string why = !gait->boundary.ok ? "boundary velocities: " + gait->boundary.message
-                                : !gait->flight.ok ? "flight shooting: " + gait->flight.message
-                                                   : "stance shooting: " + gait->stance.message;
-        return failExecution(r, multibody::FaultReason::none, t, where + ": no gait for Ls = " + common::formatNumber(cmd.step_length) + " m, h = " +
-                                                 common::formatNumber(cmd.step_height) + " m, Vx = " + common::formatNumber(cmd.speed) + " m/s (" + why + ")");
-      }
-      if (i == 0) {
-        q = gait->boundary.q_to;
-        q[0] += prev.x();
-        q[1] += prev.y() + kLift;
-        qd = gait->boundary.qd_to;
-        figure(r, t, q, "start");
-      }
-      s.apex_achieved = apexOf(g, comState(q, qd));
+  [[nodiscard]] const multibody::Model& model() const override { return sim_; }
 
-      // --- flight: from the actual take-off to the first touch-down the simulator detects
-      const double T_fl = gait->flight.duration;
-      const multibody::Controller fc = guoPhaseController(sim_, gait, false, t, gs_);
-      const multibody::HybridResult fr = simulateHybrid(sim_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {}}, fc,
-                                             phaseOptions(t + kLatestTouchdown * T_fl + kFlightSlack));
-      const multibody::HybridEvent* td = nullptr;
-      for (const multibody::HybridEvent& e : fr.events) {
-        if (e.type == multibody::HybridEventType::fault) break;
-        if (e.type == multibody::HybridEventType::impact) {
-          td = &e;
-          break;
-        }
-      }
-      const double t_flight_end = td ? td->t : fr.t_final;
-      absorb(r, fr, t, t_flight_end, s, fc);
-      if (!td) {
-        r.steps.push_back(s);
-        if (fr.status == multibody::HybridStatus::fault)
-          return failExecution(r, fr.fault, fr.t_final, where + " flight: " + fr.message);
-        return failExecution(r, multibody::FaultReason::none, fr.t_final, where + ": no touch-down within " + common::formatNumber(kLatestTouchdown) +
-                                                          " times the gait's flight");
-      }
-      if (td->t - t < kEarliestTouchdown * T_fl) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, td->t, where + ": the foot met the ground " + common::formatNumber(td->t - t, 3) +
-                                                     " s after take-off (a scuff, not the landing)");
-      }
-      t = td->t;
-      q = td->q;
-      qd = td->qd;
-      s.impact_energy = td->energy_lost;
-      r.energy_lost += s.impact_energy;
-      s.t_touchdown = t;
-      figure(r, t, q, "touch_down");
-      const Eigen::Vector2d foot = pointPosition(sim_, data_, q, ankle_);
-      s.foothold_achieved = dynamics::Foothold{foot.x(), foot.y()};
-      const dynamics::FlightState com_td = comState(q, qd);
-      s.alpha_td_achieved = std::atan2(com_td.y - foot.y(), foot.x() - com_td.x);
-      s.alpha_td_applied = s.alpha_td_achieved;  // the gait's posture; no angle is commanded
-      s.l_td_achieved = std::hypot(com_td.y - foot.y(), foot.x() - com_td.x);
-      s.foothold_error = foot.x() - planned.touchdown.foothold.x;
-      s.foothold_error_rel = std::abs(s.foothold_error) / l0;
-      // The foothold (the ankle) must not be in a forbidden foothold interval (the options', with
-      // the terrain's margins), and no part of the real sole on a forbidden stretch of the terrain.
-      for (const dynamics::Range& f : o_.forbidden)
-        if (foot.x() >= f.min && foot.x() <= f.max) s.foothold_forbidden = true;
-      for (const terrain::ForbiddenInterval& f : terrain_.forbidden())
-        if (foot.x() + front_ >= f.from && foot.x() - back_ <= f.to) s.foothold_forbidden = true;
-
-      // --- stance: the sole held unilaterally for the gait's T_st from the actual touch-down
-      const multibody::Controller sc = guoPhaseController(sim_, gait, true, t, gs_);
-      const double t_to = t + gait->stance.duration;
-      const std::array<int, 1> active{sole_};
-      multibody::HybridResult sr = simulateHybrid(sim_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {active.begin(), active.end()}}, sc,
-                                       phaseOptions(t_to));
-      absorb(r, sr, t, sr.t_final, s, sc);
-      if (sr.status == multibody::HybridStatus::fault) {
-        r.steps.push_back(s);
-        return failExecution(r, sr.fault, sr.t_final, where + " stance: " + sr.message);
-      }
-      for (const multibody::HybridEvent& e : sr.events)
-        if (e.type == multibody::HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_to - e.t);
-      t = sr.t_final;
-      q = sr.q;
-      qd = sr.qd;
-      s.t_takeoff = t;
-      figure(r, t, q, "take_off");
-      const dynamics::FlightState com_to = comState(q, qd);
-      s.alpha_to_achieved = std::atan2(com_to.y - foot.y(), foot.x() - com_to.x);
-      s.alpha_to_applied = s.alpha_to_achieved;
-      s.l_to_achieved = std::hypot(com_to.y - foot.y(), foot.x() - com_to.x);
-      s.correction.l_to_planned = planned.l_to;
-      s.correction.l_to_applied = s.l_to_achieved;
-      s.next_apex_achieved = apexOf(g, com_to);
-      s.apex_height_error = s.next_apex_achieved.y - planned.next_apex.y;
-      s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
-      const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
-      s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
-      s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
-      judge(r, s);
-      r.steps.push_back(std::move(s));
-      // The next step's commands start from the achieved foothold (the correction), or from
-      // the planned one when the corrections are off.
-      prev = o_.correct_touchdown ? foot : Eigen::Vector2d(planned.touchdown.foothold.x, planned.touchdown.foothold.y);
-      q[1] += kLift;  // release the sole: the next flight starts just above the ground
+  // The commands of step i from the previous foothold, and their gait.
+  std::string prepareStep(const StepEnv& env, ExecutedStep& s, ExecutionResult& r) override {
+    const dynamics::Jump& planned = env.planned;
+    if (env.i == 0) {
+      // Step 0 starts in its gait's take-off state, Ls_0 (the SLIP step's apex-to-apex
+      // distance) behind the first planned foothold.
+      const dynamics::Jump& first = env.steps.front();
+      const double ls0 = roundTo(first.next_apex.x - first.apex.x, gs_.step_length_grid);
+      prev_ = Eigen::Vector2d(first.touchdown.foothold.x - ls0, 0.0);
+      prev_.y() = env.terrain.groundHeight(prev_.x());
     }
-    finishExecution(r, t);
-    return r;
+    GuoCommand cmd;
+    cmd.step_length = roundTo(planned.touchdown.foothold.x - prev_.x(), gs_.step_length_grid);
+    cmd.step_height = roundTo(planned.touchdown.foothold.y - prev_.y(), gs_.step_height_grid);
+    cmd.speed = roundTo(planned.apex.vx, gs_.speed_grid);
+    s.correction.touchdown_corrected = env.o.correct_touchdown && env.i > 0;
+    s.step_length_command = cmd.step_length;
+    s.step_height_command = cmd.step_height;
+    s.speed_command = cmd.speed;
+    if (!(cmd.step_length > 0.0) || !(cmd.speed > 0.0))
+      return "no forward gait for step length " + common::formatNumber(cmd.step_length) + " m at " +
+             common::formatNumber(cmd.speed) + " m/s";
+    bool optimised = false;
+    gait_ = cache_.get(sim_, cmd, gs_, &optimised);
+    if (optimised) ++r.gaits_optimised;
+    s.gait_cost = gait_->flight.cost + gait_->stance.cost;
+    if (!gait_->ok()) {
+      const std::string why = !gait_->boundary.ok ? "boundary velocities: " + gait_->boundary.message
+                              : !gait_->flight.ok ? "flight shooting: " + gait_->flight.message
+                                                  : "stance shooting: " + gait_->stance.message;
+      return "no gait for Ls = " + common::formatNumber(cmd.step_length) + " m, h = " +
+             common::formatNumber(cmd.step_height) + " m, Vx = " + common::formatNumber(cmd.speed) + " m/s (" + why + ")";
+    }
+    return "";
   }
 
- private:
-  ExecutedStep newStep(int index, const dynamics::Jump& planned) const { return beginStep(robot_.model, index, planned); }
-
-  void judge(ExecutionResult& r, ExecutedStep& s) const {
-    judgeStep(r, s, o_.tolerance, " or its sole touches a forbidden stretch");
+  [[nodiscard]] std::pair<Eigen::VectorXd, Eigen::VectorXd> startState(const StepEnv&) override {
+    Eigen::VectorXd q = gait_->boundary.q_to;
+    q[0] += prev_.x();
+    q[1] += prev_.y() + kLift;
+    return {std::move(q), gait_->boundary.qd_to};
   }
 
-  dynamics::FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
-    return comFlightState(sim_, data_, q, qd);
+  // From the actual take-off to the first touch-down the simulator detects.
+  FlightSetup flight(const StepEnv&, const SensorState& x, ExecutedStep&) override {
+    const double T_fl = gait_->flight.duration;
+    FlightSetup f;
+    f.law = lawOf(guoPhaseController(sim_, gait_, false, x.t, gs_));
+    f.t_end = x.t + kLatestTouchdown * T_fl + kFlightSlack;
+    const double t0 = x.t;
+    f.check_touchdown = [t0, T_fl](double t_td) -> std::string {
+      if (t_td - t0 < kEarliestTouchdown * T_fl)
+        return "the foot met the ground " + common::formatNumber(t_td - t0, 3) + " s after take-off (a scuff, not the landing)";
+      return "";
+    };
+    f.close_at_horizon = false;
+    f.no_touchdown = "no touch-down within " + common::formatNumber(kLatestTouchdown) + " times the gait's flight";
+    return f;
   }
 
-  multibody::HybridOptions phaseOptions(double t_end) const {
-    multibody::HybridOptions h = phaseOptionsFor(o_, t_end);
-    // The gait's friction coefficient (Table II) unless the options give one.
-    h.mu = std::isfinite(o_.mu) ? o_.mu : GuoGaitParams{}.mu;
-    // Piecewise-constant torques: the step size must not jump over an interval.
-    h.abs_tol = std::max(h.abs_tol, 1e-9);
-    h.rel_tol = std::max(h.rel_tol, 1e-9);
-    h.max_dt = std::min(h.max_dt, 2e-3);
-    return h;
+  [[nodiscard]] int footholdPoint(const StepEnv&) const override { return ankle_; }
+
+  void touchedDown(const StepEnv& env, const Eigen::Vector2d& foot, ExecutedStep& s) override {
+    s.alpha_td_applied = s.alpha_td_achieved;  // the gait's posture; no angle is commanded
+    // No part of the real sole on a forbidden stretch of the terrain either (the foothold, the
+    // ankle, is checked against the options' intervals by the loop).
+    for (const terrain::ForbiddenInterval& f : env.terrain.forbidden())
+      if (foot.x() + front_ >= f.from && foot.x() - back_ <= f.to) s.foothold_forbidden = true;
   }
 
-  void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
-    StickFigure f = stickFigure(robot_, sim_, data_, q, t, event);
+  // The sole held unilaterally for the gait's T_st from the actual touch-down.
+  StanceSetup stance(const StepEnv&, const SensorState& x, const Eigen::Vector2d&, ExecutedStep&) override {
+    StanceSetup st;
+    st.law = lawOf(guoPhaseController(sim_, gait_, true, x.t, gs_));
+    st.contact = sole_;
+    st.t_end = x.t + gait_->stance.duration;
+    st.liftoff_reference = st.t_end;
+    return st;
+  }
+
+  void tookOff(const StepEnv& env, const Eigen::Vector2d& foot, ExecutedStep& s) override {
+    s.alpha_to_applied = s.alpha_to_achieved;
+    s.correction.l_to_planned = env.planned.l_to;
+    s.correction.l_to_applied = s.l_to_achieved;
+    // The next step's commands start from the achieved foothold (the correction), or from the
+    // planned one when the corrections are off.
+    prev_ = env.o.correct_touchdown ? foot
+                                    : Eigen::Vector2d(env.planned.touchdown.foothold.x, env.planned.touchdown.foothold.y);
+  }
+
+  // Release the sole: the next flight starts just above the ground.
+  [[nodiscard]] Clearance clearance(const StepEnv&) const override { return Clearance{-1, 0.0, kLift}; }
+
+  // The step's minimum normal force starts at its first stance sample, whichever phase has it.
+  [[nodiscard]] bool firstForceSample(bool, bool previous, const ExecutedStep&) const override { return previous; }
+
+  void accountForces(const StepEnv&, bool, const PlantSample& sm, ExecutedStep& s, ExecutionResult& r,
+                     bool& first) override {
+    const double weight = sim_.totalMass() * sim_.gravity();
+    for (const multibody::ContactForce& f : sm.forces) {
+      r.contact_path.push_back(ContactSample{s.index, sm.t, sm.q, sm.qd, sm.u, f.force_W, f.moment, f.cop_offset});
+      const double fn = f.force_W.dot(f.normal_W);
+      const double ft = std::abs(f.force_W.dot(f.sole_direction_W));
+      if (first || fn < s.min_normal_force) s.min_normal_force = fn;
+      first = false;
+      if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
+      if (fn > kZmpForceFraction * weight && std::isfinite(f.cop_offset)) {
+        const double m = std::min(front_ - f.cop_offset, f.cop_offset + back_);
+        s.zmp_margin = std::isfinite(s.zmp_margin) ? std::min(s.zmp_margin, m) : m;
+      }
+    }
+  }
+
+  void figure(ExecutionResult& r, const SensorState& x, const char* event) override {
+    StickFigure f = stickFigure(robot_, sim_, data_, x.q, x.t, event);
     // The foot (link 0) drawn as the real sole, heel to toe (stickFigure left data_'s
     // kinematics at q).
     const Eigen::Vector2d o = data_.link_origin_W[0];
@@ -433,47 +380,39 @@ class GuoRunner {
     r.figures.push_back(std::move(f));
   }
 
-  void absorb(ExecutionResult& r, const multibody::HybridResult& hr, double t_from, double t_to, ExecutedStep& s,
-              const multibody::Controller& ctrl) {
-    Eigen::VectorXd u(sim_.nu());
-    const double weight = sim_.totalMass() * sim_.gravity();
-    for (const multibody::HybridSample& sm : hr.samples) {
-      if (sm.t < t_from - 1e-12 || sm.t > t_to + 1e-12) continue;
-      const Eigen::Vector2d c = centerOfMass(sim_, data_, sm.q);
-      r.com_path.emplace_back(sm.t, c.x(), c.y());
-      u.setZero();
-      ctrl(sm.t, sm.q, sm.qd, sm.mode, multibody::ContactSet(sm.active), u);
-      for (int k = 0; k < sim_.nu(); ++k) {
-        JointTorquePeak& jp = s.torques[static_cast<std::size_t>(k)];
-        jp.peak = std::max(jp.peak, std::abs(u[k]));
-      }
-      for (const multibody::ContactForce& f : sm.contact_forces) {
-        r.contact_path.push_back(ContactSample{s.index, sm.t, sm.q, sm.qd, u, f.force_W, f.moment, f.cop_offset});
-        const double fn = f.force_W.dot(f.normal_W);
-        const double ft = std::abs(f.force_W.dot(f.sole_direction_W));
-        if (!stance_seen_ || fn < s.min_normal_force) s.min_normal_force = fn;
-        stance_seen_ = true;
-        if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
-        if (fn > kZmpForceFraction * weight && std::isfinite(f.cop_offset)) {
-          const double m = std::min(front_ - f.cop_offset, f.cop_offset + back_);
-          s.zmp_margin = std::isfinite(s.zmp_margin) ? std::min(s.zmp_margin, m) : m;
-        }
-      }
-    }
+  [[nodiscard]] std::string forbiddenDetail() const override { return " or its sole touches a forbidden stretch"; }
+
+ private:
+  // The gait's controller as a torque law (the controller ignores the mode; it is the
+  // simulator's, modeOf the closed contacts).
+  static TorqueLaw lawOf(multibody::Controller c) {
+    return [c = std::move(c)](const SensorView& x, Eigen::Ref<Eigen::VectorXd> u) {
+      c(x.t, x.q, x.qd, multibody::modeOf(x.contacts.size()), x.contacts, u);
+    };
   }
 
   const multibody::Robot& robot_;
   const multibody::Model sim_;
-  const terrain::Terrain& terrain_;
-  const dynamics::SlipParams& p_;
-  const ExecutorOptions& o_;
   const GuoExecutorSettings& gs_;
   GaitCache& cache_;
   multibody::Data data_;
   int ankle_ = -1, sole_ = -1;
   double front_ = 0.0, back_ = 0.0;
-  bool stance_seen_ = false;  // the current step has a stance sample (min_normal_force set)
+  Eigen::Vector2d prev_ = Eigen::Vector2d::Zero();  // the previous foothold (m), the commands' origin
+  std::shared_ptr<const GuoGait> gait_;             // the current step's gait
 };
+
+// The integrator options of the 4-link's simulation.
+multibody::HybridOptions guoPlantOptions(const ExecutorOptions& o) {
+  multibody::HybridOptions h = phaseOptionsFor(o, 0.0);
+  // The gait's friction coefficient (Table II) unless the options give one.
+  h.mu = std::isfinite(o.mu) ? o.mu : GuoGaitParams{}.mu;
+  // Piecewise-constant torques: the step size must not jump over an interval.
+  h.abs_tol = std::max(h.abs_tol, 1e-9);
+  h.rel_tol = std::max(h.rel_tol, 1e-9);
+  h.max_dt = std::min(h.max_dt, 2e-3);
+  return h;
+}
 
 }  // namespace
 
@@ -491,8 +430,15 @@ ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Ter
   if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
   if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
   GaitCache local;
-  GuoRunner runner(robot, terrain, slip, options, s.shared_cache ? sharedCache() : local);
-  return runner.run(steps);
+  GuoHooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
+  ExecutionResult r;
+  r.executor = "guo_shooting";
+  if (s.sole_extension > 0.0)
+    r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(s.sole_extension) +
+                   " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
+                   "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
+  HomePlant plant(HomePlantSetup{guoExecutionModel(robot.model, s), guoPlantOptions(options)}, terrain);
+  return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
 }
 
 }  // namespace slipstep::execution
