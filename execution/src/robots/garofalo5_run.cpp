@@ -1,5 +1,7 @@
 #include "slipstep/execution/robots/garofalo5_run.hpp"
+#include "loop/phase_loop.hpp"
 #include "loop/report.hpp"
+#include "plants/home_plant.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
@@ -9,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -19,7 +22,6 @@ namespace slipstep::execution {
 namespace {
 
 constexpr double kAlphaToReach = 0.2;      // rad: take-off angles searched around the planned one
-constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
 constexpr double kStanceTimeFactor = 1.5;
 constexpr int kMomentumIterations = 6;     // secant steps of the take-off momentum search
 constexpr double kFlightOvertime = 0.25;
@@ -265,21 +267,39 @@ dynamics::SlipParams touchdownTemplate(const dynamics::SlipParams& p, double sho
   return dynamics::SlipParams(spec);
 }
 
-class BipedRunner {
- public:
-  BipedRunner(const multibody::Robot& robot, const Parts& parts, const terrain::Terrain& terrain, const dynamics::SlipParams& p,
-              const ExecutorOptions& o, const BipedRunPostures& post, std::vector<BipedRunSample>* trace)
-      : robot_(robot), model_(robot.model), parts_(parts), terrain_(terrain), p_(p), o_(o), post_(post),
-        trace_(trace), A_(absoluteAngleMap(robot.model)), data_(robot.model) {}
+// The integrator options of the biped's simulation (the plant's and the stance search's).
+multibody::HybridOptions bipedPlantOptions(const ExecutorOptions& o) {
+  multibody::HybridOptions h = phaseOptionsFor(o, 0.0);
+  // A near-singular leg collapses the step size; stop such a phase in bounded time (a fault).
+  h.max_steps = std::min<std::size_t>(h.max_steps, 20000);
+  return h;
+}
 
-  ExecutionResult run(const std::vector<dynamics::Jump>& steps) {
-    ExecutionResult r;
-    const double g = p_.g();
-    const double l0 = p_.l0();
-    // Start at the first apex: trunk upright, the first landing leg (left) below the hip, the
-    // other leg tucked; absolute rates zero (H = 0).
-    const dynamics::ApexState a0{steps.front().apex.x + o_.start_offset.x, steps.front().apex.y + o_.start_offset.y,
-                       steps.front().apex.vx + o_.start_offset.vx};
+// The stance the search chose: its correction, its controller and its end.
+struct StanceChoice {
+  std::string fail;  // non-empty: no stance (before any simulation)
+  StepCorrection c;
+  std::shared_ptr<const RunStanceController> ctl;
+  double t_to_ref = 0.0;  // s, the closed form's stance time
+};
+
+// The running biped's hooks of the phase loop: alternating legs, the Hermite flight, and the
+// stance chosen by a search that simulates candidate stances on the executor's own model (a
+// controller-owned predictor); the plant then runs the chosen controller.
+class BipedHooks final : public RobotHooks {
+ public:
+  BipedHooks(const multibody::Robot& robot, const Parts& parts, const terrain::Terrain& terrain, const ExecutorOptions& o,
+             const BipedRunPostures& post, std::vector<BipedRunSample>* trace)
+      : robot_(robot), model_(robot.model), parts_(parts), terrain_(terrain), o_(o), post_(post), trace_(trace),
+        A_(absoluteAngleMap(robot.model)), data_(robot.model) {}
+
+  [[nodiscard]] const multibody::Model& model() const override { return model_; }
+
+  // At the first apex: trunk upright, the first landing leg (left) below the hip, the other leg
+  // tucked; absolute rates zero (H = 0).
+  [[nodiscard]] std::pair<Eigen::VectorXd, Eigen::VectorXd> startState(const StepEnv& env) override {
+    const dynamics::ApexState a0{env.steps.front().apex.x + o_.start_offset.x, env.steps.front().apex.y + o_.start_offset.y,
+                                 env.steps.front().apex.vx + o_.start_offset.vx};
     Eigen::VectorXd theta = Eigen::VectorXd::Zero(model_.numLinks());
     theta[parts_.trunk] = 0.0;
     theta[parts_.thigh[0]] = post_.start_thigh;
@@ -291,334 +311,297 @@ class BipedRunner {
     q = configurationFromAbsolute(model_, theta, Eigen::Vector2d(a0.x, a0.y) - c0);
     Eigen::VectorXd qd =
         velocityFromAbsolute(model_, Eigen::VectorXd::Zero(model_.numLinks()), Eigen::Vector2d(a0.vx, 0.0));
-    double t = 0.0;
-    figure(r, t, q, "start");
-    for (int leg = 0; leg < 2; ++leg) {
-      const Eigen::Vector2d f = pointPosition(model_, data_, q, parts_.foot_point[leg]);
-      if (f.y() <= terrain_.groundHeight(f.x()))
-        return failExecution(r, multibody::FaultReason::body_below_ground, t,
-                    "the start posture puts a foot below the ground (apex too low for the posture)");
-    }
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      const dynamics::Jump& planned = steps[i];
-      const int leg = static_cast<int>(i % 2), other = 1 - leg;
-      const int contact = parts_.contact[leg];
-      const int foot_point = parts_.foot_point[leg];
-      ExecutedStep s = beginStep(model_, static_cast<int>(i), planned);
-      // --- flight to the touch-down of step i
-      const dynamics::FlightState com = comState(q, qd);
-      s.apex_achieved = apexOf(g, com);
-      StepCorrection& c = s.correction;
-      double alpha_td = planned.alpha_td;
-      // The touch-down leg: up to touchdown_shortening shorter than the template's l0, so that
-      // the take-off, at most the plan's l_to bound (l0: the leg is nearly straight there), can
-      // give back what the impact and the legs' momentum take (the plan's own jumps touch down
-      // at l0 and can only keep or remove energy). A shorter leg lands later and further on,
-      // which the touch-down correction takes back with a steeper angle (plans for the biped
-      // keep alpha_td <= 86 deg for that: slipForModel). The closed form is used with this
-      // rest length.
-      const dynamics::SlipParams pr = touchdownTemplate(p_, post_.touchdown_shortening);
-      const double l_td = pr.l0();
-      if (o_.correct_touchdown) {
-        alpha_td = correctTouchdown(pr, com, planned, c);
-      } else {
-        StepCorrection tmp;
-        (void)correctTouchdown(pr, com, planned, tmp);
-        c = tmp;
-        c.touchdown_corrected = false;
-        c.alpha_td_applied = planned.alpha_td;
-        c.foothold_predicted = c.foothold_uncorrected;
-      }
-      s.alpha_td_applied = alpha_td;
-      const double y_ground = planned.touchdown.foothold.y - o_.touchdown_lowering;
-      const double T = ballisticTimeTo(g, com.y, com.vy, y_ground + l_td * std::sin(alpha_td));
-      if (!(T > 1e-3)) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, t, "step " + std::to_string(i) +
-                                                 ": the CoM does not descend to the touch-down height (alpha_td " +
-                                                 common::formatNumber(alpha_td) + " rad)");
-      }
-      Hermite2 foot_ref;
-      {
-        Eigen::MatrixXd Jf(2, model_.nv()), Jc(2, model_.nv());
-        pointJacobian(model_, data_, q, foot_point, Jf);
-        centerOfMassJacobian(model_, data_, q, Jc);
-        foot_ref.t0 = t;
-        foot_ref.T = T;
-        foot_ref.p0 = pointPosition(model_, data_, q, foot_point) - centerOfMass(model_, data_, q);
-        foot_ref.v0 = (Jf - Jc) * qd;
-        foot_ref.p1 = l_td * Eigen::Vector2d(std::cos(alpha_td), -std::sin(alpha_td));
-        foot_ref.v1 = -Eigen::Vector2d(com.vx, post_.foot_rest_fraction * (com.vy - g * T));
-      }
-      const Hermite2 tuck_ref = angleRef(t, T, q, qd, other, post_.tuck_thigh, post_.tuck_shank);
-      const RunFlightController fc(model_, foot_point, parts_.thigh[other], parts_.shank[other], foot_ref, tuck_ref,
-                                   o_.flight_gains);
-      const multibody::Controller flight_u = [&fc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, multibody::HybridMode,
-                                        multibody::ContactSet, Eigen::Ref<Eigen::VectorXd> u) { (void)fc.torques(tt, qq, qqd, u); };
-      // Past T the foot reference continues at its touch-down velocity, so a foot a little short
-      // of the ground at T still lands (within kFlightOvertime T).
-      multibody::HybridResult fr = simulateHybrid(model_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {}}, flight_u,
-                                       phaseOptions(t + (1.0 + kFlightOvertime) * T));
-      const multibody::HybridEvent* td = nullptr;
-      for (const multibody::HybridEvent& e : fr.events) {
-        if (e.type == multibody::HybridEventType::fault) break;
-        if (e.type == multibody::HybridEventType::impact) {
-          td = &e;
-          break;
-        }
-      }
-      const double t_end_flight = td ? td->t : fr.t_final;
-      absorbSamples(r, fr, t, t_end_flight, s, static_cast<int>(i), -1,
-                    [&fc](double tt, const multibody::HybridSample& sm, Eigen::Ref<Eigen::VectorXd> u) {
-                      (void)fc.torques(tt, sm.q, sm.qd, u);
-                    });
-      if (td && td->contact != contact) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, td->t,
-                    "step " + std::to_string(i) + " flight: the wrong foot (" + model_.contact(td->contact).name +
-                        ") touched the ground");
-      }
-      if (!td && fr.status == multibody::HybridStatus::fault) {
-        r.steps.push_back(s);
-        return failExecution(r, fr.fault, fr.t_final, "step " + std::to_string(i) + " flight: " + fr.message);
-      }
-      if (td) {
-        t = td->t;
-        q = td->q;
-        qd = td->qd;
-        s.impact_energy = td->energy_lost;
-      } else {
-        t = fr.t_final;
-        q = fr.q;
-        const Eigen::Vector2d f = pointPosition(model_, data_, q, foot_point);
-        const double gap = f.y() - terrain_.groundHeight(f.x());
-        if (gap > kMaxTouchdownGap) {
-          r.steps.push_back(s);
-          return failExecution(r, multibody::FaultReason::none, t,
-                      "step " + std::to_string(i) + ": the foot is " + common::formatNumber(gap, 3) + " m above the ground " +
-                                   common::formatNumber(kFlightOvertime * T, 3) + " s after the planned touch-down");
-        }
-        const multibody::ImpactResult ir = impactMap(model_, data_, q, fr.qd, multibody::ContactSet(&parts_.contact[leg], 1));
-        if (ir.status != multibody::DynamicsStatus::ok) {
-          r.steps.push_back(s);
-          return failExecution(r, multibody::FaultReason::dynamics_singular, t, "step " + std::to_string(i) + ": touch-down impact singular");
-        }
-        qd = ir.qd_plus;
-        s.impact_energy = ir.energy_lost;
-      }
-      r.energy_lost += s.impact_energy;
-      s.t_touchdown = t;
-      figure(r, t, q, "touch_down");
-      const Eigen::Vector2d foot = pointPosition(model_, data_, q, foot_point);
-      s.foothold_achieved = dynamics::Foothold{foot.x(), foot.y()};
-      const dynamics::FlightState com_td = comState(q, qd);
-      s.alpha_td_achieved = std::atan2(com_td.y - foot.y(), foot.x() - com_td.x);
-      s.l_td_achieved = std::hypot(com_td.y - foot.y(), foot.x() - com_td.x);
-      s.foothold_error = foot.x() - planned.touchdown.foothold.x;
-      s.foothold_error_rel = std::abs(s.foothold_error) / l0;
-      for (const dynamics::Range& f : o_.forbidden)
-        if (foot.x() >= f.min && foot.x() <= f.max) s.foothold_forbidden = true;
+    return {std::move(q), std::move(qd)};
+  }
 
-      // --- stance, re-initialised at the actual touch-down
-      const dynamics::Foothold fh{foot.x(), foot.y()};
-      const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
-      const double height_tol = o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9);
-      const double speed_tol = o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9);
-      const double trunk_td = absoluteAngles(model_, q)[parts_.trunk];
-      // One stance attempt aimed at `goal` (the planned jump, or one with its next apex shifted):
-      // the take-off correction from the actual touch-down, then the simulated stance with the
-      // swing rate searched for zero take-off momentum. Scored by the achieved next apex against
-      // the planned one, in units of the tolerances.
-      struct Attempt {
-        StepCorrection c;
-        std::optional<RunStanceController> ctl;
-        multibody::HybridResult sr;
-        double t_to_ref = 0.0;
-        double cost = std::numeric_limits<double>::infinity();
-        dynamics::ApexState apex;
-        std::string fail;
-      };
-      auto attempt = [&](const dynamics::Jump& goal, Attempt& at) {
-        StepCorrection& cc = at.c;
-        cc = c;
-        bool ok_to = false;
-        if (o_.correct_takeoff) {
-          ok_to = correctTakeoff(pr, com_td, fh, goal, o_.takeoff_goal, cc);
-          // No apex floor, unlike the 3-link: the biped's other foot is tucked well clear of
-          // the ground.
-          if (o_.balanced_takeoff)
-            ok_to = balancedTakeoff(pr, com_td, fh, goal, height_tol, speed_tol, kAlphaToReach, cc,
-                                    /*apex_floor=*/false) ||
-                    ok_to;
-          cc.next_apex_planned = planned.next_apex;
-        } else {
-          ok_to = plannedTakeoff(pr, com_td, fh, planned, cc);
-        }
-        if (!ok_to || !cc.jump.stance) {
-          at.fail = "no closed-form stance from the actual touch-down: " + cc.jump.reason;
-          return;
-        }
-        const dynamics::ActiveStance& st = *cc.jump.stance;
-        at.t_to_ref = st.timeTo(cc.jump.alpha_to);
-        if (!std::isfinite(at.t_to_ref) || !(at.t_to_ref > 0.0)) {
-          at.fail = "the closed-form stance never reaches alpha_to";
-          return;
-        }
-        const double t_to_ref = at.t_to_ref;
-        const SlipPath path{st, g, std::min(st.touchdown().alpha, cc.jump.alpha_to), cc.jump.alpha_to};
-        // Trunk to trunk_pitch by the reference's take-off, at rest.
-        Hermite2 trunk_ref;
-        {
-          const Eigen::VectorXd thd = A_ * qd;
-          trunk_ref.t0 = t;
-          trunk_ref.T = t_to_ref;
-          trunk_ref.p0 = Eigen::Vector2d(trunk_td, 0.0);
-          trunk_ref.v0 = Eigen::Vector2d(thd[parts_.trunk], 0.0);
-          trunk_ref.p1 = Eigen::Vector2d(post_.trunk_pitch, 0.0);
-          trunk_ref.v1.setZero();
-        }
-        // Swing leg: absolute thigh and shank angles on cubics to the take-off posture, reached
-        // swinging forward at a common rate omega. omega is searched (secant) so that the
-        // angular momentum about the CoM at take-off is zero: the stance leg, still while the
-        // body moves over it, leaves the stance with a large backward momentum about the CoM
-        // (~ -9 kg m^2/s for the flat plan) that the flight would turn into a forward spin of
-        // the whole body; the swing leg's forward rate cancels it. (The foot-to-CoM path, the
-        // trunk and the posture do not depend on omega, only the swing leg's take-off rate.)
-        const double alpha_to = cc.jump.alpha_to;
-        auto stanceWith = [&](double omega, std::optional<RunStanceController>& ctl) {
-          Hermite2 swing_ref = angleRef(t, t_to_ref, q, qd, other, post_.swing_thigh + post_.trunk_feedback * trunk_td,
-                                        post_.swing_shank + post_.trunk_feedback * trunk_td);
-          swing_ref.v1 = Eigen::Vector2d(omega, omega);
-          ctl.emplace(model_, contact, foot, path, parts_.trunk, parts_.thigh[leg], parts_.thigh[other],
-                      parts_.shank[other], trunk_ref, swing_ref, post_.stance_gains);
-          const RunStanceController* sc = &*ctl;
-          const multibody::Controller u_fn = [sc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, multibody::HybridMode,
-                                       multibody::ContactSet active, Eigen::Ref<Eigen::VectorXd> u) {
-            (void)sc->torques(tt, qq, qqd, active, u);
-          };
-          multibody::HybridOptions so = phaseOptions(t + kStanceTimeFactor * t_to_ref);
-          so.stop_when = [sc, alpha_to](double, const Eigen::VectorXd& qq, const Eigen::VectorXd&) {
-            return alpha_to - sc->legAngle(qq);
-          };
-          return simulateHybrid(model_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {contact}}, u_fn, so);
-        };
-        auto momentum = [&](const multibody::HybridResult& hr) {
-          return hr.status == multibody::HybridStatus::completed && hr.stopped
-                     ? angularMomentumAboutCom(model_, data_, hr.q, hr.qd)
-                     : std::numeric_limits<double>::quiet_NaN();
-        };
-        std::optional<RunStanceController>& ctl = at.ctl;
-        multibody::HybridResult& sr = at.sr;
-        double w0 = 0.0;
-        sr = stanceWith(w0, ctl);
-        double h0 = momentum(sr);
-        if (post_.cancel_takeoff_momentum && std::isfinite(h0)) {
-          double w1 = post_.omega_guess;
-          std::optional<RunStanceController> ctl1;
-          multibody::HybridResult sr1 = stanceWith(w1, ctl1);
-          double h1 = momentum(sr1);
-          for (int it = 0; it < kMomentumIterations && std::isfinite(h1); ++it) {
-            if (std::abs(h1) < std::abs(h0)) {
-              std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
-            }
-            if (std::abs(h0) < kMomentumTolerance || h1 == h0) break;
-            const double w2 = w0 - h0 * (w0 - w1) / (h0 - h1);
-            w1 = std::clamp(w2, -kMaxSwingRate, kMaxSwingRate);
-            sr1 = stanceWith(w1, ctl1);
-            h1 = momentum(sr1);
-          }
-          if (std::isfinite(h1) && std::abs(h1) < std::abs(h0)) {
-            std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
-          }
-        }
-        if (sr.status == multibody::HybridStatus::completed && sr.stopped) {
-          at.apex = apexOf(g, comState(sr.q, sr.qd));
-          at.cost = std::max(std::abs(at.apex.y - planned.next_apex.y) / height_tol,
-                             std::abs(at.apex.vx - planned.next_apex.vx) / speed_tol);
-        }
-      };
-      // The closed form does not know the legs' mass (their momentum about the CoM changes the
-      // leg angle's motion), so its prediction misses the achieved apex by a few per cent.
-      // Re-aim: shift the goal by the miss and re-solve, keeping the best of a few attempts.
-      Attempt best;
-      attempt(planned, best);
-      if (o_.correct_takeoff && std::isfinite(best.cost)) {
-        dynamics::Jump goal = planned;
-        for (int k = 0; k < post_.apex_iterations && best.cost > kApexCostGoal; ++k) {
-          goal.next_apex.y += planned.next_apex.y - best.apex.y;
-          goal.next_apex.vx += planned.next_apex.vx - best.apex.vx;
-          Attempt next;
-          attempt(goal, next);
-          if (!(next.cost < best.cost)) break;
-          best = std::move(next);
-        }
-      }
-      if (!best.fail.empty()) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, t, "step " + std::to_string(i) + ": " + best.fail);
-      }
-      c = best.c;
-      s.alpha_to_applied = c.jump.alpha_to;
-      const double alpha_to = c.jump.alpha_to;
-      const multibody::HybridResult& sr = best.sr;
-      const std::optional<RunStanceController>& ctl = best.ctl;
-      const RunStanceController& sc = *ctl;
-      absorbSamples(r, sr, t, sr.t_final, s, static_cast<int>(i), leg,
-                    [&sc](double tt, const multibody::HybridSample& sm, Eigen::Ref<Eigen::VectorXd> u) {
-                      (void)sc.torques(tt, sm.q, sm.qd, multibody::ContactSet(sm.active), u);
-                    });
-      for (const multibody::HybridSample& sm : sr.samples)
-        if (std::find(sm.active.begin(), sm.active.end(), contact) != sm.active.end())
-          s.max_stance_error = std::max(s.max_stance_error, std::abs(sc.pathError(sm.q, sm.qd)));
-      if (sr.status == multibody::HybridStatus::fault) {
-        r.steps.push_back(s);
-        return failExecution(r, sr.fault, sr.t_final, "step " + std::to_string(i) + " stance: " + sr.message);
-      }
-      if (!sr.stopped) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, sr.t_final,
-                             "step " + std::to_string(i) + " stance: the leg did not reach alpha_to = " +
-                                 common::formatNumber(alpha_to) + " rad within " + common::formatNumber(kStanceTimeFactor) +
-                                 " times the closed form's stance time (leg angle " +
-                                 common::formatNumber(sc.legAngle(sr.q)) + " rad)");
-      }
-      for (const multibody::HybridEvent& e : sr.events) {
-        if (e.type == multibody::HybridEventType::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, sr.t_final - e.t);
-        if ((e.type == multibody::HybridEventType::impact || e.type == multibody::HybridEventType::touch_down) && e.contact != contact) {
-          r.steps.push_back(s);
-          return failExecution(r, multibody::FaultReason::none, e.t,
-                      "step " + std::to_string(i) + " stance: the swing foot (" + model_.contact(e.contact).name +
-                          ") touched the ground");
-        }
-      }
-      t = sr.t_final;
-      q = sr.q;
-      qd = sr.qd;
-      s.t_takeoff = t;
-      figure(r, t, q, "take_off");
-      const dynamics::FlightState com_to = comState(q, qd);
-      s.alpha_to_achieved = std::atan2(com_to.y - foot.y(), foot.x() - com_to.x);
-      s.l_to_achieved = std::hypot(com_to.y - foot.y(), foot.x() - com_to.x);
-      s.next_apex_achieved = apexOf(g, com_to);
-      s.apex_height_error = s.next_apex_achieved.y - planned.next_apex.y;
-      s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
-      s.apex_height_error_rel = std::abs(s.apex_height_error) / std::max(planned.next_apex.y - h_next, 1e-9);
-      s.apex_speed_error_rel = std::abs(s.apex_speed_error) / std::max(std::abs(planned.next_apex.vx), 1e-9);
-      judgeStep(r, s, o_.tolerance);
-      r.steps.push_back(std::move(s));
-      // Lift the foot clear of rounding below the ground so the next flight does not start
-      // with a touch-down (0.01 um; the CoM moves by the same).
-      if (i + 1 < steps.size()) {
-        const Eigen::Vector2d f = pointPosition(model_, data_, q, foot_point);
-        const double clearance = f.y() - terrain_.groundHeight(f.x());
-        if (clearance < 1e-8) q[1] += 1e-8 - clearance;
-      }
+  [[nodiscard]] std::string startProblem(const SensorState& x) override {
+    for (int leg = 0; leg < 2; ++leg) {
+      const Eigen::Vector2d f = pointPosition(model_, data_, x.q, parts_.foot_point[leg]);
+      if (f.y() <= terrain_.groundHeight(f.x()))
+        return "the start posture puts a foot below the ground (apex too low for the posture)";
     }
-    finishExecution(r, t);
-    return r;
+    return "";
+  }
+
+  FlightSetup flight(const StepEnv& env, const SensorState& x, ExecutedStep& s) override {
+    const dynamics::Jump& planned = env.planned;
+    const int leg = static_cast<int>(env.i % 2), other = 1 - leg;
+    const int foot_point = parts_.foot_point[leg];
+    const Eigen::VectorXd& q = x.q;
+    const Eigen::VectorXd& qd = x.qd;
+    const double t = x.t;
+    const double g = env.slip.g();
+    const dynamics::FlightState com = comState(q, qd);
+    StepCorrection& c = s.correction;
+    double alpha_td = planned.alpha_td;
+    // The touch-down leg: up to touchdown_shortening shorter than the template's l0, so that
+    // the take-off, at most the plan's l_to bound (l0: the leg is nearly straight there), can
+    // give back what the impact and the legs' momentum take (the plan's own jumps touch down
+    // at l0 and can only keep or remove energy). A shorter leg lands later and further on,
+    // which the touch-down correction takes back with a steeper angle (plans for the biped
+    // keep alpha_td <= 86 deg for that: slipForModel). The closed form is used with this
+    // rest length.
+    const dynamics::SlipParams pr = touchdownTemplate(env.slip, post_.touchdown_shortening);
+    const double l_td = pr.l0();
+    if (o_.correct_touchdown) {
+      alpha_td = correctTouchdown(pr, com, planned, c);
+    } else {
+      StepCorrection tmp;
+      (void)correctTouchdown(pr, com, planned, tmp);
+      c = tmp;
+      c.touchdown_corrected = false;
+      c.alpha_td_applied = planned.alpha_td;
+      c.foothold_predicted = c.foothold_uncorrected;
+    }
+    s.alpha_td_applied = alpha_td;
+    const double y_ground = planned.touchdown.foothold.y - o_.touchdown_lowering;
+    const double T = ballisticTimeTo(g, com.y, com.vy, y_ground + l_td * std::sin(alpha_td));
+    FlightSetup f;
+    if (!(T > 1e-3)) {
+      f.fail = "the CoM does not descend to the touch-down height (alpha_td " + common::formatNumber(alpha_td) + " rad)";
+      return f;
+    }
+    Hermite2 foot_ref;
+    {
+      Eigen::MatrixXd Jf(2, model_.nv()), Jc(2, model_.nv());
+      pointJacobian(model_, data_, q, foot_point, Jf);
+      centerOfMassJacobian(model_, data_, q, Jc);
+      foot_ref.t0 = t;
+      foot_ref.T = T;
+      foot_ref.p0 = pointPosition(model_, data_, q, foot_point) - centerOfMass(model_, data_, q);
+      foot_ref.v0 = (Jf - Jc) * qd;
+      foot_ref.p1 = l_td * Eigen::Vector2d(std::cos(alpha_td), -std::sin(alpha_td));
+      foot_ref.v1 = -Eigen::Vector2d(com.vx, post_.foot_rest_fraction * (com.vy - g * T));
+    }
+    const Hermite2 tuck_ref = angleRef(t, T, q, qd, other, post_.tuck_thigh, post_.tuck_shank);
+    const auto fc = std::make_shared<const RunFlightController>(model_, foot_point, parts_.thigh[other], parts_.shank[other],
+                                                                foot_ref, tuck_ref, o_.flight_gains);
+    f.law = [fc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)fc->torques(v.t, v.q, v.qd, u); };
+    // Past T the foot reference continues at its touch-down velocity, so a foot a little short
+    // of the ground at T still lands (within kFlightOvertime T).
+    f.t_end = t + (1.0 + kFlightOvertime) * T;
+    f.landing_contact = parts_.contact[leg];
+    f.close_at_horizon = true;
+    f.miss_suffix = " " + common::formatNumber(kFlightOvertime * T, 3) + " s after the planned touch-down";
+    return f;
+  }
+
+  [[nodiscard]] int footholdPoint(const StepEnv& env) const override { return parts_.foot_point[env.i % 2]; }
+
+  StanceSetup stance(const StepEnv& env, const SensorState& x, const Eigen::Vector2d& foot, ExecutedStep& s) override {
+    const int leg = static_cast<int>(env.i % 2);
+    const int contact = parts_.contact[leg];
+    StanceChoice best = predictStance(env, x, foot, s.correction);
+    StanceSetup st;
+    if (!best.fail.empty()) {
+      st.fail = best.fail;
+      return st;
+    }
+    StepCorrection& c = s.correction;
+    c = best.c;
+    s.alpha_to_applied = c.jump.alpha_to;
+    const double alpha_to = c.jump.alpha_to;
+    const std::shared_ptr<const RunStanceController> sc = best.ctl;
+    st.law = [sc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)sc->torques(v.t, v.q, v.qd, v.contacts, u); };
+    st.contact = contact;
+    st.t_end = x.t + kStanceTimeFactor * best.t_to_ref;
+    st.stop = [sc, alpha_to](double, const Eigen::VectorXd& qq, const Eigen::VectorXd&) { return alpha_to - sc->legAngle(qq); };
+    st.not_stopped = [sc, alpha_to](const SensorState& end) {
+      return "the leg did not reach alpha_to = " + common::formatNumber(alpha_to) + " rad within " +
+             common::formatNumber(kStanceTimeFactor) + " times the closed form's stance time (leg angle " +
+             common::formatNumber(sc->legAngle(end.q)) + " rad)";
+    };
+    st.stance_error = [sc, contact](const PlantSample& sm) -> std::optional<double> {
+      if (std::find(sm.contacts.begin(), sm.contacts.end(), contact) == sm.contacts.end()) return std::nullopt;
+      return sc->pathError(sm.q, sm.qd);
+    };
+    st.other_touchdown_fails = true;
+    return st;
+  }
+
+  // Lift the foot clear of rounding below the ground so the next flight does not start with a
+  // touch-down (0.01 um; the CoM moves by the same).
+  [[nodiscard]] Clearance clearance(const StepEnv& env) const override {
+    return Clearance{parts_.foot_point[env.i % 2], 1e-8, 0.0};
+  }
+
+  [[nodiscard]] bool firstForceSample(bool, bool, const ExecutedStep& s) const override {
+    return s.min_normal_force == 0.0;
+  }
+
+  void accountForces(const StepEnv& env, bool stance, const PlantSample& sm, ExecutedStep& s, ExecutionResult&,
+                     bool& first) override {
+    const int stance_leg = stance ? static_cast<int>(env.i % 2) : -1;
+    if (trace_) trace_->push_back(BipedRunSample{static_cast<int>(env.i), stance_leg >= 0, stance_leg, sm.t, sm.q, sm.qd});
+    accountContactForces(terrain_, sm.forces, s, first);
+  }
+
+  [[nodiscard]] bool nonFiniteTorqueIsInfinite() const override { return true; }
+
+  void figure(ExecutionResult& r, const SensorState& x, const char* event) override {
+    r.figures.push_back(stickFigure(robot_, model_, data_, x.q, x.t, event));
   }
 
  private:
+  // The stance search, a prediction on the executor's own model (the plant is not run ahead):
+  // take-off attempts aimed at the planned next apex, then re-aimed by the miss, each with the
+  // swing rate searched by whole simulated stances; the best attempt's controller is the
+  // choice, which the plant then runs (simulateHybrid is deterministic and the options are the
+  // plant's, so the plant's stance is the winner's prediction exactly).
+  StanceChoice predictStance(const StepEnv& env, const SensorState& x, const Eigen::Vector2d& foot,
+                             const StepCorrection& c) {
+    const dynamics::Jump& planned = env.planned;
+    const std::size_t i = env.i;
+    const int leg = static_cast<int>(i % 2), other = 1 - leg;
+    const int contact = parts_.contact[leg];
+    const Eigen::VectorXd& q = x.q;
+    const Eigen::VectorXd& qd = x.qd;
+    const double t = x.t;
+    const double g = env.slip.g();
+    const dynamics::SlipParams pr = touchdownTemplate(env.slip, post_.touchdown_shortening);
+    const dynamics::FlightState com_td = comState(q, qd);
+    const dynamics::Foothold fh{foot.x(), foot.y()};
+    const double h_next = i + 1 < env.steps.size() ? env.steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;
+    const double height_tol = o_.tolerance.apex_height * std::max(planned.next_apex.y - h_next, 1e-9);
+    const double speed_tol = o_.tolerance.apex_speed * std::max(std::abs(planned.next_apex.vx), 1e-9);
+    const double trunk_td = absoluteAngles(model_, q)[parts_.trunk];
+    // One stance attempt aimed at `goal` (the planned jump, or one with its next apex shifted):
+    // the take-off correction from the actual touch-down, then the simulated stance with the
+    // swing rate searched for zero take-off momentum. Scored by the achieved next apex against
+    // the planned one, in units of the tolerances.
+    struct Attempt {
+      StepCorrection c;
+      std::optional<RunStanceController> ctl;
+      multibody::HybridResult sr;
+      double t_to_ref = 0.0;
+      double cost = std::numeric_limits<double>::infinity();
+      dynamics::ApexState apex;
+      std::string fail;
+    };
+    auto attempt = [&](const dynamics::Jump& goal, Attempt& at) {
+      StepCorrection& cc = at.c;
+      cc = c;
+      bool ok_to = false;
+      if (o_.correct_takeoff) {
+        ok_to = correctTakeoff(pr, com_td, fh, goal, o_.takeoff_goal, cc);
+        // No apex floor, unlike the 3-link: the biped's other foot is tucked well clear of
+        // the ground.
+        if (o_.balanced_takeoff)
+          ok_to = balancedTakeoff(pr, com_td, fh, goal, height_tol, speed_tol, kAlphaToReach, cc,
+                                  /*apex_floor=*/false) ||
+                  ok_to;
+        cc.next_apex_planned = planned.next_apex;
+      } else {
+        ok_to = plannedTakeoff(pr, com_td, fh, planned, cc);
+      }
+      if (!ok_to || !cc.jump.stance) {
+        at.fail = "no closed-form stance from the actual touch-down: " + cc.jump.reason;
+        return;
+      }
+      const dynamics::ActiveStance& st = *cc.jump.stance;
+      at.t_to_ref = st.timeTo(cc.jump.alpha_to);
+      if (!std::isfinite(at.t_to_ref) || !(at.t_to_ref > 0.0)) {
+        at.fail = "the closed-form stance never reaches alpha_to";
+        return;
+      }
+      const double t_to_ref = at.t_to_ref;
+      const SlipPath path{st, g, std::min(st.touchdown().alpha, cc.jump.alpha_to), cc.jump.alpha_to};
+      // Trunk to trunk_pitch by the reference's take-off, at rest.
+      Hermite2 trunk_ref;
+      {
+        const Eigen::VectorXd thd = A_ * qd;
+        trunk_ref.t0 = t;
+        trunk_ref.T = t_to_ref;
+        trunk_ref.p0 = Eigen::Vector2d(trunk_td, 0.0);
+        trunk_ref.v0 = Eigen::Vector2d(thd[parts_.trunk], 0.0);
+        trunk_ref.p1 = Eigen::Vector2d(post_.trunk_pitch, 0.0);
+        trunk_ref.v1.setZero();
+      }
+      // Swing leg: absolute thigh and shank angles on cubics to the take-off posture, reached
+      // swinging forward at a common rate omega. omega is searched (secant) so that the
+      // angular momentum about the CoM at take-off is zero: the stance leg, still while the
+      // body moves over it, leaves the stance with a large backward momentum about the CoM
+      // (~ -9 kg m^2/s for the flat plan) that the flight would turn into a forward spin of
+      // the whole body; the swing leg's forward rate cancels it. (The foot-to-CoM path, the
+      // trunk and the posture do not depend on omega, only the swing leg's take-off rate.)
+      const double alpha_to = cc.jump.alpha_to;
+      auto stanceWith = [&](double omega, std::optional<RunStanceController>& ctl) {
+        Hermite2 swing_ref = angleRef(t, t_to_ref, q, qd, other, post_.swing_thigh + post_.trunk_feedback * trunk_td,
+                                      post_.swing_shank + post_.trunk_feedback * trunk_td);
+        swing_ref.v1 = Eigen::Vector2d(omega, omega);
+        ctl.emplace(model_, contact, foot, path, parts_.trunk, parts_.thigh[leg], parts_.thigh[other],
+                    parts_.shank[other], trunk_ref, swing_ref, post_.stance_gains);
+        const RunStanceController* sc = &*ctl;
+        const multibody::Controller u_fn = [sc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, multibody::HybridMode,
+                                     multibody::ContactSet active, Eigen::Ref<Eigen::VectorXd> u) {
+          (void)sc->torques(tt, qq, qqd, active, u);
+        };
+        multibody::HybridOptions so = phaseOptions(t + kStanceTimeFactor * t_to_ref);
+        so.stop_when = [sc, alpha_to](double, const Eigen::VectorXd& qq, const Eigen::VectorXd&) {
+          return alpha_to - sc->legAngle(qq);
+        };
+        return simulateHybrid(model_, slipstep::terrain::TerrainGround(terrain_), multibody::HybridInitialState{t, q, qd, {contact}}, u_fn, so);
+      };
+      auto momentum = [&](const multibody::HybridResult& hr) {
+        return hr.status == multibody::HybridStatus::completed && hr.stopped
+                   ? angularMomentumAboutCom(model_, data_, hr.q, hr.qd)
+                   : std::numeric_limits<double>::quiet_NaN();
+      };
+      std::optional<RunStanceController>& ctl = at.ctl;
+      multibody::HybridResult& sr = at.sr;
+      double w0 = 0.0;
+      sr = stanceWith(w0, ctl);
+      double h0 = momentum(sr);
+      if (post_.cancel_takeoff_momentum && std::isfinite(h0)) {
+        double w1 = post_.omega_guess;
+        std::optional<RunStanceController> ctl1;
+        multibody::HybridResult sr1 = stanceWith(w1, ctl1);
+        double h1 = momentum(sr1);
+        for (int it = 0; it < kMomentumIterations && std::isfinite(h1); ++it) {
+          if (std::abs(h1) < std::abs(h0)) {
+            std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
+          }
+          if (std::abs(h0) < kMomentumTolerance || h1 == h0) break;
+          const double w2 = w0 - h0 * (w0 - w1) / (h0 - h1);
+          w1 = std::clamp(w2, -kMaxSwingRate, kMaxSwingRate);
+          sr1 = stanceWith(w1, ctl1);
+          h1 = momentum(sr1);
+        }
+        if (std::isfinite(h1) && std::abs(h1) < std::abs(h0)) {
+          std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
+        }
+      }
+      if (sr.status == multibody::HybridStatus::completed && sr.stopped) {
+        at.apex = apexOf(g, comState(sr.q, sr.qd));
+        at.cost = std::max(std::abs(at.apex.y - planned.next_apex.y) / height_tol,
+                           std::abs(at.apex.vx - planned.next_apex.vx) / speed_tol);
+      }
+    };
+    // The closed form does not know the legs' mass (their momentum about the CoM changes the
+    // leg angle's motion), so its prediction misses the achieved apex by a few per cent.
+    // Re-aim: shift the goal by the miss and re-solve, keeping the best of a few attempts.
+    Attempt best;
+    attempt(planned, best);
+    if (o_.correct_takeoff && std::isfinite(best.cost)) {
+      dynamics::Jump goal = planned;
+      for (int k = 0; k < post_.apex_iterations && best.cost > kApexCostGoal; ++k) {
+        goal.next_apex.y += planned.next_apex.y - best.apex.y;
+        goal.next_apex.vx += planned.next_apex.vx - best.apex.vx;
+        Attempt next;
+        attempt(goal, next);
+        if (!(next.cost < best.cost)) break;
+        best = std::move(next);
+      }
+    }
+    StanceChoice choice;
+    choice.fail = best.fail;
+    if (!choice.fail.empty()) return choice;
+    choice.c = best.c;
+    choice.ctl = std::make_shared<const RunStanceController>(*best.ctl);
+    choice.t_to_ref = best.t_to_ref;
+    return choice;
+  }
+
   dynamics::FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
     return comFlightState(model_, data_, q, qd);
   }
@@ -640,42 +623,15 @@ class BipedRunner {
   }
 
   multibody::HybridOptions phaseOptions(double t_end) const {
-    multibody::HybridOptions h = phaseOptionsFor(o_, t_end);
-    // A near-singular leg collapses the step size; stop such a phase in bounded time (a fault).
-    h.max_steps = std::min<std::size_t>(h.max_steps, 20000);
+    multibody::HybridOptions h = bipedPlantOptions(o_);
+    h.t_end = t_end;
     return h;
-  }
-
-  void figure(ExecutionResult& r, double t, const Eigen::VectorXd& q, const char* event) {
-    r.figures.push_back(stickFigure(robot_, model_, data_, q, t, event));
-  }
-
-  template <class TorqueFn>
-  void absorbSamples(ExecutionResult& r, const multibody::HybridResult& hr, double t_from, double t_to, ExecutedStep& s, int step,
-                     int stance_leg, const TorqueFn& torque) {
-    Eigen::VectorXd u(model_.nu());
-    bool first_stance_sample = s.min_normal_force == 0.0;
-    for (const multibody::HybridSample& sm : hr.samples) {
-      if (sm.t < t_from - 1e-12 || sm.t > t_to + 1e-12) continue;
-      const Eigen::Vector2d c = centerOfMass(model_, data_, sm.q);
-      r.com_path.emplace_back(sm.t, c.x(), c.y());
-      if (trace_) trace_->push_back(BipedRunSample{step, stance_leg >= 0, stance_leg, sm.t, sm.q, sm.qd});
-      u.setZero();
-      torque(sm.t, sm, u);
-      for (int k = 0; k < model_.nu(); ++k) {
-        JointTorquePeak& jp = s.torques[static_cast<std::size_t>(k)];
-        if (std::isfinite(u[k])) jp.peak = std::max(jp.peak, std::abs(u[k]));
-        else jp.peak = std::numeric_limits<double>::infinity();
-      }
-      accountContactForces(terrain_, sm.contact_forces, s, first_stance_sample);
-    }
   }
 
   const multibody::Robot& robot_;
   const multibody::Model& model_;
   Parts parts_;
   const terrain::Terrain& terrain_;
-  const dynamics::SlipParams& p_;
   const ExecutorOptions& o_;
   BipedRunPostures post_;
   std::vector<BipedRunSample>* trace_;
@@ -705,8 +661,9 @@ ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Te
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (!steps[i].ok() || !steps[i].stance)
       throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
-  BipedRunner runner(robot, parts, terrain, slip, options, postures, trace);
-  ExecutionResult r = runner.run(steps);
+  BipedHooks hooks(robot, parts, terrain, options, postures, trace);
+  HomePlant plant(HomePlantSetup{robot.model, bipedPlantOptions(options)}, terrain);
+  ExecutionResult r = runPhases(hooks, plant, steps, options, terrain, slip);
   r.executor = "biped_running";
   return r;
 }
