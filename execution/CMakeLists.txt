@@ -2,10 +2,13 @@
 #   control/  output feedback linearisation of the CoM polar coordinates in stance (Tamaddoni eqs
 #             13-25), cubic joint profiles over the reduced flight dynamics (eqs 28-33), step-to-
 #             step correction with the active-SLIP closed form (Piovan-Byl IV.B);
-#   robots/   the executors and controllers of each robot: tamaddoni3 (3-link point foot), guo4
-#             (4-link flat foot, gaits by direct shooting with NLopt), garofalo5 (5-DOF biped:
-#             running plans, walking on the bipedal SLIP);
-#   executor  the robot-neutral report and the dispatch over the robots;
+#   robots/   one folder per robot with its executor (its hooks of the phase loop and its registry
+#             entry) and controllers: tamaddoni3 (3-link point foot), guo4 (4-link flat foot,
+#             gaits by direct shooting with NLopt), garofalo5 (5-DOF biped: running plans,
+#             walking on the bipedal SLIP); a new robot is a folder, a line in
+#             src/robots/robots.hpp and its entry in executors() (src/registry.cpp);
+#   executor  the robot-neutral report, executePlan over the registry (registry.hpp) and the
+#             planning envelope;
 #   plant     the robot as the executors see it (sensors, torques, contacts): plant.hpp, public;
 #             the home hybrid simulator as a Plant in src/plants/ (private);
 #   loop/     the one phase loop every executor runs over a Plant, with per-robot hooks, and
@@ -16,16 +19,17 @@ slipstep_add_module(execution
   src/control/flight_control.cpp
   src/control/correction.cpp
   src/executor.cpp
+  src/registry.cpp
   src/loop/report.cpp
   src/plants/home_plant.cpp
   src/loop/phase_loop.cpp
   src/robots/tamaddoni3/tamaddoni3.cpp
-  src/robots/guo4.cpp
-  src/robots/guo4_gait.cpp
-  src/robots/garofalo5_model.cpp
-  src/robots/garofalo5_control.cpp
-  src/robots/garofalo5_walk.cpp
-  src/robots/garofalo5_run.cpp
+  src/robots/guo4/guo4.cpp
+  src/robots/guo4/guo4_gait.cpp
+  src/robots/garofalo5/garofalo5_model.cpp
+  src/robots/garofalo5/garofalo5_control.cpp
+  src/robots/garofalo5/garofalo5_walk.cpp
+  src/robots/garofalo5/garofalo5_run.cpp
 )
 target_link_libraries(slipstep_execution PUBLIC slipstep_multibody slipstep_dynamics slipstep_bipedal_slip slipstep_terrain
                                          PRIVATE $<BUILD_INTERFACE:Boost::headers> NLopt::nlopt)

@@ -1,12 +1,13 @@
 #include "slipstep/execution/executor.hpp"
 
-#include "loop/report.hpp"
-#include "plants/home_plant.hpp"
-#include "robots/tamaddoni3/tamaddoni3.hpp"
+#include "robots/envelope.hpp"
 
-#include "slipstep/execution/robots/garofalo5_run.hpp"
-#include "slipstep/execution/robots/guo4.hpp"
+#include <slipstep/execution/registry.hpp>
+#include <slipstep/multibody/data.hpp>
+#include <slipstep/multibody/kinematics.hpp>
 
+#include <algorithm>
+#include <numbers>
 #include <stdexcept>
 
 namespace slipstep::execution {
@@ -20,26 +21,105 @@ std::string_view toString(ExecutionStatus s) {
   return "?";
 }
 
+const Executor* executorFor(const multibody::Robot& robot) {
+  for (const Executor* e : executors())
+    if (e->supports(robot).empty()) return e;
+  return nullptr;
+}
+
 std::string executorSupports(const multibody::Robot& robot) {
-  if (isGuoHopper(robot)) return guoExecutorSupports(robot);
-  if (bipedRunSupports(robot).empty()) return "";
-  const std::string why = tamaddoni3Supports(robot);
-  if (why.empty()) return "";
-  return why + "; or the 4-link flat-foot hopper (Guo), or the 5-link biped (running)";
+  if (executorFor(robot)) return "";
+  const std::vector<const Executor*>& all = executors();
+  std::string why = all.front()->supports(robot);
+  for (std::size_t k = 1; k < all.size(); ++k) why += (k == 1 ? "; or " : ", or ") + std::string(all[k]->summary());
+  return why;
+}
+
+void setReason(PlanningEnvelope& e, const std::string& field, const std::string& why) {
+  for (EnvelopeReason& r : e.reasons)
+    if (r.field == field) {
+      r.why = why;
+      return;
+    }
+  e.reasons.push_back(EnvelopeReason{field, why});
+}
+
+PlanningEnvelope commonEnvelope(const multibody::Robot& robot) {
+  const multibody::Model& m = robot.model;
+  PlanningEnvelope e;
+  dynamics::SlipSpec& s = e.spec;
+  s.g = m.gravity();
+  s.mass = robot.slip.mass;
+  s.k_over_m = robot.slip.k / robot.slip.mass;
+  s.l_k0 = 0.5 * robot.slip.l0;
+  s.l_act0 = 0.5 * robot.slip.l0;
+  setReason(e, "g", "the model's gravity");
+  setReason(e, "mass", "the model's SLIP template (its slip block)");
+  setReason(e, "k_over_m", "the model's SLIP template: k / mass");
+  setReason(e, "l_k0", "the model's SLIP template: half its l0");
+  setReason(e, "l_act0", "the model's SLIP template: half its l0");
+  const double l0 = robot.slip.l0;
+  // The straight posture: every relative joint angle zero (clamped into its limits).
+  double l_straight = 1.1 * l0;
+  if (m.floatingBase() && m.numContacts() > 0) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(m.nv());
+    for (int i = 1; i < m.numLinks(); ++i) {
+      const auto& L = m.link(i);
+      q[m.jointDof(i)] = std::clamp(0.0, L.q_min, L.q_max);
+    }
+    multibody::Data data(m);
+    const Eigen::Vector2d c = multibody::centerOfMass(m, data, q);
+    const Eigen::Vector2d f = multibody::pointPosition(m, data, q, m.contact(0).point);
+    l_straight = (c - f).norm();
+  }
+  s.l_to.min = 0.9 * l0;
+  s.l_to.max = std::max(l0, std::min(1.1 * l0, 0.97 * l_straight));
+  setReason(e, "l_to",
+            "[0.9 l0, max(l0, min(1.1 l0, 0.97 l_straight))], l_straight the foot-to-CoM distance of the straight "
+            "posture: the decoupling matrix is singular at full extension");
+  s.alpha_td.min = 80.0 * std::numbers::pi / 180.0;
+  s.alpha_td.max = 88.0 * std::numbers::pi / 180.0;
+  setReason(e, "alpha_td",
+            "[80, 88] deg: measured on the Tamaddoni 3-link, whose foot scuffs the ground just after take-off when "
+            "the stance sweeps from below 80 deg");
+  return e;
+}
+
+void applyFlatFootRule(const multibody::Robot& robot, PlanningEnvelope& e) {
+  const multibody::Model& m = robot.model;
+  // The 4-link flat-foot hopper executes each step as a Guo gait whose single shooting solves
+  // step lengths of about 0.18-0.25 m at 0.5 m/s, not 0.16 m nor 0.28 m or more (measured:
+  // the stance or the flight stays infeasible); from its nominal apex the SLIP steps 0.249 m
+  // at 85 deg, 0.189 m at 87 deg (0.31 m at 83, 0.159 m at 88).
+  if (m.numContacts() > 0 && m.contact(0).type == multibody::ContactType::flat_foot) {
+    e.spec.alpha_td.min = 85.0 * std::numbers::pi / 180.0;
+    e.spec.alpha_td.max = 87.0 * std::numbers::pi / 180.0;
+    setReason(e, "alpha_td",
+              "[85, 87] deg for a flat foot: the Guo 4-link's gait optimisation solves the step lengths these give "
+              "(about 0.19-0.25 m at 0.5 m/s), not 0.16 m nor 0.28 m or more");
+  }
+}
+
+PlanningEnvelope planningEnvelope(const multibody::Robot& robot) {
+  if (const Executor* e = executorFor(robot)) return e->envelope(robot);
+  // A model no executor drives keeps the common envelope and the flat-foot rule, which is a
+  // property of the foot, not of the Guo executor.
+  PlanningEnvelope e = commonEnvelope(robot);
+  applyFlatFootRule(robot, e);
+  return e;
 }
 
 ExecutionResult executePlan(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
                             const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
-  if (isGuoHopper(robot)) return executeGuoPlan(robot, terrain, slip, steps, options);
-  if (bipedRunSupports(robot).empty()) return executeBipedRun(robot, terrain, slip, steps, options);
-  const std::string why = executorSupports(robot);
-  if (!why.empty()) throw std::invalid_argument("model: " + why);
+  const Executor* e = executorFor(robot);
+  if (!e) throw std::invalid_argument("model: " + executorSupports(robot));
   if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (!steps[i].ok() || !steps[i].stance) throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
-  HomePlant plant(HomePlantSetup{robot.model, phaseOptionsFor(options, 0.0)}, terrain);
-  ExecutionResult r = executeTamaddoni3(robot, terrain, slip, steps, options, plant);
-  r.executor = "slip_synchronisation";
+  e->validate(options);
+  const std::unique_ptr<Plant> plant = e->homePlant(robot, terrain, options);
+  ExecutionResult r = e->execute(robot, terrain, slip, steps, options, *plant);
+  r.executor = std::string(e->name());
   return r;
 }
 

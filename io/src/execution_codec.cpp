@@ -165,45 +165,8 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
 }
 
 dynamics::SlipSpec slipForModel(const multibody::Robot& robot) {
-  const multibody::Model& m = robot.model;
-  dynamics::SlipSpec s;
-  s.g = m.gravity();
-  s.mass = robot.slip.mass;
-  s.k_over_m = robot.slip.k / robot.slip.mass;
-  s.l_k0 = 0.5 * robot.slip.l0;
-  s.l_act0 = 0.5 * robot.slip.l0;
-  const double l0 = robot.slip.l0;
-  // The straight posture: every relative joint angle zero (clamped into its limits).
-  double l_straight = 1.1 * l0;
-  if (m.floatingBase() && m.numContacts() > 0) {
-    Eigen::VectorXd q = Eigen::VectorXd::Zero(m.nv());
-    for (int i = 1; i < m.numLinks(); ++i) {
-      const auto& L = m.link(i);
-      q[m.jointDof(i)] = std::clamp(0.0, L.q_min, L.q_max);
-    }
-    multibody::Data data(m);
-    const Eigen::Vector2d c = multibody::centerOfMass(m, data, q);
-    const Eigen::Vector2d f = multibody::pointPosition(m, data, q, m.contact(0).point);
-    l_straight = (c - f).norm();
-  }
-  s.l_to.min = 0.9 * l0;
-  s.l_to.max = std::max(l0, std::min(1.1 * l0, 0.97 * l_straight));
-  s.alpha_td.min = 80.0 * std::numbers::pi / 180.0;
-  s.alpha_td.max = 88.0 * std::numbers::pi / 180.0;
-  // The 4-link flat-foot hopper executes each step as a Guo gait whose single shooting solves
-  // step lengths of about 0.18-0.25 m at 0.5 m/s, not 0.16 m nor 0.28 m or more (measured:
-  // the stance or the flight stays infeasible); from its nominal apex the SLIP steps 0.249 m
-  // at 85 deg, 0.189 m at 87 deg (0.31 m at 83, 0.159 m at 88).
-  if (m.numContacts() > 0 && m.contact(0).type == multibody::ContactType::flat_foot) {
-    s.alpha_td.min = 85.0 * std::numbers::pi / 180.0;
-    s.alpha_td.max = 87.0 * std::numbers::pi / 180.0;
-  }
-  // The running biped touches down with its leg 3 cm short of l0 and lands a little further
-  // on than the plan's l0 leg would, which its correction takes back with a steeper angle;
-  // at 88 deg there is no steeper one left (measured: 1.534 rad plans then miss by 2-3 % of
-  // l0, and near-vertical touch-downs need joint torques of several kN m).
-  if (execution::bipedRunSupports(robot).empty()) s.alpha_td.max = 86.0 * std::numbers::pi / 180.0;
-  return s;
+  // The executors own the envelope of their plans, with a reason per bound (registry.hpp).
+  return execution::planningEnvelope(robot).spec;
 }
 
 void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {

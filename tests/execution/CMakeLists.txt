@@ -33,3 +33,5 @@ slipstep_test_warnings(dump_execution)
 # is private to the module).
 slipstep_execution_test(test_home_plant test_home_plant.cpp)
 target_include_directories(test_home_plant PRIVATE ${PROJECT_SOURCE_DIR}/execution/src)
+# The contract of every registered executor, over the regression cases.
+slipstep_execution_test(test_executor_contract test_executor_contract.cpp)

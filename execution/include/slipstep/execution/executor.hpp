@@ -1,10 +1,11 @@
 #pragma once
 /// \file
-/// Plan executor for a point-footed hopper (the Tamaddoni 3-link): runs a plan's jumps on the
-/// articulated model through the event-driven hybrid simulator, one phase at a time, and
-/// says where the robot differs from the plan. executePlan hands the 4-link flat-foot hopper
-/// (Guo) to executeGuoPlan (guo_executor.hpp), which fills the same report; what follows
-/// describes the 3-link executor.
+/// Plan execution on articulated robots: runs a plan's jumps on the articulated model through
+/// the event-driven hybrid simulator, one phase at a time, and says where the robot differs
+/// from the plan. executePlan picks the executor of the robot from the registry (registry.hpp:
+/// the 3-link point-foot hopper, the 4-link flat-foot hopper of Guo (robots/guo4.hpp), the
+/// running 5-link biped (robots/garofalo5_run.hpp)); all run the one phase loop over a Plant
+/// (plant.hpp) and fill the same report. What follows describes the 3-link executor.
 ///
 /// Why phase by phase: each controller is fixed at the event that starts its phase (the flight
 /// plan at take-off, the stance reference at the actual touch-down), and the hybrid
@@ -181,20 +182,40 @@ struct ExecutionResult {
   double max_foothold_error_rel = 0.0, max_apex_height_error_rel = 0.0, max_apex_speed_error_rel = 0.0;
   double energy_lost = 0.0;  ///< J, impacts
   double min_zmp_margin = std::numeric_limits<double>::quiet_NaN();  ///< m, over the steps (NaN: point foot)
-  std::string executor;  ///< "slip_synchronisation" (3-link) or "guo_shooting" (4-link)
+  std::string executor;  ///< Executor::name(): "slip_synchronisation" (3-link), "guo_shooting" (4-link), "biped_running"
   std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache)
 };
 
-/// Checks that an executor can drive \p robot: the 3-link point-foot hopper (floating base, a
-/// point contact 0, two actuated joints, three links) or the 4-link flat-foot hopper
-/// (guoExecutorSupports). Returns "" or the reason.
+/// Why one field of a planning envelope has its value: `field` names it as the `slip` object of
+/// a plan request does ("g", "l_to", "alpha_td"...), `why` is a sentence for a person.
+struct EnvelopeReason {
+  std::string field;
+  std::string why;
+};
+
+/// The SLIP template and bounds plans for a model must keep so that its executor can run them,
+/// with a reason per field it sets (the bounds it leaves open have none).
+struct PlanningEnvelope {
+  dynamics::SlipSpec spec;
+  std::vector<EnvelopeReason> reasons;
+};
+
+/// The planning envelope of \p robot: its executor's (registry.hpp), or for a model no
+/// executor drives the common one (the model's template; l_to up to just short of the straight
+/// leg; alpha_td 80-88 deg, 85-87 deg for a flat foot as contact 0).
+[[nodiscard]] PlanningEnvelope planningEnvelope(const multibody::Robot& robot);
+
+/// Checks that an executor can drive \p robot (the registry's executors, registry.hpp: the
+/// 3-link point-foot hopper, the 4-link flat-foot hopper, the 5-link running biped). Returns ""
+/// or the first executor's reason followed by what the others drive.
 [[nodiscard]] std::string executorSupports(const multibody::Robot& robot);
 
 /// Executes \p steps (a plan's jumps, each ok, steps[i].next_apex == steps[i+1].apex) made for
-/// \p slip on \p robot over \p terrain; dispatched to executeGuoPlan (guo_executor.hpp) when
-/// \p robot is the 4-link flat-foot hopper (detected by its contact type and links). Throws std::invalid_argument when executorSupports
-/// refuses the model or steps is empty; everything that happens in simulation is a status.
+/// \p slip on \p robot over \p terrain, with the registry's executor that supports \p robot,
+/// on the home hybrid simulator. Throws std::invalid_argument when no executor supports the
+/// model, steps is empty or infeasible, or the options are invalid for the executor;
+/// everything that happens in simulation is a status.
 [[nodiscard]] ExecutionResult executePlan(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                           const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
                                           const ExecutorOptions& options = {});

@@ -1,7 +1,12 @@
-#include "robots/tamaddoni3/tamaddoni3.hpp"
-
+/// \file
+/// The Tamaddoni 3-link point-foot hopper's executor ("slip_synchronisation"; executor.hpp
+/// describes its phases): its hooks of the phase loop (loop/phase_loop.hpp) and its registry
+/// entry.
 #include "loop/phase_loop.hpp"
 #include "loop/report.hpp"
+#include "plants/home_plant.hpp"
+#include "robots/envelope.hpp"
+#include "robots/robots.hpp"
 
 #include <slipstep/common/format.hpp>
 #include <slipstep/execution/control/correction.hpp>
@@ -154,8 +159,6 @@ class Tamaddoni3Hooks final : public RobotHooks {
   int foot_point_ = 0;
 };
 
-}  // namespace
-
 std::string tamaddoni3Supports(const multibody::Robot& robot) {
   const multibody::Model& m = robot.model;
   if (!m.floatingBase()) return "the executor needs a floating-base model";
@@ -165,11 +168,32 @@ std::string tamaddoni3Supports(const multibody::Robot& robot) {
   return "";
 }
 
-ExecutionResult executeTamaddoni3(const multibody::Robot& robot, const terrain::Terrain& terrain,
-                                  const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
-                                  const ExecutorOptions& options, Plant& plant) {
-  Tamaddoni3Hooks hooks(robot, terrain);
-  return runPhases(hooks, plant, steps, options, terrain, slip);
+class Tamaddoni3Executor final : public Executor {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "slip_synchronisation"; }
+  [[nodiscard]] std::string_view robot() const override { return "tamaddoni3"; }
+  [[nodiscard]] std::string_view summary() const override { return "the 3-link point-foot hopper (Tamaddoni)"; }
+  [[nodiscard]] std::string supports(const multibody::Robot& robot) const override { return tamaddoni3Supports(robot); }
+  [[nodiscard]] PlanningEnvelope envelope(const multibody::Robot& robot) const override { return commonEnvelope(robot); }
+  [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                                 const ExecutorOptions& options) const override {
+    return std::make_unique<HomePlant>(HomePlantSetup{robot.model, phaseOptionsFor(options, 0.0)}, terrain);
+  }
+  [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                        const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                        const ExecutorOptions& options, Plant& plant) const override {
+    Tamaddoni3Hooks hooks(robot, terrain);
+    ExecutionResult r;
+    r.executor = std::string(name());
+    return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
+  }
+};
+
+}  // namespace
+
+const Executor& tamaddoni3Executor() {
+  static const Tamaddoni3Executor e;
+  return e;
 }
 
 }  // namespace slipstep::execution

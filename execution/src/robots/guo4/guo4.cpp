@@ -2,6 +2,8 @@
 #include "loop/phase_loop.hpp"
 #include "loop/report.hpp"
 #include "plants/home_plant.hpp"
+#include "robots/envelope.hpp"
+#include "robots/robots.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
@@ -416,29 +418,67 @@ multibody::HybridOptions guoPlantOptions(const ExecutorOptions& o) {
 
 }  // namespace
 
+namespace {
+
+class Guo4Executor final : public Executor {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "guo_shooting"; }
+  [[nodiscard]] std::string_view robot() const override { return "guo4"; }
+  [[nodiscard]] std::string_view summary() const override { return "the 4-link flat-foot hopper (Guo)"; }
+  [[nodiscard]] std::string supports(const multibody::Robot& robot) const override { return guoExecutorSupports(robot); }
+  [[nodiscard]] PlanningEnvelope envelope(const multibody::Robot& robot) const override {
+    PlanningEnvelope e = commonEnvelope(robot);
+    applyFlatFootRule(robot, e);
+    return e;
+  }
+  void validate(const ExecutorOptions& options) const override {
+    const GuoExecutorSettings& s = options.guo;
+    if (!(s.step_length_grid >= 0.0) || !(s.step_height_grid >= 0.0) || !(s.speed_grid >= 0.0))
+      throw std::invalid_argument("guo: grids must be >= 0");
+    if (!(s.sole_extension >= 0.0)) throw std::invalid_argument("guo.sole_extension: must be >= 0");
+    if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
+    if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
+  }
+  // The relaxed model (the sole lengthened) is the simulated one.
+  [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                                 const ExecutorOptions& options) const override {
+    return std::make_unique<HomePlant>(HomePlantSetup{guoExecutionModel(robot.model, options.guo), guoPlantOptions(options)},
+                                       terrain);
+  }
+  [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                        const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                        const ExecutorOptions& options, Plant& plant) const override {
+    const GuoExecutorSettings& s = options.guo;
+    GaitCache local;
+    GuoHooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
+    ExecutionResult r;
+    r.executor = std::string(name());
+    if (s.sole_extension > 0.0)
+      r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(s.sole_extension) +
+                     " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
+                     "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
+    return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
+  }
+};
+
+}  // namespace
+
+const Executor& guo4Executor() {
+  static const Guo4Executor e;
+  return e;
+}
+
 ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
                                const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
-  const std::string why = guoExecutorSupports(robot);
+  const Executor& e = guo4Executor();
+  const std::string why = e.supports(robot);
   if (!why.empty()) throw std::invalid_argument("model: " + why);
   if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (!steps[i].ok() || !steps[i].stance) throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
-  const GuoExecutorSettings& s = options.guo;
-  if (!(s.step_length_grid >= 0.0) || !(s.step_height_grid >= 0.0) || !(s.speed_grid >= 0.0))
-    throw std::invalid_argument("guo: grids must be >= 0");
-  if (!(s.sole_extension >= 0.0)) throw std::invalid_argument("guo.sole_extension: must be >= 0");
-  if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
-  if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
-  GaitCache local;
-  GuoHooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
-  ExecutionResult r;
-  r.executor = "guo_shooting";
-  if (s.sole_extension > 0.0)
-    r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(s.sole_extension) +
-                   " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
-                   "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
-  HomePlant plant(HomePlantSetup{guoExecutionModel(robot.model, s), guoPlantOptions(options)}, terrain);
-  return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
+  e.validate(options);
+  const std::unique_ptr<Plant> plant = e.homePlant(robot, terrain, options);
+  return e.execute(robot, terrain, slip, steps, options, *plant);
 }
 
 }  // namespace slipstep::execution

@@ -2,6 +2,8 @@
 #include "loop/phase_loop.hpp"
 #include "loop/report.hpp"
 #include "plants/home_plant.hpp"
+#include "robots/envelope.hpp"
+#include "robots/robots.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
@@ -641,10 +643,61 @@ class BipedHooks final : public RobotHooks {
 
 }  // namespace
 
-std::string bipedRunSupports(const multibody::Robot& robot) {
-  Parts p;
-  return findParts(robot, p);
+namespace {
+
+// Runs the biped's hooks on a plant (parts found, steps checked).
+ExecutionResult runBiped(const multibody::Robot& robot, const Parts& parts, const terrain::Terrain& terrain,
+                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                         const ExecutorOptions& options, const BipedRunPostures& postures,
+                         std::vector<BipedRunSample>* trace, Plant& plant) {
+  BipedHooks hooks(robot, parts, terrain, options, postures, trace);
+  ExecutionResult r;
+  r.executor = "biped_running";
+  return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
 }
+
+class Garofalo5Executor final : public Executor {
+ public:
+  [[nodiscard]] std::string_view name() const override { return "biped_running"; }
+  [[nodiscard]] std::string_view robot() const override { return "garofalo5"; }
+  [[nodiscard]] std::string_view summary() const override { return "the 5-link biped (running)"; }
+  [[nodiscard]] std::string supports(const multibody::Robot& robot) const override {
+    Parts p;
+    return findParts(robot, p);
+  }
+  [[nodiscard]] PlanningEnvelope envelope(const multibody::Robot& robot) const override {
+    PlanningEnvelope e = commonEnvelope(robot);
+    // The running biped touches down with its leg 3 cm short of l0 and lands a little further
+    // on than the plan's l0 leg would, which its correction takes back with a steeper angle;
+    // at 88 deg there is no steeper one left (measured: 1.534 rad plans then miss by 2-3 % of
+    // l0, and near-vertical touch-downs need joint torques of several kN m).
+    e.spec.alpha_td.max = 86.0 * std::numbers::pi / 180.0;
+    setReason(e, "alpha_td",
+              "[80, 86] deg: the running biped lands with its leg 3 cm short of l0 and its correction needs a steeper "
+              "angle than the plan's; above 86 deg none is left (plans at 88 deg miss by 2-3 % of l0)");
+    return e;
+  }
+  [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                                 const ExecutorOptions& options) const override {
+    return std::make_unique<HomePlant>(HomePlantSetup{robot.model, bipedPlantOptions(options)}, terrain);
+  }
+  [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                        const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                        const ExecutorOptions& options, Plant& plant) const override {
+    Parts parts;
+    (void)findParts(robot, parts);
+    return runBiped(robot, parts, terrain, slip, steps, options, BipedRunPostures{}, nullptr, plant);
+  }
+};
+
+}  // namespace
+
+const Executor& garofalo5Executor() {
+  static const Garofalo5Executor e;
+  return e;
+}
+
+std::string bipedRunSupports(const multibody::Robot& robot) { return garofalo5Executor().supports(robot); }
 
 ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
                                 const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
@@ -661,11 +714,8 @@ ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Te
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (!steps[i].ok() || !steps[i].stance)
       throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
-  BipedHooks hooks(robot, parts, terrain, options, postures, trace);
-  HomePlant plant(HomePlantSetup{robot.model, bipedPlantOptions(options)}, terrain);
-  ExecutionResult r = runPhases(hooks, plant, steps, options, terrain, slip);
-  r.executor = "biped_running";
-  return r;
+  const std::unique_ptr<Plant> plant = garofalo5Executor().homePlant(robot, terrain, options);
+  return runBiped(robot, parts, terrain, slip, steps, options, postures, trace, *plant);
 }
 
 }  // namespace slipstep::execution
