@@ -17,6 +17,7 @@
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/io/plan_codec.hpp>
 #include <slipstep/planner/planner.hpp>
+#include <slipstep/terrain/segmentation.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -226,7 +227,7 @@ int main(int argc, char** argv) {
     for (const Variant& v : variants) {
       if (guo && !v.guo) continue;
       execution::ExecutorOptions o;
-      io::setForbidden(t, o);
+      for (const auto& f : terrain::segment(t).forbidden) o.forbidden.push_back({f.from, f.to});  // as the CLI
       v.set(o);
       Dump d(out + "/" + name + "." + v.name + ".txt");
       d.str("plan", std::string(planner::toString(plan.status)));

@@ -12,6 +12,7 @@
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/io/plan_codec.hpp>
 #include <slipstep/planner/planner.hpp>
+#include <slipstep/terrain/segmentation.hpp>
 
 #include <gtest/gtest.h>
 
@@ -148,7 +149,7 @@ TEST_P(ExecutorOnItsModel, TracksTheFirstStepReportsFaultsWithTheirTimeAndFillsA
   ASSERT_EQ(one.doc.steps.size(), 1u);
 
   ExecutorOptions o;
-  io::setForbidden(one.terrain, o);
+  for (const auto& f : terrain::segment(one.terrain).forbidden) o.forbidden.push_back({f.from, f.to});  // as the CLI
   const ExecutionResult r = run(e, robot, one, o);
   ASSERT_NE(r.status, ExecutionStatus::failed) << r.message;
   EXPECT_EQ(r.executor, e.name());
