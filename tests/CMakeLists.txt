@@ -154,3 +154,7 @@ add_test(NAME install.consumer
 slipstep_timeout(600 t)
 set_tests_properties(install.consumer PROPERTIES TIMEOUT ${t})
 endif()
+
+# The layers of the README's architecture: each module includes only those below it, and CGAL,
+# OMPL / Boost.Graph, nlohmann-json and NLopt stay in their modules.
+add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
