@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Configures ./build-sanitize, the one sanitized tree that scripts/test-sanitizers.sh (the whole
 # suite) and scripts/fuzz.sh (the service's libFuzzer target) share: clang-14 with ASan + UBSan,
-# every library coverage-instrumented for libFuzzer, -O1 with line tables only.
+# every library coverage-instrumented for libFuzzer, -O2 with line tables only.
 #
-# Why clang and -O1 -gline-tables-only: measured per translation unit (user CPU, ASan + UBSan),
+# Why clang -O2 -gline-tables-only: measured per translation unit (user CPU, ASan + UBSan),
 # multibody/src/hybrid.cpp takes 86 s with gcc -O2 -g (the previous RelWithDebInfo build),
-# 44 s with gcc -O1 -g1 and 28 s with clang -O1 and fuzzer coverage; the biped executor 67,
-# 19 and 12 s. One tree instead of two also drops the fuzzer's own build of every library.
-# -O1 is what the sanitizers' documentation recommends; line tables give file:line in reports.
+# 44 s with gcc -O1 -g1, 28 s with clang -O1 and 31 s with clang -O2 (both with the fuzzer's
+# coverage); the biped executor 67, 19 and 12 s. -O1 was tried for the whole suite (build 705 s)
+# and dropped: the Eigen-heavy executions ran several times slower (an 8-step 3-link execute
+# 32 s, the biped-running tests minutes each), more than the 10 % of compile time -O2 costs.
+# One tree instead of two also drops the fuzzer's own build of every library. Line tables give
+# file:line in the sanitizers' reports.
 # Sourced: sets $dir and configures it (extra arguments go to CMake).
 dir=build-sanitize
 cxx="${SLIPSTEP_SANITIZE_CXX:-}"
@@ -22,5 +25,5 @@ command -v ninja >/dev/null 2>&1 && generator=(-G Ninja)
 launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B "$dir" "${generator[@]}" "${launcher[@]}" -DCMAKE_CXX_COMPILER="$cxx" \
-  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O1 -gline-tables-only -DNDEBUG" \
+  -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O2 -gline-tables-only -DNDEBUG" \
   -DSLIPSTEP_SANITIZE=ON -DSLIPSTEP_FUZZ=ON -DSLIPSTEP_BUILD_TESTS=ON -DSLIPSTEP_BUILD_BENCH=OFF "$@"

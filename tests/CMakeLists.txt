@@ -36,7 +36,6 @@ gtest_discover_tests(test_dynamics DISCOVERY_TIMEOUT 60)
 
 add_executable(test_terrain
   terrain/test_terrain.cpp
-  terrain/test_terrain_data.cpp
   terrain/test_segmentation.cpp
   terrain/test_clearance.cpp
   terrain/test_generators.cpp
@@ -86,7 +85,8 @@ if(SLIPSTEP_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-add_executable(test_codec io/test_codec.cpp io/test_strict_readers.cpp io/test_gait_codec.cpp)
+add_executable(test_codec io/test_codec.cpp io/test_strict_readers.cpp io/test_gait_codec.cpp io/test_model_json.cpp
+                          io/test_terrain_data.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_app GTest::gtest_main)
 target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_codec)

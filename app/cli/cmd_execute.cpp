@@ -72,7 +72,7 @@ class ExecuteCommand final : public Command {
     io::GaitLibraryChoice gaits;
     if (no_gaits_) gaits.mode = io::GaitLibraryChoice::Mode::none;
     else if (gaits_file_) gaits = {io::GaitLibraryChoice::Mode::file, *gaits_file_};
-    jobs::ExecuteInput input{plan, robot, ts, !no_correction_};
+    jobs::ExecuteInput input{plan, robot, ts, !no_correction_, nullptr};
     input.gait_library = io::gaitLibraryFor(robot, model_file, gaits, "--gaits");
     const execution::ExecutionResult r = jobs::execute(input);
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";

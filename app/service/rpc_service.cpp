@@ -469,7 +469,7 @@ struct RpcService::Impl {
   static io::ExperimentRequest experimentRequest(const Json& params) {
     if (!params.contains("regulate")) throw invalidParams("regulate", "is required: \"speed\" or \"height\"");
     const Json& r = params["regulate"];
-    const auto kind = r.is_string() ? regulation::parseRegulationTarget(r.get<std::string>()) : std::nullopt;
+    const auto kind = r.is_string() ? regulation::regulationTargetFromString(r.get<std::string>()) : std::nullopt;
     if (!kind) throw invalidParams("regulate", "must be \"speed\" or \"height\"");
     io::ExperimentRequest er = io::readExperimentRequest(params, *kind, "");
     if (er.spec.steps > kMaxServiceExperimentSteps)
@@ -530,7 +530,7 @@ struct RpcService::Impl {
       if (!params["corrections"].is_boolean()) throw invalidParams("corrections", "must be true or false");
       corrections = params["corrections"].get<bool>();
     }
-    ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections};
+    ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections, nullptr};
     job.gait_library = std::move(gaits);
     return job;
   }

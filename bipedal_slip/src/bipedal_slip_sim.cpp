@@ -57,7 +57,7 @@ double bipedalSlipEnergy(const BipedalSlipParams& p, const BipedalSlipState& s) 
   return bipedalSlipEnergy(p, s.x, s.v, s.contact[0] ? &s.foot[0] : nullptr, s.contact[1] ? &s.foot[1] : nullptr);
 }
 
-const char* toString(SlipSimStatus s) {
+std::string_view toString(SlipSimStatus s) {
   switch (s) {
     case SlipSimStatus::vlo_reached: return "vlo_reached";
     case SlipSimStatus::time_limit: return "time_limit";

@@ -171,7 +171,7 @@ VloFixedPoint findVloFixedPoint(const BipedalSlipParams& p, const VloPoint& gues
   return out;
 }
 
-const char* toString(VloBasinOutcome o) {
+std::string_view toString(VloBasinOutcome o) {
   switch (o) {
     case VloBasinOutcome::converged: return "converged";
     case VloBasinOutcome::not_converged: return "not_converged";

@@ -59,7 +59,7 @@ std::string_view toString(SlipBound b) {
   return "unknown";
 }
 
-std::optional<SlipBound> fromString(std::string_view s) {
+std::optional<SlipBound> slipBoundFromString(std::string_view s) {
   for (SlipBound b : kSlipBounds)
     if (toString(b) == s) return b;
   return std::nullopt;

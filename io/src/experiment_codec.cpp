@@ -68,7 +68,7 @@ void readCommon(const Json& j, ExperimentRequest& r) {
 void checkRegulate(const Json& j, regulation::RegulationTarget kind) {
   if (!j.contains("regulate")) return;
   const std::string s = readString(j, "regulate", "");
-  const auto k = regulation::parseRegulationTarget(s);
+  const auto k = regulation::regulationTargetFromString(s);
   if (!k) throw InputError("regulate", "unknown '" + s + "'; expected speed or height");
   if (*k != kind)
     throw InputError("regulate", "this request regulates " + s + "; run it with `slipstep experiment " +
@@ -304,7 +304,7 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
   SweepRequest r;
   if (!j.contains("regulate")) throw InputError("regulate", "is required: speed or height");
   const std::string reg = readString(j, "regulate", "");
-  const auto kind = regulation::parseRegulationTarget(reg);
+  const auto kind = regulation::regulationTargetFromString(reg);
   if (!kind) throw InputError("regulate", "unknown '" + reg + "'; expected speed or height");
   r.base.kind = r.base.spec.kind = *kind;
   readCommon(j, r.base);

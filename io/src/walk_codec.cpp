@@ -97,8 +97,8 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   if (j.contains("controller")) controller = readString(j, "controller", "");
   if (controller == "slip") {
     r.template_only = true;
-  } else if (controller == "feedback_linearisation" || controller == "multi_priority") {
-    r.options.controller = execution::parseBipedControllerKind(controller);
+  } else if (const auto kind = execution::bipedControllerKindFromString(controller)) {
+    r.options.controller = *kind;
   } else {
     throw InputError("controller", "unknown '" + controller +
                                        "'; expected feedback_linearisation, multi_priority or slip");

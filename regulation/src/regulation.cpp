@@ -234,7 +234,7 @@ std::string_view toString(RegulationTarget t) {
   return t == RegulationTarget::speed ? "speed" : "height";
 }
 
-std::optional<RegulationTarget> parseRegulationTarget(std::string_view s) {
+std::optional<RegulationTarget> regulationTargetFromString(std::string_view s) {
   if (s == "speed") return RegulationTarget::speed;
   if (s == "height") return RegulationTarget::height;
   return std::nullopt;

@@ -233,9 +233,9 @@ TEST(BipedModel, Eq27KeepsReducedTorquesAndIsWeightedMinimumNorm) {
 }
 
 TEST(BipedControl, ParseAndPrintControllerKind) {
-  EXPECT_EQ(parseBipedControllerKind("multi_priority"), BipedControllerKind::multi_priority);
-  EXPECT_EQ(toString(parseBipedControllerKind("feedback_linearisation")), "feedback_linearisation");
-  EXPECT_THROW((void)parseBipedControllerKind("pid"), std::invalid_argument);
+  EXPECT_EQ(bipedControllerKindFromString("multi_priority"), BipedControllerKind::multi_priority);
+  EXPECT_EQ(toString(*bipedControllerKindFromString("feedback_linearisation")), "feedback_linearisation");
+  EXPECT_FALSE(bipedControllerKindFromString("pid").has_value());
 }
 
 TEST(BipedControl, SwingSplineInterpolatesWithC2Continuity) {

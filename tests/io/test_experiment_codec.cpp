@@ -257,7 +257,7 @@ TEST(ExperimentResult, DocumentAndCsvDescribeTheRun) {
   for (const char* file : {"speed_fig7a.json", "height_fig8b.json"}) {
     SCOPED_TRACE(file);
     const Json jr = readFile(file);
-    const RegulationTarget kind = *slipstep::regulation::parseRegulationTarget(jr.at("regulate").get<std::string>());
+    const RegulationTarget kind = *slipstep::regulation::regulationTargetFromString(jr.at("regulate").get<std::string>());
     const ExperimentRequest req = readExperimentRequest(jr, kind, kData + "/experiments");
     const dynamics::SlipParams p(req.slip);
     const terrain::Terrain t(req.terrain);

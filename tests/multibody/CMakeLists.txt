@@ -8,10 +8,8 @@ add_executable(test_multibody
   test_contact.cpp
   test_energy.cpp
   test_hybrid.cpp
-  test_model_json.cpp
 )
-target_link_libraries(test_multibody PRIVATE slipstep::multibody slipstep::io GTest::gtest_main Boost::headers
-                                             nlohmann_json::nlohmann_json)
+target_link_libraries(test_multibody PRIVATE slipstep::multibody slipstep::terrain slipstep::io GTest::gtest_main Boost::headers)
 target_compile_definitions(test_multibody PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_multibody)
 gtest_discover_tests(test_multibody DISCOVERY_TIMEOUT 60)

@@ -13,7 +13,9 @@ constexpr int kStates = 10;
 
 TEST(Dynamics, MassMatrixIsSymmetricPositiveDefinite) {
   std::mt19937 rng(10);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m);
     for (int s = 0; s < kStates; ++s) {
       Eigen::VectorXd q, qd;
@@ -30,7 +32,9 @@ TEST(Dynamics, MassMatrixIsSymmetricPositiveDefinite) {
 // M_ii = 2 T(e_i), M_ij = T(e_i + e_j) - T(e_i) - T(e_j).
 TEST(Dynamics, MassMatrixIsTheHessianOfFiniteDifferenceKineticEnergy) {
   std::mt19937 rng(11);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m);
     for (int s = 0; s < 3; ++s) {
       Eigen::VectorXd q, qd;
@@ -96,7 +100,9 @@ TEST(Dynamics, PinnedThreeLinkMassMatrixMatchesHandDerivation) {
 
 TEST(Dynamics, GravityIsTheGradientOfPotentialEnergy) {
   std::mt19937 rng(13);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m), dd(m);
     for (int s = 0; s < kStates; ++s) {
       Eigen::VectorXd q, qd;
@@ -118,7 +124,9 @@ TEST(Dynamics, GravityIsTheGradientOfPotentialEnergy) {
 // qd^T (Mdot - 2C) qd = 0.
 TEST(Dynamics, MdotMinusTwoCIsSkewSymmetric) {
   std::mt19937 rng(14);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m);
     for (int s = 0; s < kStates; ++s) {
       Eigen::VectorXd q, qd;
@@ -140,7 +148,9 @@ TEST(Dynamics, MdotMinusTwoCIsSkewSymmetric) {
 // finite-difference link velocities; and the library's own h = C qd + g.
 TEST(Dynamics, BiasForcesMatchLagrangeEquationsAndCoriolisPlusGravity) {
   std::mt19937 rng(15);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m), dd(m);
     for (int s = 0; s < 4; ++s) {
       Eigen::VectorXd q, qd;
@@ -169,7 +179,9 @@ TEST(Dynamics, BiasForcesMatchLagrangeEquationsAndCoriolisPlusGravity) {
 TEST(Dynamics, InverseAndForwardDynamicsAreConsistent) {
   std::mt19937 rng(16);
   std::normal_distribution<double> nd;
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m);
     for (int s = 0; s < kStates; ++s) {
       Eigen::VectorXd q, qd;

@@ -34,7 +34,9 @@ TEST(Kinematics, PinnedChainPositionsMatchHandGeometry) {
 // For every model, point and random state: J, Jdot qd, velocity against central differences.
 TEST(Kinematics, PointJacobiansAndJdotQdMatchFiniteDifferences) {
   std::mt19937 rng(2);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m);
     Eigen::MatrixXd J(2, m.nv()), Jp(2, m.nv()), Jm(2, m.nv());
     for (int s = 0; s < kStates; ++s) {
@@ -63,7 +65,9 @@ TEST(Kinematics, PointJacobiansAndJdotQdMatchFiniteDifferences) {
 
 TEST(Kinematics, CenterOfMassJacobianAndJdotQdMatchFiniteDifferences) {
   std::mt19937 rng(3);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m), dd(m);
     Eigen::MatrixXd J(2, m.nv()), Jp(2, m.nv()), Jm(2, m.nv());
     for (int s = 0; s < kStates; ++s) {
@@ -84,7 +88,9 @@ TEST(Kinematics, CenterOfMassJacobianAndJdotQdMatchFiniteDifferences) {
 
 TEST(Kinematics, LinkAngularJacobianMatchesFiniteDifferences) {
   std::mt19937 rng(4);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Eigen::MatrixXd Jw(1, m.nv());
     Eigen::VectorXd q, qd;
     randomState(m, rng, q, qd);
@@ -100,7 +106,9 @@ TEST(Kinematics, LinkAngularJacobianMatchesFiniteDifferences) {
 TEST(Kinematics, AngularMomentumAboutComMatchesFiniteDifferenceVelocities) {
   // L = sum I_i omega_i + m_i (c_i - c) x (v_i - v_c), velocities by differences of FK.
   std::mt19937 rng(5);
-  for (const auto& [name, m] : allModels()) {
+  for (const auto& named : allModels()) {  // not a structured binding: lambdas capture m (clang 14)
+    const auto& name = named.name;
+    const auto& m = named.model;
     Data d(m);
     for (int s = 0; s < 5; ++s) {
       Eigen::VectorXd q, qd;

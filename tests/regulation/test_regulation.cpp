@@ -451,9 +451,9 @@ TEST(Experiment, BadInputsNameTheField) {
   e = ok; e.initial_sensed_ground = NAN; expectField(e, "initial_sensed_ground");
   EXPECT_THROW((void)chooseTakeoff(p, stanceFrom(p, {0, 1.3, 2.0}), RegulationTarget::speed, NAN),
                std::invalid_argument);
-  EXPECT_EQ(parseRegulationTarget("speed"), RegulationTarget::speed);
-  EXPECT_EQ(parseRegulationTarget("height"), RegulationTarget::height);
-  EXPECT_FALSE(parseRegulationTarget("Speed").has_value());
+  EXPECT_EQ(regulationTargetFromString("speed"), RegulationTarget::speed);
+  EXPECT_EQ(regulationTargetFromString("height"), RegulationTarget::height);
+  EXPECT_FALSE(regulationTargetFromString("Speed").has_value());
 }
 
 TEST(Experiment, LegClearanceCheckCatchesRiserLandings) {

@@ -1332,7 +1332,7 @@ TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
   Service s;
   json p = {{"plan", loadJson(dataPath("regression/tamaddoni3_flat.plan.json"))},
             {"model", dataPath("models/tamaddoni3.json")}};
-  const json r = s.call("execute", p, 41, 20000);
+  const json r = s.call("execute", p, 41, 20000 * SLIPSTEP_SLOWDOWN);  // the sanitizers slow the 8 steps ~30x
   ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
   const json& rep = r["result"];
   EXPECT_EQ(rep.value("format", ""), "slipstep.execution/1");

@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -65,7 +66,7 @@ enum class SlipSimStatus {
   flight,        ///< both legs off the ground (a running gait, not walking)
   backwards,     ///< forward velocity reversed (or not positive at the start)
 };
-[[nodiscard]] const char* toString(SlipSimStatus s);
+[[nodiscard]] std::string_view toString(SlipSimStatus s);
 
 enum class SlipEventKind { touchdown, takeoff, vlo };
 

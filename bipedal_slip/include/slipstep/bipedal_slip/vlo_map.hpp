@@ -15,6 +15,7 @@
 /// (|lambda| = 0.9629, stable), step 0.4418 s / 0.5333 m, double support 0.1495 s (34 %).
 
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Core>
@@ -110,7 +111,7 @@ enum class VloBasinOutcome {
   fell, flight, backwards, time_limit,
   not_on_section,  ///< the energy cannot reach the cell's height
 };
-[[nodiscard]] const char* toString(VloBasinOutcome o);
+[[nodiscard]] std::string_view toString(VloBasinOutcome o);
 
 struct VloBasinGrid {
   double height_min = 0.90, height_max = 1.0;   ///< m, cell-centre range

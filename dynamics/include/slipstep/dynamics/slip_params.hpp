@@ -46,7 +46,7 @@ inline constexpr SlipBound kSlipBounds[] = {SlipBound::actuator, SlipBound::l_to
 /// The field name of a bound (`actuator`, `l_to`, `alpha_td`, `t_stance`).
 [[nodiscard]] std::string_view toString(SlipBound b);
 /// The bound named `s`, if any.
-[[nodiscard]] std::optional<SlipBound> fromString(std::string_view s);
+[[nodiscard]] std::optional<SlipBound> slipBoundFromString(std::string_view s);
 
 /// The bound `b` of `spec` (mutable, so readers can fill it in).
 [[nodiscard]] Bounds& boundOf(SlipSpec& spec, SlipBound b);

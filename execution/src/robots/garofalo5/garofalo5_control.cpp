@@ -20,11 +20,10 @@ std::string_view toString(BipedControllerKind k) {
   return "unknown";
 }
 
-BipedControllerKind parseBipedControllerKind(std::string_view s) {
+std::optional<BipedControllerKind> bipedControllerKindFromString(std::string_view s) {
   if (s == "feedback_linearisation") return BipedControllerKind::feedback_linearisation;
   if (s == "multi_priority") return BipedControllerKind::multi_priority;
-  throw std::invalid_argument("controller: must be \"feedback_linearisation\" or \"multi_priority\", got \"" +
-                              std::string(s) + "\"");
+  return std::nullopt;
 }
 
 BipedSwingSpline::BipedSwingSpline(std::vector<double> beta, std::vector<Eigen::Vector2d> p,

@@ -46,7 +46,7 @@ enum class RegulationTarget {
 /// "speed" / "height".
 [[nodiscard]] std::string_view toString(RegulationTarget t);
 /// Inverse of toString; nullopt for any other text.
-[[nodiscard]] std::optional<RegulationTarget> parseRegulationTarget(std::string_view s);
+[[nodiscard]] std::optional<RegulationTarget> regulationTargetFromString(std::string_view s);
 
 // ---------------------------------------------------------------------------------------
 // One stance: value functions, reachable range, choice of alpha_to.

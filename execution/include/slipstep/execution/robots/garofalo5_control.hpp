@@ -44,6 +44,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -51,8 +52,8 @@ namespace slipstep::execution {
 
 enum class BipedControllerKind { feedback_linearisation, multi_priority };
 [[nodiscard]] std::string_view toString(BipedControllerKind k);
-/// "feedback_linearisation" | "multi_priority"; throws std::invalid_argument("controller: ...").
-[[nodiscard]] BipedControllerKind parseBipedControllerKind(std::string_view s);
+/// "feedback_linearisation" | "multi_priority"; nullopt for anything else.
+[[nodiscard]] std::optional<BipedControllerKind> bipedControllerKindFromString(std::string_view s);
 
 /// Gains of the lower-level controllers (the paper prints none; these are the defaults used).
 struct BipedControlGains {
