@@ -13,6 +13,7 @@ seconds="${1:-120}"
 jobs="${SLIPSTEP_JOBS:-2}"
 
 start=$(date +%s)
+set --                              # no CMake arguments: the sourced script passes "$@" on
 source scripts/sanitize-config.sh   # the tree of scripts/test-sanitizers.sh: only fuzz_rpc is new
 cmake --build "$dir" -j"$jobs" --target fuzz_rpc
 built=$(date +%s)
