@@ -29,8 +29,8 @@ namespace {
 using namespace slipstep;
 using io::InputError;
 
-execution::GuoCommand parseCommand(const std::string& text) {
-  execution::GuoCommand c;
+execution::guo4::Command parseCommand(const std::string& text) {
+  execution::guo4::Command c;
   char tail = 0;
   if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &c.step_length, &c.step_height, &c.speed, &tail) != 3)
     throw InputError("--command", "must be LS,H,VX (step length m, step height m, speed m/s), got '" + text + "'");
@@ -46,8 +46,8 @@ int run(const std::string& model_file, const std::vector<std::string>& plans, co
       throw InputError("MODEL", e.what());
     }
   }();
-  if (!execution::isGuoHopper(robot)) throw InputError("MODEL", "'" + robot.name + "' is not the Guo 4-link hopper");
-  execution::GuoExecutorSettings settings;
+  if (!execution::guo4::isHopper(robot)) throw InputError("MODEL", "'" + robot.name + "' is not the Guo 4-link hopper");
+  execution::guo4::ExecutorSettings settings;
   settings.sole_extension = sole_extension;  // no gait_library: every gait is solved
   bool all_ok = true;
   for (const std::string& file : plans) {
@@ -64,17 +64,17 @@ int run(const std::string& model_file, const std::vector<std::string>& plans, co
               << plan.steps.size() << " steps, " << e.gaits_optimised << " gaits optimised\n";
     all_ok = all_ok && e.status != execution::ExecutionStatus::failed;
   }
-  const multibody::Model sim = execution::guoExecutionModel(robot.model, settings);
+  const multibody::Model sim = execution::guo4::executionModel(robot.model, settings);
   for (const std::string& text : commands) {
-    const execution::GuoCommand c = parseCommand(text);
+    const execution::guo4::Command c = parseCommand(text);
     if (!(c.step_length > 0.0) || !(c.speed > 0.0)) throw InputError("--command", "step length and speed must be > 0");
     bool solved = false;
-    const auto gait = execution::guoGaitFor(sim, c, settings, &solved);
+    const auto gait = execution::guo4::gaitFor(sim, c, settings, &solved);
     std::cerr << "slipstep_gaits: command " << text << ": " << (gait->ok() ? "ok" : "no feasible gait (stored as it is)")
               << (solved ? "" : " (already solved)") << "\n";
     all_ok = all_ok && gait->ok();
   }
-  execution::GuoGaitLibrary lib = execution::guoCachedGaits();
+  execution::guo4::GaitLibrary lib = execution::guo4::cachedGaits();
   for (const auto& [key, d] : lib.gaits) std::cerr << "  " << key << "\n";
   if (merge) {
     const auto old = io::loadGaitLibrary(*merge, "--merge");
@@ -93,13 +93,13 @@ int main(int argc, char** argv) {
                "slipstep_gaits");
   std::string model_file, output;
   std::vector<std::string> plans, commands;
-  double sole_extension = execution::GuoExecutorSettings{}.sole_extension;
+  double sole_extension = execution::guo4::ExecutorSettings{}.sole_extension;
   std::optional<std::string> merge;
   app.add_option("MODEL", model_file, "the Guo 4-link model (slipstep.model/1)")->required()->check(CLI::ExistingFile);
   app.add_option("--plan", plans, "execute this plan (slipstep.plan/1, made for MODEL) and keep its gaits")
       ->check(CLI::ExistingFile);
   app.add_option("--command", commands, "solve the gait of this command LS,H,VX (m, m, m/s)");
-  app.add_option("--sole-extension", sole_extension, "GuoExecutorSettings::sole_extension (m; 0: the paper's problem)");
+  app.add_option("--sole-extension", sole_extension, "guo4::ExecutorSettings::sole_extension (m; 0: the paper's problem)");
   app.add_option("--merge", merge, "also keep this library's gaits (this run's solves win)")->check(CLI::ExistingFile);
   app.add_option("-o,--output", output, "the library to write")->required();
   app.footer(slipstep::app::exitCodesFooter("every plan ran and every command has a feasible gait",

@@ -33,7 +33,7 @@ struct ExecuteInput {
   terrain::TerrainSpec terrain;
   bool corrections = true;  ///< the step-to-step corrections (false: fly the planned angles and lengths)
   /// The 4-link's stored gaits (io::gaitLibraryFor); null: every gait is optimised.
-  std::shared_ptr<const execution::GuoGaitLibrary> gait_library;
+  std::shared_ptr<const execution::guo4::GaitLibrary> gait_library;
 };
 
 /// Executor options for a terrain: its forbidden stretches (segmentation) become the

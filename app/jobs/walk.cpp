@@ -21,18 +21,18 @@ io::WalkRun walk(const io::WalkRequest& req) {
   io::WalkRun run;
   run.request = req;
   run.slip_fixed_point = bipedal_slip::findVloFixedPoint(req.slip, {kFixedPointGuessHeight * req.slip.l0, 0.0});
-  const execution::BipedWalkOptions& o = req.options;
+  const execution::garofalo5::WalkOptions& o = req.options;
   run.start = std::isfinite(o.initial_height) ? bipedal_slip::VloPoint{o.initial_height, o.initial_velocity_angle}
                                               : run.slip_fixed_point.point;
   double duration = o.t_max;
   if (!req.template_only) {
     const multibody::Robot& lm = *req.robot;
     run.model_name = lm.name;
-    execution::BipedWalkOptions ro = o;
+    execution::garofalo5::WalkOptions ro = o;
     ro.initial_height = run.start.height;
     ro.initial_velocity_angle = run.start.velocity_angle;
     try {
-      run.robot = execution::simulateBipedWalk(lm.model, req.slip, ro);
+      run.robot = execution::garofalo5::simulateWalk(lm.model, req.slip, ro);
     } catch (const std::invalid_argument& e) {
       throw io::InputError("model", e.what());
     }

@@ -514,7 +514,7 @@ struct RpcService::Impl {
       else if (g.is_boolean() && !g.get<bool>()) choice.mode = io::GaitLibraryChoice::Mode::none;
       else throw invalidParams("gaits", "must be the path of a slipstep.gaits/1 file, or false for none");
     }
-    std::shared_ptr<const execution::GuoGaitLibrary> gaits = [&] {
+    std::shared_ptr<const execution::guo4::GaitLibrary> gaits = [&] {
       try {
         return io::gaitLibraryFor(robot, model_file, choice, "gaits");
       } catch (const io::InputError& e) {

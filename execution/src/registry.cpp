@@ -5,7 +5,7 @@
 namespace slipstep::execution {
 
 const std::vector<const Executor*>& executors() {
-#define SLIPSTEP_EXECUTOR_ENTRY(name) &name##Executor(),
+#define SLIPSTEP_EXECUTOR_ENTRY(name) &name::executor(),
   static const std::vector<const Executor*> all{SLIPSTEP_ROBOTS(SLIPSTEP_EXECUTOR_ENTRY)};
 #undef SLIPSTEP_EXECUTOR_ENTRY
   return all;

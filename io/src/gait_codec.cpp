@@ -12,9 +12,7 @@
 namespace slipstep::io {
 namespace {
 
-using execution::GuoGaitDecisions;
-using execution::GuoGaitLibrary;
-using execution::GuoPhaseDecisions;
+namespace guo4 = execution::guo4;
 
 constexpr std::string_view kKeyPrefix = "guo-gait/1 ";
 
@@ -32,10 +30,10 @@ int integer(const Json& j, const char* key, const std::string& path, long long l
   return static_cast<int>(x);
 }
 
-GuoPhaseDecisions readPhase(const Json& j, const std::string& path, int columns) {
+guo4::PhaseDecisions readPhase(const Json& j, const std::string& path, int columns) {
   if (!j.is_object()) throw InputError(path, "must be an object");
   common::checkKnownFields<InputError>(j, path, {"nlopt_result", "evaluations", "torques"});
-  GuoPhaseDecisions d;
+  guo4::PhaseDecisions d;
   d.nlopt_result = integer(j, "nlopt_result", path, -5, 6);  // NLopt's codes: NLOPT_FORCED_STOP .. NLOPT_MAXTIME_REACHED
   d.evaluations = integer(j, "evaluations", path, 0, 1000000000);
   const std::string tp = common::joinPath(path, "torques");
@@ -71,7 +69,7 @@ std::string exactNumber(double v) {
 
 std::string quoted(const std::string& s) { return Json(s).dump(); }
 
-void writePhase(std::string& out, const char* name, const GuoPhaseDecisions& d) {
+void writePhase(std::string& out, const char* name, const guo4::PhaseDecisions& d) {
   out += "      \"";
   out += name;
   out += "\": {\"nlopt_result\": " + std::to_string(d.nlopt_result) + ", \"evaluations\": " +
@@ -86,7 +84,7 @@ void writePhase(std::string& out, const char* name, const GuoPhaseDecisions& d) 
 
 }  // namespace
 
-GuoGaitLibrary gaitLibraryFromJson(const Json& j) {
+guo4::GaitLibrary gaitLibraryFromJson(const Json& j) {
   if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
   common::checkKnownFields<InputError>(j, "", {"format", "notes", "gaits"});
   const Json& f = required(j, "format", "");
@@ -95,7 +93,7 @@ GuoGaitLibrary gaitLibraryFromJson(const Json& j) {
   if (j.contains("notes") && !j["notes"].is_string()) throw InputError("notes", "must be a string");
   const Json& gaits = required(j, "gaits", "");
   if (!gaits.is_array()) throw InputError("gaits", "must be an array");
-  GuoGaitLibrary lib;
+  guo4::GaitLibrary lib;
   std::map<std::string, std::size_t> first;
   for (std::size_t i = 0; i < gaits.size(); ++i) {
     const std::string p = "gaits[" + std::to_string(i) + "]";
@@ -109,7 +107,7 @@ GuoGaitLibrary gaitLibraryFromJson(const Json& j) {
     if (const auto it = first.find(key); it != first.end())
       throw InputError(p + ".key", "repeats the key of gaits[" + std::to_string(it->second) + "]");
     first.emplace(key, i);
-    GuoGaitDecisions d;
+    guo4::GaitDecisions d;
     const bool fl = e.contains("flight"), st = e.contains("stance");
     if (fl != st) throw InputError(p + (fl ? ".stance" : ".flight"), "is required with " + std::string(fl ? "flight" : "stance"));
     if (fl) {
@@ -121,7 +119,7 @@ GuoGaitLibrary gaitLibraryFromJson(const Json& j) {
   return lib;
 }
 
-std::string gaitLibraryToText(const GuoGaitLibrary& library) {
+std::string gaitLibraryToText(const guo4::GaitLibrary& library) {
   std::string out = "{\n  \"format\": \"";
   out += kGaitLibraryFormat;
   out += "\",\n  \"notes\": \"Stored Guo 4-link gaits: the decision variables of each optimised gait, keyed by model, "
@@ -144,9 +142,9 @@ std::string gaitLibraryToText(const GuoGaitLibrary& library) {
   return out;
 }
 
-std::shared_ptr<const GuoGaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field) {
+std::shared_ptr<const guo4::GaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field) {
   try {
-    return std::make_shared<const GuoGaitLibrary>(gaitLibraryFromJson(readRequestFile(file)));
+    return std::make_shared<const guo4::GaitLibrary>(gaitLibraryFromJson(readRequestFile(file)));
   } catch (const InputError& e) {
     const std::string where = e.path() == file ? "" : e.path() + ": ";
     throw InputError(field, file + ": " + where + e.rule());
@@ -158,10 +156,10 @@ std::string conventionalGaitLibraryFile(const std::string& model_file) {
   return (m.parent_path() / ".." / "gaits" / (m.stem().string() + ".gaits.json")).lexically_normal().string();
 }
 
-std::shared_ptr<const GuoGaitLibrary> gaitLibraryFor(const multibody::Robot& robot, const std::string& model_file,
+std::shared_ptr<const guo4::GaitLibrary> gaitLibraryFor(const multibody::Robot& robot, const std::string& model_file,
                                                      const GaitLibraryChoice& choice, const std::string& field) {
   using Mode = GaitLibraryChoice::Mode;
-  if (!execution::isGuoHopper(robot)) {
+  if (!execution::guo4::isHopper(robot)) {
     if (choice.mode == Mode::file)
       throw InputError(field, "'" + robot.name + "' optimises no gaits: only the Guo 4-link hopper's executor reads a gait library");
     return nullptr;

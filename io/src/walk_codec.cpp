@@ -18,7 +18,7 @@ namespace slipstep::io {
 namespace {
 
 using bipedal_slip::BipedalSlipParams;
-using execution::BipedWalkResult;
+namespace garofalo5 = execution::garofalo5;
 using bipedal_slip::SlipSimulation;
 
 void readSlipOverrides(const Json& s, bipedal_slip::BipedalSlipParams& p) {
@@ -97,7 +97,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   if (j.contains("controller")) controller = readString(j, "controller", "");
   if (controller == "slip") {
     r.template_only = true;
-  } else if (const auto kind = execution::bipedControllerKindFromString(controller)) {
+  } else if (const auto kind = execution::garofalo5::controllerKindFromString(controller)) {
     r.options.controller = *kind;
   } else {
     throw InputError("controller", "unknown '" + controller +
@@ -116,7 +116,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     r.slip = templateOf(lm);
     if (!r.template_only) {
       try {
-        (void)execution::BipedModel(lm.model);  // two legs and a trunk, or why not
+        (void)execution::garofalo5::Model(lm.model);  // two legs and a trunk, or why not
       } catch (const std::invalid_argument& e) {
         throw InputError("model", std::string("not a walking biped (data/models/garofalo5.json): ") + e.what());
       }
@@ -132,7 +132,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     throw InputError("slip", e.what());
   }
 
-  execution::BipedWalkOptions& o = r.options;
+  execution::garofalo5::WalkOptions& o = r.options;
   o.k_E = readNumber(j, "k_E", "", &o.k_E);
   if (!(o.k_E >= 0.0 && o.k_E <= 1000.0)) throw InputError("k_E", "must be in [0, 1000] 1/s");
   const double e_default = r.slip.energy;
@@ -180,7 +180,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
       const std::string p = "pushes[" + std::to_string(i) + "]";
       if (!a[i].is_object()) throw InputError(p, "must be a JSON object {t_start, duration, force}");
       checkFields(a[i], p, {"t_start", "duration", "force"});
-      execution::BipedPush push;
+      execution::garofalo5::Push push;
       push.t_start = readNumber(a[i], "t_start", p, nullptr);
       push.duration = readNumber(a[i], "duration", p, nullptr);
       if (!(push.t_start >= 0.0)) throw InputError(p + ".t_start", "must be >= 0 s");
@@ -230,7 +230,7 @@ bool walkSucceeded(const WalkRun& run) {
 
 Json walkToJson(const WalkRun& run) {
   const WalkRequest& req = run.request;
-  const execution::BipedWalkOptions& o = req.options;
+  const execution::garofalo5::WalkOptions& o = req.options;
   Json j;
   j["format"] = kWalkFormat;
   j["model"] = run.model_name.empty() ? Json(nullptr) : Json(run.model_name);
@@ -261,7 +261,7 @@ Json walkToJson(const WalkRun& run) {
   std::vector<double> energies;
   double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
   if (run.robot) {
-    const execution::BipedWalkResult& r = *run.robot;
+    const execution::garofalo5::WalkResult& r = *run.robot;
     j["fault"] = r.ok ? Json(nullptr) : Json(r.fault);
     j["fault_time"] = r.ok ? Json(nullptr) : Json(r.fault_time);
     j["steps_requested"] = o.steps;
@@ -335,7 +335,7 @@ Json walkToJson(const WalkRun& run) {
     height["slip_max"] = finiteOrNull(s_hi);
     height["max_deviation_from_slip"] = dev;
     height["max_deviation_first_step"] = dev_first;
-    const execution::BipedWalkResult& r = *run.robot;
+    const execution::garofalo5::WalkResult& r = *run.robot;
     Json peaks;
     for (Eigen::Index i = 0; i < r.peak_torque.size(); ++i) peaks[jointName(static_cast<int>(i))] = r.peak_torque[i];
     j["peak_torque"] = peaks;

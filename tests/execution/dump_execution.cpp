@@ -169,9 +169,9 @@ class Dump {
     str("relaxation", r.relaxation);
     num("gaits_optimised", r.gaits_optimised);
   }
-  void trace(const std::vector<execution::BipedRunSample>& tr) {
+  void trace(const std::vector<execution::garofalo5::RunSample>& tr) {
     num("trace", static_cast<double>(tr.size()));
-    for (const execution::BipedRunSample& s : tr) {
+    for (const execution::garofalo5::RunSample& s : tr) {
       std::fprintf(f_, "tr %d %d %d %.17g\n", s.step, s.stance ? 1 : 0, s.stance_leg, s.t);
       vec(" q", s.q);
       vec(" qd", s.qd);
@@ -261,8 +261,8 @@ int main(int argc, char** argv) {
         d.str("threw", e.what());
       }
       if (robot.model.numLinks() == 5 && std::string(v.name) == "base") {
-        std::vector<execution::BipedRunSample> tr;
-        d.result(execution::executeBipedRun(robot, t, doc.slip, doc.steps, o, execution::BipedRunPostures{}, &tr));
+        std::vector<execution::garofalo5::RunSample> tr;
+        d.result(execution::garofalo5::executeRun(robot, t, doc.slip, doc.steps, o, execution::garofalo5::RunPostures{}, &tr));
         d.trace(tr);
       }
       ++written;

@@ -21,30 +21,30 @@ inline const std::string& modelFile() {
   return f;
 }
 
-inline std::shared_ptr<const slipstep::execution::GuoGaitLibrary> library() {
+inline std::shared_ptr<const slipstep::execution::guo4::GaitLibrary> library() {
   static const auto lib =
       slipstep::io::loadGaitLibrary(slipstep::io::conventionalGaitLibraryFile(modelFile()), "gaits");
   return lib;
 }
 
-// What optimiseGuoGait(model, params, options) returns, rebuilt from the stored torques (the
+// What guo4::optimiseGait(model, params, options) returns, rebuilt from the stored torques (the
 // stored gaits of the nominal command are cold optimisations, as here). Missing: a test
 // failure, and the gait optimised so that the calling test still checks it.
-inline slipstep::execution::GuoGait storedGait(const slipstep::multibody::Model& model,
-                                              const slipstep::execution::GuoGaitParams& params,
-                                              const slipstep::execution::GuoShootingOptions& options) {
+inline slipstep::execution::guo4::Gait storedGait(const slipstep::multibody::Model& model,
+                                              const slipstep::execution::guo4::GaitParams& params,
+                                              const slipstep::execution::guo4::ShootingOptions& options) {
   using namespace slipstep::execution;
-  const GuoGaitParams nominal;
+  const guo4::GaitParams nominal;
   EXPECT_TRUE(params.step_length == nominal.step_length && params.step_height == 0.0)
       << "only the nominal command's stored gait is a cold optimisation";
-  const std::string key = guoGaitKey(model, params, options);
-  const GuoGaitDecisions* d = library()->find(key);
+  const std::string key = guo4::gaitKey(model, params, options);
+  const guo4::GaitDecisions* d = library()->find(key);
   if (d == nullptr) {
     ADD_FAILURE() << "data/gaits/guo4.gaits.json has no gait '" << key
                   << "' (optimised instead): run scripts/regenerate-gaits.sh";
-    return optimiseGuoGait(model, params, options);
+    return guo4::optimiseGait(model, params, options);
   }
-  return rebuildGuoGait(model, params, options, *d);
+  return guo4::rebuildGait(model, params, options, *d);
 }
 
 }  // namespace guo_gaits

@@ -45,8 +45,8 @@ const slipstep::multibody::Robot& garofalo() {
   static const slipstep::multibody::Robot m = loadModelFile(std::string(SLIPSTEP_DATA_DIR) + "/models/garofalo5.json");
   return m;
 }
-const BipedModel& biped() {
-  static const BipedModel b(garofalo().model);
+const garofalo5::Model& biped() {
+  static const garofalo5::Model b(garofalo().model);
   return b;
 }
 
@@ -101,7 +101,7 @@ TEST(BipedModel, PinnedSingleSupportMatchesFloatingWithOneContact) {
     for (int trial = 0; trial < 10; ++trial) {
       const Eigen::VectorXd q = randomPosture(stance, rng), qd = randomVector(5, rng, 2.0);
       Eigen::VectorXd tau = randomVector(5, rng, 80.0);
-      tau[BipedModel::kAnkle] = 0.0;  // a point foot on the floating model has no ankle
+      tau[garofalo5::Model::kAnkle] = 0.0;  // a point foot on the floating model has no ankle
       ASSERT_EQ(forwardDynamics(P, d, q, qd, tau), DynamicsStatus::ok);
       const Eigen::VectorXd qdd = d.qdd;
       Eigen::VectorXd qf, qdf;
@@ -129,16 +129,16 @@ TEST(BipedModel, ReducedDoubleSupportDynamicsMatchesTwoPointContacts) {
     Data df(garofalo().model);
     for (int trial = 0; trial < 10; ++trial) {
       const Eigen::VectorXd q = randomPosture(stance, rng);
-      BipedReducedDynamics rd0 = reducedDynamics(P, d, q, Eigen::VectorXd::Zero(5));
+      garofalo5::ReducedDynamics rd0 = garofalo5::reducedDynamics(P, d, q, Eigen::VectorXd::Zero(5));
       ASSERT_TRUE(rd0.ok);
       // Velocities consistent with the held front foot: qd = Gamma qd_a (eq 10).
       const Eigen::VectorXd qd = rd0.Gamma * randomVector(3, rng, 1.5);
-      const BipedReducedDynamics rd = reducedDynamics(P, d, q, qd);
+      const garofalo5::ReducedDynamics rd = garofalo5::reducedDynamics(P, d, q, qd);
       ASSERT_TRUE(rd.ok);
       EXPECT_LT((rd.Jc * qd).norm(), 1e-12);
       Eigen::VectorXd tau = randomVector(5, rng, 80.0);
-      tau[BipedModel::kAnkle] = 0.0;
-      const Eigen::VectorXd qdd = reducedForwardDynamics(rd, tau);
+      tau[garofalo5::Model::kAnkle] = 0.0;
+      const Eigen::VectorXd qdd = garofalo5::reducedForwardDynamics(rd, tau);
       // (a) the pinned model's own KKT solve with the swing foot contact.
       const int c0[1] = {0};
       ASSERT_EQ(constrainedForwardDynamics(P, d2, q, qd, tau, ContactSet(c0, 1)), DynamicsStatus::ok);
@@ -169,9 +169,9 @@ TEST(BipedModel, ImpactMapKillsFootVelocityAndLosesEq6Energy) {
     Data df(garofalo().model);
     for (int trial = 0; trial < 10; ++trial) {
       const Eigen::VectorXd q = randomPosture(stance, rng), qd = randomVector(5, rng, 2.0);
-      const BipedImpactMap im = bipedImpact(P, d, q, qd);
+      const garofalo5::ImpactMap im = garofalo5::swingImpact(P, d, q, qd);
       Eigen::MatrixXd Jc(2, 5);
-      pointJacobian(P, d, q, BipedModel::kFootSwing, Jc);
+      pointJacobian(P, d, q, garofalo5::Model::kFootSwing, Jc);
       EXPECT_LT((Jc * im.qd_plus).norm(), 1e-12);  // eq (4)
       const double loss = kineticEnergy(P, d, q, qd) - kineticEnergy(P, d, q, im.qd_plus);
       EXPECT_NEAR(im.energy_lost, loss, 1e-9 * std::max(1.0, loss));  // eq (6)
@@ -191,21 +191,21 @@ TEST(BipedModel, ImpactMapKillsFootVelocityAndLosesEq6Energy) {
 
 TEST(BipedModel, StanceSwitchKeepsThePhysicalState) {
   std::mt19937 rng(14);
-  const Model& L = biped().pinned(kBipedLeft);
-  const Model& R = biped().pinned(kBipedRight);
+  const Model& L = biped().pinned(garofalo5::kLeft);
+  const Model& R = biped().pinned(garofalo5::kRight);
   Data dl(L), dr(R);
-  const Eigen::VectorXd q = randomPosture(kBipedLeft, rng);
-  const BipedReducedDynamics rd = reducedDynamics(L, dl, q, Eigen::VectorXd::Zero(5));
+  const Eigen::VectorXd q = randomPosture(garofalo5::kLeft, rng);
+  const garofalo5::ReducedDynamics rd = garofalo5::reducedDynamics(L, dl, q, Eigen::VectorXd::Zero(5));
   ASSERT_TRUE(rd.ok);
   const Eigen::VectorXd qd = rd.Gamma * randomVector(3, rng, 1.0);  // the right foot at rest
-  const Eigen::Vector2d foot_r = pointPosition(L, dl, q, BipedModel::kFootSwing);
-  const Eigen::VectorXd q2 = biped().pinnedFromAbsolute(kBipedRight, biped().absoluteAngles(kBipedLeft, q));
-  const Eigen::VectorXd qd2 = biped().pinnedRatesFromAbsolute(kBipedRight, biped().absoluteRates(kBipedLeft, qd));
+  const Eigen::Vector2d foot_r = pointPosition(L, dl, q, garofalo5::Model::kFootSwing);
+  const Eigen::VectorXd q2 = biped().pinnedFromAbsolute(garofalo5::kRight, biped().absoluteAngles(garofalo5::kLeft, q));
+  const Eigen::VectorXd qd2 = biped().pinnedRatesFromAbsolute(garofalo5::kRight, biped().absoluteRates(garofalo5::kLeft, qd));
   EXPECT_LT((centerOfMass(L, dl, q) - (centerOfMass(R, dr, q2) + foot_r)).norm(), 1e-12);
-  EXPECT_LT((pointPosition(R, dr, q2, BipedModel::kFootSwing) + foot_r).norm(), 1e-12);  // left foot at (0,0)
+  EXPECT_LT((pointPosition(R, dr, q2, garofalo5::Model::kFootSwing) + foot_r).norm(), 1e-12);  // left foot at (0,0)
   EXPECT_NEAR(kineticEnergy(L, dl, q, qd), kineticEnergy(R, dr, q2, qd2), 1e-10);
   EXPECT_LT((centerOfMassVelocity(L, dl, q, qd) - centerOfMassVelocity(R, dr, q2, qd2)).norm(), 1e-12);
-  EXPECT_LT((biped().absoluteRates(kBipedRight, qd2) - biped().absoluteRates(kBipedLeft, qd)).norm(), 1e-12);
+  EXPECT_LT((biped().absoluteRates(garofalo5::kRight, qd2) - biped().absoluteRates(garofalo5::kLeft, qd)).norm(), 1e-12);
 }
 
 TEST(BipedModel, Eq27KeepsReducedTorquesAndIsWeightedMinimumNorm) {
@@ -213,15 +213,15 @@ TEST(BipedModel, Eq27KeepsReducedTorquesAndIsWeightedMinimumNorm) {
   const Model& P = biped().pinned(0);
   Data d(P);
   const Eigen::VectorXd q = randomPosture(0, rng);
-  const BipedReducedDynamics rd = reducedDynamics(P, d, q, Eigen::VectorXd::Zero(5));
+  const garofalo5::ReducedDynamics rd = garofalo5::reducedDynamics(P, d, q, Eigen::VectorXd::Zero(5));
   ASSERT_TRUE(rd.ok);
   Eigen::Matrix<double, 5, 1> w;
   w << 100.0, 1.0, 2.0, 1.0, 3.0;
   const Eigen::Vector3d tau_a = randomVector(3, rng, 100.0);
   const Eigen::Matrix<double, 5, 1> tau_d = randomVector(5, rng, 50.0);
-  const Eigen::Matrix<double, 5, 1> t1 = redistributeTorques(rd.Gamma, tau_a, w, tau_d);
+  const Eigen::Matrix<double, 5, 1> t1 = garofalo5::redistributeTorques(rd.Gamma, tau_a, w, tau_d);
   EXPECT_LT((rd.Gamma.transpose() * t1 - tau_a).norm(), 1e-10);
-  const Eigen::Matrix<double, 5, 1> t0 = redistributeTorques(rd.Gamma, tau_a, w, Eigen::Matrix<double, 5, 1>::Zero());
+  const Eigen::Matrix<double, 5, 1> t0 = garofalo5::redistributeTorques(rd.Gamma, tau_a, w, Eigen::Matrix<double, 5, 1>::Zero());
   EXPECT_LT((rd.Gamma.transpose() * t0 - tau_a).norm(), 1e-10);
   // Every other solution t0 + J_c^T mu (the null space of Gamma^T) has a larger W-norm.
   auto wnorm = [&](const Eigen::Matrix<double, 5, 1>& t) { return t.dot(w.asDiagonal() * t); };
@@ -233,13 +233,13 @@ TEST(BipedModel, Eq27KeepsReducedTorquesAndIsWeightedMinimumNorm) {
 }
 
 TEST(BipedControl, ParseAndPrintControllerKind) {
-  EXPECT_EQ(bipedControllerKindFromString("multi_priority"), BipedControllerKind::multi_priority);
-  EXPECT_EQ(toString(*bipedControllerKindFromString("feedback_linearisation")), "feedback_linearisation");
-  EXPECT_FALSE(bipedControllerKindFromString("pid").has_value());
+  EXPECT_EQ(garofalo5::controllerKindFromString("multi_priority"), garofalo5::ControllerKind::multi_priority);
+  EXPECT_EQ(toString(*garofalo5::controllerKindFromString("feedback_linearisation")), "feedback_linearisation");
+  EXPECT_FALSE(garofalo5::controllerKindFromString("pid").has_value());
 }
 
 TEST(BipedControl, SwingSplineInterpolatesWithC2Continuity) {
-  const BipedSwingSpline s({-0.3, 0.0, 0.12}, {Eigen::Vector2d(-0.5, -0.9), Eigen::Vector2d(0.0, -0.85),
+  const garofalo5::SwingSpline s({-0.3, 0.0, 0.12}, {Eigen::Vector2d(-0.5, -0.9), Eigen::Vector2d(0.0, -0.85),
                                                  Eigen::Vector2d(0.36, -0.93)},
                            Eigen::Vector2d(1.0, -0.2), Eigen::Vector2d::Zero());
   Eigen::Vector2d p, dp, ddp, pa, dpa, ddpa, pb, dpb, ddpb;
@@ -264,22 +264,22 @@ TEST(BipedControl, SwingSplineInterpolatesWithC2Continuity) {
 }
 
 struct ClosedLoopCase {
-  BipedPhase phase;
+  garofalo5::Phase phase;
   Eigen::VectorXd q, qd;
 };
 
 // A single-support state near the VLO start with perturbed swing foot and trunk.
 ClosedLoopCase singleSupportCase(std::mt19937& rng) {
   const BipedalSlipParams slip;
-  BipedWalkOptions o;
+  garofalo5::WalkOptions o;
   o.initial_height = 0.979;
   o.initial_velocity_angle = 0.0;
-  const BipedInitialState init = bipedVloInitialState(biped(), slip, o);
+  const garofalo5::InitialState init = garofalo5::vloInitialState(biped(), slip, o);
   EXPECT_TRUE(init.ok);
   ClosedLoopCase c;
-  c.phase.stance = kBipedLeft;
+  c.phase.stance = garofalo5::kLeft;
   Data d(biped().pinned(0));
-  c.phase.swing = makeSwingSpline(biped().pinned(0), d, slip, o.gains, init.q, init.qd);
+  c.phase.swing = garofalo5::makeSwingSpline(biped().pinned(0), d, slip, o.gains, init.q, init.qd);
   c.q = init.q + randomVector(5, rng, 0.03);
   c.qd = init.qd + randomVector(5, rng, 0.2);
   return c;
@@ -288,15 +288,15 @@ ClosedLoopCase singleSupportCase(std::mt19937& rng) {
 TEST(BipedControl, FeedbackLinearisationGivesTheSlipCoMAcceleration) {
   std::mt19937 rng(21);
   const BipedalSlipParams slip;
-  const BipedControlGains gains;
+  const garofalo5::ControlGains gains;
   const Model& P = biped().pinned(0);
   Data d(P), dd(P);
   for (int trial = 0; trial < 10; ++trial) {
     const double k_E = 3.0, e_d = 830.0;
     // Single support.
     ClosedLoopCase c = singleSupportCase(rng);
-    const BipedControlOutput out = bipedControl(biped(), d, BipedControllerKind::feedback_linearisation, slip, gains,
-                                                k_E, e_d, c.phase, c.q, c.qd);
+    const garofalo5::ControlOutput out = garofalo5::computeControl(biped(), d, garofalo5::ControllerKind::feedback_linearisation, slip, gains,
+                                                                   k_E, e_d, c.phase, c.q, c.qd);
     ASSERT_TRUE(out.ok);
     ASSERT_EQ(forwardDynamics(P, dd, c.q, c.qd, out.tau), DynamicsStatus::ok);
     Eigen::MatrixXd JG(2, 5);
@@ -307,14 +307,14 @@ TEST(BipedControl, FeedbackLinearisationGivesTheSlipCoMAcceleration) {
     const Eigen::Vector2d a_slip = bipedalSlipAcceleration(slip, xG, vG, &foot, nullptr, k_E, e_d);
     EXPECT_LT((aG - a_slip).norm(), 1e-8);
     // Double support: the swing foot held where it is.
-    BipedPhase ds = c.phase;
+    garofalo5::Phase ds = c.phase;
     ds.double_support = true;
-    ds.other_foot_W = pointPosition(P, dd, c.q, BipedModel::kFootSwing);
-    BipedReducedDynamics rd0 = reducedDynamics(P, d, c.q, Eigen::VectorXd::Zero(5));
+    ds.other_foot_W = pointPosition(P, dd, c.q, garofalo5::Model::kFootSwing);
+    garofalo5::ReducedDynamics rd0 = garofalo5::reducedDynamics(P, d, c.q, Eigen::VectorXd::Zero(5));
     ASSERT_TRUE(rd0.ok);
     const Eigen::VectorXd qd_ds = rd0.Gamma * c.qd.head<3>();
-    const BipedControlOutput o2 =
-        bipedControl(biped(), d, BipedControllerKind::feedback_linearisation, slip, gains, k_E, e_d, ds, c.q, qd_ds);
+    const garofalo5::ControlOutput o2 =
+        garofalo5::computeControl(biped(), d, garofalo5::ControllerKind::feedback_linearisation, slip, gains, k_E, e_d, ds, c.q, qd_ds);
     ASSERT_TRUE(o2.ok);
     const int c0[1] = {0};
     ASSERT_EQ(constrainedForwardDynamics(P, dd, c.q, qd_ds, o2.tau, ContactSet(c0, 1)), DynamicsStatus::ok);
@@ -335,7 +335,7 @@ TEST(BipedControl, FeedbackLinearisationGivesTheSlipCoMAcceleration) {
 TEST(BipedControl, FeedbackLinearisationErrorsDecayAsDesigned) {
   std::mt19937 rng(22);
   const BipedalSlipParams slip;
-  const BipedControlGains gains;
+  const garofalo5::ControlGains gains;
   const Model& P = biped().pinned(0);
   Data d(P), dd(P);
   ClosedLoopCase c = singleSupportCase(rng);
@@ -343,14 +343,14 @@ TEST(BipedControl, FeedbackLinearisationErrorsDecayAsDesigned) {
   auto rhs = [&](const State& x, State& dx, double) {
     Eigen::VectorXd q(5), qd(5);
     for (int k = 0; k < 5; ++k) { q[k] = x[k]; qd[k] = x[5 + k]; }
-    const BipedControlOutput o =
-        bipedControl(biped(), d, BipedControllerKind::feedback_linearisation, slip, gains, 0.0, 824.0, c.phase, q, qd);
+    const garofalo5::ControlOutput o =
+        garofalo5::computeControl(biped(), d, garofalo5::ControllerKind::feedback_linearisation, slip, gains, 0.0, 824.0, c.phase, q, qd);
     (void)forwardDynamics(P, dd, q, qd, o.tau);
     for (int k = 0; k < 5; ++k) { dx[k] = qd[k]; dx[5 + k] = dd.qdd[k]; }
   };
   State x(10);
   for (int k = 0; k < 5; ++k) { x[k] = c.q[k]; x[5 + k] = c.qd[k]; }
-  const BipedTasks t0 = bipedTasks(P, d, c.phase, c.q, c.qd);
+  const garofalo5::Tasks t0 = garofalo5::computeTasks(P, d, c.phase, c.q, c.qd);
   ASSERT_GT(t0.xi.norm(), 1e-3);
   ASSERT_GT(std::abs(t0.trunk), 1e-3);
   const double T = 0.1;
@@ -359,7 +359,7 @@ TEST(BipedControl, FeedbackLinearisationErrorsDecayAsDesigned) {
                              T, 1e-4);
   Eigen::VectorXd q(5), qd(5);
   for (int k = 0; k < 5; ++k) { q[k] = x[k]; qd[k] = x[5 + k]; }
-  const BipedTasks t1 = bipedTasks(P, d, c.phase, q, qd);
+  const garofalo5::Tasks t1 = garofalo5::computeTasks(P, d, c.phase, q, qd);
   // Hand solution of e'' + kd e' + kp e = 0 (critically damped: kd^2 = 4 kp): e = (e0 + (e0' + w e0) t) e^{-w t}.
   auto crit = [&](double kp, double kd, double e0, double ed0) {
     const double w = kd / 2.0;
@@ -375,13 +375,13 @@ TEST(BipedControl, FeedbackLinearisationErrorsDecayAsDesigned) {
 TEST(BipedControl, MultiPriorityNullSpaceTorquesProduceNoCoMAcceleration) {
   std::mt19937 rng(23);
   const BipedalSlipParams slip;
-  const BipedControlGains gains;
+  const garofalo5::ControlGains gains;
   const Model& P = biped().pinned(0);
   Data d(P), dd(P);
   for (int trial = 0; trial < 10; ++trial) {
     ClosedLoopCase c = singleSupportCase(rng);
-    const BipedControlOutput o =
-        bipedControl(biped(), d, BipedControllerKind::multi_priority, slip, gains, 2.0, 824.0, c.phase, c.q, c.qd);
+    const garofalo5::ControlOutput o =
+        garofalo5::computeControl(biped(), d, garofalo5::ControllerKind::multi_priority, slip, gains, 2.0, 824.0, c.phase, c.q, c.qd);
     ASSERT_TRUE(o.ok);
     ASSERT_GT(o.tau_null.norm(), 1.0);  // the PD tasks do act
     Eigen::MatrixXd JG(2, 5);
@@ -405,60 +405,60 @@ TEST(BipedControl, MultiPriorityNullSpaceTorquesProduceNoCoMAcceleration) {
 
 TEST(BipedWalk, InvalidOptionsAreRejectedWithTheField) {
   const BipedalSlipParams slip;
-  BipedWalkOptions o;
+  garofalo5::WalkOptions o;
   o.k_E = -1.0;
   try {
-    (void)simulateBipedWalk(garofalo().model, slip, o);
+    (void)garofalo5::simulateWalk(garofalo().model, slip, o);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()).rfind("k_E:", 0), 0u) << e.what();
   }
-  o = BipedWalkOptions{};
+  o = garofalo5::WalkOptions{};
   o.steps = 0;
-  EXPECT_THROW((void)simulateBipedWalk(garofalo().model, slip, o), std::invalid_argument);
-  o = BipedWalkOptions{};
+  EXPECT_THROW((void)garofalo5::simulateWalk(garofalo().model, slip, o), std::invalid_argument);
+  o = garofalo5::WalkOptions{};
   o.dt = 0.0;
-  EXPECT_THROW((void)simulateBipedWalk(garofalo().model, slip, o), std::invalid_argument);
+  EXPECT_THROW((void)garofalo5::simulateWalk(garofalo().model, slip, o), std::invalid_argument);
 }
 
-const BipedWalkResult& walk(BipedControllerKind kind, double k_E, bool push, int steps = 30) {
+const garofalo5::WalkResult& walk(garofalo5::ControllerKind kind, double k_E, bool push, int steps = 30) {
   // A deque: references handed out stay valid when later runs are added.
-  static std::deque<std::pair<std::string, BipedWalkResult>> cache;
+  static std::deque<std::pair<std::string, garofalo5::WalkResult>> cache;
   const std::string key = std::string(toString(kind)) + std::to_string(k_E) + (push ? "p" : "") + std::to_string(steps);
   for (const auto& [k, r] : cache)
     if (k == key) return r;
-  BipedWalkOptions o;
+  garofalo5::WalkOptions o;
   o.controller = kind;
   o.k_E = k_E;
   o.steps = steps;
   o.record_dt = 1e-3;
-  if (push) o.pushes.push_back(BipedPush{3.0, 0.1, Eigen::Vector2d(100.0, 0.0)});
-  cache.emplace_back(key, simulateBipedWalk(garofalo().model, BipedalSlipParams{}, o));
+  if (push) o.pushes.push_back(garofalo5::Push{3.0, 0.1, Eigen::Vector2d(100.0, 0.0)});
+  cache.emplace_back(key, garofalo5::simulateWalk(garofalo().model, BipedalSlipParams{}, o));
   return cache.back().second;
 }
 
-void expectWalked(const BipedWalkResult& r, int steps) {
+void expectWalked(const garofalo5::WalkResult& r, int steps) {
   EXPECT_TRUE(r.ok) << r.fault << " at " << r.fault_time;
   EXPECT_EQ(r.steps_completed, steps);
   EXPECT_GE(r.min_normal_force, -1e-6 * 80.0 * 9.81);
   EXPECT_LE(r.peak_friction_ratio, 1.0);
   EXPECT_TRUE(r.peak_torque.allFinite());
-  for (const BipedWalkSample& s : r.samples) ASSERT_TRUE(s.tau.allFinite() && s.com.allFinite());
+  for (const garofalo5::WalkSample& s : r.samples) ASSERT_TRUE(s.tau.allFinite() && s.com.allFinite());
 }
 
 TEST(BipedWalk, FeedbackLinearisationWalks30Steps) {
-  const BipedWalkResult& r = walk(BipedControllerKind::feedback_linearisation, 5.0, false);
+  const garofalo5::WalkResult& r = walk(garofalo5::ControllerKind::feedback_linearisation, 5.0, false);
   expectWalked(r, 30);
-  const BipedWalkResult& p = walk(BipedControllerKind::feedback_linearisation, 5.0, true);
+  const garofalo5::WalkResult& p = walk(garofalo5::ControllerKind::feedback_linearisation, 5.0, true);
   expectWalked(p, 30);
   std::printf("FL k_E=5: last VLO h = %.4f m, angle = %.4f rad; pushed: %.4f, %.4f\n", r.vlo.back().height,
               r.vlo.back().velocity_angle, p.vlo.back().height, p.vlo.back().velocity_angle);
 }
 
 TEST(BipedWalk, MultiPriorityWalks30Steps) {
-  const BipedWalkResult& r = walk(BipedControllerKind::multi_priority, 5.0, false);
+  const garofalo5::WalkResult& r = walk(garofalo5::ControllerKind::multi_priority, 5.0, false);
   expectWalked(r, 30);
-  const BipedWalkResult& p = walk(BipedControllerKind::multi_priority, 5.0, true);
+  const garofalo5::WalkResult& p = walk(garofalo5::ControllerKind::multi_priority, 5.0, true);
   expectWalked(p, 30);
   std::printf("MP k_E=5: last VLO h = %.4f m, angle = %.4f rad; pushed: %.4f, %.4f\n", r.vlo.back().height,
               r.vlo.back().velocity_angle, p.vlo.back().height, p.vlo.back().velocity_angle);
@@ -468,15 +468,15 @@ TEST(BipedWalk, MultiPriorityWalks30Steps) {
 // error decays as exp(-k_E t); with k_E = 0 it stays, and the impacts lower it step by step.
 TEST(BipedWalk, EnergyErrorDecaysWithTimeConstantOneOverKE) {
   const double k_E = 5.0, e_d = BipedalSlipParams{}.energy;
-  const BipedWalkResult& r = walk(BipedControllerKind::feedback_linearisation, k_E, false);
+  const garofalo5::WalkResult& r = walk(garofalo5::ControllerKind::feedback_linearisation, k_E, false);
   ASSERT_TRUE(r.ok);
   ASSERT_GE(r.impacts.size(), 5u);
   int checked = 0;
   for (std::size_t i = 0; i + 1 < r.impacts.size(); ++i) {
     const double t0 = r.impacts[i].t, t1 = r.impacts[i + 1].t;
-    const BipedWalkSample* ref = nullptr;
+    const garofalo5::WalkSample* ref = nullptr;
     double worst = 0.0;
-    for (const BipedWalkSample& s : r.samples) {
+    for (const garofalo5::WalkSample& s : r.samples) {
       if (s.t <= t0 + 1e-9 || s.t >= t1 - 1e-9) continue;
       if (ref == nullptr) { ref = &s; continue; }
       const double predicted = (ref->slip_energy - e_d) * std::exp(-k_E * (s.t - ref->t));
@@ -489,12 +489,12 @@ TEST(BipedWalk, EnergyErrorDecaysWithTimeConstantOneOverKE) {
     ++checked;
   }
   EXPECT_GE(checked, 5);
-  const BipedWalkResult& z = walk(BipedControllerKind::feedback_linearisation, 0.0, false, 8);
+  const garofalo5::WalkResult& z = walk(garofalo5::ControllerKind::feedback_linearisation, 0.0, false, 8);
   ASSERT_TRUE(z.ok) << z.fault;
   // k_E = 0: constant between impacts, lower after each.
   for (std::size_t i = 0; i + 1 < z.impacts.size(); ++i) {
     double lo = 1e300, hi = -1e300;
-    for (const BipedWalkSample& s : z.samples)
+    for (const garofalo5::WalkSample& s : z.samples)
       if (s.t > z.impacts[i].t + 1e-9 && s.t < z.impacts[i + 1].t - 1e-9) {
         lo = std::min(lo, s.slip_energy);
         hi = std::max(hi, s.slip_energy);
@@ -510,21 +510,21 @@ TEST(BipedWalk, EnergyErrorDecaysWithTimeConstantOneOverKE) {
 namespace {
 
 TEST(BipedWalk, FaultsAreReportedNotThrown) {
-  BipedWalkOptions o;
+  garofalo5::WalkOptions o;
   o.steps = 5;
   o.k_E = 5.0;
-  o.pushes.push_back(BipedPush{0.05, 0.1, Eigen::Vector2d(-3000.0, 0.0)});  // 300 N s backwards
-  const BipedWalkResult r = simulateBipedWalk(garofalo().model, BipedalSlipParams{}, o);
+  o.pushes.push_back(garofalo5::Push{0.05, 0.1, Eigen::Vector2d(-3000.0, 0.0)});  // 300 N s backwards
+  const garofalo5::WalkResult r = garofalo5::simulateWalk(garofalo().model, BipedalSlipParams{}, o);
   EXPECT_FALSE(r.ok);
   EXPECT_FALSE(r.fault.empty());
   EXPECT_GT(r.fault_time, 0.05);
   EXPECT_LT(r.fault_time, 2.0);
   // The plain W-weighted minimum-norm split of eq (27) pulls on the front foot after touch-down.
-  BipedWalkOptions m;
+  garofalo5::WalkOptions m;
   m.steps = 2;
   m.k_E = 5.0;
   m.gains.ds_spring_split = false;
-  const BipedWalkResult q = simulateBipedWalk(garofalo().model, BipedalSlipParams{}, m);
+  const garofalo5::WalkResult q = garofalo5::simulateWalk(garofalo().model, BipedalSlipParams{}, m);
   EXPECT_FALSE(q.ok);
   EXPECT_EQ(q.fault, "normal_force_negative");
   EXPECT_LT(q.min_normal_force, 0.0);

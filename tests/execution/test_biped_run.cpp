@@ -59,16 +59,16 @@ Planned planRequest(const std::string& file) {
 struct RunOutcome {
   Planned planned;
   ExecutionResult result;
-  std::vector<BipedRunSample> trace;
+  std::vector<garofalo5::RunSample> trace;
 };
 
 RunOutcome execute(const std::string& file) {
   RunOutcome run{planRequest(file), {}, {}};
   ExecutorOptions o;
   for (const auto& f : slipstep::terrain::segment(run.planned.terrain).forbidden) o.forbidden.push_back({f.from, f.to});
-  const BipedRunPostures post;
-  run.result = executeBipedRun(biped(), run.planned.terrain, run.planned.doc.slip, run.planned.doc.steps, o,
-                               post, &run.trace);
+  const garofalo5::RunPostures post;
+  run.result = garofalo5::executeRun(biped(), run.planned.terrain, run.planned.doc.slip, run.planned.doc.steps, o,
+                                     post, &run.trace);
   return run;
 }
 
@@ -80,12 +80,12 @@ const RunOutcome& flatRun() {
 }  // namespace
 
 TEST(BipedRun, SupportsOnlyTheBiped) {
-  EXPECT_EQ(bipedRunSupports(biped()), "");
+  EXPECT_EQ(garofalo5::runSupports(biped()), "");
   const slipstep::multibody::Robot hopper = loadModelFile(SLIPSTEP_DATA_DIR "/models/tamaddoni3.json");
-  EXPECT_NE(bipedRunSupports(hopper), "");
+  EXPECT_NE(garofalo5::runSupports(hopper), "");
   const Planned& p = flatRun().planned;
-  EXPECT_THROW((void)executeBipedRun(hopper, p.terrain, p.doc.slip, p.doc.steps, {}), std::invalid_argument);
-  EXPECT_THROW((void)executeBipedRun(biped(), p.terrain, p.doc.slip, {}, {}), std::invalid_argument);
+  EXPECT_THROW((void)garofalo5::executeRun(hopper, p.terrain, p.doc.slip, p.doc.steps, {}), std::invalid_argument);
+  EXPECT_THROW((void)garofalo5::executeRun(biped(), p.terrain, p.doc.slip, {}, {}), std::invalid_argument);
 }
 
 // Apex (height, speed) of the ballistic flight that starts at the first recorded sample of
@@ -93,7 +93,7 @@ TEST(BipedRun, SupportsOnlyTheBiped) {
 ApexState apexFromTrace(const RunOutcome& run, int step, double t_from) {
   const Model& m = biped().model;
   Data d(m);
-  for (const BipedRunSample& sm : run.trace) {
+  for (const garofalo5::RunSample& sm : run.trace) {
     if (sm.stance || sm.step != step || sm.t < t_from - 1e-12) continue;
     const Eigen::Vector2d c = centerOfMass(m, d, sm.q), v = centerOfMassVelocity(m, d, sm.q, sm.qd);
     const double g = m.gravity();
@@ -118,14 +118,14 @@ TEST(BipedRun, FlatPlanIsTrackedStepByStep) {
   EXPECT_EQ(r.status, ExecutionStatus::tracked) << r.message;
   ASSERT_EQ(r.steps.size(), steps.size());
   const double l0 = run.planned.doc.slip.l0();
-  const BipedRunPostures post;
+  const garofalo5::RunPostures post;
   const Model& m = biped().model;
   Data d(m);
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const ExecutedStep& s = r.steps[i];
     // The landing foot alternates: left on even steps, right on odd ones.
-    const BipedRunSample* td = nullptr;
-    for (const BipedRunSample& sm : run.trace)
+    const garofalo5::RunSample* td = nullptr;
+    for (const garofalo5::RunSample& sm : run.trace)
       if (sm.stance && sm.step == static_cast<int>(i)) {
         td = &sm;
         break;
@@ -163,7 +163,7 @@ TEST(BipedRun, StanceCoMFollowsTheClosedFormPath) {
     const ActiveStance& st = *s.correction.jump.stance;
     const Eigen::Vector2d foot(s.foothold_achieved.x, s.foothold_achieved.y);
     double err_l = 0.0, alpha_max = -1.0;
-    for (const BipedRunSample& sm : run.trace) {
+    for (const garofalo5::RunSample& sm : run.trace) {
       if (!sm.stance || sm.step != s.index) continue;
       const Eigen::Vector2d c = centerOfMass(m, data, sm.q) - foot;
       const double l = c.norm(), alpha = std::atan2(c.y(), -c.x());
@@ -217,11 +217,11 @@ TEST(BipedRun, FlightIsBallisticWithConstantAngularMomentum) {
   const double g = m.gravity();
   int phases = 0;
   for (const ExecutedStep& s : run.result.steps) {
-    const BipedRunSample* first = nullptr;
+    const garofalo5::RunSample* first = nullptr;
     double err_c = 0.0, err_h = 0.0, h_scale = 0.0;
     double h0 = 0.0;
     Eigen::Vector2d c0, v0;
-    for (const BipedRunSample& sm : run.trace) {
+    for (const garofalo5::RunSample& sm : run.trace) {
       if (sm.stance || sm.step != s.index || sm.t >= s.t_touchdown - 1e-9) continue;
       if (!first) {
         first = &sm;
@@ -261,7 +261,7 @@ TEST(BipedRun, RoughPlanIsTrackedOffItsForbiddenFootholds) {
     EXPECT_LT(s.foothold_error_rel, 0.02);
     EXPECT_FALSE(s.foothold_forbidden);
     // Independently of the report: the foothold is not inside a forbidden stretch of the terrain.
-    for (const BipedRunSample& sm : run.trace)
+    for (const garofalo5::RunSample& sm : run.trace)
       if (sm.stance && sm.step == s.index) {
         const Eigen::Vector2d f = pointPosition(m, d, sm.q, m.pointIndex(s.index % 2 ? "foot_r" : "foot_l"));
         EXPECT_FALSE(run.planned.terrain.inForbiddenInterval(f.x())) << "step " << s.index << " at x = " << f.x();
@@ -276,11 +276,11 @@ TEST(BipedRun, WithoutTheMomentumSearchTheRunStillReports) {
   RunOutcome run{planRequest(SLIPSTEP_DATA_DIR "/requests/garofalo5_flat.json"), {}, {}};
   ExecutorOptions o;
   for (const auto& f : slipstep::terrain::segment(run.planned.terrain).forbidden) o.forbidden.push_back({f.from, f.to});
-  BipedRunPostures post;
+  garofalo5::RunPostures post;
   post.cancel_takeoff_momentum = false;
   post.apex_iterations = 0;
-  run.result = executeBipedRun(biped(), run.planned.terrain, run.planned.doc.slip, run.planned.doc.steps, o, post,
-                               &run.trace);
+  run.result = garofalo5::executeRun(biped(), run.planned.terrain, run.planned.doc.slip, run.planned.doc.steps, o, post,
+                                     &run.trace);
   std::printf("  status %s: %s\n", std::string(toString(run.result.status)).c_str(), run.result.message.c_str());
   EXPECT_NE(run.result.status, ExecutionStatus::tracked);
   EXPECT_FALSE(run.result.message.empty());

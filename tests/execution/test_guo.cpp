@@ -57,15 +57,15 @@ terrain::Terrain flatGround() {
 // O2 (21) and the boundary constraints evaluated directly with the multibody kinematics.
 struct BoundaryCheck {
   const Model& model;
-  const GuoGaitParams& p;
-  const GuoFlightBoundary& b;
-  [[nodiscard]] Eigen::VectorXd qdTo(const Eigen::Vector3d& r) const { return guoVelocity(model, r, Eigen::Vector2d::Zero()); }
+  const guo4::GaitParams& p;
+  const guo4::FlightBoundary& b;
+  [[nodiscard]] Eigen::VectorXd qdTo(const Eigen::Vector3d& r) const { return guo4::velocityOf(model, r, Eigen::Vector2d::Zero()); }
   [[nodiscard]] Eigen::VectorXd qdTd(const Eigen::Vector3d& r) const {
-    return guoVelocity(model, r, Eigen::Vector2d(p.kx * b.vcom_td[0], p.ky * b.vcom_td[1]));
+    return guo4::velocityOf(model, r, Eigen::Vector2d(p.kx * b.vcom_td[0], p.ky * b.vcom_td[1]));
   }
   [[nodiscard]] double objective(const Eigen::Matrix<double, 6, 1>& x) const {
-    return p.gamma * guoRotationalEnergy(model, b.q_to, qdTo(x.head<3>())) +
-           (1.0 - p.gamma) * guoRotationalEnergy(model, b.q_td, qdTd(x.tail<3>()));
+    return p.gamma * guo4::rotationalEnergy(model, b.q_to, qdTo(x.head<3>())) +
+           (1.0 - p.gamma) * guo4::rotationalEnergy(model, b.q_td, qdTd(x.tail<3>()));
   }
   [[nodiscard]] Eigen::Matrix<double, 5, 1> constraints(const Eigen::Matrix<double, 6, 1>& x) const {
     Data d(model);
@@ -80,8 +80,8 @@ struct BoundaryCheck {
 
 TEST(GuoBoundary, SatisfiesCommandsMomentumAndIsOptimal) {
   const Model& model = guo().model;
-  const GuoGaitParams p;
-  const GuoFlightBoundary b = guoFlightBoundary(model, p);
+  const guo4::GaitParams p;
+  const guo4::FlightBoundary b = guo4::flightBoundary(model, p);
   ASSERT_TRUE(b.ok) << b.message;
   const double g = model.gravity();
   // (15)-(17): a ballistic CoM from com_to with vcom_to reaches com_td after T_fl.
@@ -116,9 +116,9 @@ TEST(GuoBoundary, SatisfiesCommandsMomentumAndIsOptimal) {
   const Eigen::VectorXd n = svd.matrixV().col(5);
   for (const double eps : {1e-2, -1e-2, 1e-1, -1e-1}) EXPECT_GE(chk.objective(x + eps * n), b.objective - 1e-9);
   // A different gamma trades the two energies the right way.
-  GuoGaitParams p2 = p;
+  guo4::GaitParams p2 = p;
   p2.gamma = 0.9;
-  const GuoFlightBoundary b2 = guoFlightBoundary(model, p2);
+  const guo4::FlightBoundary b2 = guo4::flightBoundary(model, p2);
   ASSERT_TRUE(b2.ok);
   EXPECT_LE(b2.omega_rot_to, b.omega_rot_to + 1e-9);
   EXPECT_GE(b2.omega_rot_td, b.omega_rot_td - 1e-9);
@@ -126,9 +126,9 @@ TEST(GuoBoundary, SatisfiesCommandsMomentumAndIsOptimal) {
 
 TEST(GuoCollision, MatchesEquation24AndCarnotEnergyLoss) {
   const Model& model = guo().model;
-  const GuoFlightBoundary b = guoFlightBoundary(model, GuoGaitParams{});
+  const guo4::FlightBoundary b = guo4::flightBoundary(model, guo4::GaitParams{});
   ASSERT_TRUE(b.ok);
-  const ImpactResult r = guoCollision(model, b.q_td, b.qd_td);
+  const ImpactResult r = guo4::collisionMap(model, b.q_td, b.qd_td);
   ASSERT_EQ(r.status, DynamicsStatus::ok);
   // (24) written out with dense Eigen: J the flat-foot constraint (ankle x, y and foot angle).
   Data d(model);
@@ -168,7 +168,7 @@ struct ResimCheck {
 };
 
 // Replays the hop from the take-off state in simulateHybrid with the piecewise-constant torques.
-ResimCheck resimulate(const Model& model, const GuoGait& gait, const GuoShootingOptions& opt) {
+ResimCheck resimulate(const Model& model, const guo4::Gait& gait, const guo4::ShootingOptions& opt) {
   const terrain::Terrain ground = flatGround();
   HybridInitialState x0;
   x0.q = gait.boundary.q_to;
@@ -182,7 +182,7 @@ ResimCheck resimulate(const Model& model, const GuoGait& gait, const GuoShooting
   ho.mu = gait.params.mu;
   ho.contact_law = ContactLaw::held;
   ResimCheck c;
-  c.res = simulateHybrid(model, slipstep::terrain::TerrainGround(ground), x0, guoController(model, gait, opt), ho);
+  c.res = simulateHybrid(model, slipstep::terrain::TerrainGround(ground), x0, guo4::gaitController(model, gait, opt), ho);
   c.impacts = c.res.impacts;
   for (const HybridEvent& e : c.res.events)
     if (e.type == HybridEventType::impact && std::isnan(c.t_touchdown)) {
@@ -191,7 +191,7 @@ ResimCheck resimulate(const Model& model, const GuoGait& gait, const GuoShooting
     }
   const ContactSpec& sole = model.contact(model.contactIndex("sole"));
   for (const HybridSample& s : c.res.samples) {
-    const double th1 = guoTheta(model, s.q)[0];
+    const double th1 = guo4::thetaOf(model, s.q)[0];
     c.min_theta1 = std::min(c.min_theta1, th1);
     c.max_theta1 = std::max(c.max_theta1, th1);
     for (const ContactForce& f : s.contact_forces) {
@@ -207,7 +207,7 @@ ResimCheck resimulate(const Model& model, const GuoGait& gait, const GuoShooting
 }
 
 // Prints a labelled table; the numbers come from this run.
-void report(const char* label, const Model& model, const GuoGait& g, const ResimCheck& c) {
+void report(const char* label, const Model& model, const guo4::Gait& g, const ResimCheck& c) {
   std::printf("\n[guo reproduction] %s\n", label);
   std::printf("  boundary  (static opt, SLSQP): %s  T_fl = %.4f s  T_st = %.4f s  O2 = %.3f J\n", g.boundary.message.c_str(),
               g.boundary.t_flight, g.boundary.t_stance, g.boundary.objective);
@@ -233,8 +233,8 @@ void report(const char* label, const Model& model, const GuoGait& g, const Resim
 }
 
 // Coarse options so that the suite stays fast: few intervals, four samples per interval.
-GuoShootingOptions coarse() {
-  GuoShootingOptions o;
+guo4::ShootingOptions coarse() {
+  guo4::ShootingOptions o;
   o.flight_intervals = 10;
   o.stance_intervals = 12;
   o.substeps = 8;
@@ -247,13 +247,13 @@ GuoShootingOptions coarse() {
 
 // The paper's problem (Tables I, II, every constraint): its optimised gait, rebuilt from the
 // stored torques (data/gaits; identical to a fresh optimisation, test_guo_library.cpp).
-GuoShootingOptions paperOptions() {
-  GuoShootingOptions o = coarse();
+guo4::ShootingOptions paperOptions() {
+  guo4::ShootingOptions o = coarse();
   o.stance_intervals = 8;
   return o;
 }
-const GuoGait& paperGait() {
-  static const GuoGait g = guo_gaits::storedGait(guo().model, GuoGaitParams{}, paperOptions());
+const guo4::Gait& paperGait() {
+  static const guo4::Gait g = guo_gaits::storedGait(guo().model, guo4::GaitParams{}, paperOptions());
   return g;
 }
 
@@ -271,28 +271,28 @@ const Model& relaxedModel() {
   }();
   return m;
 }
-GuoShootingOptions relaxedOptions() {
-  GuoShootingOptions o = coarse();
+guo4::ShootingOptions relaxedOptions() {
+  guo4::ShootingOptions o = coarse();
   o.stance_intervals = 8;
   o.liftoff_constraint = false;
   return o;
 }
-const GuoGait& relaxedGait() {
-  static const GuoGait g = guo_gaits::storedGait(relaxedModel(), GuoGaitParams{}, relaxedOptions());
+const guo4::Gait& relaxedGait() {
+  static const guo4::Gait g = guo_gaits::storedGait(relaxedModel(), guo4::GaitParams{}, relaxedOptions());
   return g;
 }
 
 // The flight under the paper's constraints, then re-simulated through the touch-down.
 TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
   const Model& model = guo().model;
-  const GuoGaitParams p;
-  const GuoShootingOptions of = coarse();
-  const GuoGait& g = paperGait();
-  const GuoFlightBoundary& b = g.boundary;
+  const guo4::GaitParams p;
+  const guo4::ShootingOptions of = coarse();
+  const guo4::Gait& g = paperGait();
+  const guo4::FlightBoundary& b = g.boundary;
   ASSERT_TRUE(b.ok);
   ASSERT_TRUE(g.flight.ok) << g.flight.message;
   // Shooting end state: the touch-down posture and the foot velocity of (22).
-  EXPECT_LT((guoTheta(model, g.flight.q_end) - p.theta_td).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((guo4::thetaOf(model, g.flight.q_end) - p.theta_td).cwiseAbs().maxCoeff(), 1e-5);
   Data d(model);
   const Eigen::Vector2d vg = centerOfMassVelocity(model, d, g.flight.q_end, g.flight.qd_end);
   const Eigen::Vector2d vf = pointVelocity(model, d, g.flight.q_end, g.flight.qd_end, model.pointIndex("ankle"));
@@ -303,7 +303,7 @@ TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
   EXPECT_NEAR(angularMomentumAboutCom(model, d, g.flight.q_end, g.flight.qd_end),
               angularMomentumAboutCom(model, d, b.q_to, b.qd_to), 1e-4);
   // Torque bounds hold for the decisions and for the levelling ankle torque at every sample.
-  for (const GuoSample& s : g.flight.samples) EXPECT_EQ(firstTorqueLimitViolation(model, s.u), -1);
+  for (const guo4::Sample& s : g.flight.samples) EXPECT_EQ(firstTorqueLimitViolation(model, s.u), -1);
 
   // Independent re-simulation: the touch-down guard fires where and when planned.
   const terrain::Terrain ground = flatGround();
@@ -317,7 +317,7 @@ TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
   ho.abs_tol = ho.rel_tol = 1e-9;
   ho.max_dt = 2e-3;
   ho.contact_law = ContactLaw::held;
-  const HybridResult r = simulateHybrid(model, slipstep::terrain::TerrainGround(ground), x0, guoController(model, g, of), ho);
+  const HybridResult r = simulateHybrid(model, slipstep::terrain::TerrainGround(ground), x0, guo4::gaitController(model, g, of), ho);
   double t_td = NAN;
   Eigen::VectorXd q_td, qd_minus;
   for (const HybridEvent& e : r.events)
@@ -329,16 +329,16 @@ TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
   ASSERT_FALSE(std::isnan(t_td)) << toString(r.status) << " " << r.message;
   EXPECT_NEAR(t_td, g.flight.duration, 2e-3);
   EXPECT_NEAR(q_td[0], p.step_length, 2e-3);  // step length command, 2 mm
-  EXPECT_LT((guoTheta(model, q_td) - p.theta_td).cwiseAbs().maxCoeff(), 0.5 * kDeg);
+  EXPECT_LT((guo4::thetaOf(model, q_td) - p.theta_td).cwiseAbs().maxCoeff(), 0.5 * kDeg);
   for (const HybridSample& s : r.samples)
     if (s.mode == HybridMode::flight && s.t < t_td) {
       EXPECT_EQ(firstJointLimitViolation(model, s.q), -1);
-      const double th1 = guoTheta(model, s.q)[0];
+      const double th1 = guo4::thetaOf(model, s.q)[0];
       EXPECT_GE(th1, p.theta1_min - 1e-3);
       EXPECT_LE(th1, p.theta1_max + 1e-3);
     }
   // The simulator's impact agrees with the collision model at its own touch-down state.
-  const ImpactResult ir = guoCollision(model, q_td, qd_minus);
+  const ImpactResult ir = guo4::collisionMap(model, q_td, qd_minus);
   double lost = 0.0;
   for (const HybridEvent& e : r.events)
     if (e.type == HybridEventType::impact) {
@@ -353,13 +353,13 @@ TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
 // unilateral, friction-cone, ZMP, torque and joint-limit faults armed.
 TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
   const Model& model = relaxedModel();
-  const GuoGait& g = relaxedGait();
-  const GuoGaitParams& p = g.params;
+  const guo4::Gait& g = relaxedGait();
+  const guo4::GaitParams& p = g.params;
   ASSERT_TRUE(g.flight.ok) << g.flight.message;
   ASSERT_TRUE(g.stance.ok) << g.stance.message;
   // The shooting's own samples satisfy (27), (29), (30) and the force bound.
   const ContactSpec& sole = model.contact(model.contactIndex("sole"));
-  for (const GuoSample& s : g.stance.samples) {
+  for (const guo4::Sample& s : g.stance.samples) {
     EXPECT_GE(s.fy, -1e-6);
     EXPECT_LE(s.fy, p.fy_max_factor * model.totalMass() * model.gravity() + 1e-6);
     EXPECT_LE(std::abs(s.fx), p.mu * s.fy + 1e-6);
@@ -382,7 +382,7 @@ TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
   EXPECT_GE(c.min_theta1, p.theta1_min - 2e-3);
   EXPECT_LE(c.max_theta1, p.theta1_max + 2e-3);
   // The hop ends at the take-off posture and rates (2 ms before the end: 0.03 rad at 10 rad/s).
-  const Eigen::Vector3d th = guoTheta(model, c.res.q), thd = guoThetadot(model, c.res.qd);
+  const Eigen::Vector3d th = guo4::thetaOf(model, c.res.q), thd = guo4::thetadotOf(model, c.res.qd);
   EXPECT_LT((th - p.theta_to).cwiseAbs().maxCoeff(), 2.0 * kDeg);
   EXPECT_LT((thd - g.boundary.thetadot_to).cwiseAbs().maxCoeff(), 0.5);
   // Speed command: the CoM's mean forward speed over the hop, 3%.
@@ -396,7 +396,7 @@ TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
 // constraint. Prints the numbers beside the paper's; asserts what this formulation achieves.
 TEST(GuoReproduction, PaperGaitNumbers) {
   const Model& model = guo().model;
-  const GuoGait& g = paperGait();
+  const guo4::Gait& g = paperGait();
   const ResimCheck c = resimulate(model, g, coarse());
   report("paper problem (Tables I, II; (27)-(30), Table I limits)", model, g, c);
   ASSERT_TRUE(g.boundary.ok);

@@ -66,7 +66,7 @@ terrain::Terrain flat() {
 
 // The apex of the nominal gait's take-off (so the SLIP plan starts where the robot does).
 double nominalApexHeight() {
-  const GuoFlightBoundary b = guoFlightBoundary(guoExecutionModel(guo().model, GuoExecutorSettings{}), GuoGaitParams{});
+  const guo4::FlightBoundary b = guo4::flightBoundary(guo4::executionModel(guo().model, guo4::ExecutorSettings{}), guo4::GaitParams{});
   return b.com_to[1] + b.vcom_to[1] * b.vcom_to[1] / (2.0 * guo().model.gravity());
 }
 
@@ -101,10 +101,10 @@ const PlanRun& flatRun() {
 }  // namespace
 
 TEST(GuoExecutor, DetectsTheModelAndRefusesBadInput) {
-  EXPECT_TRUE(isGuoHopper(guo()));
+  EXPECT_TRUE(guo4::isHopper(guo()));
   EXPECT_EQ(executorSupports(guo()), "");
   const slipstep::multibody::Robot t3 = loadModelFile(std::string(SLIPSTEP_DATA_DIR) + "/models/tamaddoni3.json");
-  EXPECT_FALSE(isGuoHopper(t3));
+  EXPECT_FALSE(guo4::isHopper(t3));
   EXPECT_EQ(executorSupports(t3), "");
   EXPECT_THROW((void)executePlan(guo(), flat(), templateParams(), {}), std::invalid_argument);
   ExecutorOptions o;
@@ -133,7 +133,7 @@ TEST(GuoExecutor, FlatPlanIsExecutedStepByStep) {
     EXPECT_LT(s.foothold_error_rel, 0.02) << s.note;
     EXPECT_GT(s.t_takeoff, s.t_touchdown);
     EXPECT_GT(s.min_normal_force, 0.0);
-    EXPECT_LE(s.peak_friction_use, GuoGaitParams{}.mu + 1e-9);
+    EXPECT_LE(s.peak_friction_use, guo4::GaitParams{}.mu + 1e-9);
     for (const JointTorquePeak& jp : s.torques) EXPECT_LE(jp.peak, jp.limit + 1e-9) << jp.joint;
     EXPECT_TRUE(std::isfinite(s.zmp_margin));
     // The commands: from the achieved previous foothold (step 0: the start) to the planned one.
@@ -159,7 +159,7 @@ TEST(GuoExecutor, FlatPlanIsExecutedStepByStep) {
 
 namespace {
 
-// Step 0 starts exactly in its gait's take-off state: the gait's controller alone (guoController:
+// Step 0 starts exactly in its gait's take-off state: the gait's controller alone (guo4::gaitController:
 // open-loop torques, no PD, one simulateHybrid run through the touch-down) and the shooting's
 // own RK4 trajectory must land where the executor did.
 void firstStepAgreesWithTheGaitAloneAndTheShooting() {
@@ -167,14 +167,14 @@ void firstStepAgreesWithTheGaitAloneAndTheShooting() {
   ASSERT_FALSE(run.r.steps.empty());
   const ExecutedStep& s0 = run.r.steps.front();
   ASSERT_GT(s0.t_touchdown, 0.0) << run.r.message;
-  GuoExecutorSettings gs;
+  guo4::ExecutorSettings gs;
   gs.gait_library = guo_gaits::library();
-  const Model sim = guoExecutionModel(guo().model, gs);
-  GuoCommand c;
+  const Model sim = guo4::executionModel(guo().model, gs);
+  guo4::Command c;
   c.step_length = s0.step_length_command;
   c.step_height = s0.step_height_command;
   c.speed = s0.speed_command;
-  const auto gait = guoGaitFor(sim, c, gs);
+  const auto gait = guo4::gaitFor(sim, c, gs);
   ASSERT_TRUE(gait->ok());
   const double x_start = s0.foothold_planned.x - c.step_length;
   HybridInitialState x0;
@@ -188,7 +188,7 @@ void firstStepAgreesWithTheGaitAloneAndTheShooting() {
   ho.max_dt = 1e-3;
   ho.record_dt = 0.0;
   ho.contact_law = ContactLaw::held;
-  const HybridResult hr = simulateHybrid(sim, slipstep::terrain::TerrainGround(flat()), x0, guoController(sim, *gait, guoExecutorShooting(gs)), ho);
+  const HybridResult hr = simulateHybrid(sim, slipstep::terrain::TerrainGround(flat()), x0, guo4::gaitController(sim, *gait, guo4::executorShooting(gs)), ho);
   double t_td = NAN, x_td = NAN;
   for (const HybridEvent& e : hr.events)
     if (e.type == HybridEventType::impact) {
@@ -212,7 +212,7 @@ void groundReactionAndZmpMarginByHand() {
   const PlanRun& run = flatRun();
   const ExecutionResult& r = run.r;
   ASSERT_FALSE(r.contact_path.empty());
-  const Model sim = guoExecutionModel(guo().model, GuoExecutorSettings{});
+  const Model sim = guo4::executionModel(guo().model, guo4::ExecutorSettings{});
   Data d(sim);
   const int nv = sim.nv();
   const int ankle = sim.pointIndex("ankle");

@@ -51,7 +51,7 @@ void expectSameMatrix(const M& a, const M& b, const std::string& what) {
     for (Eigen::Index j = 0; j < a.cols(); ++j) EXPECT_BITS(a(i, j), b(i, j));
 }
 
-void expectSamePhase(const GuoPhase& a, const GuoPhase& b, const std::string& what) {
+void expectSamePhase(const guo4::OptimisedPhase& a, const guo4::OptimisedPhase& b, const std::string& what) {
   SCOPED_TRACE(what);
   EXPECT_EQ(a.ok, b.ok);
   EXPECT_EQ(a.message, b.message);
@@ -70,7 +70,7 @@ void expectSamePhase(const GuoPhase& a, const GuoPhase& b, const std::string& wh
   ASSERT_EQ(a.samples.size(), b.samples.size());
   for (std::size_t k = 0; k < a.samples.size(); ++k) {
     SCOPED_TRACE("sample " + std::to_string(k));
-    const GuoSample &x = a.samples[k], &y = b.samples[k];
+    const guo4::Sample &x = a.samples[k], &y = b.samples[k];
     EXPECT_BITS(x.t, y.t);
     expectSameMatrix(x.q, y.q, "q");
     expectSameMatrix(x.qd, y.qd, "qd");
@@ -82,8 +82,8 @@ void expectSamePhase(const GuoPhase& a, const GuoPhase& b, const std::string& wh
   }
 }
 
-void expectSameGait(const GuoGait& a, const GuoGait& b) {
-  const GuoFlightBoundary &x = a.boundary, &y = b.boundary;
+void expectSameGait(const guo4::Gait& a, const guo4::Gait& b) {
+  const guo4::FlightBoundary &x = a.boundary, &y = b.boundary;
   EXPECT_EQ(x.ok, y.ok);
   EXPECT_EQ(x.message, y.message);
   expectSameMatrix(x.thetadot_to, y.thetadot_to, "thetadot_to");
@@ -107,8 +107,8 @@ void expectSameGait(const GuoGait& a, const GuoGait& b) {
 double relativeError(double a, double b) { return std::abs(a - b) / std::max(1.0, std::max(std::abs(a), std::abs(b))); }
 
 // The executor's default settings: the gait of the nominal command, which it solves cold.
-const GuoExecutorSettings kSettings;
-Model executionModel() { return guoExecutionModel(guo().model, kSettings); }
+const guo4::ExecutorSettings kSettings;
+Model executionModel() { return guo4::executionModel(guo().model, kSettings); }
 
 }  // namespace
 
@@ -116,17 +116,17 @@ Model executionModel() { return guoExecutionModel(guo().model, kSettings); }
 // stored gaits). One test for three checks of the same solve.
 TEST(GuoGaitLibrary, StoredGaitIsWhatAColdOptimisationReturnsAndRebuildsBitForBit) {
   const Model model = executionModel();
-  const GuoGaitParams params;  // Ls 0.25 m, h 0, Vx 0.5 m/s: the nominal command
-  const GuoShootingOptions options = guoExecutorShooting(kSettings);
-  const GuoGait fresh = optimiseGuoGait(model, params, options);
+  const guo4::GaitParams params;  // Ls 0.25 m, h 0, Vx 0.5 m/s: the nominal command
+  const guo4::ShootingOptions options = guo4::executorShooting(kSettings);
+  const guo4::Gait fresh = guo4::optimiseGait(model, params, options);
   ASSERT_TRUE(fresh.ok()) << fresh.flight.message << " / " << fresh.stance.message;
-  const std::string key = guoGaitKey(model, params, options);
-  const GuoGaitDecisions* stored = guo_gaits::library()->find(key);
+  const std::string key = guo4::gaitKey(model, params, options);
+  const guo4::GaitDecisions* stored = guo_gaits::library()->find(key);
   ASSERT_NE(stored, nullptr) << key << " is not in data/gaits/guo4.gaits.json: run scripts/regenerate-gaits.sh";
 
   {
     SCOPED_TRACE("the stored torques are the fresh optimisation's");
-    const GuoGaitDecisions mine = guoGaitDecisions(fresh);
+    const guo4::GaitDecisions mine = guo4::gaitDecisions(fresh);
     for (const auto& [s, f, name] : {std::tuple{&stored->flight, &mine.flight, "flight"},
                                      std::tuple{&stored->stance, &mine.stance, "stance"}}) {
       SCOPED_TRACE(name);
@@ -141,7 +141,7 @@ TEST(GuoGaitLibrary, StoredGaitIsWhatAColdOptimisationReturnsAndRebuildsBitForBi
   }
   {
     SCOPED_TRACE("the stored gait rebuilt has the fresh gait's cost and samples");
-    const GuoGait rebuilt = rebuildGuoGait(model, params, options, *stored);
+    const guo4::Gait rebuilt = guo4::rebuildGait(model, params, options, *stored);
     ASSERT_TRUE(rebuilt.ok());
     EXPECT_LE(relativeError(rebuilt.flight.cost + rebuilt.stance.cost, fresh.flight.cost + fresh.stance.cost), 1e-9);
     EXPECT_LE(relativeError(rebuilt.cost_of_transport, fresh.cost_of_transport), 1e-9);
@@ -158,22 +158,22 @@ TEST(GuoGaitLibrary, StoredGaitIsWhatAColdOptimisationReturnsAndRebuildsBitForBi
   }
   {
     SCOPED_TRACE("the fresh gait written, read back and rebuilt is the fresh gait, bit for bit");
-    GuoGaitLibrary mine;
-    mine.gaits.emplace(key, guoGaitDecisions(fresh));
+    guo4::GaitLibrary mine;
+    mine.gaits.emplace(key, guo4::gaitDecisions(fresh));
     const std::string text = slipstep::io::gaitLibraryToText(mine);
-    const GuoGaitLibrary back = slipstep::io::gaitLibraryFromJson(slipstep::io::Json::parse(text));
+    const guo4::GaitLibrary back = slipstep::io::gaitLibraryFromJson(slipstep::io::Json::parse(text));
     ASSERT_NE(back.find(key), nullptr);
-    expectSameGait(rebuildGuoGait(model, params, options, *back.find(key)), fresh);
+    expectSameGait(guo4::rebuildGait(model, params, options, *back.find(key)), fresh);
   }
   {
     SCOPED_TRACE("through the executor: the library's gait, not optimised");
-    GuoExecutorSettings s = kSettings;
+    guo4::ExecutorSettings s = kSettings;
     s.gait_library = guo_gaits::library();
     s.shared_cache = true;
     bool optimised = true;
-    const auto g = guoGaitFor(model, GuoCommand{0.25, 0.0, 0.5}, s, &optimised);
+    const auto g = guo4::gaitFor(model, guo4::Command{0.25, 0.0, 0.5}, s, &optimised);
     EXPECT_FALSE(optimised);
-    expectSameGait(*g, rebuildGuoGait(model, params, options, *stored));
+    expectSameGait(*g, guo4::rebuildGait(model, params, options, *stored));
   }
 }
 
@@ -181,14 +181,14 @@ TEST(GuoGaitLibrary, StoredGaitIsWhatAColdOptimisationReturnsAndRebuildsBitForBi
 // covers what the in-memory cache's key does not (geometry) and every digit.
 TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
   const Model model = executionModel();
-  const GuoGaitParams params;
-  const GuoShootingOptions options = guoExecutorShooting(kSettings);
-  const std::string key = guoGaitKey(model, params, options);
+  const guo4::GaitParams params;
+  const guo4::ShootingOptions options = guo4::executorShooting(kSettings);
+  const std::string key = guo4::gaitKey(model, params, options);
   const auto lib = guo_gaits::library();
   ASSERT_NE(lib->find(key), nullptr) << key;
   EXPECT_EQ(key.rfind("guo-gait/1 model=", 0), 0u) << key;
   EXPECT_NE(key.find(" step_length=0.25 step_height=0 speed=0.5"), std::string::npos) << key;
-  EXPECT_EQ(key, guoGaitKey(Model(model.spec()), GuoGaitParams{}, guoExecutorShooting(GuoExecutorSettings{})));
+  EXPECT_EQ(key, guo4::gaitKey(Model(model.spec()), guo4::GaitParams{}, guo4::executorShooting(guo4::ExecutorSettings{})));
 
   auto expectMiss = [&](const std::string& k, const char* what) {
     EXPECT_NE(k, key) << what;
@@ -200,50 +200,50 @@ TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
     return Model(spec);
   };
   const int thigh = model.linkIndex("thigh");
-  expectMiss(guoGaitKey(variant([&](ModelSpec& s) { s.links[static_cast<std::size_t>(thigh)].joint_position.x() += 1e-3; }),
-                        params, options),
+  expectMiss(guo4::gaitKey(variant([&](ModelSpec& s) { s.links[static_cast<std::size_t>(thigh)].joint_position.x() += 1e-3; }),
+                           params, options),
              "a thigh 1 mm longer");
-  expectMiss(guoGaitKey(variant([&](ModelSpec& s) { s.links[static_cast<std::size_t>(thigh)].mass *= 1.0 + 1e-15; }),
-                        params, options),
+  expectMiss(guo4::gaitKey(variant([&](ModelSpec& s) { s.links[static_cast<std::size_t>(thigh)].mass *= 1.0 + 1e-15; }),
+                           params, options),
              "a thigh mass in the 16th digit");
-  expectMiss(guoGaitKey(variant([&](ModelSpec& s) { s.points[0].position.y() += 1e-6; }), params, options),
+  expectMiss(guo4::gaitKey(variant([&](ModelSpec& s) { s.points[0].position.y() += 1e-6; }), params, options),
              "a point moved");
-  expectMiss(guoGaitKey(guo().model, params, options), "the real sole (another execution model)");
-  GuoExecutorSettings other = kSettings;
+  expectMiss(guo4::gaitKey(guo().model, params, options), "the real sole (another execution model)");
+  guo4::ExecutorSettings other = kSettings;
   other.flight_intervals = 9;
-  expectMiss(guoGaitKey(model, params, guoExecutorShooting(other)), "9 flight intervals");
-  GuoShootingOptions o2 = options;
+  expectMiss(guo4::gaitKey(model, params, guo4::executorShooting(other)), "9 flight intervals");
+  guo4::ShootingOptions o2 = options;
   o2.max_evaluations += 1;
-  expectMiss(guoGaitKey(model, params, o2), "another evaluation budget");
-  GuoGaitParams p2 = params;
+  expectMiss(guo4::gaitKey(model, params, o2), "another evaluation budget");
+  guo4::GaitParams p2 = params;
   p2.mu = 0.61;
-  expectMiss(guoGaitKey(model, p2, options), "another friction coefficient");
+  expectMiss(guo4::gaitKey(model, p2, options), "another friction coefficient");
   p2 = params;
   p2.step_length = 0.26;
-  expectMiss(guoGaitKey(model, p2, options), "another step length");
+  expectMiss(guo4::gaitKey(model, p2, options), "another step length");
   p2 = params;
   p2.speed = std::nextafter(0.5, 1.0);
-  expectMiss(guoGaitKey(model, p2, options), "a speed one ulp off");
+  expectMiss(guo4::gaitKey(model, p2, options), "a speed one ulp off");
 
   // The executor falls back to the optimisation on a miss (a one-interval problem: milliseconds),
   // and takes a hit without one.
-  GuoExecutorSettings tiny = kSettings;
+  guo4::ExecutorSettings tiny = kSettings;
   tiny.flight_intervals = tiny.stance_intervals = 1;
   tiny.shared_cache = true;
   tiny.gait_library = lib;
   bool optimised = false;
-  const auto g = guoGaitFor(guoExecutionModel(guo().model, tiny), GuoCommand{0.25, 0.0, 0.5}, tiny, &optimised);
+  const auto g = guo4::gaitFor(guo4::executionModel(guo().model, tiny), guo4::Command{0.25, 0.0, 0.5}, tiny, &optimised);
   EXPECT_TRUE(optimised) << "a key the library lacks is optimised";
   EXPECT_EQ(g->flight.torques.rows(), 1);
   EXPECT_EQ(g->stance.torques.rows(), 1);
-  (void)guoGaitFor(guoExecutionModel(guo().model, tiny), GuoCommand{0.25, 0.0, 0.5}, tiny, &optimised);
+  (void)guo4::gaitFor(guo4::executionModel(guo().model, tiny), guo4::Command{0.25, 0.0, 0.5}, tiny, &optimised);
   EXPECT_FALSE(optimised) << "then cached";
 
   // Decisions that do not fit the options are refused, not simulated.
-  GuoGaitDecisions bad = *lib->find(key);
+  guo4::GaitDecisions bad = *lib->find(key);
   bad.stance.torques.conservativeResize(bad.stance.torques.rows() - 1, Eigen::NoChange);
-  EXPECT_THROW((void)rebuildGuoGait(model, params, options, bad), std::invalid_argument);
+  EXPECT_THROW((void)guo4::rebuildGait(model, params, options, bad), std::invalid_argument);
   bad = *lib->find(key);
   bad.flight.torques.resize(bad.flight.torques.rows(), 3);
-  EXPECT_THROW((void)rebuildGuoGait(model, params, options, bad), std::invalid_argument);
+  EXPECT_THROW((void)guo4::rebuildGait(model, params, options, bad), std::invalid_argument);
 }

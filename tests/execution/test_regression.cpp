@@ -68,7 +68,7 @@ void checkCase(const Case& c) {
   o.guo.gait_library = slipstep::io::gaitLibraryFor(robot, c.model, slipstep::io::GaitLibraryChoice{}, "gaits");
   const slipstep::execution::ExecutionResult e = slipstep::execution::executePlan(robot, t, doc.slip, doc.steps, o);
   ASSERT_NE(e.status, slipstep::execution::ExecutionStatus::failed) << e.message;
-  const bool flat_foot = slipstep::execution::isGuoHopper(robot);
+  const bool flat_foot = slipstep::execution::guo4::isHopper(robot);
   if (flat_foot) {
     ASSERT_NE(o.guo.gait_library, nullptr) << "no data/gaits library beside " << c.model;
     EXPECT_EQ(e.gaits_optimised, 0) << "a gait of this case is not in data/gaits: run scripts/regenerate-gaits.sh";
@@ -96,7 +96,7 @@ void checkCase(const Case& c) {
     for (const auto& jp : s.torques) EXPECT_LE(jp.peak, jp.limit) << jp.joint;
     EXPECT_GT(s.min_normal_force, 0.0);
     if (flat_foot) {
-      EXPECT_LE(s.peak_friction_use, slipstep::execution::GuoGaitParams{}.mu) << "friction cone";
+      EXPECT_LE(s.peak_friction_use, slipstep::execution::guo4::GaitParams{}.mu) << "friction cone";
       ASSERT_TRUE(st["zmp_margin"].is_number());
       const double z0 = st["zmp_margin"].get<double>();
       EXPECT_FALSE(s.zmp_margin < std::min(0.0, z0 - kZmpSlack)) << "ZMP margin " << s.zmp_margin << " (stored " << z0 << ")";

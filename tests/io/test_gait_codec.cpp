@@ -30,8 +30,8 @@ std::uint64_t bits(double v) {
 }
 
 TEST(GaitCodec, TorquesReadBackBitForBit) {
-  execution::GuoGaitLibrary lib;
-  execution::GuoGaitDecisions d;
+  execution::guo4::GaitLibrary lib;
+  execution::guo4::GaitDecisions d;
   d.flight.torques.resize(4, 2);
   d.flight.torques << -0.0, 0.1 + 0.2, 1e-300, 5e-324, -123456.789, 3.0, std::numeric_limits<double>::max(),
       -std::numeric_limits<double>::min();
@@ -42,14 +42,14 @@ TEST(GaitCodec, TorquesReadBackBitForBit) {
   d.stance.nlopt_result = -4;
   d.stance.evaluations = 0;
   lib.gaits.emplace("guo-gait/1 model=0 options=0 step_length=0.25 step_height=0 speed=0.5", d);
-  lib.gaits.emplace("guo-gait/1 failed boundary", execution::GuoGaitDecisions{});
+  lib.gaits.emplace("guo-gait/1 failed boundary", execution::guo4::GaitDecisions{});
   const std::string text = gaitLibraryToText(lib);
   EXPECT_NE(text.find("[-0.0, 0.30000000000000004]"), std::string::npos) << text;
-  const execution::GuoGaitLibrary back = gaitLibraryFromJson(Json::parse(text));
+  const execution::guo4::GaitLibrary back = gaitLibraryFromJson(Json::parse(text));
   ASSERT_EQ(back.gaits.size(), 2u);
   for (const auto& [key, want] : lib.gaits) {
     SCOPED_TRACE(key);
-    const execution::GuoGaitDecisions* got = back.find(key);
+    const execution::guo4::GaitDecisions* got = back.find(key);
     ASSERT_NE(got, nullptr);
     for (const auto& [g, w] : {std::pair{&got->flight, &want.flight}, std::pair{&got->stance, &want.stance}}) {
       EXPECT_EQ(g->nlopt_result, w->nlopt_result);

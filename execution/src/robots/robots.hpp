@@ -2,7 +2,7 @@
 /// \file
 /// The robots the executors drive, one folder each under src/robots/ (private to execution/).
 /// SLIPSTEP_ROBOTS is the registry: one line per robot, in the order executors() lists them.
-/// A line X(NAME) declares NAMEExecutor(), which robots/NAME/ defines, and puts it in
+/// A line X(NAME) declares NAME::executor(), which robots/NAME/ defines, and puts it in
 /// executors() (registry.cpp). Adding a robot is its folder plus its line here (README,
 /// "Adding a robot").
 
@@ -17,7 +17,10 @@
 
 namespace slipstep::execution {
 
-#define SLIPSTEP_DECLARE_EXECUTOR(name) [[nodiscard]] const Executor& name##Executor();
+#define SLIPSTEP_DECLARE_EXECUTOR(name) \
+  namespace name {                      \
+  [[nodiscard]] const Executor& executor(); \
+  }
 SLIPSTEP_ROBOTS(SLIPSTEP_DECLARE_EXECUTOR)
 #undef SLIPSTEP_DECLARE_EXECUTOR
 

@@ -54,10 +54,11 @@ struct ExecutionTolerance {
   double apex_speed = 0.03;    ///< |apex vx error| / planned vx
 };
 
-struct GuoGaitLibrary;  // guo4_gait_library.hpp
+namespace guo4 {
+struct GaitLibrary;  // robots/guo4_gait_library.hpp
 
-/// Settings of the 4-link flat-foot executor (guo_executor.hpp); ignored for the 3-link.
-struct GuoExecutorSettings {
+/// Settings of the 4-link flat-foot executor (robots/guo4.hpp); ignored by the other robots.
+struct ExecutorSettings {
   /// Gaits are optimised (and cached) per command rounded to these grids: step length (m),
   /// step height (m), speed (m/s).
   double step_length_grid = 0.01;
@@ -79,10 +80,11 @@ struct GuoExecutorSettings {
   /// and these settings).
   bool shared_cache = true;
   /// Stored gaits (data/gaits/, guo4_gait_library.hpp): a gait the cache lacks and the library
-  /// holds (same model, settings and command: guoGaitKey) is rebuilt from its stored torques,
+  /// holds (same model, settings and command: gaitKey) is rebuilt from its stored torques,
   /// identical to what the optimisation would return, instead of optimised. Null: none.
-  std::shared_ptr<const GuoGaitLibrary> gait_library;
+  std::shared_ptr<const GaitLibrary> gait_library;
 };
+}  // namespace guo4
 
 struct ExecutorOptions {
   bool correct_touchdown = true;   ///< false: fly to the planned alpha_td whatever the flight
@@ -106,7 +108,7 @@ struct ExecutorOptions {
   std::vector<dynamics::Range> forbidden;
   ExecutionTolerance tolerance;
   multibody::HybridOptions hybrid;  ///< integrator settings; t_end, contact_law, mu, record_dt are set per phase
-  GuoExecutorSettings guo;  ///< the 4-link flat-foot executor only
+  guo4::ExecutorSettings guo;  ///< the 4-link flat-foot executor only
 };
 
 enum class ExecutionStatus { tracked, degraded, failed };

@@ -2,7 +2,7 @@
 /// \file
 /// The executors, one per robot, and their registry. Why a registry: executePlan, the model
 /// check of the codecs and the planning envelope used to ask each robot in turn by hand
-/// (isGuoHopper, bipedRunSupports...) in three places; now each robot's executor says what it
+/// (guo4::isHopper, garofalo5::runSupports...) in three places; now each robot's executor says what it
 /// supports, what plans it can run (its envelope, with the reasons) and runs them, and adding a
 /// robot is its folder under execution/src/robots/ plus its entry in executors().
 ///

@@ -10,24 +10,24 @@
 #include <stdexcept>
 #include <string>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 
-std::string_view toString(BipedControllerKind k) {
+std::string_view toString(ControllerKind k) {
   switch (k) {
-    case BipedControllerKind::feedback_linearisation: return "feedback_linearisation";
-    case BipedControllerKind::multi_priority: return "multi_priority";
+    case ControllerKind::feedback_linearisation: return "feedback_linearisation";
+    case ControllerKind::multi_priority: return "multi_priority";
   }
   return "unknown";
 }
 
-std::optional<BipedControllerKind> bipedControllerKindFromString(std::string_view s) {
-  if (s == "feedback_linearisation") return BipedControllerKind::feedback_linearisation;
-  if (s == "multi_priority") return BipedControllerKind::multi_priority;
+std::optional<ControllerKind> controllerKindFromString(std::string_view s) {
+  if (s == "feedback_linearisation") return ControllerKind::feedback_linearisation;
+  if (s == "multi_priority") return ControllerKind::multi_priority;
   return std::nullopt;
 }
 
-BipedSwingSpline::BipedSwingSpline(std::vector<double> beta, std::vector<Eigen::Vector2d> p,
-                                   const Eigen::Vector2d& slope_start, const Eigen::Vector2d& slope_end)
+SwingSpline::SwingSpline(std::vector<double> beta, std::vector<Eigen::Vector2d> p,
+                         const Eigen::Vector2d& slope_start, const Eigen::Vector2d& slope_end)
     : beta_(std::move(beta)), p_(std::move(p)) {
   const std::size_t n = beta_.size();
   assert(n >= 2 && p_.size() == n);
@@ -53,7 +53,7 @@ BipedSwingSpline::BipedSwingSpline(std::vector<double> beta, std::vector<Eigen::
   }
 }
 
-void BipedSwingSpline::evaluate(double beta, Eigen::Vector2d& p, Eigen::Vector2d& dp, Eigen::Vector2d& ddp) const {
+void SwingSpline::evaluate(double beta, Eigen::Vector2d& p, Eigen::Vector2d& dp, Eigen::Vector2d& ddp) const {
   assert(beta_.size() >= 2);
   if (beta <= beta_.front()) {
     p = p_.front() + m_.front() * (beta - beta_.front());
@@ -98,9 +98,9 @@ Beta betaOf(const Eigen::Vector2d& c, const Eigen::Vector2d& v) {
 
 }  // namespace
 
-BipedTasks bipedTasks(const multibody::Model& pinned, multibody::Data& data, const BipedPhase& phase, const Eigen::VectorXd& q,
-                      const Eigen::VectorXd& qd) {
-  BipedTasks t;
+Tasks computeTasks(const multibody::Model& pinned, multibody::Data& data, const Phase& phase, const Eigen::VectorXd& q,
+                   const Eigen::VectorXd& qd) {
+  Tasks t;
   Eigen::MatrixXd J(2, 5);
   t.com = centerOfMass(pinned, data, q);
   t.com_velocity = centerOfMassVelocity(pinned, data, q, qd);
@@ -116,13 +116,13 @@ BipedTasks bipedTasks(const multibody::Model& pinned, multibody::Data& data, con
   const Beta b = betaOf(t.com, t.com_velocity);
   t.beta = b.value;
   t.beta_rate = b.rate;
-  t.swing_foot = pointPosition(pinned, data, q, BipedModel::kFootSwing);
+  t.swing_foot = pointPosition(pinned, data, q, Model::kFootSwing);
   if (!phase.double_support && !phase.swing.knots().empty()) {
     Eigen::Vector2d P, dP, ddP;
     phase.swing.evaluate(b.value, P, dP, ddP);
-    pointJacobian(pinned, data, q, BipedModel::kFootSwing, J);
+    pointJacobian(pinned, data, q, Model::kFootSwing, J);
     const Eigen::Vector2d vF = J * qd;
-    const Eigen::Vector2d JdF = pointJdotQd(pinned, data, q, qd, BipedModel::kFootSwing);
+    const Eigen::Vector2d JdF = pointJdotQd(pinned, data, q, qd, Model::kFootSwing);
     t.xi = t.swing_foot - t.com - P;                                      // eq (13)
     t.J_xi = J - t.J_com - dP * (b.grad * t.J_com);
     t.xi_rate = vF - t.com_velocity - dP * b.rate;
@@ -132,12 +132,12 @@ BipedTasks bipedTasks(const multibody::Model& pinned, multibody::Data& data, con
   return t;
 }
 
-BipedSwingSpline makeSwingSpline(const multibody::Model& pinned, multibody::Data& data, const bipedal_slip::BipedalSlipParams& slip,
-                                 const BipedControlGains& gains, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+SwingSpline makeSwingSpline(const multibody::Model& pinned, multibody::Data& data, const bipedal_slip::BipedalSlipParams& slip,
+                            const ControlGains& gains, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   const Eigen::Vector2d c = centerOfMass(pinned, data, q);
   const Eigen::Vector2d v = centerOfMassVelocity(pinned, data, q, qd);
-  const Eigen::Vector2d f = pointPosition(pinned, data, q, BipedModel::kFootSwing);
-  const Eigen::Vector2d vf = pointVelocity(pinned, data, q, qd, BipedModel::kFootSwing);
+  const Eigen::Vector2d f = pointPosition(pinned, data, q, Model::kFootSwing);
+  const Eigen::Vector2d vf = pointVelocity(pinned, data, q, qd, Model::kFootSwing);
   const Beta b = betaOf(c, v);
   const Eigen::Vector2d start = f - c;
   Eigen::Vector2d slope = Eigen::Vector2d::Zero();
@@ -152,17 +152,17 @@ BipedSwingSpline makeSwingSpline(const multibody::Model& pinned, multibody::Data
   }
   betas.push_back(beta_end);
   ps.push_back(end);
-  return BipedSwingSpline(std::move(betas), std::move(ps), slope, Eigen::Vector2d::Zero());
+  return SwingSpline(std::move(betas), std::move(ps), slope, Eigen::Vector2d::Zero());
 }
 
 namespace {
 
 // Singularity avoidance (eqs 24-25) on the two knees: m = l_t l_s |sin q_knee|.
-Eigen::Matrix<double, 5, 1> singularityTorques(const BipedModel& biped, const BipedControlGains& g,
+Eigen::Matrix<double, 5, 1> singularityTorques(const Model& biped, const ControlGains& g,
                                                const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   Eigen::Matrix<double, 5, 1> tau = Eigen::Matrix<double, 5, 1>::Zero();
   const double ll = biped.thighLength() * biped.shankLength();
-  for (const int k : {BipedModel::kKneeS, BipedModel::kKneeO}) {
+  for (const int k : {Model::kKneeS, Model::kKneeO}) {
     const double s = std::sin(q[k]);
     const double m = ll * std::abs(s);
     if (m > g.sa_m0) continue;
@@ -179,14 +179,14 @@ bool finite(const Eigen::Matrix<double, 5, 1>& v) { return v.allFinite(); }
 
 }  // namespace
 
-BipedControlOutput bipedControl(const BipedModel& biped, multibody::Data& data, BipedControllerKind kind,
-                                const bipedal_slip::BipedalSlipParams& slip, const BipedControlGains& gains, double k_E,
-                                double energy_desired, const BipedPhase& phase, const Eigen::VectorXd& q,
-                                const Eigen::VectorXd& qd) {
+ControlOutput computeControl(const Model& biped, multibody::Data& data, ControllerKind kind,
+                             const bipedal_slip::BipedalSlipParams& slip, const ControlGains& gains, double k_E,
+                             double energy_desired, const Phase& phase, const Eigen::VectorXd& q,
+                             const Eigen::VectorXd& qd) {
   const multibody::Model& P = biped.pinned(phase.stance);
-  BipedControlOutput out;
-  out.tasks = bipedTasks(P, data, phase, q, qd);
-  const BipedTasks& t = out.tasks;
+  ControlOutput out;
+  out.tasks = computeTasks(P, data, phase, q, qd);
+  const Tasks& t = out.tasks;
   const double m = slip.mass;
 
   // Upper level: the controlled SLIP at the robot's CoM state (world frame).
@@ -214,10 +214,10 @@ BipedControlOutput bipedControl(const BipedModel& biped, multibody::Data& data, 
   const Eigen::Matrix<double, 5, 1> h = nonLinearEffects(P, data, q, qd);
   const Eigen::Matrix<double, 5, 1> g = gravityForces(P, data, q);
   Eigen::Matrix<double, 5, 1> w = Eigen::Matrix<double, 5, 1>::Ones();
-  w[BipedModel::kAnkle] = gains.ankle_weight;
+  w[Model::kAnkle] = gains.ankle_weight;
 
   if (!phase.double_support) {
-    if (kind == BipedControllerKind::feedback_linearisation) {
+    if (kind == ControllerKind::feedback_linearisation) {
       // Eqs (18)-(21): J_t = [J_G; J_xi; J_theta], tau = M J_t^-1 (xdd_d - Jdot_t qd) + C qd + g.
       Eigen::Matrix<double, 5, 5> Jt;
       Jt << t.J_com, t.J_xi, t.J_trunk;
@@ -246,11 +246,11 @@ BipedControlOutput bipedControl(const BipedModel& biped, multibody::Data& data, 
       out.tau = singularityTorques(biped, gains, q, qd) + tau_G + out.tau_null;
     }
   } else {
-    const BipedReducedDynamics rd = reducedDynamics(P, data, q, qd);
+    const ReducedDynamics rd = reducedDynamics(P, data, q, qd);
     if (!rd.ok) return out;
     const Eigen::Matrix<double, 2, 3> JGa = t.J_com * rd.Gamma;
     const Eigen::Matrix<double, 1, 3> Jta = t.J_trunk * rd.Gamma;
-    if (kind == BipedControllerKind::feedback_linearisation) {
+    if (kind == ControllerKind::feedback_linearisation) {
       Eigen::Matrix3d Ja;
       Ja << JGa, Jta;
       Eigen::Vector3d xdd, drift;
@@ -279,8 +279,8 @@ BipedControlOutput bipedControl(const BipedModel& biped, multibody::Data& data, 
       const Eigen::Matrix<double, 5, 2> MiJt = Ml.solve(rd.Jc.transpose());
       const Eigen::Matrix2d A = rd.Jc * MiJt;
       const Eigen::Vector2d lambda0 = A.ldlt().solve(MiJt.transpose() * (h - out.tau) - rd.Jcdot_qd);
-      const Eigen::Vector2d f_front = phase.stance == kBipedLeft ? out.spring_right : out.spring_left;
-      const Eigen::Vector2d f_rear = phase.stance == kBipedLeft ? out.spring_left : out.spring_right;
+      const Eigen::Vector2d f_front = phase.stance == kLeft ? out.spring_right : out.spring_left;
+      const Eigen::Vector2d f_rear = phase.stance == kLeft ? out.spring_left : out.spring_right;
       // The total ground force is fixed by the motion (tau_a); what the springs do not explain
       // (m Delta g, and for MP the inertial mismatch) is shared between the feet.
       const Eigen::Matrix<double, 5, 1> qdd0 = Ml.solve(out.tau + rd.Jc.transpose() * lambda0 - h);
@@ -298,4 +298,4 @@ BipedControlOutput bipedControl(const BipedModel& biped, multibody::Data& data, 
   return out;
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

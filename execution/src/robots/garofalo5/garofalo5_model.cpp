@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -34,7 +34,7 @@ constexpr std::array<std::array<int, 5>, 2> kToFloatingOrder{{{2, 1, 0, 3, 4}, {
 }  // namespace
 
 // Model has no default constructor: the two slots start as copies and are replaced below.
-BipedModel::BipedModel(const multibody::Model& floating) : floating_(floating), pinned_{floating, floating} {
+Model::Model(const multibody::Model& floating) : floating_(floating), pinned_{floating, floating} {
   if (!floating.floatingBase()) throw std::invalid_argument("model: the biped model must have a floating base");
   const int trunk = needLink(floating, "trunk");
   const std::array<int, 2> thigh{needLink(floating, "thigh_l"), needLink(floating, "thigh_r")};
@@ -110,34 +110,34 @@ BipedModel::BipedModel(const multibody::Model& floating) : floating_(floating), 
   }
 }
 
-Eigen::Matrix<double, 5, 1> BipedModel::absoluteAngles(int stance, const Eigen::VectorXd& q) const {
+Eigen::Matrix<double, 5, 1> Model::absoluteAngles(int stance, const Eigen::VectorXd& q) const {
   const Eigen::VectorXd th = multibody::absoluteAngles(pinned_[stance], q);
   Eigen::Matrix<double, 5, 1> out;
   for (int k = 0; k < 5; ++k) out[kToFloatingOrder[stance][k]] = th[k];
   return out;
 }
 
-Eigen::Matrix<double, 5, 1> BipedModel::absoluteRates(int stance, const Eigen::VectorXd& qd) const {
+Eigen::Matrix<double, 5, 1> Model::absoluteRates(int stance, const Eigen::VectorXd& qd) const {
   const Eigen::VectorXd th = multibody::absoluteRates(pinned_[stance], qd);
   Eigen::Matrix<double, 5, 1> out;
   for (int k = 0; k < 5; ++k) out[kToFloatingOrder[stance][k]] = th[k];
   return out;
 }
 
-Eigen::VectorXd BipedModel::pinnedFromAbsolute(int stance, const Eigen::Matrix<double, 5, 1>& theta) const {
+Eigen::VectorXd Model::pinnedFromAbsolute(int stance, const Eigen::Matrix<double, 5, 1>& theta) const {
   Eigen::VectorXd th(5);
   for (int k = 0; k < 5; ++k) th[k] = theta[kToFloatingOrder[stance][k]];
   return configurationFromAbsolute(pinned_[stance], th);
 }
 
-Eigen::VectorXd BipedModel::pinnedRatesFromAbsolute(int stance, const Eigen::Matrix<double, 5, 1>& thetadot) const {
+Eigen::VectorXd Model::pinnedRatesFromAbsolute(int stance, const Eigen::Matrix<double, 5, 1>& thetadot) const {
   Eigen::VectorXd th(5);
   for (int k = 0; k < 5; ++k) th[k] = thetadot[kToFloatingOrder[stance][k]];
   return velocityFromAbsolute(pinned_[stance], th);
 }
 
-void BipedModel::toFloating(int stance, const Eigen::Vector2d& stance_foot_W, const Eigen::VectorXd& q,
-                            const Eigen::VectorXd& qd, Eigen::VectorXd& qf, Eigen::VectorXd& qdf) const {
+void Model::toFloating(int stance, const Eigen::Vector2d& stance_foot_W, const Eigen::VectorXd& q,
+                       const Eigen::VectorXd& qd, Eigen::VectorXd& qf, Eigen::VectorXd& qdf) const {
   multibody::Data d(pinned_[stance]);
   const Eigen::Vector2d hip = pointPosition(pinned_[stance], d, q, kHip) + stance_foot_W;
   const Eigen::Vector2d hip_v = pointVelocity(pinned_[stance], d, q, qd, kHip);
@@ -155,7 +155,7 @@ void BipedModel::toFloating(int stance, const Eigen::Vector2d& stance_foot_W, co
   qdf = velocityFromAbsolute(floating_, ad, hip_v);
 }
 
-Eigen::Matrix<double, 6, 1> BipedModel::canonicalTorques(int stance, const Eigen::VectorXd& tau) const {
+Eigen::Matrix<double, 6, 1> Model::canonicalTorques(int stance, const Eigen::VectorXd& tau) const {
   Eigen::Matrix<double, 6, 1> c = Eigen::Matrix<double, 6, 1>::Zero();
   const int o = 1 - stance;
   c[stance] = tau[kAnkle];
@@ -166,13 +166,13 @@ Eigen::Matrix<double, 6, 1> BipedModel::canonicalTorques(int stance, const Eigen
   return c;
 }
 
-BipedReducedDynamics reducedDynamics(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q,
-                                     const Eigen::VectorXd& qd) {
-  BipedReducedDynamics rd;
+ReducedDynamics reducedDynamics(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q,
+                                const Eigen::VectorXd& qd) {
+  ReducedDynamics rd;
   Eigen::MatrixXd J(2, 5);
-  pointJacobian(pinned, data, q, BipedModel::kFootSwing, J);
+  pointJacobian(pinned, data, q, Model::kFootSwing, J);
   rd.Jc = J;
-  rd.Jcdot_qd = pointJdotQd(pinned, data, q, qd, BipedModel::kFootSwing);
+  rd.Jcdot_qd = pointJdotQd(pinned, data, q, qd, Model::kFootSwing);
   const Eigen::Matrix2d Jb = rd.Jc.rightCols<2>();
   const double scale = rd.Jc.norm();
   if (!(std::abs(Jb.determinant()) > 1e-10 * scale * scale)) return rd;
@@ -191,16 +191,16 @@ BipedReducedDynamics reducedDynamics(const multibody::Model& pinned, multibody::
   return rd;
 }
 
-Eigen::VectorXd reducedForwardDynamics(const BipedReducedDynamics& rd, const Eigen::VectorXd& tau) {
+Eigen::VectorXd reducedForwardDynamics(const ReducedDynamics& rd, const Eigen::VectorXd& tau) {
   const Eigen::Vector3d qdd_a = rd.Ma.ldlt().solve(rd.Gamma.transpose() * tau - rd.na);
   return rd.Gamma * qdd_a + rd.gammadot;
 }
 
-BipedImpactMap bipedImpact(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus) {
-  BipedImpactMap r;
+ImpactMap swingImpact(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus) {
+  ImpactMap r;
   const Eigen::MatrixXd M = crba(pinned, data, q);
   Eigen::MatrixXd Jc(2, 5);
-  pointJacobian(pinned, data, q, BipedModel::kFootSwing, Jc);
+  pointJacobian(pinned, data, q, Model::kFootSwing, Jc);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
   const Eigen::MatrixXd MinvJt = ldlt.solve(Jc.transpose());
   const Eigen::Matrix2d A = Jc * MinvJt;
@@ -222,4 +222,4 @@ Eigen::Matrix<double, 5, 1> redistributeTorques(const Eigen::Matrix<double, 5, 3
   return P * tau_a + (Eigen::Matrix<double, 5, 5>::Identity() - P * Gamma.transpose()) * tau_d;
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

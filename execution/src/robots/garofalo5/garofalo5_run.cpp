@@ -19,7 +19,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 
 namespace {
 
@@ -270,7 +270,7 @@ dynamics::SlipParams touchdownTemplate(const dynamics::SlipParams& p, double sho
 }
 
 // The integrator options of the biped's simulation (the plant's and the stance search's).
-multibody::HybridOptions bipedPlantOptions(const ExecutorOptions& o) {
+multibody::HybridOptions plantOptions(const ExecutorOptions& o) {
   multibody::HybridOptions h = phaseOptionsFor(o, 0.0);
   // A near-singular leg collapses the step size; stop such a phase in bounded time (a fault).
   h.max_steps = std::min<std::size_t>(h.max_steps, 20000);
@@ -288,10 +288,10 @@ struct StanceChoice {
 // The running biped's hooks of the phase loop: alternating legs, the Hermite flight, and the
 // stance chosen by a search that simulates candidate stances on the executor's own model (a
 // controller-owned predictor); the plant then runs the chosen controller.
-class BipedHooks final : public RobotHooks {
+class Hooks final : public RobotHooks {
  public:
-  BipedHooks(const multibody::Robot& robot, const Parts& parts, const terrain::Terrain& terrain, const ExecutorOptions& o,
-             const BipedRunPostures& post, std::vector<BipedRunSample>* trace)
+  Hooks(const multibody::Robot& robot, const Parts& parts, const terrain::Terrain& terrain, const ExecutorOptions& o,
+        const RunPostures& post, std::vector<RunSample>* trace)
       : robot_(robot), model_(robot.model), parts_(parts), terrain_(terrain), o_(o), post_(post), trace_(trace),
         A_(absoluteAngleMap(robot.model)), data_(robot.model) {}
 
@@ -434,7 +434,7 @@ class BipedHooks final : public RobotHooks {
   void accountForces(const StepEnv& env, bool stance, const PlantSample& sm, ExecutedStep& s, ExecutionResult&,
                      bool& first) override {
     const int stance_leg = stance ? static_cast<int>(env.i % 2) : -1;
-    if (trace_) trace_->push_back(BipedRunSample{static_cast<int>(env.i), stance_leg >= 0, stance_leg, sm.t, sm.q, sm.qd});
+    if (trace_) trace_->push_back(RunSample{static_cast<int>(env.i), stance_leg >= 0, stance_leg, sm.t, sm.q, sm.qd});
     accountContactForces(terrain_, sm.forces, s, first);
   }
 
@@ -625,7 +625,7 @@ class BipedHooks final : public RobotHooks {
   }
 
   multibody::HybridOptions phaseOptions(double t_end) const {
-    multibody::HybridOptions h = bipedPlantOptions(o_);
+    multibody::HybridOptions h = plantOptions(o_);
     h.t_end = t_end;
     return h;
   }
@@ -635,8 +635,8 @@ class BipedHooks final : public RobotHooks {
   Parts parts_;
   const terrain::Terrain& terrain_;
   const ExecutorOptions& o_;
-  BipedRunPostures post_;
-  std::vector<BipedRunSample>* trace_;
+  RunPostures post_;
+  std::vector<RunSample>* trace_;
   Eigen::MatrixXd A_;
   multibody::Data data_;
 };
@@ -648,15 +648,15 @@ namespace {
 // Runs the biped's hooks on a plant (parts found, steps checked).
 ExecutionResult runBiped(const multibody::Robot& robot, const Parts& parts, const terrain::Terrain& terrain,
                          const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
-                         const ExecutorOptions& options, const BipedRunPostures& postures,
-                         std::vector<BipedRunSample>* trace, Plant& plant) {
-  BipedHooks hooks(robot, parts, terrain, options, postures, trace);
+                         const ExecutorOptions& options, const RunPostures& postures,
+                         std::vector<RunSample>* trace, Plant& plant) {
+  Hooks hooks(robot, parts, terrain, options, postures, trace);
   ExecutionResult r;
   r.executor = "biped_running";
   return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
 }
 
-class Garofalo5Executor final : public Executor {
+class BipedExecutor final : public Executor {
  public:
   [[nodiscard]] std::string_view name() const override { return "biped_running"; }
   [[nodiscard]] std::string_view robot() const override { return "garofalo5"; }
@@ -679,34 +679,34 @@ class Garofalo5Executor final : public Executor {
   }
   [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                                  const ExecutorOptions& options) const override {
-    return std::make_unique<HomePlant>(HomePlantSetup{robot.model, bipedPlantOptions(options)}, terrain);
+    return std::make_unique<HomePlant>(HomePlantSetup{robot.model, plantOptions(options)}, terrain);
   }
   [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
                                         const ExecutorOptions& options, Plant& plant) const override {
     Parts parts;
     (void)findParts(robot, parts);
-    return runBiped(robot, parts, terrain, slip, steps, options, BipedRunPostures{}, nullptr, plant);
+    return runBiped(robot, parts, terrain, slip, steps, options, RunPostures{}, nullptr, plant);
   }
 };
 
 }  // namespace
 
-const Executor& garofalo5Executor() {
-  static const Garofalo5Executor e;
+const Executor& executor() {
+  static const BipedExecutor e;
   return e;
 }
 
-std::string bipedRunSupports(const multibody::Robot& robot) { return garofalo5Executor().supports(robot); }
+std::string runSupports(const multibody::Robot& robot) { return executor().supports(robot); }
 
-ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
-                                const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
-  return executeBipedRun(robot, terrain, slip, steps, options, BipedRunPostures{}, nullptr);
+ExecutionResult executeRun(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
+                           const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
+  return executeRun(robot, terrain, slip, steps, options, RunPostures{}, nullptr);
 }
 
-ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
-                                const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options,
-                                const BipedRunPostures& postures, std::vector<BipedRunSample>* trace) {
+ExecutionResult executeRun(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
+                           const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options,
+                           const RunPostures& postures, std::vector<RunSample>* trace) {
   Parts parts;
   const std::string why = findParts(robot, parts);
   if (!why.empty()) throw std::invalid_argument("model: " + why);
@@ -714,8 +714,8 @@ ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Te
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (!steps[i].ok() || !steps[i].stance)
       throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
-  const std::unique_ptr<Plant> plant = garofalo5Executor().homePlant(robot, terrain, options);
+  const std::unique_ptr<Plant> plant = executor().homePlant(robot, terrain, options);
   return runBiped(robot, parts, terrain, slip, steps, options, postures, trace, *plant);
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

@@ -13,14 +13,14 @@
 #include <stdexcept>
 #include <string>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 namespace {
 
 void require(bool ok, const char* field, const char* rule) {
   if (!ok) throw std::invalid_argument(std::string(field) + ": " + rule);
 }
 
-void validate(const BipedWalkOptions& o) {
+void validate(const WalkOptions& o) {
   require(std::isfinite(o.k_E) && o.k_E >= 0.0, "k_E", "must be a finite number >= 0");
   require(std::isnan(o.energy_desired) || (std::isfinite(o.energy_desired) && o.energy_desired > 0.0),
           "energy_desired", "must be a finite number > 0 (or NaN for the SLIP's energy)");
@@ -35,12 +35,12 @@ void validate(const BipedWalkOptions& o) {
           "initial_height", "must be > 0 (or NaN)");
   require(std::isnan(o.initial_velocity_angle) || std::isfinite(o.initial_velocity_angle), "initial_velocity_angle",
           "must be finite (or NaN)");
-  for (const BipedPush& p : o.pushes) {
+  for (const Push& p : o.pushes) {
     require(std::isfinite(p.t_start) && std::isfinite(p.duration) && p.duration >= 0.0, "pushes",
             "t_start must be finite and duration finite >= 0");
     require(p.force.allFinite(), "pushes", "force must be finite");
   }
-  const BipedControlGains& g = o.gains;
+  const ControlGains& g = o.gains;
   for (const double v : {g.fl_kp_swing, g.fl_kd_swing, g.fl_kp_trunk, g.fl_kd_trunk, g.mp_kp_swing, g.mp_kd_swing,
                          g.mp_kp_trunk, g.mp_kd_trunk, g.sa_m0, g.sa_kp, g.sa_kd, g.swing_clearance})
     require(std::isfinite(v) && v >= 0.0, "gains", "every gain must be a finite number >= 0");
@@ -63,21 +63,21 @@ using State = Eigen::Matrix<double, 10, 1>;
 
 struct Eval {
   bool ok = false;
-  BipedControlOutput ctrl;
+  ControlOutput ctrl;
   Eigen::Matrix<double, 5, 1> qdd = Eigen::Matrix<double, 5, 1>::Zero();
   std::array<Eigen::Vector2d, 2> grf{Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};  // left, right
 };
 
 class Walker {
  public:
-  Walker(const BipedModel& bm, const bipedal_slip::BipedalSlipParams& slip, const BipedWalkOptions& opt)
+  Walker(const Model& bm, const bipedal_slip::BipedalSlipParams& slip, const WalkOptions& opt)
       : bm_(bm), slip_(slip), opt_(opt), data_{multibody::Data(bm.pinned(0)), multibody::Data(bm.pinned(1))} {
     ed_ = std::isnan(opt.energy_desired) ? slip.energy : opt.energy_desired;
   }
 
   Eigen::Vector2d push(double t) const {
     Eigen::Vector2d f = Eigen::Vector2d::Zero();
-    for (const BipedPush& p : opt_.pushes)
+    for (const Push& p : opt_.pushes)
       if (t >= p.t_start && t < p.t_start + p.duration) f += p.force;
     return f;
   }
@@ -87,13 +87,13 @@ class Walker {
     const multibody::Model& P = bm_.pinned(phase_.stance);
     multibody::Data& d = data_[phase_.stance];
     const Eigen::VectorXd q = x.head<5>(), qd = x.tail<5>();
-    e.ctrl = bipedControl(bm_, d, opt_.controller, slip_, opt_.gains, opt_.k_E, ed_, phase_, q, qd);
+    e.ctrl = computeControl(bm_, d, opt_.controller, slip_, opt_.gains, opt_.k_E, ed_, phase_, q, qd);
     if (!e.ctrl.ok) return e;
     Eigen::VectorXd tau = e.ctrl.tau;
     const Eigen::Vector2d fp = push(t);
     if (fp.squaredNorm() > 0.0) {
       Eigen::MatrixXd J(2, 5);
-      pointJacobian(P, d, q, BipedModel::kTrunkCom, J);
+      pointJacobian(P, d, q, Model::kTrunkCom, J);
       tau += J.transpose() * fp;
     }
     Eigen::Vector2d front = Eigen::Vector2d::Zero();
@@ -140,7 +140,7 @@ class Walker {
     std::array<double, 3> g{-1.0, -1.0, -1.0};
     const Eigen::Vector2d c = centerOfMass(P, d, q);
     if (!phase_.double_support) {
-      if (armed_) g[0] = -(pointPosition(P, d, q, BipedModel::kFootSwing).y() + phase_.stance_foot_W.y());
+      if (armed_) g[0] = -(pointPosition(P, d, q, Model::kFootSwing).y() + phase_.stance_foot_W.y());
       g[1] = (t_now_ - last_vlo_ > 0.05) ? c.x() : -1.0;
     } else {
       g[2] = c.norm() - slip_.l0;
@@ -148,12 +148,12 @@ class Walker {
     return g;
   }
 
-  BipedWalkResult run(const BipedInitialState& init) {
-    BipedWalkResult r;
+  WalkResult run(const InitialState& init) {
+    WalkResult r;
     r.peak_torque = Eigen::VectorXd::Zero(6);
     r.min_normal_force = std::numeric_limits<double>::infinity();
-    phase_ = BipedPhase{};
-    phase_.stance = kBipedLeft;
+    phase_ = Phase{};
+    phase_.stance = kLeft;
     phase_.stance_foot_W = Eigen::Vector2d::Zero();
     State x;
     x << init.q, init.qd;
@@ -174,7 +174,7 @@ class Walker {
       const multibody::Model& P = bm_.pinned(phase_.stance);
       multibody::Data& d = data_[phase_.stance];
       const Eigen::VectorXd q = xs.head<5>(), qd = xs.tail<5>();
-      BipedWalkSample s;
+      WalkSample s;
       s.t = tt;
       s.com = e.ctrl.tasks.com_W;
       s.com_velocity = e.ctrl.tasks.com_velocity;
@@ -212,9 +212,9 @@ class Walker {
           return "friction_cone";
       }
       const double y0 = phase_.stance_foot_W.y();
-      for (const int pt : {BipedModel::kHip, BipedModel::kHead, BipedModel::kKneeStance, BipedModel::kKneeSwing})
+      for (const int pt : {Model::kHip, Model::kHead, Model::kKneeStance, Model::kKneeSwing})
         if (pointPosition(P, d, q, pt).y() + y0 < 0.0) return "body_below_ground";
-      const double foot_y = pointPosition(P, d, q, BipedModel::kFootSwing).y() + y0;
+      const double foot_y = pointPosition(P, d, q, Model::kFootSwing).y() + y0;
       if (!phase_.double_support && !armed_ && foot_y < -1e-3) return "body_below_ground";
       if (e.ctrl.tasks.com.y() < opt_.fall_height || std::abs(e.ctrl.tasks.trunk) > 1.2) return "fall";
       if (!phase_.double_support && tt - ss_start > 3.0) return "fall";
@@ -261,16 +261,16 @@ class Walker {
       const multibody::Model& P = bm_.pinned(phase_.stance);
       multibody::Data& d = data_[phase_.stance];
       if (!phase_.double_support && !armed_ &&
-          pointPosition(P, d, x.head<5>(), BipedModel::kFootSwing).y() + phase_.stance_foot_W.y() > 0.005)
+          pointPosition(P, d, x.head<5>(), Model::kFootSwing).y() + phase_.stance_foot_W.y() > 0.005)
         armed_ = true;
       if (which == 0) {  // touch-down: impact (eq 5), double support
         const Eigen::VectorXd q = x.head<5>(), qd = x.tail<5>();
-        const BipedImpactMap im = bipedImpact(P, d, q, qd);
+        const ImpactMap im = swingImpact(P, d, q, qd);
         x.tail<5>() = im.qd_plus;
         r.impacts.push_back({t, 1 - phase_.stance, im.energy_lost});
         ++r.steps_completed;
         phase_.double_support = true;
-        phase_.other_foot_W = pointPosition(P, d, q, BipedModel::kFootSwing) + phase_.stance_foot_W;
+        phase_.other_foot_W = pointPosition(P, d, q, Model::kFootSwing) + phase_.stance_foot_W;
         if (r.steps_completed >= opt_.steps) finishing = true;
         if (guards(x)[2] >= 0.0) which = 2;  // rear leg already at its rest length: no double support
       }
@@ -302,21 +302,21 @@ class Walker {
   }
 
  private:
-  const BipedModel& bm_;
+  const Model& bm_;
   const bipedal_slip::BipedalSlipParams& slip_;
-  const BipedWalkOptions& opt_;
+  const WalkOptions& opt_;
   std::array<multibody::Data, 2> data_;
   double ed_ = 0.0;
-  BipedPhase phase_;
+  Phase phase_;
   bool armed_ = false;
   double t_now_ = 0.0, last_vlo_ = 0.0;
 };
 
 }  // namespace
 
-BipedInitialState bipedVloInitialState(const BipedModel& biped, const bipedal_slip::BipedalSlipParams& slip,
-                                       const BipedWalkOptions& options) {
-  BipedInitialState init;
+InitialState vloInitialState(const Model& biped, const bipedal_slip::BipedalSlipParams& slip,
+                             const WalkOptions& options) {
+  InitialState init;
   double h = options.initial_height, a = options.initial_velocity_angle;
   if (std::isnan(h) || std::isnan(a)) {
     double fh = 0.97, fa = 0.0;
@@ -341,18 +341,18 @@ BipedInitialState bipedVloInitialState(const BipedModel& biped, const bipedal_sl
     throw std::invalid_argument(std::string("initial_height: no VLO state at this height and energy (") + e.what() +
                                 ")");
   }
-  const multibody::Model& P = biped.pinned(kBipedLeft);
+  const multibody::Model& P = biped.pinned(kLeft);
   multibody::Data d(P);
   // Guess: data/models/garofalo5.json's single_support posture (left stance).
   Eigen::Matrix<double, 5, 1> th;
   th << 0.0, 0.17453292519943295, -0.17453292519943295, 0.08726646259971647, -0.6981317007977318;
-  Eigen::VectorXd q = biped.pinnedFromAbsolute(kBipedLeft, th);
+  Eigen::VectorXd q = biped.pinnedFromAbsolute(kLeft, th);
   const Eigen::Vector2d mid(0.0, options.gains.swing_clearance - h);
   Eigen::MatrixXd JG(2, 5), JF(2, 5), JT(1, 5);
   Eigen::Matrix<double, 5, 5> J;
   auto residual = [&](const Eigen::VectorXd& qq) {
     const Eigen::Vector2d c = centerOfMass(P, d, qq);
-    const Eigen::Vector2d f = pointPosition(P, d, qq, BipedModel::kFootSwing);
+    const Eigen::Vector2d f = pointPosition(P, d, qq, Model::kFootSwing);
     Eigen::Matrix<double, 5, 1> r;
     r << c - cs.x, f - c - mid, multibody::absoluteAngles(P, qq)[2];
     return r;
@@ -361,7 +361,7 @@ BipedInitialState bipedVloInitialState(const BipedModel& biped, const bipedal_sl
     const Eigen::Matrix<double, 5, 1> r = residual(q);
     if (r.lpNorm<Eigen::Infinity>() < 1e-13) break;
     centerOfMassJacobian(P, d, q, JG);
-    pointJacobian(P, d, q, BipedModel::kFootSwing, JF);
+    pointJacobian(P, d, q, Model::kFootSwing, JF);
     linkAngularJacobian(P, 2, JT);
     J << JG, JF - JG, JT;
     Eigen::Matrix<double, 5, 1> dq = J.fullPivLu().solve(r);
@@ -371,7 +371,7 @@ BipedInitialState bipedVloInitialState(const BipedModel& biped, const bipedal_sl
   }
   if (residual(q).lpNorm<Eigen::Infinity>() > 1e-10) return init;
   centerOfMassJacobian(P, d, q, JG);
-  pointJacobian(P, d, q, BipedModel::kFootSwing, JF);
+  pointJacobian(P, d, q, Model::kFootSwing, JF);
   linkAngularJacobian(P, 2, JT);
   J << JG, JF - JG, JT;
   Eigen::Matrix<double, 5, 1> rhs;
@@ -382,13 +382,13 @@ BipedInitialState bipedVloInitialState(const BipedModel& biped, const bipedal_sl
   return init;
 }
 
-BipedWalkResult simulateBipedWalk(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip, const BipedWalkOptions& options) {
+WalkResult simulateWalk(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip, const WalkOptions& options) {
   validate(options);
   validateSlip(slip);
-  const BipedModel bm(model);
-  const BipedInitialState init = bipedVloInitialState(bm, slip, options);
+  const Model bm(model);
+  const InitialState init = vloInitialState(bm, slip, options);
   if (!init.ok) {
-    BipedWalkResult r;
+    WalkResult r;
     r.ok = false;
     r.fault = "initial_state: no posture matches the VLO CoM state";
     r.peak_torque = Eigen::VectorXd::Zero(6);
@@ -398,4 +398,4 @@ BipedWalkResult simulateBipedWalk(const multibody::Model& model, const bipedal_s
   return w.run(init);
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

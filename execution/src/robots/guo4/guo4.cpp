@@ -20,7 +20,7 @@
 #include <stdexcept>
 #include <utility>
 
-namespace slipstep::execution {
+namespace slipstep::execution::guo4 {
 
 namespace {
 
@@ -56,12 +56,12 @@ int linkOfDof(const multibody::Model& m, int dof) {
 // be cached: the gait (and every report) would then depend on the history of the process.
 // A gait the settings' library holds (guo4_gait_library.hpp) is rebuilt from its stored torques
 // instead: the same gait bit for bit, without the optimisation (and not counted as optimised).
-// The in-memory key (keyOf) is the cache's own; the library's key (guoGaitKey) is exact and
+// The in-memory key (keyOf) is the cache's own; the library's key (gaitKey) is exact and
 // covers the whole model and every option, since a stored gait outlives the process.
 class GaitCache {
  public:
-  std::shared_ptr<const GuoGait> get(const multibody::Model& model, const GuoCommand& c, const GuoExecutorSettings& s,
-                                     bool* optimised) {
+  std::shared_ptr<const Gait> get(const multibody::Model& model, const Command& c, const ExecutorSettings& s,
+                                  bool* optimised) {
     const std::string key = keyOf(model, c, s);
     {
       const std::lock_guard<std::mutex> lock(mutex_);
@@ -71,58 +71,58 @@ class GaitCache {
         return it->second.gait;
       }
     }
-    GuoGaitParams p;
+    GaitParams p;
     p.step_length = c.step_length;
     p.step_height = c.step_height;
     p.speed = c.speed;
-    const GuoShootingOptions cold = guoExecutorShooting(s);
-    const std::string library_key = guoGaitKey(model, p, cold);
+    const ShootingOptions cold = executorShooting(s);
+    const std::string library_key = gaitKey(model, p, cold);
     if (s.gait_library)
-      if (const GuoGaitDecisions* stored = s.gait_library->find(library_key)) {
+      if (const GaitDecisions* stored = s.gait_library->find(library_key)) {
         if (optimised) *optimised = false;
-        return insert(key, library_key, std::make_shared<const GuoGait>(rebuildGuoGait(model, p, cold, *stored)));
+        return insert(key, library_key, std::make_shared<const Gait>(rebuildGait(model, p, cold, *stored)));
       }
-    const GuoCommand nominal{GuoGaitParams{}.step_length, 0.0, c.speed};
-    std::shared_ptr<const GuoGait> gait;
+    const Command nominal{GaitParams{}.step_length, 0.0, c.speed};
+    std::shared_ptr<const Gait> gait;
     if (keyOf(model, nominal, s) == key) {
-      gait = std::make_shared<const GuoGait>(optimiseGuoGait(model, p, cold));
+      gait = std::make_shared<const Gait>(optimiseGait(model, p, cold));
     } else {
-      const std::shared_ptr<const GuoGait> anchor = get(model, nominal, s, nullptr);
-      GuoShootingOptions warm = cold;
+      const std::shared_ptr<const Gait> anchor = get(model, nominal, s, nullptr);
+      ShootingOptions warm = cold;
       if (anchor->flight.ok) warm.flight_start = anchor->flight.torques;
       if (anchor->stance.ok) warm.stance_start = anchor->stance.torques;
-      GuoGait g = optimiseGuoGait(model, p, warm);
+      Gait g = optimiseGait(model, p, warm);
       if (!g.ok()) {
-        GuoGait g2 = optimiseGuoGait(model, p, cold);
+        Gait g2 = optimiseGait(model, p, cold);
         if (g2.ok()) g = std::move(g2);
       }
-      gait = std::make_shared<const GuoGait>(std::move(g));
+      gait = std::make_shared<const Gait>(std::move(g));
     }
     if (optimised) *optimised = true;
     return insert(key, library_key, std::move(gait));
   }
 
   // Every cached gait under its library key.
-  GuoGaitLibrary library() {
-    GuoGaitLibrary lib;
+  GaitLibrary library() {
+    GaitLibrary lib;
     const std::lock_guard<std::mutex> lock(mutex_);
-    for (const auto& [key, entry] : gaits_) lib.gaits.emplace(entry.library_key, guoGaitDecisions(*entry.gait));
+    for (const auto& [key, entry] : gaits_) lib.gaits.emplace(entry.library_key, gaitDecisions(*entry.gait));
     return lib;
   }
 
  private:
   struct Entry {
-    std::shared_ptr<const GuoGait> gait;
+    std::shared_ptr<const Gait> gait;
     std::string library_key;
   };
-  std::shared_ptr<const GuoGait> insert(const std::string& key, const std::string& library_key,
-                                        std::shared_ptr<const GuoGait> gait) {
+  std::shared_ptr<const Gait> insert(const std::string& key, const std::string& library_key,
+                                     std::shared_ptr<const Gait> gait) {
     const std::lock_guard<std::mutex> lock(mutex_);
     // A concurrent solve of the same key: first wins.
     return gaits_.emplace(key, Entry{std::move(gait), library_key}).first->second.gait;
   }
 
-  static std::string keyOf(const multibody::Model& model, const GuoCommand& c, const GuoExecutorSettings& s) {
+  static std::string keyOf(const multibody::Model& model, const Command& c, const ExecutorSettings& s) {
     std::ostringstream k;
     k.precision(12);
     k << model.nv() << '|' << model.totalMass() << '|' << model.gravity();
@@ -149,8 +149,8 @@ GaitCache& sharedCache() {
 struct Reference {
   std::vector<double> t;
   std::vector<Eigen::VectorXd> q, qd;
-  explicit Reference(const std::vector<GuoSample>& samples) {
-    for (const GuoSample& s : samples) {
+  explicit Reference(const std::vector<Sample>& samples) {
+    for (const Sample& s : samples) {
       if (!t.empty() && s.t <= t.back()) continue;  // interval boundaries are sampled twice
       t.push_back(s.t);
       q.push_back(s.q);
@@ -178,7 +178,7 @@ struct Reference {
 
 }  // namespace
 
-bool isGuoHopper(const multibody::Robot& robot) {
+bool isHopper(const multibody::Robot& robot) {
   const multibody::Model& m = robot.model;
   if (!m.floatingBase() || m.numLinks() != 4 || m.nu() != 3) return false;
   const int sole = m.contactIndex("sole");
@@ -187,14 +187,14 @@ bool isGuoHopper(const multibody::Robot& robot) {
          m.pointIndex("ankle") >= 0;
 }
 
-std::string guoExecutorSupports(const multibody::Robot& robot) {
-  if (!isGuoHopper(robot))
+std::string supports(const multibody::Robot& robot) {
+  if (!isHopper(robot))
     return "the 4-link executor drives the Guo hopper (floating foot root; links shank, thigh, trunk; flat-foot contact "
            "sole; point ankle; three actuated joints)";
   return "";
 }
 
-multibody::Model guoExecutionModel(const multibody::Model& robot, const GuoExecutorSettings& s) {
+multibody::Model executionModel(const multibody::Model& robot, const ExecutorSettings& s) {
   if (!(s.sole_extension > 0.0)) return robot;
   multibody::ModelSpec spec = robot.spec();
   for (multibody::ContactSpec& c : spec.contacts)
@@ -205,8 +205,8 @@ multibody::Model guoExecutionModel(const multibody::Model& robot, const GuoExecu
   return multibody::Model(spec);
 }
 
-GuoShootingOptions guoExecutorShooting(const GuoExecutorSettings& s) {
-  GuoShootingOptions o;
+ShootingOptions executorShooting(const ExecutorSettings& s) {
+  ShootingOptions o;
   o.flight_intervals = s.flight_intervals;
   o.stance_intervals = s.stance_intervals;
   o.substeps = 8;
@@ -218,28 +218,28 @@ GuoShootingOptions guoExecutorShooting(const GuoExecutorSettings& s) {
   return o;
 }
 
-std::shared_ptr<const GuoGait> guoGaitFor(const multibody::Model& model, const GuoCommand& command, const GuoExecutorSettings& s,
-                                          bool* optimised) {
+std::shared_ptr<const Gait> gaitFor(const multibody::Model& model, const Command& command, const ExecutorSettings& s,
+                                    bool* optimised) {
   return sharedCache().get(model, command, s, optimised);
 }
 
-GuoGaitLibrary guoCachedGaits() { return sharedCache().library(); }
+GaitLibrary cachedGaits() { return sharedCache().library(); }
 
-multibody::Controller guoPhaseController(const multibody::Model& model, std::shared_ptr<const GuoGait> gait, bool stance, double t0,
-                              const GuoExecutorSettings& settings) {
+multibody::Controller phaseController(const multibody::Model& model, std::shared_ptr<const Gait> gait, bool stance, double t0,
+                              const ExecutorSettings& settings) {
   struct Ctx {
     multibody::Model model;
     multibody::Data data;
-    std::shared_ptr<const GuoGait> gait;
+    std::shared_ptr<const Gait> gait;
     bool stance;
     double t0, kp, kd, level_kp, level_kd;
     Reference ref;
     std::vector<int> dofs;
     Eigen::Vector3d lo, hi;
     Eigen::VectorXd qr, qdr;
-    Ctx(const multibody::Model& m, std::shared_ptr<const GuoGait> g, bool st, double t00, const GuoExecutorSettings& s)
+    Ctx(const multibody::Model& m, std::shared_ptr<const Gait> g, bool st, double t00, const ExecutorSettings& s)
         : model(m), data(model), gait(std::move(g)), stance(st), t0(t00), kp(s.kp), kd(s.kd),
-          level_kp(GuoShootingOptions{}.level_kp), level_kd(GuoShootingOptions{}.level_kd),
+          level_kp(ShootingOptions{}.level_kp), level_kd(ShootingOptions{}.level_kd),
           ref(st ? gait->stance.samples : gait->flight.samples), dofs(model.actuatedDofs().begin(), model.actuatedDofs().end()),
           qr(model.nv()), qdr(model.nv()) {
       for (int a = 0; a < 3; ++a) {
@@ -253,7 +253,7 @@ multibody::Controller guoPhaseController(const multibody::Model& model, std::sha
   return [ctx](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, multibody::HybridMode, multibody::ContactSet,
                Eigen::Ref<Eigen::VectorXd> u) {
     Ctx& c = *ctx;
-    const GuoPhase& ph = c.stance ? c.gait->stance : c.gait->flight;
+    const OptimisedPhase& ph = c.stance ? c.gait->stance : c.gait->flight;
     const double tau = t - c.t0;
     const auto k = static_cast<int>(
         std::clamp(std::floor(tau / ph.dt), 0.0, static_cast<double>(ph.torques.rows() - 1)));
@@ -263,7 +263,7 @@ multibody::Controller guoPhaseController(const multibody::Model& model, std::sha
       const int d = c.dofs[static_cast<std::size_t>(a)];
       uu[a] += c.kp * (c.qr[d] - q[d]) + c.kd * (c.qdr[d] - qd[d]);
     }
-    if (!c.stance) uu = guoFlightTorques(c.model, c.data, q, qd, uu[1], uu[2], c.level_kp, c.level_kd);
+    if (!c.stance) uu = flightTorques(c.model, c.data, q, qd, uu[1], uu[2], c.level_kp, c.level_kd);
     for (int a = 0; a < 3; ++a) uu[a] = std::clamp(uu[a], c.lo[a], c.hi[a]);
     u = uu;
   };
@@ -273,11 +273,11 @@ namespace {
 
 // The 4-link's hooks of the phase loop: each step's commands become a gait (from the cache),
 // whose flight and stance controllers run from the actual take-off and touch-down.
-class GuoHooks final : public RobotHooks {
+class Hooks final : public RobotHooks {
  public:
-  GuoHooks(const multibody::Robot& robot, const ExecutorOptions& o, GaitCache& cache)
+  Hooks(const multibody::Robot& robot, const ExecutorOptions& o, GaitCache& cache)
       : robot_(robot),
-        sim_(guoExecutionModel(robot.model, o.guo)),
+        sim_(executionModel(robot.model, o.guo)),
         gs_(o.guo),
         cache_(cache),
         data_(sim_),
@@ -301,7 +301,7 @@ class GuoHooks final : public RobotHooks {
       prev_ = Eigen::Vector2d(first.touchdown.foothold.x - ls0, 0.0);
       prev_.y() = env.terrain.groundHeight(prev_.x());
     }
-    GuoCommand cmd;
+    Command cmd;
     cmd.step_length = roundTo(planned.touchdown.foothold.x - prev_.x(), gs_.step_length_grid);
     cmd.step_height = roundTo(planned.touchdown.foothold.y - prev_.y(), gs_.step_height_grid);
     cmd.speed = roundTo(planned.apex.vx, gs_.speed_grid);
@@ -337,7 +337,7 @@ class GuoHooks final : public RobotHooks {
   FlightSetup flight(const StepEnv&, const SensorState& x, ExecutedStep&) override {
     const double T_fl = gait_->flight.duration;
     FlightSetup f;
-    f.law = lawOf(guoPhaseController(sim_, gait_, false, x.t, gs_));
+    f.law = lawOf(phaseController(sim_, gait_, false, x.t, gs_));
     f.t_end = x.t + kLatestTouchdown * T_fl + kFlightSlack;
     const double t0 = x.t;
     f.check_touchdown = [t0, T_fl](double t_td) -> std::string {
@@ -363,7 +363,7 @@ class GuoHooks final : public RobotHooks {
   // The sole held unilaterally for the gait's T_st from the actual touch-down.
   StanceSetup stance(const StepEnv&, const SensorState& x, const Eigen::Vector2d&, ExecutedStep&) override {
     StanceSetup st;
-    st.law = lawOf(guoPhaseController(sim_, gait_, true, x.t, gs_));
+    st.law = lawOf(phaseController(sim_, gait_, true, x.t, gs_));
     st.contact = sole_;
     st.t_end = x.t + gait_->stance.duration;
     st.liftoff_reference = st.t_end;
@@ -426,20 +426,20 @@ class GuoHooks final : public RobotHooks {
 
   const multibody::Robot& robot_;
   const multibody::Model sim_;
-  const GuoExecutorSettings& gs_;
+  const ExecutorSettings& gs_;
   GaitCache& cache_;
   multibody::Data data_;
   int ankle_ = -1, sole_ = -1;
   double front_ = 0.0, back_ = 0.0;
   Eigen::Vector2d prev_ = Eigen::Vector2d::Zero();  // the previous foothold (m), the commands' origin
-  std::shared_ptr<const GuoGait> gait_;             // the current step's gait
+  std::shared_ptr<const Gait> gait_;             // the current step's gait
 };
 
 // The integrator options of the 4-link's simulation.
-multibody::HybridOptions guoPlantOptions(const ExecutorOptions& o) {
+multibody::HybridOptions plantOptions(const ExecutorOptions& o) {
   multibody::HybridOptions h = phaseOptionsFor(o, 0.0);
   // The gait's friction coefficient (Table II) unless the options give one.
-  h.mu = std::isfinite(o.mu) ? o.mu : GuoGaitParams{}.mu;
+  h.mu = std::isfinite(o.mu) ? o.mu : GaitParams{}.mu;
   // Piecewise-constant torques: the step size must not jump over an interval.
   h.abs_tol = std::max(h.abs_tol, 1e-9);
   h.rel_tol = std::max(h.rel_tol, 1e-9);
@@ -451,19 +451,19 @@ multibody::HybridOptions guoPlantOptions(const ExecutorOptions& o) {
 
 namespace {
 
-class Guo4Executor final : public Executor {
+class HopperExecutor final : public Executor {
  public:
   [[nodiscard]] std::string_view name() const override { return "guo_shooting"; }
   [[nodiscard]] std::string_view robot() const override { return "guo4"; }
   [[nodiscard]] std::string_view summary() const override { return "the 4-link flat-foot hopper (Guo)"; }
-  [[nodiscard]] std::string supports(const multibody::Robot& robot) const override { return guoExecutorSupports(robot); }
+  [[nodiscard]] std::string supports(const multibody::Robot& robot) const override { return guo4::supports(robot); }
   [[nodiscard]] PlanningEnvelope envelope(const multibody::Robot& robot) const override {
     PlanningEnvelope e = commonEnvelope(robot);
     applyFlatFootRule(robot, e);
     return e;
   }
   void validate(const ExecutorOptions& options) const override {
-    const GuoExecutorSettings& s = options.guo;
+    const ExecutorSettings& s = options.guo;
     if (!(s.step_length_grid >= 0.0) || !(s.step_height_grid >= 0.0) || !(s.speed_grid >= 0.0))
       throw std::invalid_argument("guo: grids must be >= 0");
     if (!(s.sole_extension >= 0.0)) throw std::invalid_argument("guo.sole_extension: must be >= 0");
@@ -473,15 +473,15 @@ class Guo4Executor final : public Executor {
   // The relaxed model (the sole lengthened) is the simulated one.
   [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                                  const ExecutorOptions& options) const override {
-    return std::make_unique<HomePlant>(HomePlantSetup{guoExecutionModel(robot.model, options.guo), guoPlantOptions(options)},
+    return std::make_unique<HomePlant>(HomePlantSetup{executionModel(robot.model, options.guo), plantOptions(options)},
                                        terrain);
   }
   [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
                                         const ExecutorOptions& options, Plant& plant) const override {
-    const GuoExecutorSettings& s = options.guo;
+    const ExecutorSettings& s = options.guo;
     GaitCache local;
-    GuoHooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
+    Hooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
     ExecutionResult r;
     r.executor = std::string(name());
     if (s.sole_extension > 0.0)
@@ -494,14 +494,14 @@ class Guo4Executor final : public Executor {
 
 }  // namespace
 
-const Executor& guo4Executor() {
-  static const Guo4Executor e;
+const Executor& executor() {
+  static const HopperExecutor e;
   return e;
 }
 
-ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
-                               const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
-  const Executor& e = guo4Executor();
+ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
+                        const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
+  const Executor& e = executor();
   const std::string why = e.supports(robot);
   if (!why.empty()) throw std::invalid_argument("model: " + why);
   if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
@@ -512,4 +512,4 @@ ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Ter
   return e.execute(robot, terrain, slip, steps, options, *plant);
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::guo4

@@ -21,14 +21,14 @@
 #include <string>
 #include <vector>
 
-namespace slipstep::execution {
+namespace slipstep::execution::guo4 {
 namespace {
 
 // Link and contact indices of the guo4 document, looked up by name once.
-struct GuoIndex {
+struct DecisionIndex {
   int foot = -1, shank = -1, thigh = -1, trunk = -1, sole = -1, ankle_point = -1;
   int ankle_dof = -1;  // velocity index of the ankle joint (shank's joint)
-  explicit GuoIndex(const multibody::Model& model)
+  explicit DecisionIndex(const multibody::Model& model)
       : foot(model.linkIndex("foot")),
         shank(model.linkIndex("shank")),
         thigh(model.linkIndex("thigh")),
@@ -112,17 +112,17 @@ void linearMaps(const multibody::Model& model, const Eigen::VectorXd& q, Eigen::
   multibody::Data data(model);
   std::array<double, 3> om{};
   for (int j = 0; j < 3; ++j) {
-    const Eigen::VectorXd qd = guoVelocity(model, Eigen::Vector3d::Unit(j), Eigen::Vector2d::Zero());
+    const Eigen::VectorXd qd = velocityOf(model, Eigen::Vector3d::Unit(j), Eigen::Vector2d::Zero());
     A.col(j) = centerOfMassVelocity(model, data, q, qd);
     g[j] = angularMomentumAboutCom(model, data, q, qd);
-    om[static_cast<std::size_t>(j)] = guoRotationalEnergy(model, q, qd);
+    om[static_cast<std::size_t>(j)] = rotationalEnergy(model, q, qd);
     D(j, j) = 2.0 * om[static_cast<std::size_t>(j)];
   }
   for (int j = 0; j < 3; ++j)
     for (int k = j + 1; k < 3; ++k) {
       const Eigen::VectorXd qd =
-          guoVelocity(model, Eigen::Vector3d::Unit(j) + Eigen::Vector3d::Unit(k), Eigen::Vector2d::Zero());
-      D(j, k) = D(k, j) = guoRotationalEnergy(model, q, qd) - om[static_cast<std::size_t>(j)] - om[static_cast<std::size_t>(k)];
+          velocityOf(model, Eigen::Vector3d::Unit(j) + Eigen::Vector3d::Unit(k), Eigen::Vector2d::Zero());
+      D(j, k) = D(k, j) = rotationalEnergy(model, q, qd) - om[static_cast<std::size_t>(j)] - om[static_cast<std::size_t>(k)];
     }
 }
 
@@ -136,13 +136,13 @@ struct Outcome {
   std::vector<double> eq, ineq;
   double energy = 0.0, work = 0.0;
   Eigen::VectorXd q_end, qd_end;
-  std::vector<GuoSample> samples;
+  std::vector<Sample> samples;
   bool finite = true;
 };
 
 class Shooter {
  public:
-  Shooter(const multibody::Model& model, const GuoGaitParams& params, const GuoShootingOptions& opt, Phase phase,
+  Shooter(const multibody::Model& model, const GaitParams& params, const ShootingOptions& opt, Phase phase,
           Eigen::VectorXd q0, Eigen::VectorXd qd0, double duration, Eigen::Vector3d theta_end,
           Eigen::Vector3d thetadot_end)
       : model_(model),
@@ -257,7 +257,7 @@ class Shooter {
     out.energy = y[static_cast<std::size_t>(2 * nv)];
     out.work = y[static_cast<std::size_t>(2 * nv + 1)];
     // Terminal equalities.
-    const Eigen::Vector3d th = guoTheta(model_, out.q_end);
+    const Eigen::Vector3d th = thetaOf(model_, out.q_end);
     for (int i = 0; i < 3; ++i) out.eq.push_back(th[i] - theta_end_[i]);
     if (phase_ == Phase::flight) {
       const Eigen::Vector2d vf = pointVelocity(model_, data_, out.q_end, out.qd_end, idx_.ankle_point);
@@ -265,7 +265,7 @@ class Shooter {
       out.eq.push_back(vf[0] - params_.kx * vg[0]);
       out.eq.push_back(vf[1] - params_.ky * vg[1]);
     } else {
-      const Eigen::Vector3d thd = guoThetadot(model_, out.qd_end);
+      const Eigen::Vector3d thd = thetadotOf(model_, out.qd_end);
       for (int i = 0; i < 3; ++i) out.eq.push_back(thd[i] - thetadot_end_[i]);
       if (opt_.liftoff_constraint) out.eq.push_back(out.samples.back().fy / weight_);  // (28), last interval's torques
     }
@@ -277,7 +277,7 @@ class Shooter {
  private:
   void pathConstraints(const OdeState& y, const Eigen::Vector3d& u_dec, int k, int j, int S, double t, Outcome& out) {
     const int nv = model_.nv();
-    GuoSample s;
+    Sample s;
     s.t = t;
     s.q = Eigen::Map<const Eigen::VectorXd>(y.data(), nv);
     s.qd = Eigen::Map<const Eigen::VectorXd>(y.data() + nv, nv);
@@ -286,7 +286,7 @@ class Shooter {
     auto& c = out.ineq;
     // Joint ranges (Table I): ankle q (= theta3 with the foot flat), knee alpha, trunk theta1.
     const double qa = s.q[idx_.ankle_dof], qk = s.q[model_.jointDof(idx_.thigh)];
-    const double th1 = guoTheta(model_, s.q)[0];
+    const double th1 = thetaOf(model_, s.q)[0];
     c.push_back(lim_[0] - qa);
     c.push_back(qa - lim_[1]);
     c.push_back(lim_[2] - qk);
@@ -332,9 +332,9 @@ class Shooter {
   }
 
   const multibody::Model& model_;
-  GuoIndex idx_;
-  GuoGaitParams params_;
-  GuoShootingOptions opt_;
+  DecisionIndex idx_;
+  GaitParams params_;
+  ShootingOptions opt_;
   Phase phase_;
   multibody::Data data_;
   Eigen::MatrixXd B_;
@@ -421,7 +421,7 @@ void ineqCallback(unsigned m, double* r, unsigned n, const double* x, double* g,
 // torque bounds: single shooting from a poor start is far from feasible, where SLSQP's
 // linearised subproblems are inconsistent and it stalls. This brings it near the feasible set.
 void restoreFeasibility(ShootingProblem& prob, const std::vector<double>& lb, const std::vector<double>& ub,
-                        std::vector<double>& x, const GuoShootingOptions& opt) {
+                        std::vector<double>& x, const ShootingOptions& opt) {
   const auto n = x.size();
   auto residual = [&](const Outcome& o) {
     std::vector<double> r = o.eq;
@@ -478,7 +478,7 @@ struct PhaseSolution {
   int evaluations = 0;
 };
 
-PhaseSolution optimisePhase(Shooter& shooter, const multibody::Model& model, const GuoShootingOptions& opt, const Eigen::MatrixXd& start) {
+PhaseSolution optimisePhase(Shooter& shooter, const multibody::Model& model, const ShootingOptions& opt, const Eigen::MatrixXd& start) {
   const int n = shooter.numVariables();
   const int per = shooter.variablesPerInterval();
   std::vector<double> x(static_cast<std::size_t>(n), 0.0), lb(x.size()), ub(x.size());
@@ -527,9 +527,9 @@ PhaseSolution optimisePhase(Shooter& shooter, const multibody::Model& model, con
 
 // The phase at the decision variables x: one simulation of the final torques. Everything in
 // the result is a function of the shooter, x and NLopt's outcome, which is what lets a stored
-// gait be rebuilt bit for bit (rebuildGuoGait) from x alone.
-GuoPhase finishPhase(Shooter& shooter, const GuoShootingOptions& opt, const PhaseSolution& sol) {
-  GuoPhase ph;
+// gait be rebuilt bit for bit (rebuildGait) from x alone.
+OptimisedPhase finishPhase(Shooter& shooter, const ShootingOptions& opt, const PhaseSolution& sol) {
+  OptimisedPhase ph;
   const int n = shooter.numVariables();
   const std::vector<double>& x = sol.x;
   const nlopt_result r = sol.result;
@@ -561,7 +561,7 @@ GuoPhase finishPhase(Shooter& shooter, const GuoShootingOptions& opt, const Phas
 // Theta between the post-impact and the take-off states, at the interval midpoints.
 Eigen::MatrixXd stanceWarmStart(const multibody::Model& model, const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0,
                                 const Eigen::Vector3d& th1, const Eigen::Vector3d& thd1, double T, int N) {
-  const Eigen::Vector3d th0 = guoTheta(model, q0), thd0 = guoThetadot(model, qd0);
+  const Eigen::Vector3d th0 = thetaOf(model, q0), thd0 = thetadotOf(model, qd0);
   const Eigen::Vector2d ankle = q0.head<2>();
   multibody::Data data(model);
   Eigen::MatrixXd U(N, 3);
@@ -576,9 +576,9 @@ Eigen::MatrixXd stanceWarmStart(const multibody::Model& model, const Eigen::Vect
     const Eigen::Vector3d th = h00 * th0 + h10 * T * thd0 + h01 * th1 + h11 * T * thd1;
     const Eigen::Vector3d thd = d00 * th0 + d10 * thd0 + d01 * th1 + d11 * thd1;
     const Eigen::Vector3d thdd = a00 * th0 + a10 * thd0 + a01 * th1 + a11 * thd1;
-    const Eigen::VectorXd q = guoConfiguration(model, th, ankle);
-    const Eigen::VectorXd qd = guoVelocity(model, thd, Eigen::Vector2d::Zero());
-    const Eigen::VectorXd qdd = guoVelocity(model, thdd, Eigen::Vector2d::Zero());  // same linear map
+    const Eigen::VectorXd q = configurationOf(model, th, ankle);
+    const Eigen::VectorXd qd = velocityOf(model, thd, Eigen::Vector2d::Zero());
+    const Eigen::VectorXd qdd = velocityOf(model, thdd, Eigen::Vector2d::Zero());  // same linear map
     const Eigen::VectorXd tau = rnea(model, data, q, qd, qdd);
     for (int a = 0; a < 3; ++a) U(k, a) = tau[dofs[static_cast<std::size_t>(a)]];
   }
@@ -591,7 +591,7 @@ Eigen::MatrixXd stanceWarmStart(const multibody::Model& model, const Eigen::Vect
 namespace {
 // Per-link absolute values (the foot's 0) from the paper's (trunk, thigh, shank) triple.
 Eigen::VectorXd perLink(const multibody::Model& model, const Eigen::Vector3d& v) {
-  const GuoIndex ix(model);
+  const DecisionIndex ix(model);
   Eigen::VectorXd abs = Eigen::VectorXd::Zero(model.numLinks());
   abs[ix.trunk] = v[0];
   abs[ix.thigh] = v[1];
@@ -600,40 +600,40 @@ Eigen::VectorXd perLink(const multibody::Model& model, const Eigen::Vector3d& v)
 }
 }  // namespace
 
-Eigen::VectorXd guoConfiguration(const multibody::Model& model, const Eigen::Vector3d& theta, const Eigen::Vector2d& ankle_W) {
+Eigen::VectorXd configurationOf(const multibody::Model& model, const Eigen::Vector3d& theta, const Eigen::Vector2d& ankle_W) {
   return configurationFromAbsolute(model, perLink(model, theta), ankle_W);
 }
 
-Eigen::VectorXd guoVelocity(const multibody::Model& model, const Eigen::Vector3d& thetadot, const Eigen::Vector2d& ankle_vel_W) {
+Eigen::VectorXd velocityOf(const multibody::Model& model, const Eigen::Vector3d& thetadot, const Eigen::Vector2d& ankle_vel_W) {
   return velocityFromAbsolute(model, perLink(model, thetadot), ankle_vel_W);
 }
 
-Eigen::Vector3d guoTheta(const multibody::Model& model, const Eigen::VectorXd& q) {
-  const GuoIndex ix(model);
+Eigen::Vector3d thetaOf(const multibody::Model& model, const Eigen::VectorXd& q) {
+  const DecisionIndex ix(model);
   const Eigen::VectorXd a = absoluteAngles(model, q);
   return {a[ix.trunk], a[ix.thigh], a[ix.shank]};
 }
 
-Eigen::Vector3d guoThetadot(const multibody::Model& model, const Eigen::VectorXd& qd) {
-  const GuoIndex ix(model);
+Eigen::Vector3d thetadotOf(const multibody::Model& model, const Eigen::VectorXd& qd) {
+  const DecisionIndex ix(model);
   const Eigen::VectorXd a = absoluteRates(model, qd);
   return {a[ix.trunk], a[ix.thigh], a[ix.shank]};
 }
 
-double guoRotationalEnergy(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+double rotationalEnergy(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
   multibody::Data data(model);
   const double T = kineticEnergy(model, data, q, qd);
   const Eigen::Vector2d v = centerOfMassVelocity(model, data, q, qd);
   return T - 0.5 * model.totalMass() * v.squaredNorm();
 }
 
-GuoFlightBoundary guoFlightBoundary(const multibody::Model& model, const GuoGaitParams& p) {
+FlightBoundary flightBoundary(const multibody::Model& model, const GaitParams& p) {
   assert(p.speed > 0.0 && p.step_length > 0.0);
-  GuoFlightBoundary b;
+  FlightBoundary b;
   multibody::Data data(model);
   const double g = model.gravity();
-  b.q_to = guoConfiguration(model, p.theta_to, Eigen::Vector2d::Zero());
-  b.q_td = guoConfiguration(model, p.theta_td, Eigen::Vector2d(p.step_length, p.step_height));
+  b.q_to = configurationOf(model, p.theta_to, Eigen::Vector2d::Zero());
+  b.q_td = configurationOf(model, p.theta_td, Eigen::Vector2d(p.step_length, p.step_height));
   b.com_to = centerOfMass(model, data, b.q_to);
   b.com_td = centerOfMass(model, data, b.q_td);
   b.t_flight = (b.com_td[0] - b.com_to[0]) / p.speed;                               // (15)
@@ -674,15 +674,15 @@ GuoFlightBoundary guoFlightBoundary(const multibody::Model& model, const GuoGait
   b.thetadot_to = Eigen::Vector3d(x[0], x[1], x[2]);
   b.thetadot_td = Eigen::Vector3d(x[3], x[4], x[5]);
   b.objective = f;
-  b.qd_to = guoVelocity(model, b.thetadot_to, Eigen::Vector2d::Zero());
-  b.qd_td = guoVelocity(model, b.thetadot_td, Eigen::Vector2d(p.kx * b.vcom_td[0], p.ky * b.vcom_td[1]));
-  b.omega_rot_to = guoRotationalEnergy(model, b.q_to, b.qd_to);
-  b.omega_rot_td = guoRotationalEnergy(model, b.q_td, b.qd_td);
+  b.qd_to = velocityOf(model, b.thetadot_to, Eigen::Vector2d::Zero());
+  b.qd_td = velocityOf(model, b.thetadot_td, Eigen::Vector2d(p.kx * b.vcom_td[0], p.ky * b.vcom_td[1]));
+  b.omega_rot_to = rotationalEnergy(model, b.q_to, b.qd_to);
+  b.omega_rot_td = rotationalEnergy(model, b.q_td, b.qd_td);
   return b;
 }
 
-multibody::ImpactResult guoCollision(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus) {
-  const GuoIndex ix(model);
+multibody::ImpactResult collisionMap(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus) {
+  const DecisionIndex ix(model);
   multibody::Data data(model);
   const std::array<int, 1> active{ix.sole};
   return impactMap(model, data, q, qd_minus, std::span<const int>(active.data(), 1));
@@ -694,12 +694,12 @@ namespace {
 // phase's decision variables (optimised, or stored); the warm start is computed only when
 // asked for (`need_start`), since it matters only to the optimiser.
 template <class Solve>
-GuoGait hop(const multibody::Model& model, const GuoGaitParams& params, const GuoShootingOptions& options, bool need_start,
-            Solve&& solve) {
-  GuoGait gait;
+Gait hop(const multibody::Model& model, const GaitParams& params, const ShootingOptions& options, bool need_start,
+         Solve&& solve) {
+  Gait gait;
   gait.params = params;
-  gait.boundary = guoFlightBoundary(model, params);
-  const GuoFlightBoundary& b = gait.boundary;
+  gait.boundary = flightBoundary(model, params);
+  const FlightBoundary& b = gait.boundary;
   if (!b.ok) return gait;
 
   Shooter flight(model, params, options, Phase::flight, b.q_to, b.qd_to, b.t_flight, params.theta_td, b.thetadot_td);
@@ -708,7 +708,7 @@ GuoGait hop(const multibody::Model& model, const GuoGaitParams& params, const Gu
   // The true touch-down state is the flight's end (the paper: Thetadot_td found by the dynamic
   // optimisation); the stance starts from its image under the collision model (24).
   Eigen::VectorXd q_td = gait.flight.q_end, qd_td = gait.flight.qd_end;
-  gait.impact = guoCollision(model, q_td, qd_td);
+  gait.impact = collisionMap(model, q_td, qd_td);
   Shooter stance(model, params, options, Phase::stance, q_td, gait.impact.qd_plus, b.t_stance, params.theta_to,
                  b.thetadot_to);
   const Eigen::MatrixXd start =
@@ -726,7 +726,7 @@ GuoGait hop(const multibody::Model& model, const GuoGaitParams& params, const Gu
 }
 
 // A phase's stored decisions as the optimiser's solution (x in the shooter's order).
-PhaseSolution storedSolution(const Shooter& shooter, const GuoPhaseDecisions& d, const char* phase) {
+PhaseSolution storedSolution(const Shooter& shooter, const PhaseDecisions& d, const char* phase) {
   const int per = shooter.variablesPerInterval();
   if (d.torques.rows() != shooter.intervals() || d.torques.cols() != per)
     throw std::invalid_argument(std::string("gait decisions: the ") + phase + " has " +
@@ -743,15 +743,15 @@ PhaseSolution storedSolution(const Shooter& shooter, const GuoPhaseDecisions& d,
 }
 }  // namespace
 
-GuoGait optimiseGuoGait(const multibody::Model& model, const GuoGaitParams& params, const GuoShootingOptions& options) {
+Gait optimiseGait(const multibody::Model& model, const GaitParams& params, const ShootingOptions& options) {
   return hop(model, params, options, true, [&](Shooter& shooter, Phase, const Eigen::MatrixXd& start) {
     return optimisePhase(shooter, model, options, start);
   });
 }
 
-GuoGait rebuildGuoGait(const multibody::Model& model, const GuoGaitParams& params, const GuoShootingOptions& options,
-                       const GuoGaitDecisions& decisions) {
-  GuoGait gait = hop(model, params, options, false, [&](Shooter& shooter, Phase phase, const Eigen::MatrixXd&) {
+Gait rebuildGait(const multibody::Model& model, const GaitParams& params, const ShootingOptions& options,
+                 const GaitDecisions& decisions) {
+  Gait gait = hop(model, params, options, false, [&](Shooter& shooter, Phase phase, const Eigen::MatrixXd&) {
     return phase == Phase::flight ? storedSolution(shooter, decisions.flight, "flight")
                                   : storedSolution(shooter, decisions.stance, "stance");
   });
@@ -761,8 +761,8 @@ GuoGait rebuildGuoGait(const multibody::Model& model, const GuoGaitParams& param
   return gait;
 }
 
-GuoGaitDecisions guoGaitDecisions(const GuoGait& gait) {
-  GuoGaitDecisions d;
+GaitDecisions gaitDecisions(const Gait& gait) {
+  GaitDecisions d;
   if (!gait.boundary.ok) return d;
   d.flight.torques = gait.flight.torques.rightCols(2);  // knee, hip (the ankle column is the levelling law's 0)
   d.flight.nlopt_result = gait.flight.nlopt_result;
@@ -773,16 +773,16 @@ GuoGaitDecisions guoGaitDecisions(const GuoGait& gait) {
   return d;
 }
 
-Eigen::Vector3d guoFlightTorques(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
-                                 double knee, double hip, double kp, double kd) {
-  const GuoIndex ix(model);
+Eigen::Vector3d flightTorques(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                              double knee, double hip, double kp, double kd) {
+  const DecisionIndex ix(model);
   Eigen::Vector3d u(0.0, knee, hip);
   Eigen::VectorXd qdd(model.nv());
   Shooter::levelledFlight(model, data, model.actuationMatrix(), ix.ankle_dof, kp, kd, q, qd, u, qdd);
   return u;
 }
 
-multibody::Controller guoController(const multibody::Model& model, const GuoGait& gait, const GuoShootingOptions& options) {
+multibody::Controller gaitController(const multibody::Model& model, const Gait& gait, const ShootingOptions& options) {
   struct Ctx {
     multibody::Model model;
     multibody::Data data;
@@ -790,10 +790,10 @@ multibody::Controller guoController(const multibody::Model& model, const GuoGait
     Eigen::MatrixXd U_fl, U_st;
     double dt_fl, dt_st, t_fl, kp, kd;
     int ankle_dof;
-    Ctx(const multibody::Model& m, const GuoGait& g, const GuoShootingOptions& o)
+    Ctx(const multibody::Model& m, const Gait& g, const ShootingOptions& o)
         : model(m), data(model), B(model.actuationMatrix()), U_fl(g.flight.torques), U_st(g.stance.torques),
           dt_fl(g.flight.dt), dt_st(g.stance.dt), t_fl(g.flight.duration), kp(o.level_kp), kd(o.level_kd),
-          ankle_dof(GuoIndex(m).ankle_dof) {}
+          ankle_dof(DecisionIndex(m).ankle_dof) {}
   };
   auto ctx = std::make_shared<Ctx>(model, gait, options);
   return [ctx](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, multibody::HybridMode mode, multibody::ContactSet /*active*/,
@@ -813,4 +813,4 @@ multibody::Controller guoController(const multibody::Model& model, const GuoGait
   };
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::guo4

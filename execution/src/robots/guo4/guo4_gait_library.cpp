@@ -5,7 +5,7 @@
 #include <string>
 #include <system_error>
 
-namespace slipstep::execution {
+namespace slipstep::execution::guo4 {
 namespace {
 
 // The shortest text that reads back to the same double ("0.24", "1e-05", "inf").
@@ -61,7 +61,7 @@ class Text {
 
 }  // namespace
 
-std::string guoModelDescription(const multibody::Model& model) {
+std::string modelDescription(const multibody::Model& model) {
   const multibody::ModelSpec& m = model.spec();
   Text t;
   t.line("model").str("base", m.base == multibody::BaseType::floating ? "floating" : "fixed").num("gravity", m.gravity);
@@ -93,7 +93,7 @@ std::string guoModelDescription(const multibody::Model& model) {
   return t.text();
 }
 
-std::string guoOptionsDescription(const GuoGaitParams& p, const GuoShootingOptions& o) {
+std::string optionsDescription(const GaitParams& p, const ShootingOptions& o) {
   Text t;
   t.line("params")
       .vec3("theta_to", p.theta_to)
@@ -137,12 +137,12 @@ std::uint64_t fnv1a64(const std::string& text) {
   return h;
 }
 
-std::string guoGaitKey(const multibody::Model& model, const GuoGaitParams& params, const GuoShootingOptions& options) {
+std::string gaitKey(const multibody::Model& model, const GaitParams& params, const ShootingOptions& options) {
   char m[17], o[17];
-  std::snprintf(m, sizeof m, "%016llx", static_cast<unsigned long long>(fnv1a64(guoModelDescription(model))));
-  std::snprintf(o, sizeof o, "%016llx", static_cast<unsigned long long>(fnv1a64(guoOptionsDescription(params, options))));
+  std::snprintf(m, sizeof m, "%016llx", static_cast<unsigned long long>(fnv1a64(modelDescription(model))));
+  std::snprintf(o, sizeof o, "%016llx", static_cast<unsigned long long>(fnv1a64(optionsDescription(params, options))));
   return std::string("guo-gait/1 model=") + m + " options=" + o + " step_length=" + exact(params.step_length) +
          " step_height=" + exact(params.step_height) + " speed=" + exact(params.speed);
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::guo4

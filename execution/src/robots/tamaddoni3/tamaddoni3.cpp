@@ -18,16 +18,16 @@
 #include <cmath>
 #include <memory>
 
-namespace slipstep::execution {
+namespace slipstep::execution::tamaddoni3 {
 
 namespace {
 
 constexpr int kFootContact = 0;
 constexpr double kAlphaToReach = 0.2;  // rad: the take-off angles searched around the planned one
 
-class Tamaddoni3Hooks final : public RobotHooks {
+class Hooks final : public RobotHooks {
  public:
-  Tamaddoni3Hooks(const multibody::Robot& robot, const terrain::Terrain& terrain)
+  Hooks(const multibody::Robot& robot, const terrain::Terrain& terrain)
       : robot_(robot), model_(robot.model), terrain_(terrain), data_(model_),
         foot_point_(model_.contact(kFootContact).point) {}
 
@@ -168,7 +168,7 @@ std::string tamaddoni3Supports(const multibody::Robot& robot) {
   return "";
 }
 
-class Tamaddoni3Executor final : public Executor {
+class HopperExecutor final : public Executor {
  public:
   [[nodiscard]] std::string_view name() const override { return "slip_synchronisation"; }
   [[nodiscard]] std::string_view robot() const override { return "tamaddoni3"; }
@@ -182,7 +182,7 @@ class Tamaddoni3Executor final : public Executor {
   [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
                                         const ExecutorOptions& options, Plant& plant) const override {
-    Tamaddoni3Hooks hooks(robot, terrain);
+    Hooks hooks(robot, terrain);
     ExecutionResult r;
     r.executor = std::string(name());
     return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
@@ -191,9 +191,9 @@ class Tamaddoni3Executor final : public Executor {
 
 }  // namespace
 
-const Executor& tamaddoni3Executor() {
-  static const Tamaddoni3Executor e;
+const Executor& executor() {
+  static const HopperExecutor e;
   return e;
 }
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::tamaddoni3

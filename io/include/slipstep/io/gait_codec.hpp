@@ -1,12 +1,12 @@
 #pragma once
 /// \file
 /// The stored Guo 4-link gaits, `slipstep.gaits/1` (data/gaits/README.md): reading and writing
-/// execution::GuoGaitLibrary, and which library `execute` (CLI and service) gives the executor.
+/// execution::guo4::GaitLibrary, and which library `execute` (CLI and service) gives the executor.
 ///
 /// Document: {"format": "slipstep.gaits/1", "notes": "...", "gaits": [{"key": KEY,
 /// "flight": PHASE, "stance": PHASE}, ...]}, PHASE = {"nlopt_result": int, "evaluations": int,
 /// "torques": [[...], ...]} (rows = intervals; flight: knee, hip; stance: ankle, knee, hip;
-/// N m). KEY is execution::guoGaitKey's. An entry without flight and stance is a gait whose
+/// N m). KEY is execution::guo4::gaitKey's. An entry without flight and stance is a gait whose
 /// boundary optimisation failed. The writer prints every torque with 17 significant digits
 /// (a negative zero as -0.0), which reads back to the same double.
 
@@ -25,13 +25,13 @@ inline constexpr const char* kGaitLibraryFormat = "slipstep.gaits/1";
 
 /// Reads a `slipstep.gaits/1` document strictly (unknown fields, a repeated key, torques that
 /// are not finite numbers or rows of unequal or wrong length are InputError with their path).
-execution::GuoGaitLibrary gaitLibraryFromJson(const Json& j);
+execution::guo4::GaitLibrary gaitLibraryFromJson(const Json& j);
 
 /// The document's text (ends with a newline), entries in key order.
-std::string gaitLibraryToText(const execution::GuoGaitLibrary& library);
+std::string gaitLibraryToText(const execution::guo4::GaitLibrary& library);
 
 /// Reads a library file. Errors are InputError(`field`, "FILE: path: rule").
-std::shared_ptr<const execution::GuoGaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field);
+std::shared_ptr<const execution::guo4::GaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field);
 
 /// The library that goes with a model file by convention: `<model dir>/../gaits/<model file
 /// stem>.gaits.json` (data/models/guo4.json -> data/gaits/guo4.gaits.json).
@@ -49,7 +49,7 @@ struct GaitLibraryChoice {
 /// executor optimises no gaits (all but the Guo 4-link; an explicit file is then refused) and
 /// for Mode::none or an absent conventional file; else the file read (a given file that does
 /// not exist, or any file that does not read, is InputError naming \p field).
-std::shared_ptr<const execution::GuoGaitLibrary> gaitLibraryFor(const multibody::Robot& robot,
+std::shared_ptr<const execution::guo4::GaitLibrary> gaitLibraryFor(const multibody::Robot& robot,
                                                                const std::string& model_file,
                                                                const GaitLibraryChoice& choice,
                                                                const std::string& field);

@@ -35,7 +35,7 @@ struct WalkRequest {
   /// The model read from model_file (absent when template_only and no model given).
   std::optional<multibody::Robot> robot;
   bipedal_slip::BipedalSlipParams slip;  ///< the model's template (or Table I), with the request's overrides
-  execution::BipedWalkOptions options;
+  execution::garofalo5::WalkOptions options;
   double touchdown_loss = 0.0;  ///< template only: the stand-in for the robot's impact loss
   /// Template only: also map the basin of attraction of the SLIP's fixed point over this grid.
   std::optional<bipedal_slip::VloBasinGrid> basin;
@@ -62,7 +62,7 @@ struct WalkRun {
   std::string model_name;  ///< "" for the template
   bipedal_slip::VloFixedPoint slip_fixed_point;
   bipedal_slip::VloPoint start;  ///< the VLO the runs start from
-  std::optional<execution::BipedWalkResult> robot;  ///< absent for the template
+  std::optional<execution::garofalo5::WalkResult> robot;  ///< absent for the template
   /// The SLIP from the same start: the run itself for the template, the reference otherwise
   /// (no loss, same k_E, as long as the robot's run).
   bipedal_slip::SlipSimulation slip;

@@ -48,15 +48,15 @@
 #include <string_view>
 #include <vector>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 
-enum class BipedControllerKind { feedback_linearisation, multi_priority };
-[[nodiscard]] std::string_view toString(BipedControllerKind k);
+enum class ControllerKind { feedback_linearisation, multi_priority };
+[[nodiscard]] std::string_view toString(ControllerKind k);
 /// "feedback_linearisation" | "multi_priority"; nullopt for anything else.
-[[nodiscard]] std::optional<BipedControllerKind> bipedControllerKindFromString(std::string_view s);
+[[nodiscard]] std::optional<ControllerKind> controllerKindFromString(std::string_view s);
 
 /// Gains of the lower-level controllers (the paper prints none; these are the defaults used).
-struct BipedControlGains {
+struct ControlGains {
   // Feedback linearisation (eq 21): error dynamics e'' + kd e' + kp e = 0.
   double fl_kp_swing = 400.0;  ///< 1/s^2
   double fl_kd_swing = 40.0;   ///< 1/s
@@ -86,13 +86,13 @@ struct BipedControlGains {
 };
 
 /// Clamped cubic spline Pi(beta) in R^2 (eq 12), knots increasing in beta.
-class BipedSwingSpline {
+class SwingSpline {
  public:
-  BipedSwingSpline() = default;
+  SwingSpline() = default;
   /// Knots (beta_k, p_k), slopes dPi/dbeta at the first and last knot; interior slopes from C2
   /// continuity. Needs >= 2 knots with strictly increasing beta (asserted).
-  BipedSwingSpline(std::vector<double> beta, std::vector<Eigen::Vector2d> p, const Eigen::Vector2d& slope_start,
-                   const Eigen::Vector2d& slope_end);
+  SwingSpline(std::vector<double> beta, std::vector<Eigen::Vector2d> p, const Eigen::Vector2d& slope_start,
+              const Eigen::Vector2d& slope_end);
   /// Pi, dPi/dbeta, d2Pi/dbeta2. Before the first knot: linear extension; after the last: constant.
   void evaluate(double beta, Eigen::Vector2d& p, Eigen::Vector2d& dp, Eigen::Vector2d& ddp) const;
   [[nodiscard]] const std::vector<double>& knots() const { return beta_; }
@@ -103,16 +103,16 @@ class BipedSwingSpline {
 };
 
 /// Discrete state of the controllers (changes only at touch-down and take-off).
-struct BipedPhase {
-  int stance = kBipedLeft;          ///< pinned leg
+struct Phase {
+  int stance = kLeft;          ///< pinned leg
   bool double_support = false;      ///< the other foot held at other_foot_W
   Eigen::Vector2d stance_foot_W = Eigen::Vector2d::Zero();
   Eigen::Vector2d other_foot_W = Eigen::Vector2d::Zero();
-  BipedSwingSpline swing;           ///< single support only
+  SwingSpline swing;           ///< single support only
 };
 
 /// Task quantities at a state of the pinned model (frame of the pinned model unless _W).
-struct BipedTasks {
+struct Tasks {
   Eigen::Vector2d com = Eigen::Vector2d::Zero(), com_velocity = Eigen::Vector2d::Zero();
   Eigen::Vector2d com_W = Eigen::Vector2d::Zero();
   Eigen::Matrix<double, 2, 5> J_com = Eigen::Matrix<double, 2, 5>::Zero();
@@ -125,11 +125,11 @@ struct BipedTasks {
   Eigen::Matrix<double, 1, 5> J_trunk = Eigen::Matrix<double, 1, 5>::Zero();
   Eigen::Vector2d swing_foot = Eigen::Vector2d::Zero();  ///< pinned frame
 };
-[[nodiscard]] BipedTasks bipedTasks(const multibody::Model& pinned, multibody::Data& data, const BipedPhase& phase, const Eigen::VectorXd& q,
-                                    const Eigen::VectorXd& qd);
+[[nodiscard]] Tasks computeTasks(const multibody::Model& pinned, multibody::Data& data, const Phase& phase, const Eigen::VectorXd& q,
+                                 const Eigen::VectorXd& qd);
 
 /// Controller output at one state.
-struct BipedControlOutput {
+struct ControlOutput {
   bool ok = false;  ///< false: singular task Jacobian / reduced model, or non-finite torque
   Eigen::Matrix<double, 5, 1> tau = Eigen::Matrix<double, 5, 1>::Zero();  ///< pinned coordinates
   Eigen::Vector2d com_acceleration_slip = Eigen::Vector2d::Zero();  ///< eq (17) at the robot's CoM state
@@ -137,18 +137,18 @@ struct BipedControlOutput {
   double slip_energy = 0.0;  ///< SLIP energy at the robot's CoM state (what eq 15 regulates)
   Eigen::Vector3d tau_a = Eigen::Vector3d::Zero();  ///< double support: the reduced torques (eq 11)
   Eigen::Matrix<double, 5, 1> tau_null = Eigen::Matrix<double, 5, 1>::Zero();  ///< MP, SS: (I - J_G^T (J_G^T)^+M) tau_PD
-  BipedTasks tasks;
+  Tasks tasks;
 };
 
 /// Torques of controller \p kind (SLIP parameters \p slip, energy gain k_E, target energy_desired).
-[[nodiscard]] BipedControlOutput bipedControl(const BipedModel& biped, multibody::Data& data, BipedControllerKind kind,
-                                              const bipedal_slip::BipedalSlipParams& slip, const BipedControlGains& gains,
-                                              double k_E, double energy_desired, const BipedPhase& phase,
-                                              const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+[[nodiscard]] ControlOutput computeControl(const Model& biped, multibody::Data& data, ControllerKind kind,
+                                           const bipedal_slip::BipedalSlipParams& slip, const ControlGains& gains,
+                                           double k_E, double energy_desired, const Phase& phase,
+                                           const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
 
 /// The swing spline for a single support starting at (q, qd) (see the file comment).
-[[nodiscard]] BipedSwingSpline makeSwingSpline(const multibody::Model& pinned, multibody::Data& data, const bipedal_slip::BipedalSlipParams& slip,
-                                               const BipedControlGains& gains, const Eigen::VectorXd& q,
-                                               const Eigen::VectorXd& qd);
+[[nodiscard]] SwingSpline makeSwingSpline(const multibody::Model& pinned, multibody::Data& data, const bipedal_slip::BipedalSlipParams& slip,
+                                          const ControlGains& gains, const Eigen::VectorXd& q,
+                                          const Eigen::VectorXd& qd);
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

@@ -39,20 +39,20 @@
 
 #include <array>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 
 /// Leg index: 0 left, 1 right.
-inline constexpr int kBipedLeft = 0;
-inline constexpr int kBipedRight = 1;
+inline constexpr int kLeft = 0;
+inline constexpr int kRight = 1;
 
 /// The two pinned models and the maps between them and the floating model.
-class BipedModel {
+class Model {
  public:
   /// Reads the segment numbers from \p floating (links trunk, thigh_l, shank_l, thigh_r, shank_r,
   /// points head, foot_l, foot_r, knee_l; data/models/garofalo5.json). Throws
   /// std::invalid_argument("model: ...") when a link or point is missing or the model is not a
   /// floating base.
-  explicit BipedModel(const multibody::Model& floating);
+  explicit Model(const multibody::Model& floating);
 
   /// The fixed-base model pinned at the foot of leg \p stance (0 left, 1 right).
   [[nodiscard]] const multibody::Model& pinned(int stance) const { return pinned_[stance]; }
@@ -98,7 +98,7 @@ class BipedModel {
 /// gammadot = Gammadot qd_a, and
 ///   M_a qdd_a + n_a = tau_a,  M_a = Gamma^T M Gamma,  n_a = Gamma^T (h + M gammadot)
 /// (n_a = C_a qd_a + g_a of eq 11), tau_a = Gamma^T tau.
-struct BipedReducedDynamics {
+struct ReducedDynamics {
   bool ok = false;                 ///< false when the held leg's 2x2 Jacobian is singular
   Eigen::Matrix<double, 5, 3> Gamma = Eigen::Matrix<double, 5, 3>::Zero();
   Eigen::Matrix<double, 5, 1> gammadot = Eigen::Matrix<double, 5, 1>::Zero();  ///< Gammadot qd_a
@@ -108,22 +108,22 @@ struct BipedReducedDynamics {
   Eigen::Matrix<double, 2, 5> Jc = Eigen::Matrix<double, 2, 5>::Zero();  ///< held-foot Jacobian
   Eigen::Vector2d Jcdot_qd = Eigen::Vector2d::Zero();
 };
-[[nodiscard]] BipedReducedDynamics reducedDynamics(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q,
-                                                   const Eigen::VectorXd& qd);
+[[nodiscard]] ReducedDynamics reducedDynamics(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q,
+                                              const Eigen::VectorXd& qd);
 
 /// Accelerations of the reduced model (eq 11) under full torques tau (size 5): qdd (size 5).
-[[nodiscard]] Eigen::VectorXd reducedForwardDynamics(const BipedReducedDynamics& rd, const Eigen::VectorXd& tau);
+[[nodiscard]] Eigen::VectorXd reducedForwardDynamics(const ReducedDynamics& rd, const Eigen::VectorXd& tau);
 
 /// Touch-down impact of the swing foot on the pinned model (eq 5): lambda = -(Jc M^-1 Jc^T)^-1
 /// Jc qd-, qd+ = (I - M^-1 Jc^T (Jc M^-1 Jc^T)^-1 Jc) qd-, and eq (6)'s energy loss
 /// -Delta E = 1/2 qd-^T Jc^T (Jc M^-1 Jc^T)^-1 Jc qd- (J, >= 0).
-struct BipedImpactMap {
+struct ImpactMap {
   Eigen::VectorXd qd_plus;
   Eigen::Vector2d impulse = Eigen::Vector2d::Zero();  ///< N s on the robot at the swing foot, world axes
   double energy_lost = 0.0;                           ///< eq (6), J
 };
-[[nodiscard]] BipedImpactMap bipedImpact(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q,
-                                         const Eigen::VectorXd& qd_minus);
+[[nodiscard]] ImpactMap swingImpact(const multibody::Model& pinned, multibody::Data& data, const Eigen::VectorXd& q,
+                                    const Eigen::VectorXd& qd_minus);
 
 /// Weighted pseudo-inverse redistribution of eq (27): tau = (Gamma^T)^{+W} tau_a +
 /// (I - (Gamma^T)^{+W} Gamma^T) tau_d with (Gamma^T)^{+W} = W^-1 Gamma (Gamma^T W^-1 Gamma)^-1,
@@ -133,4 +133,4 @@ struct BipedImpactMap {
                                                                const Eigen::Matrix<double, 5, 1>& w,
                                                                const Eigen::Matrix<double, 5, 1>& tau_d);
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

@@ -52,10 +52,10 @@
 #include <string>
 #include <vector>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 
 /// Postures of the running biped (absolute angles, rad) and the trunk feedback.
-struct BipedRunPostures {
+struct RunPostures {
   double tuck_thigh = -0.15;        ///< other leg in flight, thigh (behind the hip)
   double tuck_shank = -1.3;         ///< other leg in flight, shank (knee bent ~1.15 rad)
   double swing_thigh = 0.25;        ///< swing leg at take-off, thigh (ahead of the hip)
@@ -86,7 +86,7 @@ struct BipedRunPostures {
 };
 
 /// One recorded sample of a run (every record_dt): the full state and the phase.
-struct BipedRunSample {
+struct RunSample {
   int step = 0;
   bool stance = false;  ///< false: flight before step's touch-down
   int stance_leg = -1;  ///< 0 left, 1 right, -1 flight
@@ -96,19 +96,19 @@ struct BipedRunSample {
 
 /// Checks the model is the floating 5-link biped with two point feet (links trunk, thigh_l,
 /// shank_l, thigh_r, shank_r; contacts foot_l, foot_r; 4 actuated joints). "" or the reason.
-[[nodiscard]] std::string bipedRunSupports(const multibody::Robot& robot);
+[[nodiscard]] std::string runSupports(const multibody::Robot& robot);
 
 /// Executes \p steps (a plan's jumps made for \p slip) on the biped \p robot over \p terrain
-/// with alternating legs. Throws std::invalid_argument when bipedRunSupports refuses the model
+/// with alternating legs. Throws std::invalid_argument when runSupports refuses the model
 /// or steps is empty or infeasible; everything that happens in simulation is a status.
-[[nodiscard]] ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Terrain& terrain,
-                                              const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
-                                              const ExecutorOptions& options);
+[[nodiscard]] ExecutionResult executeRun(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                         const ExecutorOptions& options);
 
 /// As above with the running postures and, when \p trace is not null, every recorded sample.
-[[nodiscard]] ExecutionResult executeBipedRun(const multibody::Robot& robot, const terrain::Terrain& terrain,
-                                              const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
-                                              const ExecutorOptions& options, const BipedRunPostures& postures,
-                                              std::vector<BipedRunSample>* trace);
+[[nodiscard]] ExecutionResult executeRun(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                         const ExecutorOptions& options, const RunPostures& postures,
+                                         std::vector<RunSample>* trace);
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

@@ -6,7 +6,7 @@
 /// Simulation. The plant is the pinned model of the current stance leg (biped_model.hpp):
 /// single support M qdd + h = tau (+ push), double support the same model with the front foot
 /// held (constrained forward dynamics of multibody). Fixed-step classical RK4
-/// (BipedWalkOptions::dt); the controller is continuous (evaluated at every stage) and its
+/// (WalkOptions::dt); the controller is continuous (evaluated at every stage) and its
 /// discrete state (stance leg, feet, swing spline) changes only at events, which are located
 /// inside a step by bisection on the step length to 1e-12 s:
 ///  - touch-down: the swing foot reaches the ground (y = 0) descending, after it has been
@@ -37,24 +37,24 @@
 #include <string>
 #include <vector>
 
-namespace slipstep::execution {
+namespace slipstep::execution::garofalo5 {
 
 /// A push on the trunk CoM (N, world axes) during [t_start, t_start + duration).
-struct BipedPush {
+struct Push {
   double t_start = 0;
   double duration = 0.1;
   Eigen::Vector2d force = Eigen::Vector2d::Zero();
 };
 
-struct BipedWalkOptions {
-  BipedControllerKind controller = BipedControllerKind::feedback_linearisation;
+struct WalkOptions {
+  ControllerKind controller = ControllerKind::feedback_linearisation;
   double k_E = 0.0;  ///< 1/s, energy gain of eq (15), >= 0
   double energy_desired = std::numeric_limits<double>::quiet_NaN();  ///< J; NaN -> slip.energy
   int steps = 30;        ///< touch-downs; the run ends at the VLO after the last one
   double t_max = 60.0;   ///< s, (0, 3600]
-  std::vector<BipedPush> pushes;
+  std::vector<Push> pushes;
   double record_dt = 1e-3;  ///< s, sampling of `samples` at the integrator steps (>= 1e-4; <= 0: none)
-  BipedControlGains gains;
+  ControlGains gains;
   double dt = 5e-4;          ///< s, RK4 step (> 0, <= 0.01)
   double mu = 1.0;           ///< friction coefficient (>= 0; inf: no check)
   double fall_height = 0.6;  ///< m
@@ -66,7 +66,7 @@ struct BipedWalkOptions {
   double initial_velocity_angle = std::numeric_limits<double>::quiet_NaN();
 };
 
-struct BipedWalkSample {
+struct WalkSample {
   double t = 0;
   Eigen::Vector2d com = Eigen::Vector2d::Zero(), com_velocity = Eigen::Vector2d::Zero();  ///< world
   double energy = 0;       ///< robot total energy T + V (J)
@@ -80,27 +80,27 @@ struct BipedWalkSample {
   double trunk = 0;  ///< trunk angle (rad, CCW from vertical)
   Eigen::Vector2d swing_error = Eigen::Vector2d::Zero();  ///< xi of eq (13), SS (m)
 };
-struct BipedVloCrossing {
+struct VloCrossing {
   double t;
   int step;
   double height;          ///< CoM above the stance foot (m)
   double velocity_angle;  ///< atan2(vy, vx) (rad)
   double energy;          ///< SLIP energy at the crossing (J)
 };
-struct BipedImpact {
+struct Impact {
   double t;
   int leg;              ///< 0 left, 1 right: the leg touching down
   double energy_lost;   ///< eq (6), J
 };
-struct BipedWalkResult {
+struct WalkResult {
   bool ok = false;
   std::string fault;
   double fault_time = 0.0;
   int steps_completed = 0;
-  std::vector<BipedWalkSample> samples;
-  std::vector<BipedVloCrossing> vlo;
-  std::vector<BipedImpact> impacts;
-  Eigen::VectorXd peak_torque;  ///< |tau| max per joint, order of BipedWalkSample::tau
+  std::vector<WalkSample> samples;
+  std::vector<VloCrossing> vlo;
+  std::vector<Impact> impacts;
+  Eigen::VectorXd peak_torque;  ///< |tau| max per joint, order of WalkSample::tau
   double min_normal_force = 0.0;
   double peak_friction_ratio = 0.0;
   double t_final = 0.0;
@@ -108,16 +108,16 @@ struct BipedWalkResult {
 
 /// Simulates a walk of the floating 5-link biped \p model (data/models/garofalo5.json) under the
 /// SLIP \p slip. Throws std::invalid_argument("field: rule") on invalid options or model.
-[[nodiscard]] BipedWalkResult simulateBipedWalk(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip,
-                                                const BipedWalkOptions& options);
+[[nodiscard]] WalkResult simulateWalk(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip,
+                                      const WalkOptions& options);
 
-/// The VLO initial state used by simulateBipedWalk: left-stance pinned q, qd (foot at the origin).
-struct BipedInitialState {
+/// The VLO initial state used by simulateWalk: left-stance pinned q, qd (foot at the origin).
+struct InitialState {
   bool ok = false;
   Eigen::VectorXd q, qd;
   double height = 0.0, velocity_angle = 0.0;
 };
-[[nodiscard]] BipedInitialState bipedVloInitialState(const BipedModel& biped, const bipedal_slip::BipedalSlipParams& slip,
-                                                     const BipedWalkOptions& options);
+[[nodiscard]] InitialState vloInitialState(const Model& biped, const bipedal_slip::BipedalSlipParams& slip,
+                                           const WalkOptions& options);
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::garofalo5

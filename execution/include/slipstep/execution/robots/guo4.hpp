@@ -8,19 +8,19 @@
 /// step height h_i = planned foothold_i.y - achieved foothold_{i-1}.y (so a foothold error is
 /// corrected at the next step; ExecutorOptions::correct_touchdown off: from the planned previous
 /// foothold), speed Vx_i = the planned apex vx of step i; each rounded to
-/// GuoExecutorSettings' grids. Step 0 starts in the gait's take-off state (sole on the ground,
+/// ExecutorSettings' grids. Step 0 starts in the gait's take-off state (sole on the ground,
 /// boundary velocities of the static optimisation) with its ankle Ls_0 behind the planned
 /// foothold, Ls_0 the SLIP step's apex-to-apex distance.
 ///
-/// Gaits are optimised by optimiseGuoGait (single shooting, seconds each) and cached per
+/// Gaits are optimised by optimiseGait (single shooting, seconds each) and cached per
 /// rounded command (process-wide unless the settings say otherwise); a command other than the
 /// nominal one (Ls 0.25 m, h 0) is warm started from the nominal gait of its speed. A gait
-/// stored in GuoExecutorSettings::gait_library (guo4_gait_library.hpp; data/gaits/) is rebuilt
+/// stored in ExecutorSettings::gait_library (guo4_gait_library.hpp; data/gaits/) is rebuilt
 /// from its torques instead: the same gait, without the optimisation.
 ///
 /// Per step, phase by phase (each controller fixed at the event that starts its phase):
 /// - flight from the take-off state: the gait's hip and knee torques plus a joint PD about the
-///   optimised flight trajectory, the ankle by the levelling law (guoFlightTorques), time from
+///   optimised flight trajectory, the ankle by the levelling law (flightTorques), time from
 ///   the actual take-off; it ends at the first touch-down impact the simulator detects (a
 ///   touch-down earlier than 30% of the gait's flight is a scuff: failed);
 /// - stance from the post-impact state, the sole held unilaterally: the gait's stance torques
@@ -28,7 +28,7 @@
 ///   the gait's T_st; the contact is then released (the relaxed problem has no F_y(T_st) = 0).
 /// The apex of a step is the ballistic apex of the CoM at its take-off (exact in flight).
 ///
-/// Relaxed problem (GuoExecutorSettings::sole_extension > 0, the default): the paper's stance
+/// Relaxed problem (ExecutorSettings::sole_extension > 0, the default): the paper's stance
 /// is infeasible at Table II's postures (the ZMP would sit behind the heel after touch-down),
 /// so gaits are optimised, and simulated, with the sole lengthened and no (28). The report's
 /// ZMP margin is measured against the robot's real sole: where it is negative the step is out
@@ -42,46 +42,46 @@
 #include <string>
 #include <vector>
 
-namespace slipstep::execution {
+namespace slipstep::execution::guo4 {
 
 /// True when \p robot looks like the Guo 4-link hopper: floating base, links foot (root),
 /// shank, thigh, trunk, a flat-foot contact "sole", a point "ankle", three actuated joints.
-[[nodiscard]] bool isGuoHopper(const multibody::Robot& robot);
+[[nodiscard]] bool isHopper(const multibody::Robot& robot);
 /// "" when the 4-link executor can drive \p robot, else the reason.
-[[nodiscard]] std::string guoExecutorSupports(const multibody::Robot& robot);
+[[nodiscard]] std::string supports(const multibody::Robot& robot);
 
 /// The gait commands of one step, after rounding.
-struct GuoCommand {
+struct Command {
   double step_length = 0.25, step_height = 0.0, speed = 0.5;
 };
 
 /// The model the gaits of \p settings are optimised and simulated on (the sole lengthened by
 /// the relaxation), and the shooting options they use.
-[[nodiscard]] multibody::Model guoExecutionModel(const multibody::Model& robot, const GuoExecutorSettings& settings);
-[[nodiscard]] GuoShootingOptions guoExecutorShooting(const GuoExecutorSettings& settings);
+[[nodiscard]] multibody::Model executionModel(const multibody::Model& robot, const ExecutorSettings& settings);
+[[nodiscard]] ShootingOptions executorShooting(const ExecutorSettings& settings);
 
-/// The gait for \p command on \p model (guoExecutionModel) from the process-wide cache, else
+/// The gait for \p command on \p model (executionModel) from the process-wide cache, else
 /// rebuilt from settings.gait_library when it holds the gait, else optimised (and cached).
 /// \p optimised is set true when it had to be solved. Never null.
-[[nodiscard]] std::shared_ptr<const GuoGait> guoGaitFor(const multibody::Model& model, const GuoCommand& command,
-                                                        const GuoExecutorSettings& settings, bool* optimised = nullptr);
+[[nodiscard]] std::shared_ptr<const Gait> gaitFor(const multibody::Model& model, const Command& command,
+                                                  const ExecutorSettings& settings, bool* optimised = nullptr);
 
 /// Every gait the process-wide cache holds (optimised or rebuilt in this process), keyed by
-/// guoGaitKey: what scripts/regenerate-gaits.sh stores after executing the bundled plans.
-[[nodiscard]] GuoGaitLibrary guoCachedGaits();
+/// gaitKey: what scripts/regenerate-gaits.sh stores after executing the bundled plans.
+[[nodiscard]] GaitLibrary cachedGaits();
 
 /// The controller of one phase of a gait: flight (hip and knee feed-forward + PD about the
 /// optimised flight samples, ankle levelling) or stance (three torques + PD about the stance
 /// samples), time measured from \p t0; saturated at the model's torque limits. A pure function
 /// of its arguments (private scratch Data: one per simulation run).
-[[nodiscard]] multibody::Controller guoPhaseController(const multibody::Model& model, std::shared_ptr<const GuoGait> gait, bool stance,
-                                            double t0, const GuoExecutorSettings& settings);
+[[nodiscard]] multibody::Controller phaseController(const multibody::Model& model, std::shared_ptr<const Gait> gait, bool stance,
+                                            double t0, const ExecutorSettings& settings);
 
 /// Executes \p steps on the 4-link hopper \p robot (see the file comment). Throws
-/// std::invalid_argument when guoExecutorSupports refuses the model, steps is empty or a step
+/// std::invalid_argument when supports refuses the model, steps is empty or a step
 /// is not a feasible jump; everything that happens in simulation is a status.
-[[nodiscard]] ExecutionResult executeGuoPlan(const multibody::Robot& robot, const terrain::Terrain& terrain,
-                                             const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
-                                             const ExecutorOptions& options = {});
+[[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
+                                      const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
+                                      const ExecutorOptions& options = {});
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::guo4

@@ -41,12 +41,12 @@
 #include <string>
 #include <vector>
 
-namespace slipstep::execution {
+namespace slipstep::execution::guo4 {
 
 /// The commanded step and the hand-picked quantities of Table II. (A field added here that
-/// changes the gait must join guoOptionsDescription, guo4_gait_library.cpp: stored gaits are
+/// changes the gait must join optionsDescription, guo4_gait_library.cpp: stored gaits are
 /// keyed by it.)
-struct GuoGaitParams {
+struct GaitParams {
   double step_length = 0.25;  ///< Ls (m): foot displacement per hop
   double speed = 0.5;         ///< Vx (m/s): average forward speed
   /// Height of the touch-down foothold above the take-off one (m; 0 in the paper, flat ground).
@@ -66,7 +66,7 @@ struct GuoGaitParams {
 };
 
 /// Result of the static optimisation of the flight boundary velocities (section III.A.4).
-struct GuoFlightBoundary {
+struct FlightBoundary {
   bool ok = false;
   std::string message;            ///< NLopt outcome
   Eigen::Vector3d thetadot_to = Eigen::Vector3d::Zero();  ///< paper order, rad/s
@@ -87,31 +87,31 @@ struct GuoFlightBoundary {
 
 /// Model configuration from the paper's Theta (trunk, thigh, shank; rad), the foot flat with
 /// its ankle at \p ankle_W.
-[[nodiscard]] Eigen::VectorXd guoConfiguration(const multibody::Model& model, const Eigen::Vector3d& theta,
-                                               const Eigen::Vector2d& ankle_W);
+[[nodiscard]] Eigen::VectorXd configurationOf(const multibody::Model& model, const Eigen::Vector3d& theta,
+                                              const Eigen::Vector2d& ankle_W);
 /// Model velocity from the paper's Thetadot (rad/s) and the ankle velocity in W (foot not rotating).
-[[nodiscard]] Eigen::VectorXd guoVelocity(const multibody::Model& model, const Eigen::Vector3d& thetadot,
-                                          const Eigen::Vector2d& ankle_vel_W);
+[[nodiscard]] Eigen::VectorXd velocityOf(const multibody::Model& model, const Eigen::Vector3d& thetadot,
+                                         const Eigen::Vector2d& ankle_vel_W);
 /// The paper's Theta (trunk, thigh, shank) of a Model configuration (rad).
-[[nodiscard]] Eigen::Vector3d guoTheta(const multibody::Model& model, const Eigen::VectorXd& q);
+[[nodiscard]] Eigen::Vector3d thetaOf(const multibody::Model& model, const Eigen::VectorXd& q);
 /// The paper's Thetadot of a Model velocity (rad/s).
-[[nodiscard]] Eigen::Vector3d guoThetadot(const multibody::Model& model, const Eigen::VectorXd& qd);
+[[nodiscard]] Eigen::Vector3d thetadotOf(const multibody::Model& model, const Eigen::VectorXd& qd);
 /// Rotational kinetic energy (19): kinetic energy about the CoM, T - 1/2 M_t |v_com|^2 (J).
-[[nodiscard]] double guoRotationalEnergy(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+[[nodiscard]] double rotationalEnergy(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
 
 /// Minimises O2 = gamma Omega_rot,to + (1 - gamma) Omega_rot,td (21) over Thetadot_to and
 /// Thetadot_td subject to the CoM velocities (16, 17) at both ends (the foot at rest at take-off,
 /// moving by (22) at touch-down) and equal angular momenta about the CoM (18). NLopt SLSQP with
 /// analytic gradients (the problem is a quadratic with 5 linear equalities).
-[[nodiscard]] GuoFlightBoundary guoFlightBoundary(const multibody::Model& model, const GuoGaitParams& params);
+[[nodiscard]] FlightBoundary flightBoundary(const multibody::Model& model, const GaitParams& params);
 
 /// Collision at touch-down (24): inelastic impact of the flat foot (contact "sole"), by
 /// impactMap. \p q, \p qd_minus the state just before the impact.
-[[nodiscard]] multibody::ImpactResult guoCollision(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus);
+[[nodiscard]] multibody::ImpactResult collisionMap(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus);
 
-/// (A field added here that changes the gait must join guoOptionsDescription,
+/// (A field added here that changes the gait must join optionsDescription,
 /// guo4_gait_library.cpp: stored gaits are keyed by it.)
-struct GuoShootingOptions {
+struct ShootingOptions {
   int flight_intervals = 6;    ///< N of the flight
   int stance_intervals = 10;   ///< N of the stance
   int substeps = 8;            ///< fixed RK4 steps per interval (Odeint runge_kutta4)
@@ -143,7 +143,7 @@ struct GuoShootingOptions {
 };
 
 /// One path sample of an optimised phase (the shooting integrator's, at the constraint samples).
-struct GuoSample {
+struct Sample {
   double t = 0.0;                  ///< s from the start of the phase
   Eigen::VectorXd q, qd;
   Eigen::Vector3d u = Eigen::Vector3d::Zero();  ///< applied torques, actuated order (N m)
@@ -151,7 +151,7 @@ struct GuoSample {
   double zmp = 0.0;                ///< stance ZMP / centre of pressure, m from the ankle (+ toward the toe)
 };
 
-struct GuoPhase {
+struct OptimisedPhase {
   bool ok = false;                 ///< NLopt finished and every constraint holds to its tolerance
   std::string message;
   Eigen::MatrixXd torques;         ///< intervals x 3 (actuated order); flight: ankle column 0 (levelling law)
@@ -165,16 +165,16 @@ struct GuoPhase {
   int evaluations = 0;
   int nlopt_result = 0;            ///< NLopt's return code of the SLSQP run (`message` starts with it in words)
   Eigen::VectorXd q_end, qd_end;   ///< shooting result at the end of the phase
-  std::vector<GuoSample> samples;
+  std::vector<Sample> samples;
 };
 
 /// The optimised hop.
-struct GuoGait {
-  GuoGaitParams params;
-  GuoFlightBoundary boundary;
-  GuoPhase flight;                 ///< from the take-off state, duration T_fl
+struct Gait {
+  GaitParams params;
+  FlightBoundary boundary;
+  OptimisedPhase flight;                 ///< from the take-off state, duration T_fl
   multibody::ImpactResult impact;             ///< at the flight's actual touch-down state
-  GuoPhase stance;                 ///< from the post-impact state, duration T_st
+  OptimisedPhase stance;                 ///< from the post-impact state, duration T_st
   double flight_energy = 0.0;      ///< (32) over the flight, incl. the levelling torque
   double stance_energy = 0.0;      ///< (32) over the stance
   double cost_of_transport = 0.0;  ///< (E_fl + E_st) / (M_t g Ls)
@@ -186,27 +186,27 @@ struct GuoGait {
 /// constraints 0 <= F_y <= F_y,max (27), |F_x| <= mu F_y (29), ZMP inside the sole (30), joint
 /// ranges of Table I) by direct single shooting with NLopt SLSQP; constraint Jacobians by
 /// forward differences of the fixed-step simulation, the cost gradient analytic.
-[[nodiscard]] GuoGait optimiseGuoGait(const multibody::Model& model, const GuoGaitParams& params,
-                                      const GuoShootingOptions& options = {});
+[[nodiscard]] Gait optimiseGait(const multibody::Model& model, const GaitParams& params,
+                                const ShootingOptions& options = {});
 
 /// What the optimisation of one phase decided: its decision variables, rows = intervals, columns
 /// = the phase's variables per interval (flight: knee, hip, N m; the ankle follows the levelling
 /// law; stance: ankle, knee, hip), and NLopt's outcome (return code, evaluations). With the
-/// model, the params and the options these are everything the GuoPhase is computed from.
-struct GuoPhaseDecisions {
+/// model, the params and the options these are everything the OptimisedPhase is computed from.
+struct PhaseDecisions {
   Eigen::MatrixXd torques;
   int nlopt_result = 0;
   int evaluations = 0;
 };
 /// Both phases' decisions (empty torques when the boundary optimisation failed: no phase was solved).
-struct GuoGaitDecisions {
-  GuoPhaseDecisions flight, stance;
+struct GaitDecisions {
+  PhaseDecisions flight, stance;
 };
 
 /// The decisions of an optimised gait (for storing it: guo4_gait_library.hpp).
-[[nodiscard]] GuoGaitDecisions guoGaitDecisions(const GuoGait& gait);
+[[nodiscard]] GaitDecisions gaitDecisions(const Gait& gait);
 
-/// The gait optimiseGuoGait(model, params, options) returned when its phases ended at
+/// The gait optimiseGait(model, params, options) returned when its phases ended at
 /// \p decisions: the boundary velocities solved again (a small deterministic SLSQP), then each
 /// phase re-simulated from its decision variables by the code that builds the optimiser's own
 /// result (the same shooting simulation, cost, constraint errors and `ok`), the impact between
@@ -214,20 +214,20 @@ struct GuoGaitDecisions {
 /// check it), at the price of one simulation per phase instead of an optimisation. Throws
 /// std::invalid_argument when the decisions do not fit the options (interval counts, columns)
 /// or the boundary's outcome (phases present exactly when it succeeds).
-[[nodiscard]] GuoGait rebuildGuoGait(const multibody::Model& model, const GuoGaitParams& params, const GuoShootingOptions& options,
-                                     const GuoGaitDecisions& decisions);
+[[nodiscard]] Gait rebuildGait(const multibody::Model& model, const GaitParams& params, const ShootingOptions& options,
+                               const GaitDecisions& decisions);
 
 /// The flight's torques (actuated order) for hip and knee torques \p knee, \p hip: the ankle
 /// torque from the levelling law of the file comment (foot angular acceleration
 /// -kp theta_f - kd thetadot_f), as in the shooting. \p data is scratch.
-[[nodiscard]] Eigen::Vector3d guoFlightTorques(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q,
-                                               const Eigen::VectorXd& qd, double knee, double hip, double kp, double kd);
+[[nodiscard]] Eigen::Vector3d flightTorques(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q,
+                                            const Eigen::VectorXd& qd, double knee, double hip, double kp, double kd);
 
 /// Replays the flight (from t = 0, hip and knee piecewise constant, ankle levelling) and then
 /// the stance (from t = T_fl of the plan, three torques piecewise constant) in simulateHybrid:
 /// time-indexed, a pure function of (t, q, qd, mode); the touch-down itself is left to the
 /// simulator's guard. The controller keeps a private scratch Data (not thread-safe: one per run).
-[[nodiscard]] multibody::Controller guoController(const multibody::Model& model, const GuoGait& gait,
-                                       const GuoShootingOptions& options = {});
+[[nodiscard]] multibody::Controller gaitController(const multibody::Model& model, const Gait& gait,
+                                       const ShootingOptions& options = {});
 
-}  // namespace slipstep::execution
+}  // namespace slipstep::execution::guo4
