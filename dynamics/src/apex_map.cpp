@@ -11,8 +11,6 @@
 namespace slipstep::dynamics {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
   char buf[256];
   std::snprintf(buf, sizeof buf, f, a, b, c);
@@ -72,7 +70,7 @@ bool beginJump(const SlipParams& p, const ApexState& apex, double alpha_td, doub
     if (s == JumpStatus::invalid_input)
       why = "apex, alpha_td and foothold height must be finite and apex vx > 0";
     else if (s == JumpStatus::alpha_td_out_of_range)
-      why = (alpha_td > 0.0 && alpha_td < kPi / 2)
+      why = (alpha_td > 0.0 && alpha_td < std::numbers::pi / 2)
                 ? fmt("alpha_td = %.6g rad is outside slip.alpha_td [%.6g, %.6g] rad", alpha_td,
                       p.alphaTdBounds().min, p.alphaTdBounds().max)
                 : fmt("alpha_td = %.6g rad is outside (0, pi/2) rad", alpha_td);
@@ -102,7 +100,7 @@ constexpr double kSymmetric = -1.0;
 void finishJump(const SlipParams& p, Jump& j, double alpha_to, const JumpOptions& opt) {
   const ActiveStance& st = *j.stance;
   const bool symmetric = alpha_to == kSymmetric;
-  j.alpha_to = symmetric ? kPi - j.alpha_td : alpha_to;
+  j.alpha_to = symmetric ? std::numbers::pi - j.alpha_td : alpha_to;
   const StanceCheck c = symmetric ? st.checkSymmetric(opt.check_actuator)
                                   : st.check(alpha_to, opt.check_actuator);
   if (c.status != JumpStatus::ok) {
@@ -149,7 +147,7 @@ JumpStatus touchDown(const SlipParams& p, const ApexState& apex, double alpha_td
   if (!(std::isfinite(apex.x) && std::isfinite(apex.y) && std::isfinite(apex.vx) &&
         std::isfinite(alpha_td) && std::isfinite(h) && apex.vx > 0.0))
     return JumpStatus::invalid_input;
-  if (!(alpha_td > 0.0 && alpha_td < kPi / 2 && p.alphaTdBounds().contains(alpha_td)))
+  if (!(alpha_td > 0.0 && alpha_td < std::numbers::pi / 2 && p.alphaTdBounds().contains(alpha_td)))
     return JumpStatus::alpha_td_out_of_range;
   const double l0 = p.l0();
   const double sa = std::sin(alpha_td), ca = std::cos(alpha_td);  // fused into sincos by -O2
@@ -221,14 +219,14 @@ Jump jumpWithLegLengthTo(const SlipParams& p, const ApexState& apex, double alph
       // sin(alpha_to) = s_td + (r^2 - w_td)/A: no cancellation in c1 near alpha_td = pi/2.
       const double s = j.touchdown.sin_alpha + (r * r - j.touchdown.polar.alphadot) / st.A();
       if (!(s > 0.0 && s <= 1.0 + 1e-12)) continue;
-      const double alpha = kPi - std::asin(std::min(s, 1.0));  // the ascending half
-      if (alpha >= j.alpha_td && alpha < kPi) alphas[n++] = alpha;
+      const double alpha = std::numbers::pi - std::asin(std::min(s, 1.0));  // the ascending half
+      if (alpha >= j.alpha_td && alpha < std::numbers::pi) alphas[n++] = alpha;
     }
   }
   if (n == 0) {
     fail(j, JumpStatus::l_to_unreachable,
          fmt("no take-off angle in [pi/2, pi) gives leg length %.6g m on this stance "
-             "(leg length at mid-stance is %.6g m)", l_to, st.legLength(kPi / 2)));
+             "(leg length at mid-stance is %.6g m)", l_to, st.legLength(std::numbers::pi / 2)));
     return j;
   }
   if (n == 2 && alphas[1] < alphas[0]) std::swap(alphas[0], alphas[1]);
@@ -266,7 +264,7 @@ TouchdownWindow touchdownWindow(const SlipParams& p, const ApexState& apex, doub
   TouchdownWindow win;
   const double tiny = 1e-9;
   const double lo = std::max(p.alphaTdBounds().min, tiny);
-  const double hi = std::min(p.alphaTdBounds().max, kPi / 2 - tiny);
+  const double hi = std::min(p.alphaTdBounds().max, std::numbers::pi / 2 - tiny);
   if (!(lo <= hi)) return win;
   auto feasible = [&](double a) { return symmetricJump(p, apex, a, h, opt.jump).ok(); };
   // Bisect between a feasible and an infeasible angle down to the tolerance.
@@ -306,7 +304,7 @@ std::optional<double> alphaTdForFoothold(const SlipParams& p, const ApexState& a
   const double height = apex.y - h;
   if (!(height > 0.0) || !std::isfinite(height)) return std::nullopt;
   double lo = std::max(p.alphaTdBounds().min, 0.0);
-  double hi = std::min(p.alphaTdBounds().max, kPi / 2);
+  double hi = std::min(p.alphaTdBounds().max, std::numbers::pi / 2);
   if (height < p.l0()) hi = std::min(hi, std::asin(height / p.l0()));
   if (!(lo < hi)) return std::nullopt;
   const double target = foothold_x - apex.x;
@@ -342,7 +340,7 @@ std::optional<double> alphaTdForFoothold(const SlipParams& p, const ApexState& a
     const double guess = lo + (hi - lo) * f_lo / (f_lo - f_hi);
     std::uintmax_t iters = 40;
     a = boost::math::tools::newton_raphson_iterate(fd, guess, lo, hi, 50, iters);
-    if (!(a > 0.0 && a < kPi / 2) || !(std::fabs(d(a) - target) <= 1e-12 * (1.0 + std::fabs(target)))) {
+    if (!(a > 0.0 && a < std::numbers::pi / 2) || !(std::fabs(d(a) - target) <= 1e-12 * (1.0 + std::fabs(target)))) {
       iters = 200;
       const auto r = boost::math::tools::toms748_solve(
           f, lo, hi, f_lo, f_hi, boost::math::tools::eps_tolerance<double>(52), iters);
@@ -350,7 +348,7 @@ std::optional<double> alphaTdForFoothold(const SlipParams& p, const ApexState& a
     }
   }
   // The answer must be a touch-down angle that really lands there.
-  if (!(a > 0.0 && a < kPi / 2) || !(std::fabs(d(a) - target) <= 1e-9 * (1.0 + std::fabs(target))))
+  if (!(a > 0.0 && a < std::numbers::pi / 2) || !(std::fabs(d(a) - target) <= 1e-9 * (1.0 + std::fabs(target))))
     return std::nullopt;
   return a;
 }

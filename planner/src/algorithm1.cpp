@@ -49,6 +49,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "message.hpp"
+
 namespace slipstep::planner {
 
 
@@ -66,11 +68,7 @@ constexpr double kCostTieTolerance = 1e-9;
 // evaluate is simply called again).
 constexpr std::size_t kMaxCachedEvaluations = 500'000;
 
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
+using detail::fmt;
 
 std::uint64_t bits(double v) { return std::bit_cast<std::uint64_t>(v); }
 
@@ -88,7 +86,7 @@ struct ApexKeyHash {
 };
 
 /// One edge of the paper's graph: a jump World::evaluate accepted.
-struct Edge {
+struct DfsEdge {
   std::size_t candidate = 0;
   std::shared_ptr<const StepResult> step;
   double weight = 0.0;  ///< d_i = d(v, v_i) - d0 [m]
@@ -97,7 +95,7 @@ struct Edge {
 
 /// A vertex on the depth-first stack: its outgoing edges and the next one to follow.
 struct Frame {
-  std::vector<Edge> edges;
+  std::vector<DfsEdge> edges;
   std::size_t next = 0;
   double path_cost = 0.0;  ///< cost of the path up to this vertex
 };
@@ -112,7 +110,7 @@ class Enumerator {
  private:
   /// The edges out of the vertex reached at `apex` (foothold `foothold_x`, the apex itself
   /// for the start), in enumeration order: footholds ascending in x, then take-offs.
-  std::vector<Edge> expand(const dynamics::ApexState& apex, double foothold_x);
+  std::vector<DfsEdge> expand(const dynamics::ApexState& apex, double foothold_x);
   const dynamics::TouchdownWindow& window(const dynamics::ApexState& apex, double h);
   std::shared_ptr<const StepResult> evaluate(const dynamics::ApexState& apex, std::size_t c, std::size_t t);
   std::vector<dynamics::Jump> currentPath() const;
@@ -167,8 +165,8 @@ std::shared_ptr<const StepResult> Enumerator::evaluate(const dynamics::ApexState
   return out;
 }
 
-std::vector<Edge> Enumerator::expand(const dynamics::ApexState& apex, double foothold_x) {
-  std::vector<Edge> edges;
+std::vector<DfsEdge> Enumerator::expand(const dynamics::ApexState& apex, double foothold_x) {
+  std::vector<DfsEdge> edges;
   const auto [reach_lo, reach_hi] = w_.reach(apex);
   double hi = std::min(reach_hi, p_.x_limit);
   if (o_.horizon) hi = std::min(hi, foothold_x + *o_.horizon);  // d(v, v_i) <= D
@@ -260,7 +258,7 @@ Plan Enumerator::run() {
       stopped = true;
       break;
     }
-    const Edge& e = f.edges[f.next++];
+    const DfsEdge& e = f.edges[f.next++];
     ++extensions;
     const double cost = f.path_cost + e.cost;
     const dynamics::Jump& j = e.step->jump;
@@ -284,7 +282,7 @@ Plan Enumerator::run() {
       continue;  // the path ends in the goal set
     }
     const dynamics::ApexState next = j.next_apex;
-    std::vector<Edge> edges = expand(next, fx);
+    std::vector<DfsEdge> edges = expand(next, fx);
     stack_.push_back({std::move(edges), 0, cost});
   }
   stack_.clear();

@@ -52,6 +52,8 @@
 #include <boost/property_map/property_map.hpp>
 #include <boost/property_map/vector_property_map.hpp>
 
+#include "message.hpp"
+
 namespace slipstep::planner {
 namespace {
 
@@ -245,11 +247,7 @@ struct Visitor : boost::default_astar_visitor {
   Search* search;
 };
 
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
+using detail::fmt;
 
 Search::Search(const SearchProblem& p)
     : p_(p),

@@ -48,6 +48,8 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include "message.hpp"
+
 namespace slipstep::planner {
 namespace {
 
@@ -82,11 +84,7 @@ constexpr double kContinuityTol = 1e-9;
 // apexes, and for the variable gait not at their midpoint).
 enum : unsigned { kX = 0, kY = 1, kVx = 2, kFoot = 3, kDims = 4 };
 
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
-  char buf[320];
-  std::snprintf(buf, sizeof buf, f, a, b, c, d);
-  return buf;
-}
+using detail::fmt;
 
 std::uint32_t mixSeed(std::uint64_t seed, std::uint64_t k) {
   // splitmix64 finaliser: nearby request seeds give unrelated streams.

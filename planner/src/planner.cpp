@@ -7,14 +7,12 @@
 #include <map>
 #include <stdexcept>
 
+#include "message.hpp"
+
 namespace slipstep::planner {
 namespace {
 
-std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, f, a, b, c);
-  return buf;
-}
+using detail::fmt;
 
 double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

@@ -21,7 +21,7 @@ using plot::MarkerShape;
 using terrain::Point;
 using plot::Style;
 
-constexpr double kWidthPx = 1400.0;
+constexpr double kExperimentWidthPx = 1400.0;
 constexpr double kValuePanelPx = 220.0;
 constexpr const char* kSensedColour = "#2ca02c";   // the paper's dotted green
 constexpr const char* kBodyColour = "#1f3fd6";     // dotted blue mass trajectory
@@ -46,7 +46,7 @@ std::string fmt(double v) {
   return std::string(buf.data(), r.ptr);
 }
 
-bool drawable(const regulation::ExperimentStep& s) { return s.jump.ok() && s.jump.stance.has_value(); }
+bool drawableStep(const regulation::ExperimentStep& s) { return s.jump.ok() && s.jump.stance.has_value(); }
 
 std::string title(const terrain::Terrain& t, const io::ExperimentRequest& req, const regulation::ExperimentResult& res) {
   const bool speed = req.kind == regulation::RegulationTarget::speed;
@@ -72,7 +72,7 @@ plot::SvgPlot terrainPanel(const terrain::Terrain& t, const io::ExperimentReques
   double x_lo = req.spec.start.x, x_hi = req.spec.start.x + 1.0;
   double y_hi = req.spec.start.y;
   for (const regulation::ExperimentStep& s : res.steps) {
-    if (!drawable(s)) continue;
+    if (!drawableStep(s)) continue;
     std::vector<Point> p = render::bodyPath(s.jump, 24);
     path.insert(path.end(), p.begin() + (path.empty() ? 0 : 1), p.end());
   }
@@ -105,7 +105,7 @@ plot::SvgPlot terrainPanel(const terrain::Terrain& t, const io::ExperimentReques
   y_hi = std::max(y_hi, g_hi) + 0.3;
 
   plot::PlotOptions po;
-  po.width_px = kWidthPx;
+  po.width_px = kExperimentWidthPx;
   po.vertical_exaggeration = 1.0;
   po.min_plot_height_px = 260.0;
   po.max_plot_height_px = 700.0;
@@ -185,7 +185,7 @@ plot::SvgPlot valuePanel(const io::ExperimentRequest& req, const regulation::Exp
   const double n = std::max(4.0, static_cast<double>(res.steps.size()));  // >= 4: whole-number ticks
 
   plot::PlotOptions po;
-  po.width_px = kWidthPx;
+  po.width_px = kExperimentWidthPx;
   po.min_plot_height_px = kValuePanelPx;
   po.max_plot_height_px = kValuePanelPx;
   po.title = speed ? "forward speed at each apex" : "apex height above the previous landing point";

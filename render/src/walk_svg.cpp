@@ -17,13 +17,13 @@ using plot::MarkerShape;
 using plot::Point;
 using plot::Style;
 
-constexpr double kWidthPx = 1200.0;
+constexpr double kWalkWidthPx = 1200.0;
 constexpr double kPanelPx = 200.0;
 constexpr const char* kRobotColour = "#1f3fd6";
 constexpr const char* kSlipColour = "#d62728";
 constexpr const char* kLeftColour = "#1f77b4";
 constexpr const char* kRightColour = "#ff7f0e";
-constexpr const char* kTargetColour = "#2ca02c";
+constexpr const char* kWalkTargetColour = "#2ca02c";
 
 plot::Style line(const char* colour, double width, const char* dash, const char* css) {
   plot::Style s;
@@ -57,7 +57,7 @@ plot::SvgPlot timePanel(const std::string& title, const std::string& y_label, do
   if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
   const double pad = std::max(0.08 * (hi - lo), 1e-3 * std::max(1.0, std::fabs(hi)));
   plot::PlotOptions po;
-  po.width_px = kWidthPx;
+  po.width_px = kWalkWidthPx;
   po.min_plot_height_px = po.max_plot_height_px = kPanelPx;
   po.title = title;
   po.x_label = "t [s]";
@@ -111,7 +111,7 @@ std::string walkSvg(const io::WalkRun& run) {
   std::vector<Series> energy{e_slip};
   if (robot) energy.push_back(e_robot);
   plot::SvgPlot en = timePanel("energy (Figs 11, 12)", "E [J]", t_end, energy, {run.request.options.energy_desired});
-  const plot::Style target = line(kTargetColour, 1.2, "6 4", "energy-desired");
+  const plot::Style target = line(kWalkTargetColour, 1.2, "6 4", "energy-desired");
   en.line({0.0, run.request.options.energy_desired}, {std::max(t_end, 1e-3), run.request.options.energy_desired}, target);
   en.addLegendEntry("E_d", target);
 
@@ -143,7 +143,7 @@ std::string walkSvg(const io::WalkRun& run) {
   }
   const double pa = std::max(0.1 * (a_hi - a_lo), 0.005), ph = std::max(0.1 * (h_hi - h_lo), 0.002);
   plot::PlotOptions po;
-  po.width_px = kWidthPx;
+  po.width_px = kWalkWidthPx;
   po.min_plot_height_px = po.max_plot_height_px = 2.0 * kPanelPx;
   po.vertical_exaggeration = 1e6;  // the two axes have different units: fill the panel
   po.title = "Poincare section at VLO (Figs 13, 14)";

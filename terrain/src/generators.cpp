@@ -64,7 +64,7 @@ class Rng {
   bool has_spare_ = false;
 };
 
-std::string num(double v) {
+std::string numberText(double v) {
   std::array<char, 64> buf{};
   const auto res = std::to_chars(buf.data(), buf.data() + buf.size(), v);
   return std::string(buf.data(), res.ptr);
@@ -78,15 +78,15 @@ std::string num(double v) {
 /// not zero_ok, at most kMaxGeneratedLength.
 void requireLength(std::string_view name, double v, bool zero_ok) {
   if (zero_ok) {
-    if (!(v >= 0.0)) fail(name, "must be >= 0, got " + num(v));
+    if (!(v >= 0.0)) fail(name, "must be >= 0, got " + numberText(v));
   } else {
-    if (!(v > 0.0)) fail(name, "must be > 0, got " + num(v));
+    if (!(v > 0.0)) fail(name, "must be > 0, got " + numberText(v));
   }
-  if (!std::isfinite(v)) fail(name, "must be finite, got " + num(v));
+  if (!std::isfinite(v)) fail(name, "must be finite, got " + numberText(v));
   if (v > kMaxGeneratedLength)
-    fail(name, "must be <= " + num(kMaxGeneratedLength) + " m, got " + num(v));
+    fail(name, "must be <= " + numberText(kMaxGeneratedLength) + " m, got " + numberText(v));
   if (!zero_ok && v < kMinFeature)
-    fail(name, "must be >= " + num(kMinFeature) + " m (smallest feature), got " + num(v));
+    fail(name, "must be >= " + numberText(kMinFeature) + " m (smallest feature), got " + numberText(v));
 }
 
 void requireCount(std::string_view name, int v, int min) {
@@ -97,17 +97,17 @@ void requireCount(std::string_view name, int v, int min) {
 
 void requireTotal(std::string_view names, double total) {
   if (!(total <= kMaxGeneratedLength))
-    fail(names, "the terrain would be " + num(total) + " m long; at most " +
-                    num(kMaxGeneratedLength) + " m");
+    fail(names, "the terrain would be " + numberText(total) + " m long; at most " +
+                    numberText(kMaxGeneratedLength) + " m");
 }
 
 void requireRules(const Rules& r) {
   if (!(r.max_abs_height > 0.0))
-    fail("max_abs_height", "must be > 0 (infinity: no rule), got " + num(r.max_abs_height));
+    fail("max_abs_height", "must be > 0 (infinity: no rule), got " + numberText(r.max_abs_height));
   if (!(r.max_slope >= 0.0))
-    fail("max_slope", "must be >= 0 (infinity: no rule), got " + num(r.max_slope));
+    fail("max_slope", "must be >= 0 (infinity: no rule), got " + numberText(r.max_slope));
   if (!(r.edge_margin >= 0.0) || !std::isfinite(r.edge_margin))
-    fail("edge_margin", "must be finite and >= 0, got " + num(r.edge_margin));
+    fail("edge_margin", "must be finite and >= 0, got " + numberText(r.edge_margin));
 }
 
 std::string terrainName(std::string_view kind, std::uint64_t seed) {
@@ -130,7 +130,7 @@ TerrainSpec generateGaussianSteps(const GaussianStepsParams& p) {
   requireLength("sigma", p.sigma, true);
   requireLength("lead_in", p.lead_in, true);
   if (!(p.lead_in < p.length))
-    fail("lead_in", "must be < length (" + num(p.length) + "), got " + num(p.lead_in));
+    fail("lead_in", "must be < length (" + numberText(p.length) + "), got " + numberText(p.lead_in));
   requireRules(p.rules);
 
   // Pieces: boundaries lead_in + k*step (by multiplication, so no drift), the last one at
@@ -139,7 +139,7 @@ TerrainSpec generateGaussianSteps(const GaussianStepsParams& p) {
   const double max_pieces =
       static_cast<double>((Terrain::kMaxProfilePoints - 4) / 2);  // 2 points per piece + ends
   if (!(pieces_real <= max_pieces))
-    fail("step", "too small for length: " + num(pieces_real) + " pieces would exceed " +
+    fail("step", "too small for length: " + numberText(pieces_real) + " pieces would exceed " +
                      std::to_string(Terrain::kMaxProfilePoints) + " profile points");
   const auto n = static_cast<std::size_t>(std::max(pieces_real, 1.0));
 
@@ -230,7 +230,7 @@ TerrainSpec generateGaps(const GapsParams& p) {
 
 TerrainSpec generateRamp(const RampParams& p) {
   if (!(std::abs(p.grade) <= kMaxGrade))
-    fail("grade", "must be finite with |grade| <= " + num(kMaxGrade) + ", got " + num(p.grade));
+    fail("grade", "must be finite with |grade| <= " + numberText(kMaxGrade) + ", got " + numberText(p.grade));
   requireLength("ramp_length", p.ramp_length, false);
   requireLength("lead_in", p.lead_in, true);
   requireLength("lead_out", p.lead_out, true);
@@ -255,20 +255,20 @@ TerrainSpec generateWater(const WaterParams& p) {
   requireLength("width_min", p.width_min, false);
   requireLength("width_max", p.width_max, false);
   if (!(p.width_max >= p.width_min))
-    fail("width_max", "must be >= width_min (" + num(p.width_min) + "), got " + num(p.width_max));
+    fail("width_max", "must be >= width_min (" + numberText(p.width_min) + "), got " + numberText(p.width_max));
   requireLength("min_gap", p.min_gap, true);
   requireLength("lead_in", p.lead_in, true);
   requireLength("lead_out", p.lead_out, true);
   const double avail = p.length - p.lead_in - p.lead_out;
   if (!(avail >= 0.0))
-    fail("lead_in + lead_out", "must be <= length (" + num(p.length) + "), got " +
-                                   num(p.lead_in + p.lead_out));
+    fail("lead_in + lead_out", "must be <= length (" + numberText(p.length) + "), got " +
+                                   numberText(p.lead_in + p.lead_out));
   const double cnt = static_cast<double>(p.count);
   const double need = p.count == 0 ? 0.0 : cnt * p.width_max + (cnt - 1.0) * p.min_gap;
   if (!(need <= avail))
-    fail("count", std::to_string(p.count) + " intervals of width_max " + num(p.width_max) +
-                      " m with min_gap " + num(p.min_gap) + " m need " + num(need) +
-                      " m but only " + num(avail) + " m lie between lead_in and lead_out");
+    fail("count", std::to_string(p.count) + " intervals of width_max " + numberText(p.width_max) +
+                      " m with min_gap " + numberText(p.min_gap) + " m need " + numberText(need) +
+                      " m but only " + numberText(avail) + " m lie between lead_in and lead_out");
   requireRules(p.rules);
 
   TerrainSpec spec;
@@ -306,10 +306,10 @@ TerrainSpec generateWater(const WaterParams& p) {
 TerrainSpec generateMixed(const MixedParams& p) {
   requireLength("length", p.length, false);
   if (p.length > kMixedMaxLength)
-    fail("length", "must be <= " + num(kMixedMaxLength) + " m for mixed, got " + num(p.length));
+    fail("length", "must be <= " + numberText(kMixedMaxLength) + " m for mixed, got " + numberText(p.length));
   requireLength("lead_in", p.lead_in, true);
   if (!(p.lead_in <= p.length))
-    fail("lead_in", "must be <= length (" + num(p.length) + "), got " + num(p.lead_in));
+    fail("lead_in", "must be <= length (" + numberText(p.length) + "), got " + numberText(p.lead_in));
   requireRules(p.rules);
 
   TerrainSpec spec;

@@ -13,12 +13,19 @@
 #include <string>
 
 #include <slipstep/io/gait_codec.hpp>
+#include <slipstep/io/model_json.hpp>
 
 namespace guo_gaits {
 
 inline const std::string& modelFile() {
   static const std::string f = std::string(SLIPSTEP_DATA_DIR) + "/models/guo4.json";
   return f;
+}
+
+/// The 4-link model (data/models/guo4.json), loaded once.
+inline const slipstep::multibody::Robot& robot() {
+  static const slipstep::multibody::Robot m = slipstep::io::loadModelFile(modelFile());
+  return m;
 }
 
 inline std::shared_ptr<const slipstep::execution::guo4::GaitLibrary> library() {
@@ -31,8 +38,8 @@ inline std::shared_ptr<const slipstep::execution::guo4::GaitLibrary> library() {
 // stored gaits of the nominal command are cold optimisations, as here). Missing: a test
 // failure, and the gait optimised so that the calling test still checks it.
 inline slipstep::execution::guo4::Gait storedGait(const slipstep::multibody::Model& model,
-                                              const slipstep::execution::guo4::GaitParams& params,
-                                              const slipstep::execution::guo4::ShootingOptions& options) {
+                                                  const slipstep::execution::guo4::GaitParams& params,
+                                                  const slipstep::execution::guo4::ShootingOptions& options) {
   using namespace slipstep::execution;
   const guo4::GaitParams nominal;
   EXPECT_TRUE(params.step_length == nominal.step_length && params.step_height == 0.0)

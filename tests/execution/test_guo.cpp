@@ -43,11 +43,6 @@ constexpr double kDeg = 3.14159265358979323846 / 180.0;
 // that the simulator does not read it as a touch-down at t = 0.
 constexpr double kLift = 1e-7;
 
-const slipstep::multibody::Robot& guo() {
-  static const slipstep::multibody::Robot m = loadModelFile(std::string(SLIPSTEP_DATA_DIR) + "/models/guo4.json");
-  return m;
-}
-
 terrain::Terrain flatGround() {
   terrain::TerrainSpec s;
   s.profile = {{-100.0, 0.0}, {100.0, 0.0}};
@@ -79,7 +74,7 @@ struct BoundaryCheck {
 };
 
 TEST(GuoBoundary, SatisfiesCommandsMomentumAndIsOptimal) {
-  const Model& model = guo().model;
+  const Model& model = guo_gaits::robot().model;
   const guo4::GaitParams p;
   const guo4::FlightBoundary b = guo4::flightBoundary(model, p);
   ASSERT_TRUE(b.ok) << b.message;
@@ -125,7 +120,7 @@ TEST(GuoBoundary, SatisfiesCommandsMomentumAndIsOptimal) {
 }
 
 TEST(GuoCollision, MatchesEquation24AndCarnotEnergyLoss) {
-  const Model& model = guo().model;
+  const Model& model = guo_gaits::robot().model;
   const guo4::FlightBoundary b = guo4::flightBoundary(model, guo4::GaitParams{});
   ASSERT_TRUE(b.ok);
   const ImpactResult r = guo4::collisionMap(model, b.q_td, b.qd_td);
@@ -253,7 +248,7 @@ guo4::ShootingOptions paperOptions() {
   return o;
 }
 const guo4::Gait& paperGait() {
-  static const guo4::Gait g = guo_gaits::storedGait(guo().model, guo4::GaitParams{}, paperOptions());
+  static const guo4::Gait g = guo_gaits::storedGait(guo_gaits::robot().model, guo4::GaitParams{}, paperOptions());
   return g;
 }
 
@@ -262,7 +257,7 @@ const guo4::Gait& paperGait() {
 // lift-off condition (28). Everything else as in the paper.
 const Model& relaxedModel() {
   static const Model m = [] {
-    ModelSpec spec = guo().model.spec();
+    ModelSpec spec = guo_gaits::robot().model.spec();
     for (ContactSpec& c : spec.contacts) {
       c.front += 0.1;
       c.back += 0.1;
@@ -284,7 +279,7 @@ const guo4::Gait& relaxedGait() {
 
 // The flight under the paper's constraints, then re-simulated through the touch-down.
 TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
-  const Model& model = guo().model;
+  const Model& model = guo_gaits::robot().model;
   const guo4::GaitParams p;
   const guo4::ShootingOptions of = coarse();
   const guo4::Gait& g = paperGait();
@@ -395,7 +390,7 @@ TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
 // Issue 8 item 4: the paper's gait, Ls = 0.25 m, Vx = 0.5 m/s, Tables I and II, every
 // constraint. Prints the numbers beside the paper's; asserts what this formulation achieves.
 TEST(GuoReproduction, PaperGaitNumbers) {
-  const Model& model = guo().model;
+  const Model& model = guo_gaits::robot().model;
   const guo4::Gait& g = paperGait();
   const ResimCheck c = resimulate(model, g, coarse());
   report("paper problem (Tables I, II; (27)-(30), Table I limits)", model, g, c);

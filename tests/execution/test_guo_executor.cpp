@@ -38,18 +38,13 @@ using namespace slipstep::bipedal_slip;
 using namespace slipstep::io;
 namespace terrain = slipstep::terrain;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kDegree = std::numbers::pi / 180.0;
 constexpr double kToe = 0.15, kHeel = 0.05;  // Guo's lf1, lf2 (m), by hand
 
-const slipstep::multibody::Robot& guo() {
-  static const slipstep::multibody::Robot m = loadModelFile(std::string(SLIPSTEP_DATA_DIR) + "/models/guo4.json");
-  return m;
-}
-
 SlipParams templateParams() {
-  const SlipTemplate& t = guo().slip;
+  const SlipTemplate& t = guo_gaits::robot().slip;
   SlipSpec s;
-  s.g = guo().model.gravity();
+  s.g = guo_gaits::robot().model.gravity();
   s.mass = t.mass;
   s.k_over_m = t.k / t.mass;
   s.l_k0 = 0.5 * t.l0;
@@ -66,8 +61,8 @@ terrain::Terrain flat() {
 
 // The apex of the nominal gait's take-off (so the SLIP plan starts where the robot does).
 double nominalApexHeight() {
-  const guo4::FlightBoundary b = guo4::flightBoundary(guo4::executionModel(guo().model, guo4::ExecutorSettings{}), guo4::GaitParams{});
-  return b.com_to[1] + b.vcom_to[1] * b.vcom_to[1] / (2.0 * guo().model.gravity());
+  const guo4::FlightBoundary b = guo4::flightBoundary(guo4::executionModel(guo_gaits::robot().model, guo4::ExecutorSettings{}), guo4::GaitParams{});
+  return b.com_to[1] + b.vcom_to[1] * b.vcom_to[1] / (2.0 * guo_gaits::robot().model.gravity());
 }
 
 // n symmetric jumps; at 85 deg from the nominal apex the SLIP steps 0.249 m, so every command
@@ -89,10 +84,10 @@ struct PlanRun {
 const PlanRun& flatRun() {
   static const PlanRun run = [] {
     PlanRun x;
-    x.steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDeg, 2);
+    x.steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDegree, 2);
     ExecutorOptions o;
     o.guo.gait_library = guo_gaits::library();
-    x.r = executePlan(guo(), flat(), templateParams(), x.steps, o);
+    x.r = executePlan(guo_gaits::robot(), flat(), templateParams(), x.steps, o);
     return x;
   }();
   return run;
@@ -101,16 +96,16 @@ const PlanRun& flatRun() {
 }  // namespace
 
 TEST(GuoExecutor, DetectsTheModelAndRefusesBadInput) {
-  EXPECT_TRUE(guo4::isHopper(guo()));
-  EXPECT_EQ(executorSupports(guo()), "");
+  EXPECT_TRUE(guo4::isHopper(guo_gaits::robot()));
+  EXPECT_EQ(executorSupports(guo_gaits::robot()), "");
   const slipstep::multibody::Robot t3 = loadModelFile(std::string(SLIPSTEP_DATA_DIR) + "/models/tamaddoni3.json");
   EXPECT_FALSE(guo4::isHopper(t3));
   EXPECT_EQ(executorSupports(t3), "");
-  EXPECT_THROW((void)executePlan(guo(), flat(), templateParams(), {}), std::invalid_argument);
+  EXPECT_THROW((void)executePlan(guo_gaits::robot(), flat(), templateParams(), {}), std::invalid_argument);
   ExecutorOptions o;
   o.guo.sole_extension = -0.1;
-  const auto steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDeg, 1);
-  EXPECT_THROW((void)executePlan(guo(), flat(), templateParams(), steps, o), std::invalid_argument);
+  const auto steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDegree, 1);
+  EXPECT_THROW((void)executePlan(guo_gaits::robot(), flat(), templateParams(), steps, o), std::invalid_argument);
 }
 
 namespace {
@@ -169,7 +164,7 @@ void firstStepAgreesWithTheGaitAloneAndTheShooting() {
   ASSERT_GT(s0.t_touchdown, 0.0) << run.r.message;
   guo4::ExecutorSettings gs;
   gs.gait_library = guo_gaits::library();
-  const Model sim = guo4::executionModel(guo().model, gs);
+  const Model sim = guo4::executionModel(guo_gaits::robot().model, gs);
   guo4::Command c;
   c.step_length = s0.step_length_command;
   c.step_height = s0.step_height_command;
@@ -212,7 +207,7 @@ void groundReactionAndZmpMarginByHand() {
   const PlanRun& run = flatRun();
   const ExecutionResult& r = run.r;
   ASSERT_FALSE(r.contact_path.empty());
-  const Model sim = guo4::executionModel(guo().model, guo4::ExecutorSettings{});
+  const Model sim = guo4::executionModel(guo_gaits::robot().model, guo4::ExecutorSettings{});
   Data d(sim);
   const int nv = sim.nv();
   const int ankle = sim.pointIndex("ankle");

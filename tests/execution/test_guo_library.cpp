@@ -29,11 +29,6 @@ using namespace slipstep::multibody;
 using namespace slipstep::execution;
 using namespace slipstep::io;
 
-const Robot& guo() {
-  static const Robot m = loadModelFile(guo_gaits::modelFile());
-  return m;
-}
-
 // ---- bit-for-bit comparison of two gaits: every double by its bits, every size, every flag.
 std::uint64_t bits(double v) {
   std::uint64_t b = 0;
@@ -108,7 +103,7 @@ double relativeError(double a, double b) { return std::abs(a - b) / std::max(1.0
 
 // The executor's default settings: the gait of the nominal command, which it solves cold.
 const guo4::ExecutorSettings kSettings;
-Model executionModel() { return guo4::executionModel(guo().model, kSettings); }
+Model executionModel() { return guo4::executionModel(guo_gaits::robot().model, kSettings); }
 
 }  // namespace
 
@@ -208,7 +203,7 @@ TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
              "a thigh mass in the 16th digit");
   expectMiss(guo4::gaitKey(variant([&](ModelSpec& s) { s.points[0].position.y() += 1e-6; }), params, options),
              "a point moved");
-  expectMiss(guo4::gaitKey(guo().model, params, options), "the real sole (another execution model)");
+  expectMiss(guo4::gaitKey(guo_gaits::robot().model, params, options), "the real sole (another execution model)");
   guo4::ExecutorSettings other = kSettings;
   other.flight_intervals = 9;
   expectMiss(guo4::gaitKey(model, params, guo4::executorShooting(other)), "9 flight intervals");
@@ -232,11 +227,11 @@ TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
   tiny.shared_cache = true;
   tiny.gait_library = lib;
   bool optimised = false;
-  const auto g = guo4::gaitFor(guo4::executionModel(guo().model, tiny), guo4::Command{0.25, 0.0, 0.5}, tiny, &optimised);
+  const auto g = guo4::gaitFor(guo4::executionModel(guo_gaits::robot().model, tiny), guo4::Command{0.25, 0.0, 0.5}, tiny, &optimised);
   EXPECT_TRUE(optimised) << "a key the library lacks is optimised";
   EXPECT_EQ(g->flight.torques.rows(), 1);
   EXPECT_EQ(g->stance.torques.rows(), 1);
-  (void)guo4::gaitFor(guo4::executionModel(guo().model, tiny), guo4::Command{0.25, 0.0, 0.5}, tiny, &optimised);
+  (void)guo4::gaitFor(guo4::executionModel(guo_gaits::robot().model, tiny), guo4::Command{0.25, 0.0, 0.5}, tiny, &optimised);
   EXPECT_FALSE(optimised) << "then cached";
 
   // Decisions that do not fit the options are refused, not simulated.

@@ -9,7 +9,7 @@ using namespace trk;
 
 namespace {
 
-constexpr double kG = 9.81;
+constexpr double kGravity = 9.81;
 
 struct Stance {
   Model pinned = pinnedModel(Eigen::Vector2d::Zero());
@@ -48,7 +48,7 @@ TEST(Stance, LinearisedOutputsObeyTheClosedLoopErrorDynamics) {
   ref_td.alphadot -= 0.3;
   for (const PdGains gains : {PdGains{8.0, 6.0}, PdGains{400.0, 50.0}}) {
     const StanceController c(s.pinned, Eigen::Vector2d::Zero(), 0.0,
-                             PassiveSlipReference(kG, 1000.0 / s.pinned.totalMass(), ref_td, 0.0), gains);
+                             PassiveSlipReference(kGravity, 1000.0 / s.pinned.totalMass(), ref_td, 0.0), gains);
     const StanceOutputs o0 = c.outputs(0.0, s.q, s.qd);
     for (const double t : {0.02, 0.05, 0.1}) {
       const SegmentResult r = s.run(c, t);
@@ -63,8 +63,8 @@ TEST(Stance, LinearisedOutputsObeyTheClosedLoopErrorDynamics) {
 TEST(Stance, ComTracksTheActiveSlipClosedForm) {
   const Stance s;
   const double km = 1000.0 / s.pinned.totalMass();
-  const ActiveStance closed(kG, km, s.td.l, s.td);
-  const ActiveSlipReference ref(kG, closed, kPi - s.td.alpha);
+  const ActiveStance closed(kGravity, km, s.td.l, s.td);
+  const ActiveSlipReference ref(kGravity, closed, kPi - s.td.alpha);
   const StanceController c(s.pinned, Eigen::Vector2d::Zero(), 0.0, ref);
   ASSERT_TRUE(std::isfinite(ref.takeoffTime()));
   Data d(s.pinned);
@@ -83,7 +83,7 @@ TEST(Stance, ComTracksTheActiveSlipClosedForm) {
 TEST(Stance, ComTracksThePassiveSpringMass) {
   const Stance s;
   const double km = 1000.0 / s.pinned.totalMass();
-  const PassiveSlipReference ref(kG, km, s.td, 0.002);
+  const PassiveSlipReference ref(kGravity, km, s.td, 0.002);
   const StanceController c(s.pinned, Eigen::Vector2d::Zero(), 0.0, ref);
   // The spring-mass by Odeint (Cartesian, independent of the table), rest length switching at
   // mid-stance: compared at mid-stance and take-off.
@@ -93,7 +93,7 @@ TEST(Stance, ComTracksThePassiveSpringMass) {
     return [&, rest](const std::vector<double>& x, std::vector<double>& dx, double) {
       const double l = std::hypot(x[0], x[1]);
       const double f = km * (rest - l) / l;
-      dx = {x[2], x[3], f * x[0], f * x[1] - kG};
+      dx = {x[2], x[3], f * x[0], f * x[1] - kGravity};
     };
   };
   const double ca = std::cos(s.td.alpha), sn = std::sin(s.td.alpha);

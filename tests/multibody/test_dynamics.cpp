@@ -9,7 +9,7 @@
 namespace mbtest {
 namespace {
 
-constexpr int kStates = 10;
+constexpr int kRandomStates = 10;
 
 TEST(Dynamics, MassMatrixIsSymmetricPositiveDefinite) {
   std::mt19937 rng(10);
@@ -17,7 +17,7 @@ TEST(Dynamics, MassMatrixIsSymmetricPositiveDefinite) {
     const auto& name = named.name;
     const auto& m = named.model;
     Data d(m);
-    for (int s = 0; s < kStates; ++s) {
+    for (int s = 0; s < kRandomStates; ++s) {
       Eigen::VectorXd q, qd;
       randomState(m, rng, q, qd);
       const Eigen::MatrixXd M = crba(m, d, q);
@@ -70,7 +70,7 @@ TEST(Dynamics, PinnedThreeLinkMassMatrixMatchesHandDerivation) {
   Eigen::Matrix3d A;
   A << 1, 0, 0, 1, 1, 0, 1, 1, 1;
   std::mt19937 rng(12);
-  for (int s = 0; s < kStates; ++s) {
+  for (int s = 0; s < kRandomStates; ++s) {
     Eigen::VectorXd q, qd;
     randomState(m, rng, q, qd);
     const Eigen::Vector3d phi = A * q;
@@ -104,7 +104,7 @@ TEST(Dynamics, GravityIsTheGradientOfPotentialEnergy) {
     const auto& name = named.name;
     const auto& m = named.model;
     Data d(m), dd(m);
-    for (int s = 0; s < kStates; ++s) {
+    for (int s = 0; s < kRandomStates; ++s) {
       Eigen::VectorXd q, qd;
       randomState(m, rng, q, qd);
       const Eigen::VectorXd g = gravityForces(m, d, q);
@@ -128,7 +128,7 @@ TEST(Dynamics, MdotMinusTwoCIsSkewSymmetric) {
     const auto& name = named.name;
     const auto& m = named.model;
     Data d(m);
-    for (int s = 0; s < kStates; ++s) {
+    for (int s = 0; s < kRandomStates; ++s) {
       Eigen::VectorXd q, qd;
       randomState(m, rng, q, qd);
       const double e = 1e-6;
@@ -183,7 +183,7 @@ TEST(Dynamics, InverseAndForwardDynamicsAreConsistent) {
     const auto& name = named.name;
     const auto& m = named.model;
     Data d(m);
-    for (int s = 0; s < kStates; ++s) {
+    for (int s = 0; s < kRandomStates; ++s) {
       Eigen::VectorXd q, qd;
       randomState(m, rng, q, qd);
       Eigen::VectorXd qdd(m.nv());

@@ -31,7 +31,7 @@ using namespace slipstep::planner;
 namespace terrain = slipstep::terrain;
 namespace dynamics = slipstep::dynamics;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 terrain::TerrainSpec flat(double length, std::vector<terrain::ForbiddenInterval> forbidden) {
   terrain::TerrainSpec t;
@@ -305,11 +305,11 @@ struct BruteCase {
 
 std::vector<BruteCase> bruteCases() {
   return {
-      {"flat6_water", [] { return flat(6.0, {{2.2, 2.8, "water"}}); }, 0.5, {0.5, 1.4, 3.0}, 5.0, kInf},
+      {"flat6_water", [] { return flat(6.0, {{2.2, 2.8, "water"}}); }, 0.5, {0.5, 1.4, 3.0}, 5.0, kInfinity},
       {"flat8_ponds", [] { return flat(8.0, {{1.6, 2.1, "a"}, {4.4, 5.2, "b"}}); }, 0.25,
-       {0.5, 1.4, 3.0}, 7.0, kInf},
+       {0.5, 1.4, 3.0}, 7.0, kInfinity},
       {"steps7", [] { return steps({0.0, 0.1, -0.1, 0.15, 0.05, -0.12, 0.0}, 1.0); }, 0.25,
-       {0.5, 1.4, 3.0}, 6.0, kInf},
+       {0.5, 1.4, 3.0}, 6.0, kInfinity},
       {"flat8_limit", [] { return flat(8.0, {{3.3, 3.9, "a"}}); }, 0.25, {0.5, 1.4, 3.0}, 4.5, 4.8},
   };
 }

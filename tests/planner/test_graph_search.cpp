@@ -50,7 +50,7 @@ class Rng {
   std::mt19937_64 g_;
 };
 
-struct Scenario {
+struct GraphScenario {
   terrain::TerrainSpec terrain;
   ApexState start;
   double goal_x = 0.0;
@@ -58,9 +58,9 @@ struct Scenario {
 
 // 6-15 m: a flat start, then flat or stepped ground (pieces of 0.5-1.5 m at heights within
 // +-0.15 m), with up to three forbidden stretches ("water") of 0.2-1.4 m.
-Scenario randomScenario(std::uint64_t seed, double max_length = 15.0) {
+GraphScenario randomScenario(std::uint64_t seed, double max_length = 15.0) {
   Rng rng(seed);
-  Scenario s;
+  GraphScenario s;
   const double length = rng.uniform(6.0, max_length);
   terrain::TerrainSpec& t = s.terrain;
   t.name = "random-" + std::to_string(seed);
@@ -87,12 +87,12 @@ Scenario randomScenario(std::uint64_t seed, double max_length = 15.0) {
 }
 
 // The paper's section VI.A scenario.
-Scenario fig6() {
+GraphScenario fig6() {
   const std::string file = std::string(SLIPSTEP_DATA_DIR) + "/terrains/piovan_fig6.json";
   return {slipstep::io::loadTerrainFile(file).spec(), {1.3, 1.4, 3.0}, 48.0};
 }
 
-SearchProblem problem(const World& w, const Scenario& s, const PlannerOptions& o) {
+SearchProblem problem(const World& w, const GraphScenario& s, const PlannerOptions& o) {
   SearchProblem p;
   p.world = &w;
   p.start = s.start;
@@ -176,7 +176,7 @@ void expectValidChain(const World& w, const Plan& plan, const SearchProblem& p) 
   EXPECT_NEAR(plan.cost, planCost(w, plan.steps, p.options->cost), 1e-9 * std::max(1.0, plan.cost));
 }
 
-void compareWithExhaustive(const Scenario& s, PlannerOptions o, double key_step, int& reached) {
+void compareWithExhaustive(const GraphScenario& s, PlannerOptions o, double key_step, int& reached) {
   const World w(s.terrain, paperSlip(), o.resolution);
   const SearchProblem p = problem(w, s, o);
   const Plan plan = searchGraph(p);
@@ -197,7 +197,7 @@ void compareWithExhaustive(const Scenario& s, PlannerOptions o, double key_step,
 TEST(GraphSearchOptimal, SymmetricGaitMatchesExhaustiveOnRandomTerrains) {
   int reached = 0, runs = 0;
   for (std::uint64_t seed = 1; seed <= 120; ++seed) {
-    const Scenario s = randomScenario(seed);
+    const GraphScenario s = randomScenario(seed);
     for (Cost cost : {Cost::steps, Cost::distance}) {
       PlannerOptions o;
       o.resolution = 0.2;
@@ -229,7 +229,7 @@ TEST(GraphSearchOptimal, VariableGaitMatchesExhaustiveOnRandomTerrains) {
   // search bins apexes at 0.01, which on these terrains never costs a step.
   int reached = 0, runs = 0;
   for (std::uint64_t seed = 1000; seed < 1100; ++seed) {
-    const Scenario s = randomScenario(seed, 9.0);
+    const GraphScenario s = randomScenario(seed, 9.0);
     PlannerOptions o;
     o.resolution = 0.2;
     o.gait = Gait::variable;
@@ -242,7 +242,7 @@ TEST(GraphSearchOptimal, VariableGaitMatchesExhaustiveOnRandomTerrains) {
 }
 
 TEST(GraphSearchOptimal, PaperFig6MatchesExhaustive) {
-  const Scenario s = fig6();
+  const GraphScenario s = fig6();
   for (Cost cost : {Cost::steps, Cost::distance}) {
     PlannerOptions o;
     o.cost = cost;
@@ -256,7 +256,7 @@ TEST(GraphSearchOptimal, PaperFig6MatchesExhaustive) {
 
 TEST(GraphSearch, SameProblemGivesIdenticalPlan) {
   for (Gait gait : {Gait::symmetric, Gait::variable}) {
-    Scenario s = fig6();
+    GraphScenario s = fig6();
     s.goal_x = 15.0;
     PlannerOptions o;
     o.resolution = 0.2;
@@ -283,7 +283,7 @@ TEST(GraphSearch, SameProblemGivesIdenticalPlan) {
 }
 
 TEST(GraphSearch, PlansAreValidAndContinuousForEveryCostAndGait) {
-  const Scenario paper = fig6();
+  const GraphScenario paper = fig6();
   const World w(paper.terrain, paperSlip(), 0.1);
   for (Cost cost : {Cost::steps, Cost::distance, Cost::effort, Cost::margin}) {
     PlannerOptions o;
@@ -310,7 +310,7 @@ TEST(GraphSearch, PlansAreValidAndContinuousForEveryCostAndGait) {
   PlannerOptions o;
   o.gait = Gait::variable;
   o.l_to_factors = {0.95, 1.0, 1.05};
-  const Scenario shorter{paper.terrain, paper.start, 12.0};
+  const GraphScenario shorter{paper.terrain, paper.start, 12.0};
   const SearchProblem p = problem(w, shorter, o);
   const Plan plan = searchGraph(p);
   ASSERT_EQ(plan.status, PlanStatus::reached) << plan.message;
@@ -324,7 +324,7 @@ TEST(GraphSearch, PlansAreValidAndContinuousForEveryCostAndGait) {
 }
 
 TEST(GraphSearch, FootholdsStayWithinTheHorizon) {
-  Scenario s = fig6();
+  GraphScenario s = fig6();
   s.goal_x = 11.3;
   const World w(s.terrain, paperSlip(), 0.1);
   PlannerOptions o;
@@ -348,7 +348,7 @@ terrain::TerrainSpec flatWithGap(double from, double to) {
 
 TEST(GraphSearchInfeasible, NoFootholdWithinReachOfTheStart) {
   // Water from just past the start to 12 m: longer than any jump.
-  const Scenario s{flatWithGap(1.4, 12.0), {1.3, 1.4, 3.0}, 20.0};
+  const GraphScenario s{flatWithGap(1.4, 12.0), {1.3, 1.4, 3.0}, 20.0};
   const World w(s.terrain, paperSlip(), 0.1);
   PlannerOptions o;
   const Plan plan = searchGraph(problem(w, s, o));
@@ -362,7 +362,7 @@ TEST(GraphSearchInfeasible, NoFootholdWithinReachOfTheStart) {
 TEST(GraphSearchInfeasible, GapLongerThanAnyJumpGivesBestPartialPlan) {
   // Symmetric gait: the apex energy is fixed, so 7 m of water cannot be crossed. (The
   // variable gait can pump energy and jump it.)
-  const Scenario s{flatWithGap(6.0, 13.0), {1.3, 1.4, 3.0}, 20.0};
+  const GraphScenario s{flatWithGap(6.0, 13.0), {1.3, 1.4, 3.0}, 20.0};
   const World w(s.terrain, paperSlip(), 0.1);
   PlannerOptions o;
   const SearchProblem p = problem(w, s, o);
@@ -384,7 +384,7 @@ TEST(GraphSearchInfeasible, GapLongerThanAnyJumpGivesBestPartialPlan) {
 }
 
 TEST(GraphSearchBounds, ExpansionBoundGivesPartialPlan) {
-  const Scenario s = fig6();
+  const GraphScenario s = fig6();
   const World w(s.terrain, paperSlip(), 0.1);
   PlannerOptions o;
   o.max_expansions = 5;
@@ -405,7 +405,7 @@ TEST(GraphSearchBounds, ExpansionBoundGivesPartialPlan) {
 }
 
 TEST(GraphSearchBounds, StopFlagAndDeadlineStopTheSearch) {
-  const Scenario s = fig6();
+  const GraphScenario s = fig6();
   const World w(s.terrain, paperSlip(), 0.1);
   PlannerOptions o;
   SearchProblem p = problem(w, s, o);
@@ -428,7 +428,7 @@ TEST(GraphSearchBounds, StopFlagAndDeadlineStopTheSearch) {
 // --- receding horizon ------------------------------------------------------------------
 
 // `slipstep terrain generate mixed` with its defaults (seed 1, 50 m), the paper's start.
-Scenario mixedTerrain() {
+GraphScenario mixedTerrain() {
   return {terrain::generate("mixed", terrain::GeneratorParams{}), {1.3, 1.4, 3.0}, 48.0};
 }
 
@@ -446,7 +446,7 @@ TEST(GraphSearchHorizon, AClippedRoundReachesTheEdgeOfWhatItSees) {
   // A round from an apex off the foothold grid: its edge x_limit = apex x + D is too, so no
   // foothold lies exactly there. The round must still end at the edge (the last l0 of the
   // window), in a few expansions, not by expanding every state of the window.
-  const Scenario s = mixedTerrain();
+  const GraphScenario s = mixedTerrain();
   const World w(s.terrain, paperSlip(), 0.1);
   for (Gait gait : {Gait::symmetric, Gait::variable}) {
     PlannerOptions o;
@@ -472,7 +472,7 @@ TEST(GraphSearchHorizon, AClippedRoundReachesTheEdgeOfWhatItSees) {
 }
 
 TEST(GraphSearchHorizon, AnApexPastTheHorizonIsNotReportedWithAnInvertedReach) {
-  const Scenario s = mixedTerrain();
+  const GraphScenario s = mixedTerrain();
   const World w(s.terrain, paperSlip(), 0.1);
   PlannerOptions o;
   o.gait = Gait::variable;
@@ -488,7 +488,7 @@ TEST(GraphSearchHorizon, RecedingHorizonPlanAgreesWithItsMessageAndStatistics) {
   // so the request ends in a bounded amount of work, far inside its budget, and what the
   // message says (progress, steps, expansions, reach) is what the plan holds. The symmetric
   // gait on the same request for comparison.
-  const Scenario s = mixedTerrain();
+  const GraphScenario s = mixedTerrain();
   const World w(s.terrain, paperSlip(), 0.1);
   for (Gait gait : {Gait::symmetric, Gait::variable}) {
     PlanRequest r;

@@ -59,7 +59,7 @@ PlannerOptions options(Algorithm a, std::uint64_t seed = 1, double time_limit = 
 
 /// Every step valid by the world's rules, the chain of apexes continuous from the start,
 /// footholds strictly increasing.
-void expectValidChain(const World& world, const dynamics::ApexState& start, const Plan& plan) {
+void expectValidOmplChain(const World& world, const dynamics::ApexState& start, const Plan& plan) {
   double last_foot = -1e300;
   for (std::size_t i = 0; i < plan.steps.size(); ++i) {
     const dynamics::Jump& j = plan.steps[i];
@@ -109,7 +109,7 @@ TEST_P(OmplPlanners, ReachesOnFlatGroundWithValidSteps) {
   ASSERT_FALSE(plan.steps.empty()) << plan.message;
   EXPECT_GE(plan.steps.back().touchdown.foothold.x, 9.0);
   EXPECT_LE(plan.steps.back().touchdown.foothold.x, 10.0);
-  expectValidChain(world, start, plan);
+  expectValidOmplChain(world, start, plan);
   EXPECT_GT(plan.stats.expanded, 0u);
   EXPECT_EQ(plan.stats.expanded, plan.stats.evaluated);
   EXPECT_EQ(plan.stats.algorithm, toString(GetParam().algorithm));
@@ -128,7 +128,7 @@ TEST_P(OmplPlanners, CrossesTheWaterWithAllowedFootholds) {
     EXPECT_EQ(plan.status, PlanStatus::partial);
     EXPECT_GT(plan.steps.back().touchdown.foothold.x, 5.0) << plan.message;
   }
-  expectValidChain(world, start, plan);
+  expectValidOmplChain(world, start, plan);
   for (const dynamics::Jump& j : plan.steps)
     EXPECT_FALSE(world.terrain().inForbiddenInterval(j.touchdown.foothold.x))
         << "foothold x = " << j.touchdown.foothold.x;
@@ -198,7 +198,7 @@ TEST_P(OmplPlanners, ReachesThePaperTerrain) {
   o.max_expansions = 200'000;
   const Plan plan = run(world, start, 48.0, o);
   EXPECT_EQ(plan.status, PlanStatus::reached) << plan.message;
-  expectValidChain(world, start, plan);
+  expectValidOmplChain(world, start, plan);
 }
 
 TEST_P(OmplPlanners, UnreachableGoalStopsAtTheTimeLimit) {
@@ -215,7 +215,7 @@ TEST_P(OmplPlanners, UnreachableGoalStopsAtTheTimeLimit) {
   EXPECT_NE(plan.status, PlanStatus::reached);
   EXPECT_TRUE(plan.stats.time_limit_hit);
   EXPECT_NE(plan.message.find("time limit"), std::string::npos) << plan.message;
-  expectValidChain(world, start, plan);
+  expectValidOmplChain(world, start, plan);
   for (const dynamics::Jump& j : plan.steps) EXPECT_LT(j.touchdown.foothold.x, 5.0);
 }
 
@@ -261,7 +261,7 @@ TEST(OmplSearch, FootholdsStayWithinTheHorizon) {
   p.deadline = after(1.0);
   const Plan plan = searchOmpl(p);
   ASSERT_FALSE(plan.steps.empty()) << plan.message;
-  expectValidChain(world, start, plan);
+  expectValidOmplChain(world, start, plan);
   for (const dynamics::Jump& j : plan.steps) EXPECT_LE(j.touchdown.foothold.x, 6.0);
   // It gets near the edge of what is seen (within l0), so the next round can go on.
   EXPECT_GE(plan.steps.back().touchdown.foothold.x, 6.0 - world.slip().l0()) << plan.message;

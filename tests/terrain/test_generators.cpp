@@ -19,7 +19,7 @@
 namespace slipstep::terrain {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr double kTol = 1e-9;  // [m] coordinates built by a few additions/multiplications
 
 bool samePoints(const std::vector<Point>& a, const std::vector<Point>& b) {
@@ -169,7 +169,7 @@ TEST(GeneratorsGaussianSteps, PaperTerrainLayoutAndRules) {
   const TerrainSpec spec = generateGaussianSteps(p);
   EXPECT_EQ(spec.rules.max_abs_height, 0.2);
   EXPECT_EQ(spec.rules.edge_margin, 0.1);
-  EXPECT_EQ(spec.rules.max_slope, kInf);
+  EXPECT_EQ(spec.rules.max_slope, kInfinity);
   EXPECT_TRUE(spec.forbidden.empty());
   const Terrain t(spec);
   EXPECT_EQ(t.xMax(), 50.0);
@@ -467,7 +467,7 @@ TEST(GeneratorsWater, PlacementSpreadsOverTheWholeRange) {
   WaterParams p;
   p.count = 1;
   p.width_min = p.width_max = 1.0;
-  double lo = kInf, hi = -kInf, sum = 0.0;
+  double lo = kInfinity, hi = -kInfinity, sum = 0.0;
   for (std::uint64_t seed = 0; seed < 200; ++seed) {
     p.seed = seed;
     const double from = generateWater(p).forbidden.at(0).from;
@@ -507,7 +507,7 @@ TEST(GeneratorsMixed, SpansTheLengthContinuouslyWithVariedPieces) {
     EXPECT_EQ(t.xMin(), 0.0);
     EXPECT_EQ(t.xMax(), 50.0);
     EXPECT_EQ(t.groundHeight(1.0), 0.0);  // lead-in
-    EXPECT_EQ(spec.rules.max_abs_height, kInf);
+    EXPECT_EQ(spec.rules.max_abs_height, kInfinity);
     EXPECT_EQ(spec.rules.max_slope, 0.5);
     EXPECT_EQ(spec.rules.edge_margin, 0.1);
     bool gap = false, water = false, slope = false;
@@ -568,10 +568,10 @@ TEST(GeneratorsErrors, BadParametersNameTheParameter) {
       {"gaussian-steps", [](GeneratorParams& g) { g.step = 0.0; }, "step"},
       {"gaussian-steps", [](GeneratorParams& g) { g.step = -1.0; }, "step"},
       {"gaussian-steps", [nan](GeneratorParams& g) { g.step = nan; }, "step"},
-      {"gaussian-steps", [](GeneratorParams& g) { g.step = kInf; }, "step"},
+      {"gaussian-steps", [](GeneratorParams& g) { g.step = kInfinity; }, "step"},
       {"gaussian-steps", [](GeneratorParams& g) { g.sigma = -0.1; }, "sigma"},
       {"gaussian-steps", [](GeneratorParams& g) { g.length = 2e6; }, "length"},
-      {"gaussian-steps", [](GeneratorParams& g) { g.length = kInf; }, "length"},
+      {"gaussian-steps", [](GeneratorParams& g) { g.length = kInfinity; }, "length"},
       {"gaussian-steps", [](GeneratorParams& g) { g.length = 1e6; g.step = 1e-5; }, "step"},
       {"gaussian-steps", [](GeneratorParams& g) { g.lead_in = 50.0; }, "lead_in"},
       {"gaussian-steps", [](GeneratorParams& g) { g.lead_in = -1.0; }, "lead_in"},
@@ -597,7 +597,7 @@ TEST(GeneratorsErrors, BadParametersNameTheParameter) {
       {"mixed", [](GeneratorParams& g) { g.lead_in = 60.0; }, "lead_in"},
       {"mixed", [](GeneratorParams& g) { g.length = 0.0; }, "length"},
       {"ramp", [](GeneratorParams& g) { g.edge_margin = -1.0; }, "edge_margin"},
-      {"water", [](GeneratorParams& g) { g.edge_margin = kInf; }, "edge_margin"},
+      {"water", [](GeneratorParams& g) { g.edge_margin = kInfinity; }, "edge_margin"},
       {"mixed", [nan](GeneratorParams& g) { g.max_slope = nan; }, "max_slope"},
       {"stairs", [](GeneratorParams& g) { g.max_abs_height = 0.0; }, "max_abs_height"},
   };
