@@ -30,6 +30,7 @@ add_subdirectory(dynamics)      # slipstep::dynamics the active SLIP: closed for
 add_subdirectory(bipedal_slip)  # slipstep::bipedal_slip  the walking SLIP template
 add_subdirectory(multibody)     # slipstep::multibody planar rigid-body dynamics, hybrid simulator
 add_subdirectory(execution)     # slipstep::execution controllers, executors, robots
+add_subdirectory(mujoco)        # slipstep::mujoco    MuJoCo as the independent plant (MJCF, engine)
 add_subdirectory(planner)       # slipstep::planner  Algorithm 1, Boost.Graph, OMPL
 add_subdirectory(regulation)    # slipstep::regulation speed and apex-height regulation
 add_subdirectory(io)            # slipstep::io       every JSON document (nlohmann-json only here)

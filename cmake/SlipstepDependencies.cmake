@@ -8,6 +8,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+# MuJoCo 2.2.2 (libmujoco-dev): the independent plant of mujoco/, imported target mujoco::mujoco.
+find_package(mujoco 2.2 REQUIRED)
 
 # CGAL 5.5 is header-only; silence its build-type warning, we set our own flags.
 set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)

@@ -16,6 +16,9 @@ PACKAGES=(
   libbenchmark-dev
   libcli11-dev
   libnlopt-dev libnlopt-cxx-dev
+  # MuJoCo 2.2.2, the independent plant (mujoco/); its CMake config names /usr/include/libqhull_r,
+  # which only libqhull-dev provides (a Debian packaging gap: the library does not pull it in).
+  libmujoco-dev libqhull-dev
   # The service's libFuzzer target (scripts/fuzz.sh) is built with clang.
   clang-14 libclang-rt-14-dev
 )

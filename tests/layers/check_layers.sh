@@ -13,10 +13,11 @@ declare -A allowed=(
   [bipedal_slip]="common"
   [multibody]="common"
   [execution]="common dynamics bipedal_slip multibody terrain"
+  [mujoco]="common dynamics bipedal_slip multibody terrain execution"
   [planner]="common dynamics terrain"
   [regulation]="common dynamics terrain"
-  [io]="common terrain dynamics bipedal_slip multibody execution planner regulation"
-  [render]="common plot terrain dynamics bipedal_slip multibody execution planner regulation io"
+  [io]="common terrain dynamics bipedal_slip multibody execution mujoco planner regulation"
+  [render]="common plot terrain dynamics bipedal_slip multibody execution mujoco planner regulation io"
 )
 bad=0
 for m in "${!allowed[@]}"; do
@@ -34,7 +35,7 @@ done
 # Third-party libraries stay where they belong.
 check() {  # pattern, allowed path regex, what
   local hits
-  hits=$(grep -rlE "$1" common plot terrain dynamics bipedal_slip multibody execution planner regulation io render app \
+  hits=$(grep -rlE "$1" common plot terrain dynamics bipedal_slip multibody execution mujoco planner regulation io render app \
          | grep -vE "$2" || true)
   [ -z "$hits" ] || { echo "layers: $3 outside its place:" $hits; bad=1; }
 }
@@ -42,5 +43,6 @@ check '#include <CGAL/' '^terrain/src/' 'CGAL'
 check '#include <(ompl/|boost/graph/)' '^planner/src/' 'OMPL / Boost.Graph'
 check '#include <nlohmann/' '^(io|app)/' 'nlohmann-json'
 check '#include <nlopt' '^execution/src/robots/guo4/' 'NLopt'
+check '#include <mujoco/' '^mujoco/src/' 'MuJoCo'
 [ "$bad" -eq 0 ] && echo "layers: every module uses only the layers below it"
 exit "$bad"

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <limits>
 #include <string>
 #include <string_view>
@@ -37,6 +38,29 @@ struct NominalPosture {
   std::string notes;
 };
 
+/// How an outside physics engine (MuJoCo, mujoco/) simulates the robot: the model file's
+/// `mujoco` section. Plain numbers, so that the model document stays one document; the engine
+/// itself is linked only by the mujoco module. The defaults and the reason for each are in the
+/// contract (docs/INTERFACE.md, "mujoco") and README "MuJoCo plant".
+struct MujocoSettings {
+  /// s. Small enough that the stiffest contact (time constant below) spans 10 steps and a
+  /// 0.1 s stance is 200 steps; MuJoCo asks for timeconst >= 2 timestep.
+  double timestep = 0.0005;
+  /// solref (timeconst s, dampratio): a 5 ms critically damped contact. MuJoCo's default
+  /// (0.02, 1) lets a standing robot sink millimetres, more than the planner's foothold tolerance.
+  double solref_timeconst = 0.005, solref_dampratio = 1.0;
+  /// solimp (dmin, dmax, width m, midpoint, power): MuJoCo's defaults.
+  std::array<double, 5> solimp{0.9, 0.95, 0.001, 0.5, 2.0};
+  double friction = 1.0;      ///< sliding friction coefficient (the home simulator's mu is per run)
+  bool elliptic_cone = true;  ///< cone="elliptic": no pyramid approximation of the friction cone
+  double impratio = 10.0;     ///< frictional to normal impedance ratio: with elliptic cones, less creep
+  double foot_radius = 0.005;     ///< m, radius of the sphere of a point foot
+  double sole_thickness = 0.01;   ///< m, height of the box of a flat foot (its bottom face is the sole)
+  /// kg and kg m^2: bodies lighter than this (the 4-link's massless foot) get this mass and
+  /// inertia, since MuJoCo needs positive mass on a body that moves.
+  double min_mass = 1e-6;
+};
+
 /// A robot: the validated Model plus what its document says around it (built by
 /// io::loadModelFile from a `slipstep.model/1` file, or in code).
 struct Robot {
@@ -51,6 +75,7 @@ struct Robot {
   std::vector<std::pair<double, double>> theta_limits;
   SlipTemplate slip;
   std::vector<NominalPosture> postures;
+  MujocoSettings mujoco;  ///< the `mujoco` section (defaults when absent)
 
   /// The posture named \p name, or nullptr.
   [[nodiscard]] const NominalPosture* posture(std::string_view name) const;
