@@ -27,13 +27,13 @@
 namespace {
 
 using namespace slipstep;
-using io::InputError;
+using common::FieldError;
 
 execution::guo4::Command parseCommand(const std::string& text) {
   execution::guo4::Command c;
   char tail = 0;
   if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &c.step_length, &c.step_height, &c.speed, &tail) != 3)
-    throw InputError("--command", "must be LS,H,VX (step length m, step height m, speed m/s), got '" + text + "'");
+    throw FieldError("--command", "must be LS,H,VX (step length m, step height m, speed m/s), got '" + text + "'");
   return c;
 }
 
@@ -42,17 +42,17 @@ int run(const std::string& model_file, const std::vector<std::string>& plans, co
   const multibody::Robot robot = [&] {
     try {
       return io::loadModelFile(model_file);
-    } catch (const io::ModelError& e) {
-      throw InputError("MODEL", e.what());
+    } catch (const common::FieldError& e) {
+      throw FieldError("MODEL", e.what());
     }
   }();
-  if (!execution::guo4::isHopper(robot)) throw InputError("MODEL", "'" + robot.name + "' is not the Guo 4-link hopper");
+  if (!execution::guo4::isHopper(robot)) throw FieldError("MODEL", "'" + robot.name + "' is not the Guo 4-link hopper");
   execution::guo4::ExecutorSettings settings;
   settings.sole_extension = sole_extension;  // no gait_library: every gait is solved
   bool all_ok = true;
   for (const std::string& file : plans) {
     const io::PlanDocument plan = io::planFromJson(io::readRequestFile(file));
-    if (!plan.terrain) throw InputError("--plan", file + ": the plan carries no terrain");
+    if (!plan.terrain) throw FieldError("--plan", file + ": the plan carries no terrain");
     const multibody::Robot r = io::modelForPlan(plan, std::filesystem::path(file).parent_path().string(),
                                                          model_file, "MODEL");
     const terrain::Terrain terrain(*plan.terrain);
@@ -67,7 +67,7 @@ int run(const std::string& model_file, const std::vector<std::string>& plans, co
   const multibody::Model sim = execution::guo4::executionModel(robot.model, settings);
   for (const std::string& text : commands) {
     const execution::guo4::Command c = parseCommand(text);
-    if (!(c.step_length > 0.0) || !(c.speed > 0.0)) throw InputError("--command", "step length and speed must be > 0");
+    if (!(c.step_length > 0.0) || !(c.speed > 0.0)) throw FieldError("--command", "step length and speed must be > 0");
     bool solved = false;
     const auto gait = execution::guo4::gaitFor(sim, c, settings, &solved);
     std::cerr << "slipstep_gaits: command " << text << ": " << (gait->ok() ? "ok" : "no feasible gait (stored as it is)")

@@ -57,14 +57,14 @@ class ExecuteCommand final : public Command {
   int run() override {
     const Json pj = io::readRequestFile(plan_file_);
     const io::PlanDocument plan = io::planFromJson(pj);
-    if (plan.steps.empty()) throw io::InputError("steps", "the plan has no steps to execute");
+    if (plan.steps.empty()) throw common::FieldError("steps", "the plan has no steps to execute");
     terrain::TerrainSpec ts;
     if (terrain_file_) {
       ts = io::loadTerrainFile(*terrain_file_).spec();
     } else if (plan.terrain) {
       ts = *plan.terrain;
     } else {
-      throw io::InputError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
+      throw common::FieldError("terrain", "the plan carries no terrain (plans made with `model` do); give --terrain");
     }
     std::string model_file;
     const multibody::Robot robot = io::modelForPlan(plan, std::filesystem::path(plan_file_).parent_path().string(),

@@ -109,9 +109,9 @@ class JumpCommand final : public Command {
     if (alpha_to_) { j.erase("l_to"); j["alpha_to"] = *alpha_to_; }
     if (l_to_) { j.erase("alpha_to"); j["l_to"] = *l_to_; }
     if (!j.contains("apex"))
-      throw io::InputError("apex", "is required: give it in the request or as --y and --vx");
+      throw common::FieldError("apex", "is required: give it in the request or as --y and --vx");
     if (!j.contains("alpha_td"))
-      throw io::InputError("alpha_td", "is required: give it in the request or as --alpha-td");
+      throw common::FieldError("alpha_td", "is required: give it in the request or as --alpha-td");
 
     io::JumpRequest req;
     io::readJumpRequest(j, req);

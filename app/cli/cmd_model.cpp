@@ -119,12 +119,12 @@ Json stateReport(const multibody::Model& m, const Eigen::VectorXd& q, const Eige
 
 Eigen::VectorXd toVector(const std::vector<double>& v, int n, const char* flag) {
   if (static_cast<int>(v.size()) != n)
-    throw io::InputError(flag, "needs " + std::to_string(n) + " values (the model's coordinates), got " +
-                               std::to_string(v.size()));
+    throw common::FieldError(flag, "needs " + std::to_string(n) + " values (the model's coordinates), got " +
+                                   std::to_string(v.size()));
   Eigen::VectorXd out(n);
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(v[static_cast<std::size_t>(i)]))
-      throw io::InputError(flag, "value " + std::to_string(i) + " must be a finite number");
+      throw common::FieldError(flag, "value " + std::to_string(i) + " must be a finite number");
     out[i] = v[static_cast<std::size_t>(i)];
   }
   return out;
@@ -153,12 +153,12 @@ class ModelCommand final : public Command {
   int run() override {
     const multibody::Robot lm = io::loadModelFile(model_file_);
     const Model& m = lm.model;
-    if (posture_ && !q_.empty()) throw io::InputError("--posture", "give --posture or --q, not both");
+    if (posture_ && !q_.empty()) throw common::FieldError("--posture", "give --posture or --q, not both");
     Eigen::VectorXd q = Eigen::VectorXd::Zero(m.nq()), qd = Eigen::VectorXd::Zero(m.nv());
     Json state_source = "zero";
     if (posture_) {
       const auto* p = lm.posture(*posture_);
-      if (!p) throw io::InputError("--posture", "no posture named \"" + *posture_ + "\" in " + model_file_);
+      if (!p) throw common::FieldError("--posture", "no posture named \"" + *posture_ + "\" in " + model_file_);
       q = p->q;
       qd = p->qd;
       state_source = "posture " + p->name;

@@ -188,7 +188,7 @@ class TerrainCommand final : public Command {
       if (colon == std::string::npos) throw;
       std::string flag = "--" + msg.substr(0, colon);
       std::replace(flag.begin(), flag.end(), '_', '-');
-      throw io::InputError(flag, msg.substr(colon + 2));
+      throw common::FieldError(flag, msg.substr(colon + 2));
     }
   }
 

@@ -251,10 +251,7 @@ int main(int argc, char** argv) {
   try {
     for (auto& c : commands)
       if (c->app()->parsed()) return c->run();
-  } catch (const slipstep::terrain::TerrainError& e) {
-    std::cerr << "slipstep: invalid terrain: " << e.what() << "\n";
-    return kExitUsage;
-  } catch (const slipstep::io::InputError& e) {
+  } catch (const slipstep::common::FieldError& e) {
     std::cerr << "slipstep: invalid input: " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::invalid_argument& e) {

@@ -52,7 +52,7 @@ void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& o
 /// its own terrain and Clearance, reused while consecutive cells share (seed, sigma); the
 /// threads take whole terrains (all targets of one seed and sigma) when there are at least
 /// 2 jobs of them, single cells otherwise. The result does not depend on `jobs`. `progress(done, total)` is called from the calling
-/// thread about every `progress_interval_ms` and once at the end. Throws io::InputError if a
+/// thread about every `progress_interval_ms` and once at the end. Throws common::FieldError if a
 /// cell's terrain cannot be generated.
 [[nodiscard]] std::vector<io::SweepRun> sweep(
     const io::SweepRequest& req, unsigned jobs,
@@ -62,7 +62,7 @@ void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& o
 // ---- walk: the 5-DOF biped (or the bipedal SLIP alone) over the walking template ---------------
 
 /// Finds the SLIP fixed point, runs the walk on the request's robot and its SLIP reference
-/// (and the basin when asked). Throws io::InputError for a model that is not a two-legged
+/// (and the basin when asked). Throws common::FieldError for a model that is not a two-legged
 /// point-foot biped.
 [[nodiscard]] io::WalkRun walk(const io::WalkRequest& request);
 

@@ -34,7 +34,7 @@ io::WalkRun walk(const io::WalkRequest& req) {
     try {
       run.robot = execution::garofalo5::simulateWalk(lm.model, req.slip, ro);
     } catch (const std::invalid_argument& e) {
-      throw io::InputError("model", e.what());
+      throw common::FieldError("model", e.what());
     }
     duration = std::max(run.robot->t_final, o.record_dt);
   }

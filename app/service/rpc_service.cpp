@@ -285,10 +285,7 @@ Json guarded(const Json& id, F&& body) {
     return resultResponse(id, body());
   } catch (const RpcError& e) {
     return errorResponse(id, e.code, e.what(), e.data);
-  } catch (const io::InputError& e) {
-    const RpcError r = invalidParams(e.path(), e.rule());
-    return errorResponse(id, r.code, r.what(), r.data);
-  } catch (const terrain::TerrainError& e) {
+  } catch (const common::FieldError& e) {
     const RpcError r = invalidParams(e.path(), e.rule());
     return errorResponse(id, r.code, r.what(), r.data);
   } catch (const std::invalid_argument& e) {  // SlipParams, generators: "field: rule"
@@ -456,7 +453,7 @@ struct RpcService::Impl {
   }
 
   Json segment(const Json& params) {
-    common::checkKnownFields<io::InputError>(params, "", {"terrain", "resolution"});
+    common::checkKnownFields(params, "", {"terrain", "resolution"});
     if (!params.contains("terrain")) throw invalidParams("terrain", "is required");
     const terrain::Terrain t = io::terrainFromJson(params["terrain"], "terrain");
     std::optional<double> r;
@@ -483,7 +480,7 @@ struct RpcService::Impl {
   // resolve against the working directory.
   using ExecuteJob = jobs::ExecuteInput;
   static ExecuteJob executeJob(const Json& params) {
-    common::checkKnownFields<io::InputError>(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
+    common::checkKnownFields(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
@@ -491,7 +488,7 @@ struct RpcService::Impl {
     io::PlanDocument plan = [&] {
       try {
         return io::planFromJson(params["plan"]);
-      } catch (const io::InputError& e) {
+      } catch (const common::FieldError& e) {
         throw invalidParams("plan." + e.path(), e.rule());
       }
     }();
@@ -502,7 +499,7 @@ struct RpcService::Impl {
     multibody::Robot robot = [&] {
       try {
         return io::modelForPlan(plan, "", file, "model", "plan.", &model_file);
-      } catch (const io::InputError& e) {
+      } catch (const common::FieldError& e) {
         throw invalidParams(e.path(), e.rule());
       }
     }();
@@ -517,7 +514,7 @@ struct RpcService::Impl {
     std::shared_ptr<const execution::guo4::GaitLibrary> gaits = [&] {
       try {
         return io::gaitLibraryFor(robot, model_file, choice, "gaits");
-      } catch (const io::InputError& e) {
+      } catch (const common::FieldError& e) {
         throw invalidParams(e.path(), e.rule());
       }
     }();

@@ -19,6 +19,9 @@
 #include <slipstep/io/terrain_json.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using dynamics::ApexState;
@@ -26,22 +29,22 @@ using dynamics::FlightState;
 using dynamics::Jump;
 
 const Json& member(const Json& j, const char* key, const std::string& path) {
-  if (!j.is_object() || !j.contains(key)) throw InputError(path + "." + key, "is required");
+  if (!j.is_object() || !j.contains(key)) throw FieldError(path + "." + key, "is required");
   return j.at(key);
 }
 
 double num(const Json& j, const char* key, const std::string& path) {
   const Json& v = member(j, key, path);
-  if (!v.is_number()) throw InputError(path + "." + key, "must be a number");
+  if (!v.is_number()) throw FieldError(path + "." + key, "must be a number");
   const double d = v.get<double>();
-  if (!std::isfinite(d)) throw InputError(path + "." + key, "must be finite");
+  if (!std::isfinite(d)) throw FieldError(path + "." + key, "must be finite");
   return d;
 }
 
 void agree(double stored, double computed, const std::string& path) {
   const double tol = 1e-9 * std::max(1.0, std::abs(stored));
   if (!(std::abs(stored - computed) <= tol))
-    throw InputError(path, "stored " + std::to_string(stored) + " disagrees with the apex map's " +
+    throw FieldError(path, "stored " + std::to_string(stored) + " disagrees with the apex map's " +
                                std::to_string(computed) + " (beyond 1e-9)");
 }
 
@@ -52,12 +55,12 @@ Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr);
 }  // namespace
 
 PlanDocument planFromJson(const Json& j) {
-  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
-  common::checkKnownFields<InputError>(j, "", {"format", "status", "message", "slip", "start", "goal", "planner", "steps",
+  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
+  common::checkKnownFields(j, "", {"format", "status", "message", "slip", "start", "goal", "planner", "steps",
                                                "cost", "stats", "model", "terrain"});
-  if (!j.contains("format") || !j["format"].is_string()) throw InputError("format", "is required (\"slipstep.plan/1\")");
+  if (!j.contains("format") || !j["format"].is_string()) throw FieldError("format", "is required (\"slipstep.plan/1\")");
   if (j["format"].get<std::string>() != kPlanFormat)
-    throw InputError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
+    throw FieldError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
   PlanDocument d;
   d.slip = readSlip(member(j, "slip", "(document)"), "slip", AbsentBound::open);
   if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
@@ -67,23 +70,23 @@ PlanDocument planFromJson(const Json& j) {
     if (m.is_string()) {  // plans written before models were named: the file alone
       d.model = PlanModel{"", m.get<std::string>()};
     } else if (!m.is_object()) {
-      throw InputError("model", "must be an object {name, file}");
+      throw FieldError("model", "must be an object {name, file}");
     }
   }
   if (j.contains("model") && j["model"].is_object()) {
     const Json& m = j["model"];
-    common::checkKnownFields<InputError>(m, "model", {"name", "file"});
+    common::checkKnownFields(m, "model", {"name", "file"});
     for (const char* k : {"name", "file"})
-      if (!m.contains(k) || !m[k].is_string()) throw InputError(std::string("model.") + k, "is required (a string)");
+      if (!m.contains(k) || !m[k].is_string()) throw FieldError(std::string("model.") + k, "is required (a string)");
     d.model = PlanModel{m["name"].get<std::string>(), m["file"].get<std::string>()};
   }
   const Json& steps = member(j, "steps", "(document)");
-  if (!steps.is_array()) throw InputError("steps", "must be an array");
+  if (!steps.is_array()) throw FieldError("steps", "must be an array");
   for (std::size_t i = 0; i < steps.size(); ++i) {
     const std::string p = "steps[" + std::to_string(i) + "]";
     const Json& s = steps[i];
-    if (!s.is_object()) throw InputError(p, "must be a JSON object");
-    common::checkKnownFields<InputError>(s, p, {"apex", "alpha_td", "foothold", "touchdown", "alpha_to", "l_to", "takeoff",
+    if (!s.is_object()) throw FieldError(p, "must be a JSON object");
+    common::checkKnownFields(s, p, {"apex", "alpha_td", "foothold", "touchdown", "alpha_to", "l_to", "takeoff",
                                                 "t_descent", "t_stance", "t_ascent", "next_apex", "actuator", "stance"});
     const dynamics::ApexState apex = readApex(member(s, "apex", p), p + ".apex");
     const double alpha_td = num(s, "alpha_td", p);
@@ -91,7 +94,7 @@ PlanDocument planFromJson(const Json& j) {
     const double h = num(fh, "y", p + ".foothold");
     const double alpha_to = num(s, "alpha_to", p);
     const dynamics::Jump jump = dynamics::jumpWithAlphaTo(d.slip, apex, alpha_td, h, alpha_to);
-    if (!jump.ok()) throw InputError(p, "the apex map refuses this step: " + jump.reason);
+    if (!jump.ok()) throw FieldError(p, "the apex map refuses this step: " + jump.reason);
     agree(num(fh, "x", p + ".foothold"), jump.touchdown.foothold.x, p + ".foothold.x");
     agree(num(s, "l_to", p), jump.l_to, p + ".l_to");
     const Json& td = member(s, "touchdown", p);
@@ -109,7 +112,7 @@ PlanDocument planFromJson(const Json& j) {
     if (!d.steps.empty()) {
       const dynamics::ApexState& prev = d.steps.back().next_apex;
       if (std::abs(prev.x - apex.x) > 1e-9 || std::abs(prev.y - apex.y) > 1e-9 || std::abs(prev.vx - apex.vx) > 1e-9)
-        throw InputError(p + ".apex", "must be the previous step's next_apex");
+        throw FieldError(p + ".apex", "must be the previous step's next_apex");
     }
     d.steps.push_back(jump);
   }
@@ -127,14 +130,14 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
     if (f.is_relative() && !plan_dir.empty()) f = std::filesystem::path(plan_dir) / f;
     file = f.lexically_normal().string();
   } else {
-    throw InputError(field, "is required: the plan was made for no robot model (it has no `model`)");
+    throw FieldError(field, "is required: the plan was made for no robot model (it has no `model`)");
   }
   multibody::Robot robot = [&] {
     try {
       return io::loadModelFile(file);
-    } catch (const io::ModelError& e) {
-      if (model_file) throw InputError(field, e.what());
-      throw InputError(plan_field + "model.file", std::string("the plan's model: ") + e.what() + "; give " + field);
+    } catch (const FieldError& e) {
+      if (model_file) throw FieldError(field, e.what());
+      throw FieldError(plan_field + "model.file", std::string("the plan's model: ") + e.what() + "; give " + field);
     }
   }();
   const dynamics::SlipSpec want = slipForModel(robot);
@@ -151,16 +154,16 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
                 have.lK0(), have.lAct0());
   const bool named = plan.model && !plan.model->name.empty();
   if (named && plan.model->name != robot.name)
-    throw InputError(field, "the plan was made for '" + plan.model->name + "' but " + file + " is '" + robot.name +
+    throw FieldError(field, "the plan was made for '" + plan.model->name + "' but " + file + " is '" + robot.name +
                                 "': plan for that model, or leave " + field + " out to use the plan's own");
   if (!template_matches && named)
-    throw InputError(field, file + " is '" + robot.name + "', but not the '" + robot.name +
+    throw FieldError(field, file + " is '" + robot.name + "', but not the '" + robot.name +
                                 "' the plan was made for (" + tmpl + "): plan again for this file");
   if (!template_matches)
-    throw InputError(field, "the plan was made for no robot model (a bare SLIP), not for '" + robot.name + "' (" +
+    throw FieldError(field, "the plan was made for no robot model (a bare SLIP), not for '" + robot.name + "' (" +
                                 tmpl + "): plan with \"model\" in the request");
   const std::string why = execution::executorSupports(robot);
-  if (!why.empty()) throw InputError(field, why);
+  if (!why.empty()) throw FieldError(field, why);
   if (file_out) *file_out = file;
   return robot;
 }

@@ -22,6 +22,9 @@
 #include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using regulation::ExperimentResult;
@@ -40,10 +43,10 @@ void readCommon(const Json& j, ExperimentRequest& r) {
   r.spec.start = readApex(apex, "start.apex");
   r.spec.alpha_td = readNumber(j, "alpha_td", "", nullptr);
   if (!(r.spec.alpha_td > 0.0 && r.spec.alpha_td < std::numbers::pi / 2))
-    throw InputError("alpha_td", "must be in (0, pi/2) rad (80 deg = 1.3962634015954636)");
+    throw FieldError("alpha_td", "must be in (0, pi/2) rad (80 deg = 1.3962634015954636)");
   const dynamics::Bounds& ab = r.slip.alpha_td;
   if (!ab.contains(r.spec.alpha_td))
-    throw InputError("alpha_td", "must lie inside slip.alpha_td [" + std::to_string(ab.min) + ", " +
+    throw FieldError("alpha_td", "must lie inside slip.alpha_td [" + std::to_string(ab.min) + ", " +
                                      std::to_string(ab.max) + "]");
   if (j.contains("steps"))
     r.spec.steps = static_cast<int>(readInteger(j.at("steps"), "steps", 1, regulation::kMaxExperimentSteps));
@@ -55,11 +58,11 @@ void readCommon(const Json& j, ExperimentRequest& r) {
     s.check_body_clearance = readBool(o, "check_body_clearance", "options", s.check_body_clearance);
     s.check_leg_clearance = readBool(o, "check_leg_clearance", "options", s.check_leg_clearance);
     s.tolerance = readNumber(o, "tolerance", "options", &s.tolerance);
-    if (!(s.tolerance > 0.0)) throw InputError("options.tolerance", "must be > 0");
+    if (!(s.tolerance > 0.0)) throw FieldError("options.tolerance", "must be > 0");
     if (o.contains("stance_samples"))
       s.stance_samples = static_cast<int>(readInteger(o.at("stance_samples"), "options.stance_samples", 2, 100000));
     s.max_contact_distance = readNumber(o, "max_contact_distance", "options", &s.max_contact_distance);
-    if (!(s.max_contact_distance > 0.0)) throw InputError("options.max_contact_distance", "must be > 0 m");
+    if (!(s.max_contact_distance > 0.0)) throw FieldError("options.max_contact_distance", "must be > 0 m");
     if (o.contains("initial_sensed_ground"))
       s.initial_sensed_ground = readNumber(o, "initial_sensed_ground", "options", nullptr);
   }
@@ -69,9 +72,9 @@ void checkRegulate(const Json& j, regulation::RegulationTarget kind) {
   if (!j.contains("regulate")) return;
   const std::string s = readString(j, "regulate", "");
   const auto k = regulation::regulationTargetFromString(s);
-  if (!k) throw InputError("regulate", "unknown '" + s + "'; expected speed or height");
+  if (!k) throw FieldError("regulate", "unknown '" + s + "'; expected speed or height");
   if (*k != kind)
-    throw InputError("regulate", "this request regulates " + s + "; run it with `slipstep experiment " +
+    throw FieldError("regulate", "this request regulates " + s + "; run it with `slipstep experiment " +
                                      s + "` (it was run as `experiment " + std::string(toString(kind)) + "`)");
 }
 
@@ -82,9 +85,9 @@ terrain::TerrainSpec readTerrainFile(const Json& j, const std::string& base_dir,
   src.file = f.string();
   try {
     return io::loadTerrainFile(f.string()).spec();
-  } catch (const terrain::TerrainError& e) {
+  } catch (const FieldError& e) {
     const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
-    throw InputError("terrain_file", f.string() + ": " + where + e.rule());
+    throw FieldError("terrain_file", f.string() + ": " + where + e.rule());
   }
 }
 
@@ -92,8 +95,8 @@ terrain::TerrainSpec generatedSpec(const GeneratorRequest& g) {
   terrain::TerrainSpec spec = generateTerrain(g, "generator");
   try {
     (void)terrain::Terrain(spec);
-  } catch (const terrain::TerrainError& e) {
-    throw InputError("generator", "the generated terrain is invalid: " + std::string(e.what()));
+  } catch (const FieldError& e) {
+    throw FieldError("generator", "the generated terrain is invalid: " + std::string(e.what()));
   }
   return spec;
 }
@@ -201,7 +204,7 @@ Json terrainRecord(const ExperimentRequest& req) {
 // ---- experiment ------------------------------------------------------------------------------
 
 ExperimentRequest readExperimentRequest(const Json& j, regulation::RegulationTarget kind, const std::string& base_dir) {
-  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
   checkFields(j, "", {"format", "regulate", "slip", "terrain", "terrain_file", "generator", "start",
                       "alpha_td", "target", "steps", "options"});
   checkFormat(j, kExperimentRequestFormat);
@@ -211,12 +214,12 @@ ExperimentRequest readExperimentRequest(const Json& j, regulation::RegulationTar
   r.spec.kind = kind;
   const int sources = int(j.contains("terrain")) + int(j.contains("terrain_file")) + int(j.contains("generator"));
   if (sources != 1)
-    throw InputError("terrain", sources == 0 ? "is required (or terrain_file, or generator)"
+    throw FieldError("terrain", sources == 0 ? "is required (or terrain_file, or generator)"
                                              : "give one of terrain, terrain_file and generator");
   readCommon(j, r);
   r.spec.target = readNumber(j, "target", "", nullptr);
   if (!(r.spec.target > 0.0))
-    throw InputError("target", kind == regulation::RegulationTarget::speed ? "must be > 0 m/s (forward speed vx_d)"
+    throw FieldError("target", kind == regulation::RegulationTarget::speed ? "must be > 0 m/s (forward speed vx_d)"
                                                                : "must be > 0 m (apex height above the foothold)");
   if (j.contains("terrain")) {
     r.terrain = io::terrainFromJson(j.at("terrain"), "terrain").spec();
@@ -294,40 +297,40 @@ bool experimentSucceeded(const regulation::ExperimentResult& res) {
 
 SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
   (void)base_dir;  // a sweep generates its terrains; nothing is read relative to it (yet)
-  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
   checkFields(j, "", {"format", "regulate", "slip", "generator", "start", "alpha_td", "steps",
                       "options", "targets", "seeds", "sigmas"});
   checkFormat(j, kSweepFormat);
   if (j.contains("terrain") || j.contains("terrain_file"))
-    throw InputError(j.contains("terrain") ? "terrain" : "terrain_file",
+    throw FieldError(j.contains("terrain") ? "terrain" : "terrain_file",
                      "a sweep generates its terrains: give a generator");
   SweepRequest r;
-  if (!j.contains("regulate")) throw InputError("regulate", "is required: speed or height");
+  if (!j.contains("regulate")) throw FieldError("regulate", "is required: speed or height");
   const std::string reg = readString(j, "regulate", "");
   const auto kind = regulation::regulationTargetFromString(reg);
-  if (!kind) throw InputError("regulate", "unknown '" + reg + "'; expected speed or height");
+  if (!kind) throw FieldError("regulate", "unknown '" + reg + "'; expected speed or height");
   r.base.kind = r.base.spec.kind = *kind;
   readCommon(j, r.base);
-  if (!j.contains("generator")) throw InputError("generator", "is required (each cell generates its terrain)");
+  if (!j.contains("generator")) throw FieldError("generator", "is required (each cell generates its terrain)");
   r.generator = readGenerator(j.at("generator"), "generator");
   const Json& g = j.at("generator");
 
   auto array = [&](const char* key) -> const Json& {
     const Json& v = j.at(key);
-    if (!v.is_array() || v.empty()) throw InputError(key, "must be a non-empty array");
+    if (!v.is_array() || v.empty()) throw FieldError(key, "must be a non-empty array");
     return v;
   };
-  if (!j.contains("targets")) throw InputError("targets", "is required: an array of target values");
+  if (!j.contains("targets")) throw FieldError("targets", "is required: an array of target values");
   const Json& t = array("targets");
   for (std::size_t i = 0; i < t.size(); ++i) {
     const std::string p = "targets[" + std::to_string(i) + "]";
-    if (!t[i].is_number()) throw InputError(p, "must be a number");
+    if (!t[i].is_number()) throw FieldError(p, "must be a number");
     const double v = t[i].get<double>();
-    if (!(std::isfinite(v) && v > 0.0)) throw InputError(p, "must be finite and > 0");
+    if (!(std::isfinite(v) && v > 0.0)) throw FieldError(p, "must be finite and > 0");
     r.targets.push_back(v);
   }
   if (j.contains("seeds")) {
-    if (g.contains("seed")) throw InputError("generator.seed", "a sweep sets the seeds: give them as `seeds` only");
+    if (g.contains("seed")) throw FieldError("generator.seed", "a sweep sets the seeds: give them as `seeds` only");
     const Json& s = array("seeds");
     for (std::size_t i = 0; i < s.size(); ++i)
       r.seeds.push_back(static_cast<std::uint64_t>(
@@ -337,15 +340,15 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
   }
   if (j.contains("sigmas")) {
     if (r.generator.kind != "gaussian-steps")
-      throw InputError("sigmas", "only the gaussian-steps generator has a roughness sigma (generator.kind is " +
+      throw FieldError("sigmas", "only the gaussian-steps generator has a roughness sigma (generator.kind is " +
                                      r.generator.kind + ")");
-    if (g.contains("sigma")) throw InputError("generator.sigma", "a sweep sets the sigmas: give them as `sigmas` only");
+    if (g.contains("sigma")) throw FieldError("generator.sigma", "a sweep sets the sigmas: give them as `sigmas` only");
     const Json& s = array("sigmas");
     for (std::size_t i = 0; i < s.size(); ++i) {
       const std::string p = "sigmas[" + std::to_string(i) + "]";
-      if (!s[i].is_number()) throw InputError(p, "must be a number");
+      if (!s[i].is_number()) throw FieldError(p, "must be a number");
       const double v = s[i].get<double>();
-      if (!(std::isfinite(v) && v >= 0.0)) throw InputError(p, "must be finite and >= 0 m");
+      if (!(std::isfinite(v) && v >= 0.0)) throw FieldError(p, "must be finite and >= 0 m");
       r.sigmas.push_back(v);
     }
   } else {
@@ -358,14 +361,14 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
     for (std::size_t i = 1; i < order.size(); ++i)
       if (v[order[i]] == v[order[i - 1]])
-        throw InputError(std::string(key) + "[" + std::to_string(order[i]) + "]",
+        throw FieldError(std::string(key) + "[" + std::to_string(order[i]) + "]",
                          "repeats " + std::string(key) + "[" + std::to_string(order[i - 1]) + "]");
   };
   unique(r.targets, "targets");
   unique(r.seeds, "seeds");
   unique(r.sigmas, "sigmas");
   if (r.targets.size() * r.seeds.size() * r.sigmas.size() > kMaxSweepCells)
-    throw InputError("targets", "the grid targets x seeds x sigmas has more than " +
+    throw FieldError("targets", "the grid targets x seeds x sigmas has more than " +
                                     std::to_string(kMaxSweepCells) + " cells");
   // Generate one terrain of the grid now, so that a bad generator is an input error before
   // any thread starts (the others differ only in seed and sigma, both checked above).

@@ -10,6 +10,9 @@
 #include <slipstep/execution/robots/guo4.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 namespace guo4 = execution::guo4;
@@ -17,40 +20,40 @@ namespace guo4 = execution::guo4;
 constexpr std::string_view kKeyPrefix = "guo-gait/1 ";
 
 const Json& required(const Json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw InputError(common::joinPath(path, key), "is required");
+  if (!j.contains(key)) throw FieldError(common::joinPath(path, key), "is required");
   return j.at(key);
 }
 
 int integer(const Json& j, const char* key, const std::string& path, long long lo, long long hi) {
   const Json& v = required(j, key, path);
   const std::string p = common::joinPath(path, key);
-  if (!v.is_number_integer()) throw InputError(p, "must be an integer");
+  if (!v.is_number_integer()) throw FieldError(p, "must be an integer");
   const long long x = v.get<long long>();
-  if (x < lo || x > hi) throw InputError(p, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (x < lo || x > hi) throw FieldError(p, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return static_cast<int>(x);
 }
 
 guo4::PhaseDecisions readPhase(const Json& j, const std::string& path, int columns) {
-  if (!j.is_object()) throw InputError(path, "must be an object");
-  common::checkKnownFields<InputError>(j, path, {"nlopt_result", "evaluations", "torques"});
+  if (!j.is_object()) throw FieldError(path, "must be an object");
+  common::checkKnownFields(j, path, {"nlopt_result", "evaluations", "torques"});
   guo4::PhaseDecisions d;
   d.nlopt_result = integer(j, "nlopt_result", path, -5, 6);  // NLopt's codes: NLOPT_FORCED_STOP .. NLOPT_MAXTIME_REACHED
   d.evaluations = integer(j, "evaluations", path, 0, 1000000000);
   const std::string tp = common::joinPath(path, "torques");
   const Json& t = required(j, "torques", path);
-  if (!t.is_array() || t.empty()) throw InputError(tp, "must be a non-empty array of rows (one per interval)");
+  if (!t.is_array() || t.empty()) throw FieldError(tp, "must be a non-empty array of rows (one per interval)");
   d.torques.resize(static_cast<Eigen::Index>(t.size()), columns);
   for (std::size_t k = 0; k < t.size(); ++k) {
     const std::string rp = tp + "[" + std::to_string(k) + "]";
     const Json& row = t[k];
     if (!row.is_array() || row.size() != static_cast<std::size_t>(columns))
-      throw InputError(rp, "must be an array of " + std::to_string(columns) +
+      throw FieldError(rp, "must be an array of " + std::to_string(columns) +
                                (columns == 2 ? " torques (knee, hip; N m)" : " torques (ankle, knee, hip; N m)"));
     for (std::size_t a = 0; a < row.size(); ++a) {
       const std::string ap = rp + "[" + std::to_string(a) + "]";
-      if (!row[a].is_number()) throw InputError(ap, "must be a number");
+      if (!row[a].is_number()) throw FieldError(ap, "must be a number");
       const double v = row[a].get<double>();
-      if (!std::isfinite(v)) throw InputError(ap, "must be finite");
+      if (!std::isfinite(v)) throw FieldError(ap, "must be finite");
       d.torques(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(a)) = v;
     }
   }
@@ -85,31 +88,31 @@ void writePhase(std::string& out, const char* name, const guo4::PhaseDecisions& 
 }  // namespace
 
 guo4::GaitLibrary gaitLibraryFromJson(const Json& j) {
-  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
-  common::checkKnownFields<InputError>(j, "", {"format", "notes", "gaits"});
+  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
+  common::checkKnownFields(j, "", {"format", "notes", "gaits"});
   const Json& f = required(j, "format", "");
   if (!f.is_string() || f.get<std::string>() != kGaitLibraryFormat)
-    throw InputError("format", std::string("must be \"") + kGaitLibraryFormat + "\"");
-  if (j.contains("notes") && !j["notes"].is_string()) throw InputError("notes", "must be a string");
+    throw FieldError("format", std::string("must be \"") + kGaitLibraryFormat + "\"");
+  if (j.contains("notes") && !j["notes"].is_string()) throw FieldError("notes", "must be a string");
   const Json& gaits = required(j, "gaits", "");
-  if (!gaits.is_array()) throw InputError("gaits", "must be an array");
+  if (!gaits.is_array()) throw FieldError("gaits", "must be an array");
   guo4::GaitLibrary lib;
   std::map<std::string, std::size_t> first;
   for (std::size_t i = 0; i < gaits.size(); ++i) {
     const std::string p = "gaits[" + std::to_string(i) + "]";
     const Json& e = gaits[i];
-    if (!e.is_object()) throw InputError(p, "must be an object");
-    common::checkKnownFields<InputError>(e, p, {"key", "flight", "stance"});
+    if (!e.is_object()) throw FieldError(p, "must be an object");
+    common::checkKnownFields(e, p, {"key", "flight", "stance"});
     const Json& k = required(e, "key", p);
     if (!k.is_string() || k.get<std::string>().rfind(kKeyPrefix, 0) != 0)
-      throw InputError(p + ".key", "must be a string starting with \"" + std::string(kKeyPrefix) + "\"");
+      throw FieldError(p + ".key", "must be a string starting with \"" + std::string(kKeyPrefix) + "\"");
     const std::string key = k.get<std::string>();
     if (const auto it = first.find(key); it != first.end())
-      throw InputError(p + ".key", "repeats the key of gaits[" + std::to_string(it->second) + "]");
+      throw FieldError(p + ".key", "repeats the key of gaits[" + std::to_string(it->second) + "]");
     first.emplace(key, i);
     guo4::GaitDecisions d;
     const bool fl = e.contains("flight"), st = e.contains("stance");
-    if (fl != st) throw InputError(p + (fl ? ".stance" : ".flight"), "is required with " + std::string(fl ? "flight" : "stance"));
+    if (fl != st) throw FieldError(p + (fl ? ".stance" : ".flight"), "is required with " + std::string(fl ? "flight" : "stance"));
     if (fl) {
       d.flight = readPhase(e["flight"], p + ".flight", 2);
       d.stance = readPhase(e["stance"], p + ".stance", 3);
@@ -145,9 +148,9 @@ std::string gaitLibraryToText(const guo4::GaitLibrary& library) {
 std::shared_ptr<const guo4::GaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field) {
   try {
     return std::make_shared<const guo4::GaitLibrary>(gaitLibraryFromJson(readRequestFile(file)));
-  } catch (const InputError& e) {
+  } catch (const FieldError& e) {
     const std::string where = e.path() == file ? "" : e.path() + ": ";
-    throw InputError(field, file + ": " + where + e.rule());
+    throw FieldError(field, file + ": " + where + e.rule());
   }
 }
 
@@ -161,7 +164,7 @@ std::shared_ptr<const guo4::GaitLibrary> gaitLibraryFor(const multibody::Robot& 
   using Mode = GaitLibraryChoice::Mode;
   if (!execution::guo4::isHopper(robot)) {
     if (choice.mode == Mode::file)
-      throw InputError(field, "'" + robot.name + "' optimises no gaits: only the Guo 4-link hopper's executor reads a gait library");
+      throw FieldError(field, "'" + robot.name + "' optimises no gaits: only the Guo 4-link hopper's executor reads a gait library");
     return nullptr;
   }
   if (choice.mode == Mode::none) return nullptr;

@@ -9,6 +9,9 @@
 #include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using P = terrain::GeneratorParams;
@@ -20,9 +23,9 @@ std::string join(const std::vector<std::string_view>& v) {
 }
 
 double readFinite(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw InputError(path, "must be a number");
+  if (!v.is_number()) throw FieldError(path, "must be a number");
   const double d = v.get<double>();
-  if (!std::isfinite(d)) throw InputError(path, "must be finite");
+  if (!std::isfinite(d)) throw FieldError(path, "must be finite");
   return d;
 }
 
@@ -98,14 +101,14 @@ std::string_view generatorKindHelp(std::string_view kind) {
 }
 
 GeneratorRequest readGenerator(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  if (!j.is_object()) throw FieldError(path, "must be a JSON object");
   const std::vector<std::string_view> kinds = terrain::generatorKinds();
   GeneratorRequest g;
-  if (!j.contains("kind")) throw InputError(path + ".kind", "is required: one of " + join(kinds));
-  if (!j.at("kind").is_string()) throw InputError(path + ".kind", "must be a string");
+  if (!j.contains("kind")) throw FieldError(path + ".kind", "is required: one of " + join(kinds));
+  if (!j.at("kind").is_string()) throw FieldError(path + ".kind", "must be a string");
   g.kind = j.at("kind").get<std::string>();
   if (std::find(kinds.begin(), kinds.end(), g.kind) == kinds.end())
-    throw InputError(path + ".kind", "unknown '" + g.kind + "'; expected one of " + join(kinds));
+    throw FieldError(path + ".kind", "unknown '" + g.kind + "'; expected one of " + join(kinds));
   const auto& fields = generatorFields();
   for (const auto& item : j.items()) {
     // Named references, not a structured binding: lambdas below capture them (Clang 14,
@@ -120,10 +123,10 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
       std::vector<std::string_view> known;
       for (const auto& x : fields)
         if (x.usedBy(g.kind)) known.push_back(x.key);
-      throw InputError(p, "unknown field; " + g.kind + " reads kind, " + join(known));
+      throw FieldError(p, "unknown field; " + g.kind + " reads kind, " + join(known));
     }
     if (!f->usedBy(g.kind))
-      throw InputError(p, "is not read by the " + g.kind + " generator (only by " + join(f->kinds) + ")");
+      throw FieldError(p, "is not read by the " + g.kind + " generator (only by " + join(f->kinds) + ")");
     std::visit(
         [&](auto m) {
           using T = std::remove_reference_t<decltype(g.params.*m)>;
@@ -138,11 +141,11 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
             if (v.is_number_unsigned()) out = v.get<std::uint64_t>();
             else out = static_cast<std::uint64_t>(readInteger(v, p, 0, std::numeric_limits<std::int64_t>::max()));
           } else if constexpr (std::is_same_v<T, std::string>) {
-            if (!v.is_string()) throw InputError(p, "must be a string");
+            if (!v.is_string()) throw FieldError(p, "must be a string");
             out = v.get<std::string>();
           } else {
             static_assert(std::is_same_v<T, std::vector<double>>);
-            if (!v.is_array()) throw InputError(p, "must be an array of numbers");
+            if (!v.is_array()) throw FieldError(p, "must be an array of numbers");
             out.clear();
             for (std::size_t i = 0; i < v.size(); ++i)
               out.push_back(readFinite(v[i], p + "[" + std::to_string(i) + "]"));
@@ -160,8 +163,8 @@ terrain::TerrainSpec generateTerrain(const GeneratorRequest& g, const std::strin
     // The generators say "<param>: rule"; anchor the parameter at the request's path.
     const std::string msg = e.what();
     const auto colon = msg.find(": ");
-    if (colon == std::string::npos) throw InputError(path, msg);
-    throw InputError(path + "." + msg.substr(0, colon), msg.substr(colon + 2));
+    if (colon == std::string::npos) throw FieldError(path, msg);
+    throw FieldError(path + "." + msg.substr(0, colon), msg.substr(colon + 2));
   }
 }
 

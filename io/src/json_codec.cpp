@@ -11,6 +11,9 @@
 #include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using dynamics::Bounds;
@@ -20,7 +23,7 @@ std::string join(const std::string& path, const std::string& key) {
 }
 
 void requireObject(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw InputError(path.empty() ? "(document)" : path, "must be a JSON object");
+  if (!j.is_object()) throw FieldError(path.empty() ? "(document)" : path, "must be a JSON object");
 }
 
 // One bound of the `slip` object. Absent: the physical default `def`; null: open; an object
@@ -31,7 +34,7 @@ Bounds readBounds(const Json& obj, const std::string& key, const std::string& pa
   const std::string p = join(path, key);
   if (v.is_null()) return Bounds{};
   requireObject(v, p);
-  common::checkKnownFields<InputError>(v, p, {"min", "max"});
+  common::checkKnownFields(v, p, {"min", "max"});
   Bounds b = def;
   auto end = [&](const char* k, double& out, double open) {
     if (!v.contains(k)) return;
@@ -39,7 +42,7 @@ Bounds readBounds(const Json& obj, const std::string& key, const std::string& pa
   };
   end("min", b.min, -std::numeric_limits<double>::infinity());
   end("max", b.max, std::numeric_limits<double>::infinity());
-  if (!(b.min <= b.max)) throw InputError(p, "min must be <= max");
+  if (!(b.min <= b.max)) throw FieldError(p, "min must be <= max");
   return b;
 }
 
@@ -47,7 +50,7 @@ Bounds readBounds(const Json& obj, const std::string& key, const std::string& pa
 double readInRange(const Json& obj, const std::string& key, const std::string& path, const double* fallback,
                    double lo, double hi, const char* range) {
   const double v = readNumber(obj, key, path, fallback);
-  if (!(v >= lo && v <= hi)) throw InputError(join(path, key), std::string("must be in ") + range);
+  if (!(v >= lo && v <= hi)) throw FieldError(join(path, key), std::string("must be in ") + range);
   return v;
 }
 
@@ -64,9 +67,9 @@ std::string_view branchName(dynamics::C4Branch b) {
 
 Json readRequestFile(const std::string& file) {
   std::ifstream in(file);
-  if (!in) throw InputError(file, "cannot open the file");
-  Json j = parseJsonNoDuplicateKeys<Json, InputError>(in, file);
-  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
+  if (!in) throw FieldError(file, "cannot open the file");
+  Json j = parseJsonNoDuplicateKeys<Json>(in, file);
+  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
   return j;
 }
 
@@ -75,18 +78,18 @@ double readNumber(const Json& obj, const std::string& key, const std::string& pa
   const std::string p = join(path, key);
   if (!obj.contains(key)) {
     if (fallback) return *fallback;
-    throw InputError(p, "is required");
+    throw FieldError(p, "is required");
   }
   const Json& v = obj.at(key);
-  if (!v.is_number()) throw InputError(p, "must be a number");
+  if (!v.is_number()) throw FieldError(p, "must be a number");
   const double d = v.get<double>();
-  if (!std::isfinite(d)) throw InputError(p, "must be finite");
+  if (!std::isfinite(d)) throw FieldError(p, "must be finite");
   return d;
 }
 
 dynamics::SlipParams readSlip(const Json& j, const std::string& path, AbsentBound absent_bounds) {
   requireObject(j, path);
-  common::checkKnownFields<InputError>(j, path, kSlipFields);
+  common::checkKnownFields(j, path, kSlipFields);
   dynamics::SlipSpec s;
   s.g = readNumber(j, "g", path, &s.g);
   s.mass = readNumber(j, "mass", path, &s.mass);
@@ -110,25 +113,25 @@ dynamics::SlipParams validateSlip(const dynamics::SlipSpec& s, const std::string
     const std::string msg = e.what();
     const auto colon = msg.find(": ");
     const std::string field = msg.substr(0, colon).substr(msg.rfind("slip.", 0) == 0 ? 5 : 0);
-    throw InputError(join(path, field), msg.substr(colon + 2));
+    throw FieldError(join(path, field), msg.substr(colon + 2));
   }
 }
 
 dynamics::ApexState readApex(const Json& j, const std::string& path) {
   requireObject(j, path);
-  common::checkKnownFields<InputError>(j, path, {"x", "y", "vx"});
+  common::checkKnownFields(j, path, {"x", "y", "vx"});
   dynamics::ApexState a;
   a.x = readInRange(j, "x", path, nullptr, -1e6, 1e6, "[-1e6, 1e6] m");
   a.y = readInRange(j, "y", path, nullptr, -1e4, 1e4, "[-1e4, 1e4] m");
   a.vx = readNumber(j, "vx", path, nullptr);
-  if (!(a.vx > 0.0)) throw InputError(join(path, "vx"), "must be > 0 (forward motion)");
-  if (!(a.vx <= 100.0)) throw InputError(join(path, "vx"), "must be in (0, 100] m/s");
+  if (!(a.vx > 0.0)) throw FieldError(join(path, "vx"), "must be > 0 (forward motion)");
+  if (!(a.vx <= 100.0)) throw FieldError(join(path, "vx"), "must be in (0, 100] m/s");
   return a;
 }
 
 void readJumpRequest(const Json& j, JumpRequest& req) {
   requireObject(j, "");
-  common::checkKnownFields<InputError>(j, "", {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"});
+  common::checkKnownFields(j, "", {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"});
   if (j.contains("slip")) req.slip = readSlip(j.at("slip"), "slip").spec();
   if (j.contains("apex")) req.apex = readApex(j.at("apex"), "apex");
   req.alpha_td = readNumber(j, "alpha_td", "", &req.alpha_td);
@@ -139,16 +142,16 @@ void readJumpRequest(const Json& j, JumpRequest& req) {
   }
   if (j.contains("l_to")) {
     req.l_to = readNumber(j, "l_to", "", nullptr);
-    if (!(req.l_to > 0.0 && req.l_to <= 100.0)) throw InputError("l_to", "must be in (0, 100] m (a leg length)");
+    if (!(req.l_to > 0.0 && req.l_to <= 100.0)) throw FieldError("l_to", "must be in (0, 100] m (a leg length)");
     req.has_l_to = true;
   }
 }
 
 dynamics::Jump evaluate(const JumpRequest& req) {
   if (req.has_alpha_to && req.has_l_to)
-    throw InputError("alpha_to", "give alpha_to or l_to, not both");
+    throw FieldError("alpha_to", "give alpha_to or l_to, not both");
   if (!(req.alpha_td > 0.0 && req.alpha_td < std::numbers::pi / 2))
-    throw InputError("alpha_td", "must be in (0, pi/2) rad");
+    throw FieldError("alpha_td", "must be in (0, pi/2) rad");
   const dynamics::SlipParams p(req.slip);
   if (req.has_alpha_to)
     return dynamics::jumpWithAlphaTo(p, req.apex, req.alpha_td, req.foothold_height, req.alpha_to);

@@ -19,6 +19,9 @@
 #include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using Json = nlohmann::ordered_json;
@@ -30,7 +33,7 @@ std::string index(const std::string& path, std::size_t i) { return path + "[" + 
 void onlyKeys(const Json& obj, const std::string& path, std::initializer_list<const char*> allowed) {
   for (const auto& [key, value] : obj.items()) {
     if (key == "notes") {
-      if (!value.is_string()) throw ModelError(join(path, key), "must be a string");
+      if (!value.is_string()) throw FieldError(join(path, key), "must be a string");
       continue;
     }
     if (!key.empty() && key[0] == '_') continue;  // a comment, as in every document
@@ -39,12 +42,12 @@ void onlyKeys(const Json& obj, const std::string& path, std::initializer_list<co
     if (ok) continue;
     std::vector<std::string_view> known(allowed.begin(), allowed.end());
     known.push_back("notes");
-    throw ModelError(join(path, key), common::unknownFieldRule(key, known));
+    throw FieldError(join(path, key), common::unknownFieldRule(key, known));
   }
 }
 
 const Json& object(const Json& v, const std::string& path) {
-  if (!v.is_object()) throw ModelError(path.empty() ? "(document)" : path, "must be an object");
+  if (!v.is_object()) throw FieldError(path.empty() ? "(document)" : path, "must be an object");
   return v;
 }
 
@@ -55,51 +58,51 @@ const Json* optional(const Json& obj, const char* key) {
 
 const Json& required(const Json& obj, const char* key, const std::string& path) {
   const Json* v = optional(obj, key);
-  if (v == nullptr) throw ModelError(join(path, key), "is required");
+  if (v == nullptr) throw FieldError(join(path, key), "is required");
   return *v;
 }
 
 double number(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw ModelError(path, "must be a number");
+  if (!v.is_number()) throw FieldError(path, "must be a number");
   const double d = v.get<double>();
-  if (!std::isfinite(d)) throw ModelError(path, "must be a finite number");
+  if (!std::isfinite(d)) throw FieldError(path, "must be a finite number");
   return d;
 }
 
 double positive(const Json& v, const std::string& path) {
   const double d = number(v, path);
-  if (!(d > 0.0)) throw ModelError(path, "must be > 0");
+  if (!(d > 0.0)) throw FieldError(path, "must be > 0");
   return d;
 }
 
 double nonNegative(const Json& v, const std::string& path) {
   const double d = number(v, path);
-  if (!(d >= 0.0)) throw ModelError(path, "must be >= 0");
+  if (!(d >= 0.0)) throw FieldError(path, "must be >= 0");
   return d;
 }
 
 std::string string(const Json& v, const std::string& path, bool non_empty) {
-  if (!v.is_string()) throw ModelError(path, "must be a string");
+  if (!v.is_string()) throw FieldError(path, "must be a string");
   std::string s = v.get<std::string>();
-  if (non_empty && s.empty()) throw ModelError(path, "must not be empty");
+  if (non_empty && s.empty()) throw FieldError(path, "must not be empty");
   return s;
 }
 
 Eigen::Vector2d vec2(const Json& v, const std::string& path) {
-  if (!v.is_array() || v.size() != 2) throw ModelError(path, "must be an [x, y] pair");
+  if (!v.is_array() || v.size() != 2) throw FieldError(path, "must be an [x, y] pair");
   return {number(v[0], index(path, 0)), number(v[1], index(path, 1))};
 }
 
 // [min, max] with min <= max, both scaled by \p unit.
 std::pair<double, double> range(const Json& v, const std::string& path, double unit) {
-  if (!v.is_array() || v.size() != 2) throw ModelError(path, "must be a [min, max] pair");
+  if (!v.is_array() || v.size() != 2) throw FieldError(path, "must be a [min, max] pair");
   const double lo = number(v[0], index(path, 0)), hi = number(v[1], index(path, 1));
-  if (!(lo <= hi)) throw ModelError(path, "min must be <= max");
+  if (!(lo <= hi)) throw FieldError(path, "min must be <= max");
   return {lo * unit, hi * unit};
 }
 
 const Json& array(const Json& v, const std::string& path) {
-  if (!v.is_array()) throw ModelError(path, "must be an array");
+  if (!v.is_array()) throw FieldError(path, "must be an array");
   return v;
 }
 
@@ -109,12 +112,12 @@ using Names = std::unordered_map<std::string, int>;
 int lookup(const Names& names, const Json& v, const std::string& path, const char* what, const char* hint = "") {
   const std::string s = string(v, path, true);
   const auto it = names.find(s);
-  if (it == names.end()) throw ModelError(path, std::string("unknown ") + what + " '" + s + "'" + hint);
+  if (it == names.end()) throw FieldError(path, std::string("unknown ") + what + " '" + s + "'" + hint);
   return it->second;
 }
 
 void uniqueName(Names& names, const std::string& name, int i, const std::string& path, const char* what) {
-  if (!names.emplace(name, i).second) throw ModelError(path, std::string("duplicate ") + what + " name '" + name + "'");
+  if (!names.emplace(name, i).second) throw FieldError(path, std::string("duplicate ") + what + " name '" + name + "'");
 }
 
 // Parses with duplicate-key detection: nlohmann keeps the last of repeated keys silently,
@@ -150,7 +153,7 @@ Json parseStrict(std::string_view text) {
       case Event::key: {
         Frame& f = stack.back();
         f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second) throw ModelError(join(f.path, f.key), "duplicate key");
+        if (!f.keys.insert(f.key).second) throw FieldError(join(f.path, f.key), "duplicate key");
         break;
       }
       case Event::object_end:
@@ -167,7 +170,7 @@ Json parseStrict(std::string_view text) {
   try {
     return Json::parse(text.begin(), text.end(), cb);
   } catch (const Json::exception& e) {
-    throw ModelError("(document)", std::string("is not valid JSON: ") + e.what());
+    throw FieldError("(document)", std::string("is not valid JSON: ") + e.what());
   }
 }
 
@@ -177,7 +180,7 @@ multibody::Robot fromJson(const Json& j) {
                    "contacts", "slip", "postures"});
   const Json& fmt = required(j, "format", "");
   if (!fmt.is_string() || fmt.get<std::string>() != kModelFormat)
-    throw ModelError("format", "unknown format " + fmt.dump() + "; expected \"" + kModelFormat + "\"");
+    throw FieldError("format", "unknown format " + fmt.dump() + "; expected \"" + kModelFormat + "\"");
 
   multibody::ModelSpec spec;
   spec.name = string(required(j, "name", ""), "name", true);
@@ -189,19 +192,19 @@ multibody::Robot fromJson(const Json& j) {
   if (const Json* u = optional(j, "angle_unit")) {
     const std::string s = string(*u, "angle_unit", false);
     if (s == "deg") unit = std::numbers::pi / 180.0;
-    else if (s != "rad") throw ModelError("angle_unit", "must be \"rad\" or \"deg\"");
+    else if (s != "rad") throw FieldError("angle_unit", "must be \"rad\" or \"deg\"");
   }
   {
     const std::string b = string(required(j, "base", ""), "base", false);
     if (b == "floating") spec.base = multibody::BaseType::floating;
     else if (b == "fixed") spec.base = multibody::BaseType::fixed;
-    else throw ModelError("base", "must be \"floating\" or \"fixed\"");
+    else throw FieldError("base", "must be \"floating\" or \"fixed\"");
   }
   if (const Json* g = optional(j, "gravity")) spec.gravity = nonNegative(*g, "gravity");
 
   // --- links ---
   const Json& links = array(required(j, "links", ""), "links");
-  if (links.empty()) throw ModelError("links", "at least one link is required");
+  if (links.empty()) throw FieldError("links", "at least one link is required");
   Names link_names;
   std::vector<double> lengths;
   std::vector<std::pair<double, double>> theta_limits;
@@ -215,10 +218,10 @@ multibody::Robot fromJson(const Json& j) {
     multibody::LinkSpec l;
     l.name = string(required(lj, "name", p), p + ".name", true);
     if (const Json* par = optional(lj, "parent")) {
-      if (i == 0) throw ModelError(p + ".parent", "the root link (links[0]) has no parent");
+      if (i == 0) throw FieldError(p + ".parent", "the root link (links[0]) has no parent");
       l.parent = lookup(link_names, *par, p + ".parent", "link", " (parents must precede their children)");
     } else if (i != 0) {
-      throw ModelError(p + ".parent", "is required (only links[0], the root, has no parent)");
+      throw FieldError(p + ".parent", "is required (only links[0], the root, has no parent)");
     }
     uniqueName(link_names, l.name, static_cast<int>(i), p + ".name", "link");
     const double length = positive(required(lj, "length", p), p + ".length");
@@ -228,18 +231,18 @@ multibody::Robot fromJson(const Json& j) {
     const Json* com = optional(lj, "com");
     const Json* ratio = optional(lj, "com_ratio");
     if ((com != nullptr) == (ratio != nullptr))
-      throw ModelError(p + ".com", "exactly one of com and com_ratio is required");
+      throw FieldError(p + ".com", "exactly one of com and com_ratio is required");
     if (com != nullptr) l.com = vec2(*com, p + ".com");
     else l.com = Eigen::Vector2d(number(*ratio, p + ".com_ratio") * length, 0.0);
     if (const Json* v = optional(lj, "joint_position")) l.joint_position = vec2(*v, p + ".joint_position");
     if (const Json* v = optional(lj, "joint_angle_offset")) l.joint_angle_offset = number(*v, p + ".joint_angle_offset") * unit;
     if (const Json* v = optional(lj, "actuated")) {
-      if (!v->is_boolean()) throw ModelError(p + ".actuated", "must be true or false");
+      if (!v->is_boolean()) throw FieldError(p + ".actuated", "must be true or false");
       l.actuated = v->get<bool>();
     }
     if (const Json* v = optional(lj, "q_limits")) std::tie(l.q_min, l.q_max) = range(*v, p + ".q_limits", unit);
     if (const Json* v = optional(lj, "tau_limits")) {
-      if (!l.actuated) throw ModelError(p + ".tau_limits", "only an actuated joint has torque limits");
+      if (!l.actuated) throw FieldError(p + ".tau_limits", "only an actuated joint has torque limits");
       std::tie(l.tau_min, l.tau_max) = range(*v, p + ".tau_limits", 1.0);
     }
     std::pair<double, double> th{-kInf, kInf};
@@ -248,7 +251,7 @@ multibody::Robot fromJson(const Json& j) {
     if (const Json* v = optional(lj, "angle_zero")) l.angle_zero = number(*v, p + ".angle_zero") * unit;
     if (const Json* v = optional(lj, "angle_sign")) {
       l.angle_sign = number(*v, p + ".angle_sign");
-      if (l.angle_sign != 1.0 && l.angle_sign != -1.0) throw ModelError(p + ".angle_sign", "must be +1 or -1");
+      if (l.angle_sign != 1.0 && l.angle_sign != -1.0) throw FieldError(p + ".angle_sign", "must be +1 or -1");
     }
     spec.links.push_back(std::move(l));
   }
@@ -284,7 +287,7 @@ multibody::Robot fromJson(const Json& j) {
       const std::string type = string(required(cj, "type", p), p + ".type", false);
       if (type == "point") s.type = multibody::ContactType::point;
       else if (type == "flat_foot") s.type = multibody::ContactType::flat_foot;
-      else throw ModelError(p + ".type", "must be \"point\" or \"flat_foot\"");
+      else throw FieldError(p + ".type", "must be \"point\" or \"flat_foot\"");
       s.point = lookup(point_names, required(cj, "point", p), p + ".point", "point");
       if (s.type == multibody::ContactType::flat_foot) {
         s.front = nonNegative(required(cj, "front", p), p + ".front");
@@ -292,7 +295,7 @@ multibody::Robot fromJson(const Json& j) {
         if (const Json* v = optional(cj, "sole_angle")) s.sole_angle = number(*v, p + ".sole_angle") * unit;
       } else {
         for (const char* k : {"front", "back", "sole_angle"})
-          if (cj.contains(k)) throw ModelError(join(p, k), "only a flat_foot contact has this field");
+          if (cj.contains(k)) throw FieldError(join(p, k), "only a flat_foot contact has this field");
       }
       spec.contacts.push_back(std::move(s));
     }
@@ -310,7 +313,7 @@ multibody::Robot fromJson(const Json& j) {
     if (const Json* v = optional(sj, "angle_of_attack")) slip.angle_of_attack = number(*v, p + ".angle_of_attack") * unit;
     if (const Json* v = optional(sj, "energy")) slip.energy = number(*v, p + ".energy");
     slip.origin = string(required(sj, "origin", p), p + ".origin", false);
-    if (slip.origin != "paper" && slip.origin != "derived") throw ModelError(p + ".origin", "must be \"paper\" or \"derived\"");
+    if (slip.origin != "paper" && slip.origin != "derived") throw FieldError(p + ".origin", "must be \"paper\" or \"derived\"");
     if (sj.contains("notes")) slip.notes = sj["notes"].get<std::string>();
   }
 
@@ -322,8 +325,8 @@ multibody::Robot fromJson(const Json& j) {
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     const std::size_t colon = what.find(": ");
-    if (colon == std::string::npos) throw ModelError("(document)", what);
-    throw ModelError(what.substr(0, colon), what.substr(colon + 2));
+    if (colon == std::string::npos) throw FieldError("(document)", what);
+    throw FieldError(what.substr(0, colon), what.substr(colon + 2));
   }
 
   // --- postures ---
@@ -343,12 +346,12 @@ multibody::Robot fromJson(const Json& j) {
       Eigen::VectorXd out = Eigen::VectorXd::Zero(model->numLinks());
       for (const auto& [key, value] : v.items()) {
         const auto it = link_names.find(key);
-        if (it == link_names.end()) throw ModelError(join(path, key), "unknown link '" + key + "'");
+        if (it == link_names.end()) throw FieldError(join(path, key), "unknown link '" + key + "'");
         out[it->second] = number(value, join(path, key)) * unit;
       }
       if (all_required)
         for (const multibody::LinkSpec& l : spec.links)
-          if (!v.contains(l.name)) throw ModelError(join(path, l.name), "is required (every link needs an angle)");
+          if (!v.contains(l.name)) throw FieldError(join(path, l.name), "is required (every link needs an angle)");
       return out;
     };
     const Eigen::VectorXd theta = perLink(required(pj, "theta", p), p + ".theta", true);
@@ -358,7 +361,7 @@ multibody::Robot fromJson(const Json& j) {
     post.qd = velocityFromAbsolute(*model, thetadot);
     const Json* place = optional(pj, "place");
     if (model->floatingBase()) {
-      if (place == nullptr) throw ModelError(p + ".place", "is required for a floating base");
+      if (place == nullptr) throw FieldError(p + ".place", "is required for a floating base");
       const std::string pp = p + ".place";
       object(*place, pp);
       onlyKeys(*place, pp, {"point", "at"});
@@ -367,14 +370,14 @@ multibody::Robot fromJson(const Json& j) {
       post.q.head<2>() += at - pointPosition(*model, data, post.q, k);
       post.qd.head<2>() -= pointVelocity(*model, data, post.q, post.qd, k);
     } else if (place != nullptr) {
-      throw ModelError(p + ".place", "only a floating base is placed (a fixed base is pinned by links[0].joint_position)");
+      throw FieldError(p + ".place", "only a floating base is placed (a fixed base is pinned by links[0].joint_position)");
     }
     if (const Json* cs = optional(pj, "contacts")) {
       array(*cs, p + ".contacts");
       for (std::size_t c = 0; c < cs->size(); ++c) {
         const int ci = lookup(contact_names, (*cs)[c], index(p + ".contacts", c), "contact");
         for (const int prev : post.contacts)
-          if (prev == ci) throw ModelError(index(p + ".contacts", c), "duplicate contact");
+          if (prev == ci) throw FieldError(index(p + ".contacts", c), "duplicate contact");
         post.contacts.push_back(ci);
       }
     }
@@ -395,20 +398,20 @@ multibody::Robot loadModelFile(const std::string& file) {
   // Only regular files: a service must not be made to read /dev/zero or a FIFO forever.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
-    throw ModelError(file, std::filesystem::exists(file, ec) ? "is not a regular file" : "cannot open the file (no such file)");
+    throw FieldError(file, std::filesystem::exists(file, ec) ? "is not a regular file" : "cannot open the file (no such file)");
   const std::uintmax_t size = std::filesystem::file_size(file, ec);
-  if (ec) throw ModelError(file, "cannot read the file size");
-  if (size > kMaxModelFileBytes) throw ModelError(file, "is larger than 1 MiB");
+  if (ec) throw FieldError(file, "cannot read the file size");
+  if (size > kMaxModelFileBytes) throw FieldError(file, "is larger than 1 MiB");
   std::ifstream in(file, std::ios::binary);
-  if (!in) throw ModelError(file, "cannot open the file");
+  if (!in) throw FieldError(file, "cannot open the file");
   std::ostringstream buf;
   buf << in.rdbuf();
   const std::string text = buf.str();
   Json j;
   try {
     j = parseStrict(text);
-  } catch (const ModelError& e) {
-    if (e.path() == "(document)") throw ModelError(file, e.rule());
+  } catch (const FieldError& e) {
+    if (e.path() == "(document)") throw FieldError(file, e.rule());
     throw;
   }
   return fromJson(j);

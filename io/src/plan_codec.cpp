@@ -14,20 +14,23 @@
 #include <slipstep/io/execution_codec.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using planner::PlannerOptions;
 
 const Json& object(const Json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw InputError(path, "is required");
+  if (!j.contains(key)) throw FieldError(path, "is required");
   const Json& v = j.at(key);
-  if (!v.is_object()) throw InputError(path, "must be a JSON object");
+  if (!v.is_object()) throw FieldError(path, "must be a JSON object");
   return v;
 }
 
 std::string string(const Json& j, const char* key, const std::string& path) {
   const Json& v = j.at(key);
-  if (!v.is_string()) throw InputError(path, "must be a string");
+  if (!v.is_string()) throw FieldError(path, "must be a string");
   return v.get<std::string>();
 }
 
@@ -35,12 +38,12 @@ std::int64_t integer(const Json& j, const char* key, const std::string& path, st
                      std::int64_t hi) {
   const Json& v = j.at(key);
   if (!v.is_number_integer() && !v.is_number_unsigned())
-    throw InputError(path, "must be an integer");
+    throw FieldError(path, "must be an integer");
   if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-    throw InputError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw FieldError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   const std::int64_t n = v.get<std::int64_t>();
   if (n < lo || n > hi)
-    throw InputError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw FieldError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return n;
 }
 
@@ -48,37 +51,37 @@ planner::PlannerOptions readPlanner(const Json& j) {
   planner::PlannerOptions o;
   if (!j.contains("planner")) return o;
   const Json& p = object(j, "planner", "planner");
-  common::checkKnownFields<InputError>(p, "planner", {"algorithm", "gait", "cost", "resolution", "horizon", "time_limit",
+  common::checkKnownFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "horizon", "time_limit",
                                                       "seed", "commit_steps", "max_expansions", "l_to_factors"});
   if (p.contains("algorithm")) {
     const std::string s = string(p, "algorithm", "planner.algorithm");
     const auto a = planner::algorithmFromString(s);
     if (!a)
-      throw InputError("planner.algorithm", "unknown '" + s +
+      throw FieldError("planner.algorithm", "unknown '" + s +
                                                 "'; expected graph, algorithm1, ompl:rrt, ompl:kpiece or ompl:sst");
     o.algorithm = *a;
   }
   if (p.contains("gait")) {
     const std::string s = string(p, "gait", "planner.gait");
     const auto g = planner::gaitFromString(s);
-    if (!g) throw InputError("planner.gait", "unknown '" + s + "'; expected symmetric or variable");
+    if (!g) throw FieldError("planner.gait", "unknown '" + s + "'; expected symmetric or variable");
     o.gait = *g;
   }
   if (p.contains("cost")) {
     const std::string s = string(p, "cost", "planner.cost");
     const auto c = planner::costFromString(s);
-    if (!c) throw InputError("planner.cost", "unknown '" + s + "'; expected steps, distance, effort or margin");
+    if (!c) throw FieldError("planner.cost", "unknown '" + s + "'; expected steps, distance, effort or margin");
     o.cost = *c;
   }
   if (p.contains("resolution")) o.resolution = readNumber(p, "resolution", "planner", nullptr);
   if (p.contains("horizon") && !p["horizon"].is_null()) {
     o.horizon = readNumber(p, "horizon", "planner", nullptr);
-    if (!(*o.horizon >= 0.5)) throw InputError("planner.horizon", "must be >= 0.5 m (the perception range D)");
+    if (!(*o.horizon >= 0.5)) throw FieldError("planner.horizon", "must be >= 0.5 m (the perception range D)");
   }
   if (p.contains("time_limit")) {
     o.time_limit = readNumber(p, "time_limit", "planner", nullptr);
     if (!(o.time_limit > 0.0 && o.time_limit <= 3600.0))
-      throw InputError("planner.time_limit", "must be in (0, 3600] s");
+      throw FieldError("planner.time_limit", "must be in (0, 3600] s");
   }
   if (p.contains("seed"))
     o.seed = static_cast<std::uint64_t>(integer(p, "seed", "planner.seed", 0, std::numeric_limits<std::int64_t>::max()));
@@ -89,13 +92,13 @@ planner::PlannerOptions readPlanner(const Json& j) {
   if (p.contains("l_to_factors")) {
     const Json& f = p["l_to_factors"];
     if (!f.is_array() || f.empty() || f.size() > 21)
-      throw InputError("planner.l_to_factors", "must be an array of 1 to 21 numbers");
+      throw FieldError("planner.l_to_factors", "must be an array of 1 to 21 numbers");
     o.l_to_factors.clear();
     for (std::size_t i = 0; i < f.size(); ++i) {
       const std::string path = "planner.l_to_factors[" + std::to_string(i) + "]";
-      if (!f[i].is_number()) throw InputError(path, "must be a number");
+      if (!f[i].is_number()) throw FieldError(path, "must be a number");
       const double v = f[i].get<double>();
-      if (!(v >= 0.5 && v <= 2.0)) throw InputError(path, "must be in [0.5, 2] (times l0)");
+      if (!(v >= 0.5 && v <= 2.0)) throw FieldError(path, "must be in [0.5, 2] (times l0)");
       o.l_to_factors.push_back(v);
     }
   }
@@ -145,14 +148,14 @@ terrain::TerrainSpec TerrainFileCache::load(const std::string& path) {
 
 void checkResolution(double resolution, double length, const std::string& field) {
   if (!(resolution >= 0.01 && resolution <= 10.0))
-    throw InputError(field, "must be in [0.01, 10] m (finer grids make the search explode)");
+    throw FieldError(field, "must be in [0.01, 10] m (finer grids make the search explode)");
   const double n = length / resolution;
   if (n > kMaxCandidates) {
     char buf[200];
     std::snprintf(buf, sizeof buf,
                   "would give ~%.3g candidate footholds over %.6g m of terrain; at most %.0f (a coarser resolution "
                   "or a shorter terrain)", n, length, kMaxCandidates);
-    throw InputError(field, buf);
+    throw FieldError(field, buf);
   }
 }
 
@@ -169,12 +172,12 @@ Json segmentToJson(const terrain::Terrain& t, std::optional<double> resolution, 
 
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache,
                                      PlanModel* model_out) {
-  if (!j.is_object()) throw InputError("(document)", "must be a JSON object");
-  common::checkKnownFields<InputError>(j, "", {"terrain", "terrain_file", "model", "slip", "start", "goal", "planner"});
+  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
+  common::checkKnownFields(j, "", {"terrain", "terrain_file", "model", "slip", "start", "goal", "planner"});
   planner::PlanRequest r;
   const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file");
   if (has_terrain == has_file)
-    throw InputError("terrain", has_terrain ? "give terrain or terrain_file, not both"
+    throw FieldError("terrain", has_terrain ? "give terrain or terrain_file, not both"
                                             : "is required (or terrain_file)");
   if (has_terrain) {
     r.terrain = io::terrainFromJson(j["terrain"], "terrain").spec();
@@ -183,44 +186,48 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
     try {
       r.terrain = cache ? cache->load(f.string()) : io::loadTerrainFile(f.string()).spec();
-    } catch (const terrain::TerrainError& e) {  // the field is terrain_file; the rule says where
+    } catch (const FieldError& e) {  // the field is terrain_file; the rule says where
       const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
-      throw InputError("terrain_file", f.string() + ": " + where + e.rule());
+      throw FieldError("terrain_file", f.string() + ": " + where + e.rule());
     }
   }
   if (j.contains("model")) {
-    if (j.contains("slip")) throw InputError("model", "give slip or model, not both");
+    if (j.contains("slip")) throw FieldError("model", "give slip or model, not both");
     std::filesystem::path f = string(j, "model", "model");
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
-    try {
-      const multibody::Robot robot = io::loadModelFile(f.string());
-      r.slip = slipForModel(robot);
-      // The template is derived: a model valid in its own format (gravity 0, say) must not fail
-      // later as a `slip` field the request never had.
-      (void)validateSlip(r.slip, "model (its SLIP template)");
-      if (model_out) *model_out = PlanModel{robot.name, f.lexically_normal().string()};
-    } catch (const io::ModelError& e) {
-      const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
-      throw InputError("model", f.string() + ": " + where + e.rule());
-    }
+    // Only the loader's errors are re-anchored at `model` (naming the file): validateSlip's
+    // already name their field.
+    const multibody::Robot robot = [&] {
+      try {
+        return io::loadModelFile(f.string());
+      } catch (const FieldError& e) {
+        const std::string where = e.path() == f.string() ? "" : e.path() + ": ";
+        throw FieldError("model", f.string() + ": " + where + e.rule());
+      }
+    }();
+    r.slip = slipForModel(robot);
+    // The template is derived: a model valid in its own format (gravity 0, say) must not fail
+    // later as a `slip` field the request never had.
+    (void)validateSlip(r.slip, "model (its SLIP template)");
+    if (model_out) *model_out = PlanModel{robot.name, f.lexically_normal().string()};
   }
   // No slip and no model: the default SLIP with its physical bounds (as "slip": {}).
   if (j.contains("slip")) r.slip = readSlip(j["slip"], "slip").spec();
   else if (!j.contains("model")) r.slip = readSlip(Json::object(), "slip").spec();
   const Json& start = object(j, "start", "start");
-  common::checkKnownFields<InputError>(start, "start", {"apex"});
+  common::checkKnownFields(start, "start", {"apex"});
   r.start = readApex(object(start, "apex", "start.apex"), "start.apex");
   const Json& goal = object(j, "goal", "goal");
-  common::checkKnownFields<InputError>(goal, "goal", {"x"});
+  common::checkKnownFields(goal, "goal", {"x"});
   r.goal_x = readNumber(goal, "x", "goal", nullptr);
-  if (!(r.goal_x > r.start.x)) throw InputError("goal.x", "must be ahead of start.apex.x");
+  if (!(r.goal_x > r.start.x)) throw FieldError("goal.x", "must be ahead of start.apex.x");
   double terrain_end = -std::numeric_limits<double>::infinity();
   for (const terrain::Point& p : r.terrain.profile) terrain_end = std::max(terrain_end, p.x);
   if (r.goal_x > terrain_end + planner::kGoalTolerance) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "lies beyond the terrain's end at x = %.6g m (goal %.6g m): no foothold can reach it",
                   terrain_end, r.goal_x);
-    throw InputError("goal.x", buf);
+    throw FieldError("goal.x", buf);
   }
   r.options = readPlanner(j);
   checkResolution(r.options.resolution, terrain_end - r.terrain.profile.front().x, "planner.resolution");

@@ -11,6 +11,8 @@
 
 namespace slipstep::io {
 
+using common::FieldError;
+
 using terrain::Candidate;
 using terrain::Interval;
 using terrain::Point;
@@ -25,39 +27,39 @@ std::string index(const std::string& path, std::size_t i) {
 }
 
 double number(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw terrain::TerrainError(path, "must be a number");
+  if (!v.is_number()) throw FieldError(path, "must be a number");
   const double d = v.get<double>();
-  if (!std::isfinite(d)) throw terrain::TerrainError(path, "must be a finite number");
+  if (!std::isfinite(d)) throw FieldError(path, "must be a finite number");
   return d;
 }
 
 Point point(const Json& v, const std::string& path) {
-  if (!v.is_array() || v.size() != 2) throw terrain::TerrainError(path, "must be an [x, y] pair");
+  if (!v.is_array() || v.size() != 2) throw FieldError(path, "must be an [x, y] pair");
   return {number(v[0], index(path, 0)), number(v[1], index(path, 1))};
 }
 
 const Json& array(const Json& obj, const char* key, const std::string& path) {
   const Json& v = obj.at(key);
-  if (!v.is_array()) throw terrain::TerrainError(join(path, key), "must be an array");
+  if (!v.is_array()) throw FieldError(join(path, key), "must be an array");
   return v;
 }
 
 terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw terrain::TerrainError(path.empty() ? "(document)" : path, "must be a JSON object");
-  common::checkKnownFields<terrain::TerrainError>(j, path, {"format", "name", "profile", "forbidden", "obstacles", "rules"});
-  if (!j.contains("format")) throw terrain::TerrainError(join(path, "format"), "is required");
+  if (!j.is_object()) throw FieldError(path.empty() ? "(document)" : path, "must be a JSON object");
+  common::checkKnownFields(j, path, {"format", "name", "profile", "forbidden", "obstacles", "rules"});
+  if (!j.contains("format")) throw FieldError(join(path, "format"), "is required");
   if (!j["format"].is_string() || j["format"].get<std::string>() != kTerrainFormat)
-    throw terrain::TerrainError(join(path, "format"),
+    throw FieldError(join(path, "format"),
                        "unknown format " + j["format"].dump() + "; expected \"" + kTerrainFormat + "\"");
   terrain::TerrainSpec s;
   if (j.contains("name")) {
-    if (!j["name"].is_string()) throw terrain::TerrainError(join(path, "name"), "must be a string");
+    if (!j["name"].is_string()) throw FieldError(join(path, "name"), "must be a string");
     s.name = j["name"].get<std::string>();
   }
-  if (!j.contains("profile")) throw terrain::TerrainError(join(path, "profile"), "is required");
+  if (!j.contains("profile")) throw FieldError(join(path, "profile"), "is required");
   const Json& prof = array(j, "profile", path);
   if (prof.size() > terrain::Terrain::kMaxProfilePoints)
-    throw terrain::TerrainError(join(path, "profile"), "has " + std::to_string(prof.size()) +
+    throw FieldError(join(path, "profile"), "has " + std::to_string(prof.size()) +
                                                   " points; at most 1000000 are accepted");
   s.profile.reserve(prof.size());
   for (std::size_t i = 0; i < prof.size(); ++i)
@@ -67,13 +69,13 @@ terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
     for (std::size_t i = 0; i < fb.size(); ++i) {
       const std::string p = index(join(path, "forbidden"), i);
       const Json& f = fb[i];
-      if (!f.is_object()) throw terrain::TerrainError(p, "must be an object {from, to, label}");
-      common::checkKnownFields<terrain::TerrainError>(f, p, {"from", "to", "label"});
-      if (!f.contains("from")) throw terrain::TerrainError(p + ".from", "is required");
-      if (!f.contains("to")) throw terrain::TerrainError(p + ".to", "is required");
+      if (!f.is_object()) throw FieldError(p, "must be an object {from, to, label}");
+      common::checkKnownFields(f, p, {"from", "to", "label"});
+      if (!f.contains("from")) throw FieldError(p + ".from", "is required");
+      if (!f.contains("to")) throw FieldError(p + ".to", "is required");
       terrain::ForbiddenInterval fi{number(f["from"], p + ".from"), number(f["to"], p + ".to"), ""};
       if (f.contains("label")) {
-        if (!f["label"].is_string()) throw terrain::TerrainError(p + ".label", "must be a string");
+        if (!f["label"].is_string()) throw FieldError(p + ".label", "must be a string");
         fi.label = f["label"].get<std::string>();
       }
       s.forbidden.push_back(std::move(fi));
@@ -83,7 +85,7 @@ terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
     const Json& ob = array(j, "obstacles", path);
     for (std::size_t i = 0; i < ob.size(); ++i) {
       const std::string p = index(join(path, "obstacles"), i);
-      if (!ob[i].is_array()) throw terrain::TerrainError(p, "must be an array of [x, y] vertices");
+      if (!ob[i].is_array()) throw FieldError(p, "must be an array of [x, y] vertices");
       Polygon poly;
       for (std::size_t k = 0; k < ob[i].size(); ++k) poly.push_back(point(ob[i][k], index(p, k)));
       s.obstacles.push_back(std::move(poly));
@@ -92,8 +94,8 @@ terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
   if (j.contains("rules")) {
     const Json& r = j["rules"];
     const std::string p = join(path, "rules");
-    if (!r.is_object()) throw terrain::TerrainError(p, "must be an object");
-    common::checkKnownFields<terrain::TerrainError>(r, p, {"max_abs_height", "max_slope", "edge_margin"});
+    if (!r.is_object()) throw FieldError(p, "must be an object");
+    common::checkKnownFields(r, p, {"max_abs_height", "max_slope", "edge_margin"});
     if (r.contains("max_abs_height")) s.rules.max_abs_height = number(r["max_abs_height"], p + ".max_abs_height");
     if (r.contains("max_slope")) s.rules.max_slope = number(r["max_slope"], p + ".max_slope");
     if (r.contains("edge_margin")) s.rules.edge_margin = number(r["edge_margin"], p + ".edge_margin");
@@ -107,8 +109,8 @@ terrain::Terrain terrainFromJson(const Json& j, const std::string& path) {
   terrain::TerrainSpec spec = specFromJson(j, path);
   try {
     return terrain::Terrain(std::move(spec));
-  } catch (const terrain::TerrainError& e) {  // re-anchor the spec-relative path in the document
-    throw terrain::TerrainError(join(path, e.path()), e.rule());
+  } catch (const FieldError& e) {  // re-anchor the spec-relative path in the document
+    throw FieldError(join(path, e.path()), e.rule());
   }
 }
 
@@ -116,13 +118,13 @@ terrain::Terrain loadTerrainFile(const std::string& file) {
   // Only regular files: a service must not be made to read /dev/zero or a FIFO forever.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
-    throw terrain::TerrainError(file, std::filesystem::exists(file, ec) ? "is not a regular file"
-                                                                : "cannot open the file (no such file)");
+    throw FieldError(file, std::filesystem::exists(file, ec) ? "is not a regular file"
+                                                     : "cannot open the file (no such file)");
   if (std::filesystem::file_size(file, ec) > (std::uintmax_t{1} << 30))
-    throw terrain::TerrainError(file, "is larger than 1 GiB");
+    throw FieldError(file, "is larger than 1 GiB");
   std::ifstream in(file);
-  if (!in) throw terrain::TerrainError(file, "cannot open the file");
-  return terrainFromJson(parseJsonNoDuplicateKeys<Json, terrain::TerrainError>(in, file), "");
+  if (!in) throw FieldError(file, "cannot open the file");
+  return terrainFromJson(parseJsonNoDuplicateKeys<Json>(in, file), "");
 }
 
 Json toJson(const terrain::TerrainSpec& spec) {

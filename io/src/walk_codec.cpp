@@ -15,6 +15,9 @@
 #include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using bipedal_slip::BipedalSlipParams;
@@ -22,7 +25,7 @@ namespace garofalo5 = execution::garofalo5;
 using bipedal_slip::SlipSimulation;
 
 void readSlipOverrides(const Json& s, bipedal_slip::BipedalSlipParams& p) {
-  if (!s.is_object()) throw InputError("slip", "must be a JSON object");
+  if (!s.is_object()) throw FieldError("slip", "must be a JSON object");
   checkFields(s, "slip", {"mass", "l0", "k", "angle_of_attack", "energy", "gravity"});
   p.mass = readNumber(s, "mass", "slip", &p.mass);
   p.l0 = readNumber(s, "l0", "slip", &p.l0);
@@ -48,15 +51,15 @@ bipedal_slip::BipedalSlipParams templateOf(const multibody::Robot& m) {
 multibody::Robot loadModel(const std::string& file) {
   try {
     return io::loadModelFile(file);
-  } catch (const io::ModelError& e) {
-    throw InputError("model", e.what());
+  } catch (const FieldError& e) {
+    throw FieldError("model", e.what());
   }
 }
 
 double positive(const Json& j, const char* key, double fallback, double hi, const char* unit) {
   const double v = readNumber(j, key, "", &fallback);
   if (!(v > 0.0 && v <= hi))
-    throw InputError(key, "must be in (0, " + Json(hi).dump() + "] " + unit);
+    throw FieldError(key, "must be in (0, " + Json(hi).dump() + "] " + unit);
   return v;
 }
 
@@ -100,7 +103,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   } else if (const auto kind = execution::garofalo5::controllerKindFromString(controller)) {
     r.options.controller = *kind;
   } else {
-    throw InputError("controller", "unknown '" + controller +
+    throw FieldError("controller", "unknown '" + controller +
                                        "'; expected feedback_linearisation, multi_priority or slip");
   }
   if (j.contains("model")) {
@@ -110,7 +113,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     r.model_file = p.string();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(r.model_file, ec))
-      throw InputError("model", "no such file '" + r.model_file + "'");
+      throw FieldError("model", "no such file '" + r.model_file + "'");
     r.robot = loadModel(r.model_file);
     const multibody::Robot& lm = *r.robot;
     r.slip = templateOf(lm);
@@ -118,44 +121,44 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
       try {
         (void)execution::garofalo5::Model(lm.model);  // two legs and a trunk, or why not
       } catch (const std::invalid_argument& e) {
-        throw InputError("model", std::string("not a walking biped (data/models/garofalo5.json): ") + e.what());
+        throw FieldError("model", std::string("not a walking biped (data/models/garofalo5.json): ") + e.what());
       }
     }
   } else if (!r.template_only) {
-    throw InputError("model", "is required for a robot walk: the path of a slipstep.model/1 biped "
+    throw FieldError("model", "is required for a robot walk: the path of a slipstep.model/1 biped "
                               "(data/models/garofalo5.json); controller \"slip\" runs the template alone");
   }
   if (j.contains("slip")) readSlipOverrides(j.at("slip"), r.slip);
   try {
     bipedal_slip::validateBipedalSlipParams(r.slip);
   } catch (const std::invalid_argument& e) {
-    throw InputError("slip", e.what());
+    throw FieldError("slip", e.what());
   }
 
   execution::garofalo5::WalkOptions& o = r.options;
   o.k_E = readNumber(j, "k_E", "", &o.k_E);
-  if (!(o.k_E >= 0.0 && o.k_E <= 1000.0)) throw InputError("k_E", "must be in [0, 1000] 1/s");
+  if (!(o.k_E >= 0.0 && o.k_E <= 1000.0)) throw FieldError("k_E", "must be in [0, 1000] 1/s");
   const double e_default = r.slip.energy;
   o.energy_desired = readNumber(j, "energy_desired", "", &e_default);
-  if (!(o.energy_desired > 0.0)) throw InputError("energy_desired", "must be > 0 J");
+  if (!(o.energy_desired > 0.0)) throw FieldError("energy_desired", "must be > 0 J");
   if (j.contains("steps")) o.steps = static_cast<int>(readInteger(j.at("steps"), "steps", 1, kMaxWalkSteps));
   o.t_max = positive(j, "t_max", o.t_max, 600.0, "s");
   o.dt = positive(j, "dt", o.dt, 0.01, "s");
   o.record_dt = readNumber(j, "record_dt", "", &o.record_dt);
-  if (!(o.record_dt >= 1e-4 && o.record_dt <= 0.1)) throw InputError("record_dt", "must be in [1e-4, 0.1] s");
+  if (!(o.record_dt >= 1e-4 && o.record_dt <= 0.1)) throw FieldError("record_dt", "must be in [1e-4, 0.1] s");
   if (j.contains("mu")) {
     if (j.at("mu").is_null()) {
       o.mu = std::numeric_limits<double>::infinity();
     } else {
       o.mu = readNumber(j, "mu", "", nullptr);
-      if (!(o.mu > 0.0)) throw InputError("mu", "must be > 0 (null: no friction check)");
+      if (!(o.mu > 0.0)) throw FieldError("mu", "must be > 0 (null: no friction check)");
     }
   }
   if (j.contains("touchdown_loss")) {
     if (!r.template_only)
-      throw InputError("touchdown_loss", "applies to controller \"slip\" only (the robot loses energy by its impacts)");
+      throw FieldError("touchdown_loss", "applies to controller \"slip\" only (the robot loses energy by its impacts)");
     r.touchdown_loss = readNumber(j, "touchdown_loss", "", nullptr);
-    if (!(r.touchdown_loss >= 0.0 && r.touchdown_loss < 1.0)) throw InputError("touchdown_loss", "must be in [0, 1)");
+    if (!(r.touchdown_loss >= 0.0 && r.touchdown_loss < 1.0)) throw FieldError("touchdown_loss", "must be in [0, 1)");
   }
   if (j.contains("start")) {
     const Json& s = objectAt(j, "start", "");
@@ -163,43 +166,43 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     o.initial_height = readNumber(s, "height", "start", nullptr);
     o.initial_velocity_angle = readNumber(s, "velocity_angle", "start", nullptr);
     if (!(o.initial_height > 0.0 && o.initial_height <= r.slip.l0))
-      throw InputError("start.height", "must be in (0, slip.l0] m (the stance leg is vertical and not stretched)");
+      throw FieldError("start.height", "must be in (0, slip.l0] m (the stance leg is vertical and not stretched)");
     if (!(std::fabs(o.initial_velocity_angle) < std::numbers::pi / 2))
-      throw InputError("start.velocity_angle", "must be in (-pi/2, pi/2) rad (walking forward)");
+      throw FieldError("start.velocity_angle", "must be in (-pi/2, pi/2) rad (walking forward)");
     try {
       (void)bipedal_slip::vloState(r.slip, {o.initial_height, o.initial_velocity_angle}, o.energy_desired);
     } catch (const std::invalid_argument& e) {
-      throw InputError("start", e.what());
+      throw FieldError("start", e.what());
     }
   }
   if (j.contains("pushes")) {
     const Json& a = j.at("pushes");
-    if (!a.is_array()) throw InputError("pushes", "must be an array of {t_start, duration, force}");
-    if (a.size() > 100) throw InputError("pushes", "at most 100 pushes");
+    if (!a.is_array()) throw FieldError("pushes", "must be an array of {t_start, duration, force}");
+    if (a.size() > 100) throw FieldError("pushes", "at most 100 pushes");
     for (std::size_t i = 0; i < a.size(); ++i) {
       const std::string p = "pushes[" + std::to_string(i) + "]";
-      if (!a[i].is_object()) throw InputError(p, "must be a JSON object {t_start, duration, force}");
+      if (!a[i].is_object()) throw FieldError(p, "must be a JSON object {t_start, duration, force}");
       checkFields(a[i], p, {"t_start", "duration", "force"});
       execution::garofalo5::Push push;
       push.t_start = readNumber(a[i], "t_start", p, nullptr);
       push.duration = readNumber(a[i], "duration", p, nullptr);
-      if (!(push.t_start >= 0.0)) throw InputError(p + ".t_start", "must be >= 0 s");
-      if (!(push.duration > 0.0 && push.duration <= 10.0)) throw InputError(p + ".duration", "must be in (0, 10] s");
-      if (!a[i].contains("force")) throw InputError(p + ".force", "is required: [fx, fy] in N");
+      if (!(push.t_start >= 0.0)) throw FieldError(p + ".t_start", "must be >= 0 s");
+      if (!(push.duration > 0.0 && push.duration <= 10.0)) throw FieldError(p + ".duration", "must be in (0, 10] s");
+      if (!a[i].contains("force")) throw FieldError(p + ".force", "is required: [fx, fy] in N");
       const Json& f = a[i].at("force");
       if (!f.is_array() || f.size() != 2 || !f[0].is_number() || !f[1].is_number())
-        throw InputError(p + ".force", "must be [fx, fy], two numbers in N");
+        throw FieldError(p + ".force", "must be [fx, fy], two numbers in N");
       push.force = {f[0].get<double>(), f[1].get<double>()};
       if (!push.force.allFinite() || push.force.norm() > 1e5)
-        throw InputError(p + ".force", "must be finite and at most 1e5 N");
+        throw FieldError(p + ".force", "must be finite and at most 1e5 N");
       o.pushes.push_back(push);
     }
     if (r.template_only && !o.pushes.empty())
-      throw InputError("pushes", "apply to the robot only (controller \"slip\" has none)");
+      throw FieldError("pushes", "apply to the robot only (controller \"slip\" has none)");
   }
   if (j.contains("basin")) {
     if (!r.template_only)
-      throw InputError("basin", "applies to controller \"slip\" only (the basin of the template's fixed point)");
+      throw FieldError("basin", "applies to controller \"slip\" only (the basin of the template's fixed point)");
     const Json& b = objectAt(j, "basin", "");
     checkFields(b, "basin", {"height_min", "height_max", "angle_min", "angle_max", "n_height", "n_angle",
                              "max_steps", "tolerance"});
@@ -209,15 +212,15 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     g.angle_min = readNumber(b, "angle_min", "basin", &g.angle_min);
     g.angle_max = readNumber(b, "angle_max", "basin", &g.angle_max);
     if (!(g.height_min > 0.0 && g.height_min <= g.height_max && g.height_max <= r.slip.l0))
-      throw InputError("basin.height_min", "must satisfy 0 < height_min <= height_max <= slip.l0");
+      throw FieldError("basin.height_min", "must satisfy 0 < height_min <= height_max <= slip.l0");
     if (!(g.angle_min > -std::numbers::pi / 2 && g.angle_min <= g.angle_max && g.angle_max < std::numbers::pi / 2))
-      throw InputError("basin.angle_min", "must satisfy -pi/2 < angle_min <= angle_max < pi/2");
+      throw FieldError("basin.angle_min", "must satisfy -pi/2 < angle_min <= angle_max < pi/2");
     if (b.contains("n_height")) g.n_height = static_cast<int>(readInteger(b.at("n_height"), "basin.n_height", 1, 200));
     if (b.contains("n_angle")) g.n_angle = static_cast<int>(readInteger(b.at("n_angle"), "basin.n_angle", 1, 200));
     if (b.contains("max_steps"))
       r.basin_options.max_steps = static_cast<int>(readInteger(b.at("max_steps"), "basin.max_steps", 1, 1000));
     r.basin_options.tolerance = readNumber(b, "tolerance", "basin", &r.basin_options.tolerance);
-    if (!(r.basin_options.tolerance > 0.0)) throw InputError("basin.tolerance", "must be > 0");
+    if (!(r.basin_options.tolerance > 0.0)) throw FieldError("basin.tolerance", "must be > 0");
     r.basin = g;
   }
   return r;

@@ -21,24 +21,24 @@ std::string num(double v) {
 }
 
 void requireFinite(double v, const std::string& path) {
-  if (!std::isfinite(v)) throw TerrainError(path, "must be a finite number");
+  if (!std::isfinite(v)) throw common::FieldError(path, "must be a finite number");
 }
 
 // Removes exact duplicate consecutive points (zero-length segments never reach CGAL) and
 // checks the x order and vertical steps.
 void validateProfile(std::vector<Point>& profile) {
-  if (profile.size() < 2) throw TerrainError("profile", "needs at least 2 points");
+  if (profile.size() < 2) throw common::FieldError("profile", "needs at least 2 points");
   if (profile.size() > Terrain::kMaxProfilePoints)
-    throw TerrainError("profile", "has " + std::to_string(profile.size()) +
-                                      " points; at most 1000000 are accepted");
+    throw common::FieldError("profile", "has " + std::to_string(profile.size()) +
+                                            " points; at most 1000000 are accepted");
   for (std::size_t i = 0; i < profile.size(); ++i) {
     // Paths are built only on failure: this loop runs over up to a million points.
     if (!std::isfinite(profile[i].x)) requireFinite(profile[i].x, at(at("profile", i), 0));
     if (!std::isfinite(profile[i].y)) requireFinite(profile[i].y, at(at("profile", i), 1));
     if (i > 0 && profile[i].x < profile[i - 1].x)
-      throw TerrainError(at(at("profile", i), 0),
-                         "x must not decrease (x = " + num(profile[i].x) + " after " +
-                             num(profile[i - 1].x) + ")");
+      throw common::FieldError(at(at("profile", i), 0),
+                               "x must not decrease (x = " + num(profile[i].x) + " after " +
+                                   num(profile[i - 1].x) + ")");
   }
   std::vector<Point> clean;
   clean.reserve(profile.size());
@@ -48,17 +48,17 @@ void validateProfile(std::vector<Point>& profile) {
     if (!clean.empty() && clean.back().x == p.x && clean.back().y == p.y) continue;  // duplicate
     same_x = (!clean.empty() && clean.back().x == p.x) ? same_x + 1 : 1;
     if (same_x > 2)
-      throw TerrainError(at("profile", i), "more than two points share x = " + num(p.x) +
-                                               " (a vertical step has exactly two)");
+      throw common::FieldError(at("profile", i), "more than two points share x = " + num(p.x) +
+                                                     " (a vertical step has exactly two)");
     clean.push_back(p);
   }
   if (clean.size() < 2 || !(clean.back().x > clean.front().x))
-    throw TerrainError("profile", "must span a positive length in x");
+    throw common::FieldError("profile", "must span a positive length in x");
   profile = std::move(clean);
 }
 
 void validatePolygon(Polygon& poly, const std::string& path) {
-  if (poly.size() < 3) throw TerrainError(path, "a polygon needs at least 3 vertices");
+  if (poly.size() < 3) throw common::FieldError(path, "a polygon needs at least 3 vertices");
   for (std::size_t i = 0; i < poly.size(); ++i) {
     requireFinite(poly[i].x, at(at(path, i), 0));
     requireFinite(poly[i].y, at(at(path, i), 1));
@@ -67,7 +67,7 @@ void validatePolygon(Polygon& poly, const std::string& path) {
     const Point& a = poly[i];
     const Point& b = poly[(i + 1) % poly.size()];
     if (a.x == b.x && a.y == b.y)
-      throw TerrainError(at(path, i), "repeats the next vertex (degenerate polygon)");
+      throw common::FieldError(at(path, i), "repeats the next vertex (degenerate polygon)");
   }
   CGAL::Polygon_2<K> cg;
   for (const Point& p : poly) cg.push_back(K::Point_2(p.x, p.y));
@@ -75,8 +75,8 @@ void validatePolygon(Polygon& poly, const std::string& path) {
   bool collinear = true;
   for (std::size_t i = 2; i < poly.size() && collinear; ++i)
     collinear = CGAL::collinear(cg[0], cg[1], cg[static_cast<int>(i)]);
-  if (collinear) throw TerrainError(path, "is degenerate (zero area)");
-  if (!cg.is_simple()) throw TerrainError(path, "is not simple (its edges intersect)");
+  if (collinear) throw common::FieldError(path, "is degenerate (zero area)");
+  if (!cg.is_simple()) throw common::FieldError(path, "is not simple (its edges intersect)");
   if (cg.orientation() == CGAL::CLOCKWISE) std::reverse(poly.begin(), poly.end());
 }
 
@@ -89,8 +89,8 @@ Terrain::Terrain(TerrainSpec spec) : spec_(std::move(spec)) {
     requireFinite(f.from, at("forbidden", i) + ".from");
     requireFinite(f.to, at("forbidden", i) + ".to");
     if (!(f.from < f.to))
-      throw TerrainError(at("forbidden", i), "from must be < to (from = " + num(f.from) +
-                                                 ", to = " + num(f.to) + ")");
+      throw common::FieldError(at("forbidden", i), "from must be < to (from = " + num(f.from) +
+                                                       ", to = " + num(f.to) + ")");
   }
   std::stable_sort(spec_.forbidden.begin(), spec_.forbidden.end(),
                    [](const ForbiddenInterval& a, const ForbiddenInterval& b) { return a.from < b.from; });
@@ -98,10 +98,10 @@ Terrain::Terrain(TerrainSpec spec) : spec_(std::move(spec)) {
     validatePolygon(spec_.obstacles[i], at("obstacles", i));
   const Rules& r = spec_.rules;
   if (!(r.max_abs_height > 0.0) || std::isnan(r.max_abs_height))
-    throw TerrainError("rules.max_abs_height", "must be > 0");
-  if (!(r.max_slope >= 0.0)) throw TerrainError("rules.max_slope", "must be >= 0");
+    throw common::FieldError("rules.max_abs_height", "must be > 0");
+  if (!(r.max_slope >= 0.0)) throw common::FieldError("rules.max_slope", "must be >= 0");
   if (!(r.edge_margin >= 0.0) || !std::isfinite(r.edge_margin))
-    throw TerrainError("rules.edge_margin", "must be a finite number >= 0");
+    throw common::FieldError("rules.edge_margin", "must be a finite number >= 0");
   y_min_ = y_max_ = spec_.profile.front().y;
   for (const Point& p : spec_.profile) {
     y_min_ = std::min(y_min_, p.y);

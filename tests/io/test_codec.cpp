@@ -20,7 +20,7 @@ std::string errorOf(const std::string& text) {
     JumpRequest r;
     readJumpRequest(Json::parse(text), r);
     (void)evaluate(r);
-  } catch (const InputError& e) {
+  } catch (const common::FieldError& e) {
     return e.what();
   }
   return "";
@@ -58,8 +58,8 @@ TEST(Codec, ErrorsNameTheFieldAndTheRule) {
     Json doc = Json::parse("{" + base + "}");
     doc["slip"] = {{"k_over_m", std::numeric_limits<double>::infinity()}};
     JumpRequest r;
-    EXPECT_THROW(readJumpRequest(doc, r), InputError);
-    try { readJumpRequest(doc, r); } catch (const InputError& e) {
+    EXPECT_THROW(readJumpRequest(doc, r), common::FieldError);
+    try { readJumpRequest(doc, r); } catch (const common::FieldError& e) {
       EXPECT_EQ(std::string(e.what()), "slip.k_over_m: must be finite");
     }
   }

@@ -40,12 +40,12 @@ Json minimal() {
     "alpha_td": 1.3962634015954636, "target": 2.5, "steps": 4})");
 }
 
-// The path an InputError names, or "" if `f` throws nothing / something else.
+// The path a common::FieldError names, or "" if `f` throws nothing / something else.
 template <class F>
 std::string errorPath(F f, std::string* rule = nullptr) {
   try {
     f();
-  } catch (const InputError& e) {
+  } catch (const common::FieldError& e) {
     if (rule) *rule = e.rule();
     return e.path();
   } catch (const std::exception& e) {
@@ -152,7 +152,7 @@ TEST(ExperimentRequest, ExactlyOneTerrainSource) {
   try {
     (void)readExperimentRequest(j, RegulationTarget::speed, "");
     ADD_FAILURE() << "accepted a decreasing profile";
-  } catch (const terrain::TerrainError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path().rfind("terrain.profile", 0), 0u) << e.what();
   }
 }

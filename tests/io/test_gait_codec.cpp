@@ -92,7 +92,7 @@ TEST(GaitCodec, TheLibraryIsFoundBesideTheModelFile) {
   try {
     (void)gaitLibraryFor(t3, t3_file, {Mode::file, kData + "/gaits/guo4.gaits.json"}, "--gaits");
     ADD_FAILURE() << "a library for the 3-link";
-  } catch (const InputError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path(), "--gaits");
     EXPECT_NE(std::string(e.what()).find("'tamaddoni3' optimises no gaits"), std::string::npos) << e.what();
   }
@@ -109,7 +109,7 @@ TEST(GaitCodec, TheLibraryIsFoundBesideTheModelFile) {
   try {
     (void)gaitLibraryFor(guo, copy, {}, "--gaits");
     ADD_FAILURE() << "a broken library was read";
-  } catch (const InputError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path(), "--gaits");
     EXPECT_NE(std::string(e.what()).find((dir / "gaits" / "guo4.gaits.json").string() + ": gaits[0].key: must be a string"),
               std::string::npos)
@@ -118,7 +118,7 @@ TEST(GaitCodec, TheLibraryIsFoundBesideTheModelFile) {
   try {
     (void)gaitLibraryFor(guo, copy, {Mode::file, (dir / "none.json").string()}, "gaits");
     ADD_FAILURE() << "a missing library was read";
-  } catch (const InputError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot open the file"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);

@@ -214,7 +214,7 @@ Json minimalDoc() {
 std::string errorOf(const std::string& text) {
   try {
     (void)modelFromJsonText(text);
-  } catch (const ModelError& e) {
+  } catch (const slipstep::common::FieldError& e) {
     return e.what();
   }
   return "";
@@ -349,14 +349,14 @@ TEST(ModelLoader, FileErrorsNameTheFile) {
   try {
     (void)loadModelFile("/nonexistent/model.json");
     FAIL();
-  } catch (const ModelError& e) {
+  } catch (const slipstep::common::FieldError& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent/model.json: cannot open the file (no such file)");
   }
   for (const char* special : {"/dev/zero", "/dev/null", "/tmp"}) {
     try {
       (void)loadModelFile(special);
       FAIL() << special;
-    } catch (const ModelError& e) {
+    } catch (const slipstep::common::FieldError& e) {
       EXPECT_EQ(e.rule(), "is not a regular file") << special;
     }
   }
@@ -365,7 +365,7 @@ TEST(ModelLoader, FileErrorsNameTheFile) {
   try {
     (void)loadModelFile(f);
     FAIL();
-  } catch (const ModelError& e) {
+  } catch (const slipstep::common::FieldError& e) {
     EXPECT_EQ(e.path(), f);
     EXPECT_EQ(e.rule().rfind("is not valid JSON", 0), 0u) << e.rule();
   }
@@ -376,7 +376,7 @@ TEST(ModelLoader, FileErrorsNameTheFile) {
   try {
     (void)loadModelFile(f);
     FAIL();
-  } catch (const ModelError& e) {
+  } catch (const slipstep::common::FieldError& e) {
     EXPECT_EQ(std::string(e.what()), f + ": is larger than 1 MiB");
   }
   std::ofstream(f) << minimalDoc().dump();

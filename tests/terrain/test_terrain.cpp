@@ -20,7 +20,7 @@ namespace {
 std::string errorOf(const std::string& text, const std::string& path = "") {
   try {
     (void)terrainFromJson(Json::parse(text), path);
-  } catch (const TerrainError& e) {
+  } catch (const common::FieldError& e) {
     return e.what();
   }
   return "";
@@ -90,12 +90,12 @@ TEST(TerrainLoader, NonFiniteNumbersAreRefused) {
   try {
     (void)terrainFromJson(j);
     FAIL() << "accepted inf";
-  } catch (const TerrainError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_EQ(std::string(e.what()), "profile[1][1]: must be a finite number");
   }
   TerrainSpec s;
   s.profile = {{0, 0}, {1, std::nan("")}};
-  EXPECT_THROW(Terrain{s}, TerrainError);
+  EXPECT_THROW(Terrain{s}, common::FieldError);
 }
 
 TEST(TerrainLoader, TooManyPointsAreRefused) {
@@ -105,20 +105,20 @@ TEST(TerrainLoader, TooManyPointsAreRefused) {
   try {
     Terrain t(s);
     FAIL();
-  } catch (const TerrainError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path(), "profile");
     EXPECT_NE(e.rule().find("at most 1000000"), std::string::npos);
   }
 }
 
 TEST(TerrainLoader, FileErrorsNameTheFile) {
-  EXPECT_THROW((void)loadTerrainFile("/nonexistent/terrain.json"), TerrainError);
+  EXPECT_THROW((void)loadTerrainFile("/nonexistent/terrain.json"), common::FieldError);
   // Devices and directories are refused before reading (a service must not block on them).
   for (const char* special : {"/dev/zero", "/dev/null", "/tmp"}) {
     try {
       (void)loadTerrainFile(special);
       FAIL() << special;
-    } catch (const TerrainError& e) {
+    } catch (const common::FieldError& e) {
       EXPECT_EQ(e.rule(), "is not a regular file") << special;
     }
   }
@@ -127,12 +127,12 @@ TEST(TerrainLoader, FileErrorsNameTheFile) {
   try {
     (void)loadTerrainFile(f);
     FAIL();
-  } catch (const TerrainError& e) {
+  } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path(), f);
     EXPECT_NE(e.rule().find("not valid JSON"), std::string::npos);
   }
   std::ofstream(f) << doc(R"("profile": [[0, 0], [1, 1e999]])");
-  EXPECT_THROW((void)loadTerrainFile(f), TerrainError);  // overflow is a syntax-level refusal
+  EXPECT_THROW((void)loadTerrainFile(f), common::FieldError);  // overflow is a syntax-level refusal
 }
 
 TEST(Terrain, DuplicatePointsAreCleanedAndClockwiseObstaclesReoriented) {

@@ -1,9 +1,9 @@
 #pragma once
 /// \file
-/// The one shape of a bad-input error: the path of the offending field in its document
-/// (`slip.k_over_m`, `profile[3][1]`, or a file name) and the rule it breaks. Every reader
-/// (terrain, model, requests) throws a FieldError or a subclass that says which document it
-/// read, so a caller can catch either.
+/// The one bad-input error: the path of the offending field in its document (`slip.k_over_m`,
+/// `profile[3][1]`, or a file name) and the rule it breaks. Every reader and validator (terrain,
+/// model, requests, plans, gait libraries) throws a FieldError and nothing more specific: a
+/// caller that embeds one document in another re-anchors the path where it calls the reader.
 
 #include <stdexcept>
 #include <string>

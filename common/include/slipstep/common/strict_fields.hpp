@@ -71,20 +71,20 @@ namespace slipstep::common {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
 
-/// Throws Error(path.key, unknownFieldRule) for the first key of the object `j` that is not
+/// Throws FieldError(path.key, unknownFieldRule) for the first key of the object `j` that is not
 /// in `known` and does not start with '_'. `j` must be an object.
-template <class Error = FieldError, class Json>
+template <class Json>
 void checkKnownFields(const Json& j, const std::string& path, std::span<const std::string_view> known) {
   for (const auto& item : j.items()) {
     const std::string& key = item.key();
     if (!key.empty() && key[0] == '_') continue;
     if (std::find(known.begin(), known.end(), std::string_view(key)) != known.end()) continue;
-    throw Error(joinPath(path, key), unknownFieldRule(key, known));
+    throw FieldError(joinPath(path, key), unknownFieldRule(key, known));
   }
 }
-template <class Error = FieldError, class Json>
+template <class Json>
 void checkKnownFields(const Json& j, const std::string& path, std::initializer_list<std::string_view> known) {
-  checkKnownFields<Error>(j, path, std::span<const std::string_view>(known.begin(), known.size()));
+  checkKnownFields(j, path, std::span<const std::string_view>(known.begin(), known.size()));
 }
 
 }  // namespace slipstep::common

@@ -33,7 +33,7 @@ struct PlanDocument {
 /// Reads a `slipstep.plan/1` document. Each step is re-evaluated from its apex, alpha_td,
 /// foothold height and alpha_to (jumpWithAlphaTo) and must agree with the stored foothold,
 /// touch-down, take-off, l_to and next apex to 1e-9 (absolute, or relative for large values),
-/// else InputError naming steps[i].<field>.
+/// else a common::FieldError naming steps[i].<field>.
 /// Unknown fields (at the top level and in each step) are errors.
 PlanDocument planFromJson(const Json& j);
 

@@ -6,7 +6,7 @@
 /// `slipstep.sweep_summary/1` table. Formats: data/experiments/README.md.
 ///
 /// Readers are strict: an unknown field (other than one starting with '_', a comment) or a
-/// wrong type is an InputError naming the field's JSON path and the rule.
+/// wrong type is a common::FieldError naming the field's JSON path and the rule.
 
 #include <cstdint>
 #include <functional>
@@ -57,7 +57,8 @@ struct ExperimentRequest {
 ///   target   vx_d [m/s] or delta_y_d [m], > 0    steps?    integer in [1, 100000], def. 10
 ///   options? {check_body_clearance, check_leg_clearance (bools), tolerance,
 ///             max_contact_distance, initial_sensed_ground (numbers), stance_samples (int)}
-/// Throws InputError (or terrain::TerrainError for an inline terrain) naming the field.
+/// Throws common::FieldError naming the field (an inline terrain's errors with its path,
+/// `terrain.profile[3][0]`).
 [[nodiscard]] ExperimentRequest readExperimentRequest(const Json& j,
                                                       regulation::RegulationTarget kind,
                                                       const std::string& base_dir);
@@ -112,7 +113,7 @@ struct SweepRun {
   }
 };
 
-/// The terrain of one sweep cell: generated and validated (InputError naming `generator`).
+/// The terrain of one sweep cell: generated and validated (common::FieldError naming `generator`).
 [[nodiscard]] terrain::TerrainSpec generatedTerrain(const GeneratorRequest& generator);
 
 /// One row of the summary table: the runs of one (target, sigma) over all seeds.

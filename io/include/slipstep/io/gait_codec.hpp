@@ -24,13 +24,14 @@ namespace slipstep::io {
 inline constexpr const char* kGaitLibraryFormat = "slipstep.gaits/1";
 
 /// Reads a `slipstep.gaits/1` document strictly (unknown fields, a repeated key, torques that
-/// are not finite numbers or rows of unequal or wrong length are InputError with their path).
+/// are not finite numbers or rows of unequal or wrong length are common::FieldError with their
+/// path).
 execution::guo4::GaitLibrary gaitLibraryFromJson(const Json& j);
 
 /// The document's text (ends with a newline), entries in key order.
 std::string gaitLibraryToText(const execution::guo4::GaitLibrary& library);
 
-/// Reads a library file. Errors are InputError(`field`, "FILE: path: rule").
+/// Reads a library file. Errors are common::FieldError(`field`, "FILE: path: rule").
 std::shared_ptr<const execution::guo4::GaitLibrary> loadGaitLibrary(const std::string& file, const std::string& field);
 
 /// The library that goes with a model file by convention: `<model dir>/../gaits/<model file
@@ -48,7 +49,7 @@ struct GaitLibraryChoice {
 /// The library for executing on \p robot (loaded from \p model_file): null for a model whose
 /// executor optimises no gaits (all but the Guo 4-link; an explicit file is then refused) and
 /// for Mode::none or an absent conventional file; else the file read (a given file that does
-/// not exist, or any file that does not read, is InputError naming \p field).
+/// not exist, or any file that does not read, is a common::FieldError naming \p field).
 std::shared_ptr<const execution::guo4::GaitLibrary> gaitLibraryFor(const multibody::Robot& robot,
                                                                const std::string& model_file,
                                                                const GaitLibraryChoice& choice,

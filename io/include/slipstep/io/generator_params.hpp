@@ -63,13 +63,13 @@ struct GeneratorRequest {
 /// Reads a JSON `generator` object at `path` ("generator"): `kind` (required, one of
 /// terrain::generatorKinds()) and the fields that kind reads, each type-checked (numbers
 /// finite, count and seed integers, widths an array of numbers, direction a string). An
-/// unknown key, or a key the kind does not read, is refused. Throws InputError naming
+/// unknown key, or a key the kind does not read, is refused. Throws common::FieldError naming
 /// `path.key` and the rule. Range rules (step > 0, ...) are the generator's: see
 /// generateTerrain.
 [[nodiscard]] GeneratorRequest readGenerator(const Json& j, const std::string& path);
 
 /// terrain::generate, with its std::invalid_argument ("step: must be > 0, got 0") turned
-/// into InputError("<path>.step", "must be > 0, got 0").
+/// into common::FieldError("<path>.step", "must be > 0, got 0").
 [[nodiscard]] terrain::TerrainSpec generateTerrain(const GeneratorRequest& g,
                                                    const std::string& path);
 

@@ -21,15 +21,8 @@ namespace slipstep::io {
 
 using Json = nlohmann::ordered_json;  // keeps the contract's field order in output
 
-/// Bad input: `path` is the JSON path of the offending field (`slip.k_over_m`), `what()`
-/// the full sentence "path: rule".
-class InputError : public common::FieldError {
- public:
-  using common::FieldError::FieldError;
-};
-
-/// Reads a request file: a JSON object, or InputError naming the file (cannot open, not
-/// JSON, not an object).
+/// Reads a request file: a JSON object, or a common::FieldError naming the file (cannot open,
+/// not JSON, not an object).
 Json readRequestFile(const std::string& file);
 
 /// A finite number at obj[key]; `fallback` when absent (nullptr: the field is required).

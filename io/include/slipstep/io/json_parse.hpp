@@ -14,9 +14,10 @@
 
 namespace slipstep::io {
 
-/// Parses `in` as one JSON document (nlohmann's parse with a callback). Throws Error(`what`,
-/// rule) when the text is not JSON or when an object has a key twice; `what` names the file.
-template <class Json, class Error = common::FieldError>
+/// Parses `in` as one JSON document (nlohmann's parse with a callback). Throws
+/// common::FieldError(`what`, rule) when the text is not JSON or when an object has a key
+/// twice; `what` names the file.
+template <class Json>
 Json parseJsonNoDuplicateKeys(std::istream& in, const std::string& what) {
   using Event = typename Json::parse_event_t;
   std::vector<std::unordered_set<std::string>> open;  // the keys of each object being read
@@ -36,10 +37,10 @@ Json parseJsonNoDuplicateKeys(std::istream& in, const std::string& what) {
   try {
     j = Json::parse(in, callback);
   } catch (const typename Json::exception& e) {
-    throw Error(what, std::string("is not valid JSON: ") + e.what());
+    throw common::FieldError(what, std::string("is not valid JSON: ") + e.what());
   }
   if (!duplicate.empty())
-    throw Error(what, "has the key \"" + duplicate + "\" twice in one object (which one was meant?)");
+    throw common::FieldError(what, "has the key \"" + duplicate + "\" twice in one object (which one was meant?)");
   return j;
 }
 

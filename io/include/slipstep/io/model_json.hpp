@@ -54,17 +54,10 @@ namespace slipstep::io {
 inline constexpr const char* kModelFormat = "slipstep.model/1";
 inline constexpr std::size_t kMaxModelFileBytes = std::size_t{1} << 20;  ///< 1 MiB
 
-/// Bad model input: `path()` is the JSON path (`links[2].mass`, or the file name for I/O and
-/// syntax errors), `rule()` what it breaks; what() is "path: rule".
-class ModelError : public common::FieldError {
- public:
-  using common::FieldError::FieldError;
-};
-
-/// Parses and validates a document given as text. Throws ModelError (path "(document)" for
-/// JSON syntax errors and duplicate keys name the key's path).
+/// Parses and validates a document given as text. Throws common::FieldError (path
+/// "(document)" for JSON syntax errors; duplicate keys name the key's path).
 [[nodiscard]] multibody::Robot modelFromJsonText(std::string_view text);
-/// Reads, parses and validates a model file. Throws ModelError (path = the file name for I/O
+/// Reads, parses and validates a model file. Throws common::FieldError (path = the file name for I/O
 /// and syntax errors, the JSON path otherwise).
 [[nodiscard]] multibody::Robot loadModelFile(const std::string& file);
 

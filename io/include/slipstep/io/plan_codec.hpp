@@ -47,7 +47,7 @@ class TerrainFileCache {
 /// replaces `slip` with the model's SLIP template (slipForModel in execution_codec.hpp).
 /// `base_dir` resolves a relative `terrain_file` (the request file's
 /// folder; "" for the working directory); `cache`, when given, serves terrain files read
-/// before. Throws InputError / terrain::TerrainError naming the field and the rule.
+/// before. Throws common::FieldError naming the field and the rule.
 /// The robot model a plan was made for: its name and its file (as resolved against the
 /// request's folder).
 struct PlanModel {
@@ -67,7 +67,7 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
 inline constexpr double kMaxCandidates = 5e6;
 
 /// Checks a candidate resolution [m] read from `field`: in [0.01, 10] m, and at most
-/// kMaxCandidates over `length` m of terrain; InputError naming the field otherwise.
+/// kMaxCandidates over `length` m of terrain; common::FieldError naming the field otherwise.
 void checkResolution(double resolution, double length, const std::string& field);
 
 /// The segment result {allowed, forbidden[, resolution, candidates]} (candidates when a

@@ -1,7 +1,7 @@
 #pragma once
 /// \file
 /// Strict reading of request documents (experiments, sweeps, walks): unknown fields and wrong
-/// types are InputErrors naming the field's JSON path and the rule. A key starting with '_' is
+/// types are common::FieldErrors naming the field's JSON path and the rule. A key starting with '_' is
 /// a comment and is skipped.
 
 #include <cstdint>

@@ -17,9 +17,9 @@ using Json = nlohmann::ordered_json;
 inline constexpr const char* kTerrainFormat = "slipstep.terrain/1";
 
 /// Reads a terrain document (already parsed). `path` prefixes error paths ("" for a whole
-/// file, "terrain" inside a plan request). Throws TerrainError.
+/// file, "terrain" inside a plan request). Throws common::FieldError.
 [[nodiscard]] terrain::Terrain terrainFromJson(const Json& j, const std::string& path = "");
-/// Reads and validates a terrain file. Throws TerrainError (path = the file name for I/O and
+/// Reads and validates a terrain file. Throws common::FieldError (path = the file name for I/O and
 /// JSON syntax errors).
 [[nodiscard]] terrain::Terrain loadTerrainFile(const std::string& file);
 

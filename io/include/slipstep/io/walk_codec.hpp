@@ -7,7 +7,7 @@
 /// forces, energy and the Poincare section. Formats: data/walks/README.md.
 ///
 /// Readers are strict: an unknown field (other than one starting with '_', a comment) or a
-/// wrong type is an InputError naming the field's JSON path and the rule.
+/// wrong type is a common::FieldError naming the field's JSON path and the rule.
 
 #include <optional>
 #include <string>

@@ -73,7 +73,7 @@ using Algorithm1Visitor = std::function<void(const std::vector<dynamics::Jump>& 
 
 /// Runs o.algorithm once (global) or in receding-horizon rounds (o.horizon set): plan within
 /// what is seen, commit o.commit_steps steps, move on. The whole request is bounded by
-/// o.time_limit and `stop`. Throws terrain::TerrainError / std::invalid_argument for a bad
+/// o.time_limit and `stop`. Throws common::FieldError / std::invalid_argument for a bad
 /// terrain or SLIP (the caller validated the rest).
 [[nodiscard]] Plan plan(const PlanRequest& request, StopToken stop = {});
 

@@ -45,7 +45,7 @@ struct StepResult {
 
 class World {
  public:
-  /// Validates the terrain (throws terrain::TerrainError) and the SLIP (std::invalid_argument).
+  /// Validates the terrain (throws common::FieldError) and the SLIP (std::invalid_argument).
   World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution);
   World(const World&) = delete;
   World& operator=(const World&) = delete;

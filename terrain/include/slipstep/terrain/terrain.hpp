@@ -43,15 +43,10 @@ struct TerrainSpec {
   Rules rules;
 };
 
-/// Bad terrain input: `path()` is the JSON path (`profile[3][0]`), `rule()` what it breaks.
-class TerrainError : public common::FieldError {
- public:
-  using common::FieldError::FieldError;
-};
-
 /// A validated, immutable terrain. Construction checks every rule of the format and throws
-/// TerrainError; duplicate profile points are removed (so no zero-length segment exists),
-/// forbidden intervals are sorted. After that every query is well defined.
+/// common::FieldError with the field's path in the document (`profile[3][0]`); duplicate profile
+/// points are removed (so no zero-length segment exists), forbidden intervals are sorted. After
+/// that every query is well defined.
 class Terrain {
  public:
   static constexpr std::size_t kMaxProfilePoints = 1'000'000;
