@@ -453,11 +453,11 @@ struct RpcService::Impl {
   }
 
   Json segment(const Json& params) {
-    common::checkKnownFields(params, "", {"terrain", "resolution"});
+    io::checkFields(params, "", {"terrain", "resolution"});
     if (!params.contains("terrain")) throw invalidParams("terrain", "is required");
     const terrain::Terrain t = io::terrainFromJson(params["terrain"], "terrain");
     std::optional<double> r;
-    if (params.contains("resolution")) r = io::readNumber(params, "resolution", "", nullptr);
+    if (params.contains("resolution")) r = io::numberAt(params, "resolution", "");
     return io::segmentToJson(t, r, "resolution");
   }
 
@@ -480,7 +480,7 @@ struct RpcService::Impl {
   // resolve against the working directory.
   using ExecuteJob = jobs::ExecuteInput;
   static ExecuteJob executeJob(const Json& params) {
-    common::checkKnownFields(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
+    io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())

@@ -6,8 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 
-#include <slipstep/common/strict_fields.hpp>
-
 #include <slipstep/io/plan_codec.hpp>
 #include <cmath>
 #include <limits>
@@ -28,19 +26,6 @@ using dynamics::ApexState;
 using dynamics::FlightState;
 using dynamics::Jump;
 
-const Json& member(const Json& j, const char* key, const std::string& path) {
-  if (!j.is_object() || !j.contains(key)) throw FieldError(path + "." + key, "is required");
-  return j.at(key);
-}
-
-double num(const Json& j, const char* key, const std::string& path) {
-  const Json& v = member(j, key, path);
-  if (!v.is_number()) throw FieldError(path + "." + key, "must be a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw FieldError(path + "." + key, "must be finite");
-  return d;
-}
-
 void agree(double stored, double computed, const std::string& path) {
   const double tol = 1e-9 * std::max(1.0, std::abs(stored));
   if (!(std::abs(stored - computed) <= tol))
@@ -55,57 +40,47 @@ Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr);
 }  // namespace
 
 PlanDocument planFromJson(const Json& j) {
-  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
-  common::checkKnownFields(j, "", {"format", "status", "message", "slip", "start", "goal", "planner", "steps",
-                                               "cost", "stats", "model", "terrain"});
-  if (!j.contains("format") || !j["format"].is_string()) throw FieldError("format", "is required (\"slipstep.plan/1\")");
-  if (j["format"].get<std::string>() != kPlanFormat)
-    throw FieldError("format", "unknown '" + j["format"].get<std::string>() + "'; expected slipstep.plan/1");
+  (void)readObject(j, "");
+  checkFields(j, "", {"format", "status", "message", "slip", "start", "goal", "planner", "steps", "cost", "stats",
+                      "model", "terrain"});
+  checkFormat(j, "", kPlanFormat, FormatField::required);
   PlanDocument d;
-  d.slip = readSlip(member(j, "slip", "(document)"), "slip", AbsentBound::open);
+  d.slip = readSlip(required(j, "slip", ""), "slip", AbsentBound::open);
   if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
   if (j.contains("terrain")) d.terrain = io::terrainFromJson(j["terrain"], "terrain").spec();
-  if (j.contains("model")) {
-    const Json& m = j["model"];
-    if (m.is_string()) {  // plans written before models were named: the file alone
-      d.model = PlanModel{"", m.get<std::string>()};
-    } else if (!m.is_object()) {
-      throw FieldError("model", "must be an object {name, file}");
+  if (const Json* m = optional(j, "model")) {
+    if (m->is_string()) {  // plans written before models were named: the file alone
+      d.model = PlanModel{"", m->get<std::string>()};
+    } else {
+      checkFields(readObject(*m, "model", "{name, file}"), "model", {"name", "file"});
+      std::string name = stringAt(*m, "name", "model");
+      d.model = PlanModel{std::move(name), stringAt(*m, "file", "model")};
     }
   }
-  if (j.contains("model") && j["model"].is_object()) {
-    const Json& m = j["model"];
-    common::checkKnownFields(m, "model", {"name", "file"});
-    for (const char* k : {"name", "file"})
-      if (!m.contains(k) || !m[k].is_string()) throw FieldError(std::string("model.") + k, "is required (a string)");
-    d.model = PlanModel{m["name"].get<std::string>(), m["file"].get<std::string>()};
-  }
-  const Json& steps = member(j, "steps", "(document)");
-  if (!steps.is_array()) throw FieldError("steps", "must be an array");
+  const Json& steps = readArray(required(j, "steps", ""), "steps");
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    const std::string p = "steps[" + std::to_string(i) + "]";
-    const Json& s = steps[i];
-    if (!s.is_object()) throw FieldError(p, "must be a JSON object");
-    common::checkKnownFields(s, p, {"apex", "alpha_td", "foothold", "touchdown", "alpha_to", "l_to", "takeoff",
-                                                "t_descent", "t_stance", "t_ascent", "next_apex", "actuator", "stance"});
-    const dynamics::ApexState apex = readApex(member(s, "apex", p), p + ".apex");
-    const double alpha_td = num(s, "alpha_td", p);
-    const Json& fh = member(s, "foothold", p);
-    const double h = num(fh, "y", p + ".foothold");
-    const double alpha_to = num(s, "alpha_to", p);
+    const std::string p = element("steps", i);
+    const Json& s = readObject(steps[i], p);
+    checkFields(s, p, {"apex", "alpha_td", "foothold", "touchdown", "alpha_to", "l_to", "takeoff", "t_descent",
+                       "t_stance", "t_ascent", "next_apex", "actuator", "stance"});
+    const dynamics::ApexState apex = readApex(required(s, "apex", p), p + ".apex");
+    const double alpha_td = numberAt(s, "alpha_td", p);
+    const Json& fh = required(s, "foothold", p);
+    const double h = numberAt(fh, "y", p + ".foothold");
+    const double alpha_to = numberAt(s, "alpha_to", p);
     const dynamics::Jump jump = dynamics::jumpWithAlphaTo(d.slip, apex, alpha_td, h, alpha_to);
     if (!jump.ok()) throw FieldError(p, "the apex map refuses this step: " + jump.reason);
-    agree(num(fh, "x", p + ".foothold"), jump.touchdown.foothold.x, p + ".foothold.x");
-    agree(num(s, "l_to", p), jump.l_to, p + ".l_to");
-    const Json& td = member(s, "touchdown", p);
-    agree(num(td, "x", p + ".touchdown"), jump.touchdown.state.x, p + ".touchdown.x");
-    agree(num(td, "y", p + ".touchdown"), jump.touchdown.state.y, p + ".touchdown.y");
-    const Json& to = member(s, "takeoff", p);
-    agree(num(to, "x", p + ".takeoff"), jump.takeoff.x, p + ".takeoff.x");
-    agree(num(to, "y", p + ".takeoff"), jump.takeoff.y, p + ".takeoff.y");
-    agree(num(to, "vx", p + ".takeoff"), jump.takeoff.vx, p + ".takeoff.vx");
-    agree(num(to, "vy", p + ".takeoff"), jump.takeoff.vy, p + ".takeoff.vy");
-    const dynamics::ApexState next = readApex(member(s, "next_apex", p), p + ".next_apex");
+    agree(numberAt(fh, "x", p + ".foothold"), jump.touchdown.foothold.x, p + ".foothold.x");
+    agree(numberAt(s, "l_to", p), jump.l_to, p + ".l_to");
+    const Json& td = required(s, "touchdown", p);
+    agree(numberAt(td, "x", p + ".touchdown"), jump.touchdown.state.x, p + ".touchdown.x");
+    agree(numberAt(td, "y", p + ".touchdown"), jump.touchdown.state.y, p + ".touchdown.y");
+    const Json& to = required(s, "takeoff", p);
+    agree(numberAt(to, "x", p + ".takeoff"), jump.takeoff.x, p + ".takeoff.x");
+    agree(numberAt(to, "y", p + ".takeoff"), jump.takeoff.y, p + ".takeoff.y");
+    agree(numberAt(to, "vx", p + ".takeoff"), jump.takeoff.vx, p + ".takeoff.vx");
+    agree(numberAt(to, "vy", p + ".takeoff"), jump.takeoff.vy, p + ".takeoff.vy");
+    const dynamics::ApexState next = readApex(required(s, "next_apex", p), p + ".next_apex");
     agree(next.x, jump.next_apex.x, p + ".next_apex.x");
     agree(next.y, jump.next_apex.y, p + ".next_apex.y");
     agree(next.vx, jump.next_apex.vx, p + ".next_apex.vx");

@@ -41,9 +41,10 @@ void readCommon(const Json& j, ExperimentRequest& r) {
   const Json& apex = objectAt(start, "apex", "start");
   checkFields(apex, "start.apex", {"x", "y", "vx"});
   r.spec.start = readApex(apex, "start.apex");
-  r.spec.alpha_td = readNumber(j, "alpha_td", "", nullptr);
-  if (!(r.spec.alpha_td > 0.0 && r.spec.alpha_td < std::numbers::pi / 2))
-    throw FieldError("alpha_td", "must be in (0, pi/2) rad (80 deg = 1.3962634015954636)");
+  constexpr NumberRange kAlphaTd{.lo = 0.0, .hi = std::numbers::pi / 2,
+                                 .text = "(0, pi/2) rad (80 deg = 1.3962634015954636)",
+                                 .lo_open = true, .hi_open = true};
+  r.spec.alpha_td = readInRange(required(j, "alpha_td", ""), "alpha_td", kAlphaTd);
   const dynamics::Bounds& ab = r.slip.alpha_td;
   if (!ab.contains(r.spec.alpha_td))
     throw FieldError("alpha_td", "must lie inside slip.alpha_td [" + std::to_string(ab.min) + ", " +
@@ -55,22 +56,21 @@ void readCommon(const Json& j, ExperimentRequest& r) {
     checkFields(o, "options", {"check_body_clearance", "check_leg_clearance", "tolerance",
                                "stance_samples", "max_contact_distance", "initial_sensed_ground"});
     regulation::ExperimentSpec& s = r.spec;
-    s.check_body_clearance = readBool(o, "check_body_clearance", "options", s.check_body_clearance);
-    s.check_leg_clearance = readBool(o, "check_leg_clearance", "options", s.check_leg_clearance);
-    s.tolerance = readNumber(o, "tolerance", "options", &s.tolerance);
-    if (!(s.tolerance > 0.0)) throw FieldError("options.tolerance", "must be > 0");
+    s.check_body_clearance = boolAt(o, "check_body_clearance", "options", s.check_body_clearance);
+    s.check_leg_clearance = boolAt(o, "check_leg_clearance", "options", s.check_leg_clearance);
+    if (const Json* v = optional(o, "tolerance")) s.tolerance = readPositive(*v, "options.tolerance");
     if (o.contains("stance_samples"))
       s.stance_samples = static_cast<int>(readInteger(o.at("stance_samples"), "options.stance_samples", 2, 100000));
-    s.max_contact_distance = readNumber(o, "max_contact_distance", "options", &s.max_contact_distance);
-    if (!(s.max_contact_distance > 0.0)) throw FieldError("options.max_contact_distance", "must be > 0 m");
+    if (const Json* v = optional(o, "max_contact_distance"))
+      s.max_contact_distance = readPositive(*v, "options.max_contact_distance", "m");
     if (o.contains("initial_sensed_ground"))
-      s.initial_sensed_ground = readNumber(o, "initial_sensed_ground", "options", nullptr);
+      s.initial_sensed_ground = numberAt(o, "initial_sensed_ground", "options");
   }
 }
 
 void checkRegulate(const Json& j, regulation::RegulationTarget kind) {
   if (!j.contains("regulate")) return;
-  const std::string s = readString(j, "regulate", "");
+  const std::string s = stringAt(j, "regulate", "");
   const auto k = regulation::regulationTargetFromString(s);
   if (!k) throw FieldError("regulate", "unknown '" + s + "'; expected speed or height");
   if (*k != kind)
@@ -79,7 +79,7 @@ void checkRegulate(const Json& j, regulation::RegulationTarget kind) {
 }
 
 terrain::TerrainSpec readTerrainFile(const Json& j, const std::string& base_dir, TerrainSource& src) {
-  std::filesystem::path f = readString(j, "terrain_file", "");
+  std::filesystem::path f = stringAt(j, "terrain_file", "");
   if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
   src.kind = TerrainSource::Kind::file;
   src.file = f.string();
@@ -204,10 +204,10 @@ Json terrainRecord(const ExperimentRequest& req) {
 // ---- experiment ------------------------------------------------------------------------------
 
 ExperimentRequest readExperimentRequest(const Json& j, regulation::RegulationTarget kind, const std::string& base_dir) {
-  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
+  (void)readObject(j, "");
   checkFields(j, "", {"format", "regulate", "slip", "terrain", "terrain_file", "generator", "start",
                       "alpha_td", "target", "steps", "options"});
-  checkFormat(j, kExperimentRequestFormat);
+  checkFormat(j, "", kExperimentRequestFormat, FormatField::optional);
   checkRegulate(j, kind);
   ExperimentRequest r;
   r.kind = kind;
@@ -217,7 +217,7 @@ ExperimentRequest readExperimentRequest(const Json& j, regulation::RegulationTar
     throw FieldError("terrain", sources == 0 ? "is required (or terrain_file, or generator)"
                                              : "give one of terrain, terrain_file and generator");
   readCommon(j, r);
-  r.spec.target = readNumber(j, "target", "", nullptr);
+  r.spec.target = numberAt(j, "target", "");
   if (!(r.spec.target > 0.0))
     throw FieldError("target", kind == regulation::RegulationTarget::speed ? "must be > 0 m/s (forward speed vx_d)"
                                                                : "must be > 0 m (apex height above the foothold)");
@@ -297,16 +297,16 @@ bool experimentSucceeded(const regulation::ExperimentResult& res) {
 
 SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
   (void)base_dir;  // a sweep generates its terrains; nothing is read relative to it (yet)
-  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
+  (void)readObject(j, "");
   checkFields(j, "", {"format", "regulate", "slip", "generator", "start", "alpha_td", "steps",
                       "options", "targets", "seeds", "sigmas"});
-  checkFormat(j, kSweepFormat);
+  checkFormat(j, "", kSweepFormat, FormatField::optional);
   if (j.contains("terrain") || j.contains("terrain_file"))
     throw FieldError(j.contains("terrain") ? "terrain" : "terrain_file",
                      "a sweep generates its terrains: give a generator");
   SweepRequest r;
   if (!j.contains("regulate")) throw FieldError("regulate", "is required: speed or height");
-  const std::string reg = readString(j, "regulate", "");
+  const std::string reg = stringAt(j, "regulate", "");
   const auto kind = regulation::regulationTargetFromString(reg);
   if (!kind) throw FieldError("regulate", "unknown '" + reg + "'; expected speed or height");
   r.base.kind = r.base.spec.kind = *kind;
@@ -322,19 +322,13 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
   };
   if (!j.contains("targets")) throw FieldError("targets", "is required: an array of target values");
   const Json& t = array("targets");
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    const std::string p = "targets[" + std::to_string(i) + "]";
-    if (!t[i].is_number()) throw FieldError(p, "must be a number");
-    const double v = t[i].get<double>();
-    if (!(std::isfinite(v) && v > 0.0)) throw FieldError(p, "must be finite and > 0");
-    r.targets.push_back(v);
-  }
+  for (std::size_t i = 0; i < t.size(); ++i) r.targets.push_back(readPositive(t[i], element("targets", i)));
   if (j.contains("seeds")) {
     if (g.contains("seed")) throw FieldError("generator.seed", "a sweep sets the seeds: give them as `seeds` only");
     const Json& s = array("seeds");
     for (std::size_t i = 0; i < s.size(); ++i)
       r.seeds.push_back(static_cast<std::uint64_t>(
-          readInteger(s[i], "seeds[" + std::to_string(i) + "]", 0, std::numeric_limits<std::int64_t>::max())));
+          readInteger(s[i], element("seeds", i), 0, std::numeric_limits<std::int64_t>::max())));
   } else {
     r.seeds.push_back(r.generator.params.seed);
   }
@@ -344,13 +338,7 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
                                      r.generator.kind + ")");
     if (g.contains("sigma")) throw FieldError("generator.sigma", "a sweep sets the sigmas: give them as `sigmas` only");
     const Json& s = array("sigmas");
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      const std::string p = "sigmas[" + std::to_string(i) + "]";
-      if (!s[i].is_number()) throw FieldError(p, "must be a number");
-      const double v = s[i].get<double>();
-      if (!(std::isfinite(v) && v >= 0.0)) throw FieldError(p, "must be finite and >= 0 m");
-      r.sigmas.push_back(v);
-    }
+    for (std::size_t i = 0; i < s.size(); ++i) r.sigmas.push_back(readNonNegative(s[i], element("sigmas", i), "m"));
   } else {
     r.sigmas.push_back(r.generator.params.sigma);
   }
@@ -361,8 +349,7 @@ SweepRequest readSweepRequest(const Json& j, const std::string& base_dir) {
     std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return v[a] < v[b]; });
     for (std::size_t i = 1; i < order.size(); ++i)
       if (v[order[i]] == v[order[i - 1]])
-        throw FieldError(std::string(key) + "[" + std::to_string(order[i]) + "]",
-                         "repeats " + std::string(key) + "[" + std::to_string(order[i - 1]) + "]");
+        throw FieldError(element(key, order[i]), "repeats " + element(key, order[i - 1]));
   };
   unique(r.targets, "targets");
   unique(r.seeds, "seeds");

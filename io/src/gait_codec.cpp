@@ -6,7 +6,6 @@
 #include <map>
 #include <string_view>
 
-#include <slipstep/common/strict_fields.hpp>
 #include <slipstep/execution/robots/guo4.hpp>
 
 namespace slipstep::io {
@@ -19,43 +18,25 @@ namespace guo4 = execution::guo4;
 
 constexpr std::string_view kKeyPrefix = "guo-gait/1 ";
 
-const Json& required(const Json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw FieldError(common::joinPath(path, key), "is required");
-  return j.at(key);
-}
-
-int integer(const Json& j, const char* key, const std::string& path, long long lo, long long hi) {
-  const Json& v = required(j, key, path);
-  const std::string p = common::joinPath(path, key);
-  if (!v.is_number_integer()) throw FieldError(p, "must be an integer");
-  const long long x = v.get<long long>();
-  if (x < lo || x > hi) throw FieldError(p, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return static_cast<int>(x);
-}
-
 guo4::PhaseDecisions readPhase(const Json& j, const std::string& path, int columns) {
-  if (!j.is_object()) throw FieldError(path, "must be an object");
-  common::checkKnownFields(j, path, {"nlopt_result", "evaluations", "torques"});
+  checkFields(readObject(j, path), path, {"nlopt_result", "evaluations", "torques"});
   guo4::PhaseDecisions d;
-  d.nlopt_result = integer(j, "nlopt_result", path, -5, 6);  // NLopt's codes: NLOPT_FORCED_STOP .. NLOPT_MAXTIME_REACHED
-  d.evaluations = integer(j, "evaluations", path, 0, 1000000000);
-  const std::string tp = common::joinPath(path, "torques");
+  // NLopt's codes: NLOPT_FORCED_STOP .. NLOPT_MAXTIME_REACHED.
+  d.nlopt_result = static_cast<int>(readInteger(required(j, "nlopt_result", path), sub(path, "nlopt_result"), -5, 6));
+  d.evaluations =
+      static_cast<int>(readInteger(required(j, "evaluations", path), sub(path, "evaluations"), 0, 1'000'000'000));
+  const std::string tp = sub(path, "torques");
   const Json& t = required(j, "torques", path);
   if (!t.is_array() || t.empty()) throw FieldError(tp, "must be a non-empty array of rows (one per interval)");
   d.torques.resize(static_cast<Eigen::Index>(t.size()), columns);
   for (std::size_t k = 0; k < t.size(); ++k) {
-    const std::string rp = tp + "[" + std::to_string(k) + "]";
+    const std::string rp = element(tp, k);
     const Json& row = t[k];
     if (!row.is_array() || row.size() != static_cast<std::size_t>(columns))
       throw FieldError(rp, "must be an array of " + std::to_string(columns) +
                                (columns == 2 ? " torques (knee, hip; N m)" : " torques (ankle, knee, hip; N m)"));
-    for (std::size_t a = 0; a < row.size(); ++a) {
-      const std::string ap = rp + "[" + std::to_string(a) + "]";
-      if (!row[a].is_number()) throw FieldError(ap, "must be a number");
-      const double v = row[a].get<double>();
-      if (!std::isfinite(v)) throw FieldError(ap, "must be finite");
-      d.torques(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(a)) = v;
-    }
+    for (std::size_t a = 0; a < row.size(); ++a)
+      d.torques(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(a)) = readFinite(row[a], element(rp, a));
   }
   return d;
 }
@@ -88,21 +69,16 @@ void writePhase(std::string& out, const char* name, const guo4::PhaseDecisions& 
 }  // namespace
 
 guo4::GaitLibrary gaitLibraryFromJson(const Json& j) {
-  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
-  common::checkKnownFields(j, "", {"format", "notes", "gaits"});
-  const Json& f = required(j, "format", "");
-  if (!f.is_string() || f.get<std::string>() != kGaitLibraryFormat)
-    throw FieldError("format", std::string("must be \"") + kGaitLibraryFormat + "\"");
-  if (j.contains("notes") && !j["notes"].is_string()) throw FieldError("notes", "must be a string");
-  const Json& gaits = required(j, "gaits", "");
-  if (!gaits.is_array()) throw FieldError("gaits", "must be an array");
+  checkFields(readObject(j, ""), "", {"format", "notes", "gaits"});
+  checkFormat(j, "", kGaitLibraryFormat, FormatField::required);
+  if (const Json* notes = optional(j, "notes")) (void)readString(*notes, "notes");
+  const Json& gaits = readArray(required(j, "gaits", ""), "gaits");
   guo4::GaitLibrary lib;
   std::map<std::string, std::size_t> first;
   for (std::size_t i = 0; i < gaits.size(); ++i) {
-    const std::string p = "gaits[" + std::to_string(i) + "]";
-    const Json& e = gaits[i];
-    if (!e.is_object()) throw FieldError(p, "must be an object");
-    common::checkKnownFields(e, p, {"key", "flight", "stance"});
+    const std::string p = element("gaits", i);
+    const Json& e = readObject(gaits[i], p);
+    checkFields(e, p, {"key", "flight", "stance"});
     const Json& k = required(e, "key", p);
     if (!k.is_string() || k.get<std::string>().rfind(kKeyPrefix, 0) != 0)
       throw FieldError(p + ".key", "must be a string starting with \"" + std::string(kKeyPrefix) + "\"");

@@ -22,13 +22,6 @@ std::string join(const std::vector<std::string_view>& v) {
   return s;
 }
 
-double readFinite(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw FieldError(path, "must be a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw FieldError(path, "must be finite");
-  return d;
-}
-
 }  // namespace
 
 std::string GeneratorField::flag() const {
@@ -101,14 +94,14 @@ std::string_view generatorKindHelp(std::string_view kind) {
 }
 
 GeneratorRequest readGenerator(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw FieldError(path, "must be a JSON object");
+  (void)readObject(j, path);
   const std::vector<std::string_view> kinds = terrain::generatorKinds();
   GeneratorRequest g;
-  if (!j.contains("kind")) throw FieldError(path + ".kind", "is required: one of " + join(kinds));
-  if (!j.at("kind").is_string()) throw FieldError(path + ".kind", "must be a string");
-  g.kind = j.at("kind").get<std::string>();
+  const std::string kind_path = sub(path, "kind");
+  if (!j.contains("kind")) throw FieldError(kind_path, "is required: one of " + join(kinds));
+  g.kind = stringAt(j, "kind", path);
   if (std::find(kinds.begin(), kinds.end(), g.kind) == kinds.end())
-    throw FieldError(path + ".kind", "unknown '" + g.kind + "'; expected one of " + join(kinds));
+    throw FieldError(kind_path, "unknown '" + g.kind + "'; expected one of " + join(kinds));
   const auto& fields = generatorFields();
   for (const auto& item : j.items()) {
     // Named references, not a structured binding: lambdas below capture them (Clang 14,
@@ -116,7 +109,7 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
     const std::string& key = item.key();
     const Json& v = item.value();
     if (key == "kind") continue;
-    const std::string p = path + "." + key;
+    const std::string p = sub(path, key);
     const auto f = std::find_if(fields.begin(), fields.end(),
                                 [&](const GeneratorField& x) { return x.key == key; });
     if (f == fields.end()) {
@@ -141,14 +134,12 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
             if (v.is_number_unsigned()) out = v.get<std::uint64_t>();
             else out = static_cast<std::uint64_t>(readInteger(v, p, 0, std::numeric_limits<std::int64_t>::max()));
           } else if constexpr (std::is_same_v<T, std::string>) {
-            if (!v.is_string()) throw FieldError(p, "must be a string");
-            out = v.get<std::string>();
+            out = readString(v, p);
           } else {
             static_assert(std::is_same_v<T, std::vector<double>>);
-            if (!v.is_array()) throw FieldError(p, "must be an array of numbers");
+            const Json& a = readArray(v, p, "of numbers");
             out.clear();
-            for (std::size_t i = 0; i < v.size(); ++i)
-              out.push_back(readFinite(v[i], p + "[" + std::to_string(i) + "]"));
+            for (std::size_t i = 0; i < a.size(); ++i) out.push_back(readFinite(a[i], element(p, i)));
           }
         },
         f->member);
@@ -164,7 +155,7 @@ terrain::TerrainSpec generateTerrain(const GeneratorRequest& g, const std::strin
     const std::string msg = e.what();
     const auto colon = msg.find(": ");
     if (colon == std::string::npos) throw FieldError(path, msg);
-    throw FieldError(path + "." + msg.substr(0, colon), msg.substr(colon + 2));
+    throw FieldError(sub(path, msg.substr(0, colon)), msg.substr(colon + 2));
   }
 }
 

@@ -8,7 +8,6 @@
 #include <numbers>
 
 #include <slipstep/io/json_parse.hpp>
-#include <slipstep/common/strict_fields.hpp>
 
 namespace slipstep::io {
 
@@ -18,40 +17,23 @@ namespace {
 
 using dynamics::Bounds;
 
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-void requireObject(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw FieldError(path.empty() ? "(document)" : path, "must be a JSON object");
-}
-
 // One bound of the `slip` object. Absent: the physical default `def`; null: open; an object
 // {min, max} in which an absent end keeps the default's and a null end is open.
 Bounds readBounds(const Json& obj, const std::string& key, const std::string& path, const Bounds& def) {
   if (!obj.contains(key)) return def;
   const Json& v = obj.at(key);
-  const std::string p = join(path, key);
+  const std::string p = sub(path, key);
   if (v.is_null()) return Bounds{};
-  requireObject(v, p);
-  common::checkKnownFields(v, p, {"min", "max"});
+  checkFields(readObject(v, p), p, {"min", "max"});
   Bounds b = def;
   auto end = [&](const char* k, double& out, double open) {
     if (!v.contains(k)) return;
-    out = v.at(k).is_null() ? open : readNumber(v, k, p, nullptr);
+    out = v.at(k).is_null() ? open : numberAt(v, k, p);
   };
   end("min", b.min, -std::numeric_limits<double>::infinity());
   end("max", b.max, std::numeric_limits<double>::infinity());
   if (!(b.min <= b.max)) throw FieldError(p, "min must be <= max");
   return b;
-}
-
-// A number at obj[key] in [lo, hi] (the field's documented physical range).
-double readInRange(const Json& obj, const std::string& key, const std::string& path, const double* fallback,
-                   double lo, double hi, const char* range) {
-  const double v = readNumber(obj, key, path, fallback);
-  if (!(v >= lo && v <= hi)) throw FieldError(join(path, key), std::string("must be in ") + range);
-  return v;
 }
 
 std::string_view branchName(dynamics::C4Branch b) {
@@ -69,33 +51,18 @@ Json readRequestFile(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw FieldError(file, "cannot open the file");
   Json j = parseJsonNoDuplicateKeys<Json>(in, file);
-  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
+  (void)readObject(j, "");
   return j;
 }
 
-double readNumber(const Json& obj, const std::string& key, const std::string& path,
-                  const double* fallback) {
-  const std::string p = join(path, key);
-  if (!obj.contains(key)) {
-    if (fallback) return *fallback;
-    throw FieldError(p, "is required");
-  }
-  const Json& v = obj.at(key);
-  if (!v.is_number()) throw FieldError(p, "must be a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw FieldError(p, "must be finite");
-  return d;
-}
-
 dynamics::SlipParams readSlip(const Json& j, const std::string& path, AbsentBound absent_bounds) {
-  requireObject(j, path);
-  common::checkKnownFields(j, path, kSlipFields);
+  checkFields(readObject(j, path), path, kSlipFields);
   dynamics::SlipSpec s;
-  s.g = readNumber(j, "g", path, &s.g);
-  s.mass = readNumber(j, "mass", path, &s.mass);
-  s.k_over_m = readNumber(j, "k_over_m", path, &s.k_over_m);
-  s.l_k0 = readNumber(j, "l_k0", path, &s.l_k0);
-  s.l_act0 = readNumber(j, "l_act0", path, &s.l_act0);
+  s.g = numberAt(j, "g", path, &s.g);
+  s.mass = numberAt(j, "mass", path, &s.mass);
+  s.k_over_m = numberAt(j, "k_over_m", path, &s.k_over_m);
+  s.l_k0 = numberAt(j, "l_k0", path, &s.l_k0);
+  s.l_act0 = numberAt(j, "l_act0", path, &s.l_act0);
   // The defaults depend on the scalars: validate those first, so that a default is never
   // computed from a bad k/m or l_act0.
   validateSlip(s, path);
@@ -113,36 +80,34 @@ dynamics::SlipParams validateSlip(const dynamics::SlipSpec& s, const std::string
     const std::string msg = e.what();
     const auto colon = msg.find(": ");
     const std::string field = msg.substr(0, colon).substr(msg.rfind("slip.", 0) == 0 ? 5 : 0);
-    throw FieldError(join(path, field), msg.substr(colon + 2));
+    throw FieldError(sub(path, field), msg.substr(colon + 2));
   }
 }
 
 dynamics::ApexState readApex(const Json& j, const std::string& path) {
-  requireObject(j, path);
-  common::checkKnownFields(j, path, {"x", "y", "vx"});
+  checkFields(readObject(j, path), path, {"x", "y", "vx"});
   dynamics::ApexState a;
-  a.x = readInRange(j, "x", path, nullptr, -1e6, 1e6, "[-1e6, 1e6] m");
-  a.y = readInRange(j, "y", path, nullptr, -1e4, 1e4, "[-1e4, 1e4] m");
-  a.vx = readNumber(j, "vx", path, nullptr);
-  if (!(a.vx > 0.0)) throw FieldError(join(path, "vx"), "must be > 0 (forward motion)");
-  if (!(a.vx <= 100.0)) throw FieldError(join(path, "vx"), "must be in (0, 100] m/s");
+  a.x = checkInRange(numberAt(j, "x", path), sub(path, "x"), {.lo = -1e6, .hi = 1e6, .text = "[-1e6, 1e6] m"});
+  a.y = checkInRange(numberAt(j, "y", path), sub(path, "y"), {.lo = -1e4, .hi = 1e4, .text = "[-1e4, 1e4] m"});
+  a.vx = numberAt(j, "vx", path);
+  if (!(a.vx > 0.0)) throw FieldError(sub(path, "vx"), "must be > 0 (forward motion)");
+  if (!(a.vx <= 100.0)) throw FieldError(sub(path, "vx"), "must be in (0, 100] m/s");
   return a;
 }
 
 void readJumpRequest(const Json& j, JumpRequest& req) {
-  requireObject(j, "");
-  common::checkKnownFields(j, "", {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"});
+  checkFields(readObject(j, ""), "", {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"});
   if (j.contains("slip")) req.slip = readSlip(j.at("slip"), "slip").spec();
   if (j.contains("apex")) req.apex = readApex(j.at("apex"), "apex");
-  req.alpha_td = readNumber(j, "alpha_td", "", &req.alpha_td);
-  req.foothold_height = readInRange(j, "foothold_height", "", &req.foothold_height, -1e4, 1e4, "[-1e4, 1e4] m");
-  if (j.contains("alpha_to")) {
-    req.alpha_to = readInRange(j, "alpha_to", "", nullptr, 0.0, std::numbers::pi, "[0, pi] rad");
+  req.alpha_td = numberAt(j, "alpha_td", "", &req.alpha_td);
+  req.foothold_height = checkInRange(numberAt(j, "foothold_height", "", &req.foothold_height), "foothold_height",
+                                     {.lo = -1e4, .hi = 1e4, .text = "[-1e4, 1e4] m"});
+  if (const Json* v = optional(j, "alpha_to")) {
+    req.alpha_to = readInRange(*v, "alpha_to", {.lo = 0.0, .hi = std::numbers::pi, .text = "[0, pi] rad"});
     req.has_alpha_to = true;
   }
-  if (j.contains("l_to")) {
-    req.l_to = readNumber(j, "l_to", "", nullptr);
-    if (!(req.l_to > 0.0 && req.l_to <= 100.0)) throw FieldError("l_to", "must be in (0, 100] m (a leg length)");
+  if (const Json* v = optional(j, "l_to")) {
+    req.l_to = readInRange(*v, "l_to", {.lo = 0.0, .hi = 100.0, .text = "(0, 100] m (a leg length)", .lo_open = true});
     req.has_l_to = true;
   }
 }

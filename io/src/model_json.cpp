@@ -2,8 +2,7 @@
 
 #include "slipstep/multibody/kinematics.hpp"
 
-#include <nlohmann/json.hpp>
-
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,7 +15,7 @@
 #include <unordered_set>
 #include <vector>
 
-#include <slipstep/common/strict_fields.hpp>
+#include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
 
@@ -24,93 +23,28 @@ using common::FieldError;
 
 namespace {
 
-using Json = nlohmann::ordered_json;
-
-std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-std::string index(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-// Refuses keys of \p obj not in \p allowed ("notes" is always allowed).
-void onlyKeys(const Json& obj, const std::string& path, std::initializer_list<const char*> allowed) {
-  for (const auto& [key, value] : obj.items()) {
-    if (key == "notes") {
-      if (!value.is_string()) throw FieldError(join(path, key), "must be a string");
-      continue;
-    }
-    if (!key.empty() && key[0] == '_') continue;  // a comment, as in every document
-    bool ok = false;
-    for (const char* a : allowed) ok = ok || key == a;
-    if (ok) continue;
-    std::vector<std::string_view> known(allowed.begin(), allowed.end());
-    known.push_back("notes");
-    throw FieldError(join(path, key), common::unknownFieldRule(key, known));
-  }
+// Refuses keys of \p obj not in \p allowed; a `notes` string is allowed in every object.
+void onlyKeys(const Json& obj, const std::string& path, std::initializer_list<std::string_view> allowed) {
+  std::vector<std::string_view> known(allowed.begin(), allowed.end());
+  known.push_back("notes");
+  checkFields(obj, path, known);
+  if (const Json* notes = optional(obj, "notes")) (void)readString(*notes, sub(path, "notes"));
 }
 
-const Json& object(const Json& v, const std::string& path) {
-  if (!v.is_object()) throw FieldError(path.empty() ? "(document)" : path, "must be an object");
-  return v;
-}
-
-const Json* optional(const Json& obj, const char* key) {
-  const auto it = obj.find(key);
-  return it == obj.end() ? nullptr : &*it;
-}
-
-const Json& required(const Json& obj, const char* key, const std::string& path) {
-  const Json* v = optional(obj, key);
-  if (v == nullptr) throw FieldError(join(path, key), "is required");
-  return *v;
-}
-
-double number(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw FieldError(path, "must be a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw FieldError(path, "must be a finite number");
-  return d;
-}
-
-double positive(const Json& v, const std::string& path) {
-  const double d = number(v, path);
-  if (!(d > 0.0)) throw FieldError(path, "must be > 0");
-  return d;
-}
-
-double nonNegative(const Json& v, const std::string& path) {
-  const double d = number(v, path);
-  if (!(d >= 0.0)) throw FieldError(path, "must be >= 0");
-  return d;
-}
-
-std::string string(const Json& v, const std::string& path, bool non_empty) {
-  if (!v.is_string()) throw FieldError(path, "must be a string");
-  std::string s = v.get<std::string>();
-  if (non_empty && s.empty()) throw FieldError(path, "must not be empty");
-  return s;
-}
-
-Eigen::Vector2d vec2(const Json& v, const std::string& path) {
-  if (!v.is_array() || v.size() != 2) throw FieldError(path, "must be an [x, y] pair");
-  return {number(v[0], index(path, 0)), number(v[1], index(path, 1))};
-}
+Eigen::Vector2d toEigen(const std::array<double, 2>& v) { return {v[0], v[1]}; }
 
 // [min, max] with min <= max, both scaled by \p unit.
-std::pair<double, double> range(const Json& v, const std::string& path, double unit) {
-  if (!v.is_array() || v.size() != 2) throw FieldError(path, "must be a [min, max] pair");
-  const double lo = number(v[0], index(path, 0)), hi = number(v[1], index(path, 1));
+std::pair<double, double> limits(const Json& v, const std::string& path, double unit) {
+  const auto [lo, hi] = readPair(v, path, "a [min, max] pair");
   if (!(lo <= hi)) throw FieldError(path, "min must be <= max");
   return {lo * unit, hi * unit};
-}
-
-const Json& array(const Json& v, const std::string& path) {
-  if (!v.is_array()) throw FieldError(path, "must be an array");
-  return v;
 }
 
 // Name -> index of a list whose names were checked unique.
 using Names = std::unordered_map<std::string, int>;
 
 int lookup(const Names& names, const Json& v, const std::string& path, const char* what, const char* hint = "") {
-  const std::string s = string(v, path, true);
+  const std::string s = readString(v, path, true);
   const auto it = names.find(s);
   if (it == names.end()) throw FieldError(path, std::string("unknown ") + what + " '" + s + "'" + hint);
   return it->second;
@@ -134,7 +68,7 @@ Json parseStrict(std::string_view text) {
   auto childPath = [&]() -> std::string {
     if (stack.empty()) return "";
     const Frame& p = stack.back();
-    return p.is_array ? index(p.path, p.index) : join(p.path, p.key);
+    return p.is_array ? element(p.path, p.index) : sub(p.path, p.key);
   };
   auto elementDone = [&]() {
     if (!stack.empty() && stack.back().is_array) ++stack.back().index;
@@ -153,7 +87,7 @@ Json parseStrict(std::string_view text) {
       case Event::key: {
         Frame& f = stack.back();
         f.key = parsed.get<std::string>();
-        if (!f.keys.insert(f.key).second) throw FieldError(join(f.path, f.key), "duplicate key");
+        if (!f.keys.insert(f.key).second) throw FieldError(sub(f.path, f.key), "duplicate key");
         break;
       }
       case Event::object_end:
@@ -175,48 +109,46 @@ Json parseStrict(std::string_view text) {
 }
 
 multibody::Robot fromJson(const Json& j) {
-  object(j, "");
+  (void)readObject(j, "");
   onlyKeys(j, "", {"format", "name", "source", "conventions", "angle_unit", "base", "gravity", "links", "points",
                    "contacts", "slip", "postures"});
-  const Json& fmt = required(j, "format", "");
-  if (!fmt.is_string() || fmt.get<std::string>() != kModelFormat)
-    throw FieldError("format", "unknown format " + fmt.dump() + "; expected \"" + kModelFormat + "\"");
+  checkFormat(j, "", kModelFormat, FormatField::required);
 
   multibody::ModelSpec spec;
-  spec.name = string(required(j, "name", ""), "name", true);
-  std::string source = string(required(j, "source", ""), "source", true);
-  std::string conventions = string(required(j, "conventions", ""), "conventions", true);
+  spec.name = readString(required(j, "name", ""), "name", true);
+  std::string source = readString(required(j, "source", ""), "source", true);
+  std::string conventions = readString(required(j, "conventions", ""), "conventions", true);
   std::string notes = j.contains("notes") ? j["notes"].get<std::string>() : "";
 
   double unit = 1.0;
   if (const Json* u = optional(j, "angle_unit")) {
-    const std::string s = string(*u, "angle_unit", false);
+    const std::string s = readString(*u, "angle_unit");
     if (s == "deg") unit = std::numbers::pi / 180.0;
     else if (s != "rad") throw FieldError("angle_unit", "must be \"rad\" or \"deg\"");
   }
   {
-    const std::string b = string(required(j, "base", ""), "base", false);
+    const std::string b = readString(required(j, "base", ""), "base");
     if (b == "floating") spec.base = multibody::BaseType::floating;
     else if (b == "fixed") spec.base = multibody::BaseType::fixed;
     else throw FieldError("base", "must be \"floating\" or \"fixed\"");
   }
-  if (const Json* g = optional(j, "gravity")) spec.gravity = nonNegative(*g, "gravity");
+  if (const Json* g = optional(j, "gravity")) spec.gravity = readNonNegative(*g, "gravity");
 
   // --- links ---
-  const Json& links = array(required(j, "links", ""), "links");
+  const Json& links = readArray(required(j, "links", ""), "links");
   if (links.empty()) throw FieldError("links", "at least one link is required");
   Names link_names;
   std::vector<double> lengths;
   std::vector<std::pair<double, double>> theta_limits;
   constexpr double kInf = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < links.size(); ++i) {
-    const std::string p = index("links", i);
-    const Json& lj = object(links[i], p);
+    const std::string p = element("links", i);
+    const Json& lj = readObject(links[i], p);
     onlyKeys(lj, p, {"name", "parent", "length", "mass", "inertia", "com", "com_ratio", "joint_position",
                      "joint_angle_offset", "actuated", "q_limits", "tau_limits", "theta_limits", "angle_zero",
                      "angle_sign"});
     multibody::LinkSpec l;
-    l.name = string(required(lj, "name", p), p + ".name", true);
+    l.name = readString(required(lj, "name", p), p + ".name", true);
     if (const Json* par = optional(lj, "parent")) {
       if (i == 0) throw FieldError(p + ".parent", "the root link (links[0]) has no parent");
       l.parent = lookup(link_names, *par, p + ".parent", "link", " (parents must precede their children)");
@@ -224,33 +156,31 @@ multibody::Robot fromJson(const Json& j) {
       throw FieldError(p + ".parent", "is required (only links[0], the root, has no parent)");
     }
     uniqueName(link_names, l.name, static_cast<int>(i), p + ".name", "link");
-    const double length = positive(required(lj, "length", p), p + ".length");
+    const double length = readPositive(required(lj, "length", p), p + ".length");
     lengths.push_back(length);
-    l.mass = nonNegative(required(lj, "mass", p), p + ".mass");
-    l.inertia = positive(required(lj, "inertia", p), p + ".inertia");
+    l.mass = readNonNegative(required(lj, "mass", p), p + ".mass");
+    l.inertia = readPositive(required(lj, "inertia", p), p + ".inertia");
     const Json* com = optional(lj, "com");
     const Json* ratio = optional(lj, "com_ratio");
     if ((com != nullptr) == (ratio != nullptr))
       throw FieldError(p + ".com", "exactly one of com and com_ratio is required");
-    if (com != nullptr) l.com = vec2(*com, p + ".com");
-    else l.com = Eigen::Vector2d(number(*ratio, p + ".com_ratio") * length, 0.0);
-    if (const Json* v = optional(lj, "joint_position")) l.joint_position = vec2(*v, p + ".joint_position");
-    if (const Json* v = optional(lj, "joint_angle_offset")) l.joint_angle_offset = number(*v, p + ".joint_angle_offset") * unit;
-    if (const Json* v = optional(lj, "actuated")) {
-      if (!v->is_boolean()) throw FieldError(p + ".actuated", "must be true or false");
-      l.actuated = v->get<bool>();
-    }
-    if (const Json* v = optional(lj, "q_limits")) std::tie(l.q_min, l.q_max) = range(*v, p + ".q_limits", unit);
+    if (com != nullptr) l.com = toEigen(readPair(*com, p + ".com"));
+    else l.com = Eigen::Vector2d(readFinite(*ratio, p + ".com_ratio") * length, 0.0);
+    if (const Json* v = optional(lj, "joint_position")) l.joint_position = toEigen(readPair(*v, p + ".joint_position"));
+    if (const Json* v = optional(lj, "joint_angle_offset"))
+      l.joint_angle_offset = readFinite(*v, p + ".joint_angle_offset") * unit;
+    if (const Json* v = optional(lj, "actuated")) l.actuated = readBool(*v, p + ".actuated");
+    if (const Json* v = optional(lj, "q_limits")) std::tie(l.q_min, l.q_max) = limits(*v, p + ".q_limits", unit);
     if (const Json* v = optional(lj, "tau_limits")) {
       if (!l.actuated) throw FieldError(p + ".tau_limits", "only an actuated joint has torque limits");
-      std::tie(l.tau_min, l.tau_max) = range(*v, p + ".tau_limits", 1.0);
+      std::tie(l.tau_min, l.tau_max) = limits(*v, p + ".tau_limits", 1.0);
     }
     std::pair<double, double> th{-kInf, kInf};
-    if (const Json* v = optional(lj, "theta_limits")) th = range(*v, p + ".theta_limits", unit);
+    if (const Json* v = optional(lj, "theta_limits")) th = limits(*v, p + ".theta_limits", unit);
     theta_limits.push_back(th);
-    if (const Json* v = optional(lj, "angle_zero")) l.angle_zero = number(*v, p + ".angle_zero") * unit;
+    if (const Json* v = optional(lj, "angle_zero")) l.angle_zero = readFinite(*v, p + ".angle_zero") * unit;
     if (const Json* v = optional(lj, "angle_sign")) {
-      l.angle_sign = number(*v, p + ".angle_sign");
+      l.angle_sign = readFinite(*v, p + ".angle_sign");
       if (l.angle_sign != 1.0 && l.angle_sign != -1.0) throw FieldError(p + ".angle_sign", "must be +1 or -1");
     }
     spec.links.push_back(std::move(l));
@@ -259,16 +189,16 @@ multibody::Robot fromJson(const Json& j) {
   // --- points ---
   Names point_names;
   if (const Json* pts = optional(j, "points")) {
-    array(*pts, "points");
+    (void)readArray(*pts, "points");
     for (std::size_t k = 0; k < pts->size(); ++k) {
-      const std::string p = index("points", k);
-      const Json& pj = object((*pts)[k], p);
+      const std::string p = element("points", k);
+      const Json& pj = readObject((*pts)[k], p);
       onlyKeys(pj, p, {"name", "link", "position"});
       multibody::PointSpec s;
-      s.name = string(required(pj, "name", p), p + ".name", true);
+      s.name = readString(required(pj, "name", p), p + ".name", true);
       uniqueName(point_names, s.name, static_cast<int>(k), p + ".name", "point");
       s.link = lookup(link_names, required(pj, "link", p), p + ".link", "link");
-      if (const Json* v = optional(pj, "position")) s.position = vec2(*v, p + ".position");
+      if (const Json* v = optional(pj, "position")) s.position = toEigen(readPair(*v, p + ".position"));
       spec.points.push_back(std::move(s));
     }
   }
@@ -276,26 +206,26 @@ multibody::Robot fromJson(const Json& j) {
   // --- contacts ---
   Names contact_names;
   if (const Json* cts = optional(j, "contacts")) {
-    array(*cts, "contacts");
+    (void)readArray(*cts, "contacts");
     for (std::size_t c = 0; c < cts->size(); ++c) {
-      const std::string p = index("contacts", c);
-      const Json& cj = object((*cts)[c], p);
+      const std::string p = element("contacts", c);
+      const Json& cj = readObject((*cts)[c], p);
       onlyKeys(cj, p, {"name", "type", "point", "front", "back", "sole_angle"});
       multibody::ContactSpec s;
-      s.name = string(required(cj, "name", p), p + ".name", true);
+      s.name = readString(required(cj, "name", p), p + ".name", true);
       uniqueName(contact_names, s.name, static_cast<int>(c), p + ".name", "contact");
-      const std::string type = string(required(cj, "type", p), p + ".type", false);
+      const std::string type = readString(required(cj, "type", p), p + ".type");
       if (type == "point") s.type = multibody::ContactType::point;
       else if (type == "flat_foot") s.type = multibody::ContactType::flat_foot;
       else throw FieldError(p + ".type", "must be \"point\" or \"flat_foot\"");
       s.point = lookup(point_names, required(cj, "point", p), p + ".point", "point");
       if (s.type == multibody::ContactType::flat_foot) {
-        s.front = nonNegative(required(cj, "front", p), p + ".front");
-        s.back = nonNegative(required(cj, "back", p), p + ".back");
-        if (const Json* v = optional(cj, "sole_angle")) s.sole_angle = number(*v, p + ".sole_angle") * unit;
+        s.front = readNonNegative(required(cj, "front", p), p + ".front");
+        s.back = readNonNegative(required(cj, "back", p), p + ".back");
+        if (const Json* v = optional(cj, "sole_angle")) s.sole_angle = readFinite(*v, p + ".sole_angle") * unit;
       } else {
         for (const char* k : {"front", "back", "sole_angle"})
-          if (cj.contains(k)) throw FieldError(join(p, k), "only a flat_foot contact has this field");
+          if (cj.contains(k)) throw FieldError(sub(p, k), "only a flat_foot contact has this field");
       }
       spec.contacts.push_back(std::move(s));
     }
@@ -305,14 +235,15 @@ multibody::Robot fromJson(const Json& j) {
   multibody::SlipTemplate slip;
   {
     const std::string p = "slip";
-    const Json& sj = object(required(j, "slip", ""), p);
+    const Json& sj = readObject(required(j, "slip", ""), p);
     onlyKeys(sj, p, {"mass", "l0", "k", "angle_of_attack", "energy", "origin"});
-    slip.mass = positive(required(sj, "mass", p), p + ".mass");
-    slip.l0 = positive(required(sj, "l0", p), p + ".l0");
-    slip.k = positive(required(sj, "k", p), p + ".k");
-    if (const Json* v = optional(sj, "angle_of_attack")) slip.angle_of_attack = number(*v, p + ".angle_of_attack") * unit;
-    if (const Json* v = optional(sj, "energy")) slip.energy = number(*v, p + ".energy");
-    slip.origin = string(required(sj, "origin", p), p + ".origin", false);
+    slip.mass = readPositive(required(sj, "mass", p), p + ".mass");
+    slip.l0 = readPositive(required(sj, "l0", p), p + ".l0");
+    slip.k = readPositive(required(sj, "k", p), p + ".k");
+    if (const Json* v = optional(sj, "angle_of_attack"))
+      slip.angle_of_attack = readFinite(*v, p + ".angle_of_attack") * unit;
+    if (const Json* v = optional(sj, "energy")) slip.energy = readFinite(*v, p + ".energy");
+    slip.origin = readString(required(sj, "origin", p), p + ".origin");
     if (slip.origin != "paper" && slip.origin != "derived") throw FieldError(p + ".origin", "must be \"paper\" or \"derived\"");
     if (sj.contains("notes")) slip.notes = sj["notes"].get<std::string>();
   }
@@ -331,27 +262,27 @@ multibody::Robot fromJson(const Json& j) {
 
   // --- postures ---
   std::vector<multibody::NominalPosture> postures;
-  const Json& pos = array(required(j, "postures", ""), "postures");
+  const Json& pos = readArray(required(j, "postures", ""), "postures");
   Names posture_names;
   multibody::Data data(*model);
   for (std::size_t n = 0; n < pos.size(); ++n) {
-    const std::string p = index("postures", n);
-    const Json& pj = object(pos[n], p);
+    const std::string p = element("postures", n);
+    const Json& pj = readObject(pos[n], p);
     onlyKeys(pj, p, {"name", "theta", "thetadot", "place", "contacts"});
     multibody::NominalPosture post;
-    post.name = string(required(pj, "name", p), p + ".name", true);
+    post.name = readString(required(pj, "name", p), p + ".name", true);
     uniqueName(posture_names, post.name, static_cast<int>(n), p + ".name", "posture");
     auto perLink = [&](const Json& v, const std::string& path, bool all_required) {
-      object(v, path);
+      (void)readObject(v, path);
       Eigen::VectorXd out = Eigen::VectorXd::Zero(model->numLinks());
       for (const auto& [key, value] : v.items()) {
         const auto it = link_names.find(key);
-        if (it == link_names.end()) throw FieldError(join(path, key), "unknown link '" + key + "'");
-        out[it->second] = number(value, join(path, key)) * unit;
+        if (it == link_names.end()) throw FieldError(sub(path, key), "unknown link '" + key + "'");
+        out[it->second] = readFinite(value, sub(path, key)) * unit;
       }
       if (all_required)
         for (const multibody::LinkSpec& l : spec.links)
-          if (!v.contains(l.name)) throw FieldError(join(path, l.name), "is required (every link needs an angle)");
+          if (!v.contains(l.name)) throw FieldError(sub(path, l.name), "is required (every link needs an angle)");
       return out;
     };
     const Eigen::VectorXd theta = perLink(required(pj, "theta", p), p + ".theta", true);
@@ -363,21 +294,21 @@ multibody::Robot fromJson(const Json& j) {
     if (model->floatingBase()) {
       if (place == nullptr) throw FieldError(p + ".place", "is required for a floating base");
       const std::string pp = p + ".place";
-      object(*place, pp);
+      (void)readObject(*place, pp);
       onlyKeys(*place, pp, {"point", "at"});
       const int k = lookup(point_names, required(*place, "point", pp), pp + ".point", "point");
-      const Eigen::Vector2d at = vec2(required(*place, "at", pp), pp + ".at");
+      const Eigen::Vector2d at = toEigen(readPair(required(*place, "at", pp), pp + ".at"));
       post.q.head<2>() += at - pointPosition(*model, data, post.q, k);
       post.qd.head<2>() -= pointVelocity(*model, data, post.q, post.qd, k);
     } else if (place != nullptr) {
       throw FieldError(p + ".place", "only a floating base is placed (a fixed base is pinned by links[0].joint_position)");
     }
     if (const Json* cs = optional(pj, "contacts")) {
-      array(*cs, p + ".contacts");
+      (void)readArray(*cs, p + ".contacts");
       for (std::size_t c = 0; c < cs->size(); ++c) {
-        const int ci = lookup(contact_names, (*cs)[c], index(p + ".contacts", c), "contact");
+        const int ci = lookup(contact_names, (*cs)[c], element(p + ".contacts", c), "contact");
         for (const int prev : post.contacts)
-          if (prev == ci) throw FieldError(index(p + ".contacts", c), "duplicate contact");
+          if (prev == ci) throw FieldError(element(p + ".contacts", c), "duplicate contact");
         post.contacts.push_back(ci);
       }
     }

@@ -6,8 +6,6 @@
 #include <limits>
 #include <cstdio>
 
-#include <slipstep/common/strict_fields.hpp>
-
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/io/terrain_json.hpp>
 
@@ -21,40 +19,14 @@ namespace {
 
 using planner::PlannerOptions;
 
-const Json& object(const Json& j, const char* key, const std::string& path) {
-  if (!j.contains(key)) throw FieldError(path, "is required");
-  const Json& v = j.at(key);
-  if (!v.is_object()) throw FieldError(path, "must be a JSON object");
-  return v;
-}
-
-std::string string(const Json& j, const char* key, const std::string& path) {
-  const Json& v = j.at(key);
-  if (!v.is_string()) throw FieldError(path, "must be a string");
-  return v.get<std::string>();
-}
-
-std::int64_t integer(const Json& j, const char* key, const std::string& path, std::int64_t lo,
-                     std::int64_t hi) {
-  const Json& v = j.at(key);
-  if (!v.is_number_integer() && !v.is_number_unsigned())
-    throw FieldError(path, "must be an integer");
-  if (v.is_number_unsigned() && v.get<std::uint64_t>() > static_cast<std::uint64_t>(hi))
-    throw FieldError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  const std::int64_t n = v.get<std::int64_t>();
-  if (n < lo || n > hi)
-    throw FieldError(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return n;
-}
-
 planner::PlannerOptions readPlanner(const Json& j) {
   planner::PlannerOptions o;
   if (!j.contains("planner")) return o;
-  const Json& p = object(j, "planner", "planner");
-  common::checkKnownFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "horizon", "time_limit",
-                                                      "seed", "commit_steps", "max_expansions", "l_to_factors"});
+  const Json& p = objectAt(j, "planner", "");
+  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "horizon", "time_limit", "seed", "commit_steps",
+                             "max_expansions", "l_to_factors"});
   if (p.contains("algorithm")) {
-    const std::string s = string(p, "algorithm", "planner.algorithm");
+    const std::string s = stringAt(p, "algorithm", "planner");
     const auto a = planner::algorithmFromString(s);
     if (!a)
       throw FieldError("planner.algorithm", "unknown '" + s +
@@ -62,45 +34,39 @@ planner::PlannerOptions readPlanner(const Json& j) {
     o.algorithm = *a;
   }
   if (p.contains("gait")) {
-    const std::string s = string(p, "gait", "planner.gait");
+    const std::string s = stringAt(p, "gait", "planner");
     const auto g = planner::gaitFromString(s);
     if (!g) throw FieldError("planner.gait", "unknown '" + s + "'; expected symmetric or variable");
     o.gait = *g;
   }
   if (p.contains("cost")) {
-    const std::string s = string(p, "cost", "planner.cost");
+    const std::string s = stringAt(p, "cost", "planner");
     const auto c = planner::costFromString(s);
     if (!c) throw FieldError("planner.cost", "unknown '" + s + "'; expected steps, distance, effort or margin");
     o.cost = *c;
   }
-  if (p.contains("resolution")) o.resolution = readNumber(p, "resolution", "planner", nullptr);
+  if (p.contains("resolution")) o.resolution = numberAt(p, "resolution", "planner");
   if (p.contains("horizon") && !p["horizon"].is_null()) {
-    o.horizon = readNumber(p, "horizon", "planner", nullptr);
+    o.horizon = numberAt(p, "horizon", "planner");
     if (!(*o.horizon >= 0.5)) throw FieldError("planner.horizon", "must be >= 0.5 m (the perception range D)");
   }
-  if (p.contains("time_limit")) {
-    o.time_limit = readNumber(p, "time_limit", "planner", nullptr);
-    if (!(o.time_limit > 0.0 && o.time_limit <= 3600.0))
-      throw FieldError("planner.time_limit", "must be in (0, 3600] s");
-  }
-  if (p.contains("seed"))
-    o.seed = static_cast<std::uint64_t>(integer(p, "seed", "planner.seed", 0, std::numeric_limits<std::int64_t>::max()));
-  if (p.contains("commit_steps"))
-    o.commit_steps = static_cast<int>(integer(p, "commit_steps", "planner.commit_steps", 1, 1000));
-  if (p.contains("max_expansions"))
-    o.max_expansions = static_cast<std::size_t>(integer(p, "max_expansions", "planner.max_expansions", 1, 1'000'000'000));
+  if (const Json* v = optional(p, "time_limit"))
+    o.time_limit =
+        readInRange(*v, "planner.time_limit", {.lo = 0.0, .hi = 3600.0, .text = "(0, 3600] s", .lo_open = true});
+  if (const Json* v = optional(p, "seed"))
+    o.seed = static_cast<std::uint64_t>(readInteger(*v, "planner.seed", 0, std::numeric_limits<std::int64_t>::max()));
+  if (const Json* v = optional(p, "commit_steps"))
+    o.commit_steps = static_cast<int>(readInteger(*v, "planner.commit_steps", 1, 1000));
+  if (const Json* v = optional(p, "max_expansions"))
+    o.max_expansions = static_cast<std::size_t>(readInteger(*v, "planner.max_expansions", 1, 1'000'000'000));
   if (p.contains("l_to_factors")) {
     const Json& f = p["l_to_factors"];
     if (!f.is_array() || f.empty() || f.size() > 21)
       throw FieldError("planner.l_to_factors", "must be an array of 1 to 21 numbers");
     o.l_to_factors.clear();
-    for (std::size_t i = 0; i < f.size(); ++i) {
-      const std::string path = "planner.l_to_factors[" + std::to_string(i) + "]";
-      if (!f[i].is_number()) throw FieldError(path, "must be a number");
-      const double v = f[i].get<double>();
-      if (!(v >= 0.5 && v <= 2.0)) throw FieldError(path, "must be in [0.5, 2] (times l0)");
-      o.l_to_factors.push_back(v);
-    }
+    for (std::size_t i = 0; i < f.size(); ++i)
+      o.l_to_factors.push_back(
+          readInRange(f[i], element("planner.l_to_factors", i), {.lo = 0.5, .hi = 2.0, .text = "[0.5, 2] (times l0)"}));
   }
   return o;
 }
@@ -172,8 +138,8 @@ Json segmentToJson(const terrain::Terrain& t, std::optional<double> resolution, 
 
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache,
                                      PlanModel* model_out) {
-  if (!j.is_object()) throw FieldError("(document)", "must be a JSON object");
-  common::checkKnownFields(j, "", {"terrain", "terrain_file", "model", "slip", "start", "goal", "planner"});
+  (void)readObject(j, "");
+  checkFields(j, "", {"terrain", "terrain_file", "model", "slip", "start", "goal", "planner"});
   planner::PlanRequest r;
   const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file");
   if (has_terrain == has_file)
@@ -182,7 +148,7 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
   if (has_terrain) {
     r.terrain = io::terrainFromJson(j["terrain"], "terrain").spec();
   } else {
-    std::filesystem::path f = string(j, "terrain_file", "terrain_file");
+    std::filesystem::path f = stringAt(j, "terrain_file", "");
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
     try {
       r.terrain = cache ? cache->load(f.string()) : io::loadTerrainFile(f.string()).spec();
@@ -193,7 +159,7 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
   }
   if (j.contains("model")) {
     if (j.contains("slip")) throw FieldError("model", "give slip or model, not both");
-    std::filesystem::path f = string(j, "model", "model");
+    std::filesystem::path f = stringAt(j, "model", "");
     if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
     // Only the loader's errors are re-anchored at `model` (naming the file): validateSlip's
     // already name their field.
@@ -214,12 +180,12 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
   // No slip and no model: the default SLIP with its physical bounds (as "slip": {}).
   if (j.contains("slip")) r.slip = readSlip(j["slip"], "slip").spec();
   else if (!j.contains("model")) r.slip = readSlip(Json::object(), "slip").spec();
-  const Json& start = object(j, "start", "start");
-  common::checkKnownFields(start, "start", {"apex"});
-  r.start = readApex(object(start, "apex", "start.apex"), "start.apex");
-  const Json& goal = object(j, "goal", "goal");
-  common::checkKnownFields(goal, "goal", {"x"});
-  r.goal_x = readNumber(goal, "x", "goal", nullptr);
+  const Json& start = objectAt(j, "start", "");
+  checkFields(start, "start", {"apex"});
+  r.start = readApex(objectAt(start, "apex", "start"), "start.apex");
+  const Json& goal = objectAt(j, "goal", "");
+  checkFields(goal, "goal", {"x"});
+  r.goal_x = numberAt(goal, "x", "goal");
   if (!(r.goal_x > r.start.x)) throw FieldError("goal.x", "must be ahead of start.apex.x");
   double terrain_end = -std::numeric_limits<double>::infinity();
   for (const terrain::Point& p : r.terrain.profile) terrain_end = std::max(terrain_end, p.x);

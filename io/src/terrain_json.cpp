@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include <slipstep/io/json_parse.hpp>
-#include <slipstep/common/strict_fields.hpp>
+#include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
 
@@ -17,88 +17,58 @@ using terrain::Candidate;
 using terrain::Interval;
 using terrain::Point;
 using terrain::Polygon;
+
 namespace {
 
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-std::string index(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-
-double number(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw FieldError(path, "must be a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw FieldError(path, "must be a finite number");
-  return d;
-}
-
 Point point(const Json& v, const std::string& path) {
-  if (!v.is_array() || v.size() != 2) throw FieldError(path, "must be an [x, y] pair");
-  return {number(v[0], index(path, 0)), number(v[1], index(path, 1))};
-}
-
-const Json& array(const Json& obj, const char* key, const std::string& path) {
-  const Json& v = obj.at(key);
-  if (!v.is_array()) throw FieldError(join(path, key), "must be an array");
-  return v;
+  const auto [x, y] = readPair(v, path);
+  return {x, y};
 }
 
 terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw FieldError(path.empty() ? "(document)" : path, "must be a JSON object");
-  common::checkKnownFields(j, path, {"format", "name", "profile", "forbidden", "obstacles", "rules"});
-  if (!j.contains("format")) throw FieldError(join(path, "format"), "is required");
-  if (!j["format"].is_string() || j["format"].get<std::string>() != kTerrainFormat)
-    throw FieldError(join(path, "format"),
-                       "unknown format " + j["format"].dump() + "; expected \"" + kTerrainFormat + "\"");
+  (void)readObject(j, path);
+  checkFields(j, path, {"format", "name", "profile", "forbidden", "obstacles", "rules"});
+  checkFormat(j, path, kTerrainFormat, FormatField::required);
   terrain::TerrainSpec s;
-  if (j.contains("name")) {
-    if (!j["name"].is_string()) throw FieldError(join(path, "name"), "must be a string");
-    s.name = j["name"].get<std::string>();
-  }
-  if (!j.contains("profile")) throw FieldError(join(path, "profile"), "is required");
-  const Json& prof = array(j, "profile", path);
+  if (const Json* name = optional(j, "name")) s.name = readString(*name, sub(path, "name"));
+  const std::string profile_path = sub(path, "profile");
+  const Json& prof = readArray(required(j, "profile", path), profile_path);
   if (prof.size() > terrain::Terrain::kMaxProfilePoints)
-    throw FieldError(join(path, "profile"), "has " + std::to_string(prof.size()) +
-                                                  " points; at most 1000000 are accepted");
+    throw FieldError(profile_path, "has " + std::to_string(prof.size()) + " points; at most 1000000 are accepted");
   s.profile.reserve(prof.size());
-  for (std::size_t i = 0; i < prof.size(); ++i)
-    s.profile.push_back(point(prof[i], index(join(path, "profile"), i)));
-  if (j.contains("forbidden")) {
-    const Json& fb = array(j, "forbidden", path);
-    for (std::size_t i = 0; i < fb.size(); ++i) {
-      const std::string p = index(join(path, "forbidden"), i);
-      const Json& f = fb[i];
-      if (!f.is_object()) throw FieldError(p, "must be an object {from, to, label}");
-      common::checkKnownFields(f, p, {"from", "to", "label"});
-      if (!f.contains("from")) throw FieldError(p + ".from", "is required");
-      if (!f.contains("to")) throw FieldError(p + ".to", "is required");
-      terrain::ForbiddenInterval fi{number(f["from"], p + ".from"), number(f["to"], p + ".to"), ""};
-      if (f.contains("label")) {
-        if (!f["label"].is_string()) throw FieldError(p + ".label", "must be a string");
-        fi.label = f["label"].get<std::string>();
-      }
+  for (std::size_t i = 0; i < prof.size(); ++i) s.profile.push_back(point(prof[i], element(profile_path, i)));
+  if (const Json* fb = optional(j, "forbidden")) {
+    const std::string fp = sub(path, "forbidden");
+    const Json& list = readArray(*fb, fp);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string p = element(fp, i);
+      const Json& f = readObject(list[i], p, "{from, to, label}");
+      checkFields(f, p, {"from", "to", "label"});
+      const Json& from = required(f, "from", p);
+      const Json& to = required(f, "to", p);
+      terrain::ForbiddenInterval fi{readFinite(from, p + ".from"), readFinite(to, p + ".to"), ""};
+      if (const Json* label = optional(f, "label")) fi.label = readString(*label, p + ".label");
       s.forbidden.push_back(std::move(fi));
     }
   }
-  if (j.contains("obstacles")) {
-    const Json& ob = array(j, "obstacles", path);
-    for (std::size_t i = 0; i < ob.size(); ++i) {
-      const std::string p = index(join(path, "obstacles"), i);
-      if (!ob[i].is_array()) throw FieldError(p, "must be an array of [x, y] vertices");
+  if (const Json* ob = optional(j, "obstacles")) {
+    const std::string op = sub(path, "obstacles");
+    const Json& list = readArray(*ob, op);
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string p = element(op, i);
+      const Json& vertices = readArray(list[i], p, "of [x, y] vertices");
       Polygon poly;
-      for (std::size_t k = 0; k < ob[i].size(); ++k) poly.push_back(point(ob[i][k], index(p, k)));
+      for (std::size_t k = 0; k < vertices.size(); ++k) poly.push_back(point(vertices[k], element(p, k)));
       s.obstacles.push_back(std::move(poly));
     }
   }
-  if (j.contains("rules")) {
-    const Json& r = j["rules"];
-    const std::string p = join(path, "rules");
-    if (!r.is_object()) throw FieldError(p, "must be an object");
-    common::checkKnownFields(r, p, {"max_abs_height", "max_slope", "edge_margin"});
-    if (r.contains("max_abs_height")) s.rules.max_abs_height = number(r["max_abs_height"], p + ".max_abs_height");
-    if (r.contains("max_slope")) s.rules.max_slope = number(r["max_slope"], p + ".max_slope");
-    if (r.contains("edge_margin")) s.rules.edge_margin = number(r["edge_margin"], p + ".edge_margin");
+  if (const Json* rules = optional(j, "rules")) {
+    const std::string p = sub(path, "rules");
+    const Json& r = readObject(*rules, p);
+    checkFields(r, p, {"max_abs_height", "max_slope", "edge_margin"});
+    if (const Json* v = optional(r, "max_abs_height")) s.rules.max_abs_height = readFinite(*v, p + ".max_abs_height");
+    if (const Json* v = optional(r, "max_slope")) s.rules.max_slope = readFinite(*v, p + ".max_slope");
+    if (const Json* v = optional(r, "edge_margin")) s.rules.edge_margin = readFinite(*v, p + ".edge_margin");
   }
   return s;
 }
@@ -110,7 +80,7 @@ terrain::Terrain terrainFromJson(const Json& j, const std::string& path) {
   try {
     return terrain::Terrain(std::move(spec));
   } catch (const FieldError& e) {  // re-anchor the spec-relative path in the document
-    throw FieldError(join(path, e.path()), e.rule());
+    throw FieldError(sub(path, e.path()), e.rule());
   }
 }
 

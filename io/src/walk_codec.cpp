@@ -25,14 +25,13 @@ namespace garofalo5 = execution::garofalo5;
 using bipedal_slip::SlipSimulation;
 
 void readSlipOverrides(const Json& s, bipedal_slip::BipedalSlipParams& p) {
-  if (!s.is_object()) throw FieldError("slip", "must be a JSON object");
-  checkFields(s, "slip", {"mass", "l0", "k", "angle_of_attack", "energy", "gravity"});
-  p.mass = readNumber(s, "mass", "slip", &p.mass);
-  p.l0 = readNumber(s, "l0", "slip", &p.l0);
-  p.k = readNumber(s, "k", "slip", &p.k);
-  p.angle_of_attack = readNumber(s, "angle_of_attack", "slip", &p.angle_of_attack);
-  p.energy = readNumber(s, "energy", "slip", &p.energy);
-  p.gravity = readNumber(s, "gravity", "slip", &p.gravity);
+  checkFields(readObject(s, "slip"), "slip", {"mass", "l0", "k", "angle_of_attack", "energy", "gravity"});
+  p.mass = numberAt(s, "mass", "slip", &p.mass);
+  p.l0 = numberAt(s, "l0", "slip", &p.l0);
+  p.k = numberAt(s, "k", "slip", &p.k);
+  p.angle_of_attack = numberAt(s, "angle_of_attack", "slip", &p.angle_of_attack);
+  p.energy = numberAt(s, "energy", "slip", &p.energy);
+  p.gravity = numberAt(s, "gravity", "slip", &p.gravity);
 }
 
 // The model's SLIP template where it gives one (Table I for garofalo5.json).
@@ -54,13 +53,6 @@ multibody::Robot loadModel(const std::string& file) {
   } catch (const FieldError& e) {
     throw FieldError("model", e.what());
   }
-}
-
-double positive(const Json& j, const char* key, double fallback, double hi, const char* unit) {
-  const double v = readNumber(j, key, "", &fallback);
-  if (!(v > 0.0 && v <= hi))
-    throw FieldError(key, "must be in (0, " + Json(hi).dump() + "] " + unit);
-  return v;
 }
 
 Json xy(const Eigen::Vector2d& v) { return Json::array({v.x(), v.y()}); }
@@ -92,12 +84,12 @@ const char* jointName(int i) {
 }  // namespace
 
 WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
-  checkFormat(j, kWalkRequestFormat);
+  checkFormat(j, "", kWalkRequestFormat, FormatField::optional);
   checkFields(j, "", {"format", "model", "controller", "k_E", "energy_desired", "steps", "t_max", "slip",
                       "start", "pushes", "record_dt", "dt", "mu", "touchdown_loss", "basin"});
   WalkRequest r;
   std::string controller = "feedback_linearisation";
-  if (j.contains("controller")) controller = readString(j, "controller", "");
+  if (j.contains("controller")) controller = stringAt(j, "controller", "");
   if (controller == "slip") {
     r.template_only = true;
   } else if (const auto kind = execution::garofalo5::controllerKindFromString(controller)) {
@@ -107,7 +99,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
                                        "'; expected feedback_linearisation, multi_priority or slip");
   }
   if (j.contains("model")) {
-    const std::string m = readString(j, "model", "");
+    const std::string m = stringAt(j, "model", "");
     std::filesystem::path p(m);
     if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
     r.model_file = p.string();
@@ -136,35 +128,36 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   }
 
   execution::garofalo5::WalkOptions& o = r.options;
-  o.k_E = readNumber(j, "k_E", "", &o.k_E);
-  if (!(o.k_E >= 0.0 && o.k_E <= 1000.0)) throw FieldError("k_E", "must be in [0, 1000] 1/s");
+  o.k_E = checkInRange(numberAt(j, "k_E", "", &o.k_E), "k_E", {.lo = 0.0, .hi = 1000.0, .text = "[0, 1000] 1/s"});
   const double e_default = r.slip.energy;
-  o.energy_desired = readNumber(j, "energy_desired", "", &e_default);
+  o.energy_desired = numberAt(j, "energy_desired", "", &e_default);
   if (!(o.energy_desired > 0.0)) throw FieldError("energy_desired", "must be > 0 J");
   if (j.contains("steps")) o.steps = static_cast<int>(readInteger(j.at("steps"), "steps", 1, kMaxWalkSteps));
-  o.t_max = positive(j, "t_max", o.t_max, 600.0, "s");
-  o.dt = positive(j, "dt", o.dt, 0.01, "s");
-  o.record_dt = readNumber(j, "record_dt", "", &o.record_dt);
-  if (!(o.record_dt >= 1e-4 && o.record_dt <= 0.1)) throw FieldError("record_dt", "must be in [1e-4, 0.1] s");
+  o.t_max = checkInRange(numberAt(j, "t_max", "", &o.t_max), "t_max",
+                         {.lo = 0.0, .hi = 600.0, .text = "(0, 600] s", .lo_open = true});
+  o.dt = checkInRange(numberAt(j, "dt", "", &o.dt), "dt",
+                      {.lo = 0.0, .hi = 0.01, .text = "(0, 0.01] s", .lo_open = true});
+  o.record_dt = checkInRange(numberAt(j, "record_dt", "", &o.record_dt), "record_dt",
+                             {.lo = 1e-4, .hi = 0.1, .text = "[1e-4, 0.1] s"});
   if (j.contains("mu")) {
     if (j.at("mu").is_null()) {
       o.mu = std::numeric_limits<double>::infinity();
     } else {
-      o.mu = readNumber(j, "mu", "", nullptr);
+      o.mu = numberAt(j, "mu", "");
       if (!(o.mu > 0.0)) throw FieldError("mu", "must be > 0 (null: no friction check)");
     }
   }
   if (j.contains("touchdown_loss")) {
     if (!r.template_only)
       throw FieldError("touchdown_loss", "applies to controller \"slip\" only (the robot loses energy by its impacts)");
-    r.touchdown_loss = readNumber(j, "touchdown_loss", "", nullptr);
-    if (!(r.touchdown_loss >= 0.0 && r.touchdown_loss < 1.0)) throw FieldError("touchdown_loss", "must be in [0, 1)");
+    r.touchdown_loss = readInRange(j.at("touchdown_loss"), "touchdown_loss",
+                                   {.lo = 0.0, .hi = 1.0, .text = "[0, 1)", .hi_open = true});
   }
   if (j.contains("start")) {
     const Json& s = objectAt(j, "start", "");
     checkFields(s, "start", {"height", "velocity_angle"});
-    o.initial_height = readNumber(s, "height", "start", nullptr);
-    o.initial_velocity_angle = readNumber(s, "velocity_angle", "start", nullptr);
+    o.initial_height = numberAt(s, "height", "start");
+    o.initial_velocity_angle = numberAt(s, "velocity_angle", "start");
     if (!(o.initial_height > 0.0 && o.initial_height <= r.slip.l0))
       throw FieldError("start.height", "must be in (0, slip.l0] m (the stance leg is vertical and not stretched)");
     if (!(std::fabs(o.initial_velocity_angle) < std::numbers::pi / 2))
@@ -176,25 +169,20 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     }
   }
   if (j.contains("pushes")) {
-    const Json& a = j.at("pushes");
-    if (!a.is_array()) throw FieldError("pushes", "must be an array of {t_start, duration, force}");
+    const Json& a = readArray(j.at("pushes"), "pushes", "of {t_start, duration, force}");
     if (a.size() > 100) throw FieldError("pushes", "at most 100 pushes");
     for (std::size_t i = 0; i < a.size(); ++i) {
-      const std::string p = "pushes[" + std::to_string(i) + "]";
-      if (!a[i].is_object()) throw FieldError(p, "must be a JSON object {t_start, duration, force}");
-      checkFields(a[i], p, {"t_start", "duration", "force"});
+      const std::string p = element("pushes", i);
+      checkFields(readObject(a[i], p, "{t_start, duration, force}"), p, {"t_start", "duration", "force"});
       execution::garofalo5::Push push;
-      push.t_start = readNumber(a[i], "t_start", p, nullptr);
-      push.duration = readNumber(a[i], "duration", p, nullptr);
+      push.t_start = numberAt(a[i], "t_start", p);
+      push.duration = numberAt(a[i], "duration", p);
       if (!(push.t_start >= 0.0)) throw FieldError(p + ".t_start", "must be >= 0 s");
-      if (!(push.duration > 0.0 && push.duration <= 10.0)) throw FieldError(p + ".duration", "must be in (0, 10] s");
+      (void)checkInRange(push.duration, p + ".duration", {.lo = 0.0, .hi = 10.0, .text = "(0, 10] s", .lo_open = true});
       if (!a[i].contains("force")) throw FieldError(p + ".force", "is required: [fx, fy] in N");
-      const Json& f = a[i].at("force");
-      if (!f.is_array() || f.size() != 2 || !f[0].is_number() || !f[1].is_number())
-        throw FieldError(p + ".force", "must be [fx, fy], two numbers in N");
-      push.force = {f[0].get<double>(), f[1].get<double>()};
-      if (!push.force.allFinite() || push.force.norm() > 1e5)
-        throw FieldError(p + ".force", "must be finite and at most 1e5 N");
+      const auto [fx, fy] = readPair(a[i].at("force"), p + ".force", "[fx, fy], two numbers in N");
+      push.force = {fx, fy};
+      if (push.force.norm() > 1e5) throw FieldError(p + ".force", "must be finite and at most 1e5 N");
       o.pushes.push_back(push);
     }
     if (r.template_only && !o.pushes.empty())
@@ -207,10 +195,10 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     checkFields(b, "basin", {"height_min", "height_max", "angle_min", "angle_max", "n_height", "n_angle",
                              "max_steps", "tolerance"});
     bipedal_slip::VloBasinGrid g;
-    g.height_min = readNumber(b, "height_min", "basin", &g.height_min);
-    g.height_max = readNumber(b, "height_max", "basin", &g.height_max);
-    g.angle_min = readNumber(b, "angle_min", "basin", &g.angle_min);
-    g.angle_max = readNumber(b, "angle_max", "basin", &g.angle_max);
+    g.height_min = numberAt(b, "height_min", "basin", &g.height_min);
+    g.height_max = numberAt(b, "height_max", "basin", &g.height_max);
+    g.angle_min = numberAt(b, "angle_min", "basin", &g.angle_min);
+    g.angle_max = numberAt(b, "angle_max", "basin", &g.angle_max);
     if (!(g.height_min > 0.0 && g.height_min <= g.height_max && g.height_max <= r.slip.l0))
       throw FieldError("basin.height_min", "must satisfy 0 < height_min <= height_max <= slip.l0");
     if (!(g.angle_min > -std::numbers::pi / 2 && g.angle_min <= g.angle_max && g.angle_max < std::numbers::pi / 2))
@@ -219,8 +207,7 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     if (b.contains("n_angle")) g.n_angle = static_cast<int>(readInteger(b.at("n_angle"), "basin.n_angle", 1, 200));
     if (b.contains("max_steps"))
       r.basin_options.max_steps = static_cast<int>(readInteger(b.at("max_steps"), "basin.max_steps", 1, 1000));
-    r.basin_options.tolerance = readNumber(b, "tolerance", "basin", &r.basin_options.tolerance);
-    if (!(r.basin_options.tolerance > 0.0)) throw FieldError("basin.tolerance", "must be > 0");
+    if (const Json* v = optional(b, "tolerance")) r.basin_options.tolerance = readPositive(*v, "basin.tolerance");
     r.basin = g;
   }
   return r;

@@ -60,7 +60,7 @@ TEST(Codec, ErrorsNameTheFieldAndTheRule) {
     JumpRequest r;
     EXPECT_THROW(readJumpRequest(doc, r), common::FieldError);
     try { readJumpRequest(doc, r); } catch (const common::FieldError& e) {
-      EXPECT_EQ(std::string(e.what()), "slip.k_over_m: must be finite");
+      EXPECT_EQ(std::string(e.what()), "slip.k_over_m: must be a finite number");
     }
   }
   EXPECT_EQ(errorOf(R"({"slip": {"actuator": {"min": 1, "max": 0}}, )" + base + "}"),

@@ -263,7 +263,7 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["gravity"] = -1; }, "gravity: must be >= 0"},
       {[](Json& j) { j["links"] = Json::object(); }, "links: must be an array"},
       {[](Json& j) { j["links"] = Json::array(); }, "links: at least one link is required"},
-      {[](Json& j) { j["links"][0] = 3; }, "links[0]: must be an object"},
+      {[](Json& j) { j["links"][0] = 3; }, "links[0]: must be a JSON object"},
       {[](Json& j) { j["links"][1]["wings"] = 2; }, "links[1].wings: unknown field; expected one of name, parent, length, mass, inertia, com, "
                                                            "com_ratio, joint_position, joint_angle_offset, actuated, q_limits, "
                                                            "tau_limits, theta_limits, angle_zero, angle_sign, notes"},
@@ -305,7 +305,7 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[&](Json& j) { flat(j); j["contacts"][0]["front"] = 0; j["contacts"][0]["back"] = 0; },
        "contacts[0].front: a flat foot needs front + back > 0"},
       {[](Json& j) { j.erase("slip"); }, "slip: is required"},
-      {[](Json& j) { j["slip"] = 1; }, "slip: must be an object"},
+      {[](Json& j) { j["slip"] = 1; }, "slip: must be a JSON object"},
       {[](Json& j) { j["slip"]["k"] = 0; }, "slip.k: must be > 0"},
       {[](Json& j) { j["slip"]["l0"] = -1; }, "slip.l0: must be > 0"},
       {[](Json& j) { j["slip"].erase("mass"); }, "slip.mass: is required"},
@@ -326,7 +326,7 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
 }
 
 TEST(ModelLoader, DocumentLevelErrors) {
-  EXPECT_EQ(errorOf("[1, 2]"), "(document): must be an object");
+  EXPECT_EQ(errorOf("[1, 2]"), "(document): must be a JSON object");
   EXPECT_EQ(errorOf("{\"format\": ").rfind("(document): is not valid JSON", 0), 0u);
   // Numbers that overflow a double are refused (there is no JSON NaN; 1e999 would be inf).
   std::string text = minimalDoc().dump();

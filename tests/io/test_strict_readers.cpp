@@ -114,7 +114,8 @@ TEST(StrictReaders, PlanDocumentAsExecuteReadsIt) {
                   "steps[1].alpha_tdd: unknown field; did you mean 'alpha_td'?", ""},
                  {"step wrong type", [](Json& j) { j["steps"][0]["alpha_to"] = "x"; }, "steps[0].alpha_to: must be a number", ""},
                  {"model unknown", [](Json& j) { j["model"]["path"] = "x"; }, "model.path: unknown field", ""},
-                 {"model wrong type", [](Json& j) { j["model"] = 3; }, "model: must be an object {name, file}", ""}});
+                 {"model wrong type", [](Json& j) { j["model"] = 3; },
+                  "model: must be a JSON object {name, file}", ""}});
 }
 
 TEST(StrictReaders, Terrain) {
@@ -164,7 +165,8 @@ TEST(StrictReaders, GaitLibrary) {
   checkDocument("gait library", read, load("gaits/guo4.gaits.json"),
                 {{"unknown top-level", [](Json& j) { j["zzz"] = 1; }, "zzz: unknown field", ""},
                  {"near miss", [](Json& j) { j["gait"] = Json::array(); }, "gait: unknown field; did you mean 'gaits'?", ""},
-                 {"format", [](Json& j) { j["format"] = "slipstep.gaits/2"; }, "format: must be \"slipstep.gaits/1\"", ""},
+                 {"format", [](Json& j) { j["format"] = "slipstep.gaits/2"; },
+                  R"(format: unknown format "slipstep.gaits/2"; expected "slipstep.gaits/1")", ""},
                  {"entry near miss", [](Json& j) { j["gaits"][0]["stanse"] = 1; },
                   "gaits[0].stanse: unknown field; did you mean 'stance'?", ""},
                  {"phase near miss", [](Json& j) { j["gaits"][1]["flight"]["torque"] = 1; },
@@ -182,7 +184,7 @@ TEST(StrictReaders, GaitLibrary) {
                  {"no torques", [](Json& j) { j["gaits"][0]["stance"]["torques"] = Json::array(); },
                   "gaits[0].stance.torques: must be a non-empty array", ""},
                  {"nlopt code", [](Json& j) { j["gaits"][0]["stance"]["nlopt_result"] = 7; },
-                  "gaits[0].stance.nlopt_result: must be in [-5, 6]", ""},
+                  "gaits[0].stance.nlopt_result: must be an integer in [-5, 6]", ""},
                  {"evaluations not an integer", [](Json& j) { j["gaits"][0]["flight"]["evaluations"] = 2.5; },
                   "gaits[0].flight.evaluations: must be an integer", ""}});
 }

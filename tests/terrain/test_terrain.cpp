@@ -76,7 +76,7 @@ TEST(TerrainLoader, EveryRuleNamesTheFieldAndTheRule) {
       {doc(ok_profile + R"(, "rules": {"max_abs_height": 0})"), "rules.max_abs_height: must be > 0"},
       {doc(ok_profile + R"(, "rules": {"edge_margin": -1})"), "rules.edge_margin: must be a finite number >= 0"},
       {doc(ok_profile + R"(, "rules": {"max_slope": -1})"), "rules.max_slope: must be >= 0"},
-      {doc(ok_profile + R"(, "rules": [])"), "rules: must be an object"},
+      {doc(ok_profile + R"(, "rules": [])"), "rules: must be a JSON object"},
   };
   for (const Case& c : cases) EXPECT_EQ(errorOf(c.text), c.expect) << c.text;
   // Inside a request the path is anchored at the request's field.

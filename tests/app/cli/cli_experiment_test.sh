@@ -163,7 +163,7 @@ EOF
   contains "$err" "$3" "sweep: $1: names the field"
 }
 bad_sweep "unknown field" 'd["target"] = 2' "target: unknown field"
-bad_sweep "bad target" 'd["targets"][1] = -2' "targets\[1\]: must be finite and > 0"
+bad_sweep "bad target" 'd["targets"][1] = -2' "targets\[1\]: must be > 0"
 bad_sweep "repeated seed" 'd["seeds"] = [1, 2, 1]' "seeds\[2\]: repeats seeds\[0\]"
 bad_sweep "seed twice" 'd["generator"]["seed"] = 3' "generator.seed"
 bad_sweep "sigma of stairs" 'd["generator"] = {"kind": "stairs"}' "sigmas: only the gaussian-steps"

@@ -106,7 +106,7 @@ expect 2 "bad vx" -- jump --y 1.2 --vx -1 --alpha-td 1.2;  contains "$err" "apex
 expect 2 "bad k" -- jump --k-over-m 0 --y 1.2 --vx 1 --alpha-td 1.2;  contains "$err" "slip.k_over_m" "names k_over_m"
 expect 2 "not a number" -- jump --y abc --vx 1 --alpha-td 1.2
 expect 2 "nan height" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --foothold-height nan
-contains "$err" "foothold_height: must be finite" "names foothold_height"
+contains "$err" "foothold_height: must be a finite number" "names foothold_height"
 expect 2 "nan alpha_to" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --alpha-to nan
 expect 2 "zero l_to flag" -- jump --y 1.2 --vx 2 --alpha-td 1.2 --l-to 0
 contains "$err" "l_to: must be in (0, 100\] m" "names l_to"

@@ -1,33 +1,24 @@
 #pragma once
 /// \file
 /// JSON <-> value types for the interface contract (docs/INTERFACE.md).
-/// Readers validate at the edge: every error names the JSON path and the rule broken.
+/// Readers validate at the edge with the field readers of strict_json.hpp: every error is a
+/// common::FieldError naming the JSON path and the rule broken.
 
-#include <slipstep/common/field_error.hpp>
-#include <initializer_list>
 #include <span>
-#include <stdexcept>
 #include <string_view>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/dynamics/slip_params.hpp>
 
 #include <slipstep/io/json_writer.hpp>
+#include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
-
-using Json = nlohmann::ordered_json;  // keeps the contract's field order in output
 
 /// Reads a request file: a JSON object, or a common::FieldError naming the file (cannot open,
 /// not JSON, not an object).
 Json readRequestFile(const std::string& file);
-
-/// A finite number at obj[key]; `fallback` when absent (nullptr: the field is required).
-double readNumber(const Json& obj, const std::string& key, const std::string& path,
-                  const double* fallback);
 
 /// The fields a `slip` object may have.
 inline constexpr std::string_view kSlipFields[] = {

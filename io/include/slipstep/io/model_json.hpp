@@ -6,8 +6,8 @@
 /// lengths, CoM offsets, limits) in their own angle conventions. The file keeps those numbers as
 /// printed, states the convention chosen for each angle in a `conventions` text, and adds what
 /// the project needs around them (named points, contacts, nominal postures, the SLIP template).
-/// The loader checks every field at the edge and names it: errors read
-/// `links[2].mass: must be a finite number >= 0`. nlohmann-json stays inside the source file.
+/// The loader checks every field at the edge with the readers of strict_json.hpp and names it:
+/// errors read `links[2].mass: must be >= 0`. nlohmann-json stays inside the source file.
 ///
 /// Document (all objects refuse unknown keys and duplicate keys; `notes` strings are allowed in
 /// every object):

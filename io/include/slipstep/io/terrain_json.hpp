@@ -5,14 +5,11 @@
 
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include <slipstep/io/strict_json.hpp>
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
 namespace slipstep::io {
-
-using Json = nlohmann::ordered_json;
 
 inline constexpr const char* kTerrainFormat = "slipstep.terrain/1";
 
