@@ -9,6 +9,9 @@
 #include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
+
+using common::FieldError;
+
 namespace {
 
 using P = terrain::GeneratorParams;
@@ -17,13 +20,6 @@ std::string join(const std::vector<std::string_view>& v) {
   std::string s;
   for (std::string_view k : v) s += (s.empty() ? "" : ", ") + std::string(k);
   return s;
-}
-
-double readFinite(const Json& v, const std::string& path) {
-  if (!v.is_number()) throw InputError(path, "must be a number");
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw InputError(path, "must be finite");
-  return d;
 }
 
 }  // namespace
@@ -98,14 +94,14 @@ std::string_view generatorKindHelp(std::string_view kind) {
 }
 
 GeneratorRequest readGenerator(const Json& j, const std::string& path) {
-  if (!j.is_object()) throw InputError(path, "must be a JSON object");
+  (void)readObject(j, path);
   const std::vector<std::string_view> kinds = terrain::generatorKinds();
   GeneratorRequest g;
-  if (!j.contains("kind")) throw InputError(path + ".kind", "is required: one of " + join(kinds));
-  if (!j.at("kind").is_string()) throw InputError(path + ".kind", "must be a string");
-  g.kind = j.at("kind").get<std::string>();
+  const std::string kind_path = sub(path, "kind");
+  if (!j.contains("kind")) throw FieldError(kind_path, "is required: one of " + join(kinds));
+  g.kind = stringAt(j, "kind", path);
   if (std::find(kinds.begin(), kinds.end(), g.kind) == kinds.end())
-    throw InputError(path + ".kind", "unknown '" + g.kind + "'; expected one of " + join(kinds));
+    throw FieldError(kind_path, "unknown '" + g.kind + "'; expected one of " + join(kinds));
   const auto& fields = generatorFields();
   for (const auto& item : j.items()) {
     // Named references, not a structured binding: lambdas below capture them (Clang 14,
@@ -113,17 +109,17 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
     const std::string& key = item.key();
     const Json& v = item.value();
     if (key == "kind") continue;
-    const std::string p = path + "." + key;
+    const std::string p = sub(path, key);
     const auto f = std::find_if(fields.begin(), fields.end(),
                                 [&](const GeneratorField& x) { return x.key == key; });
     if (f == fields.end()) {
       std::vector<std::string_view> known;
       for (const auto& x : fields)
         if (x.usedBy(g.kind)) known.push_back(x.key);
-      throw InputError(p, "unknown field; " + g.kind + " reads kind, " + join(known));
+      throw FieldError(p, "unknown field; " + g.kind + " reads kind, " + join(known));
     }
     if (!f->usedBy(g.kind))
-      throw InputError(p, "is not read by the " + g.kind + " generator (only by " + join(f->kinds) + ")");
+      throw FieldError(p, "is not read by the " + g.kind + " generator (only by " + join(f->kinds) + ")");
     std::visit(
         [&](auto m) {
           using T = std::remove_reference_t<decltype(g.params.*m)>;
@@ -138,14 +134,12 @@ GeneratorRequest readGenerator(const Json& j, const std::string& path) {
             if (v.is_number_unsigned()) out = v.get<std::uint64_t>();
             else out = static_cast<std::uint64_t>(readInteger(v, p, 0, std::numeric_limits<std::int64_t>::max()));
           } else if constexpr (std::is_same_v<T, std::string>) {
-            if (!v.is_string()) throw InputError(p, "must be a string");
-            out = v.get<std::string>();
+            out = readString(v, p);
           } else {
             static_assert(std::is_same_v<T, std::vector<double>>);
-            if (!v.is_array()) throw InputError(p, "must be an array of numbers");
+            const Json& a = readArray(v, p, "of numbers");
             out.clear();
-            for (std::size_t i = 0; i < v.size(); ++i)
-              out.push_back(readFinite(v[i], p + "[" + std::to_string(i) + "]"));
+            for (std::size_t i = 0; i < a.size(); ++i) out.push_back(readFinite(a[i], element(p, i)));
           }
         },
         f->member);
@@ -160,8 +154,8 @@ terrain::TerrainSpec generateTerrain(const GeneratorRequest& g, const std::strin
     // The generators say "<param>: rule"; anchor the parameter at the request's path.
     const std::string msg = e.what();
     const auto colon = msg.find(": ");
-    if (colon == std::string::npos) throw InputError(path, msg);
-    throw InputError(path + "." + msg.substr(0, colon), msg.substr(colon + 2));
+    if (colon == std::string::npos) throw FieldError(path, msg);
+    throw FieldError(sub(path, msg.substr(0, colon)), msg.substr(colon + 2));
   }
 }
 

@@ -6,8 +6,8 @@
 /// lengths, CoM offsets, limits) in their own angle conventions. The file keeps those numbers as
 /// printed, states the convention chosen for each angle in a `conventions` text, and adds what
 /// the project needs around them (named points, contacts, nominal postures, the SLIP template).
-/// The loader checks every field at the edge and names it: errors read
-/// `links[2].mass: must be a finite number >= 0`. nlohmann-json stays inside the source file.
+/// The loader checks every field at the edge with the readers of strict_json.hpp and names it:
+/// errors read `links[2].mass: must be >= 0`. nlohmann-json stays inside the source file.
 ///
 /// Document (all objects refuse unknown keys and duplicate keys; `notes` strings are allowed in
 /// every object):
@@ -54,17 +54,10 @@ namespace slipstep::io {
 inline constexpr const char* kModelFormat = "slipstep.model/1";
 inline constexpr std::size_t kMaxModelFileBytes = std::size_t{1} << 20;  ///< 1 MiB
 
-/// Bad model input: `path()` is the JSON path (`links[2].mass`, or the file name for I/O and
-/// syntax errors), `rule()` what it breaks; what() is "path: rule".
-class ModelError : public common::FieldError {
- public:
-  using common::FieldError::FieldError;
-};
-
-/// Parses and validates a document given as text. Throws ModelError (path "(document)" for
-/// JSON syntax errors and duplicate keys name the key's path).
+/// Parses and validates a document given as text. Throws common::FieldError (path
+/// "(document)" for JSON syntax errors; duplicate keys name the key's path).
 [[nodiscard]] multibody::Robot modelFromJsonText(std::string_view text);
-/// Reads, parses and validates a model file. Throws ModelError (path = the file name for I/O
+/// Reads, parses and validates a model file. Throws common::FieldError (path = the file name for I/O
 /// and syntax errors, the JSON path otherwise).
 [[nodiscard]] multibody::Robot loadModelFile(const std::string& file);
 
