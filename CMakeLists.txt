@@ -15,6 +15,15 @@ option(SLIPSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SLIPSTEP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SLIPSTEP_FUZZ "Build the libFuzzer targets (needs clang; see scripts/fuzz.sh)" OFF)
 
+# Unity builds, on unless the cache says otherwise: each target's sources compile in batches of
+# eight, so nlohmann-json, Eigen, CGAL, OMPL and GoogleTest are parsed, and their templates
+# instantiated and compiled, once per batch instead of once per file (measured on 2 cores, see
+# README "Build"). Sources therefore keep their file-local names distinct within a target. Turn
+# it off (-DCMAKE_UNITY_BUILD=OFF) for the fastest rebuild after editing one file.
+if(NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(SlipstepDependencies)   # find_package for every dependency, once, here
 include(SlipstepWarnings)       # slipstep_set_warnings(target)

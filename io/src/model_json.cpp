@@ -108,10 +108,53 @@ Json parseStrict(std::string_view text) {
   }
 }
 
+// The optional `mujoco` section: how MuJoCo simulates this robot (multibody::MujocoSettings;
+// the defaults and their reasons are there and in the contract).
+multibody::MujocoSettings readMujoco(const Json& j) {
+  multibody::MujocoSettings s;
+  const Json* mj = optional(j, "mujoco");
+  if (mj == nullptr) return s;
+  const std::string p = "mujoco";
+  (void)readObject(*mj, p);
+  checkFields(*mj, p, {"timestep", "solref", "solimp", "friction", "cone", "impratio", "foot_radius", "sole_thickness",
+                       "min_mass"});
+  if (const Json* v = optional(*mj, "timestep")) s.timestep = readInRange(*v, sub(p, "timestep"), {1e-6, 0.01, "[1e-06, 0.01] s"});
+  if (const Json* v = optional(*mj, "solref")) {
+    const std::array<double, 2> r = readPair(*v, sub(p, "solref"), "[timeconst s, dampratio]");
+    s.solref_timeconst = r[0];
+    s.solref_dampratio = r[1];
+  }
+  if (!(s.solref_timeconst >= 2.0 * s.timestep))
+    throw FieldError(sub(p, "solref"), "timeconst must be >= 2 timestep (MuJoCo's soft contact needs two steps per time constant)");
+  if (!(s.solref_dampratio > 0.0)) throw FieldError(sub(p, "solref"), "dampratio must be > 0");
+  if (const Json* v = optional(*mj, "solimp")) {
+    const std::string q = sub(p, "solimp");
+    if (!v->is_array() || v->size() != 5) throw FieldError(q, "must be an array [dmin, dmax, width m, midpoint, power]");
+    for (std::size_t i = 0; i < 5; ++i) s.solimp[i] = readFinite((*v)[i], element(q, i));
+    const auto [dmin, dmax, width, mid, power] = s.solimp;
+    if (!(dmin > 0.0 && dmin <= dmax && dmax < 1.0)) throw FieldError(q, "must have 0 < dmin <= dmax < 1");
+    if (!(width > 0.0) || !(mid > 0.0 && mid < 1.0) || !(power >= 1.0))
+      throw FieldError(q, "must have width > 0, 0 < midpoint < 1 and power >= 1");
+  }
+  if (const Json* v = optional(*mj, "friction")) s.friction = readInRange(*v, sub(p, "friction"), {0.0, 10.0, "(0, 10]", true});
+  if (const Json* v = optional(*mj, "cone")) {
+    const std::string c = readString(*v, sub(p, "cone"));
+    if (c != "elliptic" && c != "pyramidal") throw FieldError(sub(p, "cone"), "must be \"elliptic\" or \"pyramidal\"");
+    s.elliptic_cone = c == "elliptic";
+  }
+  if (const Json* v = optional(*mj, "impratio")) s.impratio = readInRange(*v, sub(p, "impratio"), {1.0, 100.0, "[1, 100]"});
+  if (const Json* v = optional(*mj, "foot_radius"))
+    s.foot_radius = readInRange(*v, sub(p, "foot_radius"), {0.0, 0.1, "(0, 0.1] m", true});
+  if (const Json* v = optional(*mj, "sole_thickness"))
+    s.sole_thickness = readInRange(*v, sub(p, "sole_thickness"), {0.0, 0.1, "(0, 0.1] m", true});
+  if (const Json* v = optional(*mj, "min_mass")) s.min_mass = readInRange(*v, sub(p, "min_mass"), {0.0, 0.01, "(0, 0.01] kg", true});
+  return s;
+}
+
 multibody::Robot fromJson(const Json& j) {
   (void)readObject(j, "");
   onlyKeys(j, "", {"format", "name", "source", "conventions", "angle_unit", "base", "gravity", "links", "points",
-                   "contacts", "slip", "postures"});
+                   "contacts", "slip", "postures", "mujoco"});
   checkFormat(j, "", kModelFormat, FormatField::required);
 
   multibody::ModelSpec spec;
@@ -317,7 +360,8 @@ multibody::Robot fromJson(const Json& j) {
   }
 
   return multibody::Robot{std::move(*model), spec.name, std::move(source), std::move(conventions), std::move(notes),
-                     std::move(lengths), std::move(theta_limits), std::move(slip), std::move(postures)};
+                          std::move(lengths), std::move(theta_limits), std::move(slip), std::move(postures),
+                          readMujoco(j)};
 }
 
 }  // namespace

@@ -21,7 +21,7 @@
 namespace slipstep::io {
 namespace {
 
-const std::string kData = SLIPSTEP_DATA_DIR;
+const std::string kDataDir = SLIPSTEP_DATA_DIR;
 
 std::uint64_t bits(double v) {
   std::uint64_t b = 0;
@@ -66,7 +66,7 @@ TEST(GaitCodec, TorquesReadBackBitForBit) {
 }
 
 TEST(GaitCodec, TheStoredFileIsWhatTheWriterWrites) {
-  const std::string file = kData + "/gaits/guo4.gaits.json";
+  const std::string file = kDataDir + "/gaits/guo4.gaits.json";
   const auto lib = loadGaitLibrary(file, "gaits");
   ASSERT_GE(lib->gaits.size(), 2u);
   std::ifstream in(file);
@@ -79,18 +79,18 @@ TEST(GaitCodec, TheLibraryIsFoundBesideTheModelFile) {
   EXPECT_EQ(conventionalGaitLibraryFile("data/regression/../models/guo4.json"), "data/gaits/guo4.gaits.json");
   EXPECT_EQ(conventionalGaitLibraryFile("/opt/robots/models/hopper.v2.json"), "/opt/robots/gaits/hopper.v2.gaits.json");
 
-  const std::string guo_file = kData + "/models/guo4.json", t3_file = kData + "/models/tamaddoni3.json";
+  const std::string guo_file = kDataDir + "/models/guo4.json", t3_file = kDataDir + "/models/tamaddoni3.json";
   const multibody::Robot guo = io::loadModelFile(guo_file), t3 = io::loadModelFile(t3_file);
   using Mode = GaitLibraryChoice::Mode;
   const auto found = gaitLibraryFor(guo, guo_file, {}, "--gaits");
   ASSERT_NE(found, nullptr);
-  EXPECT_EQ(found->gaits.size(), loadGaitLibrary(kData + "/gaits/guo4.gaits.json", "x")->gaits.size());
+  EXPECT_EQ(found->gaits.size(), loadGaitLibrary(kDataDir + "/gaits/guo4.gaits.json", "x")->gaits.size());
   EXPECT_EQ(gaitLibraryFor(guo, guo_file, {Mode::none, ""}, "--gaits"), nullptr);
-  EXPECT_NE(gaitLibraryFor(guo, guo_file, {Mode::file, kData + "/gaits/guo4.gaits.json"}, "--gaits"), nullptr);
+  EXPECT_NE(gaitLibraryFor(guo, guo_file, {Mode::file, kDataDir + "/gaits/guo4.gaits.json"}, "--gaits"), nullptr);
   // The other robots optimise no gaits: nothing is looked for, and a given library is refused.
   EXPECT_EQ(gaitLibraryFor(t3, t3_file, {}, "--gaits"), nullptr);
   try {
-    (void)gaitLibraryFor(t3, t3_file, {Mode::file, kData + "/gaits/guo4.gaits.json"}, "--gaits");
+    (void)gaitLibraryFor(t3, t3_file, {Mode::file, kDataDir + "/gaits/guo4.gaits.json"}, "--gaits");
     ADD_FAILURE() << "a library for the 3-link";
   } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path(), "--gaits");

@@ -249,10 +249,10 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j.erase("format"); }, "format: is required"},
       {[](Json& j) { j["format"] = "slipstep.model/2"; }, R"(format: unknown format "slipstep.model/2"; expected "slipstep.model/1")"},
       {[](Json& j) { j["colour"] = "red"; }, "colour: unknown field; expected one of format, name, source, conventions, angle_unit, base, gravity, links, "
-                                                "points, contacts, slip, postures, notes"},
+                                                "points, contacts, slip, postures, mujoco, notes"},
       {[](Json& j) { j["gravty"] = 9.81; }, "gravty: unknown field; did you mean 'gravity'? expected one of format, name, "
                                             "source, conventions, angle_unit, base, gravity, links, points, contacts, "
-                                            "slip, postures, notes"},
+                                            "slip, postures, mujoco, notes"},
       {[](Json& j) { j["name"] = ""; }, "name: must not be empty"},
       {[](Json& j) { j["name"] = 3; }, "name: must be a string"},
       {[](Json& j) { j.erase("source"); }, "source: is required"},
@@ -288,6 +288,22 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["links"][1]["theta_limits"] = {2, 1}; }, "links[1].theta_limits: min must be <= max"},
       {[](Json& j) { j["links"][0]["tau_limits"] = {-1, 1}; }, "links[0].tau_limits: only an actuated joint has torque limits"},
       {[](Json& j) { j["links"][1]["angle_sign"] = 2; }, "links[1].angle_sign: must be +1 or -1"},
+      {[](Json& j) { j["mujoco"] = 1; }, "mujoco: must be a JSON object"},
+      {[](Json& j) { j["mujoco"]["timestamp"] = 1; }, "mujoco.timestamp: unknown field; did you mean 'timestep'? expected one of "
+                                                       "timestep, solref, solimp, friction, cone, impratio, foot_radius, "
+                                                       "sole_thickness, min_mass"},
+      {[](Json& j) { j["mujoco"]["timestep"] = 0.1; }, "mujoco.timestep: must be in [1e-06, 0.01] s"},
+      {[](Json& j) { j["mujoco"]["solref"] = {0.0005, 1}; },
+       "mujoco.solref: timeconst must be >= 2 timestep (MuJoCo's soft contact needs two steps per time constant)"},
+      {[](Json& j) { j["mujoco"]["solref"] = {0.01, 0}; }, "mujoco.solref: dampratio must be > 0"},
+      {[](Json& j) { j["mujoco"]["solimp"] = {0.9, 0.95}; }, "mujoco.solimp: must be an array [dmin, dmax, width m, midpoint, power]"},
+      {[](Json& j) { j["mujoco"]["solimp"] = {0.96, 0.95, 0.001, 0.5, 2}; }, "mujoco.solimp: must have 0 < dmin <= dmax < 1"},
+      {[](Json& j) { j["mujoco"]["solimp"] = {0.9, 0.95, 0.001, 0.5, 0.5}; },
+       "mujoco.solimp: must have width > 0, 0 < midpoint < 1 and power >= 1"},
+      {[](Json& j) { j["mujoco"]["friction"] = 0; }, "mujoco.friction: must be in (0, 10]"},
+      {[](Json& j) { j["mujoco"]["cone"] = "round"; }, R"(mujoco.cone: must be "elliptic" or "pyramidal")"},
+      {[](Json& j) { j["mujoco"]["impratio"] = 0.5; }, "mujoco.impratio: must be in [1, 100]"},
+      {[](Json& j) { j["mujoco"]["foot_radius"] = 0; }, "mujoco.foot_radius: must be in (0, 0.1] m"},
       {[](Json& j) { j["links"][0]["actuated"] = true; }, "links[0].actuated: a floating base cannot be actuated"},
       {[](Json& j) { j["links"][0]["mass"] = 0; j["links"][1]["mass"] = 0; }, "links: total mass must be > 0"},
       {[](Json& j) { j["links"][1]["notes"] = 1; }, "links[1].notes: must be a string"},
