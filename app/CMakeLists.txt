@@ -16,7 +16,7 @@ add_library(slipstep_app STATIC
   cli/cmd_walk.cpp
 )
 target_include_directories(slipstep_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cli)
-target_link_libraries(slipstep_app PUBLIC slipstep::io slipstep::render CLI11::CLI11
+target_link_libraries(slipstep_app PUBLIC slipstep::io slipstep::render slipstep::mujoco CLI11::CLI11
                                    PRIVATE Threads::Threads)
 target_compile_definitions(slipstep_app PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
 slipstep_set_warnings(slipstep_app)
@@ -31,3 +31,4 @@ slipstep_set_warnings(slipstep)
 add_executable(slipstep_gaits gaits_tool.cpp)
 target_link_libraries(slipstep_gaits PRIVATE slipstep_app)
 slipstep_set_warnings(slipstep_gaits)
+slipstep_fuzz_coverage(slipstep_app)  # the fuzzer's subject (cmake/SlipstepWarnings.cmake)

@@ -1,6 +1,6 @@
 # slipstep::io — every JSON document the project reads or writes: terrains, robot models, jump,
 # plan, execution, experiment, sweep and walk requests and results, terrain generator fields.
-# One set of strict field readers (json_codec.hpp) and one field-error type (common::FieldError);
+# One set of strict field readers (strict_json.hpp) and one field-error type (common::FieldError);
 # nlohmann-json is used here and in the application only.
 slipstep_add_module(io
   src/terrain_json.cpp
@@ -17,3 +17,4 @@ slipstep_add_module(io
 target_link_libraries(slipstep_io
   PUBLIC slipstep_execution slipstep_planner slipstep_regulation nlohmann_json::nlohmann_json
   PRIVATE Threads::Threads)
+slipstep_fuzz_coverage(slipstep_io)  # the fuzzer's subject (cmake/SlipstepWarnings.cmake)

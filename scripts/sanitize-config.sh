@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Configures ./build-sanitize, the one sanitized tree that scripts/test-sanitizers.sh (the whole
 # suite) and scripts/fuzz.sh (the service's libFuzzer target) share: clang-14 with ASan + UBSan,
-# every library coverage-instrumented for libFuzzer, -O2 with line tables only.
+# the input-handling libraries coverage-instrumented for libFuzzer, -O2 with line tables only.
 #
 # Why clang -O2 -gline-tables-only: measured per translation unit (user CPU, ASan + UBSan),
 # multibody/src/hybrid.cpp takes 86 s with gcc -O2 -g (the previous RelWithDebInfo build),

@@ -14,3 +14,4 @@ target_link_libraries(slipstep_terrain
   PRIVATE CGAL::CGAL)
 # GCC 12 reports a false -Wmaybe-uninitialized inside CGAL's Polygon_2 code.
 target_compile_options(slipstep_terrain PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+slipstep_fuzz_coverage(slipstep_terrain)  # the fuzzer's subject (cmake/SlipstepWarnings.cmake)

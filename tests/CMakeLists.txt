@@ -160,7 +160,7 @@ endif()
 add_test(NAME layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers/check_layers.sh ${PROJECT_SOURCE_DIR})
 
 # MuJoCo as the independent plant (issue 16): the MJCF checked by MuJoCo's own dynamics.
-add_executable(test_mujoco mujoco/test_mjcf.cpp)
+add_executable(test_mujoco mujoco/test_mjcf.cpp mujoco/test_plant.cpp)
 target_link_libraries(test_mujoco PRIVATE slipstep::mujoco slipstep::io mujoco::mujoco GTest::gtest_main)
 target_compile_definitions(test_mujoco PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_mujoco)

@@ -11,6 +11,8 @@
 #include <slipstep/io/model_json.hpp>
 
 #include <slipstep/io/json_codec.hpp>
+#include <slipstep/io/terrain_json.hpp>
+#include <slipstep/mujoco/mjcf.hpp>
 
 namespace slipstep::app {
 
@@ -145,6 +147,10 @@ class ModelCommand final : public Command {
     app_->add_option("--posture", posture_, "state from the named nominal posture");
     app_->add_option("-o,--output", output_, "write the JSON here (default: stdout)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    app_->add_option("--mjcf", mjcf_file_,
+                     "also write the model as MuJoCo XML (MJCF) to this file, to open in MuJoCo's own viewer "
+                     "(contact parameters from the model's `mujoco` section)");
+    app_->add_option("--terrain", terrain_file_, "with --mjcf: the ground of this terrain (slipstep.terrain/1)");
     app_->footer(exitCodesFooter("the report is written", ""));
   }
 
@@ -171,6 +177,14 @@ class ModelCommand final : public Command {
       state_source = "posture " + lm.postures.front().name;
     }
     if (!qd_.empty()) qd = toVector(qd_, m.nv(), "--qd");
+    if (!terrain_file_.empty() && mjcf_file_.empty()) throw common::FieldError("--terrain", "needs --mjcf");
+    if (!mjcf_file_.empty()) {
+      std::optional<terrain::Terrain> ground;
+      if (!terrain_file_.empty()) ground = io::loadTerrainFile(terrain_file_);
+      const std::string xml = mujoco::mjcf(lm, ground ? &*ground : nullptr);
+      std::ofstream f(mjcf_file_);
+      if (!f || !(f << xml)) throw std::runtime_error(mjcf_file_ + ": cannot write the file");
+    }
     Json out = {{"format", "slipstep.model_report/1"},
                 {"model", summary(lm)},
                 {"state_from", state_source},
@@ -187,7 +201,7 @@ class ModelCommand final : public Command {
 
  private:
   CLI::App* app_ = nullptr;
-  std::string model_file_, output_;
+  std::string model_file_, output_, mjcf_file_, terrain_file_;
   std::vector<double> q_, qd_;
   std::optional<std::string> posture_;
   bool compact_ = false;

@@ -8,6 +8,7 @@
 #include <slipstep/execution/registry.hpp>
 
 #include <slipstep/io/execution_codec.hpp>
+#include <slipstep/io/gait_codec.hpp>
 #include <slipstep/io/json_codec.hpp>
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/io/plan_codec.hpp>
@@ -150,8 +151,12 @@ TEST_P(ExecutorOnItsModel, TracksTheFirstStepReportsFaultsWithTheirTimeAndFillsA
 
   ExecutorOptions o;
   for (const auto& f : terrain::segment(one.terrain).forbidden) o.forbidden.push_back({f.from, f.to});  // as the CLI
+  // The 4-link's stored gaits, as the CLI finds them: the suite checks executors, not the
+  // optimiser (which test_guo_library checks once, from scratch).
+  o.guo.gait_library = io::gaitLibraryFor(robot, c.model, io::GaitLibraryChoice{}, "gaits");
   const ExecutionResult r = run(e, robot, one, o);
   ASSERT_NE(r.status, ExecutionStatus::failed) << r.message;
+  EXPECT_EQ(r.gaits_optimised, 0) << "a gait of this case is not in data/gaits: run scripts/regenerate-gaits.sh";
   EXPECT_EQ(r.executor, e.name());
   ASSERT_EQ(r.steps.size(), 1u);
   const ExecutedStep& s = r.steps[0];

@@ -1,7 +1,7 @@
-# libFuzzer targets (SLIPSTEP_FUZZ=ON, Clang only). scripts/fuzz.sh configures a separate
-# build dir in which the whole project is compiled with -fsanitize=fuzzer-no-link,address,
-# undefined, so that the libraries under test are coverage-instrumented too; this file only
-# adds the fuzzer entry points, linked with the libFuzzer driver.
+# libFuzzer targets (SLIPSTEP_FUZZ=ON, Clang only), in the sanitized tree of
+# scripts/sanitize-config.sh, where the input-handling libraries (io, app, terrain) are
+# coverage-instrumented (slipstep_fuzz_coverage); this file only adds the fuzzer entry points,
+# linked with the libFuzzer driver.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(STATUS "slipstep: fuzz targets need Clang (compiler is ${CMAKE_CXX_COMPILER_ID}); skipped")
   return()

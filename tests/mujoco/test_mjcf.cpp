@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <random>
 #include <string>
 #include <vector>
@@ -197,6 +198,34 @@ TEST_P(MjcfModel, PassiveDropTouchesDownAtTheClosedFormFallTimeWithinOneStep) {
   while (d->ncon == 0 && d->time < 2.0 * t_fall + 0.1) mj_step(m, d);  // ctrl stays 0
   ASSERT_GT(d->ncon, 0) << "no contact by t = " << d->time;
   EXPECT_NEAR(d->time - m->opt.timestep, t_fall, m->opt.timestep) << "lowest " << lowest;
+}
+
+}  // namespace
+
+namespace {
+
+// The model file's `mujoco` section reaches MuJoCo: read back from the compiled mjModel.
+TEST(MjcfSettings, TheModelFilesMujocoSectionIsWhatMuJoCoCompiles) {
+  std::ifstream in(std::string(SLIPSTEP_DATA_DIR) + "/models/guo4.json");
+  slipstep::io::Json doc = slipstep::io::Json::parse(in);
+  doc["mujoco"] = {{"timestep", 0.001}, {"solref", {0.01, 0.8}},  {"friction", 0.7},
+                   {"cone", "pyramidal"}, {"impratio", 2},        {"sole_thickness", 0.02}};
+  const mb::Robot robot = slipstep::io::modelFromJsonText(doc.dump());
+  EXPECT_EQ(robot.mujoco.timestep, 0.001);
+  const Engine engine(slipstep::mujoco::mjcf(robot));
+  const mjModel* m = engine.model();
+  EXPECT_EQ(m->opt.timestep, 0.001);
+  EXPECT_EQ(m->opt.cone, mjCONE_PYRAMIDAL);
+  EXPECT_EQ(m->opt.impratio, 2.0);
+  const int g = mj_name2id(m, mjOBJ_GEOM, slipstep::mujoco::contactGeomName(robot.model, 0).c_str());
+  ASSERT_GE(g, 0);
+  EXPECT_EQ(m->geom_type[g], mjGEOM_BOX);
+  EXPECT_EQ(m->geom_friction[3 * g], 0.7);
+  EXPECT_EQ(m->geom_solref[mjNREF * g], 0.01);
+  EXPECT_EQ(m->geom_solref[mjNREF * g + 1], 0.8);
+  EXPECT_EQ(m->geom_size[3 * g + 2], 0.01);  // half the sole thickness
+  // The sole box is the real sole: front + back long (guo4: 0.15 + 0.05 m).
+  EXPECT_NEAR(2.0 * m->geom_size[3 * g], 0.2, 1e-15);
 }
 
 }  // namespace

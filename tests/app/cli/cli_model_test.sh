@@ -63,6 +63,24 @@ json.dump(d, open(sys.argv[2], "w"))
 PY
 expect 2 "negative mass" -- model "$work/bad.json"
 contains "$err" "links\[1\].mass" "names the field"
+# --mjcf writes MuJoCo's XML: well-formed, the model's joints and motors, the terrain's ground.
+expect 0 "--mjcf with --terrain" -- model "$data/models/guo4.json" --mjcf "$work/guo4.xml" --terrain "$data/terrains/guo4_rough.json" -o "$work/r.json"
+check "MJCF is XML with the model's joints, motors and the ground" "$py" - "$work/guo4.xml" "$data/terrains/guo4_rough.json" <<'PY'
+import json, sys, xml.etree.ElementTree as ET
+root = ET.parse(sys.argv[1]).getroot()
+assert root.tag == "mujoco"
+joints = [j.get("name") for j in root.iter("joint")]
+assert joints[:3] == ["base_x", "base_z", "base_pitch"] and len(joints) == 6, joints
+motors = [m.get("name") for m in root.iter("motor")]
+assert len(motors) == 3, motors
+prof = json.load(open(sys.argv[2]))["profile"]
+segments = sum(1 for a, b in zip(prof, prof[1:]) if b[0] > a[0])
+ground = [g for g in root.iter("geom") if (g.get("name") or "").startswith("ground_")]
+assert len(ground) == segments, (len(ground), segments)
+assert root.find("option").get("cone") == "elliptic"
+PY
+expect 2 "--terrain without --mjcf" -- model "$data/models/guo4.json" --terrain "$data/terrains/guo4_rough.json"
+contains "$err" "\-\-terrain: needs --mjcf" "names the flag"
 usage_error "slipstep model" "missing MODEL: model document (slipstep.model/1, data/models/*.json)" usage "no model" -- model
 usage_error "slipstep model" "--q: expected a number, got '0,x'" usage "--q not numbers" -- model "$data/models/guo4.json" --q 0,x
 finish
