@@ -17,9 +17,10 @@ option(SLIPSTEP_FUZZ "Build the libFuzzer targets (needs clang; see scripts/fuzz
 
 # Unity builds, on unless the cache says otherwise: each target's sources compile in batches of
 # eight, so nlohmann-json, Eigen, CGAL, OMPL and GoogleTest are parsed, and their templates
-# instantiated and compiled, once per batch instead of once per file (measured on 2 cores, see
-# README "Build"). Sources therefore keep their file-local names distinct within a target. Turn
-# it off (-DCMAKE_UNITY_BUILD=OFF) for the fastest rebuild after editing one file.
+# instantiated and compiled, once per batch instead of once per file (the app library's 12
+# sources: 128 s of CPU one by one, 44 s in two batches; `.ci/run` prints each phase's time).
+# Sources therefore keep their file-local names distinct within a target. Turn it off
+# (-DCMAKE_UNITY_BUILD=OFF) for the fastest rebuild after editing one file.
 if(NOT DEFINED CMAKE_UNITY_BUILD)
   set(CMAKE_UNITY_BUILD ON)
 endif()
