@@ -1,5 +1,7 @@
 #include <slipstep/mujoco/mjcf.hpp>
 
+#include <slipstep/common/xml.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -44,7 +46,7 @@ class Writer {
 
   std::string document(const terrain::Terrain* terrain, const GroundGeometry& ground) {
     const multibody::MujocoSettings& s = robot_.mujoco;
-    out_ += "<mujoco model=\"" + escaped(robot_.name.empty() ? model_.name() : robot_.name) + "\">\n";
+    out_ += "<mujoco model=\"" + common::escapeXml(robot_.name.empty() ? model_.name() : robot_.name) + "\">\n";
     out_ += "  <!-- Written by slipstep from a slipstep.model/1 document: the planar x-y plane is MuJoCo's x-z, "
             "every hinge turns about -y. -->\n";
     out_ += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
@@ -62,20 +64,6 @@ class Writer {
   }
 
  private:
-  static std::string escaped(const std::string& text) {
-    std::string e;
-    for (const char c : text) {
-      switch (c) {
-        case '&': e += "&amp;"; break;
-        case '<': e += "&lt;"; break;
-        case '>': e += "&gt;"; break;
-        case '"': e += "&quot;"; break;
-        default: e += c;
-      }
-    }
-    return e;
-  }
-
   // Link i's body, its joint(s), inertial, sites, contact geoms, a visual capsule to each child
   // joint and point, and the child bodies. `parent_turn` is a rotation of the parent's contents
   // that the parent's body frame does not carry: the floating root's body stays unrotated (its
@@ -86,7 +74,7 @@ class Writer {
     const double turn = floating_root ? l.joint_angle_offset : 0.0;  // applied to the contents
     auto local = [&](const Eigen::Vector2d& p) { return rotate(turn, p); };
 
-    out_ += ind + "<body name=\"" + escaped(l.name) + "\"";
+    out_ += ind + "<body name=\"" + common::escapeXml(l.name) + "\"";
     if (!floating_root)
       out_ += " pos=\"" + xz(rotate(parent_turn, l.joint_position)) + "\" " +
               planeRotation(parent_turn + l.joint_angle_offset);
@@ -97,7 +85,7 @@ class Writer {
       out_ += in + "<joint name=\"base_z\" type=\"slide\" axis=\"0 0 1\" limited=\"false\"/>\n";
       out_ += in + "<joint name=\"base_pitch\" type=\"hinge\" axis=\"0 -1 0\" limited=\"false\"/>\n";
     } else {
-      out_ += in + "<joint name=\"joint_" + escaped(l.name) + "\" type=\"hinge\" axis=\"0 -1 0\"";
+      out_ += in + "<joint name=\"joint_" + common::escapeXml(l.name) + "\" type=\"hinge\" axis=\"0 -1 0\"";
       if (std::isfinite(l.q_min) && std::isfinite(l.q_max))
         out_ += " limited=\"true\" range=\"" + n(l.q_min) + " " + n(l.q_max) + "\"";
       else
@@ -111,7 +99,7 @@ class Writer {
     for (int k = 0; k < model_.numPoints(); ++k) {
       const multibody::PointSpec& p = model_.point(k);
       if (p.link != i) continue;
-      out_ += in + "<site name=\"" + escaped(p.name) + "\" pos=\"" + xz(local(p.position)) + "\" size=\"0.01\"/>\n";
+      out_ += in + "<site name=\"" + common::escapeXml(p.name) + "\" pos=\"" + xz(local(p.position)) + "\" size=\"0.01\"/>\n";
       visual(in, local(p.position));
     }
     for (int c = 0; c < model_.numContacts(); ++c)
@@ -134,7 +122,7 @@ class Writer {
     const multibody::MujocoSettings& s = robot_.mujoco;
     const multibody::ContactSpec& cs = model_.contact(c);
     const Eigen::Vector2d p = rotate(turn, model_.point(cs.point).position);
-    const std::string name = "contact_" + escaped(cs.name);
+    const std::string name = "contact_" + common::escapeXml(cs.name);
     if (cs.type == ContactType::point) {
       out_ += ind + "<geom name=\"" + name + "\" type=\"sphere\" pos=\"" + xz(p) + "\" size=\"" + n(s.foot_radius) +
               "\"" + contactAttributes(s) + " rgba=\"0.8 0.3 0.2 1\"/>\n";
@@ -191,7 +179,7 @@ class Writer {
     for (int i = 0; i < model_.numLinks(); ++i) {
       const multibody::LinkSpec& l = model_.link(i);
       if (!l.actuated) continue;
-      out_ += "    <motor name=\"" + escaped(names[static_cast<std::size_t>(k++)]) + "\" joint=\"joint_" + escaped(l.name) +
+      out_ += "    <motor name=\"" + common::escapeXml(names[static_cast<std::size_t>(k++)]) + "\" joint=\"joint_" + common::escapeXml(l.name) +
               "\" gear=\"1\"";
       if (std::isfinite(l.tau_min) && std::isfinite(l.tau_max))
         out_ += " ctrllimited=\"true\" ctrlrange=\"" + n(l.tau_min) + " " + n(l.tau_max) + "\"";

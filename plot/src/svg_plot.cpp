@@ -138,22 +138,6 @@ std::string markerElement(PixelPoint c, MarkerShape shape, double r, const Style
 // ---------------------------------------------------------------------------------------------
 // Free helpers
 
-std::string escapeXml(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 double niceTickStep(double range, int target_count) {
   if (!std::isfinite(range) || range <= 0.0 || target_count < 1) {
     throw std::invalid_argument("niceTickStep: range must be finite and > 0, target_count >= 1");

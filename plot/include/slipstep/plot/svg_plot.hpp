@@ -10,6 +10,8 @@
 /// only adds elements. The SVG is assembled as text; every string that reaches the output
 /// is XML-escaped, every number is finite and written in the C locale.
 
+#include <slipstep/common/xml.hpp>
+
 #include <string>
 #include <string_view>
 #include <utility>
@@ -184,8 +186,8 @@ class SvgPlot {
 /// A tick label for `value` with the decimals the step needs ("0.25", "10", never "-0").
 [[nodiscard]] std::string formatTick(double value, double step);
 
-/// Replace & < > " ' by their XML entities.
-[[nodiscard]] std::string escapeXml(std::string_view text);
+/// Replace & < > " ' by their XML entities (common/xml.hpp).
+using common::escapeXml;
 
 /// Panels stacked top to bottom in one SVG document (each a nested <svg>, its clip-path id
 /// made unique by "-" + its name, since ids are document-wide); the width is the widest
