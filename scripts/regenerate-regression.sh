@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Rewrites the stored planning-vs-execution reports of data/regression/ on purpose (after a
-# deliberate change to the planner, the models or the executors) and says what changed. The
+# deliberate change to the planner, the models or the executors) and says what changed: per
+# case, the report of the MuJoCo plant and the internal_report of the internal one. The
 # 4-link (guo4) cases optimise their gaits on the way, from scratch (--no-gaits: the stored
 # gaits of data/gaits are not read, so these reports depend on nothing stored and count the
 # gaits solved in `gaits_optimised`): about 10 s each. The tests and `slipstep execute` rebuild
@@ -16,15 +17,17 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 python3 - "$reg/cases.json" >"$tmp/cases.txt" <<'PY'
 import json, sys
 for c in json.load(open(sys.argv[1]))["cases"]:
-    print(c["name"], c["request"], c["model"], c["report"])
+    print(c["name"], c["request"], c["model"], c["report"], c["internal_report"])
 PY
-while read -r name request model report; do
+while read -r name request model report internal_report; do
   # Written in place: the plan names its model's file relative to the plan's own folder.
   "$bin" plan "$reg/$request" -o "$reg/$name.plan.json" 2>/dev/null || { echo "$name: planning failed" >&2; exit 1; }
-  rc=0; "$bin" execute "$reg/$name.plan.json" --model "$reg/$model" --no-gaits -o "$tmp/$name.report.json" 2>/dev/null || rc=$?
-  [ "$rc" -le 1 ] || { echo "$name: execute failed with exit $rc" >&2; exit 1; }
-  old=$reg/$report
-  python3 - "$name" "$old" "$tmp/$name.report.json" <<'PY'
+  for engine in mujoco internal; do
+  if [ "$engine" = mujoco ]; then stored=$report; else stored=$internal_report; fi
+  rc=0; "$bin" execute "$reg/$name.plan.json" --model "$reg/$model" --no-gaits --engine "$engine" -o "$tmp/$name.report.json" 2>/dev/null || rc=$?
+  [ "$rc" -le 1 ] || { echo "$name ($engine): execute failed with exit $rc" >&2; exit 1; }
+  old=$reg/$stored
+  python3 - "$name ($engine)" "$old" "$tmp/$name.report.json" <<'PY'
 import json, os, sys
 name, old_path, new_path = sys.argv[1:]
 new = json.load(open(new_path))
@@ -44,4 +47,5 @@ for k in ("max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_sp
 print(f"{name}: " + ("; ".join(changes) if changes else "unchanged"))
 PY
   cp "$tmp/$name.report.json" "$old"
+  done
 done <"$tmp/cases.txt"

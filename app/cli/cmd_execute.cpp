@@ -24,8 +24,8 @@ class ExecuteCommand final : public Command {
   explicit ExecuteCommand(CLI::App& parent) {
     app_ = parent.add_subcommand(
         "execute", "Execute a plan (slipstep.plan/1) on a robot model (the Tamaddoni 3-link point-foot hopper, the "
-                   "Guo 4-link flat-foot hopper or the Garofalo 5-DOF biped, running) in the hybrid simulator and "
-                   "write the execution report (slipstep.execution/1).");
+                   "Guo 4-link flat-foot hopper or the Garofalo 5-DOF biped, running) in MuJoCo (or the internal hybrid "
+                   "simulator) and write the execution report (slipstep.execution/1).");
     app_->add_option("PLAN", plan_file_, "plan JSON (slipstep.plan/1)")->required()->check(CLI::ExistingFile);
     app_->add_option("--model", model_file_,
                      "robot model (slipstep.model/1); default: the plan's own model. Must be the model the plan "
@@ -42,10 +42,15 @@ class ExecuteCommand final : public Command {
                      "when it exists (data/models/guo4.json: data/gaits/guo4.gaits.json)")
         ->check(CLI::ExistingFile);
     app_->add_flag("--no-gaits", no_gaits_, "4-link: optimise every gait, read no stored gaits");
+    app_->add_option("--engine", engine_,
+                     "the plant that runs the plan: mujoco (MuJoCo, an engine independent of the controllers; "
+                     "default) or internal (the slipstep hybrid simulator)")
+        ->default_str("mujoco");
     app_->add_flag("--compact", compact_, "print JSON on one line");
     // Checked here rather than with CLI11's excludes(), whose message is CLI11's.
     app_->callback([this] {
       if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
+      if (!jobs::engineFromString(engine_)) throw UsageError("--engine: must be mujoco or internal, not '" + engine_ + "'");
     });
     app_->footer(exitCodesFooter("the plan is tracked",
                                  "the execution is degraded or failed; the report, with the reason, is still written",
@@ -74,6 +79,7 @@ class ExecuteCommand final : public Command {
     else if (gaits_file_) gaits = {io::GaitLibraryChoice::Mode::file, *gaits_file_};
     jobs::ExecuteInput input{plan, robot, ts, !no_correction_, nullptr};
     input.gait_library = io::gaitLibraryFor(robot, model_file, gaits, "--gaits");
+    input.engine = *jobs::engineFromString(engine_);
     const execution::ExecutionResult r = jobs::execute(input);
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
@@ -86,7 +92,7 @@ class ExecuteCommand final : public Command {
 
  private:
   CLI::App* app_ = nullptr;
-  std::string plan_file_, output_, svg_;
+  std::string plan_file_, output_, svg_, engine_ = "mujoco";
   std::optional<std::string> model_file_, terrain_file_, gaits_file_;
   bool no_correction_ = false, compact_ = false, no_gaits_ = false;
 };

@@ -21,11 +21,23 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 namespace slipstep::app::jobs {
 
 // ---- execute ----------------------------------------------------------------------------------
+
+/// The plant an execution runs on. MuJoCo is the default: the check of a plan is an engine the
+/// controllers were not written alongside; the internal hybrid simulator stays available (it is
+/// also the controllers' own model where they predict).
+enum class Engine { mujoco, internal };
+[[nodiscard]] std::optional<Engine> engineFromString(std::string_view name);
+[[nodiscard]] std::string_view toString(Engine e);
+/// The plant factory of \p engine for execution::executePlan (internal: empty, the executor's
+/// home plant). MuJoCo records every \p record_dt seconds.
+[[nodiscard]] execution::PlantFactory plantFactory(Engine engine, double record_dt = 1e-3);
 
 struct ExecuteInput {
   io::PlanDocument plan;
@@ -34,14 +46,15 @@ struct ExecuteInput {
   bool corrections = true;  ///< the step-to-step corrections (false: fly the planned angles and lengths)
   /// The 4-link's stored gaits (io::gaitLibraryFor); null: every gait is optimised.
   std::shared_ptr<const execution::guo4::GaitLibrary> gait_library;
+  Engine engine = Engine::mujoco;
 };
 
 /// Executor options for a terrain: its forbidden stretches (segmentation) become the
 /// forbidden footholds the report checks.
 void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& options);
 
-/// Runs the plan's steps on the robot over the terrain (execution::executePlan) with the
-/// corrections on or off and the terrain's forbidden footholds. Throws std::invalid_argument
+/// Runs the plan's steps on the robot over the terrain (execution::executePlan) on the
+/// input's engine, with the corrections on or off and the terrain's forbidden footholds. Throws std::invalid_argument
 /// for a model no executor supports (the message names the model's shape).
 [[nodiscard]] execution::ExecutionResult execute(const ExecuteInput& input);
 

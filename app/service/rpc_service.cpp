@@ -476,11 +476,12 @@ struct RpcService::Impl {
   }
 
   // An execute request: {plan: <slipstep.plan/1 document>, model: <path>, terrain (optional,
-  // default the plan's own), corrections (optional bool, default true)}. Relative model paths
+  // default the plan's own), corrections (optional bool, default true), gaits, engine ("mujoco",
+  // the default, or "internal")}. Relative model paths
   // resolve against the working directory.
   using ExecuteJob = jobs::ExecuteInput;
   static ExecuteJob executeJob(const Json& params) {
-    io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits"});
+    io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
@@ -527,8 +528,16 @@ struct RpcService::Impl {
       if (!params["corrections"].is_boolean()) throw invalidParams("corrections", "must be true or false");
       corrections = params["corrections"].get<bool>();
     }
+    jobs::Engine engine = jobs::Engine::mujoco;
+    if (params.contains("engine")) {
+      const std::optional<jobs::Engine> e =
+          params["engine"].is_string() ? jobs::engineFromString(params["engine"].get<std::string>()) : std::nullopt;
+      if (!e) throw invalidParams("engine", "must be \"mujoco\" or \"internal\"");
+      engine = *e;
+    }
     ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections, nullptr};
     job.gait_library = std::move(gaits);
+    job.engine = engine;
     return job;
   }
 

@@ -110,16 +110,19 @@ PlanningEnvelope planningEnvelope(const multibody::Robot& robot) {
 }
 
 ExecutionResult executePlan(const multibody::Robot& robot, const terrain::Terrain& terrain, const dynamics::SlipParams& slip,
-                            const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options) {
+                            const std::vector<dynamics::Jump>& steps, const ExecutorOptions& options,
+                            const PlantFactory& factory) {
   const Executor* e = executorFor(robot);
   if (!e) throw std::invalid_argument("model: " + executorSupports(robot));
   if (steps.empty()) throw std::invalid_argument("steps: the plan has no steps to execute");
   for (std::size_t i = 0; i < steps.size(); ++i)
     if (!steps[i].ok() || !steps[i].stance) throw std::invalid_argument("steps[" + std::to_string(i) + "]: not a feasible jump");
   e->validate(options);
-  const std::unique_ptr<Plant> plant = e->homePlant(robot, terrain, options);
+  const std::unique_ptr<Plant> plant = factory ? factory(robot, terrain) : e->homePlant(robot, terrain, options);
+  if (!plant) throw std::invalid_argument("engine: the plant factory built no plant");
   ExecutionResult r = e->execute(robot, terrain, slip, steps, options, *plant);
   r.executor = std::string(e->name());
+  r.engine = plant->info();
   return r;
 }
 

@@ -148,6 +148,19 @@ dynamics::SlipSpec slipForModel(const multibody::Robot& robot) {
   return execution::planningEnvelope(robot).spec;
 }
 
+Json engineJson(const execution::PlantInfo& e) {
+  Json parameters = Json::object();
+  for (const execution::PlantParameter& p : e.parameters) {
+    if (p.values.empty()) parameters[p.name] = p.text;
+    else if (p.values.size() == 1) parameters[p.name] = p.values.front();
+    else parameters[p.name] = p.values;
+  }
+  return {{"name", e.engine},
+          {"version", e.version},
+          {"time_step", e.time_step > 0.0 ? Json(e.time_step) : Json(nullptr)},
+          {"parameters", std::move(parameters)}};
+}
+
 Json executionToJson(const execution::ExecutionResult& r, const std::string& model_name) {
   Json steps = Json::array();
   for (const execution::ExecutedStep& s : r.steps) {
@@ -187,7 +200,9 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
            {"next_apex_uncorrected", apexJson(c.next_apex_uncorrected)},
            {"next_apex_predicted", apexJson(c.next_apex_predicted)}}},
          {"t_touchdown", s.t_touchdown},
+         {"t_touchdown_expected", finiteOrNull(s.t_touchdown_expected)},
          {"t_takeoff", s.t_takeoff},
+         {"t_takeoff_expected", finiteOrNull(s.t_takeoff_expected)},
          {"impact_energy", s.impact_energy},
          {"early_liftoff", s.early_liftoff},
          {"torques", torques},
@@ -211,6 +226,7 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
           {"model", model_name},
           {"executor", r.executor},
           {"relaxation", r.relaxation.empty() ? Json(nullptr) : Json(r.relaxation)},
+          {"engine", engineJson(r.engine)},
           {"first_bad_step", r.first_bad_step >= 0 ? Json(r.first_bad_step) : Json(nullptr)},
           {"fault", fault},
           {"steps", std::move(steps)},

@@ -117,7 +117,8 @@ multibody::MujocoSettings readMujoco(const Json& j) {
   const std::string p = "mujoco";
   (void)readObject(*mj, p);
   checkFields(*mj, p, {"timestep", "solref", "solimp", "friction", "cone", "impratio", "foot_radius", "sole_thickness",
-                       "min_mass"});
+                       "min_mass", "notes"});
+  if (const Json* notes = optional(*mj, "notes")) (void)readString(*notes, sub(p, "notes"));
   if (const Json* v = optional(*mj, "timestep")) s.timestep = readInRange(*v, sub(p, "timestep"), {1e-6, 0.01, "[1e-06, 0.01] s"});
   if (const Json* v = optional(*mj, "solref")) {
     const std::array<double, 2> r = readPair(*v, sub(p, "solref"), "[timeconst s, dampratio]");

@@ -124,7 +124,12 @@ class Writer {
     const Eigen::Vector2d p = rotate(turn, model_.point(cs.point).position);
     const std::string name = "contact_" + common::escapeXml(cs.name);
     if (cs.type == ContactType::point) {
-      out_ += ind + "<geom name=\"" + name + "\" type=\"sphere\" pos=\"" + xz(p) + "\" size=\"" + n(s.foot_radius) +
+      // The sphere sits inside the link, tangent at the contact point on the line toward the
+      // link's CoM: the point itself meets the ground when that line is vertical (at 5 deg off
+      // vertical the point is r (1 - cos 5 deg) = 0.02 mm higher, r = 5 mm), not r above it.
+      const Eigen::Vector2d inward = rotate(turn, model_.link(model_.point(cs.point).link).com) - p;
+      const Eigen::Vector2d centre = inward.norm() > 1e-12 ? Eigen::Vector2d(p + s.foot_radius * inward.normalized()) : p;
+      out_ += ind + "<geom name=\"" + name + "\" type=\"sphere\" pos=\"" + xz(centre) + "\" size=\"" + n(s.foot_radius) +
               "\"" + contactAttributes(s) + " rgba=\"0.8 0.3 0.2 1\"/>\n";
       return;
     }

@@ -198,6 +198,19 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
         break;
       }
     }
+    if (request.end_on == execution::EndOn::liftoff && !first) {
+      const auto lo = std::find_if(rep.events.begin(), rep.events.end(), [&](const execution::PlantEvent& e) {
+        return e.kind == execution::PlantEventKind::lift_off && e.t >= request.liftoff_after &&
+               std::find(request.closed_at_start.begin(), request.closed_at_start.end(), e.contact) !=
+                   request.closed_at_start.end();
+      });
+      if (lo != rep.events.end()) {
+        rep.end = PhaseEnd::liftoff;
+        rep.liftoff = *lo;
+        rep.events.erase(lo + 1, rep.events.end());
+        break;
+      }
+    }
     if (request.stop) {
       const double s = request.stop(d->time, q, qd);
       if (!first && s_prev >= 0.0 && s < 0.0) {
@@ -218,6 +231,13 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
     }
     u.setZero();
     law(execution::SensorView{d->time, q, qd, multibody::ContactSet(now)}, u);
+    if (!u.allFinite()) {  // MuJoCo would zero the controls and warn; the run stops instead
+      rep.end = PhaseEnd::fault;
+      rep.fault = multibody::FaultReason::dynamics_singular;
+      rep.message = "the controller's torque is not finite at t = " + std::to_string(d->time) + " s";
+      rep.samples.push_back(execution::PlantSample{d->time, q, qd, u, now, contactForces(q, now)});
+      break;
+    }
     for (int a = 0; a < model_.nu(); ++a) d->ctrl[maps_->actuator[static_cast<std::size_t>(a)]] = u[a];
     const double t = d->time;
     mj_step2(m, d);  // the constraint solve for this state's contacts, then the integration
@@ -247,18 +267,23 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
   return rep;
 }
 
-execution::CloseResult MujocoPlant::closeContact(int contact, double /*max_gap*/) {
-  // No contact is imposed: the engine decides. Report where the foot is.
-  execution::CloseResult r;
-  Eigen::VectorXd q, qd;
-  state(q, qd);
-  multibody::Data data(model_);
-  const Eigen::Vector2d f = multibody::pointPosition(model_, data, q, model_.contact(contact).point);
-  r.gap = f.y() - terrain_.groundHeight(f.x());
-  const std::vector<int> now = touching();
-  r.status = std::find(now.begin(), now.end(), contact) != now.end() ? execution::CloseStatus::ok
-                                                                      : execution::CloseStatus::too_high;
-  return r;
+execution::PlantInfo MujocoPlant::info() const {
+  const multibody::MujocoSettings& s = settings_;
+  execution::PlantInfo i;
+  i.engine = "mujoco";
+  i.version = engineVersion();
+  i.time_step = engine_->model()->opt.timestep;
+  const auto num = [&i](std::string name, std::vector<double> v) {
+    i.parameters.push_back(execution::PlantParameter{std::move(name), std::move(v), ""});
+  };
+  num("solref", {s.solref_timeconst, s.solref_dampratio});
+  num("solimp", {s.solimp[0], s.solimp[1], s.solimp[2], s.solimp[3], s.solimp[4]});
+  num("friction", {s.friction});
+  i.parameters.push_back(execution::PlantParameter{"cone", {}, s.elliptic_cone ? "elliptic" : "pyramidal"});
+  num("impratio", {s.impratio});
+  num("foot_radius", {s.foot_radius});
+  i.parameters.push_back(execution::PlantParameter{"integrator", {}, "Euler (MuJoCo's default), torques held for one step"});
+  return i;
 }
 
 void MujocoPlant::clearGround(const execution::Clearance&) {}  // MuJoCo's contacts end on their own

@@ -21,8 +21,10 @@ slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp test_guo_lib
 # dynamics, the walking controllers' closed-loop claims, walks; running plans.
 slipstep_execution_test(test_biped test_biped.cpp)
 slipstep_execution_test(test_biped_run test_biped_run.cpp)
-# The plan executor and the planning-vs-execution regression (re-plans each stored case).
+# The plan executor and the planning-vs-execution regression (re-plans each stored case and
+# executes it on both plants: MuJoCo and the internal one).
 slipstep_execution_test(test_execution test_executor.cpp test_regression.cpp)
+target_link_libraries(test_execution PRIVATE slipstep::mujoco)
 # Golden dump of the executors (a tool, not a test): every field of every report at %.17g, for
 # the regression cases and variants of the options; a refactor of the executors compares it
 # byte for byte before and after (floating-point output is a property of one build, so the dump

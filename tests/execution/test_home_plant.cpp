@@ -186,30 +186,28 @@ TEST(HomePlant, StopConditionEndsThePhaseAsTheSimulatorsStopWhen) {
   expectSamplesEqual(rep.samples, hr, td.t, hr.t_final, law);
 }
 
-TEST(HomePlant, CloseContactIsTheImpactMapAndRefusesAFootTooHigh) {
+// Nothing puts a foot on the ground: a foot 0.5 mm above it at rest, falling freely (zero
+// torques, zero rates: every point falls g t^2 / 2) for 1 ms (4.9 um), is still in the air at the
+// horizon of a phase that ends at the first touch-down, with no contact and no event.
+TEST(HomePlant, AFootShortOfTheGroundAtTheHorizonStaysInTheAir) {
   const terrain::Terrain t = flat();
   const multibody::Model& m = robot().model;
   Eigen::VectorXd q, qd;
   startState(q, qd);
+  qd.setZero();
   multibody::Data d(m);
+  const int foot = m.contact(0).point;
+  q[1] -= multibody::pointPosition(m, d, q, foot).y() - 5e-4;
   HomePlant plant(HomePlantSetup{m, baseOptions()}, t);
   plant.reset(0.1, q, qd);
-  const CloseResult high = plant.closeContact(0, 1e-3);
-  EXPECT_EQ(high.status, CloseStatus::too_high);
-  const Eigen::Vector2d f = multibody::pointPosition(m, d, q, m.contact(0).point);
-  EXPECT_EQ(high.gap, f.y());
-  EXPECT_EQ(plant.read().qd, qd);  // unchanged
-
-  q[1] -= f.y() - 5e-4;  // the foot 0.5 mm above the ground
-  plant.reset(0.1, q, qd);
-  const CloseResult ok = plant.closeContact(0, 1e-3);
-  ASSERT_EQ(ok.status, CloseStatus::ok);
-  const int c = 0;
-  const multibody::ImpactResult ir = impactMap(m, d, q, qd, multibody::ContactSet(&c, 1));
-  EXPECT_EQ(ok.energy_lost, ir.energy_lost);
-  EXPECT_EQ(plant.read().qd, ir.qd_plus);
-  EXPECT_EQ(plant.read().q, q);
-  EXPECT_EQ(plant.read().contacts, std::vector<int>{0});
+  const double T = 1e-3;
+  const PhaseReport rep = plant.run([](const SensorView&, Eigen::Ref<Eigen::VectorXd>) {}, PhaseRequest{0.1 + T, {}, EndOn::first_touchdown, {}});
+  EXPECT_EQ(rep.end, PhaseEnd::horizon);
+  EXPECT_FALSE(rep.touchdown.has_value());
+  EXPECT_TRUE(rep.events.empty());
+  const SensorState x = plant.read();
+  EXPECT_TRUE(x.contacts.empty());
+  EXPECT_NEAR(multibody::pointPosition(m, d, x.q, foot).y(), 5e-4 - 0.5 * m.gravity() * T * T, 1e-12);
 }
 
 TEST(HomePlant, ClearGroundRaisesThePointOrAddsHeight) {

@@ -291,7 +291,7 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["mujoco"] = 1; }, "mujoco: must be a JSON object"},
       {[](Json& j) { j["mujoco"]["timestamp"] = 1; }, "mujoco.timestamp: unknown field; did you mean 'timestep'? expected one of "
                                                        "timestep, solref, solimp, friction, cone, impratio, foot_radius, "
-                                                       "sole_thickness, min_mass"},
+                                                       "sole_thickness, min_mass, notes"},
       {[](Json& j) { j["mujoco"]["timestep"] = 0.1; }, "mujoco.timestep: must be in [1e-06, 0.01] s"},
       {[](Json& j) { j["mujoco"]["solref"] = {0.0005, 1}; },
        "mujoco.solref: timeconst must be >= 2 timestep (MuJoCo's soft contact needs two steps per time constant)"},

@@ -4,6 +4,7 @@
 // ground force equal to its weight (Newton: the CoM does not accelerate).
 
 #include <slipstep/mujoco/plant.hpp>
+#include <Eigen/Geometry>
 
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/io/terrain_json.hpp>
@@ -39,8 +40,9 @@ class MujocoPlantOn : public ::testing::TestWithParam<const char*> {};
 
 // Released 0.2 m above its first posture with zero torques: the posture is kept in free fall
 // (uniform gravity makes no internal force), so the lowest foot point reaches the ground at
-// sqrt(2 h / g). The contact geometry's size is accounted for: a point foot's sphere touches
-// when the point is foot_radius above the ground.
+// sqrt(2 h / g). The contact geometry's size is accounted for: a point foot's sphere (radius r)
+// lies inside its link, tangent at the point p on the line toward the link's CoM (unit u from
+// that CoM to p, in W), so its lowest point is p_y - r u_y - r.
 TEST_P(MujocoPlantOn, FirstTouchdownOfADropIsAtTheClosedFormFallTime) {
   const mb::Robot robot = bundledRobot(GetParam());
   MujocoPlant plant(robot, flatGround());
@@ -52,10 +54,17 @@ TEST_P(MujocoPlantOn, FirstTouchdownOfADropIsAtTheClosedFormFallTime) {
   mb::Data data(robot.model);
   double h = 1e9;
   int lowest = -1;
+  std::vector<double> heights;
   for (int c = 0; c < robot.model.numContacts(); ++c) {
     const mb::ContactSpec& cs = robot.model.contact(c);
     double y = mb::pointPosition(robot.model, data, q, cs.point).y();
-    if (cs.type == mb::ContactType::point) y -= robot.mujoco.foot_radius;
+    if (cs.type == mb::ContactType::point) {
+      const mb::PointSpec& ps = robot.model.point(cs.point);
+      const double a = mb::linkAngles(robot.model, q)[ps.link];
+      const Eigen::Vector2d u = Eigen::Rotation2Dd(a) * (ps.position - robot.model.link(ps.link).com).normalized();
+      y -= robot.mujoco.foot_radius * (u.y() + 1.0);
+    }
+    heights.push_back(y);
     if (y < h) {
       h = y;
       lowest = c;
@@ -68,7 +77,13 @@ TEST_P(MujocoPlantOn, FirstTouchdownOfADropIsAtTheClosedFormFallTime) {
   const ex::PhaseReport rep = plant.run(kZero, req);
   ASSERT_EQ(rep.end, ex::PhaseEnd::touchdown);
   ASSERT_TRUE(rep.touchdown.has_value());
-  EXPECT_EQ(rep.touchdown->contact, lowest);
+  // The contact that lands is one whose fall ends within the step of the lowest one's (the
+  // biped's feet are 0.28 mm apart in height: 0.14 ms of fall, both found in the same step).
+  ASSERT_GE(rep.touchdown->contact, 0);
+  const double g = robot.model.gravity();
+  EXPECT_LE(std::sqrt(2.0 * heights[static_cast<std::size_t>(rep.touchdown->contact)] / g) - std::sqrt(2.0 * h / g),
+            plant.controlPeriod())
+      << "contact " << rep.touchdown->contact << " landed, contact " << lowest << " is the lowest";
   const double dt = plant.controlPeriod();
   // Found at the first step whose state penetrates: within one step after the exact time, and
   // semi-implicit Euler runs g t dt / 2 ahead of the exact fall (under half a step of time).

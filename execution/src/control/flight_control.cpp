@@ -113,8 +113,8 @@ void FlightPlan::profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thet
     theta[k] = v;
     thetadot[k] = d;
     thetaddot[k] = dd;
-    if (t - t0 > T) {  // late touch-down: keep the end rates, no acceleration
-      theta[k] = v + d * (t - t0 - T);
+    if (t - t0 > T) {  // late touch-down: hold the touch-down posture, so the foot falls with the body
+      thetadot[k] = 0.0;
       thetaddot[k] = 0.0;
     }
   }

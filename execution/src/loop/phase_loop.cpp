@@ -12,7 +12,7 @@ namespace slipstep::execution {
 
 namespace {
 
-constexpr double kMaxTouchdownGap = 1e-3;  // m: a foot higher than this at the planned time has not landed
+constexpr double kMaxRelease = 0.02;  // s: a foot still on the ground this long after the planned take-off fails the step
 
 // Folds a phase's samples into the report: the CoM path, the torque peaks, the contact forces.
 void absorb(RobotHooks& h, const StepEnv& env, multibody::Data& data, const std::vector<PlantSample>& samples,
@@ -89,29 +89,21 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
         }
       }
       s.impact_energy = fr.touchdown->energy_lost;
-    } else if (!F.close_at_horizon) {
-      r.steps.push_back(s);
-      return failExecution(r, multibody::FaultReason::none, fr.t, where + ": " + F.no_touchdown);
     } else {
-      // At the planned time: the foot is anchored where it is (within the flight's tracking
-      // error of the ground) and its residual velocity removed.
-      const CloseResult cr = plant.closeContact(F.landing_contact, kMaxTouchdownGap);
-      if (cr.status == CloseStatus::too_high) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::none, fr.t,
-                             where + ": the foot is " + common::formatNumber(cr.gap, 3) + " m above the ground" +
-                                 F.miss_suffix);
-      }
-      if (cr.status == CloseStatus::singular) {
-        r.steps.push_back(s);
-        return failExecution(r, multibody::FaultReason::dynamics_singular, fr.t, where + ": touch-down impact singular");
-      }
-      s.impact_energy = cr.energy_lost;
+      // The horizon passed in the air: the plant did not land the foot, and nothing puts it there.
+      const SensorState xe = plant.read();
+      const int lc = F.landing_contact >= 0 ? F.landing_contact : 0;
+      const Eigen::Vector2d f = pointPosition(m, data, xe.q, m.contact(lc).point);
+      r.steps.push_back(s);
+      return failExecution(r, multibody::FaultReason::none, fr.t,
+                           where + ": " + F.no_touchdown + " (the foot is " +
+                               common::formatNumber(f.y() - terrain.groundHeight(f.x()), 3) + " m above the ground)");
     }
     const SensorState xt = plant.read();
     t = xt.t;
     r.energy_lost += s.impact_energy;
     s.t_touchdown = t;
+    s.t_touchdown_expected = F.t_expected;
     h.figure(r, xt, "touch_down");
     const Eigen::Vector2d foot = pointPosition(m, data, xt.q, h.footholdPoint(env));
     s.foothold_achieved = dynamics::Foothold{foot.x(), foot.y()};
@@ -144,16 +136,35 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
       r.steps.push_back(s);
       return failExecution(r, multibody::FaultReason::none, sr.t, where + " stance: " + S.not_stopped(plant.read()));
     }
+    s.t_takeoff_expected = S.liftoff_reference;
     const double t_ref = std::isnan(S.liftoff_reference) ? sr.t : S.liftoff_reference;
     for (const PlantEvent& e : sr.events) {
-      if (e.kind == PlantEventKind::lift_off && s.early_liftoff == 0.0) s.early_liftoff = std::max(0.0, t_ref - e.t);
+      if (e.kind == PlantEventKind::lift_off && s.early_liftoff == 0.0 && !(sr.liftoff && e.t == sr.liftoff->t))
+        s.early_liftoff = std::max(0.0, t_ref - e.t);
       if (S.other_touchdown_fails && e.kind == PlantEventKind::touch_down && e.contact != S.contact) {
         r.steps.push_back(s);
         return failExecution(r, multibody::FaultReason::none, e.t,
                              where + " stance: the swing foot (" + m.contact(e.contact).name + ") touched the ground");
       }
     }
-    const SensorState xo = plant.read();
+    SensorState xo = plant.read();
+    if (std::find(xo.contacts.begin(), xo.contacts.end(), S.contact) != xo.contacts.end()) {
+      // Still on the ground at the planned take-off: the robot's release law runs until the
+      // plant lets the foot go (the take-off is the plant's lift-off).
+      if (TorqueLaw release = h.releaseLaw(env, xo)) {
+        const double t_max = xo.t + kMaxRelease;
+        const PhaseReport lr = plant.run(release, PhaseRequest{t_max, {S.contact}, EndOn::liftoff, {}, xo.t});
+        absorb(h, env, data, lr.samples, false, s, r, first);  // unloading: not the stance's forces
+        if (lr.end != PhaseEnd::liftoff) {
+          r.steps.push_back(s);
+          if (lr.end == PhaseEnd::fault) return failExecution(r, lr.fault, lr.t, where + " take-off: " + lr.message);
+          return failExecution(r, multibody::FaultReason::none, lr.t,
+                               where + " take-off: the foot had not left the ground " +
+                                   common::formatNumber(kMaxRelease, 3) + " s after the planned take-off");
+        }
+        xo = plant.read();
+      }
+    }
     t = xo.t;
     s.t_takeoff = t;
     h.figure(r, xo, "take_off");

@@ -33,19 +33,18 @@ struct StepEnv {
   const dynamics::SlipParams& slip;
 };
 
-/// A flight: its torque law to the touch-down, and what ends it.
+/// A flight: its torque law to the touch-down, and what ends it. The touch-down is the plant's:
+/// the law runs past the time the controller expects it (its flight policy continues) until the
+/// plant reports a contact or the horizon passes (the step fails, with the foot's height).
 struct FlightSetup {
   std::string fail;  ///< non-empty: the step fails before the flight ("step i: " + fail)
   TorqueLaw law;
-  double t_end = 0.0;         ///< s, absolute horizon
+  double t_expected = std::numeric_limits<double>::quiet_NaN();  ///< s, the controller's predicted touch-down
+  double t_end = 0.0;         ///< s, absolute horizon: no touch-down by then fails the step
   int landing_contact = -1;   ///< the contact meant to land; another one touching down fails the step (-1: any)
   /// A touch-down at t_td (s) that is not the landing: the failure text ("" when it is the landing).
   std::function<std::string(double t_td)> check_touchdown;
-  /// No touch-down by the horizon: make landing_contact's contact (closeContact), or fail with
-  /// no_touchdown.
-  bool close_at_horizon = true;
-  std::string miss_suffix;   ///< closeContact too high: " at the planned touch-down" etc.
-  std::string no_touchdown;  ///< !close_at_horizon: the failure text
+  std::string no_touchdown;  ///< the failure text when the horizon passes without a touch-down
 };
 
 /// A stance: its torque law from the touch-down, and what ends it.
@@ -82,6 +81,11 @@ class RobotHooks {
   virtual StanceSetup stance(const StepEnv&, const SensorState& td, const Eigen::Vector2d& foot, ExecutedStep&) = 0;
   virtual void tookOff(const StepEnv&, const Eigen::Vector2d& /*foot*/, ExecutedStep&) {}
   [[nodiscard]] virtual Clearance clearance(const StepEnv&) const = 0;
+  /// The stance's planned end came with the foot still on the ground (a soft contact settles
+  /// out over a few ms; a rigid one lets go at once): the law that runs until the plant lets the
+  /// foot go, from the state \p end. Empty: none (the take-off is the stance's end, the home
+  /// plant's rigid contact).
+  [[nodiscard]] virtual TorqueLaw releaseLaw(const StepEnv&, const SensorState& /*end*/) { return {}; }
   /// Whether a phase's first contact-force sample restarts the step's minimum normal force,
   /// given the value the previous phase of the step left (true at the step's start).
   [[nodiscard]] virtual bool firstForceSample(bool stance, bool previous, const ExecutedStep&) const = 0;

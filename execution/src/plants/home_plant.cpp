@@ -2,6 +2,8 @@
 
 #include <slipstep/multibody/kinematics.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace slipstep::execution {
@@ -36,24 +38,39 @@ PhaseReport HomePlant::run(const TorqueLaw& law, const PhaseRequest& request) {
       simulateHybrid(model_, ground_, multibody::HybridInitialState{t_, q_, qd_, request.closed_at_start}, controller,
                      phaseOptions(request.t_end, request.stop));
   PhaseReport rep;
-  const multibody::HybridEvent* td = nullptr;
-  if (request.end_on == EndOn::first_touchdown) {
-    for (const multibody::HybridEvent& e : hr.events) {
-      if (e.type == multibody::HybridEventType::fault) break;
-      if (e.type == multibody::HybridEventType::impact) {
-        td = &e;
-        break;
-      }
+  // The event that ends the phase: the first touch-down, or the first lift-off of a contact
+  // closed at the start at or after liftoff_after; the state is then the event's.
+  const multibody::HybridEvent* end = nullptr;
+  for (const multibody::HybridEvent& e : hr.events) {
+    if (e.type == multibody::HybridEventType::fault) break;
+    if (request.end_on == EndOn::first_touchdown && e.type == multibody::HybridEventType::impact) {
+      end = &e;
+      break;
+    }
+    if (request.end_on == EndOn::liftoff && e.type == multibody::HybridEventType::lift_off &&
+        e.t >= request.liftoff_after &&
+        std::find(request.closed_at_start.begin(), request.closed_at_start.end(), e.contact) !=
+            request.closed_at_start.end()) {
+      end = &e;
+      break;
     }
   }
-  if (td) {
-    rep.end = PhaseEnd::touchdown;
-    rep.t = td->t;
-    rep.touchdown = PlantEvent{PlantEventKind::touch_down, td->t, td->contact, td->energy_lost};
-    t_ = td->t;
-    q_ = td->q;
-    qd_ = td->qd;
-    contacts_ = {td->contact};
+  if (end) {
+    const bool td = end->type == multibody::HybridEventType::impact;
+    const PlantEvent pe{td ? PlantEventKind::touch_down : PlantEventKind::lift_off, end->t, end->contact,
+                        td ? end->energy_lost : 0.0};
+    rep.end = td ? PhaseEnd::touchdown : PhaseEnd::liftoff;
+    rep.t = end->t;
+    (td ? rep.touchdown : rep.liftoff) = pe;
+    t_ = end->t;
+    q_ = end->q;
+    qd_ = end->qd;
+    if (td) {
+      contacts_ = {end->contact};
+    } else {
+      contacts_ = request.closed_at_start;
+      contacts_.erase(std::remove(contacts_.begin(), contacts_.end(), end->contact), contacts_.end());
+    }
   } else {
     rep.end = hr.status == multibody::HybridStatus::fault ? PhaseEnd::fault
               : hr.stopped                                 ? PhaseEnd::stopped
@@ -67,8 +84,8 @@ PhaseReport HomePlant::run(const TorqueLaw& law, const PhaseRequest& request) {
     contacts_ = hr.active;
   }
   for (const multibody::HybridEvent& e : hr.events) {
-    if (td && &e == td) {
-      rep.events.push_back(*rep.touchdown);
+    if (end && &e == end) {
+      rep.events.push_back(rep.touchdown ? *rep.touchdown : *rep.liftoff);
       break;
     }
     if (e.type == multibody::HybridEventType::impact)
@@ -88,24 +105,20 @@ PhaseReport HomePlant::run(const TorqueLaw& law, const PhaseRequest& request) {
   return rep;
 }
 
-CloseResult HomePlant::closeContact(int contact, double max_gap) {
-  CloseResult cr;
-  const Eigen::Vector2d f = pointPosition(model_, data_, q_, model_.contact(contact).point);
-  cr.gap = f.y() - terrain_.groundHeight(f.x());
-  if (cr.gap > max_gap) {
-    cr.status = CloseStatus::too_high;
-    return cr;
-  }
-  const multibody::ImpactResult ir = impactMap(model_, data_, q_, qd_, multibody::ContactSet(&contact, 1));
-  if (ir.status != multibody::DynamicsStatus::ok) {
-    cr.status = CloseStatus::singular;
-    return cr;
-  }
-  qd_ = ir.qd_plus;
-  contacts_ = {contact};
-  forces_.clear();
-  cr.energy_lost = ir.energy_lost;
-  return cr;
+PlantInfo HomePlant::info() const {
+  PlantInfo i;
+  i.engine = "internal";
+  i.version = "slipstep hybrid simulator (multibody/hybrid.hpp)";
+  i.time_step = 0.0;  // Runge-Kutta-Dormand-Prince with error control, events located by bisection
+  const auto num = [&i](std::string name, double v) { i.parameters.push_back(PlantParameter{std::move(name), {v}, ""}); };
+  const auto word = [&i](std::string name, std::string v) { i.parameters.push_back(PlantParameter{std::move(name), {}, std::move(v)}); };
+  word("contact", "rigid, unilateral; touch-down by the guard of the contact point's height and a plastic impact map");
+  num("abs_tol", base_.abs_tol);
+  num("rel_tol", base_.rel_tol);
+  num("max_dt", base_.max_dt);
+  num("event_time_tol", base_.event_time_tol);
+  if (std::isfinite(base_.mu)) num("mu", base_.mu);
+  return i;
 }
 
 void HomePlant::clearGround(const Clearance& c) {

@@ -5,8 +5,7 @@
 /// phase (the same model, ground, initial state, controller call and options: the robot's fixed
 /// options with the request's t_end and stop condition), always to the full horizon (also with
 /// EndOn::first_touchdown, whose state is then the first impact's, as the executors took it);
-/// closeContact is the executors' impact map at the planned touch-down, clearGround their edit
-/// of the base height; the samples' torques are the law evaluated after the run, in sample
+/// clearGround is their edit of the base height; the samples' torques are the law evaluated after the run, in sample
 /// order, with the same law object.
 
 #include <slipstep/execution/plant.hpp>
@@ -31,7 +30,7 @@ class HomePlant final : public Plant {
   void reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
   [[nodiscard]] SensorState read() const override;
   PhaseReport run(const TorqueLaw& law, const PhaseRequest& request) override;
-  CloseResult closeContact(int contact, double max_gap) override;
+  [[nodiscard]] PlantInfo info() const override;
   void clearGround(const Clearance& c) override;
 
   /// The options of a phase ending at \p t_end with \p stop: what run() gives simulateHybrid.

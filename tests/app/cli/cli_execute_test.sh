@@ -66,15 +66,15 @@ contains "$work/rough_report.json" '"status": "failed"' "failed"
 contains "$work/rough_report.json" '"reason"' "fault reason"
 
 # The 4-link flat-foot hopper (Guo): planned with its template, executed with a Guo gait per
-# step (relaxed problem: degraded, the ZMP leaves the real sole), a numeric ZMP margin.
+# step, optimised on the relaxed sole; MuJoCo runs the real sole, on which the gait tips
+# (failed; data/regression/README.md).
 guo=$data/models/guo4.json
 expect 0 "plan for the 4-link" -- plan "$data/requests/guo4_flat.json" -o "$work/guo_plan.json"
-expect 1 "execute 4-link degraded" -- execute "$work/guo_plan.json" --model "$guo" -o "$work/guo_report.json" --svg "$work/guo.svg"
-contains "$work/guo_report.json" '"status": "degraded"' "4-link degraded"
+expect 1 "execute 4-link on its real sole fails" -- execute "$work/guo_plan.json" --model "$guo" -o "$work/guo_report.json" --svg "$work/guo.svg"
+contains "$work/guo_report.json" '"status": "failed"' "4-link failed"
 contains "$work/guo_report.json" '"executor": "guo_shooting"' "4-link executor"
-contains "$work/guo_report.json" '"zmp_margin": -0.0' "4-link ZMP margin (negative: relaxed sole)"
 contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
-contains "$work/guo_report.json" 'outside the real sole' "4-link says why"
+contains "$work/guo_report.json" 'the plant runs the real sole' "4-link says the relaxation is the optimiser's only"
 contains "$work/guo.svg" 'stick' "4-link svg stick figures"
 # Its gaits are the stored ones, found beside the model (data/gaits/guo4.gaits.json): none optimised.
 contains "$work/guo_report.json" '"gaits_optimised": 0' "4-link gaits rebuilt from data/gaits"
@@ -97,9 +97,19 @@ p = json.load(open(sys.argv[1]))
 assert abs(p["slip"]["alpha_td"]["max"] - math.radians(86)) < 1e-12, p["slip"]["alpha_td"]
 assert all(s["alpha_td"] <= math.radians(86) + 1e-12 for s in p["steps"])
 PY
-expect 0 "execute biped tracked" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_report.json" --svg "$work/biped.svg"
+# In MuJoCo (the default) the biped's apex speed drifts past 3 % (degraded); in the internal
+# simulator its plan is tracked.
+expect 1 "execute biped in MuJoCo degraded" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_mujoco.json"
+contains "$work/biped_mujoco.json" '"status": "degraded"' "biped degraded in MuJoCo"
+contains "$work/biped_mujoco.json" '"name": "mujoco"' "the report names its engine"
+contains "$work/biped_mujoco.json" '"version": "2.2.2"' "and its version"
+contains "$work/biped_mujoco.json" '"solref": \[' "and its contact parameters"
+expect 0 "execute biped internal tracked" -- execute "$work/biped_plan.json" --model "$biped" --engine internal -o "$work/biped_report.json" --svg "$work/biped.svg"
 contains "$work/biped_report.json" '"status": "tracked"' "biped tracked"
 contains "$work/biped_report.json" '"executor": "biped_running"' "biped executor"
+contains "$work/biped_report.json" '"name": "internal"' "the internal engine named"
+usage_error "slipstep execute" "--engine: must be mujoco or internal, not 'bullet'" usage "an unknown engine" -- \
+  execute "$work/biped_plan.json" --engine bullet
 check "biped report: footholds within 2 % of l0, touch-down leg 0.97 m, normal force > 0" python3 - "$work/biped_report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))

@@ -1383,21 +1383,35 @@ TEST(ServiceMethods, ExecuteGuoPlanRebuildsTheStoredGaits) {
   expectInvalidParams(s.call("execute", t3, 50), "gaits", "a library for the 3-link");
 }
 
-// `execute` of a running plan on the 5-DOF biped (issue 9): the stored regression plan is
-// tracked with alternating legs by the biped executor, answered on the worker pool.
-TEST(ServiceMethods, ExecuteBipedRunningPlanIsTracked) {
+// `execute` of a running plan on the 5-DOF biped (issues 9 and 16), answered on the worker
+// pool: by default in MuJoCo, with `"engine": "internal"` in the home simulator; each gives
+// the stored regression report of its engine (data/regression), and says which engine ran it.
+TEST(ServiceMethods, ExecuteBipedRunningPlanGivesEachEnginesStoredReport) {
   Service s;
-  const json p = {{"plan", loadJson(dataPath("regression/garofalo5_flat.plan.json"))},
-                  {"model", dataPath("models/garofalo5.json")}};
-  const json r = s.call("execute", p, 45, 60000 * SLIPSTEP_SLOWDOWN);
-  ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
-  const json& rep = r["result"];
-  EXPECT_EQ(rep.value("executor", ""), "biped_running");
-  EXPECT_EQ(rep.value("status", ""), "tracked") << rep.value("message", "");
-  EXPECT_EQ(rep["steps"].size(), p["plan"]["steps"].size());
-  EXPECT_LT(rep["totals"]["max_foothold_error_rel_l0"].get<double>(), 0.02);
-  EXPECT_LT(rep["totals"]["max_apex_height_error_rel"].get<double>(), 0.02);
-  EXPECT_LT(rep["totals"]["max_apex_speed_error_rel"].get<double>(), 0.03);
+  json p = {{"plan", loadJson(dataPath("regression/garofalo5_flat.plan.json"))},
+            {"model", dataPath("models/garofalo5.json")}};
+  int id = 45;
+  for (const char* engine : {"", "mujoco", "internal"}) {
+    SCOPED_TRACE(engine);
+    if (*engine) p["engine"] = engine;
+    const json r = s.call("execute", p, id++, 60000 * SLIPSTEP_SLOWDOWN);
+    ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
+    const json& rep = r["result"];
+    const bool internal = std::string(engine) == "internal";
+    const json stored = loadJson(dataPath(internal ? "regression/garofalo5_flat.internal.report.json"
+                                                   : "regression/garofalo5_flat.report.json"));
+    EXPECT_EQ(rep.value("executor", ""), "biped_running");
+    EXPECT_EQ(rep["engine"]["name"], internal ? "internal" : "mujoco");
+    if (!internal) {
+      EXPECT_EQ(rep["engine"]["version"], "2.2.2");
+      EXPECT_EQ(rep["engine"]["time_step"], 5e-4);
+      EXPECT_EQ(rep["engine"]["parameters"]["cone"], "elliptic");
+    }
+    EXPECT_EQ(rep.value("status", ""), stored["status"]) << rep.value("message", "");
+    EXPECT_EQ(rep["steps"], stored["steps"]) << "the stored report's steps";
+  }
+  p["engine"] = "bullet";
+  expectInvalidParams(s.call("execute", p, id++), "engine", "an unknown engine");
 }
 
 // `walk` (issue 9): the template walk of Table I answers a slipstep.walk/1 result whose VLO

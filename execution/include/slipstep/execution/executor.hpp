@@ -15,13 +15,14 @@
 ///   model's first nominal posture (absolute angles) with zero absolute rates (H = 0);
 /// - flight: correctTouchdown from the actual (ballistic) CoM gives alpha_td; planFlight shapes
 ///   the leg to touch down at l0 and that angle with the foot at rest (eq 33); the phase ends
-///   at the planned touch-down time (the foot's height has a double root there, so the
-///   simulator's guard may not see it), where the foot contact is made by the impact map, or
-///   earlier at a touch-down the simulator detects (then its impact);
+///   at the touch-down the plant detects (its impact), near the planned time; past it the
+///   touch-down posture is held so a foot short of the ground falls onto it. Nothing puts a
+///   foot on the ground: no touch-down within half the flight's time more fails the step;
 /// - stance: correctTakeoff from the actual CoM after the impact (variable take-off length,
 ///   Piovan-Byl IV.B) gives the re-solved closed-form jump; StanceController tracks it with
 ///   the foot contact held by the simulator (unilateral); the phase ends at the reference's
-///   take-off time, where the contact is switched off by starting the next flight without it.
+///   take-off time; a foot still on the ground then (a soft contact) is released by holding
+///   the posture until the plant lets it go (at most 20 ms, else the step fails).
 /// The apex after a take-off is the CoM's ballistic apex (exact: nothing but gravity acts on
 /// the CoM in flight); the flight after the last take-off is not simulated.
 /// Faults of the simulator (friction cone, limits, body below ground...) stop the run: status
@@ -35,10 +36,12 @@
 #include <slipstep/execution/control/correction.hpp>
 #include <slipstep/execution/control/flight_control.hpp>
 #include <slipstep/execution/control/output_tracking.hpp>
+#include <slipstep/execution/plant.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -65,11 +68,14 @@ struct ExecutorSettings {
   double step_height_grid = 0.005;
   double speed_grid = 0.05;
   /// The relaxed problem (default): the sole lengthened by sole_extension (m) at toe and heel
-  /// and no lift-off condition (28), for the optimisation and the simulation alike; the ZMP
-  /// margin is still reported against the robot's real sole (a negative margin puts the step
-  /// out of tolerance). 0: the paper's problem on the real robot (its stance is infeasible at
+  /// and no lift-off condition (28) in the gait optimisation; the plant runs the real sole, and
+  /// the ZMP margin is reported against it. 0: the paper's problem (its stance is infeasible at
   /// Table II's postures: the gait's stance is then reported failed).
   double sole_extension = 0.1;
+  /// A study, not a check: the internal plant runs the relaxed sole too (the executor's
+  /// machinery exercised on the problem its gaits solve; the report's relaxation says so). An
+  /// engine plant (MuJoCo) always runs the robot's own sole.
+  bool relaxed_plant = false;
   int flight_intervals = 10;
   int stance_intervals = 8;
   /// Joint-space PD about the optimised trajectory (N m / rad, N m s / rad), added to the
@@ -132,6 +138,11 @@ struct ExecutedStep {
   StepCorrection correction;
   dynamics::ApexState next_apex_planned, next_apex_achieved;
   double t_touchdown = 0.0, t_takeoff = 0.0;  ///< s
+  /// s, when the flight controller expected the touch-down (its prediction; the touch-down is
+  /// the plant's: t_touchdown). NaN: no prediction.
+  double t_touchdown_expected = std::numeric_limits<double>::quiet_NaN();
+  /// s, when the stance controller planned the take-off (NaN: no plan); t_takeoff is the plant's.
+  double t_takeoff_expected = std::numeric_limits<double>::quiet_NaN();
   double impact_energy = 0.0;                 ///< J lost at the touch-down impact
   double early_liftoff = 0.0;                 ///< s the contact left before the planned take-off (0: none)
   std::vector<JointTorquePeak> torques;
@@ -194,6 +205,7 @@ struct ExecutionResult {
   std::string executor;  ///< Executor::name(): "slip_synchronisation" (3-link), "guo_shooting" (4-link), "biped_running"
   std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache or rebuilt from the gait library)
+  PlantInfo engine;  ///< the plant that ran it (executePlan fills it)
 };
 
 /// Why one field of a planning envelope has its value: `field` names it as the `slip` object of
@@ -220,13 +232,20 @@ struct PlanningEnvelope {
 /// or the first executor's reason followed by what the others drive.
 [[nodiscard]] std::string executorSupports(const multibody::Robot& robot);
 
+/// Builds the plant an execution runs on, for \p robot over \p terrain (which outlives it).
+/// The execution library knows only its home plant; an engine above it (slipstep::mujoco)
+/// passes its own through executePlan.
+using PlantFactory =
+    std::function<std::unique_ptr<Plant>(const multibody::Robot& robot, const terrain::Terrain& terrain)>;
+
 /// Executes \p steps (a plan's jumps, each ok, steps[i].next_apex == steps[i+1].apex) made for
 /// \p slip on \p robot over \p terrain, with the registry's executor that supports \p robot,
-/// on the home hybrid simulator. Throws std::invalid_argument when no executor supports the
-/// model, steps is empty or infeasible, or the options are invalid for the executor;
-/// everything that happens in simulation is a status.
+/// on the plant \p plant builds (empty: the home hybrid simulator, set up by the executor).
+/// The report's `engine` is the plant's info(). Throws std::invalid_argument when no executor
+/// supports the model, steps is empty or infeasible, or the options are invalid for the
+/// executor; everything that happens in simulation is a status.
 [[nodiscard]] ExecutionResult executePlan(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                           const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
-                                          const ExecutorOptions& options = {});
+                                          const ExecutorOptions& options = {}, const PlantFactory& plant = {});
 
 }  // namespace slipstep::execution

@@ -11,7 +11,11 @@
 /// Coordinates and numbering are the slipstep Model's (Plant::model()): floating base
 /// q = (x_W, y_W, theta, joints...), qd = (base twist, joint rates), contacts by their index in
 /// the model (a plant of another engine maps its own). Times are absolute (s), frames W, SI.
-/// Physics outcomes (a fault, a contact that would not close) are statuses, never exceptions.
+/// Physics outcomes (a fault, a foot that never lands) are statuses, never exceptions.
+///
+/// A Plant never makes a contact it was not given by its own physics: a touch-down is the
+/// plant's (the home plant's guard and impact map, MuJoCo's collision detection); a foot that
+/// has not reached the ground when the controller expected it stays in the air.
 
 #include <slipstep/multibody/contact.hpp>
 #include <slipstep/multibody/data.hpp>
@@ -61,6 +65,9 @@ using StopCondition = std::function<double(double t, const Eigen::VectorXd& q, c
 enum class EndOn {
   horizon,          ///< run to t_end
   first_touchdown,  ///< the phase ends at the first touch-down (its state is the phase's end)
+  /// the phase ends at the first lift-off of a contact closed at the start, at or after
+  /// PhaseRequest::liftoff_after (earlier ones, a soft contact settling, are only events)
+  liftoff,
 };
 
 struct PhaseRequest {
@@ -69,6 +76,7 @@ struct PhaseRequest {
   std::vector<int> closed_at_start;
   EndOn end_on = EndOn::horizon;
   StopCondition stop;  ///< optional
+  double liftoff_after = 0.0;  ///< s, EndOn::liftoff only
 };
 
 enum class PlantEventKind { touch_down, lift_off };
@@ -91,6 +99,7 @@ struct PlantSample {
 enum class PhaseEnd {
   horizon,    ///< reached t_end
   touchdown,  ///< EndOn::first_touchdown: at that touch-down
+  liftoff,    ///< EndOn::liftoff: at that lift-off (PhaseReport::liftoff)
   stopped,    ///< the stop condition crossed zero
   fault,      ///< the plant faulted (PhaseReport::fault, message)
 };
@@ -101,19 +110,24 @@ struct PhaseReport {
   multibody::FaultReason fault = multibody::FaultReason::none;
   std::string message;                  ///< the plant's text of the fault ("" otherwise)
   std::optional<PlantEvent> touchdown;  ///< set when end == touchdown
+  std::optional<PlantEvent> liftoff;    ///< set when end == liftoff
   std::vector<PlantEvent> events;       ///< in order, up to the phase's end
   std::vector<PlantSample> samples;     ///< t in [t0 - 1e-12, t + 1e-12]
 };
 
-enum class CloseStatus {
-  ok,
-  too_high,  ///< the contact's point was more than max_gap above the ground
-  singular,  ///< the contact could not be made (the home plant: the impact map is singular)
+/// One setting of a plant, as a report states it: numbers, or a word ("elliptic").
+struct PlantParameter {
+  std::string name;            ///< e.g. "solref"
+  std::vector<double> values;  ///< empty when text is the value
+  std::string text;
 };
-struct CloseResult {
-  CloseStatus status = CloseStatus::ok;
-  double gap = 0.0;          ///< m, height of the contact's point above the ground
-  double energy_lost = 0.0;  ///< J, in making the contact
+
+/// What a report says of the plant that ran it.
+struct PlantInfo {
+  std::string engine;     ///< "mujoco", "internal"
+  std::string version;    ///< the engine's version ("2.2.2")
+  double time_step = 0.0; ///< s; 0: variable (an event-driven integrator)
+  std::vector<PlantParameter> parameters;  ///< the contact model and the integrator's settings
 };
 
 /// What clearGround does after a take-off: add `add` to the base height, then raise the base so
@@ -137,10 +151,8 @@ class Plant {
   /// Applies `law` from now until the request ends, the plant faults or its stop condition
   /// crosses zero; reports what the plant saw. The state afterwards is the phase's end.
   virtual PhaseReport run(const TorqueLaw& law, const PhaseRequest& request) = 0;
-  /// The planned touch-down time has passed with `contact`'s point within `max_gap` (m) of the
-  /// ground: make the contact (the home plant: the impact map, since the simulator's guard can
-  /// miss a foot arriving at rest, a double root of its height).
-  virtual CloseResult closeContact(int contact, double max_gap) = 0;
+  /// The engine, its version, time step and contact parameters (for the report).
+  [[nodiscard]] virtual PlantInfo info() const = 0;
   /// After a take-off, clear the ground so that the next flight does not start with a
   /// touch-down of the contact just released (the home plant edits the base height; a plant
   /// with contact hysteresis need not).

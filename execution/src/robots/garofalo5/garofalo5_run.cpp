@@ -383,8 +383,8 @@ class Hooks final : public RobotHooks {
     // of the ground at T still lands (within kFlightOvertime T).
     f.t_end = t + (1.0 + kFlightOvertime) * T;
     f.landing_contact = parts_.contact[leg];
-    f.close_at_horizon = true;
-    f.miss_suffix = " " + common::formatNumber(kFlightOvertime * T, 3) + " s after the planned touch-down";
+    f.t_expected = t + T;
+    f.no_touchdown = "no touch-down " + common::formatNumber(kFlightOvertime * T, 3) + " s after the planned touch-down";
     return f;
   }
 

@@ -345,7 +345,7 @@ class Hooks final : public RobotHooks {
         return "the foot met the ground " + common::formatNumber(t_td - t0, 3) + " s after take-off (a scuff, not the landing)";
       return "";
     };
-    f.close_at_horizon = false;
+    f.t_expected = x.t + T_fl;
     f.no_touchdown = "no touch-down within " + common::formatNumber(kLatestTouchdown) + " times the gait's flight";
     return f;
   }
@@ -473,8 +473,10 @@ class HopperExecutor final : public Executor {
   // The relaxed model (the sole lengthened) is the simulated one.
   [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                                  const ExecutorOptions& options) const override {
-    return std::make_unique<HomePlant>(HomePlantSetup{executionModel(robot.model, options.guo), plantOptions(options)},
-                                       terrain);
+    // The real sole: the relaxed one (sole_extension) only shapes the gaits the controller
+    // optimises on its own model, not the robot that runs them, unless a study asks for it.
+    multibody::Model m = options.guo.relaxed_plant ? executionModel(robot.model, options.guo) : robot.model;
+    return std::make_unique<HomePlant>(HomePlantSetup{std::move(m), plantOptions(options)}, terrain);
   }
   [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
@@ -486,8 +488,11 @@ class HopperExecutor final : public Executor {
     r.executor = std::string(name());
     if (s.sole_extension > 0.0)
       r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(s.sole_extension) +
-                     " m at toe and heel for the gait optimisation and the simulation (the ZMP margins are against "
-                     "the real sole), no lift-off condition F_y(T_st) = 0 (28)";
+                     " m at toe and heel for the gait optimisation" +
+                     (s.relaxed_plant ? std::string(" and, as a study (relaxed_plant), the internal plant: not a check of "
+                                                    "the robot")
+                                      : std::string(" only (the plant runs the real sole)")) +
+                     "; no lift-off condition F_y(T_st) = 0 (28)";
     return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
   }
 };

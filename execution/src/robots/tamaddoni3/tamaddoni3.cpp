@@ -24,6 +24,12 @@ namespace {
 
 constexpr int kFootContact = 0;
 constexpr double kAlphaToReach = 0.2;  // rad: the take-off angles searched around the planned one
+constexpr double kFlightOvertime = 0.5;
+// Joint PD of the release (N m/rad, N m s/rad): about 20 rad/s on the torso (0.1 kg m^2),
+// stiff against the few ms a soft contact takes to let go.
+constexpr double kReleaseKp = 50.0;
+constexpr double kReleaseKd = 1.0;
+constexpr double kTakeoffOvertime = 0.25;  // the stance may last this fraction of its plan longer before it fails  // the flight may last this fraction of its plan longer before it fails
 
 class Hooks final : public RobotHooks {
  public:
@@ -54,9 +60,10 @@ class Hooks final : public RobotHooks {
   }
 
   // correctTouchdown from the actual (ballistic) CoM gives alpha_td; planFlight shapes the leg to
-  // touch down at l0 and that angle with the foot at rest (eq 33); the flight ends at the
-  // planned touch-down time (the foot meets the ground there at rest: the guard's double
-  // root), or earlier at a touch-down the simulator detects.
+  // touch down at l0 and that angle with the foot at rest (eq 33). The flight ends at the
+  // plant's touch-down: a little before the planned time (tracking error) or, when the foot
+  // arrives at rest just above the ground, just after it, the posture then held (FlightPlan::
+  // profile) so the foot falls with the body.
   FlightSetup flight(const StepEnv& env, const SensorState& x, ExecutedStep& s) override {
     const ExecutorOptions& o = env.o;
     const dynamics::Jump& planned = env.planned;
@@ -86,10 +93,12 @@ class Hooks final : public RobotHooks {
     }
     const auto fc = std::make_shared<const FlightController>(model_, fp, o.flight_gains);
     f.law = [fc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)fc->torques(v.t, v.q, v.qd, u); };
-    f.t_end = x.t + fp.T;
+    // Past T the profiled angles keep their end rates (FlightPlan::profile), the leg's posture
+    // nearly frozen, so a foot short of the ground at T falls with the body until it lands.
+    f.t_expected = x.t + fp.T;
+    f.t_end = x.t + (1.0 + kFlightOvertime) * fp.T;
     f.landing_contact = kFootContact;
-    f.close_at_horizon = true;
-    f.miss_suffix = " at the planned touch-down";
+    f.no_touchdown = "no touch-down " + common::formatNumber(kFlightOvertime * fp.T, 3) + " s after the planned touch-down";
     return f;
   }
 
@@ -125,7 +134,12 @@ class Hooks final : public RobotHooks {
     s.alpha_to_applied = c.jump.alpha_to;
     const auto sc = std::make_shared<const StanceController>(
         model_, foot, x.t, ActiveSlipReference(p.g(), *c.jump.stance, c.jump.alpha_to), o.stance_gains);
-    st.law = [sc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)sc->torques(v.t, v.q, v.qd, v.contacts, u); };
+    // The law's model of the stance is the foot pinned (the phase's mode), whatever the contact
+    // flag says at an instant: a soft contact (MuJoCo) flickers while it settles, and a
+    // computed torque on the free-floating model then asks for unbounded torques.
+    st.law = [sc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) {
+      (void)sc->torques(v.t, v.q, v.qd, multibody::ContactSet(&kFootContact, 1), u);
+    };
     st.contact = kFootContact;
     st.t_end = sc->takeoffTime();
     st.liftoff_reference = st.t_end;
@@ -141,10 +155,27 @@ class Hooks final : public RobotHooks {
   // touch-down (0.01 um; the CoM moves by the same).
   [[nodiscard]] Clearance clearance(const StepEnv&) const override { return Clearance{foot_point_, 1e-8, 0.0}; }
 
+  // Past the planned take-off on a soft contact: hold the take-off posture (joint PD, zero
+  // rates) so the leg, rigid, is carried off the ground by the body's upward speed.
+  [[nodiscard]] TorqueLaw releaseLaw(const StepEnv&, const SensorState& end) override {
+    const std::vector<int>& dofs = model_.actuatedDofs();
+    Eigen::VectorXd hold(static_cast<Eigen::Index>(dofs.size()));
+    for (std::size_t k = 0; k < dofs.size(); ++k) hold[static_cast<Eigen::Index>(k)] = end.q[dofs[k]];
+    return [hold, dofs](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) {
+      for (std::size_t k = 0; k < dofs.size(); ++k) {
+        const auto i = static_cast<Eigen::Index>(k);
+        u[i] = kReleaseKp * (hold[i] - v.q[dofs[k]]) - kReleaseKd * v.qd[dofs[k]];
+      }
+    };
+  }
+
   [[nodiscard]] bool firstForceSample(bool, bool, const ExecutedStep&) const override { return true; }
 
-  void accountForces(const StepEnv&, bool, const PlantSample& sm, ExecutedStep& s, ExecutionResult&, bool& first) override {
-    accountContactForces(terrain_, sm.forces, s, first);
+  // The stance's samples only: a soft contact meets and leaves the ground at zero force, in the
+  // flight's last sample and in the release after the planned take-off.
+  void accountForces(const StepEnv&, bool stance, const PlantSample& sm, ExecutedStep& s, ExecutionResult&,
+                     bool& first) override {
+    if (stance) accountContactForces(terrain_, sm.forces, s, first);
   }
 
   void figure(ExecutionResult& r, const SensorState& x, const char* event) override {

@@ -59,8 +59,11 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
 dynamics::SlipSpec slipForModel(const multibody::Robot& robot);
 
 
-/// The report: format, status, message, model, executor, relaxation, steps[] (with zmp_margin,
-/// null for a point foot, and the 4-link's gait commands), totals.
+/// The report: format, status, message, model, executor, relaxation, engine, steps[] (with
+/// zmp_margin, null for a point foot, and the 4-link's gait commands), totals.
 Json executionToJson(const execution::ExecutionResult& r, const std::string& model_name);
+/// The report's `engine`: {name, version, time_step (s; null for a variable step), parameters
+/// {name: number, [numbers] or text}}.
+Json engineJson(const execution::PlantInfo& engine);
 
 }  // namespace slipstep::io

@@ -6,8 +6,8 @@
 /// feet whose geoms touch the ground and the contact forces MuJoCo solved for. Torques are held
 /// for one MuJoCo step (controlPeriod() is the time step) and saturate at the motors' ctrlrange.
 /// A touch-down is the first step whose collision detection finds a foot on the ground; a foot
-/// that has not reached the ground by the planned time is not put there: closeContact() reports
-/// the gap and changes nothing, and clearGround() changes nothing (MuJoCo's contacts end when
+/// that has not reached the ground by the planned time is not put there, and clearGround()
+/// changes nothing (MuJoCo's contacts end when
 /// the foot leaves the ground). MuJoCo's soft contact has no impact map and no instant of
 /// impact, so a touch-down event's energy_lost is 0: the loss is spread over the steps of the
 /// landing and shows in the recorded states.
@@ -40,7 +40,7 @@ class MujocoPlant final : public execution::Plant {
   void reset(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) override;
   [[nodiscard]] execution::SensorState read() const override;
   execution::PhaseReport run(const execution::TorqueLaw& law, const execution::PhaseRequest& request) override;
-  execution::CloseResult closeContact(int contact, double max_gap) override;
+  [[nodiscard]] execution::PlantInfo info() const override;
   void clearGround(const execution::Clearance& c) override;
 
   /// "MuJoCo 2.2.2, dt 0.0005 s, solref [0.005, 1], ...": what a report states of its engine.

@@ -62,7 +62,10 @@ struct FlightPlan {
   double residual = 0.0;                ///< final Newton residual norm
   int iterations = 0;
 
-  /// Profiled angles, rates and accelerations at time t (simulation clock), clamped to [t0, t0 + T].
+  /// Profiled angles, rates and accelerations at time t (simulation clock). Past t0 + T (a late
+  /// touch-down) the touch-down angles held at rest: the leg keeps its posture and the foot
+  /// falls with the body until the ground stops it (the foot arrives at rest at T, so keeping
+  /// the end rates would carry it along, or off, the ground instead).
   void profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const;
   [[nodiscard]] bool ok() const { return status == FlightPlanStatus::ok; }
 };
