@@ -7,6 +7,7 @@
 #include <slipstep/dynamics/states.hpp>
 #include <slipstep/bipedal_slip/bipedal_slip.hpp>
 #include <slipstep/execution/executor.hpp>
+#include <slipstep/mujoco/plant.hpp>
 
 #include <gtest/gtest.h>
 
@@ -121,4 +122,49 @@ TEST(Executor, FrictionFaultIsReportedAsFailedWithItsTime) {
   EXPECT_GE(r.fault_time, r.steps[0].t_touchdown);
   EXPECT_LT(r.fault_time, r.steps[0].t_touchdown + 0.3);
   EXPECT_NE(r.message.find("t = "), std::string::npos);
+}
+
+namespace {
+
+PlantFactory engineFactory(bool mujoco) {
+  if (!mujoco) return {};
+  return [](const slipstep::multibody::Robot& rb, const terrain::Terrain& t) {
+    return std::make_unique<slipstep::mujoco::MujocoPlant>(rb, t);
+  };
+}
+
+}  // namespace
+
+// Nothing puts a foot on the ground (issue 16). The flight aims the foot at rest 0.1 mm (MuJoCo:
+// 0.5 mm) above the ground at its planned time (touchdown_lowering < 0): the old executor snapped such a foot
+// into contact at that time; now, on either plant, it is in the air then, the posture is held,
+// and the touch-down is the plant's, later, with the foot on the ground. Aimed 7 cm above the
+// ground (from an apex of 0.25 m), the foot cannot land within half a flight more: the step
+// fails and says how high the foot is.
+TEST(Executor, AFootShortOfTheGroundAtThePlannedTimeIsNotPutOnIt) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 84.0 * kDeg, 1);
+  const auto from_high = chain(p, ApexState{0.0, 0.25, 0.3}, 84.0 * kDeg, 1);
+  const terrain::Terrain ground = flat();
+  for (const bool mujoco : {false, true}) {
+    SCOPED_TRACE(mujoco ? "mujoco" : "internal");
+    ExecutorOptions o;
+    // Above the plant's own slack at touch-down: the home guard is exact; MuJoCo's sphere reaches
+    // 0.08 mm below the point and its flight tracks to a few hundredths of a mm.
+    o.touchdown_lowering = mujoco ? -5e-4 : -1e-4;
+    const ExecutionResult r = executePlan(robot(), ground, p, steps, o, engineFactory(mujoco));
+    ASSERT_FALSE(r.steps.empty()) << r.message;
+    const ExecutedStep& s = r.steps[0];
+    EXPECT_GT(s.t_touchdown, s.t_touchdown_expected);  // strictly later than planned
+    // On the ground there: the home plant's guard to its event tolerance, MuJoCo within its
+    // contact's penetration (the sphere's bottom is at most 0.08 mm below the point, solimp's
+    // width 1 mm).
+    EXPECT_NEAR(s.foothold_achieved.y, 0.0, mujoco ? 1e-3 : 1e-9);
+
+    o.touchdown_lowering = -0.07;
+    const ExecutionResult high = executePlan(robot(), ground, p, from_high, o, engineFactory(mujoco));
+    ASSERT_EQ(high.status, ExecutionStatus::failed);
+    EXPECT_NE(high.message.find("no touch-down"), std::string::npos) << high.message;
+    EXPECT_NE(high.message.find("m above the ground"), std::string::npos) << high.message;
+  }
 }

@@ -1,7 +1,8 @@
 // MuJoCo as an execution::Plant (mujoco/plant.hpp), against independent expectations: a drop's
 // first touch-down at the closed-form fall time, ballistic flight of the CoM with constant
-// angular momentum about it, and a robot held still by a joint servo standing on a total
-// ground force equal to its weight (Newton: the CoM does not accelerate).
+// angular momentum about it, a robot held still by a joint servo standing on a total ground
+// force equal to its weight (Newton: the CoM does not accelerate), and a landing's energy loss
+// against the home model's plastic impact map.
 
 #include <slipstep/mujoco/plant.hpp>
 #include <Eigen/Geometry>
@@ -13,6 +14,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <cmath>
 #include <string>
 
@@ -163,3 +166,74 @@ TEST(MujocoPlantStanding, AHeldFlatFootRobotStandsOnItsWeight) {
 }
 
 }  // namespace
+
+namespace {
+
+struct LandingLoss {
+  double mujoco = 0.0;      ///< J, E before - E after the landing in MuJoCo
+  double impact_map = 0.0;  ///< J, the home model's plastic impact at the touch-down state
+};
+
+// The 3-link dropped in its first posture at (vx, vy) = (0.3, -1) m/s with zero rates and
+// torques: the posture is kept in free fall, so at the touch-down every point moves with
+// (0.3, -1 - g t). MuJoCo's loss is the mechanical energy (home kinematics of its states)
+// before the landing minus after it has settled (20 time constants later: with the foot held
+// and zero torques nothing else does work); the impact map's is the home model's plastic
+// impact of the foot at the touch-down state.
+LandingLoss landing(double timeconst) {
+  mb::Robot robot = bundledRobot("tamaddoni3");
+  robot.mujoco.solref_timeconst = timeconst;
+  robot.mujoco.timestep = std::min(robot.mujoco.timestep, timeconst / 10.0);
+  MujocoPlant plant(robot, flatGround());
+  const mb::Model& m = robot.model;
+  mb::Data data(m);
+  Eigen::VectorXd q = robot.postures.front().q, qd = Eigen::VectorXd::Zero(m.nv());
+  q[1] += 0.05;
+  qd[0] = 0.3;
+  qd[1] = -1.0;
+  plant.reset(0.0, q, qd);
+  const double E0 = mb::kineticEnergy(m, data, q, qd) + mb::potentialEnergy(m, data, q);
+  ex::PhaseRequest fall;
+  fall.t_end = 1.0;
+  fall.end_on = ex::EndOn::first_touchdown;
+  const ex::PhaseReport f = plant.run(kZero, fall);
+  EXPECT_EQ(f.end, ex::PhaseEnd::touchdown);
+  const ex::SensorState td = plant.read();
+  ex::PhaseRequest settle;
+  settle.t_end = td.t + 20.0 * timeconst;
+  (void)plant.run(kZero, settle);
+  const ex::SensorState x = plant.read();
+  LandingLoss l;
+  l.mujoco = E0 - (mb::kineticEnergy(m, data, x.q, x.qd) + mb::potentialEnergy(m, data, x.q));
+  // The touch-down state of the exact fall: the contact point reaches the ground at t*.
+  const double h = mb::pointPosition(m, data, q, m.contact(0).point).y();
+  const double g = m.gravity();
+  const double t_star = (-1.0 + std::sqrt(1.0 + 2.0 * g * h)) / g;
+  Eigen::VectorXd q_td = q, qd_td = qd;
+  q_td[0] += 0.3 * t_star;
+  q_td[1] += -t_star - 0.5 * g * t_star * t_star;
+  qd_td[1] = -1.0 - g * t_star;
+  const int foot = 0;
+  l.impact_map = mb::impactMap(m, data, q_td, qd_td, mb::ContactSet(&foot, 1)).energy_lost;
+  return l;
+}
+
+}  // namespace
+
+// Impact energy: MuJoCo's soft contact against the home model's plastic impact map. A soft
+// contact spreads the impact over a few time constants, during which the body moves, gravity
+// works and the penetration stores a little energy, so it need not give the map's loss exactly,
+// nor converge to it as the contact stiffens (solimp's width and the friction cone's creep stay):
+// measured, MuJoCo loses 0.912, 0.905 and 0.912 J at solref 0.02, 0.005 (the default) and
+// 0.002 s against the map's 0.901 J, gaps of 1.2, 0.5 and 1.2 %. The claim tested: at each of
+// these stiffnesses the landing loses the plastic impact's energy to within 2 %.
+TEST(MujocoPlantImpact, SoftContactLosesThePlasticImpactsEnergyWithinTwoPercent) {
+  for (const double tc : {0.02, 0.005, 0.002}) {
+    const LandingLoss l = landing(tc);
+    ASSERT_GT(l.impact_map, 0.0);
+    const double gap = std::abs(l.mujoco - l.impact_map) / l.impact_map;
+    std::printf("solref %.3f s: MuJoCo loses %.4f J, the impact map %.4f J (gap %.1f %%)\n", tc, l.mujoco, l.impact_map,
+                100.0 * gap);
+    EXPECT_LT(gap, 0.02) << "solref " << tc;
+  }
+}
