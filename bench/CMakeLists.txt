@@ -31,3 +31,10 @@ slipstep_set_warnings(slipstep_load_service)
 add_executable(slipstep_bench_multibody bench_multibody.cpp)
 target_link_libraries(slipstep_bench_multibody PRIVATE slipstep::multibody slipstep::terrain slipstep::io benchmark::benchmark)
 slipstep_set_warnings(slipstep_bench_multibody)
+
+# slipstep_bench_execution: the MuJoCo and the internal plant side by side: stepping speed of
+# each model and wall time of a 20-step plan per robot (see bench_execution.cpp for targets).
+add_executable(slipstep_bench_execution bench_execution.cpp)
+target_link_libraries(slipstep_bench_execution PRIVATE slipstep::mujoco slipstep::planner slipstep::io benchmark::benchmark)
+target_compile_definitions(slipstep_bench_execution PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_set_warnings(slipstep_bench_execution)
