@@ -186,6 +186,7 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
          {"next_apex",
           {{"planned", apexJson(s.next_apex_planned)},
            {"achieved", apexJson(s.next_apex_achieved)},
+           {"model_predicted", std::isfinite(s.next_apex_model_predicted.y) ? apexJson(s.next_apex_model_predicted) : Json(nullptr)},
            {"height_error", s.apex_height_error},
            {"height_error_rel", s.apex_height_error_rel},
            {"speed_error", s.apex_speed_error},

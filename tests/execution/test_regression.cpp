@@ -137,6 +137,36 @@ void checkCase(const Case& c, Engine engine) {
 
 TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 9u); }
 
+// The two plants on the cases both track (the 3-link's): step by step, the achieved footholds
+// and next apexes of MuJoCo and of the internal simulator differ by less than the execution
+// tolerances (foothold 2 % of l0, apex height 2 % of its height above the ground, speed 3 %);
+// measured: at most 0.15 %, 0.55 % and 1.4 % (the internal plant is within 1e-4 of the plan, so
+// the difference is MuJoCo's). From the stored reports, which the cases above hold to the runs.
+TEST(Regression, EnginesAgreeStepByStepWhereBothTrack) {
+  int compared = 0;
+  for (const Case& c : cases()) {
+    const Json a = slipstep::io::readRequestFile(c.report), b = slipstep::io::readRequestFile(c.internal_report);
+    if (a["status"] != "tracked" || b["status"] != "tracked") continue;
+    SCOPED_TRACE(c.name);
+    ASSERT_EQ(a["steps"].size(), b["steps"].size());
+    const slipstep::multibody::Robot robot = slipstep::io::loadModelFile(c.model);
+    const double l0 = robot.slip.l0;
+    for (std::size_t i = 0; i < a["steps"].size(); ++i) {
+      const Json& x = a["steps"][i];
+      const Json& y = b["steps"][i];
+      const double fx = x["foothold"]["achieved"]["x"].get<double>() - y["foothold"]["achieved"]["x"].get<double>();
+      EXPECT_LE(std::abs(fx) / l0, 0.02) << "step " << i;
+      const double hx = x["next_apex"]["achieved"]["y"].get<double>(), hy = y["next_apex"]["achieved"]["y"].get<double>();
+      const double ground = x["foothold"]["planned"]["y"].get<double>();
+      EXPECT_LE(std::abs(hx - hy) / (x["next_apex"]["planned"]["y"].get<double>() - ground), 0.02) << "step " << i;
+      const double vx = x["next_apex"]["achieved"]["vx"].get<double>(), vy = y["next_apex"]["achieved"]["vx"].get<double>();
+      EXPECT_LE(std::abs(vx - vy) / x["next_apex"]["planned"]["vx"].get<double>(), 0.03) << "step " << i;
+      ++compared;
+    }
+  }
+  EXPECT_GE(compared, 26);  // the 3-link's 8 + 9 + 9 steps
+}
+
 TEST(Regression, Tamaddoni3Flat) { checkCase(cases().at(0), Engine::mujoco); }
 TEST(Regression, Tamaddoni3FlatInternal) { checkCase(cases().at(0), Engine::internal); }
 TEST(Regression, Tamaddoni3Rough) { checkCase(cases().at(1), Engine::mujoco); }

@@ -137,6 +137,12 @@ struct ExecutedStep {
   double l_td_achieved = 0.0, l_to_achieved = 0.0;  ///< m, CoM to foot
   StepCorrection correction;
   dynamics::ApexState next_apex_planned, next_apex_achieved;
+  /// The controller's own simulation of the stance it chose (the biped's stance search, on the
+  /// internal model): the apex it predicted. NaN: no such prediction (the 3-link's closed-form
+  /// prediction is correction.next_apex_predicted).
+  dynamics::ApexState next_apex_model_predicted{std::numeric_limits<double>::quiet_NaN(),
+                                                std::numeric_limits<double>::quiet_NaN(),
+                                                std::numeric_limits<double>::quiet_NaN()};
   double t_touchdown = 0.0, t_takeoff = 0.0;  ///< s
   /// s, when the flight controller expected the touch-down (its prediction; the touch-down is
   /// the plant's: t_touchdown). NaN: no prediction.

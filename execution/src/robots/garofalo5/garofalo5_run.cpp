@@ -283,6 +283,11 @@ struct StanceChoice {
   StepCorrection c;
   std::shared_ptr<const RunStanceController> ctl;
   double t_to_ref = 0.0;  // s, the closed form's stance time
+  // The search's own prediction of the chosen stance (the internal model): its take-off time
+  // and the ballistic apex after it (NaN: no stance of the search ended at alpha_to).
+  double t_takeoff = std::numeric_limits<double>::quiet_NaN();
+  dynamics::ApexState apex{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::quiet_NaN()};
 };
 
 // The running biped's hooks of the phase loop: alternating legs, the Hermite flight, and the
@@ -402,11 +407,13 @@ class Hooks final : public RobotHooks {
     StepCorrection& c = s.correction;
     c = best.c;
     s.alpha_to_applied = c.jump.alpha_to;
+    s.next_apex_model_predicted = best.apex;
     const double alpha_to = c.jump.alpha_to;
     const std::shared_ptr<const RunStanceController> sc = best.ctl;
     st.law = [sc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)sc->torques(v.t, v.q, v.qd, v.contacts, u); };
     st.contact = contact;
     st.t_end = x.t + kStanceTimeFactor * best.t_to_ref;
+    st.liftoff_reference = best.t_takeoff;  // the search's predicted take-off (NaN: none)
     st.stop = [sc, alpha_to](double, const Eigen::VectorXd& qq, const Eigen::VectorXd&) { return alpha_to - sc->legAngle(qq); };
     st.not_stopped = [sc, alpha_to](const SensorState& end) {
       return "the leg did not reach alpha_to = " + common::formatNumber(alpha_to) + " rad within " +
@@ -448,8 +455,9 @@ class Hooks final : public RobotHooks {
   // The stance search, a prediction on the executor's own model (the plant is not run ahead):
   // take-off attempts aimed at the planned next apex, then re-aimed by the miss, each with the
   // swing rate searched by whole simulated stances; the best attempt's controller is the
-  // choice, which the plant then runs (simulateHybrid is deterministic and the options are the
-  // plant's, so the plant's stance is the winner's prediction exactly).
+  // choice, which the plant then runs (on the internal plant, with the same model and options,
+  // the stance is the winner's prediction exactly; on MuJoCo the report shows the prediction,
+  // next_apex_model_predicted and t_takeoff_expected, beside what the plant did).
   StanceChoice predictStance(const StepEnv& env, const SensorState& x, const Eigen::Vector2d& foot,
                              const StepCorrection& c) {
     const dynamics::Jump& planned = env.planned;
@@ -477,7 +485,9 @@ class Hooks final : public RobotHooks {
       multibody::HybridResult sr;
       double t_to_ref = 0.0;
       double cost = std::numeric_limits<double>::infinity();
-      dynamics::ApexState apex;
+      dynamics::ApexState apex{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+                               std::numeric_limits<double>::quiet_NaN()};
+      double t_takeoff = std::numeric_limits<double>::quiet_NaN();
       std::string fail;
     };
     auto attempt = [&](const dynamics::Jump& goal, Attempt& at) {
@@ -575,6 +585,7 @@ class Hooks final : public RobotHooks {
       }
       if (sr.status == multibody::HybridStatus::completed && sr.stopped) {
         at.apex = apexOf(g, comState(sr.q, sr.qd));
+        at.t_takeoff = sr.t_final;
         at.cost = std::max(std::abs(at.apex.y - planned.next_apex.y) / height_tol,
                            std::abs(at.apex.vx - planned.next_apex.vx) / speed_tol);
       }
@@ -601,6 +612,8 @@ class Hooks final : public RobotHooks {
     choice.c = best.c;
     choice.ctl = std::make_shared<const RunStanceController>(*best.ctl);
     choice.t_to_ref = best.t_to_ref;
+    choice.t_takeoff = best.t_takeoff;
+    choice.apex = best.apex;
     return choice;
   }
 
