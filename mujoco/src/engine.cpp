@@ -4,13 +4,23 @@
 
 #include <cstring>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 
 namespace slipstep::mujoco {
 
 std::string engineVersion() { return mj_versionString(); }
 
+namespace {
+// MuJoCo's default warning handler prints and appends to MUJOCO_LOG.TXT in the working
+// directory. The plant reads the warnings MuJoCo counts in mjData (an unstable step is a fault
+// of the run, with its time), so the text is not needed and no file is written.
+void quietWarning(const char*) {}
+}  // namespace
+
 Engine::Engine(const std::string& mjcf) {
+  static std::once_flag quiet;
+  std::call_once(quiet, [] { mju_user_warning = quietWarning; });
   // The document as the one file of a virtual file system, so nothing touches the disk.
   static constexpr const char* kName = "slipstep.xml";
   const auto vfs = std::make_unique<mjVFS>();  // 2 MB of names: not on a worker's stack

@@ -1,5 +1,6 @@
 #include <slipstep/mujoco/plant.hpp>
 
+#include <slipstep/common/format.hpp>
 #include <slipstep/mujoco/mjcf.hpp>
 #include <slipstep/multibody/data.hpp>
 #include <slipstep/multibody/kinematics.hpp>
@@ -231,10 +232,12 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
     }
     u.setZero();
     law(execution::SensorView{d->time, q, qd, multibody::ContactSet(now)}, u);
-    if (!u.allFinite()) {  // MuJoCo would zero the controls and warn; the run stops instead
+    // MuJoCo would zero such controls and warn (mjMAXVAL): the run stops instead.
+    if (!u.allFinite() || u.cwiseAbs().maxCoeff() > mjMAXVAL) {
       rep.end = PhaseEnd::fault;
       rep.fault = multibody::FaultReason::dynamics_singular;
-      rep.message = "the controller's torque is not finite at t = " + std::to_string(d->time) + " s";
+      rep.message = "the controller's torque is not finite or beyond MuJoCo's bound (1e10) at t = " +
+                    common::formatNumber(d->time, 6) + " s";
       rep.samples.push_back(execution::PlantSample{d->time, q, qd, u, now, contactForces(q, now)});
       break;
     }
@@ -246,11 +249,21 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
       if (options_.record_dt > 0.0) next_record = t0 + std::ceil((t - t0) / options_.record_dt + 1e-9) * options_.record_dt;
       else next_record = request.t_end + 1.0;
     }
-    if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(d->qpos[0])) {
+    const bool bad = d->warning[mjWARN_BADQPOS].number > 0 || d->warning[mjWARN_BADQVEL].number > 0 ||
+                     d->warning[mjWARN_BADQACC].number > 0;
+    if (bad || !std::isfinite(d->qpos[0])) {
+      // MuJoCo has reset the state (its reaction to a bad acceleration): the run ends at the
+      // step that went wrong, in the state before it.
       rep.end = PhaseEnd::fault;
       rep.fault = multibody::FaultReason::integration_failure;
-      rep.message = "MuJoCo: the accelerations became non-finite or too large at t = " + std::to_string(d->time) + " s";
-      d->warning[mjWARN_BADQACC].number = 0;
+      rep.message = "MuJoCo: the positions, velocities or accelerations became non-finite or too large in the step from t = " +
+                    common::formatNumber(t, 6) + " s";
+      for (const int w : {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC}) d->warning[w].number = 0;
+      d->time = t;
+      for (int i = 0; i < model_.nv(); ++i) {
+        d->qpos[maps_->qpos[static_cast<std::size_t>(i)]] = q[i];
+        d->qvel[maps_->qvel[static_cast<std::size_t>(i)]] = qd[i];
+      }
       break;
     }
     first = false;

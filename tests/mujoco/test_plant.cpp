@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <cstdio>
 #include <limits>
 #include <cmath>
@@ -236,4 +237,36 @@ TEST(MujocoPlantImpact, SoftContactLosesThePlasticImpactsEnergyWithinTwoPercent)
                 100.0 * gap);
     EXPECT_LT(gap, 0.02) << "solref " << tc;
   }
+}
+
+// An unstable step is a fault of the run, at its time, in the state before it, and MuJoCo writes
+// no log file: a torque of 1e9 N m on the 3-link's knee (no torque limits) accelerates it past
+// MuJoCo's bound (mjMAXVAL, 1e10), which MuJoCo flags and answers by resetting its state; a
+// torque of 1e15 N m, which MuJoCo would silently zero, stops the run before the step.
+TEST(MujocoPlantFault, AnUnstableStepEndsThePhaseAtItsTimeAndWritesNoLog) {
+  const std::filesystem::path log = std::filesystem::current_path() / "MUJOCO_LOG.TXT";
+  std::filesystem::remove(log);
+  const mb::Robot robot = bundledRobot("tamaddoni3");
+  Eigen::VectorXd q = robot.postures.front().q;
+  q[1] += 1.0;
+  for (const double torque : {1e9, 1e15}) {
+    SCOPED_TRACE(torque);
+    MujocoPlant plant(robot, flatGround());
+    plant.reset(0.25, q, Eigen::VectorXd::Zero(robot.model.nv()));
+    const ex::TorqueLaw huge = [torque](const ex::SensorView& v, Eigen::Ref<Eigen::VectorXd> u) {
+      if (v.t > 0.2504) u[0] = torque;
+    };
+    ex::PhaseRequest req;
+    req.t_end = 1.0;
+    const ex::PhaseReport rep = plant.run(huge, req);
+    ASSERT_EQ(rep.end, ex::PhaseEnd::fault);
+    EXPECT_NE(rep.message.find(torque < 1e10 ? "in the step from t = 0.2505" : "at t = 0.2505"), std::string::npos)
+        << rep.message;
+    EXPECT_NEAR(rep.t, 0.2505, 1e-12);
+    const ex::SensorState x = plant.read();
+    EXPECT_EQ(x.t, rep.t);
+    EXPECT_TRUE(x.q.allFinite());
+    EXPECT_GT(x.q[1], q[1] - 0.01);  // the state before the bad step, not MuJoCo's reset (qpos0 = 0)
+  }
+  EXPECT_FALSE(std::filesystem::exists(log));
 }
