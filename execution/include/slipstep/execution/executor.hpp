@@ -1,8 +1,8 @@
 #pragma once
 /// \file
-/// Plan execution on articulated robots: runs a plan's jumps on the articulated model through
-/// the event-driven hybrid simulator, one phase at a time, and says where the robot differs
-/// from the plan. executePlan picks the executor of the robot from the registry (registry.hpp:
+/// Plan execution on articulated robots: runs a plan's jumps on the articulated model on a
+/// plant (plant.hpp: the internal hybrid simulator, or MuJoCo through a PlantFactory), one
+/// phase at a time, and says where the robot differs from the plan. executePlan picks the executor of the robot from the registry (registry.hpp:
 /// the 3-link point-foot hopper, the 4-link flat-foot hopper of Guo (robots/guo4.hpp), the
 /// running 5-link biped (robots/garofalo5_run.hpp)); all run the one phase loop over a Plant
 /// (plant.hpp) and fill the same report. What follows describes the 3-link executor.

@@ -2,9 +2,9 @@
 /// \file
 /// The robot an executor drives, seen only through its sensors and its motors: a Plant. Why an
 /// interface: the executors' phase loop (place the robot, apply a torque law until an end
-/// condition, read what happened, make a contact) is the same whatever simulates, or is, the
-/// robot; today the home hybrid simulator (HomePlant, private to execution/), next a fixed-step
-/// physics engine. An executor never reads the simulator's internals through a Plant (events,
+/// condition, read what happened) is the same whatever simulates, or is, the
+/// robot: the home hybrid simulator (HomePlant, private to execution/) or MuJoCo
+/// (slipstep::mujoco::MujocoPlant, a layer above). An executor never reads the simulator's internals through a Plant (events,
 /// restarts, integrator options); what it predicts, it predicts on its own model (a
 /// controller-owned predictor), and the Plant only runs what the executor chose.
 ///

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
 /// Running plans on the 5-DOF biped (data/models/garofalo5.json, issue 9 item 9): the planner's
-/// hopping plans executed with alternating legs on the floating-base model, through the
-/// event-driven hybrid simulator, one phase at a time, with the step-to-step correction and
-/// the report of the hopper executor (executor.hpp).
+/// hopping plans executed with alternating legs on the floating-base model, on a plant (MuJoCo
+/// or the internal hybrid simulator), one phase at a time, with the step-to-step correction and
+/// the report of the hopper executor (executor.hpp). The stance search predicts on the internal
+/// model, never on the plant.
 ///
 /// Legs: step i lands on the left foot when i is even, on the right when odd. Per step:
 /// - flight (no contact, floating base, 4 motor torques): correctTouchdown from the actual

@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// Plan executor for Guo and MacNab's 4-link flat-foot hopper: each planned step's commands
-/// become a Guo gait (guo_hopper.hpp), executed in the hybrid simulator from the actual state,
-/// step after step.
+/// become a Guo gait (guo_hopper.hpp), executed on the plant (MuJoCo or the internal hybrid
+/// simulator, both with the robot's real sole) from the actual state, step after step.
 ///
 /// Commands of step i: step length Ls_i = planned foothold_i.x - achieved foothold_{i-1}.x and
 /// step height h_i = planned foothold_i.y - achieved foothold_{i-1}.y (so a foothold error is
@@ -21,7 +21,7 @@
 /// Per step, phase by phase (each controller fixed at the event that starts its phase):
 /// - flight from the take-off state: the gait's hip and knee torques plus a joint PD about the
 ///   optimised flight trajectory, the ankle by the levelling law (flightTorques), time from
-///   the actual take-off; it ends at the first touch-down impact the simulator detects (a
+///   the actual take-off; it ends at the first touch-down the plant detects (a
 ///   touch-down earlier than 30% of the gait's flight is a scuff: failed);
 /// - stance from the post-impact state, the sole held unilaterally: the gait's stance torques
 ///   plus the PD about the optimised stance trajectory, time from the actual touch-down, for
