@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -38,7 +39,7 @@ execution::guo4::Command parseCommand(const std::string& text) {
 }
 
 int run(const std::string& model_file, const std::vector<std::string>& plans, const std::vector<std::string>& commands,
-        double sole_extension, const std::optional<std::string>& merge, const std::string& output) {
+        execution::guo4::GaitProblem problem, const std::optional<std::string>& merge, const std::string& output) {
   const multibody::Robot robot = [&] {
     try {
       return io::loadModelFile(model_file);
@@ -47,8 +48,7 @@ int run(const std::string& model_file, const std::vector<std::string>& plans, co
     }
   }();
   if (!execution::guo4::isHopper(robot)) throw FieldError("MODEL", "'" + robot.name + "' is not the Guo 4-link hopper");
-  execution::guo4::ExecutorSettings settings;
-  settings.sole_extension = sole_extension;  // no gait_library: every gait is solved
+  const execution::guo4::ExecutorSettings settings = execution::guo4::problemSettings(problem);  // no gait_library: every gait is solved
   bool all_ok = true;
   for (const std::string& file : plans) {
     const io::PlanDocument plan = io::planFromJson(io::readRequestFile(file));
@@ -59,10 +59,15 @@ int run(const std::string& model_file, const std::vector<std::string>& plans, co
     execution::ExecutorOptions o;
     o.guo = settings;
     slipstep::app::jobs::setForbidden(terrain, o);
-    const execution::ExecutionResult e = execution::executePlan(r, terrain, plan.slip, plan.steps, o);
-    std::cerr << "slipstep_gaits: " << file << ": " << toString(e.status) << ", " << e.steps.size() << " of "
-              << plan.steps.size() << " steps, " << e.gaits_optimised << " gaits optimised\n";
-    all_ok = all_ok && e.status != execution::ExecutionStatus::failed;
+    // On both plants: a step's command depends on the foothold the plant gave the step before.
+    // A run that fails is the regression's business, not this tool's: its gaits are kept.
+    for (const slipstep::app::jobs::Engine engine : {slipstep::app::jobs::Engine::mujoco, slipstep::app::jobs::Engine::internal}) {
+      const execution::ExecutionResult e =
+          execution::executePlan(r, terrain, plan.slip, plan.steps, o, slipstep::app::jobs::plantFactory(engine));
+      std::cerr << "slipstep_gaits: " << file << " (" << slipstep::app::jobs::toString(engine) << "): " << toString(e.status)
+                << ", " << e.steps.size() << " of " << plan.steps.size() << " steps, " << e.gaits_optimised
+                << " gaits optimised\n";
+    }
   }
   const multibody::Model sim = execution::guo4::executionModel(robot.model, settings);
   for (const std::string& text : commands) {
@@ -93,17 +98,25 @@ int main(int argc, char** argv) {
                "slipstep_gaits");
   std::string model_file, output;
   std::vector<std::string> plans, commands;
-  double sole_extension = execution::guo4::ExecutorSettings{}.sole_extension;
+  execution::guo4::GaitProblem problem = execution::guo4::GaitProblem::real_sole;
+  const std::map<std::string, execution::guo4::GaitProblem> problems{
+      {"real_sole", execution::guo4::GaitProblem::real_sole},
+      {"paper", execution::guo4::GaitProblem::paper},
+      {"relaxed", execution::guo4::GaitProblem::relaxed}};
   std::optional<std::string> merge;
   app.add_option("MODEL", model_file, "the Guo 4-link model (slipstep.model/1)")->required()->check(CLI::ExistingFile);
   app.add_option("--plan", plans, "execute this plan (slipstep.plan/1, made for MODEL) and keep its gaits")
       ->check(CLI::ExistingFile);
   app.add_option("--command", commands, "solve the gait of this command LS,H,VX (m, m, m/s)");
-  app.add_option("--sole-extension", sole_extension, "guo4::ExecutorSettings::sole_extension (m; 0: the paper's problem)");
+  app.add_option("--problem", problem,
+                 "the gait problem: real_sole (the executor's default), paper (Table II, F_y(T_st) = 0), relaxed "
+                 "(Table II on a sole 0.1 m longer at each end)")
+      ->transform(CLI::CheckedTransformer(problems, CLI::ignore_case));
   app.add_option("--merge", merge, "also keep this library's gaits (this run's solves win)")->check(CLI::ExistingFile);
   app.add_option("-o,--output", output, "the library to write")->required();
-  app.footer(slipstep::app::exitCodesFooter("every plan ran and every command has a feasible gait",
-                                     "a plan failed or a command has no feasible gait (its gait is stored as it is)"));
+  app.footer(slipstep::app::exitCodesFooter("every command has a feasible gait (plans are executed on both plants, "
+                                            "and their gaits kept, whatever their outcome)",
+                                            "a command has no feasible gait (its gait is stored as it is)"));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -111,7 +124,7 @@ int main(int argc, char** argv) {
     return e.get_exit_code() == 0 ? help : slipstep::app::kExitUsage;
   }
   try {
-    return run(model_file, plans, commands, sole_extension, merge, output);
+    return run(model_file, plans, commands, problem, merge, output);
   } catch (const std::exception& e) {
     std::cerr << "slipstep_gaits: " << e.what() << "\n";
     return slipstep::app::kExitUsage;

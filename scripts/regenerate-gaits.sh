@@ -20,8 +20,8 @@ tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 
 # The regression cases on the 4-link (data/regression/cases.json; tests/execution/test_regression.cpp
 # and, for guo4_flat, tests/app/cli/cli_execute_test.sh plan the same requests): planned as the
-# tests plan them and executed, since a step's command depends on the foothold the previous step
-# achieved in simulation.
+# tests plan them and executed on both plants (MuJoCo and the internal one), since a step's command
+# depends on the foothold the previous step achieved on the plant.
 plans=()
 while read -r name request; do
   "$bin" plan "$root/data/regression/$request" -o "$tmp/$name.plan.json" 2>/dev/null ||
@@ -35,14 +35,16 @@ for c in json.load(open(sys.argv[1]))["cases"]:
 PY
 )
 
-# Under the executor's default settings (the relaxed problem): the regression plans, and the
-# nominal gait Ls 0.25 m, h 0, Vx 0.5 m/s (tests/execution/test_guo.cpp's relaxed hop and
+# Under the executor's default settings (the real-sole gait problem): the regression plans, and
+# the nominal gait Ls 0.25 m, h 0, Vx 0.5 m/s (tests/execution/test_guo.cpp's real-sole hop and
 # test_guo_executor.cpp's two-step plan, whose steps both round to it).
-"$tool" "$model" "${plans[@]}" --command 0.25,0,0.5 -o "$tmp/relaxed.json"
-# The paper's problem (sole_extension 0: the real sole, F_y(T_st) = 0): test_guo.cpp's paper gait.
-# Its stance is infeasible (README, "4-link hopper"): stored as the optimiser leaves it, so the
-# tool's exit status 1 is expected here.
-rc=0; "$tool" "$model" --sole-extension 0 --command 0.25,0,0.5 --merge "$tmp/relaxed.json" -o "$tmp/all.json" || rc=$?
+"$tool" "$model" "${plans[@]}" --command 0.25,0,0.5 -o "$tmp/real_sole.json"
+# Table II's postures on a sole 0.1 m longer at each end (test_guo.cpp's relaxed hop).
+"$tool" "$model" --problem relaxed --command 0.25,0,0.5 --merge "$tmp/real_sole.json" -o "$tmp/relaxed.json"
+# The paper's problem (Table II, the real sole, F_y(T_st) = 0): test_guo.cpp's paper gait. Its
+# stance is infeasible (README, "4-link hopper"): stored as the optimiser leaves it, so the tool's
+# exit status 1 is expected here.
+rc=0; "$tool" "$model" --problem paper --command 0.25,0,0.5 --merge "$tmp/relaxed.json" -o "$tmp/all.json" || rc=$?
 [ "$rc" -le 1 ] || { echo "regenerate-gaits: slipstep_gaits failed with exit $rc" >&2; exit 1; }
 mkdir -p "$(dirname "$out")"
 if [ -f "$out" ] && cmp -s "$tmp/all.json" "$out"; then

@@ -87,16 +87,20 @@ PlanningEnvelope commonEnvelope(const multibody::Robot& robot) {
 
 void applyFlatFootRule(const multibody::Robot& robot, PlanningEnvelope& e) {
   const multibody::Model& m = robot.model;
-  // The 4-link flat-foot hopper executes each step as a Guo gait whose single shooting solves
-  // step lengths of about 0.18-0.25 m at 0.5 m/s, not 0.16 m nor 0.28 m or more (measured:
-  // the stance or the flight stays infeasible); from its nominal apex the SLIP steps 0.249 m
-  // at 85 deg, 0.189 m at 87 deg (0.31 m at 83, 0.159 m at 88).
+  // The 4-link flat-foot hopper executes each step as a Guo gait. With its real-sole postures
+  // (guo4::ExecutorSettings) the single shooting solves step lengths 0.24-0.27 m at 0.5 m/s and
+  // not 0.18-0.23 m nor 0.28 m (measured, warm started as the executor does); from its nominal
+  // apex the SLIP steps 0.249 m at 85 deg, 0.31 m at 83 and 0.189 m at 87, about 0.03 m a degree,
+  // so 0.24-0.27 m is alpha_td in [84.4, 85.3] deg. (Narrower, [85, 85.3] deg, the rough
+  // regression case has no plan.) Each gait leaves at its own periodic take-off velocity (eq 16),
+  // so the executor holds a plan's step lengths and speeds but not its changes of apex height:
+  // plans that mix angles in the window ask for some (regression cases: 2.4 % off, degraded).
   if (m.numContacts() > 0 && m.contact(0).type == multibody::ContactType::flat_foot) {
-    e.spec.alpha_td.min = 85.0 * std::numbers::pi / 180.0;
-    e.spec.alpha_td.max = 87.0 * std::numbers::pi / 180.0;
+    e.spec.alpha_td.min = 84.4 * std::numbers::pi / 180.0;
+    e.spec.alpha_td.max = 85.3 * std::numbers::pi / 180.0;
     setReason(e, "alpha_td",
-              "[85, 87] deg for a flat foot: the Guo 4-link's gait optimisation solves the step lengths these give "
-              "(about 0.19-0.25 m at 0.5 m/s), not 0.16 m nor 0.28 m or more");
+              "[84.4, 85.3] deg for a flat foot: the Guo 4-link's real-sole gait optimisation solves the step "
+              "lengths these give (0.24-0.27 m at 0.5 m/s), not 0.23 m or less nor 0.28 m or more");
   }
 }
 

@@ -154,9 +154,6 @@ TEST_P(ExecutorOnItsModel, TracksTheFirstStepReportsFaultsWithTheirTimeAndFillsA
   // The 4-link's stored gaits, as the CLI finds them: the suite checks executors, not the
   // optimiser (which test_guo_library checks once, from scratch).
   o.guo.gait_library = io::gaitLibraryFor(robot, c.model, io::GaitLibraryChoice{}, "gaits");
-  // The 4-link's contract is checked on the problem its gaits solve (the relaxed sole, a study
-  // named in the report): on its real sole the first stance tips (the regression reports).
-  o.guo.relaxed_plant = true;
   const ExecutionResult r = run(e, robot, one, o);
   ASSERT_NE(r.status, ExecutionStatus::failed) << r.message;
   EXPECT_EQ(r.gaits_optimised, 0) << "a gait of this case is not in data/gaits: run scripts/regenerate-gaits.sh";
@@ -216,7 +213,7 @@ TEST(ExecutorRegistry, RefusesAModelNoExecutorDrivesAndKeepsTheCommonEnvelope) {
   const PlanningEnvelope own = planningEnvelope(guo);
   EXPECT_EQ(fallback.spec.alpha_td.min, own.spec.alpha_td.min);
   EXPECT_EQ(fallback.spec.alpha_td.max, own.spec.alpha_td.max);
-  EXPECT_NEAR(fallback.spec.alpha_td.max, 87.0 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_NEAR(fallback.spec.alpha_td.max, 85.3 * 3.14159265358979323846 / 180.0, 1e-15);
 }
 
 std::string paramName(const ::testing::TestParamInfo<Param>& info) {

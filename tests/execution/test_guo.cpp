@@ -15,6 +15,7 @@
 #include <slipstep/multibody/hybrid.hpp>
 #include <slipstep/multibody/kinematics.hpp>
 #include <slipstep/io/model_json.hpp>
+#include <slipstep/execution/robots/guo4.hpp>
 #include <slipstep/execution/robots/guo4_gait.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
@@ -343,12 +344,12 @@ TEST(GuoShooting, FlightMeetsTouchdownPostureFootVelocityAndCommands) {
   EXPECT_NEAR(lost, ir.energy_lost, 1e-6);
 }
 
-// The whole hop of the relaxed problem, replayed by simulateHybrid from the take-off state:
-// flight, touch-down guard and impact, stance on the held sole with the simulator's own
-// unilateral, friction-cone, ZMP, torque and joint-limit faults armed.
-TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
-  const Model& model = relaxedModel();
-  const guo4::Gait& g = relaxedGait();
+// The whole hop of a gait, replayed by simulateHybrid from the take-off state: flight,
+// touch-down guard and impact, stance on the held sole with the simulator's own unilateral,
+// friction-cone, ZMP, torque and joint-limit faults armed; the centre of pressure at least
+// min_zmp_margin inside the sole of \p model.
+void checkHopResimulated(const Model& model, const guo4::Gait& g, const guo4::ShootingOptions& options, const char* label,
+                         double min_zmp_margin) {
   const guo4::GaitParams& p = g.params;
   ASSERT_TRUE(g.flight.ok) << g.flight.message;
   ASSERT_TRUE(g.stance.ok) << g.stance.message;
@@ -364,15 +365,15 @@ TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
     }
     EXPECT_EQ(firstTorqueLimitViolation(model, s.u), -1);
   }
-  const ResimCheck c = resimulate(model, g, relaxedOptions());
-  report("relaxed problem (sole 0.25 / 0.15 m, no (28)), independent re-simulation", model, g, c);
+  const ResimCheck c = resimulate(model, g, options);
+  report(label, model, g, c);
   ASSERT_EQ(c.res.status, HybridStatus::completed) << toString(c.res.fault) << ": " << c.res.message;
   EXPECT_EQ(c.impacts, 1);
   EXPECT_NEAR(c.t_touchdown, g.flight.duration, 2e-3);
   EXPECT_NEAR(c.x_touchdown, p.step_length, 2e-3);  // step-length command, 2 mm
   EXPECT_GE(c.min_fy, 0.0);
   EXPECT_LE(c.max_friction_ratio, p.mu);
-  EXPECT_GE(c.min_zmp_margin, 0.0);
+  EXPECT_GE(c.min_zmp_margin, min_zmp_margin);
   // theta1 is constrained at the samples only; between them it may pass its bound slightly.
   EXPECT_GE(c.min_theta1, p.theta1_min - 2e-3);
   EXPECT_LE(c.max_theta1, p.theta1_max + 2e-3);
@@ -385,6 +386,35 @@ TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
   const double dx = centerOfMass(model, d, c.res.q)[0] - g.boundary.com_to[0];
   EXPECT_NEAR(dx / c.res.t_final, p.speed, 0.03 * p.speed);
   EXPECT_LT(g.flight_energy, g.stance_energy);
+}
+
+TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
+  checkHopResimulated(relaxedModel(), relaxedGait(), relaxedOptions(),
+                      "relaxed problem (sole 0.25 / 0.15 m, no (28)), independent re-simulation", 0.0);
+}
+
+// The executor's gait (guo4::ExecutorSettings' defaults): Table II's postures re-designed so that
+// the stance is feasible on the robot's own sole (0.15 m toe, 0.05 m heel). Re-simulated, the
+// centre of pressure stays inside that sole with 5 mm to spare (the shooting keeps 10 mm at its
+// samples; between them and under the adaptive integrator it may come a little closer).
+TEST(GuoShooting, RealSoleHopResimulatedSatisfiesEveryConstraint) {
+  const Model& model = guo_gaits::robot().model;
+  const guo4::ExecutorSettings settings;
+  ASSERT_EQ(settings.sole_extension, 0.0);
+  guo4::GaitParams p;
+  p.theta_to = settings.theta_to;
+  p.theta_td = settings.theta_td;
+  const guo4::ShootingOptions options = guo4::executorShooting(settings);
+  const guo4::Gait g = guo_gaits::storedGait(model, p, options);
+  ASSERT_TRUE(g.ok()) << g.flight.message << " / " << g.stance.message;
+  checkHopResimulated(model, g, options, "real-sole gait (the executor's default), independent re-simulation", 0.005);
+  // Every path sample of the shooting keeps the centre of pressure zmp_margin inside the sole.
+  const ContactSpec& sole = model.contact(model.contactIndex("sole"));
+  for (const guo4::Sample& s : g.stance.samples)
+    if (s.fy > 1.0) {
+      EXPECT_GE(s.zmp, -sole.back + settings.zmp_margin - 1e-6);
+      EXPECT_LE(s.zmp, sole.front - settings.zmp_margin + 1e-6);
+    }
 }
 
 // Issue 8 item 4: the paper's gait, Ls = 0.25 m, Vx = 0.5 m/s, Tables I and II, every

@@ -87,10 +87,7 @@ const PlanRun& flatRun() {
     x.steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDegree, 2);
     ExecutorOptions o;
     o.guo.gait_library = guo_gaits::library();
-    // The executor's machinery against its gaits' own re-simulation needs the plant to be the
-    // problem the gaits solve (the relaxed sole): a study, named so in the report. On the real
-    // sole the stance tips at once (data/regression: the guo4 reports).
-    o.guo.relaxed_plant = true;
+    // The home plant with the robot's real sole, the gaits' own problem (the real-sole gait).
     x.r = executePlan(guo_gaits::robot(), flat(), templateParams(), x.steps, o);
     return x;
   }();

@@ -111,7 +111,7 @@ Model executionModel() { return guo4::executionModel(guo_gaits::robot().model, k
 // stored gaits). One test for three checks of the same solve.
 TEST(GuoGaitLibrary, StoredGaitIsWhatAColdOptimisationReturnsAndRebuildsBitForBit) {
   const Model model = executionModel();
-  const guo4::GaitParams params;  // Ls 0.25 m, h 0, Vx 0.5 m/s: the nominal command
+  const guo4::GaitParams params = guo4::gaitParams(guo4::Command{}, kSettings);  // Ls 0.25 m, h 0, Vx 0.5 m/s: the nominal command
   const guo4::ShootingOptions options = guo4::executorShooting(kSettings);
   const guo4::Gait fresh = guo4::optimiseGait(model, params, options);
   ASSERT_TRUE(fresh.ok()) << fresh.flight.message << " / " << fresh.stance.message;
@@ -176,14 +176,14 @@ TEST(GuoGaitLibrary, StoredGaitIsWhatAColdOptimisationReturnsAndRebuildsBitForBi
 // covers what the in-memory cache's key does not (geometry) and every digit.
 TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
   const Model model = executionModel();
-  const guo4::GaitParams params;
+  const guo4::GaitParams params = guo4::gaitParams(guo4::Command{}, kSettings);
   const guo4::ShootingOptions options = guo4::executorShooting(kSettings);
   const std::string key = guo4::gaitKey(model, params, options);
   const auto lib = guo_gaits::library();
   ASSERT_NE(lib->find(key), nullptr) << key;
   EXPECT_EQ(key.rfind("guo-gait/1 model=", 0), 0u) << key;
   EXPECT_NE(key.find(" step_length=0.25 step_height=0 speed=0.5"), std::string::npos) << key;
-  EXPECT_EQ(key, guo4::gaitKey(Model(model.spec()), guo4::GaitParams{}, guo4::executorShooting(guo4::ExecutorSettings{})));
+  EXPECT_EQ(key, guo4::gaitKey(Model(model.spec()), guo4::gaitParams(guo4::Command{}, guo4::ExecutorSettings{}), guo4::executorShooting(guo4::ExecutorSettings{})));
 
   auto expectMiss = [&](const std::string& k, const char* what) {
     EXPECT_NE(k, key) << what;
@@ -203,7 +203,9 @@ TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
              "a thigh mass in the 16th digit");
   expectMiss(guo4::gaitKey(variant([&](ModelSpec& s) { s.points[0].position.y() += 1e-6; }), params, options),
              "a point moved");
-  expectMiss(guo4::gaitKey(guo_gaits::robot().model, params, options), "the real sole (another execution model)");
+  expectMiss(guo4::gaitKey(guo4::executionModel(guo_gaits::robot().model, guo4::problemSettings(guo4::GaitProblem::relaxed)),
+                           params, options),
+             "the lengthened sole (another execution model)");
   guo4::ExecutorSettings other = kSettings;
   other.flight_intervals = 9;
   expectMiss(guo4::gaitKey(model, params, guo4::executorShooting(other)), "9 flight intervals");
@@ -214,7 +216,10 @@ TEST(GuoGaitLibrary, AnotherModelSettingOrCommandMissesAndIsOptimised) {
   p2.mu = 0.61;
   expectMiss(guo4::gaitKey(model, p2, options), "another friction coefficient");
   p2 = params;
-  p2.step_length = 0.26;
+  p2.theta_td[2] += 1e-9;
+  expectMiss(guo4::gaitKey(model, p2, options), "a touch-down shank angle 1e-9 rad off");
+  p2 = params;
+  p2.step_length = 0.3;
   expectMiss(guo4::gaitKey(model, p2, options), "another step length");
   p2 = params;
   p2.speed = std::nextafter(0.5, 1.0);

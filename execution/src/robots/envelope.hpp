@@ -12,7 +12,7 @@ namespace slipstep::execution {
 /// The common envelope of \p robot (every field with its reason).
 [[nodiscard]] PlanningEnvelope commonEnvelope(const multibody::Robot& robot);
 
-/// A flat foot as contact 0: alpha_td in [85, 87] deg (the Guo 4-link's gaits, with its reason).
+/// A flat foot as contact 0: alpha_td in [84.4, 85.3] deg (the Guo 4-link's gaits, with its reason).
 void applyFlatFootRule(const multibody::Robot& robot, PlanningEnvelope& e);
 
 /// Records why `field` has its value (replacing an earlier reason for the field).

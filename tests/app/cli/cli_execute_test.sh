@@ -66,15 +66,16 @@ contains "$work/rough_report.json" '"status": "failed"' "failed"
 contains "$work/rough_report.json" '"reason"' "fault reason"
 
 # The 4-link flat-foot hopper (Guo): planned with its template, executed with a Guo gait per
-# step, optimised on the relaxed sole; MuJoCo runs the real sole, on which the gait tips
-# (failed; data/regression/README.md).
+# step, optimised on its real sole: degraded on both plants (data/regression/README.md).
 guo=$data/models/guo4.json
 expect 0 "plan for the 4-link" -- plan "$data/requests/guo4_flat.json" -o "$work/guo_plan.json"
-expect 1 "execute 4-link on its real sole fails" -- execute "$work/guo_plan.json" --model "$guo" -o "$work/guo_report.json" --svg "$work/guo.svg"
-contains "$work/guo_report.json" '"status": "failed"' "4-link failed"
+expect 1 "execute 4-link on its real sole is out of tolerance" -- execute "$work/guo_plan.json" --model "$guo" -o "$work/guo_report.json" --svg "$work/guo.svg"
+contains "$work/guo_report.json" '"status": "degraded"' "4-link degraded"
 contains "$work/guo_report.json" '"executor": "guo_shooting"' "4-link executor"
 contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
-contains "$work/guo_report.json" 'the plant runs the real sole' "4-link says the relaxation is the optimiser's only"
+contains "$work/guo_report.json" 'no lift-off condition F_y(T_st) = 0 (28)' "4-link says what its gaits leave out of the paper's problem"
+expect 1 "execute 4-link on the internal plant" -- execute "$work/guo_plan.json" --engine internal -o "$work/guo_internal.json"
+contains "$work/guo_internal.json" '"engine": {' "4-link internal report"
 contains "$work/guo.svg" 'stick' "4-link svg stick figures"
 # Its gaits are the stored ones, found beside the model (data/gaits/guo4.gaits.json): none optimised.
 contains "$work/guo_report.json" '"gaits_optimised": 0' "4-link gaits rebuilt from data/gaits"

@@ -67,17 +67,34 @@ struct ExecutorSettings {
   double step_length_grid = 0.01;
   double step_height_grid = 0.005;
   double speed_grid = 0.05;
-  /// The relaxed problem (default): the sole lengthened by sole_extension (m) at toe and heel
-  /// and no lift-off condition (28) in the gait optimisation; the plant runs the real sole, and
-  /// the ZMP margin is reported against it. 0: the paper's problem (its stance is infeasible at
-  /// Table II's postures: the gait's stance is then reported failed).
-  double sole_extension = 0.1;
-  /// A study, not a check: the internal plant runs the relaxed sole too (the executor's
+  /// The gait problem (guo4.hpp, "Which gait"). Default: the real-sole gait: Theta at take-off
+  /// (85, 105, 72) deg and touch-down (75, 115, 90) deg (trunk, thigh, shank, absolute), the
+  /// robot's own sole, the centre of pressure kept zmp_margin inside it, no lift-off condition
+  /// (28). Table II's postures (GaitParams' defaults) put the centre of pressure behind the heel;
+  /// GaitProblem::paper and GaitProblem::relaxed (problemSettings) select the paper's problem and
+  /// the lengthened-sole study.
+  Eigen::Vector3d theta_to = Eigen::Vector3d(85.0, 105.0, 72.0) * (3.14159265358979323846 / 180.0);
+  Eigen::Vector3d theta_td = Eigen::Vector3d(75.0, 115.0, 90.0) * (3.14159265358979323846 / 180.0);
+  /// m kept between the gait's centre of pressure and the sole's ends (the plant's tracking
+  /// error must not tip the foot: 1 cm of the 0.2 m sole).
+  double zmp_margin = 0.01;
+  /// The paper's lift-off condition F_y(T_st) = 0 (28). Off: the stance ends loaded and the
+  /// flight's torques lift the foot (the plant detects the lift-off); on, no posture tried has
+  /// a feasible stance on the real sole (guo4.hpp).
+  bool liftoff_condition = false;
+  /// The sole lengthened by sole_extension (m) at toe and heel for the gait optimisation only
+  /// (GaitProblem::relaxed: 0.1); the plant runs the real sole, and the ZMP margin is reported
+  /// against it. 0: the real sole.
+  double sole_extension = 0.0;
+  /// A study, not a check: the internal plant runs the lengthened sole too (the executor's
   /// machinery exercised on the problem its gaits solve; the report's relaxation says so). An
   /// engine plant (MuJoCo) always runs the robot's own sole.
   bool relaxed_plant = false;
   int flight_intervals = 10;
   int stance_intervals = 8;
+  /// m: the stance's ankle torque is held where the gait's normal force puts the centre of
+  /// pressure at least this far inside the real sole (the feedback must not tip the foot).
+  double cop_margin = 0.005;
   /// Joint-space PD about the optimised trajectory (N m / rad, N m s / rad), added to the
   /// piecewise-constant torques; the sum is saturated at the torque limits.
   double kp = 150.0;
@@ -90,6 +107,17 @@ struct ExecutorSettings {
   /// identical to what the optimisation would return, instead of optimised. Null: none.
   std::shared_ptr<const GaitLibrary> gait_library;
 };
+
+/// The named gait problems of the 4-link executor.
+enum class GaitProblem {
+  real_sole,  ///< the default ExecutorSettings: the re-designed postures on the real sole
+  paper,      ///< Table II's postures, the real sole, (28) on, ZMP margin 3 mm: its stance is infeasible
+  relaxed,    ///< Table II's postures, the sole lengthened by 0.1 m at each end, no (28), margin 3 mm
+};
+/// The default settings with \p problem's postures, sole, margin and lift-off condition.
+[[nodiscard]] ExecutorSettings problemSettings(GaitProblem problem);
+/// "real_sole", "paper", "relaxed".
+[[nodiscard]] std::string_view toString(GaitProblem problem);
 }  // namespace guo4
 
 struct ExecutorOptions {
@@ -230,7 +258,7 @@ struct PlanningEnvelope {
 
 /// The planning envelope of \p robot: its executor's (registry.hpp), or for a model no
 /// executor drives the common one (the model's template; l_to up to just short of the straight
-/// leg; alpha_td 80-88 deg, 85-87 deg for a flat foot as contact 0).
+/// leg; alpha_td 80-88 deg, 84.4-85.3 deg for a flat foot as contact 0).
 [[nodiscard]] PlanningEnvelope planningEnvelope(const multibody::Robot& robot);
 
 /// Checks that an executor can drive \p robot (the registry's executors, registry.hpp: the

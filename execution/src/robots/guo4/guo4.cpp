@@ -71,10 +71,7 @@ class GaitCache {
         return it->second.gait;
       }
     }
-    GaitParams p;
-    p.step_length = c.step_length;
-    p.step_height = c.step_height;
-    p.speed = c.speed;
+    const GaitParams p = gaitParams(c, s);
     const ShootingOptions cold = executorShooting(s);
     const std::string library_key = gaitKey(model, p, cold);
     if (s.gait_library)
@@ -133,7 +130,8 @@ class GaitCache {
     }
     for (int i = 0; i < model.numContacts(); ++i) k << '|' << model.contact(i).front << ':' << model.contact(i).back;
     k << "|cmd " << c.step_length << ' ' << c.step_height << ' ' << c.speed << "|set " << s.sole_extension << ' '
-      << s.flight_intervals << ' ' << s.stance_intervals;
+      << s.flight_intervals << ' ' << s.stance_intervals << ' ' << s.zmp_margin << ' ' << s.liftoff_condition << "|to "
+      << s.theta_to.transpose() << "|td " << s.theta_td.transpose();
     return k.str();
   }
   std::mutex mutex_;
@@ -205,6 +203,37 @@ multibody::Model executionModel(const multibody::Model& robot, const ExecutorSet
   return multibody::Model(spec);
 }
 
+GaitParams gaitParams(const Command& c, const ExecutorSettings& s) {
+  GaitParams p;
+  p.step_length = c.step_length;
+  p.step_height = c.step_height;
+  p.speed = c.speed;
+  p.theta_to = s.theta_to;
+  p.theta_td = s.theta_td;
+  return p;
+}
+
+ExecutorSettings problemSettings(GaitProblem problem) {
+  ExecutorSettings s;
+  if (problem == GaitProblem::real_sole) return s;
+  const GaitParams table2;
+  s.theta_to = table2.theta_to;
+  s.theta_td = table2.theta_td;
+  s.zmp_margin = ShootingOptions{}.zmp_margin;
+  s.liftoff_condition = problem == GaitProblem::paper;
+  s.sole_extension = problem == GaitProblem::relaxed ? 0.1 : 0.0;
+  return s;
+}
+
+std::string_view toString(GaitProblem problem) {
+  switch (problem) {
+    case GaitProblem::real_sole: return "real_sole";
+    case GaitProblem::paper: return "paper";
+    case GaitProblem::relaxed: return "relaxed";
+  }
+  return "?";
+}
+
 ShootingOptions executorShooting(const ExecutorSettings& s) {
   ShootingOptions o;
   o.flight_intervals = s.flight_intervals;
@@ -214,7 +243,8 @@ ShootingOptions executorShooting(const ExecutorSettings& s) {
   o.angle_margin = 3e-3;
   o.restoration_iterations = 150;
   o.max_evaluations = 200;
-  o.liftoff_constraint = !(s.sole_extension > 0.0);
+  o.zmp_margin = s.zmp_margin;
+  o.liftoff_constraint = s.liftoff_condition;
   return o;
 }
 
@@ -225,6 +255,22 @@ std::shared_ptr<const Gait> gaitFor(const multibody::Model& model, const Command
 
 GaitLibrary cachedGaits() { return sharedCache().library(); }
 
+namespace {
+// The gait's normal force at tau s into its stance (linear between the shooting samples).
+double sampledNormalForce(const std::vector<Sample>& samples, double tau) {
+  if (samples.empty()) return 0.0;
+  if (tau <= samples.front().t) return std::max(0.0, samples.front().fy);
+  for (std::size_t i = 1; i < samples.size(); ++i)
+    if (tau <= samples[i].t) {
+      const Sample& a = samples[i - 1];
+      const Sample& b = samples[i];
+      const double w = b.t > a.t ? (tau - a.t) / (b.t - a.t) : 1.0;
+      return std::max(0.0, a.fy + w * (b.fy - a.fy));
+    }
+  return std::max(0.0, samples.back().fy);
+}
+}  // namespace
+
 multibody::Controller phaseController(const multibody::Model& model, std::shared_ptr<const Gait> gait, bool stance, double t0,
                               const ExecutorSettings& settings) {
   struct Ctx {
@@ -233,6 +279,7 @@ multibody::Controller phaseController(const multibody::Model& model, std::shared
     std::shared_ptr<const Gait> gait;
     bool stance;
     double t0, kp, kd, level_kp, level_kd;
+    double front = 0.0, back = 0.0, cop_margin = 0.0;
     Reference ref;
     std::vector<int> dofs;
     Eigen::Vector3d lo, hi;
@@ -242,6 +289,10 @@ multibody::Controller phaseController(const multibody::Model& model, std::shared
           level_kp(ShootingOptions{}.level_kp), level_kd(ShootingOptions{}.level_kd),
           ref(st ? gait->stance.samples : gait->flight.samples), dofs(model.actuatedDofs().begin(), model.actuatedDofs().end()),
           qr(model.nv()), qdr(model.nv()) {
+      const multibody::ContactSpec& sole = model.contact(model.contactIndex("sole"));
+      front = sole.front;
+      back = sole.back;
+      cop_margin = s.cop_margin;
       for (int a = 0; a < 3; ++a) {
         const multibody::LinkSpec& l = model.link(linkOfDof(model, dofs[static_cast<std::size_t>(a)]));
         lo[a] = l.tau_min;
@@ -265,6 +316,13 @@ multibody::Controller phaseController(const multibody::Model& model, std::shared
     }
     if (!c.stance) uu = flightTorques(c.model, c.data, q, qd, uu[1], uu[2], c.level_kp, c.level_kd);
     for (int a = 0; a < 3; ++a) uu[a] = std::clamp(uu[a], c.lo[a], c.hi[a]);
+    if (c.stance) {
+      // The ankle torque is the ground's moment about the ankle (massless foot): tau = cop F_y.
+      // Kept where the gait's normal force puts the centre of pressure inside the sole the gait
+      // was optimised for (the real one unless relaxed), so the feedback does not tip the foot.
+      const double fy = sampledNormalForce(ph.samples, tau);
+      uu[0] = std::clamp(uu[0], -(c.back - c.cop_margin) * fy, (c.front - c.cop_margin) * fy);
+    }
     u = uu;
   };
 }
@@ -467,6 +525,10 @@ class HopperExecutor final : public Executor {
     if (!(s.step_length_grid >= 0.0) || !(s.step_height_grid >= 0.0) || !(s.speed_grid >= 0.0))
       throw std::invalid_argument("guo: grids must be >= 0");
     if (!(s.sole_extension >= 0.0)) throw std::invalid_argument("guo.sole_extension: must be >= 0");
+    if (!(s.zmp_margin >= 0.0)) throw std::invalid_argument("guo.zmp_margin: must be >= 0");
+    if (!(s.cop_margin >= 0.0)) throw std::invalid_argument("guo.cop_margin: must be >= 0");
+    if (!s.theta_to.allFinite() || !s.theta_td.allFinite())
+      throw std::invalid_argument("guo.theta_to, guo.theta_td: must be finite");
     if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
     if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
   }
@@ -486,13 +548,15 @@ class HopperExecutor final : public Executor {
     Hooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
     ExecutionResult r;
     r.executor = std::string(name());
+    // What the gaits leave out of the paper's problem (Table II's postures are re-designed, not
+    // relaxed: every constraint but (28) holds on the real sole).
     if (s.sole_extension > 0.0)
-      r.relaxation = "relaxed problem: the sole lengthened by " + common::formatNumber(s.sole_extension) +
+      r.relaxation = "the sole lengthened by " + common::formatNumber(s.sole_extension) +
                      " m at toe and heel for the gait optimisation" +
                      (s.relaxed_plant ? std::string(" and, as a study (relaxed_plant), the internal plant: not a check of "
-                                                    "the robot")
-                                      : std::string(" only (the plant runs the real sole)")) +
-                     "; no lift-off condition F_y(T_st) = 0 (28)";
+                                                    "the robot; ")
+                                      : std::string(" only (the plant runs the real sole); "));
+    if (!s.liftoff_condition) r.relaxation += "no lift-off condition F_y(T_st) = 0 (28): the stance ends loaded";
     return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
   }
 };

@@ -54,8 +54,8 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
 /// matrix is singular at full extension), alpha_td bounds [80 deg, 88 deg]: measured on the
 /// Tamaddoni 3-link, whose foot scuffs the ground just after take-off (and the simulator
 /// stops on the pulling impulse) when the stance sweeps from below 80 deg (tests/execution);
-/// [85 deg, 87 deg] for a flat-foot model (the Guo 4-link: its gait optimisation solves the
-/// step lengths these give, about 0.19-0.25 m, and not 0.16 m nor 0.28 m or more).
+/// [84.4 deg, 85.3 deg] for a flat-foot model (the Guo 4-link: its real-sole gait optimisation
+/// solves the step lengths these give, 0.24-0.27 m, and not 0.23 m or less nor 0.28 m).
 dynamics::SlipSpec slipForModel(const multibody::Robot& robot);
 
 

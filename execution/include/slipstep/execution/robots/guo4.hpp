@@ -23,16 +23,31 @@
 ///   optimised flight trajectory, the ankle by the levelling law (flightTorques), time from
 ///   the actual take-off; it ends at the first touch-down the plant detects (a
 ///   touch-down earlier than 30% of the gait's flight is a scuff: failed);
-/// - stance from the post-impact state, the sole held unilaterally: the gait's stance torques
-///   plus the PD about the optimised stance trajectory, time from the actual touch-down, for
-///   the gait's T_st; the contact is then released (the relaxed problem has no F_y(T_st) = 0).
+/// - stance from the post-impact state: the gait's stance torques plus the PD about the
+///   optimised stance trajectory, time from the actual touch-down, for the gait's T_st; the
+///   ankle torque (= centre of pressure x normal force, the foot being massless) is held where
+///   the gait's normal force puts the centre of pressure cop_margin inside the sole, so that the
+///   feedback does not tip the foot. The flight's torques then lift the sole; the take-off is the
+///   plant's lift-off.
 /// The apex of a step is the ballistic apex of the CoM at its take-off (exact in flight).
 ///
-/// Relaxed problem (ExecutorSettings::sole_extension > 0, the default): the paper's stance
-/// is infeasible at Table II's postures (the ZMP would sit behind the heel after touch-down),
-/// so gaits are optimised, and simulated, with the sole lengthened and no (28). The report's
-/// ZMP margin is measured against the robot's real sole: where it is negative the step is out
-/// of tolerance ("degraded"), and ExecutionResult::relaxation says what was relaxed.
+/// Which gait (ExecutorSettings; GaitProblem names the three). Table II's postures,
+/// Theta_to = (80, 110, 75) deg and Theta_td = (75, 115, 95) deg, land the CoM 0.114 m behind the
+/// ankle and leave it only 0.029 m ahead at take-off: the stance's CoM path lies mostly behind
+/// the heel (0.05 m), and the ground force, which must pass near the CoM to keep the trunk
+/// upright, would need a centre of pressure there. On the real sole the paper's stance is
+/// infeasible (the shooting ends 0.12 rad / rad/s short of its terminal conditions, the centre
+/// of pressure demanded up to 0.99 m behind the ankle), with or without (28). The default gait
+/// moves the postures so that the stance's CoM path straddles the sole: Theta_to = (85, 105, 72)
+/// deg (trunk 5 deg more upright, CoM 0.058 m ahead of the ankle) and Theta_td = (75, 115, 90)
+/// deg (shank vertical, CoM 0.080 m behind); T_fl = 0.224 s, T_st = 0.277 s (paper: 0.214,
+/// 0.286). Its stance solves on the real sole with the centre of pressure 1 cm inside it and
+/// every torque inside Table I (found on a grid of 116 posture pairs around Table II's, Ls 0.25 m,
+/// Vx 0.5 m/s: 4 solved both phases on the real sole). The lift-off condition F_y(T_st) = 0 (28)
+/// stays off: with it, none of the 16 pairs tried (those 4 included) had a feasible stance. The paper's
+/// problem (GaitProblem::paper) and the lengthened-sole study (GaitProblem::relaxed, sole 0.1 m
+/// longer at each end, which the plant never runs unless relaxed_plant asks) stay selectable;
+/// ExecutionResult::relaxation says what a run left out.
 
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/execution/robots/guo4_gait_library.hpp>
@@ -54,6 +69,10 @@ namespace slipstep::execution::guo4 {
 struct Command {
   double step_length = 0.25, step_height = 0.0, speed = 0.5;
 };
+
+/// The gait parameters of \p command under \p settings: the command, the settings' postures,
+/// everything else Table II's.
+[[nodiscard]] GaitParams gaitParams(const Command& command, const ExecutorSettings& settings);
 
 /// The model the gaits of \p settings are optimised and simulated on (the sole lengthened by
 /// the relaxation), and the shooting options they use.
