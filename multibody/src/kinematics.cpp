@@ -190,6 +190,19 @@ double angularMomentumAboutCom(const Model& model, Data& data, const VectorRef& 
   return L;
 }
 
+Eigen::RowVectorXd angularMomentumMatrixAboutCom(const Model& model, Data& data, const VectorRef& q) {
+  forwardKinematics(model, data, q);
+  const Eigen::Vector2d c = comFromData(model, data);
+  Eigen::RowVectorXd A = Eigen::RowVectorXd::Zero(model.nv());
+  for (int i = 0; i < model.numLinks(); ++i) {
+    const LinkSpec& l = model.link(i);
+    const Eigen::Vector2d r = data.link_com_W[i];
+    for (int k = i; k >= 0; k = model.parent(k))
+      A[model.jointDof(k)] += l.inertia + l.mass * (r - c).dot(r - data.link_origin_W[k]);
+  }
+  return A;
+}
+
 double kineticEnergy(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd) {
   forwardKinematics(model, data, q, qd);
   double T = 0.0;

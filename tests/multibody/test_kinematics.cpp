@@ -127,6 +127,8 @@ TEST(Kinematics, AngularMomentumAboutComMatchesFiniteDifferenceVelocities) {
         L += m.link(i).inertia * v[2 * n + i] + m.link(i).mass * (r.x() * u.y() - r.y() * u.x());
       }
       EXPECT_NEAR(angularMomentumAboutCom(m, d, q, qd), L, 1e-8 * (1.0 + std::abs(L))) << name;
+      // The momentum row from positions alone gives the same L for these rates.
+      EXPECT_NEAR(angularMomentumMatrixAboutCom(m, d, q).dot(qd), L, 1e-8 * (1.0 + std::abs(L))) << name;
     }
   }
 }

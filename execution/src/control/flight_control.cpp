@@ -35,13 +35,15 @@ struct Reduced {
   // independent of the CoM velocity).
   Eigen::VectorXd momentumRow(const Eigen::VectorXd& th) const {
     const Eigen::VectorXd q = configurationFromAbsolute(model, th);
+    const Eigen::RowVectorXd A = angularMomentumMatrixAboutCom(model, data, q);
+    // Joint rate i is w_i - w_parent(i), w_k = sign_k thetadot_k (velocityFromAbsolute), so
+    // thetadot_k's coefficient is sign_k (A_k - sum of A over k's children).
     const int n = model.numLinks();
     Eigen::VectorXd h(n);
-    for (int i = 0; i < n; ++i) {
-      Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
-      e[i] = 1.0;
-      h[i] = angularMomentumAboutCom(model, data, q, velocityFromAbsolute(model, e));
-    }
+    for (int k = 0; k < n; ++k) h[k] = A[model.jointDof(k)];
+    for (int i = 0; i < n; ++i)
+      if (const int p = model.parent(i); p >= 0) h[p] -= A[model.jointDof(i)];
+    for (int k = 0; k < n; ++k) h[k] *= model.link(k).angle_sign;
     return h;
   }
 };

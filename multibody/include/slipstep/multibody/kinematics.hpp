@@ -48,6 +48,11 @@ void centerOfMassJacobian(const Model& model, Data& data, const VectorRef& q, Ei
 /// Angular momentum of the robot about its CoM (kg m^2/s, CCW positive).
 [[nodiscard]] double angularMomentumAboutCom(const Model& model, Data& data, const VectorRef& q,
                                              const VectorRef& qd);
+/// The row A(q) (1 x nv) with angularMomentumAboutCom = A qd, from positions alone: a joint's
+/// rate turns its link and every descendant about the joint, so A_j = sum over that subtree of
+/// I_i + m_i (r_i - c) . (r_i - p_j); the base's translations carry none (kg m^2). One forward
+/// kinematics pass, where the rate-by-rate evaluation takes one per column.
+[[nodiscard]] Eigen::RowVectorXd angularMomentumMatrixAboutCom(const Model& model, Data& data, const VectorRef& q);
 /// Kinetic energy (J), sum over links of 1/2 m |v_com|^2 + 1/2 I omega^2.
 [[nodiscard]] double kineticEnergy(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd);
 /// Potential energy (J) of gravity, zero at y = 0 of W.
