@@ -127,8 +127,11 @@ TEST(Kinematics, AngularMomentumAboutComMatchesFiniteDifferenceVelocities) {
         L += m.link(i).inertia * v[2 * n + i] + m.link(i).mass * (r.x() * u.y() - r.y() * u.x());
       }
       EXPECT_NEAR(angularMomentumAboutCom(m, d, q, qd), L, 1e-8 * (1.0 + std::abs(L))) << name;
-      // The momentum row from positions alone gives the same L for these rates.
-      EXPECT_NEAR(angularMomentumMatrixAboutCom(m, d, q).dot(qd), L, 1e-8 * (1.0 + std::abs(L))) << name;
+      // The momentum row from positions alone gives the same L for these rates (to the
+      // differences' accuracy), and the velocity kinematics' L to rounding.
+      const double La = angularMomentumMatrixAboutCom(m, d, q).dot(qd);
+      EXPECT_NEAR(La, L, 1e-8 * (1.0 + std::abs(L))) << name;
+      EXPECT_NEAR(La, angularMomentumAboutCom(m, d, q, qd), 1e-12 * (1.0 + std::abs(L))) << name;
     }
   }
 }
