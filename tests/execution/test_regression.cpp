@@ -8,8 +8,9 @@
 // a small slack and the absolute tolerance (foothold 2% of l0, apex height 2%, speed 3%), when
 // a torque limit is broken or a forbidden foothold touched; the 4-link (flat foot) also when
 // the friction use passes mu or the ZMP margin (against the real sole) drops below both its
-// stored value - 1 mm and zero. The stored reports are rewritten on purpose by
-// scripts/regenerate-regression.sh. The 4-link cases rebuild their gaits from data/gaits (as
+// stored value - 1 mm and zero. The re-planned plans must equal the stored ones (1e-9). The
+// stored plans and reports are rewritten on purpose by scripts/regenerate-regression.sh
+// --accept. The 4-link cases rebuild their gaits from data/gaits (as
 // `slipstep execute` does) and fail if one had to be optimised.
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/execution/executor.hpp>
@@ -137,10 +138,44 @@ void checkCase(const Case& c, Engine engine) {
 
 TEST(Regression, CasesAreListed) { EXPECT_GE(cases().size(), 9u); }
 
+// Planning is deterministic: every case re-planned from its request gives the stored plan, step
+// for step (footholds, apexes and touch-down angles within 1e-9 m, m/s, rad), or the test says
+// where the first difference is. A deliberate change is stored by
+// scripts/regenerate-regression.sh --accept.
+TEST(Regression, ReplannedPlansEqualTheStoredOnes) {
+  constexpr double kTol = 1e-9;
+  for (const Case& c : cases()) {
+    SCOPED_TRACE(c.name);
+    const Json req = slipstep::io::readRequestFile(c.request);
+    const planner::PlanRequest r =
+        slipstep::io::readPlanRequest(req, std::filesystem::path(c.request).parent_path().string());
+    const Json now = slipstep::io::planToJson(planner::plan(r), r, slipstep::io::PlanModel{"model", "model.json"});
+    const Json stored = slipstep::io::readRequestFile(kRegDir + "/" + c.name + ".plan.json");
+    ASSERT_EQ(now["status"], stored["status"]);
+    ASSERT_EQ(now["steps"].size(), stored["steps"].size()) << "the plan has another number of steps";
+    for (std::size_t i = 0; i < now["steps"].size(); ++i) {
+      const Json& a = now["steps"][i];
+      const Json& b = stored["steps"][i];
+      const auto near = [&](const char* what, double x, double y) {
+        ASSERT_LE(std::abs(x - y), kTol) << "first difference: step " << i << " " << what << " " << x << " (stored " << y
+                                         << ")";
+      };
+      near("foothold.x", a["foothold"]["x"].get<double>(), b["foothold"]["x"].get<double>());
+      near("foothold.y", a["foothold"]["y"].get<double>(), b["foothold"]["y"].get<double>());
+      near("alpha_td", a["alpha_td"].get<double>(), b["alpha_td"].get<double>());
+      for (const char* k : {"x", "y", "vx"}) {
+        near((std::string("apex.") + k).c_str(), a["apex"][k].get<double>(), b["apex"][k].get<double>());
+        near((std::string("next_apex.") + k).c_str(), a["next_apex"][k].get<double>(), b["next_apex"][k].get<double>());
+      }
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+  }
+}
+
 // The two plants on the cases both track (the 3-link's): step by step, the achieved footholds
 // and next apexes of MuJoCo and of the internal simulator differ by less than the execution
 // tolerances (foothold 2 % of l0, apex height 2 % of its height above the ground, speed 3 %);
-// measured: at most 0.15 %, 0.55 % and 1.4 % (the internal plant is within 1e-4 of the plan, so
+// measured: at most 0.16 %, 1.8 % and 2.9 % (the internal plant is within 1e-4 of the plan, so
 // the difference is MuJoCo's). From the stored reports, which the cases above hold to the runs.
 TEST(Regression, EnginesAgreeStepByStepWhereBothTrack) {
   int compared = 0;
