@@ -550,13 +550,14 @@ class HopperExecutor final : public Executor {
     r.executor = std::string(name());
     // What the gaits leave out of the paper's problem (Table II's postures are re-designed, not
     // relaxed: every constraint but (28) holds on the real sole).
+    std::vector<std::string> left_out;
     if (s.sole_extension > 0.0)
-      r.relaxation = "the sole lengthened by " + common::formatNumber(s.sole_extension) +
-                     " m at toe and heel for the gait optimisation" +
-                     (s.relaxed_plant ? std::string(" and, as a study (relaxed_plant), the internal plant: not a check of "
-                                                    "the robot; ")
-                                      : std::string(" only (the plant runs the real sole); "));
-    if (!s.liftoff_condition) r.relaxation += "no lift-off condition F_y(T_st) = 0 (28): the stance ends loaded";
+      left_out.push_back("the sole lengthened by " + common::formatNumber(s.sole_extension) +
+                         " m at toe and heel for the gait optimisation" +
+                         (s.relaxed_plant ? " and, as a study (relaxed_plant), the internal plant: not a check of the robot"
+                                          : " only (the plant runs the real sole)"));
+    if (!s.liftoff_condition) left_out.emplace_back("no lift-off condition F_y(T_st) = 0 (28): the stance ends loaded");
+    for (const std::string& part : left_out) r.relaxation += (r.relaxation.empty() ? "" : "; ") + part;
     return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
   }
 };
