@@ -6,5 +6,6 @@ slipstep_add_module(render
   src/execution_svg.cpp
   src/experiment_svg.cpp
   src/walk_svg.cpp
+  src/campaign_svg.cpp
 )
 target_link_libraries(slipstep_render PUBLIC slipstep_plot slipstep_io)

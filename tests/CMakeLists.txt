@@ -98,6 +98,15 @@ target_compile_definitions(test_experiment_codec PRIVATE SLIPSTEP_DATA_DIR="${PR
 slipstep_test_warnings(test_experiment_codec)
 gtest_discover_tests(test_experiment_codec DISCOVERY_TIMEOUT 60 TEST_PREFIX "experiment_codec.")
 
+# Execution campaigns (app/jobs/campaign.cpp, io/campaign_codec.hpp): reader, runs, judgement,
+# summary, and the runner's determinism and resuming on a small 3-link campaign in MuJoCo.
+add_executable(test_campaign app/test_campaign.cpp)
+target_link_libraries(test_campaign PRIVATE slipstep_app GTest::gtest_main)
+target_compile_definitions(test_campaign PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_campaign)
+slipstep_timeout(300 t)
+gtest_discover_tests(test_campaign DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t})
+
 # The README's main job (scripts/run-default.sh) writes out/piovan_fig6.plan.json; the fixture
 # runs that same command, and the test reads the file through the independent validator.
 add_test(NAME default_job.plan
@@ -142,6 +151,11 @@ add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_walk
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 slipstep_timeout(300 t)
 set_tests_properties(cli.walk PROPERTIES TIMEOUT ${t})
+
+add_test(NAME cli.campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_campaign_test.sh
+                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+slipstep_timeout(120 t)
+set_tests_properties(cli.campaign PROPERTIES TIMEOUT ${t})
 
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the

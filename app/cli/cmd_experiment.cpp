@@ -1,5 +1,6 @@
 #include "commands.hpp"
 #include "jobs/jobs.hpp"
+#include "progress.hpp"
 
 #include <unistd.h>
 
@@ -138,31 +139,12 @@ class ExperimentCommand final : public Command {
     const Json j = io::readRequestFile(sweep_file_);
     const io::SweepRequest req = io::readSweepRequest(j, baseDir(sweep_file_));
     const unsigned jobs = jobs_ ? *jobs_ : std::max(1u, std::thread::hardware_concurrency());
-    const bool tty = ::isatty(::fileno(stderr)) == 1;
     const auto t0 = std::chrono::steady_clock::now();
-    std::size_t next_line = 0;  // plain mode: the next tenth to report
-    auto progress = [&](std::size_t done, std::size_t total) {
-      if (quiet_) return;
-      if (tty) {
-        constexpr int kBar = 40;
-        const int filled = static_cast<int>(kBar * done / total);
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::fprintf(stderr, "\r[%s%s] %zu/%zu cells %.1f s", std::string(filled, '#').c_str(),
-                     std::string(kBar - filled, '.').c_str(), done, total, s);
-        std::fflush(stderr);
-      } else {
-        // A plain line whenever another tenth is done (a log gets at most 10 lines).
-        bool crossed = false;
-        while (next_line <= 10 && done * 10 >= next_line * total) {
-          crossed = crossed || next_line > 0;
-          ++next_line;
-        }
-        if (crossed) std::fprintf(stderr, "slipstep experiment sweep: %zu/%zu cells\n", done, total);
-      }
-    };
-    const std::vector<io::SweepRun> runs = app::jobs::sweep(req, jobs, progress, tty ? 100 : 250);
+    ProgressReporter reporter("slipstep experiment sweep", "cells", quiet_);
+    auto progress = [&](std::size_t done, std::size_t total) { reporter.update(done, total); };
+    const std::vector<io::SweepRun> runs = app::jobs::sweep(req, jobs, progress, reporter.tty() ? 100 : 250);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (tty && !quiet_) std::fprintf(stderr, "\n");
+    reporter.finish();
 
     const std::string text = io::sweepToJson(req, runs).dump(sweep_compact_ ? -1 : 2) + "\n";
     if (sweep_output_.empty()) std::cout << text;

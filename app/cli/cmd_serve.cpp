@@ -14,7 +14,7 @@ class ServeCommand final : public Command {
     app_ = parent.add_subcommand(
         "serve", "Run the JSON-RPC 2.0 service: one request per line on stdin, one response per "
                  "line on stdout, logs on stderr. Methods: plan, jump, segment, experiment, execute, "
-                 "walk, version, shutdown; notification $/cancelRequest {\"id\"}.");
+                 "walk, campaign, version, shutdown; notification $/cancelRequest {\"id\"}.");
     app_->add_option("--max-line", options_.limits.max_line,
                      "longest accepted input line [bytes], 16 to 2^34 (16 GiB); a longer line is skipped and "
                      "answered -32600")
@@ -24,7 +24,7 @@ class ServeCommand final : public Command {
         ->capture_default_str()
         ->check(integerIn(2, 10000));
     app_->add_option("--workers", options_.workers,
-                     "worker threads for the slow methods (plan, experiment, execute, walk), 1 to 64")
+                     "worker threads for the slow methods (plan, experiment, execute, walk, campaign), 1 to 64")
         ->capture_default_str()
         ->check(integerIn(1, 64));
     app_->footer(
@@ -38,10 +38,12 @@ class ServeCommand final : public Command {
         "  execute     {plan, model?, terrain?, corrections?} -> slipstep.execution/1, as 'slipstep execute';\n"
         "              on a worker\n"
         "  walk        a walk request -> slipstep.walk/1, as 'slipstep walk'; on a worker\n"
+        "  campaign    {campaign | campaign_file, out?, jobs?, shard?} -> {outcome, summary}, as 'slipstep\n"
+        "              campaign'; on a worker, cancellable, $/progress notifications {id, done, total, successes}\n"
         "  version     -> {name, version, methods}\n"
-        "  shutdown    -> null; stops reading, cancels the plans in flight (answered -32800), exits\n"
+        "  shutdown    -> null; stops reading, cancels the plans and campaigns in flight (-32800), exits\n"
         "Notification:\n"
-        "  $/cancelRequest {\"id\"}  stops the plan with that id; it answers -32800 with its best partial plan\n"
+        "  $/cancelRequest {\"id\"}  stops the plan or campaign with that id; it answers -32800 with what it has\n"
         "Responses go to stdout: the service writes no file, so it has no -o,--output. Logs go to stderr.\n\n" +
         exitCodesFooter("end of input, or a shutdown request (a bad request is answered, never an exit)", ""));
   }

@@ -3,6 +3,8 @@
 #include <slipstep/mujoco/plant.hpp>
 #include <slipstep/terrain/segmentation.hpp>
 
+#include <mutex>
+
 namespace slipstep::app::jobs {
 
 std::optional<Engine> engineFromString(std::string_view name) {
@@ -18,6 +20,10 @@ execution::PlantFactory plantFactory(Engine engine, double record_dt) {
   return [record_dt](const multibody::Robot& robot, const terrain::Terrain& terrain) {
     mujoco::PlantOptions o;
     o.record_dt = record_dt;
+    // MuJoCo 2.2.2 documents no thread safety for its XML compiler: campaigns build plants on
+    // several threads, so the compile (a few ms against seconds of simulation) is serialised.
+    static std::mutex compile;
+    std::lock_guard<std::mutex> lock(compile);
     return std::make_unique<mujoco::MujocoPlant>(robot, terrain, o);
   };
 }

@@ -7,10 +7,11 @@
 /// - plan:       planner::plan (one library call; both front ends call it directly)
 /// - experiment: regulation::runExperiment (one library call)
 /// - segment:    io::segmentToJson (terrain::segment and the candidates)
-/// - execute, sweep, walk: below (each more than one call, or with threads).
+/// - execute, sweep, walk, campaign: below (each more than one call, or with threads).
 
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/execution/robots/guo4_gait_library.hpp>
+#include <slipstep/io/campaign_codec.hpp>
 #include <slipstep/io/execution_codec.hpp>
 #include <slipstep/io/experiment_codec.hpp>
 #include <slipstep/io/plan_codec.hpp>
@@ -18,10 +19,12 @@
 #include <slipstep/multibody/robot.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
+#include <atomic>
 #include <cstddef>
 #include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -78,5 +81,83 @@ void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& o
 /// (and the basin when asked). Throws common::FieldError for a model that is not a two-legged
 /// point-foot biped.
 [[nodiscard]] io::WalkRun walk(const io::WalkRequest& request);
+
+// ---- campaign: plan-then-execute runs on seeded terrains (io/campaign_codec.hpp) ---------------
+
+/// Whether a run succeeded by the campaign's rule, and if not what failed first.
+struct CampaignVerdict {
+  bool success = false;
+  std::string stage;   ///< "plan", "execution" or "error"
+  std::string reason;  ///< plan_partial, plan_infeasible, fault:<plant fault>, controller, forbidden_foothold,
+                       ///< foothold_error, apex_height_error, steps_missing, error
+  std::string detail;  ///< a sentence for a person
+  int step = -1;       ///< the step it happened in (-1: none)
+};
+
+/// Judges an execution of a plan of \p planned_steps steps (the plan reached its goal) by
+/// \p rule, from the errors the report measured per step: the earliest step with a forbidden
+/// foothold, a foothold error above rule.foothold of l0 or (a step that took off) an apex
+/// height error above rule.apex_height; a fault (the step it fell in: the steps before it took
+/// off before it) when it came no later; else steps missing; else a success.
+[[nodiscard]] CampaignVerdict judgeExecution(std::size_t planned_steps, const execution::ExecutionResult& r,
+                                             const io::CampaignSuccess& rule);
+
+/// One run of a campaign: generates its terrain, plans for the robot's model, executes the plan
+/// (through the plan document, as the CLI would) on the campaign's engine and judges it by the
+/// campaign's success rule. Returns its `slipstep.campaign_run/1` line; never throws for a run
+/// that goes wrong (an exception becomes failure.stage "error" with its message). Every field
+/// but `timing` is a function of the campaign and the key alone.
+/// With \p keep, also the run's plan (slipstep.plan/1, its terrain inside; null when planning
+/// failed) and its execution (none without a planned step), for looking into one run.
+struct CampaignArtifacts {
+  io::Json plan;
+  std::optional<execution::ExecutionResult> execution;
+};
+[[nodiscard]] io::Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k,
+                                       CampaignArtifacts* keep = nullptr);
+
+/// The runs file a shard appends to in \p out_dir: runs.jsonl, or runs.shard-I-of-N.jsonl.
+[[nodiscard]] std::string campaignRunsFile(const std::string& out_dir, const io::Shard& shard);
+
+/// Every run line in \p out_dir's runs*.jsonl files (sorted by name; lines in file order). A
+/// torn last line (no newline: a run killed while writing) is cut from its file. Throws
+/// common::FieldError at "--out" for a line that is not a run line or belongs to another
+/// campaign (name or digest).
+[[nodiscard]] std::vector<io::Json> readCampaignRuns(const std::string& out_dir, const io::Campaign& c);
+
+struct CampaignProgress {
+  std::size_t done = 0, total = 0;  ///< runs of the shard finished (skipped ones included), in the shard
+  std::size_t successes = 0;        ///< among the runs of this session
+  std::size_t skipped = 0;          ///< finished before this session
+  double elapsed_s = 0.0;
+};
+
+struct CampaignOptions {
+  std::string out_dir;  ///< runs files (campaignRunsFile) and, from the front ends, the summary
+  io::Shard shard;
+  unsigned jobs = 1;    ///< threads, each running whole runs
+  std::function<void(const CampaignProgress&)> progress;  ///< from the calling thread
+  int progress_interval_ms = 200;
+  const std::atomic<bool>* stop = nullptr;  ///< set: no new run starts; the running ones finish
+};
+
+struct CampaignOutcome {
+  std::size_t in_shard = 0, skipped = 0, ran = 0, successes = 0;
+  bool stopped = false;  ///< the stop flag ended it before every run of the shard was done
+  double wall_s = 0.0;
+};
+
+/// Runs the runs of the options' shard that no runs file in out_dir holds yet, on `jobs`
+/// threads, appending each finished line to the shard's runs file (one whole line, flushed).
+/// The lines do not depend on `jobs` or on sharding (but for `timing`); their order in the file
+/// is the order they finished in.
+CampaignOutcome runCampaign(const io::Campaign& c, const CampaignOptions& options);
+
+/// The summary of every run line in \p out_dir (io::campaignSummary), written there as
+/// summary.json, summary.csv and summary.svg; returns it.
+io::Json writeCampaignSummary(const io::Campaign& c, const std::string& out_dir);
+
+/// The campaign's outcome as JSON: {in_shard, skipped, ran, successes, stopped, wall_s}.
+[[nodiscard]] io::Json toJson(const CampaignOutcome& o);
 
 }  // namespace slipstep::app::jobs

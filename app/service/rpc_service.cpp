@@ -7,6 +7,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 #include <map>
@@ -318,7 +319,7 @@ struct Method {
 };
 constexpr Method kMethods[] = {
     {"plan", true},     {"jump", false}, {"segment", false}, {"experiment", true},
-    {"execute", true},  {"walk", true},  {"version", false}, {"shutdown", false},
+    {"execute", true},  {"walk", true},  {"campaign", true}, {"version", false}, {"shutdown", false},
 };
 
 Json methodNamesJson() {
@@ -583,6 +584,75 @@ struct RpcService::Impl {
     else write(response);
   }
 
+  // A campaign request: {campaign: <slipstep.campaign/1 document> or campaign_file: <path>,
+  // out (default out/campaigns/NAME), jobs (1 to 64, default 1), shard ("i/N")}. Relative
+  // paths resolve against the working directory (a campaign file's models: against its folder).
+  struct CampaignJob {
+    io::Campaign campaign;
+    jobs::CampaignOptions options;
+  };
+  static CampaignJob campaignJob(const Json& params) {
+    io::checkFields(params, "", {"campaign", "campaign_file", "out", "jobs", "shard"});
+    const bool inline_doc = params.contains("campaign"), file = params.contains("campaign_file");
+    if (inline_doc == file)
+      throw invalidParams("campaign", inline_doc ? "give campaign or campaign_file, not both" : "is required (or campaign_file)");
+    CampaignJob job{[&] {
+      if (inline_doc) return io::readCampaign(params["campaign"], "");
+      const std::string f = io::readString(params["campaign_file"], "campaign_file", true);
+      const Json doc = [&] {
+        try {
+          return io::readRequestFile(f);
+        } catch (const common::FieldError& e) {
+          throw invalidParams("campaign_file", f + ": " + e.rule());
+        }
+      }();
+      return io::readCampaign(doc, std::filesystem::path(f).parent_path().string());
+    }(), {}};
+    job.options.out_dir = params.contains("out") ? io::readString(params["out"], "out", true)
+                                                 : (std::filesystem::path("out") / "campaigns" / job.campaign.name).string();
+    if (params.contains("jobs")) job.options.jobs = static_cast<unsigned>(io::readInteger(params["jobs"], "jobs", 1, 64));
+    if (params.contains("shard")) job.options.shard = io::readShard(io::readString(params["shard"], "shard"), "shard");
+    return job;
+  }
+
+  // `campaign` runs on a worker, cancellable by $/cancelRequest and shutdown (no new run starts;
+  // the running ones finish and are kept), with a `$/progress` notification {id, done, total,
+  // successes} about once a second. The answer is {outcome, summary}; a cancelled campaign
+  // answers -32800 with data.summary over the runs finished. Sent as a notification it is not
+  // run: nobody could stop it or read what it found.
+  Json campaign(const Json& id, bool has_id, const Json& req, std::vector<Json>* batch_out) {
+    std::optional<CampaignJob> job;
+    Json bad = guarded(id, [&]() -> Json {
+      job.emplace(campaignJob(paramsObject(req)));
+      return nullptr;
+    });
+    if (!job || !has_id) return has_id ? bad : Json();
+    auto flag = registerFlight(id);
+    auto task = [this, id, flag, shared = std::make_shared<CampaignJob>(std::move(*job))]() {
+      Json response = guarded(id, [&]() -> Json {
+        jobs::CampaignOptions o = shared->options;
+        o.stop = flag.get();
+        o.progress_interval_ms = 1000;
+        o.progress = [this, id](const jobs::CampaignProgress& p) {
+          write({{"jsonrpc", "2.0"},
+                 {"method", "$/progress"},
+                 {"params", {{"id", id}, {"done", p.done}, {"total", p.total}, {"successes", p.successes}}}});
+        };
+        const jobs::CampaignOutcome out = jobs::runCampaign(shared->campaign, o);
+        Json summary = jobs::writeCampaignSummary(shared->campaign, o.out_dir);
+        if (out.stopped)
+          throw RpcError(rpc_error::kRequestCancelled, "request cancelled; data.summary covers the runs finished",
+                         Json{{"outcome", jobs::toJson(out)}, {"summary", std::move(summary)}});
+        return Json{{"outcome", jobs::toJson(out)}, {"summary", std::move(summary)}};
+      });
+      endFlight(id);
+      return response;
+    };
+    if (batch_out) return task();
+    submit([this, task]() { write(task()); });
+    return Json();
+  }
+
   // -------------------------------------------------------------------- dispatch
 
   // A slow method: its params are read on this thread (bad params answer at once) and the
@@ -706,6 +776,7 @@ struct RpcService::Impl {
       });
       return Json();
     }
+    if (method == "campaign") return campaign(id, has_id, req, batch_out);
     if (const auto it = jobReaders().find(method); it != jobReaders().end())
       return deferred(id, has_id, batch_out, [&] { return it->second(paramsObject(req)); },
                       [](const PreparedJob& run) -> Json { return run(); });

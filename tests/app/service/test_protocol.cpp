@@ -114,6 +114,12 @@ json cancel(const json& id) { return notification("$/cancelRequest", {{"id", id}
   if (!r.is_object()) return ::testing::AssertionFailure() << "not an object: " << r.dump();
   if (!r.contains("jsonrpc") || r["jsonrpc"] != "2.0")
     return ::testing::AssertionFailure() << "no \"jsonrpc\": \"2.0\": " << r.dump();
+  // The service's own notifications ($/progress of a campaign): a method and params, no id.
+  if (r.contains("method") && !r.contains("id")) {
+    if (r["method"] == "$/progress" && r.contains("params") && r["params"].is_object() && r["params"].contains("id"))
+      return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "a notification other than $/progress: " << r.dump();
+  }
   if (!r.contains("id")) return ::testing::AssertionFailure() << "no id: " << r.dump();
   const json& id = r["id"];
   if (!id.is_null() && !id.is_string() && !id.is_number())
@@ -451,6 +457,84 @@ TEST(ServiceMethods, ExperimentFig7bReachesItsTargetInOneStep) {
   e = s.call("experiment", p, 33);
   EXPECT_EQ(errorCode(e), -32602);
   EXPECT_NE(errorText(e).find("targte"), std::string::npos) << e.dump();
+  s.expectAlive();
+}
+
+// A small 3-link campaign file (seeds `count` from 1) in a fresh folder; returns its path.
+std::string campaignFile(const std::string& name, int seeds) {
+  const auto dir = std::filesystem::temp_directory_path() / ("slipstep_service_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const json c = {
+      {"name", name},
+      {"seeds", {{"first", 1}, {"count", seeds}}},
+      {"robots",
+       {{{"model", dataPath("models/tamaddoni3.json")},
+         {"start", {{"apex", {{"x", 0.0}, {"y", 0.18}, {"vx", 0.3}}}}},
+         {"goal", {{"x", 0.5}}},
+         {"roughness", {0.001}},
+         {"families",
+          {{{"name", "steps"},
+            {"generator",
+             {{"kind", "gaussian-steps"}, {"length", 0.9}, {"step", 0.1}, {"lead_in", 0.25}, {"edge_margin", 0.005}}}}}}}}}};
+  const std::string f = (dir / "campaign.json").string();
+  std::ofstream(f) << c.dump(1);
+  return f;
+}
+
+TEST(ServiceMethods, CampaignReportsProgressAndAnswersItsSummary) {
+  Service s;
+  const std::string f = campaignFile("svc_small", 3);
+  const std::string out = (std::filesystem::path(f).parent_path() / "out").string();
+  s.send(request("campaign", {{"campaign_file", f}, {"out", out}}, 41));
+  int progress = 0;
+  std::optional<json> answer;
+  for (int i = 0; i < 20 && !answer; ++i) {
+    auto j = s.next(60000);
+    ASSERT_TRUE(j) << s.child().stderrText();
+    if (j->contains("method")) {
+      EXPECT_EQ((*j)["params"]["id"], 41);
+      EXPECT_EQ((*j)["params"]["total"], 3);
+      ++progress;
+    } else {
+      answer = j;
+    }
+  }
+  ASSERT_TRUE(answer);
+  ASSERT_TRUE(answer->contains("result")) << answer->dump().substr(0, 400);
+  EXPECT_GE(progress, 1);
+  const json& r = (*answer)["result"];
+  EXPECT_EQ(r["outcome"]["ran"], 3);
+  EXPECT_EQ(r["summary"]["format"], "slipstep.campaign_summary/1");
+  EXPECT_EQ(r["summary"]["finished"], 3);
+  EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "summary.svg"));
+  // Bad params answer at once, naming the field.
+  expectInvalidParams(s.call("campaign", {{"campaign_file", f}, {"jobz", 2}}, 42), "jobz", "typo");
+  expectInvalidParams(s.call("campaign", {{"campaign_file", f}, {"shard", "3/2"}}, 43), "shard", "shard");
+  expectInvalidParams(s.call("campaign", json::object(), 44), "campaign", "neither");
+  s.expectAlive();
+}
+
+TEST(ServiceCancel, CampaignStopsOnCancelRequestAndKeepsItsRuns) {
+  Service s;
+  const std::string f = campaignFile("svc_cancel", 2000);  // minutes of runs
+  const std::string out = (std::filesystem::path(f).parent_path() / "out").string();
+  s.send(request("campaign", {{"campaign_file", f}, {"out", out}}, 51));
+  // Wait for the first run to finish, then cancel.
+  for (;;) {
+    auto j = s.next(60000);
+    ASSERT_TRUE(j) << s.child().stderrText();
+    if (j->contains("method") && (*j)["params"]["done"].get<int>() >= 1) break;
+  }
+  const auto t0 = Clock::now();
+  s.send(request("$/cancelRequest", {{"id", 51}}, 52));
+  const auto r = s.waitFor(51, 10000);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(errorCode(*r), -32800) << r->dump().substr(0, 300);
+  EXPECT_LT(msSince(t0), 5000.0 * SLIPSTEP_SLOWDOWN);  // a 3-link run takes about 0.1 s; the running one finishes
+  const json& summary = (*r)["error"]["data"]["summary"];
+  EXPECT_GE(summary["finished"].get<int>(), 1);
+  EXPECT_LT(summary["finished"].get<int>(), 2000);
   s.expectAlive();
 }
 

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Runs the bundled execution campaigns (data/campaigns/*.json but the held-out one) from scratch
+# and stores their summaries as data/campaigns/results/NAME.summary.{json,csv,svg}, the figures
+# the README quotes. Each campaign's runs go to out/campaigns/NAME/ (removed first, so nothing
+# is resumed from an older build). A few minutes on 2 cores.
+# Usage: scripts/run-campaigns.sh [path/to/build] [JOBS]   (default: build, 2)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+jobs=${2:-2}
+bin=$build/app/slipstep
+[ -x "$bin" ] || { echo "run-campaigns: no slipstep at $bin (build it, or give the build folder)" >&2; exit 2; }
+mkdir -p "$root/data/campaigns/results"
+cd "$root"
+for name in tamaddoni3 garofalo5 guo4; do
+  out=out/campaigns/$name
+  rm -rf "$out"
+  "$bin" campaign "data/campaigns/$name.json" --out "$out" --jobs "$jobs" --quiet
+  for ext in json csv svg; do cp "$out/summary.$ext" "data/campaigns/results/$name.summary.$ext"; done
+done
