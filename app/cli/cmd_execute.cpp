@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -46,11 +47,19 @@ class ExecuteCommand final : public Command {
                      "the plant that runs the plan: mujoco (MuJoCo, an engine independent of the controllers; "
                      "default) or internal (the slipstep hybrid simulator)")
         ->default_str("mujoco");
+    app_->add_flag("--replan", replan_,
+                   "plan, execute, replan: before every flight but the first the robot replans from the apex it "
+                   "is on toward the plan's goal, with the plan's planner options (the report lists the replans)");
+    app_->add_option("--horizon", horizon_,
+                     "with --replan: footholds the robot sees ahead of its apex [m], >= 0.5 (default: the whole "
+                     "terrain)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
     // Checked here rather than with CLI11's excludes(), whose message is CLI11's.
     app_->callback([this] {
       if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
       if (!jobs::engineFromString(engine_)) throw UsageError("--engine: must be mujoco or internal, not '" + engine_ + "'");
+      if (horizon_ && !replan_) throw UsageError("--horizon: needs --replan");
+      if (horizon_ && !(*horizon_ >= 0.5)) throw UsageError("--horizon: must be >= 0.5 m (the perception range D)");
     });
     app_->footer(exitCodesFooter("the plan is tracked",
                                  "the execution is degraded or failed; the report, with the reason, is still written",
@@ -80,6 +89,7 @@ class ExecuteCommand final : public Command {
     jobs::ExecuteInput input{plan, robot, ts, !no_correction_, nullptr};
     input.gait_library = io::gaitLibraryFor(robot, model_file, gaits, "--gaits");
     input.engine = *jobs::engineFromString(engine_);
+    if (replan_) input.replan_horizon = horizon_ ? *horizon_ : std::numeric_limits<double>::infinity();
     const execution::ExecutionResult r = jobs::execute(input);
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
@@ -94,7 +104,8 @@ class ExecuteCommand final : public Command {
   CLI::App* app_ = nullptr;
   std::string plan_file_, output_, svg_, engine_ = "mujoco";
   std::optional<std::string> model_file_, terrain_file_, gaits_file_;
-  bool no_correction_ = false, compact_ = false, no_gaits_ = false;
+  std::optional<double> horizon_;
+  bool no_correction_ = false, compact_ = false, no_gaits_ = false, replan_ = false;
 };
 
 }  // namespace

@@ -42,7 +42,7 @@ Json finite(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 }  // namespace
 
 CampaignVerdict judgeExecution(std::size_t planned_steps, const execution::ExecutionResult& r,
-                               const io::CampaignSuccess& rule) {
+                               const io::CampaignSuccess& rule, double goal_x) {
   CampaignVerdict v;
   int bad = -1;
   std::string bad_reason, bad_detail;
@@ -94,6 +94,13 @@ CampaignVerdict judgeExecution(std::size_t planned_steps, const execution::Execu
     v.reason = "steps_missing";
     v.step = static_cast<int>(r.steps.size());
     v.detail = r.message;
+    return v;
+  }
+  if (std::isfinite(goal_x) && (r.steps.empty() || r.steps.back().foothold_achieved.x < goal_x - planner::kGoalTolerance)) {
+    v.stage = "execution";
+    v.reason = "goal_not_reached";
+    v.step = static_cast<int>(r.steps.size());
+    v.detail = "the last foothold falls short of the goal";
     return v;
   }
   v.success = true;
@@ -167,18 +174,31 @@ Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, Campaig
       if (keep) keep->plan = plan_json;
       const io::PlanDocument doc = io::planFromJson(plan_json);
       ExecuteInput in{doc, *robot.robot, spec, c.corrections, robot.gaits, *engineFromString(c.engine)};
+      in.replan_horizon = c.replan_horizon;
       r = execute(in);
       execute_s = seconds(te, std::chrono::steady_clock::now());
       line["execution"] = executionSummary(r);
+      if (c.replan_horizon) {
+        int replaced = 0;
+        double shift = 0.0;
+        for (const execution::ReplanRecord& rp : r.replans) {
+          replaced += rp.replaced ? 1 : 0;
+          shift = std::max(shift, std::abs(rp.foothold_shift));
+        }
+        line["replans"] = {{"count", r.replans.size()}, {"replaced", replaced}, {"max_foothold_shift", shift}};
+      }
       if (keep) keep->execution = r;
     }
-    if (plan.status != planner::PlanStatus::reached) {
+    // Planning once, the plan must reach the goal; replanning, the first plan is only where the
+    // robot starts (it may see no farther than its horizon), and the goal is judged at the end.
+    if (plan.steps.empty() || (!c.replan_horizon && plan.status != planner::PlanStatus::reached)) {
       v.stage = "plan";
       v.reason = "plan_" + std::string(planner::toString(plan.status));
       v.step = static_cast<int>(plan.steps.size());
       v.detail = plan.message;
     } else {
-      v = judgeExecution(plan.steps.size(), r, c.success);
+      v = c.replan_horizon ? judgeExecution(r.steps.size(), r, c.success, req.goal_x)
+                           : judgeExecution(plan.steps.size(), r, c.success);
     }
   } catch (const std::exception& e) {
     v = CampaignVerdict{};

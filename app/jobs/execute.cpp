@@ -3,7 +3,11 @@
 #include <slipstep/mujoco/plant.hpp>
 #include <slipstep/terrain/segmentation.hpp>
 
+#include <chrono>
+#include <memory>
 #include <mutex>
+
+#include <slipstep/common/field_error.hpp>
 
 namespace slipstep::app::jobs {
 
@@ -33,12 +37,35 @@ void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {
   for (const auto& f : seg.forbidden) o.forbidden.push_back(dynamics::Range{f.from, f.to});
 }
 
+execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dynamics::SlipParams& slip, double goal_x,
+                                   const planner::PlannerOptions& options, double horizon) {
+  auto world = std::make_shared<const planner::World>(terrain, slip.spec(), options.resolution);
+  auto opts = std::make_shared<planner::PlannerOptions>(options);
+  opts->horizon.reset();  // one round, within what the robot sees
+  return [world, opts, goal_x, horizon](std::size_t, const dynamics::ApexState& apex) {
+    planner::SearchProblem p;
+    p.world = world.get();
+    p.start = apex;
+    p.x_limit = apex.x + horizon;
+    p.goal_x = std::min(goal_x, p.x_limit);
+    p.options = opts.get();
+    p.deadline = planner::Clock::now() + std::chrono::duration_cast<planner::Clock::duration>(
+                                            std::chrono::duration<double>(opts->time_limit));
+    return planner::planRound(p).steps;
+  };
+}
+
 execution::ExecutionResult execute(const ExecuteInput& in) {
   const terrain::Terrain terrain(in.terrain);
   execution::ExecutorOptions o;
   o.correct_touchdown = o.correct_takeoff = in.corrections;
   o.guo.gait_library = in.gait_library;
   setForbidden(terrain, o);
+  if (in.replan_horizon) {
+    if (!in.plan.goal_x || !in.plan.planner)
+      throw common::FieldError("plan", "replanning needs the plan's goal and planner (plans written by slipstep plan have both)");
+    o.replan = makeReplanner(in.terrain, in.plan.slip, *in.plan.goal_x, *in.plan.planner, *in.replan_horizon);
+  }
   return execution::executePlan(in.robot, terrain, in.plan.slip, in.plan.steps, o, plantFactory(in.engine, o.record_dt));
 }
 

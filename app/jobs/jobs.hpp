@@ -17,11 +17,13 @@
 #include <slipstep/io/plan_codec.hpp>
 #include <slipstep/io/walk_codec.hpp>
 #include <slipstep/multibody/robot.hpp>
+#include <slipstep/planner/planner.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
 #include <atomic>
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,7 +52,18 @@ struct ExecuteInput {
   /// The 4-link's stored gaits (io::gaitLibraryFor); null: every gait is optimised.
   std::shared_ptr<const execution::guo4::GaitLibrary> gait_library;
   Engine engine = Engine::mujoco;
+  /// Set: plan, execute, replan. Before every flight but the first the robot replans from the
+  /// apex it is on toward the plan's goal with the plan's planner options, seeing footholds up
+  /// to this far ahead of the apex (m; infinity: the whole terrain). The plan must carry its
+  /// goal and planner (plans written by slipstep plan do).
+  std::optional<double> replan_horizon;
 };
+
+/// The replanner of a closed-loop execution (execution::ExecutorOptions::replan): one planning
+/// round (planner::planRound) from the robot's apex toward \p goal_x with footholds up to
+/// apex.x + \p horizon, on a World built once. Returns no steps when the round finds none.
+[[nodiscard]] execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dynamics::SlipParams& slip,
+                                                 double goal_x, const planner::PlannerOptions& options, double horizon);
 
 /// Executor options for a terrain: its forbidden stretches (segmentation) become the
 /// forbidden footholds the report checks.
@@ -89,7 +102,7 @@ struct CampaignVerdict {
   bool success = false;
   std::string stage;   ///< "plan", "execution" or "error"
   std::string reason;  ///< plan_partial, plan_infeasible, fault:<plant fault>, controller, forbidden_foothold,
-                       ///< foothold_error, apex_height_error, steps_missing, error
+                       ///< foothold_error, apex_height_error, steps_missing, goal_not_reached, error
   std::string detail;  ///< a sentence for a person
   int step = -1;       ///< the step it happened in (-1: none)
 };
@@ -99,8 +112,12 @@ struct CampaignVerdict {
 /// foothold, a foothold error above rule.foothold of l0 or (a step that took off) an apex
 /// height error above rule.apex_height; a fault (the step it fell in: the steps before it took
 /// off before it) when it came no later; else steps missing; else a success.
+/// With \p goal_x finite, a run whose last foothold falls short of it (by more than
+/// planner::kGoalTolerance) has not succeeded either ("goal_not_reached"; a replanning run makes
+/// however many steps it needs, so only the goal tells).
 [[nodiscard]] CampaignVerdict judgeExecution(std::size_t planned_steps, const execution::ExecutionResult& r,
-                                             const io::CampaignSuccess& rule);
+                                             const io::CampaignSuccess& rule,
+                                             double goal_x = -std::numeric_limits<double>::infinity());
 
 /// One run of a campaign: generates its terrain, plans for the robot's model, executes the plan
 /// (through the plan document, as the CLI would) on the campaign's engine and judges it by the

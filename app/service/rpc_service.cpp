@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -482,7 +483,7 @@ struct RpcService::Impl {
   // resolve against the working directory.
   using ExecuteJob = jobs::ExecuteInput;
   static ExecuteJob executeJob(const Json& params) {
-    io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine"});
+    io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
@@ -536,9 +537,20 @@ struct RpcService::Impl {
       if (!e) throw invalidParams("engine", "must be \"mujoco\" or \"internal\"");
       engine = *e;
     }
+    std::optional<double> replan;
+    if (params.contains("replan")) {  // {"horizon": m or null}: plan, execute, replan
+      const Json& r = params["replan"];
+      if (!r.is_object()) throw invalidParams("replan", "must be an object {horizon}");
+      io::checkFields(r, "replan", {"horizon"});
+      if (!r.contains("horizon")) throw invalidParams("replan.horizon", "is required (null: the whole terrain)");
+      replan = r["horizon"].is_null() ? std::numeric_limits<double>::infinity()
+                                      : io::readInRange(r["horizon"], "replan.horizon", {0.5, 1e6, "[0.5, 1e6] m"});
+      if (!plan.goal_x || !plan.planner) throw invalidParams("plan", "replanning needs the plan's goal and planner");
+    }
     ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections, nullptr};
     job.gait_library = std::move(gaits);
     job.engine = engine;
+    job.replan_horizon = replan;
     return job;
   }
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -205,7 +206,7 @@ void checkRobotRequests(const Campaign& c, int robot, const std::string& path) {
 Campaign readCampaign(const Json& j, const std::string& base_dir) {
   (void)readObject(j, "");
   checkFormat(j, "", kCampaignFormat, FormatField::optional);
-  checkFields(j, "", {"format", "name", "engine", "corrections", "seeds", "success", "robots"});
+  checkFields(j, "", {"format", "name", "engine", "corrections", "replan", "seeds", "success", "robots"});
   Campaign c;
   c.name = checkName(required(j, "name", ""), "name");
   if (const Json* e = optional(j, "engine")) {
@@ -214,6 +215,13 @@ Campaign readCampaign(const Json& j, const std::string& base_dir) {
       throw FieldError("engine", "must be mujoco or internal, not '" + c.engine + "'");
   }
   c.corrections = boolAt(j, "corrections", "", true);
+  if (const Json* r = optional(j, "replan")) {
+    (void)readObject(*r, "replan", "{horizon}");
+    checkFields(*r, "replan", {"horizon"});
+    const Json& h = required(*r, "horizon", "replan");
+    c.replan_horizon = h.is_null() ? std::numeric_limits<double>::infinity()
+                                   : readInRange(h, "replan.horizon", {0.5, 1e6, "[0.5, 1e6] m (the planner's perception range D; or null: the whole terrain)"});
+  }
   if (const Json* s = optional(j, "seeds")) {
     (void)readObject(*s, "seeds", "{first, count}");
     checkFields(*s, "seeds", {"first", "count"});
@@ -288,6 +296,9 @@ Json campaignPlanRequest(const Campaign& c, const CampaignRunKey& k, const terra
   const CampaignRobot& r = c.robots.at(static_cast<std::size_t>(k.robot));
   Json j = {{"terrain", toJson(terrain)}, {"model", r.model_file}, {"start", r.start}, {"goal", {{"x", r.goal_x}}}};
   if (!r.planner.empty()) j["planner"] = r.planner;
+  // Replanning, the robot sees only its horizon from the start too: the first plan is made in
+  // receding-horizon rounds of that range.
+  if (c.replan_horizon && std::isfinite(*c.replan_horizon)) j["planner"]["horizon"] = *c.replan_horizon;
   return j;
 }
 
@@ -347,7 +358,9 @@ Json campaignSummary(const Campaign& c, const std::vector<Json>& runs) {
     Json rows = Json::array();
     std::size_t robot_runs = 0, robot_successes = 0;
     double wall_sum = 0.0, rss_max = 0.0;
-    std::vector<double> rss;
+    std::vector<double> rss, shifts;
+    double replans = 0.0, replaced = 0.0;
+    std::size_t replanned_runs = 0;
     for (std::size_t f = 0; f < robot.families.size(); ++f)
       for (double sigma : robot.roughness) {
         std::size_t n = 0, ok = 0;
@@ -375,6 +388,12 @@ Json campaignSummary(const Campaign& c, const std::vector<Json>& runs) {
             fh.push_back(numberOr(*e, "max_foothold_error_rel", 0.0));
             ah.push_back(numberOr(*e, "max_apex_height_error_rel", 0.0));
             as.push_back(numberOr(*e, "max_apex_speed_error_rel", 0.0));
+          }
+          if (const Json* rp = optional(line, "replans"); rp && rp->is_object()) {
+            ++replanned_runs;
+            replans += numberOr(*rp, "count", 0.0);
+            replaced += numberOr(*rp, "replaced", 0.0);
+            shifts.push_back(numberOr(*rp, "max_foothold_shift", 0.0));
           }
           if (const Json* t = optional(line, "timing"); t && t->is_object()) {
             wall_sum += numberOr(*t, "run_s", 0.0);
@@ -422,6 +441,13 @@ Json campaignSummary(const Campaign& c, const std::vector<Json>& runs) {
                          {"met", n > 0 && static_cast<double>(ok) >= t.rate_at_least * static_cast<double>(n)}});
     }
     const double mean_run = robot_runs ? wall_sum / static_cast<double>(robot_runs) : 0.0;
+    // Closed loop: how often the plan was made again and how far its next foothold moved.
+    Json replanning = nullptr;
+    if (replanned_runs > 0)
+      replanning = {{"runs", replanned_runs},
+                    {"replans_per_run", replans / static_cast<double>(replanned_runs)},
+                    {"replaced_share", replans > 0.0 ? Json(replaced / replans) : Json(nullptr)},
+                    {"max_foothold_shift", percentiles(shifts)}};
     Json memory = nullptr;
     if (!rss.empty()) memory = {{"first_mb", rss.front()}, {"last_mb", rss.back()}, {"max_mb", rss_max}};
     robots.push_back({{"robot", robot.name},
@@ -432,6 +458,7 @@ Json campaignSummary(const Campaign& c, const std::vector<Json>& runs) {
                       {"mean_run_s", mean_run},
                       {"runs_per_minute_per_thread", mean_run > 0.0 ? Json(60.0 / mean_run) : Json(nullptr)},
                       {"memory", memory},
+                      {"replanning", replanning},
                       {"targets", targets},
                       {"rows", rows}});
   }
@@ -440,6 +467,7 @@ Json campaignSummary(const Campaign& c, const std::vector<Json>& runs) {
           {"digest", c.digest},
           {"engine", c.engine},
           {"corrections", c.corrections},
+          {"mode", c.replan_horizon ? "replan" : "plan_once"},
           {"success_rule",
            {{"foothold", c.success.foothold},
             {"apex_height", c.success.apex_height},

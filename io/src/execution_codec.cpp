@@ -48,6 +48,11 @@ PlanDocument planFromJson(const Json& j) {
   d.slip = readSlip(required(j, "slip", ""), "slip", AbsentBound::open);
   if (j.contains("status") && j["status"].is_string()) d.status = j["status"].get<std::string>();
   if (j.contains("terrain")) d.terrain = io::terrainFromJson(j["terrain"], "terrain").spec();
+  if (const Json* g = optional(j, "goal")) {
+    checkFields(readObject(*g, "goal", "{x}"), "goal", {"x"});
+    d.goal_x = numberAt(*g, "x", "goal");
+  }
+  if (j.contains("planner")) d.planner = readPlannerOptions(j);
   if (const Json* m = optional(j, "model")) {
     if (m->is_string()) {  // plans written before models were named: the file alone
       d.model = PlanModel{"", m->get<std::string>()};
@@ -221,7 +226,7 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
   Json fault = nullptr;
   if (r.status == execution::ExecutionStatus::failed)
     fault = {{"reason", std::string(toString(r.fault))}, {"t", finiteOrNull(r.fault_time)}};
-  return {{"format", kExecutionFormat},
+  Json doc = {{"format", kExecutionFormat},
           {"status", std::string(toString(r.status))},
           {"message", r.message},
           {"model", model_name},
@@ -240,6 +245,15 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
             {"energy_lost", r.energy_lost},
             {"min_zmp_margin", finiteOrNull(r.min_zmp_margin)},
             {"gaits_optimised", r.gaits_optimised}}}};
+  // Closed loop only (ExecutorOptions::replan): every replan, before the flight of its step.
+  if (!r.replans.empty()) {
+    Json replans = Json::array();
+    for (const execution::ReplanRecord& p : r.replans)
+      replans.push_back({{"step", p.step}, {"apex", toJson(p.apex)}, {"replaced", p.replaced}, {"steps", p.steps},
+                         {"foothold_shift", p.foothold_shift}});
+    doc["replans"] = std::move(replans);
+  }
+  return doc;
 }
 
 }  // namespace slipstep::io

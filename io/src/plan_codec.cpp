@@ -73,6 +73,8 @@ planner::PlannerOptions readPlanner(const Json& j) {
 
 }  // namespace
 
+planner::PlannerOptions readPlannerOptions(const Json& request) { return readPlanner(request); }
+
 TerrainFileCache::TerrainFileCache(std::size_t entries, std::size_t points)
     : max_entries_(std::max<std::size_t>(entries, 1)), max_points_(points) {}
 

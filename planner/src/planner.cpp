@@ -18,7 +18,15 @@ double msSince(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-Plan runOnce(const SearchProblem& p) {
+Plan runOnce(const SearchProblem& p) { return planRound(p); }
+
+bool reachesGoal(const std::vector<dynamics::Jump>& steps, double goal_x) {
+  return !steps.empty() && planner::reachesGoal(steps.back().touchdown.foothold.x, goal_x);
+}
+
+}  // namespace
+
+Plan planRound(const SearchProblem& p) {
   switch (p.options->algorithm) {
     case Algorithm::graph: return searchGraph(p);
     case Algorithm::algorithm1: return searchAlgorithm1(p);
@@ -28,12 +36,6 @@ Plan runOnce(const SearchProblem& p) {
   }
   throw std::logic_error("unknown algorithm");
 }
-
-bool reachesGoal(const std::vector<dynamics::Jump>& steps, double goal_x) {
-  return !steps.empty() && planner::reachesGoal(steps.back().touchdown.foothold.x, goal_x);
-}
-
-}  // namespace
 
 std::vector<TakeOff> takeOffChoices(const World& world, const PlannerOptions& o) {
   std::vector<TakeOff> out{TakeOff{}};

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <cmath>
+#include <cstdio>
 #include <map>
 #include <set>
 #include <string>
@@ -397,3 +399,84 @@ TEST(CampaignRunner, ResumesSkippingFinishedRunsAndRedoesATornLine) {
 }
 
 }  // namespace
+
+namespace {
+
+Json readJsonFile(const std::string& file) {
+  std::ifstream in(file);
+  return Json::parse(in);
+}
+
+}  // namespace
+
+// Out of sample: the held-out campaign (data/campaigns/heldout.json: the 3-link's 7-hop runs
+// on seeds 1001-1010, which nothing was tuned on) must succeed about as often as the same runs
+// did in sample (seeds 1-20, data/campaigns/results/tamaddoni3_short.summary.json, written by
+// scripts/run-campaigns.sh): at least the in-sample rate less two binomial standard deviations
+// of the held-out count. The stored in-sample summary must be of the current campaign and models
+// (its digest), or the test fails: rerun scripts/run-campaigns.sh.
+TEST(CampaignHeldOut, ThreeLinkSucceedsAsOftenAsInSample) {
+  const io::Campaign in_sample = io::readCampaign(readJsonFile(kData + "/campaigns/tamaddoni3_short.json"), kData + "/campaigns");
+  const Json stored = readJsonFile(kData + "/campaigns/results/tamaddoni3_short.summary.json");
+  ASSERT_EQ(stored["digest"], in_sample.digest) << "results/tamaddoni3_short.summary.json is stale: rerun scripts/run-campaigns.sh";
+  ASSERT_EQ(stored["finished"], stored["runs"]);
+  const io::Campaign held = io::readCampaign(readJsonFile(kData + "/campaigns/heldout.json"), kData + "/campaigns");
+  // Disjoint seeds, the same runs otherwise.
+  EXPECT_GE(held.seed_first, in_sample.seed_first + static_cast<std::uint64_t>(in_sample.seed_count));
+  ASSERT_EQ(held.robots.size(), 1u);
+  EXPECT_EQ(held.robots[0].roughness, in_sample.robots[0].roughness);
+  EXPECT_EQ(held.robots[0].goal_x, in_sample.robots[0].goal_x);
+  EXPECT_EQ(held.engine, "mujoco");
+
+  const auto d = scratch("heldout");
+  jobs::CampaignOptions o;
+  o.out_dir = d.string();
+  o.jobs = 2;
+  (void)jobs::runCampaign(held, o);
+  const Json s = io::campaignSummary(held, jobs::readCampaignRuns(d.string(), held));
+  ASSERT_EQ(s["finished"], s["runs"]);
+  const double n = s["finished"].get<double>();
+  const double rate = s["successes"].get<double>() / n;
+  const double p_in = stored["successes"].get<double>() / stored["finished"].get<double>();
+  const double floor = p_in - 2.0 * std::sqrt(p_in * (1.0 - p_in) / n);
+  for (const Json& row : s["robots"][0]["rows"])
+    std::printf("  held out %s %.3g m: %d of %d\n", row["family"].get<std::string>().c_str(), row["roughness"].get<double>(),
+                row["successes"].get<int>(), row["runs"].get<int>());
+  std::printf("  held out: %.0f of %.0f runs succeed (%.1f %%); in sample %.1f %%; floor %.1f %%\n", rate * n, n, 100 * rate,
+              100 * p_in, 100 * floor);
+  EXPECT_GE(rate, floor);
+  EXPECT_GT(floor, 0.5);  // the check means something only while the executor succeeds in sample
+  std::filesystem::remove_all(d);
+}
+
+// Replanning campaigns: every run replans before every flight but the first, the line says how
+// often and how far, and the summary gathers it; a replan horizon below the planner's 0.5 m is
+// refused.
+TEST(CampaignRunner, ReplanningRunsReplanBeforeEveryFlightButTheFirst) {
+  Json j = smallCampaign();
+  j["replan"] = {{"horizon", 0.5}};
+  j["engine"] = "internal";
+  j["seeds"]["count"] = 2;
+  j["robots"][0]["families"].erase(1);
+  j["robots"][0]["roughness"] = Json::array({0.001});
+  const io::Campaign c = io::readCampaign(j, "");
+  ASSERT_TRUE(c.replan_horizon.has_value());
+  const auto d = scratch("replan");
+  jobs::CampaignOptions o;
+  o.out_dir = d.string();
+  (void)jobs::runCampaign(c, o);
+  const std::vector<Json> lines = jobs::readCampaignRuns(d.string(), c);
+  ASSERT_EQ(lines.size(), 2u);
+  for (const Json& l : lines) {
+    ASSERT_TRUE(l["replans"].is_object()) << l.dump();
+    const int steps = l["execution"]["steps"].get<int>();
+    EXPECT_EQ(l["replans"]["count"].get<int>(), steps - 1) << l["run"];
+    EXPECT_LE(l["replans"]["replaced"].get<int>(), steps - 1);
+  }
+  const Json s = io::campaignSummary(c, lines);
+  EXPECT_EQ(s["mode"], "replan");
+  EXPECT_EQ(s["robots"][0]["replanning"]["runs"], 2);
+  j["replan"]["horizon"] = 0.3;
+  expectFieldError(j, "replan.horizon", "must be in [0.5");
+  std::filesystem::remove_all(d);
+}

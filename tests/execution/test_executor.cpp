@@ -168,3 +168,65 @@ TEST(Executor, AFootShortOfTheGroundAtThePlannedTimeIsNotPutOnIt) {
     EXPECT_NE(high.message.find("m above the ground"), std::string::npos) << high.message;
   }
 }
+
+// Plan, execute, replan (ExecutorOptions::replan). A replanner that hands back the steps the
+// robot has not made yet changes nothing: the execution equals the open-loop one bit for bit
+// (the hook only reads the plant, and the plan it returns is the plan in force).
+TEST(ExecutorReplan, ReturningTheRemainingStepsChangesNothing) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 4);
+  const ExecutionResult open = executePlan(robot(), flat(), p, steps);
+  ExecutorOptions o;
+  std::vector<std::size_t> called;
+  o.replan = [&](std::size_t i, const ApexState& apex) {
+    called.push_back(i);
+    // The apex the hook is given is the one the robot is on: the step's achieved apex.
+    EXPECT_TRUE(std::isfinite(apex.x) && apex.y > 0.1) << i;
+    return std::vector<Jump>(steps.begin() + static_cast<std::ptrdiff_t>(i), steps.end());
+  };
+  const ExecutionResult closed = executePlan(robot(), flat(), p, steps, o);
+  EXPECT_EQ(called, (std::vector<std::size_t>{1, 2, 3}));  // before every flight but the first
+  ASSERT_EQ(closed.status, open.status) << closed.message;
+  ASSERT_EQ(closed.steps.size(), open.steps.size());
+  for (std::size_t i = 0; i < open.steps.size(); ++i) {
+    EXPECT_EQ(closed.steps[i].foothold_achieved.x, open.steps[i].foothold_achieved.x) << i;
+    EXPECT_EQ(closed.steps[i].next_apex_achieved.vx, open.steps[i].next_apex_achieved.vx) << i;
+  }
+  ASSERT_EQ(closed.replans.size(), 3u);
+  for (const ReplanRecord& r : closed.replans) {
+    EXPECT_TRUE(r.replaced);
+    EXPECT_EQ(r.foothold_shift, 0.0);
+    EXPECT_EQ(r.apex.x, closed.steps[static_cast<std::size_t>(r.step)].apex_achieved.x);
+  }
+  EXPECT_TRUE(open.replans.empty());
+}
+
+// A replan that moves the remaining footholds is followed: from step 2 on the robot is judged
+// against, and lands on, the new plan (a chain from its actual apex at a steeper angle), and a
+// replan that finds nothing keeps the plan in force.
+TEST(ExecutorReplan, TheNewPlanIsFollowedAndAnEmptyOneKeepsTheOld) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 4);
+  ExecutorOptions o;
+  std::vector<Jump> second;
+  o.replan = [&](std::size_t i, const ApexState& apex) -> std::vector<Jump> {
+    if (i != 2) return {};
+    second = chain(p, apex, 83.0 * kDeg, 2);
+    return second;
+  };
+  const ExecutionResult r = executePlan(robot(), flat(), p, steps, o);
+  ASSERT_EQ(r.status, ExecutionStatus::tracked) << r.message;
+  ASSERT_EQ(r.steps.size(), 4u);
+  ASSERT_EQ(r.replans.size(), 3u);
+  EXPECT_FALSE(r.replans[0].replaced);
+  EXPECT_TRUE(r.replans[1].replaced);
+  EXPECT_FALSE(r.replans[2].replaced);  // step 3: nothing found, the new plan stays
+  EXPECT_EQ(r.replans[1].steps, 2);
+  EXPECT_DOUBLE_EQ(r.replans[1].foothold_shift, second[0].touchdown.foothold.x - steps[2].touchdown.foothold.x);
+  EXPECT_GT(std::abs(r.replans[1].foothold_shift), 1e-3);  // a steeper landing: a nearer foothold
+  EXPECT_EQ(r.steps[1].foothold_planned.x, steps[1].touchdown.foothold.x);
+  EXPECT_EQ(r.steps[2].foothold_planned.x, second[0].touchdown.foothold.x);
+  EXPECT_EQ(r.steps[3].foothold_planned.x, second[1].touchdown.foothold.x);
+  EXPECT_LT(std::abs(r.steps[2].foothold_achieved.x - second[0].touchdown.foothold.x), 1e-6 * p.l0());
+  EXPECT_LT(std::abs(r.steps[3].foothold_achieved.x - second[1].touchdown.foothold.x), 1e-6 * p.l0());
+}

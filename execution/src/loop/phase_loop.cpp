@@ -34,14 +34,30 @@ void absorb(RobotHooks& h, const StepEnv& env, multibody::Data& data, const std:
 
 }  // namespace
 
-ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamics::Jump>& steps, const ExecutorOptions& o,
+ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamics::Jump>& plan, const ExecutorOptions& o,
                           const terrain::Terrain& terrain, const dynamics::SlipParams& slip, ExecutionResult r) {
   const multibody::Model& m = h.model();
   multibody::Data data(m);
   const double g = slip.g();
   const double l0 = slip.l0();
   double t = 0.0;
+  std::vector<dynamics::Jump> steps = plan;  // the plan in force (replaced from step i by a replan)
   for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (i > 0 && o.replan) {
+      const SensorState xr = plant.read();
+      ReplanRecord rec;
+      rec.step = static_cast<int>(i);
+      rec.apex = apexOf(g, comFlightState(m, data, xr.q, xr.qd));
+      std::vector<dynamics::Jump> next = o.replan(i, rec.apex);
+      rec.steps = static_cast<int>(next.size());
+      if (!next.empty()) {
+        rec.replaced = true;
+        rec.foothold_shift = next.front().touchdown.foothold.x - steps[i].touchdown.foothold.x;
+        steps.resize(i);
+        steps.insert(steps.end(), std::make_move_iterator(next.begin()), std::make_move_iterator(next.end()));
+      }
+      r.replans.push_back(rec);
+    }
     const dynamics::Jump& planned = steps[i];
     const StepEnv env{steps, i, planned, o, terrain, slip};
     const std::string where = "step " + std::to_string(i);

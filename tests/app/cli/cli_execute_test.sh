@@ -128,4 +128,13 @@ expect 2 "slip and model" -- plan "$work/both.json"; contains "$err" "model: giv
 echo '{"terrain_file": "'"$data"'/terrains/tamaddoni_flat.json", "model": "nope.json", "start": {"apex": {"x": 0, "y": 0.172, "vx": 0.3}}, "goal": {"x": 0.3}}' >"$work/nomodel.json"
 expect 2 "missing model file" -- plan "$work/nomodel.json"; contains "$err" "model" "names model"; contains "$err" "nope.json" "names the file"
 
+# Plan, execute, replan: the report lists the replans; --horizon needs --replan.
+expect 0 "replan" -- execute "$work/plan.json" --model "$model" --replan --horizon 0.5 --engine internal -o "$work/replan.json"
+contains "$work/replan.json" '"replans"' "closed loop: the report lists the replans"
+contains "$work/replan.json" '"foothold_shift"' "each replan says how far the foothold moved"
+lacks "$work/report.json" '"replans"' "open loop: no replans"
+expect 2 "horizon without replan" -- execute "$work/plan.json" --model "$model" --horizon 0.5
+contains "$err" "--horizon: needs --replan" "says why"
+expect 2 "horizon too short" -- execute "$work/plan.json" --model "$model" --replan --horizon 0.2
+contains "$err" "must be >= 0.5 m" "says the rule"
 finish

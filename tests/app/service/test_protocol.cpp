@@ -1438,6 +1438,17 @@ TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
   json wrong = p;
   wrong["model"] = dataPath("models/nope.json");
   expectInvalidParams(s.call("execute", wrong, 44), "model", "missing model file");
+  // Plan, execute, replan: the report lists a replan before every flight but the first.
+  json replan = p;
+  replan["replan"] = {{"horizon", 0.5}};
+  replan["engine"] = "internal";
+  const json r45 = s.call("execute", replan, 45, 20000 * SLIPSTEP_SLOWDOWN);
+  ASSERT_TRUE(r45.contains("result")) << r45.dump().substr(0, 400);
+  EXPECT_EQ(r45["result"]["replans"].size(), p["plan"]["steps"].size() - 1);
+  replan["replan"] = {{"horizon", 0.1}};
+  expectInvalidParams(s.call("execute", replan, 47), "replan.horizon", "replan horizon");
+  replan["replan"] = {{"horizn", 1.0}};
+  expectInvalidParams(s.call("execute", replan, 48), "replan.horizn", "replan typo");
 }
 
 // `execute` on the 4-link (Guo): its gaits are the stored ones found beside the model

@@ -120,6 +120,11 @@ enum class GaitProblem {
 [[nodiscard]] std::string_view toString(GaitProblem problem);
 }  // namespace guo4
 
+/// Plan, execute, replan: the steps to make from step `step` on, planned from the apex the
+/// robot is on (ballistic from its take-off, so exactly the apex it will reach); empty: none
+/// found, the current plan is kept.
+using Replanner = std::function<std::vector<dynamics::Jump>(std::size_t step, const dynamics::ApexState& apex)>;
+
 struct ExecutorOptions {
   bool correct_touchdown = true;   ///< false: fly to the planned alpha_td whatever the flight
   bool correct_takeoff = true;     ///< false: leave at the planned l_to from the actual touch-down
@@ -143,6 +148,9 @@ struct ExecutorOptions {
   ExecutionTolerance tolerance;
   multibody::HybridOptions hybrid;  ///< integrator settings; t_end, contact_law, mu, record_dt are set per phase
   guo4::ExecutorSettings guo;  ///< the 4-link flat-foot executor only
+  /// Set: closed loop. Called before the flight of every step but the first; the steps it
+  /// returns replace the plan from that step on, and the step is judged against them.
+  Replanner replan;
 };
 
 enum class ExecutionStatus { tracked, degraded, failed };
@@ -153,6 +161,16 @@ struct JointTorquePeak {
   std::string joint;  ///< link name of the joint
   double peak = 0.0;  ///< N m
   double limit = std::numeric_limits<double>::infinity();  ///< max(|tau_min|, |tau_max|), inf: none
+};
+
+/// One call of ExecutorOptions::replan.
+struct ReplanRecord {
+  int step = 0;              ///< made before this step's flight
+  dynamics::ApexState apex;  ///< the apex it planned from
+  bool replaced = false;     ///< false: no plan found from there, the current one was kept
+  int steps = 0;             ///< steps of the new plan (0: none)
+  /// m, the new plan's foothold for this step minus the old plan's (0 when not replaced).
+  double foothold_shift = 0.0;
 };
 
 /// What one planned step became.
@@ -240,6 +258,7 @@ struct ExecutionResult {
   std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache or rebuilt from the gait library)
   PlantInfo engine;  ///< the plant that ran it (executePlan fills it)
+  std::vector<ReplanRecord> replans;  ///< closed loop only (ExecutorOptions::replan)
 };
 
 /// Why one field of a planning envelope has its value: `field` names it as the `slip` object of

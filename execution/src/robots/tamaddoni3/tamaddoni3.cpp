@@ -88,7 +88,10 @@ class Hooks final : public RobotHooks {
     const FlightPlan fp = planFlight(model_, x.q, x.qd, x.t, target, fo);
     FlightSetup f;
     if (!fp.ok()) {
-      f.fail = "no flight plan to the touch-down posture (alpha_td " + common::formatNumber(alpha_td) + " rad)";
+      static constexpr const char* kWhy[] = {"ok", "no touch-down height on the ballistic path", "Newton did not converge",
+                                             "singular Jacobian"};
+      f.fail = "no flight plan to the touch-down posture (alpha_td " + common::formatNumber(alpha_td) + " rad: " +
+               kWhy[static_cast<int>(fp.status)] + ", residual " + common::formatNumber(fp.residual, 3) + ")";
       return f;
     }
     const auto fc = std::make_shared<const FlightController>(model_, fp, o.flight_gains);

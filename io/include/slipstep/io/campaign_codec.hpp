@@ -82,6 +82,9 @@ struct Campaign {
   std::string name;
   std::string engine = "mujoco";  ///< "mujoco" | "internal"
   bool corrections = true;        ///< the executors' step-to-step corrections
+  /// Set: plan, execute, replan: the robot replans at every apex, seeing this far ahead (m;
+  /// infinity: the whole terrain). Absent: the plan made at the start is executed as it is.
+  std::optional<double> replan_horizon;
   std::uint64_t seed_first = 1;
   int seed_count = 20;
   CampaignSuccess success;

@@ -4,6 +4,8 @@
 /// report `slipstep.execution/1`, and its SVG (the robot's CoM path over the planned SLIP path).
 
 #include <optional>
+
+#include <slipstep/planner/problem.hpp>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,8 @@ struct PlanDocument {
   std::vector<dynamics::Jump> steps;
   std::optional<terrain::TerrainSpec> terrain;
   std::optional<PlanModel> model;  ///< the robot model the plan was made for, if any
+  std::optional<double> goal_x;    ///< m, the plan's `goal.x` (plans written by slipstep plan have it)
+  std::optional<planner::PlannerOptions> planner;  ///< the plan's `planner` (likewise)
 };
 
 /// Reads a `slipstep.plan/1` document. Each step is re-evaluated from its apex, alpha_td,

@@ -62,6 +62,10 @@ struct PlanModel {
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
                                      TerrainFileCache* cache = nullptr, PlanModel* model_out = nullptr);
 
+/// The `planner` object of a plan request (or of a plan document: its `planner` echoes the
+/// request's), each field checked; the defaults when absent.
+[[nodiscard]] planner::PlannerOptions readPlannerOptions(const Json& request);
+
 /// The most candidate footholds a request may ask for (segment --candidates, plan): past it a
 /// request is refused before anything is allocated.
 inline constexpr double kMaxCandidates = 5e6;

@@ -71,6 +71,11 @@ using Algorithm1Visitor = std::function<void(const std::vector<dynamics::Jump>& 
 [[nodiscard]] Plan searchAlgorithm1(const SearchProblem& p);  ///< algorithm1.cpp
 [[nodiscard]] Plan searchOmpl(const SearchProblem& p);        ///< ompl_planners.cpp
 
+/// One round of p.options->algorithm on the problem as given (no receding horizon): what each
+/// round of plan() runs, and what a robot that replans at every apex calls with its world built
+/// once (app/jobs: plan, execute, replan).
+[[nodiscard]] Plan planRound(const SearchProblem& p);
+
 /// Runs o.algorithm once (global) or in receding-horizon rounds (o.horizon set): plan within
 /// what is seen, commit o.commit_steps steps, move on. The whole request is bounded by
 /// o.time_limit and `stop`. Throws common::FieldError / std::invalid_argument for a bad
