@@ -86,7 +86,7 @@ class ExecuteCommand final : public Command {
     io::GaitLibraryChoice gaits;
     if (no_gaits_) gaits.mode = io::GaitLibraryChoice::Mode::none;
     else if (gaits_file_) gaits = {io::GaitLibraryChoice::Mode::file, *gaits_file_};
-    jobs::ExecuteInput input{plan, robot, ts, !no_correction_, nullptr};
+    jobs::ExecuteInput input{plan, robot, ts, !no_correction_, nullptr, jobs::Engine::mujoco, std::nullopt};
     input.gait_library = io::gaitLibraryFor(robot, model_file, gaits, "--gaits");
     input.engine = *jobs::engineFromString(engine_);
     if (replan_) input.replan_horizon = horizon_ ? *horizon_ : std::numeric_limits<double>::infinity();

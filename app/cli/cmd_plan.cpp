@@ -44,6 +44,9 @@ class PlanCommand final : public Command {
     app_->add_option("--seed", seed_, "random seed of the OMPL planners" + dflt(std::to_string(defaults.seed)));
     app_->add_option("--resolution", resolution_,
                      "candidate foothold spacing [m], in [0.01, 10]" + dflt(CLI::detail::to_string(defaults.resolution)));
+    app_->add_option("--foothold-margin", foothold_margin_,
+                     "keep footholds this far inside their allowed stretch beyond the terrain's rules [m], in [0, 1] "
+                     "(room for the robot's foothold error; default 0)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
     app_->footer(exitCodesFooter("the goal is reached; the plan is written",
                                  "the goal is not reached (status partial or infeasible); the plan, with what was "
@@ -80,6 +83,7 @@ class PlanCommand final : public Command {
     if (time_limit_) planner()["time_limit"] = *time_limit_;
     if (seed_) planner()["seed"] = *seed_;
     if (resolution_) planner()["resolution"] = *resolution_;
+    if (foothold_margin_) planner()["foothold_margin"] = *foothold_margin_;
 
     std::optional<io::PlanModel> model;
     io::PlanModel m;
@@ -99,7 +103,7 @@ class PlanCommand final : public Command {
     if (output_.empty()) std::cout << text;
     else writeTextFile(output_, text);
     if (!svg_.empty()) {
-      const planner::World world(req.terrain, req.slip, req.options.resolution);
+      const planner::World world(req.terrain, req.slip, req.options.resolution, req.options.foothold_margin);
       writeTextFile(svg_, render::planSvg(world, plan, req.start, req.goal_x));
     }
     std::cerr << "slipstep plan: " << toString(plan.status) << ", " << plan.steps.size()
@@ -112,7 +116,7 @@ class PlanCommand final : public Command {
   CLI::App* app_ = nullptr;
   std::string request_file_, output_, svg_;
   std::optional<std::string> terrain_file_, algorithm_, gait_, cost_;
-  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_;
+  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_, foothold_margin_;
   std::optional<std::uint64_t> seed_;
   bool compact_ = false;
 };

@@ -145,6 +145,9 @@ Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, Campaig
                {"roughness", k.roughness},
                {"seed", k.seed},
                {"engine", c.engine},
+               {"terrain", nullptr},
+               {"start", nullptr},
+               {"goal", nullptr},
                {"plan", nullptr},
                {"execution", nullptr},
                {"success", false},
@@ -173,8 +176,7 @@ Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, Campaig
       const Json plan_json = io::planToJson(plan, req, io::PlanModel{robot.name, robot.model_file});
       if (keep) keep->plan = plan_json;
       const io::PlanDocument doc = io::planFromJson(plan_json);
-      ExecuteInput in{doc, *robot.robot, spec, c.corrections, robot.gaits, *engineFromString(c.engine)};
-      in.replan_horizon = c.replan_horizon;
+      ExecuteInput in{doc, *robot.robot, spec, c.corrections, robot.gaits, *engineFromString(c.engine), c.replan_horizon};
       r = execute(in);
       execute_s = seconds(te, std::chrono::steady_clock::now());
       line["execution"] = executionSummary(r);

@@ -39,7 +39,7 @@ void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {
 
 execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dynamics::SlipParams& slip, double goal_x,
                                    const planner::PlannerOptions& options, double horizon) {
-  auto world = std::make_shared<const planner::World>(terrain, slip.spec(), options.resolution);
+  auto world = std::make_shared<const planner::World>(terrain, slip.spec(), options.resolution, options.foothold_margin);
   auto opts = std::make_shared<planner::PlannerOptions>(options);
   opts->horizon.reset();  // one round, within what the robot sees
   return [world, opts, goal_x, horizon](std::size_t, const dynamics::ApexState& apex) {

@@ -547,7 +547,7 @@ struct RpcService::Impl {
                                       : io::readInRange(r["horizon"], "replan.horizon", {0.5, 1e6, "[0.5, 1e6] m"});
       if (!plan.goal_x || !plan.planner) throw invalidParams("plan", "replanning needs the plan's goal and planner");
     }
-    ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections, nullptr};
+    ExecuteJob job{std::move(plan), std::move(robot), std::move(ts), corrections, nullptr, jobs::Engine::mujoco, std::nullopt};
     job.gait_library = std::move(gaits);
     job.engine = engine;
     job.replan_horizon = replan;

@@ -128,7 +128,7 @@ double planCost(const World& world, const std::vector<dynamics::Jump>& steps, Co
 Plan plan(const PlanRequest& request, StopToken stop) {
   const Clock::time_point t0 = Clock::now();
   const PlannerOptions& o = request.options;
-  const World world(request.terrain, request.slip, o.resolution);
+  const World world(request.terrain, request.slip, o.resolution, o.foothold_margin);
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(o.time_limit));
   // Only receding-horizon rounds revisit states; a single global search would only pay

@@ -35,13 +35,16 @@ std::string_view toString(StepFailure f) {
   return "unknown";
 }
 
-World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution)
+World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution, double foothold_margin)
     : terrain_(std::make_unique<terrain::Terrain>(std::move(terrain))),
       slip_(slip),
       seg_(terrain::segment(*terrain_)),
       candidates_(terrain::candidates(*terrain_, seg_, resolution)),
       clearance_(std::make_unique<terrain::Clearance>(*terrain_)),
-      resolution_(resolution) {}
+      resolution_(resolution) {
+  if (foothold_margin > 0.0)
+    std::erase_if(candidates_, [foothold_margin](const terrain::Candidate& c) { return !(c.margin > foothold_margin); });
+}
 
 std::pair<std::size_t, std::size_t> World::candidatesIn(double x0, double x1) const {
   auto lo = std::lower_bound(candidates_.begin(), candidates_.end(), x0,

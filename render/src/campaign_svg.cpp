@@ -19,14 +19,6 @@ using plot::Point;
 
 constexpr const char* kFamilyColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
 
-Style line(std::string colour, double width, std::string dash, std::string css) {
-  Style s;
-  s.stroke = std::move(colour);
-  s.stroke_width = width;
-  s.dash = std::move(dash);
-  s.css_class = std::move(css);
-  return s;
-}
 
 std::string percent(double v) {
   char buf[32];
@@ -68,15 +60,15 @@ std::unique_ptr<plot::SvgPlot> ratePanel(const io::Json& robot) {
     const std::string colour = kFamilyColours[i % std::size(kFamilyColours)];
     std::vector<Point>& pts = by_family[order[i]];
     std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return a.x < b.x; });
-    const Style s = line(colour, 2.0, "", "rate");
+    const Style s = plot::strokeStyle(colour, 2.0, "", "rate");
     p->polyline(pts, s);
-    for (const Point& q : pts) p->marker(q, plot::MarkerShape::circle, 4.0, line(colour, 1.5, "", "rate"));
+    for (const Point& q : pts) p->marker(q, plot::MarkerShape::circle, 4.0, plot::strokeStyle(colour, 1.5, "", "rate"));
     p->addLegendEntry(order[i], s, plot::MarkerShape::circle);
   }
   bool target_legend = false;
   for (const io::Json& t : robot.at("targets")) {
     const double x = t.at("roughness_at_most").get<double>() * scale, y = t.at("rate_at_least").get<double>();
-    const Style s = line("#555555", 1.5, "6 3", "target");
+    const Style s = plot::strokeStyle("#555555", 1.5, "6 3", "target");
     p->polyline({{0.0, y}, {x, y}, {x, 0.0}}, s);
     const bool met = t.at("met").get<bool>();
     plot::TextStyle ts;
@@ -111,7 +103,7 @@ std::unique_ptr<plot::SvgPlot> failurePanel(const io::Json& robot) {
   for (std::size_t i = 0; i < v.size(); ++i) {
     const double y0 = rows - static_cast<double>(i) - 0.85, y1 = rows - static_cast<double>(i) - 0.15;
     const double x1 = static_cast<double>(v[i].second);
-    Style s = line("#d62728", 1.0, "", "failure-bar");
+    Style s = plot::strokeStyle("#d62728", 1.0, "", "failure-bar");
     s.fill = "#f4a6a6";
     p->polygon({{0.0, y0}, {x1, y0}, {x1, y1}, {0.0, y1}}, s);
     plot::TextStyle ts;

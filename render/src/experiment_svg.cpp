@@ -30,14 +30,6 @@ constexpr const char* kApexColour = "#d600d6";     // magenta dots (Fig 8)
 constexpr const char* kTargetColour = "#d62728";
 constexpr const char* kRangeColour = "#b0b0b0";
 
-plot::Style stroke(std::string colour, double width, std::string dash, std::string css) {
-  plot::Style s;
-  s.stroke = std::move(colour);
-  s.stroke_width = width;
-  s.dash = std::move(dash);
-  s.css_class = std::move(css);
-  return s;
-}
 
 std::string fmt(double v) {
   if (!std::isfinite(v)) return "n/a";
@@ -116,7 +108,7 @@ plot::SvgPlot terrainPanel(const terrain::Terrain& t, const io::ExperimentReques
   dto.label_forbidden_intervals = false;
   render::drawTerrain(plot, t, terrain::Segmentation{}, dto);  // no footholds rules: the real ground
 
-  const plot::Style sensed = stroke(kSensedColour, 1.6, "2 3", "sensed-ground");
+  const plot::Style sensed = plot::strokeStyle(kSensedColour, 1.6, "2 3", "sensed-ground");
   for (const regulation::ExperimentStep& s : res.steps)
     plot.line({s.jump.apex.x, s.sensed_ground}, {s.jump.next_apex.x, s.sensed_ground}, sensed);
   if (res.failed_step) {
@@ -124,20 +116,20 @@ plot::SvgPlot terrainPanel(const terrain::Terrain& t, const io::ExperimentReques
     plot.line({f.jump.apex.x, f.sensed_ground}, {f.jump.apex.x + 1.0, f.sensed_ground}, sensed);
   }
 
-  const plot::Style body = stroke(kBodyColour, 1.6, "1.5 3", "body-path");
+  const plot::Style body = plot::strokeStyle(kBodyColour, 1.6, "1.5 3", "body-path");
   plot.polyline(path, body);
 
-  const plot::Style foot = stroke(kFootholdColour, 1.6, {}, "foothold");
+  const plot::Style foot = plot::strokeStyle(kFootholdColour, 1.6, {}, "foothold");
   for (const regulation::ExperimentStep& s : res.steps)
     plot.marker({s.jump.touchdown.foothold.x, s.jump.touchdown.foothold.y}, plot::MarkerShape::cross, 5.0, foot);
 
-  plot::Style apex = stroke(kApexColour, 0.8, {}, "apex");
+  plot::Style apex = plot::strokeStyle(kApexColour, 0.8, {}, "apex");
   apex.fill = kApexColour;
   plot.circle({req.spec.start.x, req.spec.start.y}, 3.0, apex);
   for (const regulation::ExperimentStep& s : res.steps) plot.circle({s.jump.next_apex.x, s.jump.next_apex.y}, 3.0, apex);
 
   if (res.failed_step) {
-    const plot::Style failed = stroke("black", 2.0, {}, "failed-apex");
+    const plot::Style failed = plot::strokeStyle("black", 2.0, {}, "failed-apex");
     const dynamics::ApexState& a = res.failed_step->jump.apex;
     plot.marker({a.x, a.y}, plot::MarkerShape::x, 7.0, failed);
     plot::TextStyle ts;
@@ -148,12 +140,12 @@ plot::SvgPlot terrainPanel(const terrain::Terrain& t, const io::ExperimentReques
     plot.text({a.x, a.y}, "stopped: " + std::string(toString(res.failure)), ts);
   }
 
-  plot.addLegendEntry("real terrain", stroke(std::string(render::kGroundColour), 1.5, {}, "ground"));
+  plot.addLegendEntry("real terrain", plot::strokeStyle(std::string(render::kGroundColour), 1.5, {}, "ground"));
   plot.addLegendEntry("sensed terrain (flat at the last landing height)", sensed);
   plot.addLegendEntry("body path", body);
   plot.addLegendEntry("landing point", foot, plot::MarkerShape::cross);
   plot.addLegendEntry("apex", apex, plot::MarkerShape::circle);
-  if (res.failed_step) plot.addLegendEntry("failed step", stroke("black", 2.0, {}, "failed-apex"), plot::MarkerShape::x);
+  if (res.failed_step) plot.addLegendEntry("failed step", plot::strokeStyle("black", 2.0, {}, "failed-apex"), plot::MarkerShape::x);
   return plot;
 }
 
@@ -193,19 +185,19 @@ plot::SvgPlot valuePanel(const io::ExperimentRequest& req, const regulation::Exp
   po.y_label = speed ? "vx [m/s]" : "dy [m]";
   plot::SvgPlot plot(-0.5, n + 0.5, lo - pad, hi + pad, po);
 
-  const plot::Style range = stroke(kRangeColour, 5.0, {}, "reachable-range");
+  const plot::Style range = plot::strokeStyle(kRangeColour, 5.0, {}, "reachable-range");
   for (const regulation::ExperimentStep& s : res.steps)
     if (!s.range.empty && std::isfinite(s.range.min) && std::isfinite(s.range.max))
       plot.line({s.index + 1.0, s.range.min}, {s.index + 1.0, s.range.max}, range);
-  const plot::Style tgt = stroke(kTargetColour, 1.4, "6 4", "target");
+  const plot::Style tgt = plot::strokeStyle(kTargetColour, 1.4, "6 4", "target");
   plot.line({-0.5, target}, {n + 0.5, target}, tgt);
 
   std::vector<Point> line;
   for (const Sample& s : values) line.push_back({s.k, s.v});
-  plot.polyline(line, stroke(kBodyColour, 1.0, {}, "value-line"));
-  plot::Style hit = stroke(kBodyColour, 1.2, {}, "value on-target");
+  plot.polyline(line, plot::strokeStyle(kBodyColour, 1.0, {}, "value-line"));
+  plot::Style hit = plot::strokeStyle(kBodyColour, 1.2, {}, "value on-target");
   hit.fill = kBodyColour;
-  plot::Style miss = stroke(kBodyColour, 1.2, {}, "value off-target");
+  plot::Style miss = plot::strokeStyle(kBodyColour, 1.2, {}, "value off-target");
   miss.fill = "white";
   for (const Sample& s : values) plot.circle({s.k, s.v}, 3.5, s.on_target ? hit : miss);
 

@@ -25,14 +25,6 @@ constexpr const char* kLeftColour = "#1f77b4";
 constexpr const char* kRightColour = "#ff7f0e";
 constexpr const char* kWalkTargetColour = "#2ca02c";
 
-plot::Style line(const char* colour, double width, const char* dash, const char* css) {
-  plot::Style s;
-  s.stroke = colour;
-  s.stroke_width = width;
-  s.dash = dash;
-  s.css_class = css;
-  return s;
-}
 
 struct Series {
   std::string label;
@@ -79,12 +71,12 @@ std::string walkSvg(const io::WalkRun& run) {
   const std::string who = robot ? run.model_name + " (" + std::string(toString(run.request.options.controller)) + ")"
                                 : std::string("bipedal SLIP");
 
-  Series robot_y{who + " CoM", line(kRobotColour, 1.4, "", "robot-com"), {}};
-  Series slip_y{robot ? "SLIP from the same VLO start" : "SLIP CoM", line(kSlipColour, 1.2, robot ? "6 3" : "", "slip-com"), {}};
-  Series left{"left leg (vertical)", line(kLeftColour, 1.2, "", "spring-left"), {}};
-  Series right{"right leg (vertical)", line(kRightColour, 1.2, "", "spring-right"), {}};
-  Series e_slip{"SLIP energy at the CoM state (eq 15 regulates it)", line(kRobotColour, 1.3, "", "slip-energy"), {}};
-  Series e_robot{"robot total energy", line("#7f7f7f", 1.0, "4 2", "robot-energy"), {}};
+  Series robot_y{who + " CoM", plot::strokeStyle(kRobotColour, 1.4, "", "robot-com"), {}};
+  Series slip_y{robot ? "SLIP from the same VLO start" : "SLIP CoM", plot::strokeStyle(kSlipColour, 1.2, robot ? "6 3" : "", "slip-com"), {}};
+  Series left{"left leg (vertical)", plot::strokeStyle(kLeftColour, 1.2, "", "spring-left"), {}};
+  Series right{"right leg (vertical)", plot::strokeStyle(kRightColour, 1.2, "", "spring-right"), {}};
+  Series e_slip{"SLIP energy at the CoM state (eq 15 regulates it)", plot::strokeStyle(kRobotColour, 1.3, "", "slip-energy"), {}};
+  Series e_robot{"robot total energy", plot::strokeStyle("#7f7f7f", 1.0, "4 2", "robot-energy"), {}};
   for (const auto& s : run.slip.samples) slip_y.points.push_back({s.t, s.x.y()});
   if (robot) {
     for (const auto& s : run.robot->samples) {
@@ -111,7 +103,7 @@ std::string walkSvg(const io::WalkRun& run) {
   std::vector<Series> energy{e_slip};
   if (robot) energy.push_back(e_robot);
   plot::SvgPlot en = timePanel("energy (Figs 11, 12)", "E [J]", t_end, energy, {run.request.options.energy_desired});
-  const plot::Style target = line(kWalkTargetColour, 1.2, "6 4", "energy-desired");
+  const plot::Style target = plot::strokeStyle(kWalkTargetColour, 1.2, "6 4", "energy-desired");
   en.line({0.0, run.request.options.energy_desired}, {std::max(t_end, 1e-3), run.request.options.energy_desired}, target);
   en.addLegendEntry("E_d", target);
 
@@ -152,7 +144,7 @@ std::string walkSvg(const io::WalkRun& run) {
   po.note_exaggeration = false;
   plot::SvgPlot section(a_lo - pa, a_hi + pa, h_lo - ph, h_hi + ph, po);
   if (run.basin) {
-    plot::Style cell = line("none", 0.0, "", "basin-cell");
+    plot::Style cell = plot::strokeStyle("none", 0.0, "", "basin-cell");
     cell.fill = "#b7e4b0";
     for (const bipedal_slip::VloBasinCell& c : run.basin->cells) {
       if (c.outcome != bipedal_slip::VloBasinOutcome::converged) continue;
@@ -164,17 +156,17 @@ std::string walkSvg(const io::WalkRun& run) {
                                std::to_string(run.basin->cells.size()) + " cells converge)",
                            cell, plot::MarkerShape::square);
   }
-  const plot::Style path = line(kRobotColour, 1.0, "", "section-path");
+  const plot::Style path = plot::strokeStyle(kRobotColour, 1.0, "", "section-path");
   section.polyline(pts, path);
-  plot::Style dot = line(kRobotColour, 1.0, "", "section-crossing");
+  plot::Style dot = plot::strokeStyle(kRobotColour, 1.0, "", "section-crossing");
   dot.fill = kRobotColour;
   for (const Point& p : pts) section.circle(p, 2.5, dot);
   if (!pts.empty()) {
-    plot::Style last = line("black", 1.5, "", "section-last");
+    plot::Style last = plot::strokeStyle("black", 1.5, "", "section-last");
     section.marker(pts.back(), plot::MarkerShape::cross, 6.0, last);
     section.addLegendEntry("last crossing", last, plot::MarkerShape::cross);
   }
-  plot::Style slip_fp = line(kSlipColour, 2.0, "", "slip-fixed-point");
+  plot::Style slip_fp = plot::strokeStyle(kSlipColour, 2.0, "", "slip-fixed-point");
   section.circle({fp.velocity_angle, fp.height}, 7.0, slip_fp);
   section.addLegendEntry(who + " VLO crossings", dot, plot::MarkerShape::circle);
   section.addLegendEntry("SLIP fixed point", slip_fp, plot::MarkerShape::circle);

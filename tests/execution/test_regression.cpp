@@ -4,8 +4,8 @@
 // the stored one, and a failed run must fail at the same step for the same kind of reason
 // (the text up to its first number): a run that fails in an engine stays failed until the
 // executor is fixed, and the test says when it changes. Over the steps that ran to their
-// take-off, the test fails when a foothold or apex error grows past both its stored value plus
-// a small slack and the absolute tolerance (foothold 2% of l0, apex height 2%, speed 3%), when
+// take-off, the test fails when a foothold or apex error grows past max(2 x stored, stored +
+// 1e-6) (relative errors: of l0, of the apex height, of the speed), when
 // a torque limit is broken or a forbidden foothold touched; the 4-link (flat foot) also when
 // the friction use passes mu or the ZMP margin (against the real sole) drops below both its
 // stored value - 1 mm and zero. The re-planned plans must equal the stored ones (1e-9). The
@@ -38,7 +38,12 @@ using slipstep::io::Json;
 namespace {
 
 const std::string kRegDir = SLIPSTEP_DATA_DIR "/regression";
-constexpr double kSlack = 1e-3;  // relative units of each error (0.1% of l0, of the height, of the speed)
+// An error may grow to twice its stored value, or by 1e-6 (of l0, of the apex height, of the
+// speed) when that is more: the stored errors of the internal plant are 1e-11 of l0, of MuJoCo's
+// 1e-4 to a few per cent, and a change of the executors or the plants that doubles one is a
+// change to regenerate on purpose.
+constexpr double kAbsoluteSlack = 1e-6;
+[[nodiscard]] double allowed(double stored) { return std::max(2.0 * stored, stored + kAbsoluteSlack); }
 constexpr double kZmpSlack = 1e-3;  // m
 
 struct Case {
@@ -103,7 +108,6 @@ void checkCase(const Case& c, Engine engine) {
   if (failed) EXPECT_EQ(failureKind(e.message), failureKind(stored["message"].get<std::string>())) << e.message;
   const Json& ss = stored["steps"];
   ASSERT_EQ(ss.size(), e.steps.size()) << "the plan changed its number of steps: regenerate on purpose";
-  const slipstep::execution::ExecutionTolerance tol;
   // A failed run's last step stopped before its take-off: its errors are not measured.
   const std::size_t measured = failed ? e.steps.size() - 1 : e.steps.size();
   for (std::size_t i = 0; i < measured; ++i) {
@@ -113,12 +117,9 @@ void checkCase(const Case& c, Engine engine) {
     const double f0 = st["foothold"]["error_rel_l0"].get<double>();
     const double h0 = st["next_apex"]["height_error_rel"].get<double>();
     const double v0 = st["next_apex"]["speed_error_rel"].get<double>();
-    EXPECT_FALSE(s.foothold_error_rel > f0 + kSlack && s.foothold_error_rel > tol.foothold)
-        << "foothold error " << s.foothold_error_rel << " (stored " << f0 << ")";
-    EXPECT_FALSE(s.apex_height_error_rel > h0 + kSlack && s.apex_height_error_rel > tol.apex_height)
-        << "apex height error " << s.apex_height_error_rel << " (stored " << h0 << ")";
-    EXPECT_FALSE(s.apex_speed_error_rel > v0 + kSlack && s.apex_speed_error_rel > tol.apex_speed)
-        << "apex speed error " << s.apex_speed_error_rel << " (stored " << v0 << ")";
+    EXPECT_LE(s.foothold_error_rel, allowed(f0)) << "foothold error (of l0); stored " << f0;
+    EXPECT_LE(s.apex_height_error_rel, allowed(h0)) << "apex height error; stored " << h0;
+    EXPECT_LE(s.apex_speed_error_rel, allowed(v0)) << "apex speed error; stored " << v0;
     // The physics of a step the stored report has within tolerance must stay sound; a step it
     // stores out of tolerance (the 4-link's real sole in MuJoCo) is held to its errors only.
     if (!st["within_tolerance"].get<bool>()) continue;

@@ -144,3 +144,37 @@ TEST(EvaluationMemo, RecedingHorizonRoundsReuseEarlierJudgements) {
 
 }  // namespace
 }  // namespace slipstep::planner
+
+namespace slipstep::planner {
+
+// PlannerOptions::foothold_margin: the World keeps exactly the candidates more than the margin
+// inside their allowed stretch (the margin each candidate carries, recomputed here from the
+// segmentation's intervals), and a plan made with it has every foothold that far inside.
+TEST(WorldFootholdMargin, KeepsExactlyTheCandidatesThatFarInside) {
+  const World all(test::bundled("piovan_fig6.json"), test::paperSlip(), 0.1);
+  const double m = 0.15;
+  const World inner(test::bundled("piovan_fig6.json"), test::paperSlip(), 0.1, m);
+  auto inside = [&](double x) {  // distance to the nearest end of x's allowed interval
+    for (const terrain::Interval& iv : all.segmentation().allowed)
+      if (x > iv.from && x < iv.to) return std::min(x - iv.from, iv.to - x);
+    return -1.0;
+  };
+  std::size_t kept = 0;
+  for (const terrain::Candidate& c : all.candidates()) kept += inside(c.x) > m ? 1 : 0;
+  ASSERT_EQ(inner.candidates().size(), kept);
+  EXPECT_LT(kept, all.candidates().size());  // the margin removes some
+  for (const terrain::Candidate& c : inner.candidates()) EXPECT_GT(inside(c.x), m) << c.x;
+
+  PlanRequest r;
+  r.terrain = test::bundled("piovan_fig6.json");
+  r.slip = test::paperSlip();
+  r.start = {0.0, 1.3, 3.0};
+  r.goal_x = 20.0;
+  r.options.foothold_margin = m;
+  r.options.time_limit = 30.0;
+  const Plan p = plan(r);
+  ASSERT_FALSE(p.steps.empty()) << p.message;
+  for (const dynamics::Jump& j : p.steps) EXPECT_GT(inside(j.touchdown.foothold.x), m) << j.touchdown.foothold.x;
+}
+
+}  // namespace slipstep::planner

@@ -31,6 +31,10 @@ struct PlannerOptions {
   Gait gait = Gait::symmetric;
   Cost cost = Cost::steps;
   double resolution = 0.1;        ///< candidate foothold spacing [m] (paper: 0.1)
+  /// Footholds at least this far inside their allowed stretch, beyond the terrain's own rules
+  /// [m]: room for a robot's foothold error, so that a foot a little off the plan still lands on
+  /// allowed ground (0: none).
+  double foothold_margin = 0.0;
   std::optional<double> horizon;  ///< perception range D [m]; absent: plan globally
   int commit_steps = 1;           ///< receding horizon: steps executed per replanning
   double time_limit = 1.0;        ///< wall-clock budget for the whole request [s]

@@ -46,7 +46,9 @@ struct StepResult {
 class World {
  public:
   /// Validates the terrain (throws common::FieldError) and the SLIP (std::invalid_argument).
-  World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution);
+  /// Candidates lie more than \p foothold_margin inside their allowed stretch (0: the terrain's
+  /// rules alone; PlannerOptions::foothold_margin).
+  World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution, double foothold_margin = 0.0);
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 

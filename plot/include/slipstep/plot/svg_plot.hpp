@@ -70,6 +70,17 @@ struct Style {
   std::string css_class{};    ///< optional `class` attribute, for tests and styling
 };
 
+/// A stroke of `colour` and `width` px, dashed by `dash` (SVG stroke-dasharray, "" solid), with
+/// the class `css` (the drawings' common style; set `fill` after for a filled shape).
+[[nodiscard]] inline Style strokeStyle(std::string colour, double width, std::string dash = {}, std::string css = {}) {
+  Style s;
+  s.stroke = std::move(colour);
+  s.stroke_width = width;
+  s.dash = std::move(dash);
+  s.css_class = std::move(css);
+  return s;
+}
+
 enum class TextAnchor { start, middle, end };
 
 struct TextStyle {
