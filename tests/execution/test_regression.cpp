@@ -5,7 +5,8 @@
 // (the text up to its first number): a run that fails in an engine stays failed until the
 // executor is fixed, and the test says when it changes. Over the steps that ran to their
 // take-off, the test fails when a foothold or apex error grows past max(2 x stored, stored +
-// 1e-6) (relative errors: of l0, of the apex height, of the speed), when
+// 1e-6) (relative errors: of l0, of the apex height, of the speed; + 1e-9 on the internal
+// plant), when
 // a torque limit is broken or a forbidden foothold touched; the 4-link (flat foot) also when
 // the friction use passes mu or the ZMP margin (against the real sole) drops below both its
 // stored value - 1 mm and zero. The re-planned plans must equal the stored ones (1e-9). The
@@ -38,12 +39,12 @@ using slipstep::io::Json;
 namespace {
 
 const std::string kRegDir = SLIPSTEP_DATA_DIR "/regression";
-// An error may grow to twice its stored value, or by 1e-6 (of l0, of the apex height, of the
-// speed) when that is more: the stored errors of the internal plant are 1e-11 of l0, of MuJoCo's
-// 1e-4 to a few per cent, and a change of the executors or the plants that doubles one is a
-// change to regenerate on purpose.
-constexpr double kAbsoluteSlack = 1e-6;
-[[nodiscard]] double allowed(double stored) { return std::max(2.0 * stored, stored + kAbsoluteSlack); }
+// An error may grow to twice its stored value, or by an absolute slack (of l0, of the apex
+// height, of the speed) when that is more: 1e-6 in MuJoCo, whose stored errors are 1e-4 to a few
+// per cent, and 1e-9 in the internal plant, whose foothold errors are 1e-11 of l0 (so that
+// figure is held). A change of the executors or the plants that doubles one is a change to
+// regenerate on purpose.
+[[nodiscard]] double allowed(double stored, double slack) { return std::max(2.0 * stored, stored + slack); }
 constexpr double kZmpSlack = 1e-3;  // m
 
 struct Case {
@@ -117,21 +118,23 @@ void checkCase(const Case& c, Engine engine) {
     const double f0 = st["foothold"]["error_rel_l0"].get<double>();
     const double h0 = st["next_apex"]["height_error_rel"].get<double>();
     const double v0 = st["next_apex"]["speed_error_rel"].get<double>();
-    EXPECT_LE(s.foothold_error_rel, allowed(f0)) << "foothold error (of l0); stored " << f0;
-    EXPECT_LE(s.apex_height_error_rel, allowed(h0)) << "apex height error; stored " << h0;
-    EXPECT_LE(s.apex_speed_error_rel, allowed(v0)) << "apex speed error; stored " << v0;
+    const double slack = engine == Engine::mujoco ? 1e-6 : 1e-9;
+    EXPECT_LE(s.foothold_error_rel, allowed(f0, slack)) << "foothold error (of l0); stored " << f0;
+    EXPECT_LE(s.apex_height_error_rel, allowed(h0, slack)) << "apex height error; stored " << h0;
+    EXPECT_LE(s.apex_speed_error_rel, allowed(v0, slack)) << "apex speed error; stored " << v0;
+    // The real sole's ZMP margin on every measured step, in or out of tolerance.
+    if (flat_foot) {
+      ASSERT_TRUE(st["zmp_margin"].is_number());
+      const double z0 = st["zmp_margin"].get<double>();
+      EXPECT_FALSE(s.zmp_margin < std::min(0.0, z0 - kZmpSlack)) << "ZMP margin " << s.zmp_margin << " (stored " << z0 << ")";
+    }
     // The physics of a step the stored report has within tolerance must stay sound; a step it
     // stores out of tolerance (the 4-link's real sole in MuJoCo) is held to its errors only.
     if (!st["within_tolerance"].get<bool>()) continue;
     EXPECT_FALSE(s.foothold_forbidden) << "foothold x = " << s.foothold_achieved.x << " is forbidden";
     for (const auto& jp : s.torques) EXPECT_LE(jp.peak, jp.limit) << jp.joint;
     EXPECT_GT(s.min_normal_force, 0.0);
-    if (flat_foot) {
-      EXPECT_LE(s.peak_friction_use, slipstep::execution::guo4::GaitParams{}.mu) << "friction cone";
-      ASSERT_TRUE(st["zmp_margin"].is_number());
-      const double z0 = st["zmp_margin"].get<double>();
-      EXPECT_FALSE(s.zmp_margin < std::min(0.0, z0 - kZmpSlack)) << "ZMP margin " << s.zmp_margin << " (stored " << z0 << ")";
-    }
+    if (flat_foot) EXPECT_LE(s.peak_friction_use, slipstep::execution::guo4::GaitParams{}.mu) << "friction cone";
   }
 }
 
