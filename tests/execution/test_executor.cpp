@@ -105,6 +105,12 @@ TEST(Executor, CorrectionsReduceErrorsAfterAPerturbedStart) {
                 100 * b.steps[i].foothold_error_rel, 100 * b.steps[i].apex_height_error_rel);
   }
   EXPECT_LT(fa, 0.5 * fb);
+  // The README's figures: with the corrections every foothold within 1e-9 of l0; without, the
+  // footholds drift 0.8, 2.4 and 4.0 % of l0 (to the 0.05 % it prints them at).
+  EXPECT_LT(fa, 1e-9);
+  EXPECT_NEAR(b.steps[0].foothold_error_rel, 0.008, 5e-4);
+  EXPECT_NEAR(b.steps[1].foothold_error_rel, 0.024, 5e-4);
+  EXPECT_NEAR(b.steps[2].foothold_error_rel, 0.040, 5e-4);
   EXPECT_TRUE(a.steps[0].correction.touchdown_corrected);
   EXPECT_TRUE(a.steps[0].correction.takeoff_corrected);
   EXPECT_NE(a.steps[0].alpha_td_applied, a.steps[0].alpha_td_planned);

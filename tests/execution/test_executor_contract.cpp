@@ -214,6 +214,7 @@ TEST(ExecutorRegistry, RefusesAModelNoExecutorDrivesAndKeepsTheCommonEnvelope) {
   EXPECT_EQ(fallback.spec.alpha_td.min, own.spec.alpha_td.min);
   EXPECT_EQ(fallback.spec.alpha_td.max, own.spec.alpha_td.max);
   EXPECT_NEAR(fallback.spec.alpha_td.max, 85.3 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_NEAR(fallback.spec.alpha_td.min, 84.4 * 3.14159265358979323846 / 180.0, 1e-15);
 }
 
 std::string paramName(const ::testing::TestParamInfo<Param>& info) {
