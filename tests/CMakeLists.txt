@@ -157,6 +157,17 @@ add_test(NAME cli.campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_
 slipstep_timeout(120 t)
 set_tests_properties(cli.campaign PROPERTIES TIMEOUT ${t})
 
+# The README's figures about execution and walking, held to the precision they are printed at:
+# the tables and accuracies of the stored regression reports (which test_execution re-executes),
+# and the walking table, recomputed by `slipstep walk`.
+add_test(NAME docs.readme_tables COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_readme_tables.py
+                                         ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/data)
+add_test(NAME docs.readme_walking COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_readme_walking.py
+                                          $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/README.md
+                                          ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/readme_walking)
+slipstep_timeout(600 t)
+set_tests_properties(docs.readme_walking PROPERTIES TIMEOUT ${t})
+
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the
 # installed static libraries would need the consumer to link the sanitizer runtimes too.

@@ -173,7 +173,7 @@ TEST(BipedRun, StanceCoMFollowsTheClosedFormPath) {
     }
     std::printf("  step %d stance: max |l - l(alpha)| %.3g m; alpha_to applied %.5f, achieved %.5f rad\n", s.index,
                 err_l, s.alpha_to_applied, s.alpha_to_achieved);
-    EXPECT_LT(err_l, 5e-12);  // the README: the stance path error is 3e-12 m
+    EXPECT_LT(err_l, 5e-12);  // the README: the stance path error is below 5e-12 m
     EXPECT_LE(alpha_max, s.alpha_to_applied + 1e-9);
     EXPECT_NEAR(s.alpha_to_achieved, s.alpha_to_applied, 1e-8);
     EXPECT_NEAR(s.l_to_achieved, st.legLength(s.alpha_to_applied), 1e-6);
@@ -241,7 +241,7 @@ TEST(BipedRun, FlightIsBallisticWithConstantAngularMomentum) {
     ASSERT_NE(first, nullptr) << "step " << s.index;
     std::printf("  step %d flight: max CoM deviation from ballistic %.3g m, |H - H0| %.3g kg m^2/s (H0 %.3g)\n",
                 s.index, err_c, err_h, h0);
-    EXPECT_LT(err_c, 5e-13);  // the README: ballistic to 2e-13 m
+    EXPECT_LT(err_c, 5e-13);  // the README: ballistic to within 5e-13 m
     EXPECT_LT(err_h, 1e-10);  // the README: constant momentum to 1e-10 kg m^2/s
     // The take-off momentum search leaves |H| <= 0.05 kg m^2/s (0 before the first flight).
     EXPECT_LT(std::abs(h0), 0.05 + 1e-9);

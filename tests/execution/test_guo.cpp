@@ -391,6 +391,36 @@ void checkHopResimulated(const Model& model, const guo4::Gait& g, const guo4::Sh
 TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
   checkHopResimulated(relaxedModel(), relaxedGait(), relaxedOptions(),
                       "relaxed problem (sole 0.25 / 0.15 m, no (28)), independent re-simulation", 0.0);
+  // The README's figures for the relaxed study, at the precision it prints them.
+  const guo4::Gait& g = relaxedGait();
+  EXPECT_NEAR(g.flight_energy, 81.1, 0.05);
+  EXPECT_NEAR(g.stance_energy, 109.7, 0.05);
+  EXPECT_NEAR(g.cost_of_transport, 7.2, 0.05);
+}
+
+// The README's reading of the paper's own numbers: its cost of transport from its printed
+// energies (4.2 J and 39.0 J) on this model's mass, Ls = 0.25 m, is 1.63 (the paper prints 1.6).
+TEST(GuoReproduction, PapersCostOfTransportFromItsOwnEnergies) {
+  const Model& model = guo_gaits::robot().model;
+  EXPECT_NEAR((4.2 + 39.0) / (model.totalMass() * model.gravity() * 0.25), 1.63, 0.005);
+}
+
+// The README's geometry of the postures: where the CoM is over the ankle (x, m; + ahead) at
+// Table II's touch-down and take-off postures and at the real-sole gait's, by forward kinematics
+// with the ankle at the origin.
+TEST(GuoReproduction, CoMAheadOfTheAnkleInEachPosture) {
+  const Model& model = guo_gaits::robot().model;
+  const auto ahead = [&](const Eigen::Vector3d& theta) {
+    const Eigen::VectorXd q = guo4::configurationOf(model, theta, Eigen::Vector2d::Zero());
+    Data d(model);
+    return centerOfMass(model, d, q)[0] - pointPosition(model, d, q, model.pointIndex("ankle"))[0];
+  };
+  const guo4::GaitParams paper;
+  const guo4::ExecutorSettings real;
+  EXPECT_NEAR(ahead(paper.theta_td), -0.114, 5e-4);
+  EXPECT_NEAR(ahead(paper.theta_to), 0.029, 5e-4);
+  EXPECT_NEAR(ahead(real.theta_td), -0.080, 5e-4);
+  EXPECT_NEAR(ahead(real.theta_to), 0.058, 5e-4);
 }
 
 // The executor's gait (guo4::ExecutorSettings' defaults): Table II's postures re-designed so that
@@ -408,6 +438,15 @@ TEST(GuoShooting, RealSoleHopResimulatedSatisfiesEveryConstraint) {
   const guo4::Gait g = guo_gaits::storedGait(model, p, options);
   ASSERT_TRUE(g.ok()) << g.flight.message << " / " << g.stance.message;
   checkHopResimulated(model, g, options, "real-sole gait (the executor's default), independent re-simulation", 0.005);
+  // The README's figures for this gait, at the precision it prints them.
+  EXPECT_NEAR(g.boundary.t_flight, 0.223, 5e-4);
+  EXPECT_NEAR(g.boundary.t_stance, 0.277, 5e-4);
+  EXPECT_NEAR(g.flight_energy, 14.4, 0.05);
+  EXPECT_NEAR(g.stance_energy, 97.0, 0.05);
+  EXPECT_NEAR(g.cost_of_transport, 4.2, 0.05);
+  const ResimCheck c = resimulate(model, g, options);
+  EXPECT_NEAR(c.min_zmp_margin, 0.010, 5e-4);       // "10 mm inside the real sole"
+  EXPECT_NEAR(c.max_friction_ratio, 0.17, 0.005);  // "friction use at 0.17"
   // Every path sample of the shooting keeps the centre of pressure zmp_margin inside the sole.
   const ContactSpec& sole = model.contact(model.contactIndex("sole"));
   for (const guo4::Sample& s : g.stance.samples)
@@ -428,6 +467,7 @@ TEST(GuoReproduction, PaperGaitNumbers) {
   ASSERT_TRUE(g.flight.ok);
   EXPECT_LT(g.flight_energy, g.stance_energy);
   EXPECT_NEAR(g.cost_of_transport, (g.flight_energy + g.stance_energy) / (model.totalMass() * model.gravity() * 0.25), 1e-12);
+  EXPECT_NEAR(g.flight_energy, 81.1, 0.05);  // the README: the flight costs 81.1 (paper 4.2)
 }
 
 }  // namespace

@@ -197,6 +197,14 @@ TEST(TamaddoniHop, PeriodicHopFixedPointAndStrengthOfAttraction) {
   EXPECT_NEAR(t_stance / cycle, 0.75, 0.15);  // shorter flight: no rebound extension, lower apex
   EXPECT_NEAR(hop, 0.06, 0.015);
   EXPECT_NEAR(speed, 0.273, 0.07);
+  // The README's table, at the precision it prints.
+  EXPECT_NEAR(cycle, 0.177, 5e-4);
+  EXPECT_NEAR(t_stance / cycle, 0.89, 5e-3);
+  EXPECT_NEAR(hop, 0.0609, 5e-5);
+  EXPECT_NEAR(speed, 0.343, 5e-4);
+  EXPECT_NEAR(eta_robot, 3.48, 5e-3);
+  EXPECT_NEAR(vx_star, 0.364, 5e-4);
+  EXPECT_NEAR(s.v0.x(), 0.309, 5e-4);  // Table 2's touch-down speed
 }
 
 // Deviation from the paper (documented): the open-loop fixed point above is unstable, so the
@@ -277,6 +285,14 @@ TEST(TamaddoniHop, ApexFeedbackOnTouchdownAngleMakesThePeriodicHopStable) {
     t = n.t_next_td;
   }
   EXPECT_LT(std::abs(errs[4]), 0.1 * std::abs(errs[0]));
+  // The README's figures: K = 26.95 rad/m, the slope below 1e-4 at both step sizes, a 0.47 mm
+  // apex error 0.014 mm one hop later and below 1e-4 mm two hops later.
+  EXPECT_NEAR(gain, 26.95, 5e-3);
+  EXPECT_LT(std::abs(eta[0]), 1e-4);
+  EXPECT_LT(std::abs(eta[1]), 1e-4);
+  EXPECT_NEAR(errs[0] * 1e3, 0.47, 5e-3);
+  EXPECT_NEAR(errs[1] * 1e3, 0.014, 5e-4);
+  EXPECT_LT(std::abs(errs[2]) * 1e3, 1e-4);
 
   std::printf("Apex feedback on the touch-down angle (deviation from the paper)\n");
   std::printf("  open-loop slopes dS/dh %.5f, dS/dalpha %.5f 1/rad; gain K %.4f rad/m (%.3f deg/cm)\n", S_h, S_a,

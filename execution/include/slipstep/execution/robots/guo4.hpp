@@ -40,7 +40,7 @@
 /// of pressure demanded up to 0.99 m behind the ankle), with or without (28). The default gait
 /// moves the postures so that the stance's CoM path straddles the sole: Theta_to = (85, 105, 72)
 /// deg (trunk 5 deg more upright, CoM 0.058 m ahead of the ankle) and Theta_td = (75, 115, 90)
-/// deg (shank vertical, CoM 0.080 m behind); T_fl = 0.224 s, T_st = 0.277 s (paper: 0.214,
+/// deg (shank vertical, CoM 0.080 m behind); T_fl = 0.223 s, T_st = 0.277 s (paper: 0.214,
 /// 0.286). Its stance solves on the real sole with the centre of pressure 1 cm inside it and
 /// every torque inside Table I (found on a grid of 116 posture pairs around Table II's, Ls 0.25 m,
 /// Vx 0.5 m/s: 4 solved both phases on the real sole). The lift-off condition F_y(T_st) = 0 (28)

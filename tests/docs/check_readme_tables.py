@@ -1,0 +1,294 @@
+#!/usr/bin/env python3
+"""The README's execution tables and figures against the stored regression reports.
+
+`test_execution` re-plans and re-executes every case in data/regression/ and fails when a
+report changes (strict bounds); this check closes the chain to the README: every number the
+README prints about those reports (the case-by-case table, the running biped's table and the
+3-link's accuracies in prose) must be the report's value at the precision printed. A README
+number is a string like "0.0011", "1.3e-11", "31.7 N m" or "1190": it matches a value v when
+|v - printed| <= half a unit of its last significant digit (trailing zeros of an integer are
+not significant). "< X" means v < X.
+
+usage: check_readme_tables.py README.md DATA_DIR
+"""
+import json
+import math
+import os
+import re
+import sys
+
+failures = []
+
+
+def fail(what):
+    failures.append(what)
+
+
+def last_digit_unit(text, integer_zeros_significant=False):
+    """Half-unit tolerance of a printed number: "0.0011" -> 5e-5, "1190" -> 5, "8e-05" -> 5e-6;
+    "80" -> 0.5 when an integer's trailing zeros are significant (percentages, counts)."""
+    m = re.fullmatch(r"-?(\d+)(?:\.(\d+))?(?:e([-+]?\d+))?", text)
+    if not m:
+        raise ValueError("not a number: %r" % text)
+    whole, frac, exp = m.group(1), m.group(2), int(m.group(3) or 0)
+    if frac is not None:
+        place = -len(frac)
+    else:
+        place = len(whole) - len(whole.rstrip("0")) if whole.strip("0") and not integer_zeros_significant else 0
+    return 0.5 * 10.0 ** (place + exp)
+
+
+def matches(printed, value, integer_zeros_significant=False):
+    printed = printed.strip()
+    if printed.startswith("<"):
+        return value is not None and abs(value) < float(printed[1:].strip())
+    if printed == "-":
+        return value is None
+    if value is None or not math.isfinite(value):
+        return False
+    return abs(value - float(printed)) <= last_digit_unit(printed, integer_zeros_significant) * (1 + 1e-9)
+
+
+def expect(label, printed, value, integer_zeros_significant=False):
+    if not matches(printed, value, integer_zeros_significant):
+        fail("%s: README says %s, the stored report gives %r" % (label, printed, value))
+
+
+def table_after(readme, heading_regex):
+    """The first markdown table after the line matching heading_regex: a list of rows of cells."""
+    lines = readme.splitlines()
+    start = next((i for i, l in enumerate(lines) if re.search(heading_regex, l)), None)
+    if start is None:
+        fail("README: no line matches %r" % heading_regex)
+        return []
+    rows = []
+    for l in lines[start + 1:]:
+        s = l.strip()
+        if s.startswith("|"):
+            cells = [c.strip() for c in s.strip("|").split("|")]
+            if not all(re.fullmatch(r"-+", c) for c in cells):
+                rows.append(cells)
+        elif rows:
+            break
+    return rows
+
+
+def report(data, case, engine):
+    name = case + (".report.json" if engine == "MuJoCo" else ".internal.report.json")
+    return json.load(open(os.path.join(data, "regression", name)))
+
+
+def steps_run(r):
+    """The steps the README counts: up to the failing one (whose errors are not counted)."""
+    steps = r["steps"]
+    if r["status"] == "failed":
+        return steps[:-1]
+    return steps
+
+
+def peak_torque(r):
+    """Largest demanded torque over the steps run: N m without limits, else the ratio to the limit."""
+    peaks = [t for s in steps_run(r) for t in s["torques"]]
+    if any(t["limit"] for t in peaks):
+        return "ratio", max(t["peak"] / t["limit"] for t in peaks if t["limit"])
+    return "Nm", max(t["peak"] for t in peaks)
+
+
+def check_case_table(readme, data):
+    rows = table_after(readme, r"^### MuJoCo and the internal simulator, case by case")
+    if len(rows) < 2:
+        fail("case-by-case table: not found")
+        return
+    header, body = rows[0], rows[1:]
+    if len(body) != 18:
+        fail("case-by-case table: %d rows, the regression has 9 cases x 2 engines" % len(body))
+    for cells in body:
+        case, engine = cells[0], cells[1]
+        r = report(data, case, engine)
+        plan = json.load(open(os.path.join(data, "regression", case + ".plan.json")))
+        run = steps_run(r)
+        label = "%s on %s" % (case, engine)
+        status = "%s (%d of %d)" % (r["status"], len(run), len(plan["steps"]))
+        if cells[2] != status:
+            fail("%s: README status %r, report %r" % (label, cells[2], status))
+        t = r["totals"]
+        expect(label + " foothold", cells[3], t["max_foothold_error_rel_l0"])
+        expect(label + " apex height", cells[4], t["max_apex_height_error_rel"])
+        expect(label + " apex speed", cells[5], t["max_apex_speed_error_rel"])
+        kind, peak = peak_torque(r)
+        m = re.fullmatch(r"(\S+) (N m|of the limit)", cells[6])
+        if not m or (m.group(2) == "N m") != (kind == "Nm"):
+            fail("%s: peak torque cell %r, the report's torques are %s" % (label, cells[6], kind))
+        else:
+            expect(label + " peak torque", m.group(1), peak)
+        expect(label + " min normal force", cells[7], min(s["min_normal_force"] for s in run))
+        zmp = [s["zmp_margin"] for s in run if s["zmp_margin"] is not None]
+        expect(label + " min ZMP margin", cells[8], min(zmp) if zmp else None)
+        expect(label + " simulated time", cells[9], t["duration"])
+
+
+def check_biped_table(readme, data):
+    rows = table_after(readme, r"^  \| case \| steps \| foothold error / l0")
+    # table_after starts below the matched header line, so every row is a case.
+    if len(rows) != 3:
+        fail("running biped table: %d rows, expected 3" % len(rows))
+    for cells in rows:
+        case = cells[0].split()[0]
+        r = report(data, case, "internal")
+        t = r["totals"]
+        label = "running biped %s (internal)" % case
+        if int(cells[1]) != len(r["steps"]):
+            fail("%s: %s steps, the report has %d" % (label, cells[1], len(r["steps"])))
+        expect(label + " foothold", cells[2], t["max_foothold_error_rel_l0"])
+        expect(label + " apex height %", cells[3].rstrip(" %"), 100 * t["max_apex_height_error_rel"])
+        expect(label + " apex speed %", cells[4].rstrip(" %"), 100 * t["max_apex_speed_error_rel"])
+        expect(label + " impacts", cells[5], t["energy_lost"])
+        m = re.match(r"(\d+) N m(?: \(([a-z_]+), last step\))?", cells[6])
+        _, peak = peak_torque(r)
+        if not m:
+            fail("%s: peak torque cell %r" % (label, cells[6]))
+            continue
+        expect(label + " peak torque", m.group(1), peak)
+        if m.group(2):  # the peak is the named joint's, in the last step
+            last = max(r["steps"][-1]["torques"], key=lambda x: x["peak"])
+            if m.group(2) != last["joint"] or last["peak"] != peak:
+                fail("%s: README puts the peak at joint %s in the last step, the report at %s" %
+                     (label, m.group(2), last["joint"]))
+
+
+def check_prose(readme, data):
+    """The 3-link's accuracies in the Full-body tracking section: maxima over its three cases."""
+    m = re.search(r"track in MuJoCo to\s+(\S+) % of l0 in foothold, (\S+) % in apex height and (\S+) % in speed",
+                  readme)
+    n = re.search(r"in the internal simulator\s+\(rigid contact[^)]*\) to (\S+) of l0, (\S+) and\s+(\S+)\.", readme)
+    if not m or not n:
+        fail("README: the 3-link accuracy sentences are not found")
+        return
+    keys = ["max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_speed_error_rel"]
+    cases = ["tamaddoni3_flat", "tamaddoni3_rough", "tamaddoni3_water"]
+    for i, k in enumerate(keys):
+        expect("3-link MuJoCo " + k, m.group(i + 1), 100 * max(report(data, c, "MuJoCo")["totals"][k] for c in cases))
+        expect("3-link internal " + k, n.group(i + 1), max(report(data, c, "internal")["totals"][k] for c in cases))
+
+
+def find(readme, pattern, what):
+    m = re.search(pattern, re.sub(r"\s+", " ", readme))
+    if not m:
+        fail("README: %s not found (%r)" % (what, pattern))
+    return m
+
+
+def check_more_prose(readme, data):
+    """Figures in the prose of the 4-link's and the biped's paragraphs and the case-by-case notes."""
+    guo = ["guo4_flat", "guo4_rough", "guo4_water"]
+    m = find(readme, r"with the real sole: footholds within (\S+) % of l0 and the centre of pressure (\S+) mm or more "
+                     r"inside the sole, but apex heights (\S+)-(\S+) % high and speeds up to (\S+) % off", "4-link internal")
+    if m:
+        t = [report(data, c, "internal")["totals"] for c in guo]
+        expect("4-link internal foothold %", m.group(1), 100 * max(x["max_foothold_error_rel_l0"] for x in t))
+        expect("4-link internal ZMP mm", m.group(2), 1e3 * min(x["min_zmp_margin"] for x in t))
+        expect("4-link internal apex height % (least)", m.group(3), 100 * min(x["max_apex_height_error_rel"] for x in t))
+        expect("4-link internal apex height % (most)", m.group(4), 100 * max(x["max_apex_height_error_rel"] for x in t))
+        expect("4-link internal apex speed %", m.group(5), 100 * max(x["max_apex_speed_error_rel"] for x in t))
+    m = find(readme, r"the apex comes (\S+) % slow \(flat and ponds\)", "4-link MuJoCo first apex")
+    if m:
+        for c in ("guo4_flat", "guo4_water"):
+            note = report(data, c, "MuJoCo")["steps"][0]["note"]
+            speed = re.search(r"apex speed off by \S+ m/s \(([\d.]+)%\)", note)
+            expect(c + " MuJoCo first apex speed %", m.group(1), float(speed.group(1)) if speed else None)
+    m = find(readme, r"\(flat, ponds: step 2 lands (\S+) cm long", "4-link MuJoCo step 2")
+    if m:
+        for c in ("guo4_flat", "guo4_water"):
+            expect(c + " MuJoCo step 2 foothold cm", m.group(1), 100 * report(data, c, "MuJoCo")["steps"][2]["foothold"]["error"])
+    biped = [report(data, c, "internal") for c in ("garofalo5_flat", "garofalo5_rough", "garofalo5_water")]
+    m = find(readme, r"the impact takes (\S+)-(\S+) J per step", "biped impacts")
+    if m:
+        e = [s["impact_energy"] for r in biped for s in r["steps"]]
+        expect("biped least impact J", m.group(1), min(e))
+        expect("biped largest impact J", m.group(2), max(e))
+    m = find(readme, r"the peaks \(up to (\S+) kN m at the steepest, last touch-downs, (\d+)-(\d+) N m otherwise\)",
+             "biped peaks")
+    if m:
+        last = [max(t["peak"] for t in r["steps"][-1]["torques"]) for r in biped]
+        other = [max(t["peak"] for t in s["torques"]) for r in biped for s in r["steps"][:-1]]
+        expect("biped largest peak kN m", m.group(1), max(last) / 1e3)
+        if min(last) <= max(other):
+            fail("biped: a step before the last has a larger peak than a last step")
+        expect("biped least other peak", m.group(2), min(other))
+        expect("biped largest other peak", m.group(3), max(other))
+
+
+def campaign(data, name):
+    return json.load(open(os.path.join(data, "campaigns", "results", name + ".summary.json")))
+
+
+def per_roughness(summary):
+    """{roughness: (runs, successes, plans stopped short)} over the summary's families."""
+    out = {}
+    for row in summary["robots"][0]["rows"]:
+        r = out.setdefault(row["roughness"], [0, 0, 0])
+        r[0] += row["runs"]
+        r[1] += row["successes"]
+        r[2] += row["plan"].get("partial", 0)
+    return out
+
+
+def check_campaign_table(readme, data):
+    """The campaigns' table: counts and rates of the stored summaries (scripts/run-campaigns.sh)."""
+    rows = table_after(readme, r"^\| robot, run length \| roughness \| target \| succeed")
+    names = {"3-link, 25 hops": "tamaddoni3", "3-link, 7 hops": "tamaddoni3_short", "biped, 23 steps": "garofalo5",
+             "biped, 4-5 steps": "garofalo5_short", "4-link, 21 hops": "guo4"}
+    if sorted(c[0] for c in rows) != sorted(names):
+        fail("campaign table: rows %s, expected %s" % ([c[0] for c in rows], sorted(names)))
+        return
+    for cells in rows:
+        name = names[cells[0]]
+        s = campaign(data, name)
+        if s["finished"] != s["runs"]:
+            fail("campaign %s: the stored summary is unfinished" % name)
+        m = re.match(r"(\d+) of (\d+)", cells[3])
+        if not m or (int(m.group(1)), int(m.group(2))) != (s["successes"], s["runs"]):
+            fail("campaign %s: README %r, summary %d of %d" % (name, cells[3], s["successes"], s["runs"]))
+        r = re.search(r"\(replanning: (\d+)(?: of (\d+))?\)", cells[3])
+        if r:
+            rs = campaign(data, name + "_replan")
+            if int(r.group(1)) != rs["successes"]:
+                fail("campaign %s_replan: README %s, summary %d" % (name, r.group(1), rs["successes"]))
+        rates = re.search(r": ((?:\d+ %, )*\d+ %)$", cells[3])
+        by = per_roughness(s)
+        if rates:
+            printed = [x.strip().rstrip(" %") for x in rates.group(1).split(",")]
+            actual = [100.0 * by[k][1] / by[k][0] for k in sorted(by)]
+            if len(printed) != len(actual):
+                fail("campaign %s: %d rates printed, %d roughnesses" % (name, len(printed), len(actual)))
+            for p, a in zip(printed, actual):
+                expect("campaign %s rate %%" % name, p, a, integer_zeros_significant=True)
+        short = re.search(r"at (\d+) (mm|cm) (\d+) of (\d+) plans stop short", cells[4])
+        if short:
+            k = float(short.group(1)) * (1e-3 if short.group(2) == "mm" else 1e-2)
+            hit = [v for r_, v in by.items() if abs(r_ - k) < 1e-9]
+            if not hit or (hit[0][2], hit[0][0]) != (int(short.group(3)), int(short.group(4))):
+                fail("campaign %s: README %r, summary %s" % (name, short.group(0), hit))
+        margin = re.search(r"foothold_margin` changes nothing \((\d+) of (\d+)\)", cells[4])
+        if margin:
+            ms = campaign(data, name + "_margin")
+            if (int(margin.group(1)), int(margin.group(2))) != (ms["successes"], ms["runs"]):
+                fail("campaign %s_margin: README %r, summary %d of %d" % (name, margin.group(0), ms["successes"], ms["runs"]))
+
+
+def main():
+    readme = open(sys.argv[1]).read()
+    data = sys.argv[2]
+    check_case_table(readme, data)
+    check_biped_table(readme, data)
+    check_prose(readme, data)
+    check_more_prose(readme, data)
+    check_campaign_table(readme, data)
+    for f in failures:
+        print("FAIL:", f)
+    print("check_readme_tables: %s (%d failures)" % ("PASS" if not failures else "FAIL", len(failures)))
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
