@@ -6,6 +6,7 @@ add_library(slipstep_app STATIC
   jobs/sweep.cpp
   jobs/walk.cpp
   jobs/campaign.cpp
+  jobs/envelope.cpp
   service/rpc_service.cpp
   cli/cmd_jump.cpp
   cli/cmd_plan.cpp
@@ -16,6 +17,7 @@ add_library(slipstep_app STATIC
   cli/cmd_execute.cpp
   cli/cmd_walk.cpp
   cli/cmd_campaign.cpp
+  cli/cmd_envelope.cpp
 )
 target_include_directories(slipstep_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(slipstep_app PUBLIC slipstep::io slipstep::render slipstep::mujoco CLI11::CLI11

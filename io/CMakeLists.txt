@@ -14,6 +14,7 @@ slipstep_add_module(io
   src/experiment_codec.cpp
   src/walk_codec.cpp
   src/campaign_codec.cpp
+  src/envelope_codec.cpp
 )
 target_link_libraries(slipstep_io
   PUBLIC slipstep_execution slipstep_planner slipstep_regulation nlohmann_json::nlohmann_json

@@ -100,6 +100,14 @@ gtest_discover_tests(test_experiment_codec DISCOVERY_TIMEOUT 60 TEST_PREFIX "exp
 
 # Execution campaigns (app/jobs/campaign.cpp, io/campaign_codec.hpp): reader, runs, judgement,
 # summary, and the runner's determinism and resuming on a small 3-link campaign in MuJoCo.
+# Planning envelopes: the sweep reader, the box search against a brute force, the cells' plans,
+# the stored envelopes against their sweeps and the plant.
+add_executable(test_envelope app/test_envelope.cpp)
+target_link_libraries(test_envelope PRIVATE slipstep_app GTest::gtest_main)
+target_compile_definitions(test_envelope PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_envelope)
+gtest_discover_tests(test_envelope DISCOVERY_TIMEOUT 60)
+
 add_executable(test_campaign app/test_campaign.cpp)
 target_link_libraries(test_campaign PRIVATE slipstep_app GTest::gtest_main)
 target_compile_definitions(test_campaign PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -152,6 +160,9 @@ add_test(NAME cli.walk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_walk
 slipstep_timeout(300 t)
 set_tests_properties(cli.walk PROPERTIES TIMEOUT ${t})
 
+add_test(NAME cli.envelope COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_envelope_test.sh
+                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+
 add_test(NAME cli.campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_campaign_test.sh
                                    $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 slipstep_timeout(120 t)
@@ -167,6 +178,10 @@ add_test(NAME docs.readme_walking COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/do
                                           ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/readme_walking)
 slipstep_timeout(600 t)
 set_tests_properties(docs.readme_walking PROPERTIES TIMEOUT ${t})
+# The README's walkthrough, run as written, and the outcome it states.
+add_test(NAME docs.readme_walkthrough COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_readme_walkthrough.py
+                                              $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/README.md
+                                              ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/readme_walkthrough)
 
 # Install the project into a scratch prefix and build a tiny consumer against it with
 # find_package(slipstep), as another CMake project would. Not under the sanitizers: the

@@ -87,6 +87,9 @@ inline void writeTextFile(const std::string& file, const std::string& text) {
 /// `slipstep campaign CAMPAIGN.json [--out DIR] [--jobs N] [--shard i/N] [--summary-only]`:
 /// plan-then-execute runs on seeded terrains, resumable, with a summary (JSON, CSV, SVG).
 std::unique_ptr<Command> makeCampaignCommand(CLI::App& parent);
+/// `slipstep envelope SWEEP.json [-o FILE] [--jobs N]`: a robot's planning envelope measured in
+/// the plant (slipstep.envelope/1).
+std::unique_ptr<Command> makeEnvelopeCommand(CLI::App& parent);
 /// `slipstep execute PLAN.json --model MODEL.json`: runs a plan on an articulated model in the
 /// hybrid simulator and writes the execution report (slipstep.execution/1). Exit 0 tracked,
 /// 1 degraded or failed, 2 bad input.

@@ -7,11 +7,12 @@
 /// - plan:       planner::plan (one library call; both front ends call it directly)
 /// - experiment: regulation::runExperiment (one library call)
 /// - segment:    io::segmentToJson (terrain::segment and the candidates)
-/// - execute, sweep, walk, campaign: below (each more than one call, or with threads).
+/// - execute, sweep, walk, campaign, envelope: below (each more than one call, or with threads).
 
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/execution/robots/guo4_gait_library.hpp>
 #include <slipstep/io/campaign_codec.hpp>
+#include <slipstep/io/envelope_codec.hpp>
 #include <slipstep/io/execution_codec.hpp>
 #include <slipstep/io/experiment_codec.hpp>
 #include <slipstep/io/plan_codec.hpp>
@@ -176,5 +177,34 @@ io::Json writeCampaignSummary(const io::Campaign& c, const std::string& out_dir)
 
 /// The campaign's outcome as JSON: {in_shard, skipped, ran, successes, stopped, wall_s}.
 [[nodiscard]] io::Json toJson(const CampaignOutcome& o);
+
+// ---- envelope: what a robot's executor tracks, swept in the plant (io/envelope_codec.hpp) ------
+
+/// One cell's plan: lead_in symmetric jumps on flat ground, the test jump onto the cell's riser
+/// leaving at its take-off length, lead_out symmetric jumps on the new level, all at the cell's
+/// touch-down angle (the closed form, dynamics::), and the ground they are made for.
+struct EnvelopePlan {
+  std::vector<dynamics::Jump> steps;
+  terrain::TerrainSpec terrain;
+  std::optional<dynamics::SlipParams> slip;  ///< the model's template, angles and take-off lengths open
+  double step_length = 0.0;  ///< the test jump's foothold minus the one before (or the start apex) [m]
+  std::string infeasible;    ///< why the closed form has no such plan ("" when it has)
+};
+[[nodiscard]] EnvelopePlan envelopePlan(const io::EnvelopeSweep& s, const io::EnvelopeCell& c);
+
+/// Plans one cell, executes it on the sweep's engine and judges it by the campaigns' rule
+/// (judgeExecution). Never throws: an exception is the outcome "error".
+[[nodiscard]] io::EnvelopeCellResult runEnvelopeCell(const io::EnvelopeSweep& s, const io::EnvelopeCell& c);
+
+struct EnvelopeOptions {
+  unsigned jobs = 1;  ///< threads, each running whole cells
+  std::function<void(std::size_t done, std::size_t total)> progress;  ///< from the calling thread
+  int progress_interval_ms = 200;
+  const std::atomic<bool>* stop = nullptr;  ///< set: no new cell starts
+};
+
+/// Every cell of the sweep (io::envelopeCells order), on `jobs` threads; the result does not
+/// depend on `jobs`. Stopped before the end: empty (an envelope is made of all its cells).
+[[nodiscard]] std::vector<io::EnvelopeCellResult> runEnvelopeSweep(const io::EnvelopeSweep& s, const EnvelopeOptions& o);
 
 }  // namespace slipstep::app::jobs

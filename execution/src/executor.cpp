@@ -35,6 +35,13 @@ std::string executorSupports(const multibody::Robot& robot) {
   return why;
 }
 
+dynamics::SlipParams correctionSlip(const dynamics::SlipParams& planned) {
+  dynamics::SlipSpec spec = planned.spec();
+  spec.alpha_td = dynamics::Bounds{};
+  spec.l_to = dynamics::Bounds{};
+  return dynamics::SlipParams(spec);
+}
+
 void setReason(PlanningEnvelope& e, const std::string& field, const std::string& why) {
   for (EnvelopeReason& r : e.reasons)
     if (r.field == field) {
@@ -104,12 +111,42 @@ void applyFlatFootRule(const multibody::Robot& robot, PlanningEnvelope& e) {
   }
 }
 
+namespace {
+
+// The envelope measured in a plant (the model's planning_envelope) replaces the executor's own
+// touch-down angles and take-off lengths: those were reasoned, these were tracked.
+void applyMeasured(const multibody::Robot& robot, PlanningEnvelope& e) {
+  if (!robot.envelope) return;
+  const multibody::MeasuredEnvelope& m = *robot.envelope;
+  if (m.empty) {
+    std::string why;
+    for (const EnvelopeReason& r : e.reasons)
+      if (r.field == "alpha_td") why = r.why;
+    setReason(e, "alpha_td", why + " (the envelope in " + m.file + " is empty: no touch-down angle met its rule; " + m.how +
+                                 "; so the executor's own bounds stay)");
+    return;
+  }
+  e.spec.alpha_td.min = m.alpha_td_min;
+  e.spec.alpha_td.max = m.alpha_td_max;
+  e.spec.l_to.min = m.l_to_min;
+  e.spec.l_to.max = m.l_to_max;
+  setReason(e, "alpha_td", "the envelope in " + m.file + ": " + m.how);
+  setReason(e, "l_to", "the envelope in " + m.file + ": " + m.how);
+}
+
+}  // namespace
+
 PlanningEnvelope planningEnvelope(const multibody::Robot& robot) {
-  if (const Executor* e = executorFor(robot)) return e->envelope(robot);
-  // A model no executor drives keeps the common envelope and the flat-foot rule, which is a
-  // property of the foot, not of the Guo executor.
-  PlanningEnvelope e = commonEnvelope(robot);
-  applyFlatFootRule(robot, e);
+  PlanningEnvelope e;
+  if (const Executor* x = executorFor(robot)) {
+    e = x->envelope(robot);
+  } else {
+    // A model no executor drives keeps the common envelope and the flat-foot rule, which is a
+    // property of the foot, not of the Guo executor.
+    e = commonEnvelope(robot);
+    applyFlatFootRule(robot, e);
+  }
+  applyMeasured(robot, e);
   return e;
 }
 

@@ -1,5 +1,7 @@
 #include <slipstep/io/campaign_codec.hpp>
 
+#include "file_digest.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -30,17 +32,8 @@ namespace {
 // tie the two draws to one sequence of std::mt19937_64 outputs.
 constexpr std::uint64_t kWaterSeedSalt = 0x9E3779B97F4A7C15ull;
 
-void fnv1a(std::uint64_t& h, const std::string& bytes) {
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-}
-
-std::string fileBytes(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+using detail::fileBytes;
+using detail::fnv1a;
 
 std::string checkName(const Json& v, const std::string& path) {
   const std::string s = readString(v, path, true);
@@ -250,11 +243,12 @@ Campaign readCampaign(const Json& j, const std::string& base_dir) {
     c.robots.push_back(std::move(r));
     checkRobotRequests(c, static_cast<int>(i), path);
   }
-  std::uint64_t h = 0xcbf29ce484222325ull;
+  std::uint64_t h = detail::kFnvOffset;
   fnv1a(h, j.dump());
   for (const CampaignRobot& r : c.robots) {
     fnv1a(h, fileBytes(r.model_file));
     if (r.gaits) fnv1a(h, fileBytes(conventionalGaitLibraryFile(r.model_file)));
+    if (r.robot->envelope) fnv1a(h, fileBytes(r.robot->envelope->file));
   }
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));

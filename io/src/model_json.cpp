@@ -1,4 +1,5 @@
 #include "slipstep/io/model_json.hpp"
+#include "slipstep/io/envelope_codec.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
 
@@ -152,10 +153,10 @@ multibody::MujocoSettings readMujoco(const Json& j) {
   return s;
 }
 
-multibody::Robot fromJson(const Json& j) {
+multibody::Robot fromJson(const Json& j, const std::filesystem::path& base_dir) {
   (void)readObject(j, "");
   onlyKeys(j, "", {"format", "name", "source", "conventions", "angle_unit", "base", "gravity", "links", "points",
-                   "contacts", "slip", "postures", "mujoco"});
+                   "contacts", "slip", "postures", "mujoco", "planning_envelope"});
   checkFormat(j, "", kModelFormat, FormatField::required);
 
   multibody::ModelSpec spec;
@@ -360,15 +361,24 @@ multibody::Robot fromJson(const Json& j) {
     postures.push_back(std::move(post));
   }
 
-  return multibody::Robot{std::move(*model), spec.name, std::move(source), std::move(conventions), std::move(notes),
-                          std::move(lengths), std::move(theta_limits), std::move(slip), std::move(postures),
-                          readMujoco(j)};
+  multibody::Robot robot{std::move(*model), spec.name, std::move(source), std::move(conventions), std::move(notes),
+                         std::move(lengths), std::move(theta_limits), std::move(slip), std::move(postures),
+                         readMujoco(j), std::nullopt};
+  // The envelope measured for this robot (slipstep envelope), relative to the model file.
+  if (const Json* e = optional(j, "planning_envelope")) {
+    std::filesystem::path f = readString(*e, "planning_envelope", true);
+    if (f.is_relative()) f = base_dir / f;
+    robot.envelope = readEnvelopeFile(f.lexically_normal().string(), robot.name, "planning_envelope");
+  }
+  return robot;
 }
 
 }  // namespace
 
 
-multibody::Robot modelFromJsonText(std::string_view text) { return fromJson(parseStrict(text)); }
+multibody::Robot modelFromJsonText(std::string_view text, const std::string& base_dir) {
+  return fromJson(parseStrict(text), base_dir);
+}
 
 multibody::Robot loadModelFile(const std::string& file) {
   // Only regular files: a service must not be made to read /dev/zero or a FIFO forever.
@@ -390,7 +400,7 @@ multibody::Robot loadModelFile(const std::string& file) {
     if (e.path() == "(document)") throw FieldError(file, e.rule());
     throw;
   }
-  return fromJson(j);
+  return fromJson(j, std::filesystem::path(file).parent_path());
 }
 
 }  // namespace slipstep::io

@@ -10,6 +10,8 @@ number is a string like "0.0011", "1.3e-11", "31.7 N m" or "1190": it matches a 
 not significant). "< X" means v < X.
 
 usage: check_readme_tables.py README.md DATA_DIR
+       check_readme_tables.py --print DATA_DIR   (the two tables as they should read)
+       check_readme_tables.py --print-campaigns DATA_DIR   (data/campaigns/README.md's table)
 """
 import json
 import math
@@ -276,7 +278,167 @@ def check_campaign_table(readme, data):
                 fail("campaign %s_margin: README %r, summary %d of %d" % (name, margin.group(0), ms["successes"], ms["runs"]))
 
 
+def envelope_row(data, name):
+    """The README's row for a stored envelope, formatted from the file."""
+    e = json.load(open(os.path.join(data, "envelopes", name + ".envelope.json")))
+    cells = e["cells"]
+    feasible = sum(c["outcome"] != "infeasible" for c in cells)
+    tracked = sum(c["outcome"] == "success" for c in cells)
+    m = e["measured"]
+    l0 = json.load(open(os.path.join(data, "models", name + ".json")))["slip"]["l0"]
+
+    def rng(v, scale, fmt, unit, sep="-"):
+        if v is None:
+            return "none"
+        return (fmt % (scale * v[0])) + sep + (fmt % (scale * v[1])) + unit
+
+    return [name, "%d (%d, %d)" % (len(cells), feasible, tracked),
+            rng(m["alpha_td"], 180 / math.pi, "%.0f", " deg"),
+            rng(m["l_to"], 1 / l0, "%.2f", " l0"),
+            rng(m["apex_height"], 1, "%.2f", " m"),
+            rng(m["speed"], 1, "%.2f", " m/s"),
+            rng(m["step_height"], 1e3, "%.0f", " mm", " to "),
+            rng(m["step_length"], 1, "%.3f", " m")]
+
+
+def check_envelope_table(readme, data):
+    """The planning envelopes' table: every cell formatted from the stored envelope files."""
+    rows = table_after(readme, r"^\| robot \| cells \(feasible, tracked\) \| touch-down angle")
+    if len(rows) != 3:
+        fail("envelope table: %d rows, expected 3" % len(rows))
+    for cells in rows:
+        want = envelope_row(data, cells[0])
+        if cells[:len(want)] != want:
+            fail("envelope table %s: README %s, the stored envelope gives %s" % (cells[0], cells[:len(want)], want))
+
+
+def fmt(v, digits=2):
+    """A number as the README prints it: `digits` significant digits, integers from 100 up."""
+    if v is None:
+        return "-"
+    if abs(v) >= 100:
+        return "%d" % round(v)
+    return "%.*g" % (digits, v)
+
+
+def print_tables(data):
+    """The case-by-case and running-biped tables as they should read (to paste into the README)."""
+    cases = ["tamaddoni3_flat", "tamaddoni3_rough", "tamaddoni3_water", "guo4_flat", "guo4_rough", "guo4_water",
+             "garofalo5_flat", "garofalo5_rough", "garofalo5_water"]
+    for case in cases:
+        plan = json.load(open(os.path.join(data, "regression", case + ".plan.json")))
+        for engine in ("MuJoCo", "internal"):
+            r = report(data, case, engine)
+            run = steps_run(r)
+            t = r["totals"]
+            kind, peak = peak_torque(r)
+            zmp = [x["zmp_margin"] for x in run if x["zmp_margin"] is not None]
+            print("| %s | %s | %s (%d of %d) | %s | %s | %s | %s | %s | %s | %s |" % (
+                case, engine, r["status"], len(run), len(plan["steps"]), fmt(t["max_foothold_error_rel_l0"]),
+                fmt(t["max_apex_height_error_rel"]), fmt(t["max_apex_speed_error_rel"]),
+                ("%s N m" % fmt(peak, 3)) if kind == "Nm" else ("%.2f of the limit" % peak),
+                fmt(min(x["min_normal_force"] for x in run), 3), fmt(min(zmp)) if zmp else "-", fmt(t["duration"], 3)))
+    print()
+    for case in cases[6:]:
+        r = report(data, case, "internal")
+        t = r["totals"]
+        _, peak = peak_torque(r)
+        last = max(r["steps"][-1]["torques"], key=lambda x: x["peak"])
+        where = " (%s, last step)" % last["joint"] if last["peak"] == peak else ""
+        print("| %s | %d | < 1e-12 | %.2f %% | %.2f %% | %.1f | %d N m%s |" % (
+            case, len(r["steps"]), 100 * t["max_apex_height_error_rel"], 100 * t["max_apex_speed_error_rel"],
+            t["energy_lost"], round(peak), where))
+
+
+CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
+             "garofalo5", "garofalo5_short", "guo4"]
+
+
+def campaign_rows(data):
+    """data/campaigns/README.md's measured table, one row per campaign and roughness, from the
+    stored summaries (families summed)."""
+    out = []
+    for name in CAMPAIGNS:
+        s = campaign(data, name)
+        by = {}
+        for row in s["robots"][0]["rows"]:
+            r = by.setdefault(row["roughness"], {"runs": 0, "successes": 0, "reached": 0, "failures": {}})
+            r["runs"] += row["runs"]
+            r["successes"] += row["successes"]
+            r["reached"] += row["plan"].get("reached", 0)
+            for k, v in row["failures"].items():
+                r["failures"][k] = r["failures"].get(k, 0) + v
+        for rough in sorted(by):
+            r = by[rough]
+            top = sorted(r["failures"].items(), key=lambda kv: (-kv[1], kv[0]))[:3]
+            what = ", ".join("%s (%d)" % kv for kv in top) if top else "-"
+            rtext = ("%g mm" % (rough * 1e3)) if rough < 0.01 - 1e-12 or "tamaddoni3" in name or "guo4" in name else ("%g cm" % (rough * 1e2))
+            out.append("| `%s` | %s | %d | %d | %d | %s |" % (name, rtext, r["runs"], r["successes"], r["reached"], what))
+    return out
+
+
+def check_campaign_readme(data):
+    """data/campaigns/README.md's measured table must be what the summaries say."""
+    text = open(os.path.join(data, "campaigns", "README.md")).read()
+    want = campaign_rows(data)
+    have = [l for l in text.splitlines() if re.match(r"^\| `[a-z0-9_]+` \| [\d.]+ (mm|cm) \|", l)]
+    if have != want:
+        for h, w in zip(have + [""] * len(want), want + [""] * len(have)):
+            if h != w:
+                fail("data/campaigns/README.md: row %r, the summaries give %r" % (h, w))
+                break
+
+
+def sci(v):
+    """data/regression/README.md's style: 2 significant digits, "1.1e-3" below 0.1."""
+    if v >= 0.1:
+        return "%.2g" % v
+    m, e = ("%.1e" % v).split("e")
+    return "%se%d" % (m, int(e))
+
+
+def regression_rows(data):
+    """data/regression/README.md's table (status, steps and maxima of both engines), from the
+    stored reports; the terrain column is the README's own."""
+    out = {}
+    for case in ["tamaddoni3_flat", "tamaddoni3_rough", "tamaddoni3_water", "guo4_flat", "guo4_rough", "guo4_water",
+                 "garofalo5_flat", "garofalo5_rough", "garofalo5_water"]:
+        mj, it = report(data, case, "MuJoCo"), report(data, case, "internal")
+        plan = json.load(open(os.path.join(data, "regression", case + ".plan.json")))
+
+        def status(r):
+            return "failed at step %d" % (len(r["steps"]) - 1) if r["status"] == "failed" else r["status"]
+        cols = [str(len(plan["steps"])), status(mj), status(it)]
+        for k in ("max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_speed_error_rel"):
+            cols.append("%s / %s" % (sci(mj["totals"][k]), sci(it["totals"][k])))
+        out[case] = cols
+    return out
+
+
+def check_regression_readme(data):
+    text = open(os.path.join(data, "regression", "README.md")).read()
+    want = regression_rows(data)
+    for case, cols in want.items():
+        m = re.search(r"^\| %s \| [^|]* \| (.*) \|$" % re.escape(case), text, re.M)
+        if not m:
+            fail("data/regression/README.md: no row for %s" % case)
+            continue
+        have = [c.strip() for c in m.group(1).split("|")]
+        if have != cols:
+            fail("data/regression/README.md %s: %s, the reports give %s" % (case, have, cols))
+
+
 def main():
+    if sys.argv[1] == "--print-regression":
+        for case, cols in regression_rows(sys.argv[2]).items():
+            print("| %s | ... | %s |" % (case, " | ".join(cols)))
+        return 0
+    if sys.argv[1] == "--print-campaigns":
+        print("\n".join(campaign_rows(sys.argv[2])))
+        return 0
+    if sys.argv[1] == "--print":
+        print_tables(sys.argv[2])
+        return 0
     readme = open(sys.argv[1]).read()
     data = sys.argv[2]
     check_case_table(readme, data)
@@ -284,6 +446,9 @@ def main():
     check_prose(readme, data)
     check_more_prose(readme, data)
     check_campaign_table(readme, data)
+    check_envelope_table(readme, data)
+    check_campaign_readme(data)
+    check_regression_readme(data)
     for f in failures:
         print("FAIL:", f)
     print("check_readme_tables: %s (%d failures)" % ("PASS" if not failures else "FAIL", len(failures)))

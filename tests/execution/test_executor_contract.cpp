@@ -117,19 +117,25 @@ TEST_P(ExecutorContract, SupportsItsOwnModelAndRefusesTheOthers) {
   EXPECT_EQ(executorFor(robot) == &e, own);
   if (!own) return;
   EXPECT_EQ(executorSupports(robot), "");
-  // The envelope: the one plans for this model are made with, a reason for every bound it sets.
+  // The envelope plans for this model are made with: the executor's own, with the touch-down
+  // angles and take-off lengths the model's measured envelope gives when it names one that is
+  // not empty; a reason for every bound either sets.
   const PlanningEnvelope env = e.envelope(robot);
   const PlanningEnvelope planned = planningEnvelope(robot);
-  EXPECT_EQ(env.spec.alpha_td.min, planned.spec.alpha_td.min);
-  EXPECT_EQ(env.spec.alpha_td.max, planned.spec.alpha_td.max);
-  EXPECT_EQ(env.spec.l_to.min, planned.spec.l_to.min);
-  EXPECT_EQ(env.spec.l_to.max, planned.spec.l_to.max);
-  for (const dynamics::SlipBound b : dynamics::kSlipBounds) {
-    if (!dynamics::boundOf(env.spec, b).isBounded()) continue;
-    bool has = false;
-    for (const EnvelopeReason& r : env.reasons) has = has || (r.field == dynamics::toString(b) && !r.why.empty());
-    EXPECT_TRUE(has) << e.name() << ": no reason for " << dynamics::toString(b);
-  }
+  const bool measured = robot.envelope && !robot.envelope->empty;
+  EXPECT_EQ(planned.spec.alpha_td.min, measured ? robot.envelope->alpha_td_min : env.spec.alpha_td.min);
+  EXPECT_EQ(planned.spec.alpha_td.max, measured ? robot.envelope->alpha_td_max : env.spec.alpha_td.max);
+  EXPECT_EQ(planned.spec.l_to.min, measured ? robot.envelope->l_to_min : env.spec.l_to.min);
+  EXPECT_EQ(planned.spec.l_to.max, measured ? robot.envelope->l_to_max : env.spec.l_to.max);
+  EXPECT_EQ(planned.spec.k_over_m, env.spec.k_over_m);
+  EXPECT_EQ(planned.spec.l_k0, env.spec.l_k0);
+  for (const PlanningEnvelope* x : {&env, &planned})
+    for (const dynamics::SlipBound b : dynamics::kSlipBounds) {
+      if (!dynamics::boundOf(x->spec, b).isBounded()) continue;
+      bool has = false;
+      for (const EnvelopeReason& r : x->reasons) has = has || (r.field == dynamics::toString(b) && !r.why.empty());
+      EXPECT_TRUE(has) << e.name() << ": no reason for " << dynamics::toString(b);
+    }
 }
 
 std::vector<Param> ownPairs() {

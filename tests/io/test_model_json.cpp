@@ -249,10 +249,10 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j.erase("format"); }, "format: is required"},
       {[](Json& j) { j["format"] = "slipstep.model/2"; }, R"(format: unknown format "slipstep.model/2"; expected "slipstep.model/1")"},
       {[](Json& j) { j["colour"] = "red"; }, "colour: unknown field; expected one of format, name, source, conventions, angle_unit, base, gravity, links, "
-                                                "points, contacts, slip, postures, mujoco, notes"},
+                                                "points, contacts, slip, postures, mujoco, planning_envelope, notes"},
       {[](Json& j) { j["gravty"] = 9.81; }, "gravty: unknown field; did you mean 'gravity'? expected one of format, name, "
                                             "source, conventions, angle_unit, base, gravity, links, points, contacts, "
-                                            "slip, postures, mujoco, notes"},
+                                            "slip, postures, mujoco, planning_envelope, notes"},
       {[](Json& j) { j["name"] = ""; }, "name: must not be empty"},
       {[](Json& j) { j["name"] = 3; }, "name: must be a string"},
       {[](Json& j) { j.erase("source"); }, "source: is required"},

@@ -131,7 +131,7 @@ TEST(StrictReaders, Terrain) {
 }
 
 TEST(StrictReaders, RobotModel) {
-  const Reader read = [](const Json& j) { (void)slipstep::io::modelFromJsonText(j.dump()); };
+  const Reader read = [](const Json& j) { (void)slipstep::io::modelFromJsonText(j.dump(), SLIPSTEP_DATA_DIR "/models"); };
   checkDocument("model", read, load("models/tamaddoni3.json"),
                 {{"unknown top-level", [](Json& j) { j["zzz"] = 1; }, "zzz: unknown field", ""},
                  {"near miss", [](Json& j) { j["postures_"] = 1; }, "postures_: unknown field; did you mean 'postures'?", ""},

@@ -59,11 +59,16 @@ PY
 expect 2 "no terrain" -- execute "$work/noterrain.json" --model "$model"
 expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --terrain "$data/terrains/tamaddoni_flat.json" --compact
 
-# A plan the 3-link cannot execute: apex 0.172 on the rough terrain (the foot hits a 0.7 mm riser).
-expect 0 "rough plan low apex" -- plan "$data/requests/tamaddoni_rough.json" --y 0.172 -o "$work/rough.json"
-expect 1 "rough low apex fails" -- execute "$work/rough.json" --model "$model" -o "$work/rough_report.json"
-contains "$work/rough_report.json" '"status": "failed"' "failed"
-contains "$work/rough_report.json" '"reason"' "fault reason"
+# Below the 3-link's measured envelope (apexes 0.18-0.19 m; data/envelopes/): from apex 0.172 m
+# the planner finds no touch-down angle in the envelope's 82-86 deg past the second step.
+expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.172 -o "$work/rough.json"
+contains "$work/rough.json" '"status": "partial"' "partial"
+contains "$err" "no touch-down angle reaches them" "says why"
+# A plan its robot cannot execute: the 4-link's 1 mm risers in MuJoCo (the third flight never lands).
+expect 0 "plan the 4-link's risers" -- plan "$data/requests/guo4_rough.json" -o "$work/guo_rough.json"
+expect 1 "the 4-link's risers fail" -- execute "$work/guo_rough.json" -o "$work/guo_rough_report.json"
+contains "$work/guo_rough_report.json" '"status": "failed"' "failed"
+contains "$work/guo_rough_report.json" '"reason"' "fault reason"
 
 # The 4-link flat-foot hopper (Guo): planned with its template, executed with a Guo gait per
 # step, optimised on its real sole: degraded on both plants (data/regression/README.md).

@@ -666,7 +666,7 @@ ExecutionResult runBiped(const multibody::Robot& robot, const Parts& parts, cons
   Hooks hooks(robot, parts, terrain, options, postures, trace);
   ExecutionResult r;
   r.executor = "biped_running";
-  return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
+  return runPhases(hooks, plant, steps, options, terrain, correctionSlip(slip), std::move(r));
 }
 
 class BipedExecutor final : public Executor {

@@ -219,7 +219,7 @@ class HopperExecutor final : public Executor {
     Hooks hooks(robot, terrain);
     ExecutionResult r;
     r.executor = std::string(name());
-    return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
+    return runPhases(hooks, plant, steps, options, terrain, correctionSlip(slip), std::move(r));
   }
 };
 

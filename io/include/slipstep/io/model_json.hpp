@@ -55,8 +55,9 @@ inline constexpr const char* kModelFormat = "slipstep.model/1";
 inline constexpr std::size_t kMaxModelFileBytes = std::size_t{1} << 20;  ///< 1 MiB
 
 /// Parses and validates a document given as text. Throws common::FieldError (path
-/// "(document)" for JSON syntax errors; duplicate keys name the key's path).
-[[nodiscard]] multibody::Robot modelFromJsonText(std::string_view text);
+/// "(document)" for JSON syntax errors; duplicate keys name the key's path). A relative
+/// `planning_envelope` is read from \p base_dir (empty: the working directory).
+[[nodiscard]] multibody::Robot modelFromJsonText(std::string_view text, const std::string& base_dir = {});
 /// Reads, parses and validates a model file. Throws common::FieldError (path = the file name for I/O
 /// and syntax errors, the JSON path otherwise).
 [[nodiscard]] multibody::Robot loadModelFile(const std::string& file);

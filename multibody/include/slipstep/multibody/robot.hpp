@@ -11,6 +11,7 @@
 
 #include <array>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -61,6 +62,18 @@ struct MujocoSettings {
   double min_mass = 1e-6;
 };
 
+/// A planning envelope measured in a plant (`slipstep envelope`; the model file names it as
+/// `planning_envelope`, io reads it): the touch-down angles and take-off lengths plans for this
+/// robot keep, and where and how they were measured. `empty`: no grid value met the sweep's
+/// rule, and the executor's own bounds stay (the envelope's `how` says so).
+struct MeasuredEnvelope {
+  bool empty = true;
+  double alpha_td_min = 0.0, alpha_td_max = 0.0;  ///< rad
+  double l_to_min = 0.0, l_to_max = 0.0;          ///< m
+  std::string file;  ///< the envelope file read
+  std::string how;   ///< a sentence for a person: engine, cells, rule
+};
+
 /// A robot: the validated Model plus what its document says around it (built by
 /// io::loadModelFile from a `slipstep.model/1` file, or in code).
 struct Robot {
@@ -76,6 +89,7 @@ struct Robot {
   SlipTemplate slip;
   std::vector<NominalPosture> postures;
   MujocoSettings mujoco;  ///< the `mujoco` section (defaults when absent)
+  std::optional<MeasuredEnvelope> envelope;  ///< `planning_envelope`, when the file names one
 
   /// The posture named \p name, or nullptr.
   [[nodiscard]] const NominalPosture* posture(std::string_view name) const;
