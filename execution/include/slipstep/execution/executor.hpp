@@ -277,7 +277,10 @@ struct PlanningEnvelope {
 
 /// The planning envelope of \p robot: its executor's (registry.hpp), or for a model no
 /// executor drives the common one (the model's template; l_to up to just short of the straight
-/// leg; alpha_td 80-88 deg, 84.4-85.3 deg for a flat foot as contact 0).
+/// leg; alpha_td 80-88 deg, 84.4-85.3 deg for a flat foot as contact 0). When the robot carries
+/// a measured envelope that is not empty (multibody::Robot::envelope, `slipstep envelope`), its
+/// touch-down angles and take-off lengths replace those, with its file and how it was measured
+/// as the reason.
 [[nodiscard]] PlanningEnvelope planningEnvelope(const multibody::Robot& robot);
 
 /// Checks that an executor can drive \p robot (the registry's executors, registry.hpp: the

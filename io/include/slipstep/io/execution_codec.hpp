@@ -59,7 +59,9 @@ multibody::Robot modelForPlan(const PlanDocument& plan, const std::string& plan_
 /// Tamaddoni 3-link, whose foot scuffs the ground just after take-off (and the simulator
 /// stops on the pulling impulse) when the stance sweeps from below 80 deg (tests/execution);
 /// [84.4 deg, 85.3 deg] for a flat-foot model (the Guo 4-link: its real-sole gait optimisation
-/// solves the step lengths these give, 0.24-0.27 m, and not 0.23 m or less nor 0.28 m).
+/// solves the step lengths these give, 0.24-0.27 m, and not 0.23 m or less nor 0.28 m). A model
+/// that names a `planning_envelope` measured in the plant plans with its touch-down angles and
+/// take-off lengths instead (execution::planningEnvelope; docs/INTERFACE.md section 15).
 dynamics::SlipSpec slipForModel(const multibody::Robot& robot);
 
 
