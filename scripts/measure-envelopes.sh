@@ -18,7 +18,11 @@ cd "$root"
 for name in "${names[@]}"; do
   # Written beside the old one, then moved over it: a model file that names the envelope can be
   # read while the sweep runs (the sweep itself loads the model).
-  "$bin" envelope "data/envelopes/$name.sweep.json" -o "data/envelopes/$name.envelope.json.new" --jobs "$jobs" --quiet || true
-  [ -s "data/envelopes/$name.envelope.json.new" ] || { echo "measure-envelopes: $name: no envelope written" >&2; exit 1; }
+  rm -f "data/envelopes/$name.envelope.json.new"
+  rc=0
+  "$bin" envelope "data/envelopes/$name.sweep.json" -o "data/envelopes/$name.envelope.json.new" --jobs "$jobs" --quiet || rc=$?
+  # 0: an envelope; 1: an empty one (written) or a stop (nothing written); anything else fails.
+  [ "$rc" -le 1 ] && [ -s "data/envelopes/$name.envelope.json.new" ] ||
+    { echo "measure-envelopes: $name: no envelope written (exit $rc)" >&2; exit 1; }
   mv "data/envelopes/$name.envelope.json.new" "data/envelopes/$name.envelope.json"
 done

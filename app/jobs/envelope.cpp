@@ -93,6 +93,7 @@ io::EnvelopeCellResult runEnvelopeCell(const io::EnvelopeSweep& s, const io::Env
     r.step = v.step;
   } catch (const std::exception& e) {
     r.outcome = "error";
+    r.detail = e.what();
   }
   return r;
 }

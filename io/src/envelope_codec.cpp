@@ -130,7 +130,11 @@ EnvelopeSweep readEnvelopeSweep(const Json& j, const std::string& base_dir) {
   if (f.is_relative() && !base_dir.empty()) f = std::filesystem::path(base_dir) / f;
   s.model_file = std::filesystem::absolute(f).lexically_normal().string();
   try {
-    s.robot = std::make_shared<const multibody::Robot>(loadModelFile(s.model_file));
+    // The model without the envelope it names: a sweep measures the robot (and is how a stale
+    // envelope, which the model's loader refuses, is replaced).
+    Json model = readRequestFile(s.model_file);
+    model.erase("planning_envelope");
+    s.robot = std::make_shared<const multibody::Robot>(modelFromJsonText(model.dump(), ""));
   } catch (const FieldError& e) {
     const std::string where = e.path() == s.model_file ? "" : e.path() + ": ";
     throw FieldError("model", s.model_file + ": " + where + e.rule());
@@ -173,16 +177,7 @@ EnvelopeSweep readEnvelopeSweep(const Json& j, const std::string& base_dir) {
   if (const std::size_t boxes = envelopeBoxCount(s); boxes > kMaxEnvelopeBoxes)
     throw FieldError("grid", "has " + std::to_string(boxes) + " boxes (ranges of consecutive values on every axis) to search, "
                              "more than " + std::to_string(kMaxEnvelopeBoxes) + ": give fewer values on the longest axes");
-  // The model as parsed, without the envelope it names: what was measured depends on the robot,
-  // not on which envelope its file points to (so naming the new envelope does not make it stale).
-  Json model = readRequestFile(s.model_file);
-  model.erase("planning_envelope");
-  std::uint64_t h = detail::kFnvOffset;
-  fnv1a(h, j.dump());
-  fnv1a(h, model.dump());
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  s.digest = hex;
+  s.digest = envelopeDigest(j, readRequestFile(s.model_file));
   s.document = j;
   return s;
 }
@@ -207,8 +202,12 @@ std::vector<std::array<std::size_t, 5>> cellIndices(const EnvelopeSweep& s, cons
     std::array<std::size_t, 5> idx{};
     for (std::size_t k = 0; k < 5; ++k) {
       const std::vector<double>& v = axisValues(s, kAxes[k]);
-      idx[k] = static_cast<std::size_t>(std::find(v.begin(), v.end(), cellValue(r.cell, kAxes[k])) - v.begin());
+      const auto it = std::find(v.begin(), v.end(), cellValue(r.cell, kAxes[k]));
+      if (it == v.end())
+        throw std::invalid_argument(std::string("envelope: a cell's ") + axisName(kAxes[k]) + " is not a value of the grid");
+      idx[k] = static_cast<std::size_t>(it - v.begin());
     }
+    if (r.cell.index != out.size()) throw std::invalid_argument("envelope: the cells are not in the grid's order");
     out.push_back(idx);
   }
   return out;
@@ -294,6 +293,9 @@ EnvelopeBounds envelopeBounds(const EnvelopeSweep& s, const std::vector<Envelope
   EnvelopeBounds b;
   const std::array<std::size_t, 5> n = axisSizes(s);
   if (cells.size() != n[0] * n[1] * n[2] * n[3] * n[4]) throw std::invalid_argument("envelopeBounds: not every cell of the grid");
+  for (const std::size_t m : n)
+    if (m == 0 || m > 100) throw std::invalid_argument("envelopeBounds: an axis must hold 1 to 100 values");
+  if (envelopeBoxCount(s) > kMaxEnvelopeBoxes) throw std::invalid_argument("envelopeBounds: too many boxes to search");
   const std::vector<std::array<std::size_t, 5>> idx = cellIndices(s, cells);
   const BoxCounts counts(n, idx, cells);
   // Every box of the grid (a range of consecutive values on each axis), largest first.
@@ -312,7 +314,18 @@ EnvelopeBounds envelopeBounds(const EnvelopeSweep& s, const std::vector<Envelope
           boxes.push_back(x);
         }
   }
-  std::stable_sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& c) { return a.volume > c.volume; });
+  // Largest first; among boxes of equal size, the widest range of touch-down angles (what the
+  // planner uses), then the lowest grid indices, axis by axis.
+  std::sort(boxes.begin(), boxes.end(), [](const Box& a, const Box& c) {
+    if (a.volume != c.volume) return a.volume > c.volume;
+    const int wa = a.hi[0] - a.lo[0], wc = c.hi[0] - c.lo[0];
+    if (wa != wc) return wa > wc;
+    for (std::size_t k = 0; k < 5; ++k) {
+      if (a.lo[k] != c.lo[k]) return a.lo[k] < c.lo[k];
+      if (a.hi[k] != c.hi[k]) return a.hi[k] < c.hi[k];
+    }
+    return false;
+  });
   // The first (largest) box in which every grid value of every axis has feasible cells and at
   // least `accept` of them succeed.
   const Box* found = nullptr;
@@ -376,7 +389,7 @@ Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version, c
                 cells.size(), s.lead_in + 1 + s.lead_out, feasible, successes, 100 * s.accept, 100 * s.success.foothold,
                 100 * s.success.apex_height);
   Json jcells = Json::array();
-  for (const EnvelopeCellResult& r : cells)
+  for (const EnvelopeCellResult& r : cells) {
     jcells.push_back({{"alpha_td", r.cell.alpha_td},
                       {"apex_height", r.cell.apex_height},
                       {"speed", r.cell.speed},
@@ -387,6 +400,8 @@ Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version, c
                       {"foothold_error", r.foothold_error},
                       {"apex_height_error", r.apex_height_error},
                       {"step_length", r.step_length}});
+    if (r.outcome == "error") jcells.back()["detail"] = r.detail;
+  }
   Json jshares = Json::object();
   const std::vector<std::array<std::size_t, 5>> idx = cellIndices(s, cells);
   Box box;
@@ -398,7 +413,8 @@ Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version, c
     const Axis axis = kAxes[k];
     // Over the cells inside the box on the other axes (every cell when the envelope is empty).
     const std::vector<Share> sh = shares(s, cells, axis, [&](const EnvelopeCellResult& r) {
-      return !b.alpha_td || inBox(box, idx[r.cell.index], static_cast<int>(k));
+      const std::size_t at = static_cast<std::size_t>(&r - cells.data());  // cellIndices checked the order
+      return !b.alpha_td || inBox(box, idx[at], static_cast<int>(k));
     });
     Json a = Json::array();
     const std::vector<double>& values = axisValues(s, axis);
@@ -432,7 +448,20 @@ Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version, c
           {"cells", jcells}};
 }
 
-multibody::MeasuredEnvelope readEnvelopeFile(const std::string& file, const std::string& model_name, const std::string& field) {
+std::string envelopeDigest(const Json& sweep, Json model) {
+  // The model as parsed, without the envelope it names: what was measured depends on the robot,
+  // not on which envelope its file points to (so naming the new envelope does not make it stale).
+  model.erase("planning_envelope");
+  std::uint64_t h = detail::kFnvOffset;
+  fnv1a(h, sweep.dump());
+  fnv1a(h, model.dump());
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return hex;
+}
+
+multibody::MeasuredEnvelope readEnvelopeFile(const std::string& file, const Json& model_document,
+                                             const std::string& model_name, const std::string& field) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw FieldError(field, file + ": " + (std::filesystem::exists(file, ec) ? "is not a regular file" : "no such file"));
@@ -443,34 +472,42 @@ multibody::MeasuredEnvelope readEnvelopeFile(const std::string& file, const std:
   } catch (const FieldError& e) {
     throw FieldError(field, file + ": " + (e.path() == file || e.path() == "(document)" ? "" : e.path() + ": ") + e.rule());
   }
-  const auto at = [&](const std::string& path, const std::string& rule) { return FieldError(field, file + ": " + path + ": " + rule); };
-  if (!j.is_object()) throw at("(document)", "must be a JSON object");
-  if (j.value("format", "") != kEnvelopeFormat) throw at("format", std::string("must be \"") + kEnvelopeFormat + "\"");
-  if (!j.contains("model") || !j["model"].is_string()) throw at("model", "must be a string (the model's name)");
-  if (j["model"] != model_name)
-    throw at("model", "was measured for '" + j["model"].get<std::string>() + "', not '" + model_name + "'");
-  multibody::MeasuredEnvelope m;
-  m.file = file;
-  if (!j.contains("how") || !j["how"].is_string()) throw at("how", "must be a string");
-  m.how = j["how"].get<std::string>();
-  if (!j.contains("planning")) throw at("planning", "is required ({alpha_td, l_to} or null)");
-  const Json& p = j["planning"];
-  if (p.is_null()) return m;
-  const auto pair = [&](const char* key, double lo, double hi) {
-    const std::string path = std::string("planning.") + key;
-    if (!p.is_object() || !p.contains(key)) throw at(path, "is required");
-    const std::array<double, 2> v = readPair(p[key], path, "a [min, max] pair");
-    if (!(v[0] >= lo && v[1] <= hi && v[0] <= v[1])) throw at(path, "must be an ordered pair within its physical range");
-    return v;
-  };
-  const auto a = pair("alpha_td", 0.0, std::numbers::pi / 2);
-  const auto l = pair("l_to", 0.0, 1e3);
-  m.empty = false;
-  m.alpha_td_min = a[0];
-  m.alpha_td_max = a[1];
-  m.l_to_min = l[0];
-  m.l_to_max = l[1];
-  return m;
+  // Every error names the model's field, then the file and the envelope's own path.
+  try {
+    checkFormat(j, "", kEnvelopeFormat, FormatField::required);
+    checkFields(j, "", {"format", "name", "model", "digest", "engine", "how", "sweep", "measured", "planning", "shares", "cells"});
+    const std::string model = readString(required(j, "model", ""), "model");
+    if (model != model_name) throw FieldError("model", "was measured for '" + model + "', not '" + model_name + "'");
+    const std::string digest = readString(required(j, "digest", ""), "digest");
+    const Json& sweep = objectAt(j, "sweep", "");
+    if (const std::string now = envelopeDigest(sweep, model_document); now != digest)
+      throw FieldError("digest", "is " + digest + " but the model and the envelope's sweep now give " + now +
+                                     ": the model changed since it was measured; measure again "
+                                     "(scripts/measure-envelopes.sh) or leave planning_envelope out");
+    multibody::MeasuredEnvelope m;
+    m.file = file;
+    m.how = readString(required(j, "how", ""), "how", true);
+    const Json& p = required(j, "planning", "");
+    if (p.is_null()) return m;
+    (void)readObject(p, "planning", "{alpha_td, l_to} or null");
+    checkFields(p, "planning", {"alpha_td", "l_to"});
+    const auto pair = [&](const char* key, double hi) {
+      const std::string path = std::string("planning.") + key;
+      const std::array<double, 2> v = readPair(required(p, key, "planning"), path, "a [min, max] pair");
+      if (!(v[0] > 0.0 && v[1] < hi && v[0] <= v[1])) throw FieldError(path, "must be an ordered pair within its physical range");
+      return v;
+    };
+    const auto a = pair("alpha_td", std::numbers::pi / 2);
+    const auto l = pair("l_to", 1e3);
+    m.empty = false;
+    m.alpha_td_min = a[0];
+    m.alpha_td_max = a[1];
+    m.l_to_min = l[0];
+    m.l_to_max = l[1];
+    return m;
+  } catch (const FieldError& e) {
+    throw FieldError(field, file + ": " + e.path() + ": " + e.rule());
+  }
 }
 
 }  // namespace slipstep::io

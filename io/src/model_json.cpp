@@ -368,7 +368,7 @@ multibody::Robot fromJson(const Json& j, const std::filesystem::path& base_dir) 
   if (const Json* e = optional(j, "planning_envelope")) {
     std::filesystem::path f = readString(*e, "planning_envelope", true);
     if (f.is_relative()) f = base_dir / f;
-    robot.envelope = readEnvelopeFile(f.lexically_normal().string(), robot.name, "planning_envelope");
+    robot.envelope = readEnvelopeFile(f.lexically_normal().string(), j, robot.name, "planning_envelope");
   }
   return robot;
 }

@@ -411,9 +411,10 @@ Json readJsonFile(const std::string& file) {
 
 // Out of sample: the held-out campaign (data/campaigns/heldout.json: the 3-link's 7-hop runs
 // on seeds 1001-1010, which nothing was tuned on) must succeed about as often as the same runs
-// did in sample (seeds 1-20, data/campaigns/results/tamaddoni3_short.summary.json, written by
+// did in sample (seeds 1-60, data/campaigns/results/tamaddoni3_short.summary.json, written by
 // scripts/run-campaigns.sh): at least the in-sample rate less two binomial standard deviations
-// of the held-out count. The stored in-sample summary must be of the current campaign and models
+// of the held-out count. (The reference had 20 seeds until their 88 % proved lucky: seeds 21-40
+// and 41-60 gave 79 % each; data/campaigns/README.md.) The stored in-sample summary must be of the current campaign and models
 // (its digest), or the test fails: rerun scripts/run-campaigns.sh.
 TEST(CampaignHeldOut, ThreeLinkSucceedsAsOftenAsInSample) {
   const io::Campaign in_sample = io::readCampaign(readJsonFile(kData + "/campaigns/tamaddoni3_short.json"), kData + "/campaigns");

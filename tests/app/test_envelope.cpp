@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -151,7 +152,8 @@ TEST(EnvelopeBounds, LargestBoxInWhichEveryGridValueTracks) {
   EXPECT_TRUE(doc["planning"].is_null());
   const auto f = std::filesystem::temp_directory_path() / "slipstep_empty.envelope.json";
   std::ofstream(f) << doc.dump();
-  const multibody::MeasuredEnvelope m = io::readEnvelopeFile(f.string(), s.robot->name, "planning_envelope");
+  const multibody::MeasuredEnvelope m =
+      io::readEnvelopeFile(f.string(), readJsonFile(kData + "/models/tamaddoni3.json"), s.robot->name, "planning_envelope");
   EXPECT_TRUE(m.empty);
   std::filesystem::remove(f);
 }
@@ -181,8 +183,8 @@ TEST(EnvelopeBounds, AgreesWithABruteForceSearchOnRandomOutcomes) {
       }
       return idx;
     };
-    std::size_t best = 0;
-    std::vector<std::size_t> lo(5), hi(5);
+    std::size_t best = 0, best_width = 0;
+    std::vector<std::size_t> lo(5), hi(5), best_lo(5), best_hi(5);
     std::function<void(std::size_t)> search = [&](std::size_t k) {
       if (k == 5) {
         bool ok = true;
@@ -201,7 +203,15 @@ TEST(EnvelopeBounds, AgreesWithABruteForceSearchOnRandomOutcomes) {
             }
             ok = feasible > 0 && good >= 0.75 * feasible;
           }
-        if (ok) best = std::max(best, volume);
+        // The nested loops meet boxes in the tie-break's grid order, so the first of the best
+        // size and angle range is the one to keep.
+        const std::size_t width = hi[0] - lo[0];
+        if (ok && (volume > best || (volume == best && width > best_width))) {
+          best = volume;
+          best_width = width;
+          best_lo = lo;
+          best_hi = hi;
+        }
         return;
       }
       for (lo[k] = 0; lo[k] < n[k]; ++lo[k])
@@ -214,9 +224,12 @@ TEST(EnvelopeBounds, AgreesWithABruteForceSearchOnRandomOutcomes) {
       continue;
     }
     ASSERT_TRUE(b.alpha_td) << "trial " << trial;
-    std::size_t volume = 1;
-    for (std::size_t k = 0; k < 5; ++k) volume *= b.box_hi[k] - b.box_lo[k] + 1;
-    EXPECT_EQ(volume, best) << "trial " << trial;
+    for (std::size_t k = 0; k < 5; ++k) {
+      EXPECT_EQ(b.box_lo[k], best_lo[k]) << "trial " << trial << " axis " << k;
+      EXPECT_EQ(b.box_hi[k], best_hi[k]) << "trial " << trial << " axis " << k;
+    }
+    const std::vector<double> alpha{80 * kDeg, 82 * kDeg, 84 * kDeg, 86 * kDeg};
+    EXPECT_EQ(*b.alpha_td, std::make_pair(alpha[best_lo[0]], alpha[best_hi[0]])) << "trial " << trial;
   }
   // The trials span empty, small and large boxes (of the grid's 144 cells).
   std::sort(volumes.begin(), volumes.end());
@@ -224,6 +237,50 @@ TEST(EnvelopeBounds, AgreesWithABruteForceSearchOnRandomOutcomes) {
               volumes[volumes.size() / 2]);
   EXPECT_LT(volumes.front(), 4u);
   EXPECT_GT(volumes.back(), 24u);
+}
+
+// Of two boxes of the same size, the one with more touch-down angles: 6 angles at one speed
+// against 2 angles at three speeds (both 6 cells).
+TEST(EnvelopeBounds, TiesGoToTheWidestRangeOfTouchdownAngles) {
+  std::vector<double> a;
+  for (int i = 0; i < 6; ++i) a.push_back((80 + i) * kDeg);
+  const io::EnvelopeSweep s = sweepWith(a, {0.18}, {0.25, 0.3, 0.35}, {0.0}, {1.0}, 0.9);
+  const auto pattern = [&](const io::EnvelopeCell& c) {
+    const bool narrow = c.alpha_td <= a[1];  // 80, 81 deg track at every speed
+    const bool wide = c.speed == 0.35;       // every angle tracks at 0.35 m/s
+    return std::string(narrow || wide ? "success" : "controller");
+  };
+  const io::EnvelopeBounds b = io::envelopeBounds(s, withOutcomes(s, pattern));
+  ASSERT_TRUE(b.alpha_td);
+  EXPECT_EQ(*b.alpha_td, std::make_pair(a[0], a[5]));
+  EXPECT_EQ(*b.speed, std::make_pair(0.35, 0.35));
+  // Cells out of the grid's order, or not all of it, are refused.
+  std::vector<io::EnvelopeCellResult> cells = withOutcomes(s, pattern);
+  std::swap(cells[0], cells[1]);
+  EXPECT_THROW((void)io::envelopeBounds(s, cells), std::invalid_argument);
+  cells.pop_back();
+  EXPECT_THROW((void)io::envelopeBounds(s, cells), std::invalid_argument);
+}
+
+// The cells do not depend on the number of threads (internal plant, four cells).
+TEST(EnvelopeSweepRun, CellsDoNotDependOnTheThreads) {
+  const io::EnvelopeSweep s = sweepWith({82 * kDeg, 84 * kDeg}, {0.18}, {0.3}, {0.0, 0.002}, {1.0}, 0.9);
+  app::jobs::EnvelopeOptions one, two;
+  two.jobs = 2;
+  const auto a = app::jobs::runEnvelopeSweep(s, one), b = app::jobs::runEnvelopeSweep(s, two);
+  ASSERT_EQ(a.size(), 4u);
+  ASSERT_EQ(b.size(), 4u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].cell.index, i);
+    EXPECT_EQ(a[i].outcome, b[i].outcome);
+    EXPECT_EQ(a[i].foothold_error, b[i].foothold_error);
+    EXPECT_EQ(a[i].apex_height_error, b[i].apex_height_error);
+  }
+  // A stop before the first cell: nothing (an envelope is made of all its cells).
+  std::atomic<bool> stop{true};
+  app::jobs::EnvelopeOptions stopped;
+  stopped.stop = &stop;
+  EXPECT_TRUE(app::jobs::runEnvelopeSweep(s, stopped).empty());
 }
 
 TEST(EnvelopePlan, ChainsClosedFormJumpsOntoTheRiser) {
@@ -339,35 +396,58 @@ TEST(EnvelopeFile, StoredThreeLinkCellsReproduceInThePlant) {
   EXPECT_EQ(failures, 4);
 }
 
-TEST(EnvelopeFile, ReaderRefusesAnotherModelsOrAMalformedEnvelope) {
+TEST(EnvelopeFile, ReaderRefusesAnotherModelsAStaleOrAMalformedEnvelope) {
   const auto f = std::filesystem::temp_directory_path() / "slipstep_bad.envelope.json";
-  const auto errorFor = [&](const Json& doc) {
+  const Json model = readJsonFile(kData + "/models/tamaddoni3.json");
+  const auto errorFor = [&](const Json& doc, const Json& for_model) {
     std::ofstream(f) << doc.dump();
     try {
-      (void)io::readEnvelopeFile(f.string(), "tamaddoni3", "planning_envelope");
+      (void)io::readEnvelopeFile(f.string(), for_model, "tamaddoni3", "planning_envelope");
     } catch (const common::FieldError& e) {
+      EXPECT_EQ(e.path(), "planning_envelope");
       return std::string(e.what());
     }
     return std::string("(no error)");
   };
+  const Json sweep = baseSweep();
   const Json good = {{"format", "slipstep.envelope/1"}, {"model", "tamaddoni3"}, {"how", "by hand"},
+                     {"sweep", sweep}, {"digest", io::envelopeDigest(sweep, model)},
                      {"planning", {{"alpha_td", {1.4, 1.5}}, {"l_to", {0.16, 0.17}}}}};
-  EXPECT_EQ(errorFor(good), "(no error)");
+  const auto errorOfDoc = [&](const Json& doc) { return errorFor(doc, model); };
+  EXPECT_EQ(errorOfDoc(good), "(no error)");
+  // The model edited since the envelope was measured (its MuJoCo contact, say): refused.
+  Json edited = model;
+  edited["mujoco"] = {{"friction", 0.5}};
+  EXPECT_NE(errorFor(good, edited).find("digest: is "), std::string::npos);
+  EXPECT_NE(errorFor(good, edited).find("measure again"), std::string::npos);
+  // Naming another envelope file is not a change of the robot.
+  edited = model;
+  edited["planning_envelope"] = "elsewhere.json";
+  EXPECT_EQ(errorFor(good, edited), "(no error)");
   Json j = good;
+  j["format"] = 3;
+  EXPECT_NE(errorOfDoc(j).find("format: unknown format 3; expected \"slipstep.envelope/1\""), std::string::npos);
+  j = good;
+  j["planing"] = nullptr;
+  EXPECT_NE(errorOfDoc(j).find("planing: unknown field; did you mean 'planning'?"), std::string::npos);
+  j = good;
+  j["planning"]["alpha_td"] = "wide";
+  EXPECT_NE(errorOfDoc(j).find(": planning.alpha_td: must be a [min, max] pair"), std::string::npos);
+  j = good;
   j["model"] = "guo4";
-  EXPECT_NE(errorFor(j).find("model: was measured for 'guo4', not 'tamaddoni3'"), std::string::npos);
+  EXPECT_NE(errorOfDoc(j).find("model: was measured for 'guo4', not 'tamaddoni3'"), std::string::npos);
   j = good;
   j["format"] = "slipstep.envelope/2";
-  EXPECT_NE(errorFor(j).find("format: must be \"slipstep.envelope/1\""), std::string::npos);
+  EXPECT_NE(errorOfDoc(j).find("format: unknown format"), std::string::npos);
   j = good;
   j["planning"]["alpha_td"] = {1.5, 1.4};
-  EXPECT_NE(errorFor(j).find("planning.alpha_td: must be an ordered pair"), std::string::npos);
+  EXPECT_NE(errorOfDoc(j).find("planning.alpha_td: must be an ordered pair"), std::string::npos);
   j = good;
   j["planning"].erase("l_to");
-  EXPECT_NE(errorFor(j).find("planning.l_to: is required"), std::string::npos);
+  EXPECT_NE(errorOfDoc(j).find("planning.l_to: is required"), std::string::npos);
   std::filesystem::remove(f);
   try {
-    (void)io::readEnvelopeFile("/nonexistent.envelope.json", "tamaddoni3", "planning_envelope");
+    (void)io::readEnvelopeFile("/nonexistent.envelope.json", model, "tamaddoni3", "planning_envelope");
     ADD_FAILURE() << "no error";
   } catch (const common::FieldError& e) {
     EXPECT_EQ(e.path(), "planning_envelope");

@@ -238,7 +238,8 @@ def per_roughness(summary):
 def check_campaign_table(readme, data):
     """The campaigns' table: counts and rates of the stored summaries (scripts/run-campaigns.sh)."""
     rows = table_after(readme, r"^\| robot, run length \| roughness \| target \| succeed")
-    names = {"3-link, 25 hops": "tamaddoni3", "3-link, 7 hops": "tamaddoni3_short", "biped, 23 steps": "garofalo5",
+    names = {"3-link, 25 hops": "tamaddoni3", "3-link, 25 hops, variable take-off": "tamaddoni3_variable",
+             "3-link, 7 hops": "tamaddoni3_short", "biped, 23 steps": "garofalo5",
              "biped, 4-5 steps": "garofalo5_short", "4-link, 21 hops": "guo4"}
     if sorted(c[0] for c in rows) != sorted(names):
         fail("campaign table: rows %s, expected %s" % ([c[0] for c in rows], sorted(names)))
@@ -254,8 +255,35 @@ def check_campaign_table(readme, data):
         r = re.search(r"\(replanning: (\d+)(?: of (\d+))?\)", cells[3])
         if r:
             rs = campaign(data, name + "_replan")
-            if int(r.group(1)) != rs["successes"]:
-                fail("campaign %s_replan: README %s, summary %d" % (name, r.group(1), rs["successes"]))
+            if int(r.group(1)) != rs["successes"] or (r.group(2) and int(r.group(2)) != rs["runs"]):
+                fail("campaign %s_replan: README %s, summary %d of %d" % (name, r.group(0), rs["successes"], rs["runs"]))
+        # Failure counts the "what fails first" cell names: "REASON-WORDS in N runs" / "(N runs)".
+        totals = {}
+        for row in s["robots"][0]["rows"]:
+            for k, v in row["failures"].items():
+                totals[k] = totals.get(k, 0) + v
+        for words, reason in (("the controller gives up in", "controller"), ("apex heights (", "apex_height_error"),
+                              ("footholds (", "foothold_error")):
+            m = re.search(re.escape(words) + r" ?(\d+) runs", cells[4])
+            if m and int(m.group(1)) != totals.get(reason, 0):
+                fail("campaign %s: README %r, summary %d" % (name, m.group(0), totals.get(reason, 0)))
+        m = re.search(r"replanning ends short of the goal in (\d+) runs", cells[4])
+        if m:
+            rs = campaign(data, name + "_replan")
+            n = sum(row["failures"].get("goal_not_reached", 0) for row in rs["robots"][0]["rows"])
+            if int(m.group(1)) != n:
+                fail("campaign %s_replan: README %r, summary %d" % (name, m.group(0), n))
+        m = re.search(r"\((\d+) runs at (\d+) (mm|cm)\)", cells[4])
+        if m:
+            k = float(m.group(2)) * (1e-3 if m.group(3) == "mm" else 1e-2)
+            n = sum(sum(row["failures"].values()) for row in s["robots"][0]["rows"] if abs(row["roughness"] - k) < 1e-9)
+            if int(m.group(1)) != n:
+                fail("campaign %s: README %r, summary %d failed runs" % (name, m.group(0), n))
+        m = re.search(r"first failing step's median (\d+) or (\d+)", cells[4])
+        if m:
+            medians = {row["first_failing_step"]["p50"] for row in s["robots"][0]["rows"]}
+            if not medians <= {float(m.group(1)), float(m.group(2))}:
+                fail("campaign %s: README %r, summary medians %s" % (name, m.group(0), sorted(medians)))
         rates = re.search(r": ((?:\d+ %, )*\d+ %)$", cells[3])
         by = per_roughness(s)
         if rates:
@@ -271,11 +299,13 @@ def check_campaign_table(readme, data):
             hit = [v for r_, v in by.items() if abs(r_ - k) < 1e-9]
             if not hit or (hit[0][2], hit[0][0]) != (int(short.group(3)), int(short.group(4))):
                 fail("campaign %s: README %r, summary %s" % (name, short.group(0), hit))
-        margin = re.search(r"foothold_margin` changes nothing \((\d+) of (\d+)\)", cells[4])
+        margin = re.search(r"foothold_margin` changes little \((\d+) of (\d+) against (\d+)\)", cells[4])
         if margin:
             ms = campaign(data, name + "_margin")
-            if (int(margin.group(1)), int(margin.group(2))) != (ms["successes"], ms["runs"]):
-                fail("campaign %s_margin: README %r, summary %d of %d" % (name, margin.group(0), ms["successes"], ms["runs"]))
+            got = (int(margin.group(1)), int(margin.group(2)), int(margin.group(3)))
+            if got != (ms["successes"], ms["runs"], s["successes"]) or ms["runs"] != s["runs"]:
+                fail("campaign %s_margin: README %r, summaries %d of %d against %d of %d" %
+                     (name, margin.group(0), ms["successes"], ms["runs"], s["successes"], s["runs"]))
 
 
 def envelope_row(data, name):
@@ -350,7 +380,7 @@ def print_tables(data):
             t["energy_lost"], round(peak), where))
 
 
-CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
+CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_variable", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
              "garofalo5", "garofalo5_short", "guo4"]
 
 
@@ -428,6 +458,56 @@ def check_regression_readme(data):
             fail("data/regression/README.md %s: %s, the reports give %s" % (case, have, cols))
 
 
+def check_envelope_readme(data):
+    """The counts data/envelopes/README.md states, robot by robot, against the stored cells."""
+    text = re.sub(r"\s+", " ", open(os.path.join(data, "envelopes", "README.md")).read())
+    for name in ("tamaddoni3", "garofalo5", "guo4"):
+        cells = json.load(open(os.path.join(data, "envelopes", name + ".envelope.json")))["cells"]
+        start = text.find("- **%s**" % name)
+        if start < 0:
+            fail("data/envelopes/README.md: no paragraph for %s" % name)
+            continue
+        end = min([i for i in (text.find("- **", start + 4),) if i > 0] + [len(text)])
+        para = text[start:end]
+        m = re.search(r"\((\d+) cells:", para)
+        if not m or int(m.group(1)) != len(cells):
+            fail("data/envelopes/README.md %s: cell count %s, the envelope has %d" % (name, m and m.group(1), len(cells)))
+        checked = 0
+        for deg, good, feasible in re.findall(r"(\d+) deg: (\d+) of (\d+) track", para):
+            at = [c for c in cells if round(math.degrees(c["alpha_td"]), 6) == float(deg) and c["outcome"] != "infeasible"]
+            if (int(good), int(feasible)) != (sum(c["outcome"] == "success" for c in at), len(at)):
+                fail("data/envelopes/README.md %s at %s deg: %s of %s, the cells give %d of %d" %
+                     (name, deg, good, feasible, sum(c["outcome"] == "success" for c in at), len(at)))
+            checked += 1
+        m = re.search(r"At (\S+) m \(6 mm above l0\) (\d+) of (\d+) feasible cells track", para)
+        if m:
+            at = [c for c in cells if c["apex_height"] == float(m.group(1)) and c["outcome"] != "infeasible"]
+            if (int(m.group(2)), int(m.group(3))) != (sum(c["outcome"] == "success" for c in at), len(at)):
+                fail("data/envelopes/README.md %s at apex %s m: %s" % (name, m.group(1), m.group(0)))
+            checked += 1
+        m = re.search(r"(\d+) of its (\d+) failures are the controller giving up, (\d+) the plant's", para)
+        if m:
+            at = [c for c in cells if round(math.degrees(c["alpha_td"]), 6) == 81.0 and c["outcome"] not in ("success", "infeasible")]
+            got = (sum(c["outcome"] == "controller" for c in at), len(at), sum(c["outcome"].startswith("fault:") for c in at))
+            if (int(m.group(1)), int(m.group(2)), int(m.group(3))) != got:
+                fail("data/envelopes/README.md %s at 81 deg: %r, the cells give %s" % (name, m.group(0), got))
+            checked += 1
+        m = re.search(r"land (\S+)-(\S+) % of l0 off \((\d+) cells\) or miss their apex heights by (\d+)-(\d+) % \((\d+) cells", para)
+        if m:
+            fh = [c["foothold_error"] for c in cells if c["outcome"] == "foothold_error"]
+            ah = [c["apex_height_error"] for c in cells if c["outcome"] == "apex_height_error"]
+            expect(name + " envelope foothold min %", m.group(1), 100 * min(fh))
+            expect(name + " envelope foothold max %", m.group(2), 100 * max(fh))
+            expect(name + " envelope apex min %", m.group(4), 100 * min(ah))
+            expect(name + " envelope apex max %", m.group(5), 100 * max(ah))
+            if (int(m.group(3)), int(m.group(6))) != (len(fh), len(ah)):
+                fail("data/envelopes/README.md %s: %s and %s cells, the envelope has %d and %d" %
+                     (name, m.group(3), m.group(6), len(fh), len(ah)))
+            checked += 1
+        if checked == 0:
+            fail("data/envelopes/README.md %s: no figure of its paragraph was found to check" % name)
+
+
 def main():
     if sys.argv[1] == "--print-regression":
         for case, cols in regression_rows(sys.argv[2]).items():
@@ -449,6 +529,7 @@ def main():
     check_envelope_table(readme, data)
     check_campaign_readme(data)
     check_regression_readme(data)
+    check_envelope_readme(data)
     for f in failures:
         print("FAIL:", f)
     print("check_readme_tables: %s (%d failures)" % ("PASS" if not failures else "FAIL", len(failures)))

@@ -54,6 +54,10 @@ def claim(fragment, *values):
     if text not in readme:
         failures.append("README lacks %r" % text)
         return
+    if len(numbers) != len(values):
+        failures.append("%r: %d numbers in braces, %d values given (the check itself is wrong)" %
+                        (text, len(numbers), len(values)))
+        return
     for printed, value in zip(numbers, values):
         if isinstance(value, str) or isinstance(printed, str) and not re.fullmatch(r"-?[\d.]+", printed):
             ok = str(value) == printed

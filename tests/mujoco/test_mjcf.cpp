@@ -210,7 +210,9 @@ TEST(MjcfSettings, TheModelFilesMujocoSectionIsWhatMuJoCoCompiles) {
   slipstep::io::Json doc = slipstep::io::Json::parse(in);
   doc["mujoco"] = {{"timestep", 0.001}, {"solref", {0.01, 0.8}},  {"friction", 0.7},
                    {"cone", "pyramidal"}, {"impratio", 2},        {"sole_thickness", 0.02}};
-  const mb::Robot robot = slipstep::io::modelFromJsonText(doc.dump(), std::string(SLIPSTEP_DATA_DIR) + "/models");
+  // An edited model is not the one its envelope was measured for (the loader would refuse it).
+  doc.erase("planning_envelope");
+  const mb::Robot robot = slipstep::io::modelFromJsonText(doc.dump());
   EXPECT_EQ(robot.mujoco.timestep, 0.001);
   const Engine engine(slipstep::mujoco::mjcf(robot));
   const mjModel* m = engine.model();

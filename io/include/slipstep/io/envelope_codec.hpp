@@ -87,12 +87,15 @@ struct EnvelopeCellResult {
   int step = -1;  ///< the step it failed in (-1: none)
   double foothold_error = 0.0, apex_height_error = 0.0;  ///< maxima over the steps run (relative)
   double step_length = 0.0;  ///< the test jump's foothold minus the one before [m]
+  std::string detail;        ///< for the outcome "error": the exception's message (written as `detail`)
 };
 
 /// The bounds the cells give: the largest box of the grid (a range of consecutive values on
-/// every axis; largest by its number of cells, the first in grid order on ties) in which every
-/// grid value of every axis has feasible cells and at least `accept` of them succeed. Empty
-/// (no alpha_td): no box qualifies, not even one cell.
+/// every axis; largest by its number of cells; on ties the one with the most touch-down angles,
+/// then the lowest grid indices axis by axis) in which every grid value of every axis has
+/// feasible cells and at least `accept` of them succeed. Empty (no alpha_td): no box qualifies,
+/// not even one cell. Throws std::invalid_argument unless \p cells are the sweep's grid in
+/// envelopeCells order.
 struct EnvelopeBounds {
   std::optional<std::pair<double, double>> alpha_td;     ///< rad
   std::optional<std::pair<double, double>> l_to;         ///< m (factors times l0)
@@ -111,10 +114,15 @@ struct EnvelopeBounds {
 [[nodiscard]] Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version,
                                   const std::vector<EnvelopeCellResult>& cells);
 
-/// Reads the `planning` part of an envelope file for a model (multibody::MeasuredEnvelope),
-/// checking that it was measured for a model of that name. Throws common::FieldError at
-/// `field` naming the file for I/O, syntax or content errors.
-[[nodiscard]] multibody::MeasuredEnvelope readEnvelopeFile(const std::string& file, const std::string& model_name,
-                                                           const std::string& field);
+/// FNV-1a (hex) of a sweep document and a model document without its `planning_envelope`.
+[[nodiscard]] std::string envelopeDigest(const Json& sweep, Json model);
+
+/// Reads the `planning` part of an envelope file for the model \p model_document (as parsed)
+/// named \p model_name (multibody::MeasuredEnvelope): strict, measured for a model of that
+/// name, and its digest that of its own sweep and this model (a model changed since it was
+/// measured is refused, naming the fix). Throws common::FieldError at `field` naming the file
+/// and the envelope's path for I/O, syntax or content errors.
+[[nodiscard]] multibody::MeasuredEnvelope readEnvelopeFile(const std::string& file, const Json& model_document,
+                                                           const std::string& model_name, const std::string& field);
 
 }  // namespace slipstep::io
