@@ -202,6 +202,16 @@ def check_more_prose(readme, data):
     if m:
         for c in ("guo4_flat", "guo4_water"):
             expect(c + " MuJoCo step 2 foothold cm", m.group(1), 100 * report(data, c, "MuJoCo")["steps"][2]["foothold"]["error"])
+    m = find(readme, r"its first steps end with no gait for the step asked, land (\S+)-(\S+) % of l0 off, or miss their "
+                     r"apex heights by (\d+)-(\d+) %", "4-link envelope cells")
+    if m:
+        cells = json.load(open(os.path.join(data, "envelopes", "guo4.envelope.json")))["cells"]
+        fh = [c["foothold_error"] for c in cells if c["outcome"] == "foothold_error"]
+        ah = [c["apex_height_error"] for c in cells if c["outcome"] == "apex_height_error"]
+        for printed, value in zip(m.groups(), (100 * min(fh), 100 * max(fh), 100 * min(ah), 100 * max(ah))):
+            expect("4-link envelope cells", printed, value)
+        if sum(c["outcome"] == "success" for c in cells):
+            fail("README: the 4-link tracks no cell, but its envelope has successes")
     biped = [report(data, c, "internal") for c in ("garofalo5_flat", "garofalo5_rough", "garofalo5_water")]
     m = find(readme, r"the impact takes (\S+)-(\S+) J per step", "biped impacts")
     if m:
