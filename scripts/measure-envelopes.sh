@@ -18,7 +18,7 @@ cd "$root"
 for name in "${names[@]}"; do
   # Written beside the old one, then moved over it: a model file that names the envelope can be
   # read while the sweep runs (the sweep itself loads the model).
-  rm -f "data/envelopes/$name.envelope.json.new"
+  rm -f "data/envelopes/$name.envelope.json.new" "data/envelopes/$name.envelope.json.new.cells.jsonl"
   rc=0
   "$bin" envelope "data/envelopes/$name.sweep.json" -o "data/envelopes/$name.envelope.json.new" --jobs "$jobs" --quiet || rc=$?
   # 0: an envelope; 1: an empty one (written) or a stop (nothing written); anything else fails.

@@ -17,7 +17,7 @@ using io::Json;
 namespace {
 
 // SIGINT / SIGTERM: start no new cell; the envelope is then not written (it is made of all its
-// cells). A second signal ends the process at once.
+// cells), the finished cells stay in the cells file. A second signal ends the process at once.
 std::atomic<bool> g_envelope_stop{false};
 extern "C" void onEnvelopeStopSignal(int sig) {
   g_envelope_stop.store(true);
@@ -48,7 +48,8 @@ class EnvelopeCommand final : public Command {
     app_->add_flag("--quiet", quiet_, "no progress on stderr");
     app_->footer(exitCodesFooter("the envelope was written and holds touch-down angles to plan with",
                                  "the envelope was written but is empty (no touch-down angle met the rule), or the "
-                                 "sweep was stopped (SIGINT or SIGTERM) and nothing was written"));
+                                 "sweep was stopped (SIGINT or SIGTERM): the finished cells are kept in "
+                                 "OUTPUT.cells.jsonl and a rerun goes on from there"));
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }
@@ -58,9 +59,12 @@ class EnvelopeCommand final : public Command {
     const io::EnvelopeSweep s = io::readEnvelopeSweep(j, std::filesystem::path(sweep_file_).parent_path().string());
     const std::string out = out_file_.empty() ? (std::filesystem::path("out") / "envelopes" / (s.name + ".envelope.json")).string()
                                               : out_file_;
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    if (!parent.empty()) std::filesystem::create_directories(parent);
     ProgressReporter reporter("slipstep envelope", "cells", quiet_);
     jobs::EnvelopeOptions o;
     o.jobs = jobs_;
+    o.cells_file = out + ".cells.jsonl";
     o.progress = [&](std::size_t done, std::size_t total) { reporter.update(done, total, ""); };
     o.progress_interval_ms = reporter.tty() ? 200 : 1000;
     o.stop = &g_envelope_stop;
@@ -71,13 +75,13 @@ class EnvelopeCommand final : public Command {
     std::signal(SIGTERM, SIG_DFL);
     reporter.finish();
     if (cells.empty()) {
-      std::fprintf(stderr, "slipstep envelope: stopped before every cell was run; nothing written\n");
+      std::fprintf(stderr, "slipstep envelope: stopped before every cell was run; the finished cells are in %s, a rerun "
+                   "goes on from there\n", o.cells_file.c_str());
       return kExitInfeasible;
     }
     const Json env = io::envelopeToJson(s, s.engine == "mujoco" ? mujoco::engineVersion() : std::string("internal"), cells);
-    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-    if (!parent.empty()) std::filesystem::create_directories(parent);
     writeTextFile(out, env.dump(1) + "\n");
+    std::filesystem::remove(o.cells_file);  // every cell is in the envelope now
     const Json& m = env["measured"];
     const double deg = 180.0 / std::numbers::pi;
     std::fprintf(stderr,

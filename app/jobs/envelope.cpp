@@ -1,5 +1,6 @@
 #include "jobs/jobs.hpp"
 
+#include <slipstep/common/field_error.hpp>
 #include <slipstep/dynamics/apex_map.hpp>
 
 #include <algorithm>
@@ -7,8 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <exception>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 namespace slipstep::app::jobs {
@@ -98,37 +104,102 @@ io::EnvelopeCellResult runEnvelopeCell(const io::EnvelopeSweep& s, const io::Env
   return r;
 }
 
+namespace {
+
+// The cells a previous run left in `file` (none when it does not exist); a torn last line (a run
+// killed while writing) is cut from the file.
+std::vector<std::optional<io::EnvelopeCellResult>> readCellsFile(const io::EnvelopeSweep& s, const std::string& file,
+                                                                 std::size_t n) {
+  std::vector<std::optional<io::EnvelopeCellResult>> done(n);
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return done;
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  const std::size_t end = text.rfind('\n');
+  const std::size_t keep = end == std::string::npos ? 0 : end + 1;
+  if (keep < text.size()) {
+    std::filesystem::resize_file(file, keep);
+    text.resize(keep);
+  }
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    const std::string line = text.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    const std::string where = "--output: " + file + " line " + std::to_string(line_no);
+    const io::Json j = io::Json::parse(line, nullptr, false);
+    if (j.is_discarded()) throw common::FieldError(where, "is not JSON");
+    io::EnvelopeCellResult r = io::envelopeCellFromLine(s, j, where);
+    const std::size_t i = r.cell.index;
+    done[i] = std::move(r);
+  }
+  return done;
+}
+
+}  // namespace
+
 std::vector<io::EnvelopeCellResult> runEnvelopeSweep(const io::EnvelopeSweep& s, const EnvelopeOptions& o) {
   const std::vector<io::EnvelopeCell> cells = io::envelopeCells(s);
-  std::vector<io::EnvelopeCellResult> out(cells.size());
+  std::vector<std::optional<io::EnvelopeCellResult>> done =
+      o.cells_file.empty() ? std::vector<std::optional<io::EnvelopeCellResult>>(cells.size())
+                           : readCellsFile(s, o.cells_file, cells.size());
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (!done[i]) todo.push_back(i);
+  const std::size_t skipped = cells.size() - todo.size();
+  std::FILE* f = nullptr;
+  if (!o.cells_file.empty() && !todo.empty()) {
+    f = std::fopen(o.cells_file.c_str(), "ab");
+    if (!f) throw common::FieldError("--output", o.cells_file + ": cannot open the cells file for appending");
+  }
   std::atomic<std::size_t> next{0}, finished{0};
   std::mutex mutex;
   std::condition_variable cv;
+  std::string write_error;
   auto stopped = [&] { return o.stop && o.stop->load(); };
   auto worker = [&] {
-    for (std::size_t i = next.fetch_add(1); i < cells.size() && !stopped(); i = next.fetch_add(1)) {
-      out[i] = runEnvelopeCell(s, cells[i]);  // never throws: an exception is the cell's outcome
+    for (std::size_t k = next.fetch_add(1); k < todo.size() && !stopped(); k = next.fetch_add(1)) {
+      const std::size_t i = todo[k];
+      io::EnvelopeCellResult r = runEnvelopeCell(s, cells[i]);  // never throws: an exception is the outcome
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (f) {
+          // One whole line per write, flushed: a kill loses at most the cells in progress.
+          const std::string text = io::envelopeCellLine(s, r).dump() + "\n";
+          if (std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0)
+            write_error = o.cells_file + ": cannot append a cell line";
+        }
+        done[i] = std::move(r);
+      }
       ++finished;
       cv.notify_one();
     }
   };
-  const unsigned jobs = static_cast<unsigned>(std::clamp<std::size_t>(o.jobs == 0 ? 1 : o.jobs, 1, cells.size()));
+  const unsigned jobs = static_cast<unsigned>(std::clamp<std::size_t>(o.jobs == 0 ? 1 : o.jobs, 1, std::max<std::size_t>(1, todo.size())));
   std::vector<std::thread> pool;
-  for (unsigned t = 0; t < jobs; ++t) pool.emplace_back(worker);
+  for (unsigned t = 0; t < jobs && !todo.empty(); ++t) pool.emplace_back(worker);
   {
     std::unique_lock<std::mutex> lock(mutex);
-    while (finished.load() < cells.size() && !stopped()) {
+    while (finished.load() < todo.size() && !stopped()) {
       cv.wait_for(lock, std::chrono::milliseconds(std::max(1, o.progress_interval_ms)));
       if (o.progress) {
         lock.unlock();
-        o.progress(finished.load(), cells.size());
+        o.progress(skipped + finished.load(), cells.size());
         lock.lock();
       }
     }
   }
   for (std::thread& t : pool) t.join();
-  if (o.progress) o.progress(finished.load(), cells.size());
-  if (finished.load() < cells.size()) out.resize(0);  // stopped: no partial envelope
+  if (f) std::fclose(f);
+  if (!write_error.empty()) throw std::runtime_error(write_error);
+  if (o.progress) o.progress(skipped + finished.load(), cells.size());
+  std::vector<io::EnvelopeCellResult> out;
+  if (skipped + finished.load() < cells.size()) return out;  // stopped: no partial envelope
+  out.reserve(cells.size());
+  for (auto& r : done) out.push_back(std::move(*r));
   return out;
 }
 

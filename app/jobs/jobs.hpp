@@ -198,13 +198,19 @@ struct EnvelopePlan {
 
 struct EnvelopeOptions {
   unsigned jobs = 1;  ///< threads, each running whole cells
+  /// Set: every finished cell is appended to this file as one line (io::envelopeCellLine,
+  /// flushed), and the cells a previous run left there are not run again (a torn last line is
+  /// cut and its cell redone).
+  std::string cells_file;
   std::function<void(std::size_t done, std::size_t total)> progress;  ///< from the calling thread
   int progress_interval_ms = 200;
   const std::atomic<bool>* stop = nullptr;  ///< set: no new cell starts
 };
 
 /// Every cell of the sweep (io::envelopeCells order), on `jobs` threads; the result does not
-/// depend on `jobs`. Stopped before the end: empty (an envelope is made of all its cells).
+/// depend on `jobs`. Stopped before the end: empty (an envelope is made of all its cells; with a
+/// cells file, the finished ones are kept there for the next run). Throws common::FieldError at
+/// "--output" for a cells file of another sweep or version.
 [[nodiscard]] std::vector<io::EnvelopeCellResult> runEnvelopeSweep(const io::EnvelopeSweep& s, const EnvelopeOptions& o);
 
 }  // namespace slipstep::app::jobs

@@ -372,6 +372,67 @@ EnvelopeBounds envelopeBounds(const EnvelopeSweep& s, const std::vector<Envelope
   return b;
 }
 
+namespace {
+
+Json cellJson(const EnvelopeCellResult& r) {
+  Json j = {{"alpha_td", r.cell.alpha_td},
+            {"apex_height", r.cell.apex_height},
+            {"speed", r.cell.speed},
+            {"step_height", r.cell.step_height},
+            {"l_to", r.cell.l_to},
+            {"outcome", r.outcome},
+            {"step", r.step >= 0 ? Json(r.step) : Json(nullptr)},
+            {"foothold_error", r.foothold_error},
+            {"apex_height_error", r.apex_height_error},
+            {"step_length", r.step_length}};
+  if (r.outcome == "error") j["detail"] = r.detail;
+  return j;
+}
+
+}  // namespace
+
+Json envelopeCellLine(const EnvelopeSweep& s, const EnvelopeCellResult& r) {
+  Json j = cellJson(r);
+  j["format"] = kEnvelopeCellFormat;
+  j["sweep"] = s.name;
+  j["digest"] = s.digest;
+  j["index"] = r.cell.index;
+  return j;
+}
+
+EnvelopeCellResult envelopeCellFromLine(const EnvelopeSweep& s, const Json& j, const std::string& where) {
+  if (!j.is_object() || j.value("format", Json()).dump() != Json(kEnvelopeCellFormat).dump())
+    throw FieldError(where, std::string("is not a cell line (") + kEnvelopeCellFormat + ")");
+  if (j.value("sweep", Json()) != s.name || j.value("digest", Json()) != s.digest)
+    throw FieldError(where, "was written by sweep " + j.value("sweep", Json()).dump() + " (digest " +
+                                j.value("digest", Json()).dump() + "), not by this version of '" + s.name + "' (digest " +
+                                s.digest + "): remove the cells file, or write the envelope elsewhere");
+  try {
+    const std::vector<EnvelopeCell> grid = envelopeCells(s);
+    const auto i = static_cast<std::size_t>(readInteger(required(j, "index", ""), "index", 0,
+                                                        static_cast<std::int64_t>(grid.size()) - 1));
+    EnvelopeCellResult r;
+    r.cell = grid[i];
+    for (const char* k : {"alpha_td", "apex_height", "speed", "step_height", "l_to"})
+      if (readFinite(required(j, k, ""), k) != cellValue(r.cell, [&] {
+            for (const Axis a : kAxes)
+              if (std::string(axisName(a)) == k) return a;
+            return Axis::alpha_td;
+          }()))
+        throw FieldError(k, "is not the grid's value for cell " + std::to_string(i));
+    r.outcome = readString(required(j, "outcome", ""), "outcome", true);
+    const Json& step = required(j, "step", "");
+    r.step = step.is_null() ? -1 : static_cast<int>(readInteger(step, "step", 0, 1000));
+    r.foothold_error = readFinite(required(j, "foothold_error", ""), "foothold_error");
+    r.apex_height_error = readFinite(required(j, "apex_height_error", ""), "apex_height_error");
+    r.step_length = readFinite(required(j, "step_length", ""), "step_length");
+    if (const Json* d = optional(j, "detail")) r.detail = readString(*d, "detail");
+    return r;
+  } catch (const FieldError& e) {
+    throw FieldError(where, e.path() + ": " + e.rule());
+  }
+}
+
 Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version, const std::vector<EnvelopeCellResult>& cells) {
   const EnvelopeBounds b = envelopeBounds(s, cells);
   std::size_t feasible = 0, successes = 0;
@@ -389,19 +450,7 @@ Json envelopeToJson(const EnvelopeSweep& s, const std::string& engine_version, c
                 cells.size(), s.lead_in + 1 + s.lead_out, feasible, successes, 100 * s.accept, 100 * s.success.foothold,
                 100 * s.success.apex_height);
   Json jcells = Json::array();
-  for (const EnvelopeCellResult& r : cells) {
-    jcells.push_back({{"alpha_td", r.cell.alpha_td},
-                      {"apex_height", r.cell.apex_height},
-                      {"speed", r.cell.speed},
-                      {"step_height", r.cell.step_height},
-                      {"l_to", r.cell.l_to},
-                      {"outcome", r.outcome},
-                      {"step", r.step >= 0 ? Json(r.step) : Json(nullptr)},
-                      {"foothold_error", r.foothold_error},
-                      {"apex_height_error", r.apex_height_error},
-                      {"step_length", r.step_length}});
-    if (r.outcome == "error") jcells.back()["detail"] = r.detail;
-  }
+  for (const EnvelopeCellResult& r : cells) jcells.push_back(cellJson(r));
   Json jshares = Json::object();
   const std::vector<std::array<std::size_t, 5>> idx = cellIndices(s, cells);
   Box box;

@@ -283,6 +283,55 @@ TEST(EnvelopeSweepRun, CellsDoNotDependOnTheThreads) {
   EXPECT_TRUE(app::jobs::runEnvelopeSweep(s, stopped).empty());
 }
 
+// A sweep with a cells file goes on where a stopped or killed one left off: the cells there are
+// not run again, a torn last line is cut and its cell redone, and the result is the same.
+TEST(EnvelopeSweepRun, ResumesFromItsCellsFile) {
+  const io::EnvelopeSweep s = sweepWith({82 * kDeg, 84 * kDeg}, {0.18}, {0.3}, {0.0, 0.002}, {1.0}, 0.9);
+  const auto file = std::filesystem::temp_directory_path() / "slipstep_resume.cells.jsonl";
+  std::filesystem::remove(file);
+  app::jobs::EnvelopeOptions o;
+  o.cells_file = file.string();
+  const auto full = app::jobs::runEnvelopeSweep(s, o);
+  ASSERT_EQ(full.size(), 4u);
+  const auto lines = [&] {
+    std::ifstream in(file);
+    std::vector<std::string> out;
+    for (std::string l; std::getline(in, l);) out.push_back(l);
+    return out;
+  };
+  std::vector<std::string> l = lines();
+  ASSERT_EQ(l.size(), 4u);
+  // Keep two whole lines and half of a third, as a kill mid-write would.
+  {
+    std::ofstream out(file, std::ios::trunc);
+    out << l[0] << "\n" << l[1] << "\n" << l[2].substr(0, l[2].size() / 2);
+  }
+  std::size_t first_done = 0;
+  o.progress = [&](std::size_t done, std::size_t) {
+    if (first_done == 0) first_done = done;
+  };
+  o.progress_interval_ms = 1;
+  const auto again = app::jobs::runEnvelopeSweep(s, o);
+  ASSERT_EQ(again.size(), 4u);
+  EXPECT_GE(first_done, 2u);  // the two kept cells count as done from the start
+  EXPECT_EQ(lines().size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(again[i].outcome, full[i].outcome);
+    EXPECT_EQ(again[i].foothold_error, full[i].foothold_error);
+    EXPECT_EQ(again[i].step_length, full[i].step_length);
+  }
+  // A cells file of another version of the sweep is refused, naming both.
+  const io::EnvelopeSweep other = sweepWith({82 * kDeg, 84 * kDeg}, {0.18}, {0.3}, {0.0, 0.002}, {1.0}, 0.8);
+  try {
+    (void)app::jobs::runEnvelopeSweep(other, o);
+    ADD_FAILURE() << "no error";
+  } catch (const common::FieldError& e) {
+    EXPECT_NE(std::string(e.what()).find("not by this version of"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
+}
+
 TEST(EnvelopePlan, ChainsClosedFormJumpsOntoTheRiser) {
   const io::EnvelopeSweep s = sweepWith({84 * kDeg}, {0.18}, {0.3}, {0.004}, {1.02}, 0.9);
   const io::EnvelopeCell cell = io::envelopeCells(s).at(0);

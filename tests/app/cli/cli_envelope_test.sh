@@ -22,6 +22,7 @@ contains "$out" "Exit codes" "help ends with the exit codes"
 
 expect 0 "a sweep" -- envelope "$work/s.json" -o "$work/e.json" --jobs 2 --quiet
 contains "$err" "cli_small: 4 cells; alpha_td \[82, 84\] deg" "the bounds on stderr"
+check "the cells file is gone once the envelope holds every cell" test ! -e "$work/e.json.cells.jsonl"
 check "the document" "$py" - "$work/e.json" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))

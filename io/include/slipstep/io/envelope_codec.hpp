@@ -37,6 +37,7 @@ namespace slipstep::io {
 
 inline constexpr const char* kEnvelopeSweepFormat = "slipstep.envelope_sweep/1";
 inline constexpr const char* kEnvelopeFormat = "slipstep.envelope/1";
+inline constexpr const char* kEnvelopeCellFormat = "slipstep.envelope_cell/1";
 /// The most cells one sweep may hold (the product of its axes' lengths).
 inline constexpr std::size_t kMaxEnvelopeCells = 20'000;
 /// The most boxes (a range of consecutive values on every axis) envelopeBounds may search: the
@@ -108,6 +109,15 @@ struct EnvelopeBounds {
 /// The number of boxes of the sweep's grid (at most kMaxEnvelopeBoxes for a sweep read).
 [[nodiscard]] std::size_t envelopeBoxCount(const EnvelopeSweep& s);
 [[nodiscard]] EnvelopeBounds envelopeBounds(const EnvelopeSweep& s, const std::vector<EnvelopeCellResult>& cells);
+
+/// One finished cell as a line of a sweep's cells file (`slipstep.envelope_cell/1`: the cell as
+/// in the envelope's `cells`, with the sweep's name and digest and the cell's index), so that a
+/// stopped sweep goes on from where it was.
+[[nodiscard]] Json envelopeCellLine(const EnvelopeSweep& s, const EnvelopeCellResult& r);
+/// The cell of a cells-file line. Throws common::FieldError at \p where for a line that is not
+/// a cell line, was written by another sweep or another version of it (name or digest), or whose
+/// cell is not the grid's.
+[[nodiscard]] EnvelopeCellResult envelopeCellFromLine(const EnvelopeSweep& s, const Json& j, const std::string& where);
 
 /// The envelope document: sweep, engine {name, version}, cells, per-axis shares, bounds, and
 /// `planning` {alpha_td, l_to} (null when the measured envelope is empty).
