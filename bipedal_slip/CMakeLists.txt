@@ -5,4 +5,4 @@ slipstep_add_module(bipedal_slip
   src/bipedal_slip_sim.cpp
   src/vlo_map.cpp
 )
-target_link_libraries(slipstep_bipedal_slip PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:Threads::Threads>)
+target_link_libraries(slipstep_bipedal_slip PUBLIC Eigen3::Eigen slipstep_common PRIVATE $<BUILD_INTERFACE:Boost::headers> $<BUILD_INTERFACE:Threads::Threads>)

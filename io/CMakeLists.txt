@@ -6,6 +6,7 @@ slipstep_add_module(io
   src/terrain_json.cpp
   src/model_json.cpp
   src/json_codec.cpp
+  src/file_access.cpp
   src/strict_json.cpp
   src/generator_params.cpp
   src/plan_codec.cpp

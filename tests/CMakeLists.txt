@@ -72,7 +72,7 @@ add_subdirectory(regulation)
 add_subdirectory(execution)
 
 # The service as a child process, talked to through pipes.
-add_executable(test_service app/service/test_protocol.cpp)
+add_executable(test_service app/service/test_protocol.cpp app/service/test_service_bounds.cpp)
 target_link_libraries(test_service PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_service PRIVATE SLIPSTEP_BINARY="$<TARGET_FILE:slipstep>"
                                                 SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

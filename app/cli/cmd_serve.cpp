@@ -24,27 +24,43 @@ class ServeCommand final : public Command {
         ->capture_default_str()
         ->check(integerIn(2, 10000));
     app_->add_option("--workers", options_.workers,
-                     "worker threads for the slow methods (plan, experiment, execute, walk, campaign), 1 to 64")
+                     "worker threads for the slow methods (plan, segment, experiment, execute, walk, campaign), 1 to 64")
         ->capture_default_str()
         ->check(integerIn(1, 64));
+    app_->add_option("--queue", options_.queue,
+                     "requests that may wait for a worker, 1 to 100000; one more is answered busy (-32001 with "
+                     "data.retry_after_ms)")
+        ->capture_default_str()
+        ->check(integerIn<std::size_t>(1, 100000));
+    app_->add_option("--max-time", options_.max_time,
+                     "seconds after its arrival that any request's work is stopped (-32800; a plan answers its best "
+                     "plan), 0.01 to 86400")
+        ->capture_default_str()
+        ->check(numberIn(0.01, 86400.0));
+    app_->add_option("--data-root", options_.data_roots,
+                     "a directory requests may name files in (repeatable); a path outside every root, after resolving "
+                     "\"..\" and symlinks, is refused (-32602) before it is opened. Default: the working directory");
     app_->footer(
-        "Methods (params -> result; relative file paths resolve against the working directory;\n"
-        "docs/INTERFACE.md has the protocol):\n"
-        "  plan        a plan request -> slipstep.plan/1, as 'slipstep plan'; on a worker, cancellable\n"
+        "Methods (params -> result; relative file paths resolve against the working directory and must lie\n"
+        "under a --data-root; docs/INTERFACE.md has the protocol and every limit):\n"
+        "  plan        a plan request -> slipstep.plan/1, as 'slipstep plan'\n"
         "  jump        a jump request (apex and alpha_td required) -> the step object, as 'slipstep jump'\n"
         "  segment     {terrain, resolution?} -> {allowed, forbidden[, candidates]}, as 'slipstep segment'\n"
         "  experiment  an experiment request with \"regulate\": \"speed\" | \"height\" and at most 10000 steps\n"
-        "              -> slipstep.experiment/1, as 'slipstep experiment speed|height'; on a worker\n"
-        "  execute     {plan, model?, terrain?, corrections?} -> slipstep.execution/1, as 'slipstep execute';\n"
-        "              on a worker\n"
-        "  walk        a walk request -> slipstep.walk/1, as 'slipstep walk'; on a worker\n"
-        "  campaign    {campaign | campaign_file, out?, jobs?, shard?} -> {outcome, summary}, as 'slipstep\n"
-        "              campaign'; on a worker, cancellable, $/progress notifications {id, done, total, successes}\n"
+        "              -> slipstep.experiment/1, as 'slipstep experiment speed|height'\n"
+        "  execute     {plan (at most 1000 steps), model?, terrain?, corrections?, gaits?, engine?, replan?}\n"
+        "              -> slipstep.execution/1, as 'slipstep execute'\n"
+        "  walk        a walk request -> slipstep.walk/1, as 'slipstep walk'\n"
+        "  campaign    {campaign | campaign_file, out?, jobs?, shard?} -> {outcome, summary}, as 'slipstep campaign'\n"
         "  version     -> {name, version, methods}\n"
-        "  shutdown    -> null; stops reading, cancels the plans and campaigns in flight (-32800), exits\n"
+        "  shutdown    -> null; stops reading, stops all work (-32800), exits\n"
+        "Every method but jump, version and shutdown runs on a worker, stoppable by $/cancelRequest, shutdown\n"
+        "and --max-time; params.progress_token (a string or an integer) asks execute, walk and campaign for\n"
+        "$/progress notifications {token, value: {done, total, message}}, at most 10 per second.\n"
         "Notification:\n"
-        "  $/cancelRequest {\"id\"}  stops the plan or campaign with that id; it answers -32800 with what it has\n"
-        "Responses go to stdout: the service writes no file, so it has no -o,--output. Logs go to stderr.\n\n" +
+        "  $/cancelRequest {\"id\"}  stops the request with that id; it answers -32800 with what it had done\n"
+        "Responses go to stdout, so the service has no -o,--output; it writes files only where a campaign's\n"
+        "out says (under a data root). Logs go to stderr.\n\n" +
         exitCodesFooter("end of input, or a shutdown request (a bad request is answered, never an exit)", ""));
   }
 

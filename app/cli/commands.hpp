@@ -4,6 +4,9 @@
 // 2 bad usage or bad input (the message names the field and the rule), 3 internal error.
 
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
 #include <memory>
 #include <fstream>
 #include <stdexcept>
@@ -72,6 +75,20 @@ template <class T>
         const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         if (ec == std::errc() && end == s.data() + s.size() && v >= lo && v <= hi) return {};
         return "must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got '" + s + "'";
+      },
+      "");
+}
+
+/// The same for a real number in [lo, hi] (finite, the whole argument read).
+[[nodiscard]] inline CLI::Validator numberIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (!s.empty() && end == s.c_str() + s.size() && std::isfinite(v) && v >= lo && v <= hi) return {};
+        std::ostringstream range;
+        range << "must be a number in [" << lo << ", " << hi << "], got '" << s << "'";
+        return range.str();
       },
       "");
 }

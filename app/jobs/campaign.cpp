@@ -132,7 +132,7 @@ Json executionSummary(const execution::ExecutionResult& r) {
 
 }  // namespace
 
-Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, CampaignArtifacts* keep) {
+Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, CampaignArtifacts* keep, common::StopToken stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const io::CampaignRobot& robot = c.robots.at(static_cast<std::size_t>(k.robot));
   Json line = {{"format", io::kCampaignRunFormat},
@@ -161,7 +161,7 @@ Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, Campaig
     line["start"] = {{"apex", io::toJson(req.start)}};
     line["goal"] = {{"x", req.goal_x}};
     const auto tp = std::chrono::steady_clock::now();
-    const planner::Plan plan = planner::plan(req);
+    const planner::Plan plan = planner::plan(req, stop);
     const auto te = std::chrono::steady_clock::now();
     plan_s = seconds(tp, te);
     line["plan"] = {{"status", std::string(planner::toString(plan.status))},
@@ -177,7 +177,7 @@ Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, Campaig
       if (keep) keep->plan = plan_json;
       const io::PlanDocument doc = io::planFromJson(plan_json);
       ExecuteInput in{doc, *robot.robot, spec, c.corrections, robot.gaits, *engineFromString(c.engine), c.replan_horizon};
-      r = execute(in);
+      r = execute(in, JobControl{stop, {}, 0});
       execute_s = seconds(te, std::chrono::steady_clock::now());
       line["execution"] = executionSummary(r);
       if (c.replan_horizon) {
@@ -295,7 +295,8 @@ CampaignOutcome runCampaign(const io::Campaign& c, const CampaignOptions& o) {
   auto worker = [&] {
     for (std::size_t i = next.fetch_add(1); i < todo.size() && !stopped(); i = next.fetch_add(1)) {
       try {
-        const Json line = runCampaignCase(c, *todo[i]);
+        const Json line = runCampaignCase(c, *todo[i], nullptr, common::StopToken(o.stop));
+        if (stopped()) break;  // interrupted: its line would describe the stop, not the run
         const std::string text = line.dump() + "\n";
         std::lock_guard<std::mutex> lock(mutex);
         // One whole line per write, flushed: a kill loses at most the run in progress.
@@ -318,9 +319,13 @@ CampaignOutcome runCampaign(const io::Campaign& c, const CampaignOptions& o) {
   {
     std::unique_lock<std::mutex> lock(mutex);
     const auto interval = std::chrono::milliseconds(std::max(1, o.progress_interval_ms));
+    auto last = std::chrono::steady_clock::now();
     while (finished.load() < todo.size() && !error && !stopped() && !pool.empty()) {
-      cv.wait_for(lock, interval);
-      if (o.progress) {
+      // Short waits, so a stop is seen within 10 ms; progress once per interval.
+      cv.wait_for(lock, std::min(interval, std::chrono::milliseconds(10)));
+      const auto now = std::chrono::steady_clock::now();
+      if (o.progress && now - last >= interval) {
+        last = now;
         CampaignProgress p{out.skipped + finished.load(), out.in_shard, successes.load(), out.skipped,
                            seconds(t0, std::chrono::steady_clock::now())};
         lock.unlock();

@@ -55,9 +55,12 @@ execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dy
   };
 }
 
-execution::ExecutionResult execute(const ExecuteInput& in) {
+execution::ExecutionResult execute(const ExecuteInput& in, const JobControl& control) {
   const terrain::Terrain terrain(in.terrain);
   execution::ExecutorOptions o;
+  o.stop = control.stop;
+  if (control.progress)
+    o.progress = [&control](std::size_t done, std::size_t total) { control.progress(done, total, "steps executed"); };
   o.correct_touchdown = o.correct_takeoff = in.corrections;
   o.guo.gait_library = in.gait_library;
   setForbidden(terrain, o);

@@ -9,6 +9,7 @@
 /// - segment:    io::segmentToJson (terrain::segment and the candidates)
 /// - execute, sweep, walk, campaign, envelope: below (each more than one call, or with threads).
 
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/execution/robots/guo4_gait_library.hpp>
 #include <slipstep/io/campaign_codec.hpp>
@@ -32,6 +33,16 @@
 #include <vector>
 
 namespace slipstep::app::jobs {
+
+/// What a front end gives a long use case besides its input: a stop (the service's
+/// $/cancelRequest, shutdown and time cap), progress and threads.
+struct JobControl {
+  common::StopToken stop;
+  /// (done, total, what is being done); from the working thread, as often as the work allows
+  /// (the front end throttles).
+  std::function<void(std::size_t done, std::size_t total, std::string_view message)> progress;
+  unsigned threads = 0;  ///< for the parts that use threads; 0: std::thread::hardware_concurrency()
+};
 
 // ---- execute ----------------------------------------------------------------------------------
 
@@ -73,7 +84,8 @@ void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& o
 /// Runs the plan's steps on the robot over the terrain (execution::executePlan) on the
 /// input's engine, with the corrections on or off and the terrain's forbidden footholds. Throws std::invalid_argument
 /// for a model no executor supports (the message names the model's shape).
-[[nodiscard]] execution::ExecutionResult execute(const ExecuteInput& input);
+/// With \p control's stop set the run ends failed ("step i: cancelled") with the steps done.
+[[nodiscard]] execution::ExecutionResult execute(const ExecuteInput& input, const JobControl& control = {});
 
 // ---- sweep: regulation experiments over seeds x sigmas x targets -------------------------------
 
@@ -94,7 +106,9 @@ void setForbidden(const terrain::Terrain& terrain, execution::ExecutorOptions& o
 /// Finds the SLIP fixed point, runs the walk on the request's robot and its SLIP reference
 /// (and the basin when asked). Throws common::FieldError for a model that is not a two-legged
 /// point-foot biped.
-[[nodiscard]] io::WalkRun walk(const io::WalkRequest& request);
+/// With \p control's stop set the walk ends early: the robot's run with fault "cancelled", the
+/// parts not reached not run (the caller knows it stopped it).
+[[nodiscard]] io::WalkRun walk(const io::WalkRequest& request, const JobControl& control = {});
 
 // ---- campaign: plan-then-execute runs on seeded terrains (io/campaign_codec.hpp) ---------------
 
@@ -131,8 +145,10 @@ struct CampaignArtifacts {
   io::Json plan;
   std::optional<execution::ExecutionResult> execution;
 };
+/// \p stop reaches the run's plan and execution; a run it interrupted is not a run of the
+/// campaign (the caller drops its line).
 [[nodiscard]] io::Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k,
-                                       CampaignArtifacts* keep = nullptr);
+                                       CampaignArtifacts* keep = nullptr, common::StopToken stop = {});
 
 /// The runs file a shard appends to in \p out_dir: runs.jsonl, or runs.shard-I-of-N.jsonl.
 [[nodiscard]] std::string campaignRunsFile(const std::string& out_dir, const io::Shard& shard);
@@ -156,7 +172,9 @@ struct CampaignOptions {
   unsigned jobs = 1;    ///< threads, each running whole runs
   std::function<void(const CampaignProgress&)> progress;  ///< from the calling thread
   int progress_interval_ms = 200;
-  const std::atomic<bool>* stop = nullptr;  ///< set: no new run starts; the running ones finish
+  /// Set: no new run starts, and the running ones stop (their lines are not written: a rerun
+  /// redoes them).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct CampaignOutcome {

@@ -35,7 +35,10 @@
 #include <slipstep/io/json_writer.hpp>
 #include <slipstep/io/plan_codec.hpp>
 
+#include <slipstep/common/format.hpp>
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/common/strict_fields.hpp>
+#include <slipstep/io/file_access.hpp>
 
 namespace slipstep::app {
 
@@ -319,7 +322,7 @@ struct Method {
   bool worker;
 };
 constexpr Method kMethods[] = {
-    {"plan", true},     {"jump", false}, {"segment", false}, {"experiment", true},
+    {"plan", true},     {"jump", false}, {"segment", true}, {"experiment", true},
     {"execute", true},  {"walk", true},  {"campaign", true}, {"version", false}, {"shutdown", false},
 };
 
@@ -351,20 +354,50 @@ struct RpcService::Impl {
   ServiceOptions options;
   Writer writer;
   std::mutex write_mutex;
+  std::optional<io::FileRoots> roots;  // where requests may name files
+  io::TerrainFileCache terrain_files;
 
-  // Plans in flight, by serialised id, with their cancellation flags.
+  // ---------------------------------------------------------------- requests in flight
+  // Every request that runs on a worker is a Flight from the moment it is read until it is
+  // answered: its stop flag is what $/cancelRequest (by id), shutdown (all) and the time cap
+  // (its deadline, by the watchdog) set, and the work polls it through a common::StopToken.
+  // Requests without a usable id (notifications, "id": null) get a key no id can have, so
+  // shutdown and the cap reach them too.
+  enum class Why : int { running = 0, cancelled = 1, time_cap = 2, shutdown = 3 };
+  struct Flight {
+    std::atomic<bool> stop{false};
+    std::atomic<int> why{0};
+    Clock::time_point deadline;
+    std::string key;
+    void halt(Why w) {
+      int expected = 0;
+      why.compare_exchange_strong(expected, static_cast<int>(w));
+      stop.store(true);
+    }
+  };
   std::mutex flights_mutex;
-  std::map<std::string, std::shared_ptr<std::atomic<bool>>> flights;
+  std::map<std::string, std::shared_ptr<Flight>, std::less<>> flights;
+  std::uint64_t anonymous = 0;
 
-  // Worker pool.
+  // ---------------------------------------------------------------- worker pool
+  struct Task {
+    std::function<void()> run;
+    std::function<void()> drop;  // answers a task never started (shutdown); may be empty
+  };
   std::mutex queue_mutex;
   std::condition_variable queue_cv, idle_cv;
-  std::deque<std::function<void()>> queue;
+  std::deque<Task> queue;
   std::vector<std::thread> threads;
-  std::size_t busy = 0;  // queued + running
+  std::size_t running = 0;
   bool stopping = false;
+  double mean_task_ms = 50.0;  // moving average of the tasks' wall time, for retry_after_ms
   std::atomic<bool> shutdown_requested{false};
-  io::TerrainFileCache terrain_files;
+
+  // ---------------------------------------------------------------- the watchdog
+  std::thread watchdog;
+  std::mutex watchdog_mutex;
+  std::condition_variable watchdog_cv;
+  bool watchdog_stop = false;
 
   void write(const Json& response) { writeLine(serialise(response)); }
   void writeLine(const std::string& line) {
@@ -372,48 +405,125 @@ struct RpcService::Impl {
     writer(line);
   }
 
-  void submit(std::function<void()> task) {
+  void start() {
+    roots.emplace(options.data_roots.empty() ? std::vector<std::string>{"."} : options.data_roots);
+    for (int i = 0; i < options.workers; ++i) threads.emplace_back([this] { workerLoop(); });
+    watchdog = std::thread([this] { watchdogLoop(); });
+  }
+
+  // Every few ms: a flight past its deadline is stopped (the server's --max-time).
+  void watchdogLoop() {
+    std::unique_lock<std::mutex> lock(watchdog_mutex);
+    while (!watchdog_stop) {
+      watchdog_cv.wait_for(lock, std::chrono::milliseconds(5));
+      const Clock::time_point now = Clock::now();
+      std::lock_guard<std::mutex> fl(flights_mutex);
+      for (auto& [key, f] : flights)
+        if (now >= f->deadline && !f->stop.load()) f->halt(Why::time_cap);
+    }
+  }
+
+  /// A new flight, or nullptr when a request with the same id is already in flight.
+  std::shared_ptr<Flight> beginFlight(const Json& id, bool has_id, Clock::time_point received) {
+    auto f = std::make_shared<Flight>();
+    f->deadline = received + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.max_time));
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    f->key = has_id && !id.is_null() ? serialise(id) : "\x01" + std::to_string(++anonymous);
+    if (!flights.emplace(f->key, f).second) return nullptr;
+    return f;
+  }
+  void endFlight(const std::shared_ptr<Flight>& f) {
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    const auto it = flights.find(f->key);
+    if (it != flights.end() && it->second == f) flights.erase(it);
+  }
+  bool inFlight(const Json& id) {
+    if (id.is_null()) return false;
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    return flights.count(serialise(id)) > 0;
+  }
+  void haltAll(Why why) {
+    std::lock_guard<std::mutex> lock(flights_mutex);
+    for (auto& [key, f] : flights) f->halt(why);
+  }
+
+  /// Queues a task; false when the queue is full (the caller answers busy). Without workers
+  /// (the fuzzer) the task runs here.
+  bool submit(Task task) {
     if (options.workers <= 0) {
-      task();
-      return;
+      task.run();
+      return true;
     }
     std::lock_guard<std::mutex> lock(queue_mutex);
-    ++busy;
+    if (stopping || queue.size() >= options.queue) return false;
     queue.push_back(std::move(task));
     queue_cv.notify_one();
+    return true;
+  }
+
+  int retryAfterMs() {
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    const double waiting = static_cast<double>(queue.size() + 1);
+    return static_cast<int>(std::clamp(mean_task_ms * waiting / std::max(1, options.workers), 10.0, 60000.0));
+  }
+
+  Json busyResponse(const Json& id) {
+    return errorResponse(id, rpc_error::kServerBusy,
+                         "server busy: " + std::to_string(options.queue) + " requests already wait for a worker (serve --queue)",
+                         Json{{"retry_after_ms", retryAfterMs()}});
   }
 
   void workerLoop() {
     while (true) {
-      std::function<void()> task;
+      Task task;
       {
         std::unique_lock<std::mutex> lock(queue_mutex);
         queue_cv.wait(lock, [&] { return stopping || !queue.empty(); });
-        if (queue.empty()) return;  // stopping and drained
+        if (stopping) return;  // the queue is answered by shutdown, not run
         task = std::move(queue.front());
         queue.pop_front();
+        ++running;
       }
-      task();
+      const Clock::time_point t0 = Clock::now();
+      task.run();
+      const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       std::lock_guard<std::mutex> lock(queue_mutex);
-      if (--busy == 0) idle_cv.notify_all();
+      mean_task_ms = 0.9 * mean_task_ms + 0.1 * ms;
+      --running;
+      if (running == 0 && queue.empty()) idle_cv.notify_all();
     }
   }
 
-  std::shared_ptr<std::atomic<bool>> registerFlight(const Json& id) {
-    auto flag = std::make_shared<std::atomic<bool>>(false);
-    if (id.is_null()) return flag;
-    std::lock_guard<std::mutex> lock(flights_mutex);
-    flights[serialise(id)] = flag;
-    return flag;
-  }
-  void endFlight(const Json& id) {
-    if (id.is_null()) return;
-    std::lock_guard<std::mutex> lock(flights_mutex);
-    flights.erase(serialise(id));
-  }
-  void cancelAll() {
-    std::lock_guard<std::mutex> lock(flights_mutex);
-    for (auto& [key, flag] : flights) flag->store(true);
+  // -------------------------------------------------------------------- progress
+  // `$/progress` notifications of a request that carried params.progress_token, as LSP's:
+  // {token, value: {done, total, message}}, at most one per 100 ms (the last of a burst is
+  // dropped, not delayed: progress is advisory).
+  struct Progress {
+    Impl* impl = nullptr;
+    Json token;
+    Clock::time_point last{};
+    bool sent = false;
+    void operator()(std::size_t done, std::size_t total, std::string_view message) {
+      const Clock::time_point now = Clock::now();
+      if (sent && now - last < std::chrono::milliseconds(100)) return;
+      last = now;
+      sent = true;
+      Json params = {{"token", token},
+                     {"value", {{"done", done}, {"total", total}, {"message", std::string(message)}}}};
+      impl->write({{"jsonrpc", "2.0"}, {"method", "$/progress"}, {"params", std::move(params)}});
+    }
+  };
+
+  // The progress token, taken out of the params (every method accepts it).
+  static std::optional<Json> takeProgressToken(Json& params) {
+    if (!params.is_object()) return std::nullopt;
+    const auto it = params.find("progress_token");
+    if (it == params.end()) return std::nullopt;
+    Json token = std::move(*it);
+    params.erase("progress_token");
+    if (!token.is_string() && !token.is_number_integer())
+      throw invalidParams("progress_token", "must be a string or an integer");
+    return token;
   }
 
   // -------------------------------------------------------------------- methods
@@ -454,13 +564,21 @@ struct RpcService::Impl {
     return Json();
   }
 
-  Json segment(const Json& params) {
+  Json segment(const Json& params, common::StopToken stop) {
     io::checkFields(params, "", {"terrain", "resolution"});
     if (!params.contains("terrain")) throw invalidParams("terrain", "is required");
     const terrain::Terrain t = io::terrainFromJson(params["terrain"], "terrain");
     std::optional<double> r;
-    if (params.contains("resolution")) r = io::numberAt(params, "resolution", "");
-    return io::segmentToJson(t, r, "resolution");
+    if (params.contains("resolution")) {
+      r = io::numberAt(params, "resolution", "");
+      // The candidates are the answer, built as a document: their number is bounded first.
+      const double n = (t.xMax() - t.xMin()) / *r;
+      if (*r > 0.0 && n > options.limits.max_candidates)
+        throw invalidParams("resolution", "would give ~" + common::formatNumber(n, 3) + " candidate footholds; at most " +
+                                              common::formatNumber(options.limits.max_candidates, 3) +
+                                              " in the service (a coarser resolution or a shorter terrain)");
+    }
+    return io::segmentToJson(t, r, "resolution", stop);
   }
 
   // An experiment request: the CLI's request document plus "regulate": "speed" | "height"
@@ -472,22 +590,26 @@ struct RpcService::Impl {
     if (!kind) throw invalidParams("regulate", "must be \"speed\" or \"height\"");
     io::ExperimentRequest er = io::readExperimentRequest(params, *kind, "");
     if (er.spec.steps > kMaxServiceExperimentSteps)
-      throw invalidParams("steps", "at most " + std::to_string(kMaxServiceExperimentSteps) +
-                                       " in the service (a run cannot be cancelled)");
+      throw invalidParams("steps", "at most " + std::to_string(kMaxServiceExperimentSteps) + " in the service");
     return er;
   }
 
   // An execute request: {plan: <slipstep.plan/1 document>, model: <path>, terrain (optional,
   // default the plan's own), corrections (optional bool, default true), gaits, engine ("mujoco",
-  // the default, or "internal")}. Relative model paths
-  // resolve against the working directory.
+  // the default, or "internal"), replan}. Relative model paths resolve against the working
+  // directory.
   using ExecuteJob = jobs::ExecuteInput;
-  static ExecuteJob executeJob(const Json& params) {
+  ExecuteJob executeJob(const Json& params) const {
     io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan"});
     if (!params.contains("plan") || !params["plan"].is_object())
       throw invalidParams("plan", "is required: a slipstep.plan/1 document");
     if (params.contains("model") && !params["model"].is_string())
       throw invalidParams("model", "must be the path of a slipstep.model/1 file");
+    // Counted before any step is evaluated: the plan's length bounds the execution.
+    if (const Json& p = params["plan"]; p.contains("steps") && p["steps"].is_array() &&
+                                        p["steps"].size() > options.limits.max_execute_steps)
+      throw invalidParams("plan.steps", "has " + std::to_string(p["steps"].size()) + " steps; at most " +
+                                            std::to_string(options.limits.max_execute_steps) + " in the service");
     io::PlanDocument plan = [&] {
       try {
         return io::planFromJson(params["plan"]);
@@ -554,7 +676,6 @@ struct RpcService::Impl {
     return job;
   }
 
-  // Reads and checks a plan request (on the reading thread, so bad params answer at once).
   // A plan request and the robot model it names, if any (the plan document records it).
   struct PlanJob {
     planner::PlanRequest request;
@@ -564,36 +685,8 @@ struct RpcService::Impl {
   PlanJob planRequest(const Json& params) {
     io::PlanModel m;
     planner::PlanRequest r = io::readPlanRequest(params, "", &terrain_files, &m);
-    if (options.max_plan_time > 0.0)
-      r.options.time_limit = std::min(r.options.time_limit, options.max_plan_time);
+    if (options.max_plan_time > 0.0) r.options.time_limit = std::min(r.options.time_limit, options.max_plan_time);
     return PlanJob{std::move(r), m.name.empty() ? std::nullopt : std::optional<io::PlanModel>(m)};
-  }
-
-  // The time limit bounds the request's wall time from its arrival, so the time it waited
-  // for a worker is taken from its budget; a plan whose budget is spent before it starts is
-  // answered at once with what a search stopped by its time limit returns.
-  static void spendQueueTime(planner::PlanRequest& r, Clock::time_point received) {
-    const double waited = std::chrono::duration<double>(Clock::now() - received).count();
-    r.options.time_limit = std::max(r.options.time_limit - waited, 1e-6);
-  }
-
-  void runPlan(const Json& id, PlanJob job, const std::shared_ptr<std::atomic<bool>>& flag,
-               std::vector<Json>* batch_out, Clock::time_point received) {
-    planner::PlanRequest& r = job.request;
-    const double asked = r.options.time_limit;
-    spendQueueTime(r, received);
-    Json response = guarded(id, [&]() -> Json {
-      const planner::Plan p = planner::plan(r, planner::StopToken(flag.get()));
-      r.options.time_limit = asked;  // the request's own limit in the answer's `planner`
-      Json doc = job.model ? io::planToJson(p, r, *job.model) : io::planToJson(p, r);
-      if (p.stats.cancelled)
-        throw RpcError(rpc_error::kRequestCancelled, "request cancelled; data.plan is the best partial plan",
-                       Json{{"plan", std::move(doc)}});
-      return doc;
-    });
-    endFlight(id);
-    if (batch_out) batch_out->push_back(std::move(response));
-    else write(response);
   }
 
   // A campaign request: {campaign: <slipstep.campaign/1 document> or campaign_file: <path>,
@@ -624,110 +717,110 @@ struct RpcService::Impl {
                                                  : (std::filesystem::path("out") / "campaigns" / job.campaign.name).string();
     if (params.contains("jobs")) job.options.jobs = static_cast<unsigned>(io::readInteger(params["jobs"], "jobs", 1, 64));
     if (params.contains("shard")) job.options.shard = io::readShard(io::readString(params["shard"], "shard"), "shard");
+    try {  // the service writes there: the same roots as for reading
+      io::checkFileAccess(job.options.out_dir);
+    } catch (const common::FieldError& e) {
+      throw invalidParams("out", e.path() + ": " + e.rule());
+    }
     return job;
   }
 
-  // `campaign` runs on a worker, cancellable by $/cancelRequest and shutdown (no new run starts;
-  // the running ones finish and are kept), with a `$/progress` notification {id, done, total,
-  // successes} about once a second. The answer is {outcome, summary}; a cancelled campaign
-  // answers -32800 with data.summary over the runs finished. Sent as a notification it is not
-  // run: nobody could stop it or read what it found.
-  Json campaign(const Json& id, bool has_id, const Json& req, std::vector<Json>* batch_out) {
-    std::optional<CampaignJob> job;
-    Json bad = guarded(id, [&]() -> Json {
-      job.emplace(campaignJob(paramsObject(req)));
-      return nullptr;
+  // The answer of a stopped request: -32800, the reason, and what it had.
+  RpcError stopped(const Flight& f, Json data) const {
+    const auto why = static_cast<Why>(f.why.load());
+    const std::string m = why == Why::time_cap ? "stopped by the server's time cap (serve --max-time " +
+                                                     common::formatNumber(options.max_time) + " s)"
+                          : why == Why::shutdown ? "stopped by shutdown"
+                                                 : "request cancelled";
+    return RpcError(rpc_error::kRequestCancelled, m + (data.is_null() ? "" : "; data holds what it had done"),
+                    std::move(data));
+  }
+
+  // Runs one worker method from its params to its answer, on the calling (worker) thread,
+  // confined to the data roots.
+  Json runMethod(const std::string& method, const Json& id, Json& params, const std::shared_ptr<Flight>& flight,
+                 const std::optional<Json>& token, Clock::time_point received) {
+    const io::ScopedFileRoots confined(&*roots);
+    Progress progress{this, token ? *token : Json()};
+    jobs::JobControl control;
+    control.stop = common::StopToken(&flight->stop);
+    control.threads = 1;  // one worker, one thread: --workers is the service's parallelism
+    if (token) control.progress = [&progress](std::size_t d, std::size_t t, std::string_view m) { progress(d, t, m); };
+    return guarded(id, [&]() -> Json {
+      if (flight->stop.load()) throw stopped(*flight, nullptr);  // cancelled while it waited
+      if (!params.is_object()) throw invalidParams("params", "must be a JSON object for this method");
+      if (method == "plan") {
+        PlanJob job = planRequest(params);
+        planner::PlanRequest& r = job.request;
+        const double asked = r.options.time_limit;
+        // The time limit bounds the request's wall time from its arrival (the wait for a
+        // worker is taken from it), and the server's cap bounds the limit.
+        const double waited = std::chrono::duration<double>(Clock::now() - received).count();
+        r.options.time_limit = std::max(std::min(r.options.time_limit, options.max_time) - waited, 1e-6);
+        const planner::Plan p = planner::plan(r, control.stop);
+        r.options.time_limit = asked;  // the request's own limit in the answer's `planner`
+        Json doc = job.model ? io::planToJson(p, r, *job.model) : io::planToJson(p, r);
+        if (p.stats.cancelled) throw stopped(*flight, Json{{"plan", std::move(doc)}});
+        return doc;
+      }
+      if (method == "segment") {
+        try {
+          return segment(params, control.stop);
+        } catch (const common::Cancelled&) {
+          throw stopped(*flight, nullptr);
+        }
+      }
+      if (method == "experiment") {
+        io::ExperimentRequest er = experimentRequest(params);
+        er.spec.stop = control.stop;
+        const dynamics::SlipParams slip(er.slip);
+        const terrain::Terrain terrain(er.terrain);
+        Json doc = io::experimentToJson(er, regulation::runExperiment(slip, terrain, er.spec));
+        if (flight->stop.load()) throw stopped(*flight, Json{{"experiment", std::move(doc)}});
+        return doc;
+      }
+      if (method == "execute") {
+        const ExecuteJob job = executeJob(params);
+        Json doc = io::executionToJson(jobs::execute(job, control), job.robot.name);
+        if (flight->stop.load()) throw stopped(*flight, Json{{"execution", std::move(doc)}});
+        return doc;
+      }
+      if (method == "walk") {
+        const io::WalkRequest wr = io::readWalkRequest(params, "");
+        Json doc = io::walkToJson(jobs::walk(wr, control));
+        if (flight->stop.load()) throw stopped(*flight, Json{{"walk", std::move(doc)}});
+        return doc;
+      }
+      if (method == "campaign") {
+        CampaignJob job = campaignJob(params);
+        jobs::CampaignOptions& o = job.options;
+        o.stop = &flight->stop;
+        o.progress_interval_ms = 100;
+        if (token)
+          o.progress = [&progress](const jobs::CampaignProgress& p) {
+            progress(p.done, p.total, std::to_string(p.successes) + " successes");
+          };
+        const jobs::CampaignOutcome out = jobs::runCampaign(job.campaign, o);
+        Json summary = jobs::writeCampaignSummary(job.campaign, o.out_dir);
+        Json result = {{"outcome", jobs::toJson(out)}, {"summary", std::move(summary)}};
+        if (out.stopped) throw stopped(*flight, std::move(result));
+        return result;
+      }
+      throw RpcError(rpc_error::kInternalError, "internal error: " + method + " is not a worker method");
     });
-    if (!job || !has_id) return has_id ? bad : Json();
-    auto flag = registerFlight(id);
-    auto task = [this, id, flag, shared = std::make_shared<CampaignJob>(std::move(*job))]() {
-      Json response = guarded(id, [&]() -> Json {
-        jobs::CampaignOptions o = shared->options;
-        o.stop = flag.get();
-        o.progress_interval_ms = 1000;
-        o.progress = [this, id](const jobs::CampaignProgress& p) {
-          write({{"jsonrpc", "2.0"},
-                 {"method", "$/progress"},
-                 {"params", {{"id", id}, {"done", p.done}, {"total", p.total}, {"successes", p.successes}}}});
-        };
-        const jobs::CampaignOutcome out = jobs::runCampaign(shared->campaign, o);
-        Json summary = jobs::writeCampaignSummary(shared->campaign, o.out_dir);
-        if (out.stopped)
-          throw RpcError(rpc_error::kRequestCancelled, "request cancelled; data.summary covers the runs finished",
-                         Json{{"outcome", jobs::toJson(out)}, {"summary", std::move(summary)}});
-        return Json{{"outcome", jobs::toJson(out)}, {"summary", std::move(summary)}};
-      });
-      endFlight(id);
-      return response;
-    };
-    if (batch_out) return task();
-    submit([this, task]() { write(task()); });
-    return Json();
   }
 
   // -------------------------------------------------------------------- dispatch
 
-  // A slow method: its params are read on this thread (bad params answer at once) and the
-  // work runs on a worker, so that it cannot hold up the jumps behind it (inside a batch,
-  // which already runs on a worker, at once). `read()` returns the job, `run(job)` the result.
-  // The worker methods other than plan: each reader checks the params on the reading thread
-  // and returns the job to run on a worker (the use case, then its document).
-  using PreparedJob = std::function<Json()>;
-  using JobReader = std::function<PreparedJob(const Json& params)>;
-  static const std::map<std::string, JobReader, std::less<>>& jobReaders() {
-    static const std::map<std::string, JobReader, std::less<>> readers{
-        {"experiment",
-         [](const Json& params) -> PreparedJob {
-           return [er = experimentRequest(params)] {
-             const dynamics::SlipParams slip(er.slip);
-             const terrain::Terrain terrain(er.terrain);
-             return io::experimentToJson(er, regulation::runExperiment(slip, terrain, er.spec));
-           };
-         }},
-        // the plan is re-evaluated step by step and the model loaded first
-        {"execute",
-         [](const Json& params) -> PreparedJob {
-           return [job = executeJob(params)] { return io::executionToJson(jobs::execute(job), job.robot.name); };
-         }},
-        // the CLI's walk request; relative model paths resolve against the working directory
-        {"walk",
-         [](const Json& params) -> PreparedJob {
-           return [wr = io::readWalkRequest(params, "")] { return io::walkToJson(jobs::walk(wr)); };
-         }},
-    };
-    [[maybe_unused]] static const bool in_table = [] {  // every reader is a worker method of the table
-      for (const auto& entry : readers) {
-        (void)entry;
-        assert(std::any_of(std::begin(kMethods), std::end(kMethods),
-                           [&](const Method& m) { return m.name == entry.first && m.worker; }));
-      }
-      return true;
-    }();
-    return readers;
+  static bool isWorkerMethod(std::string_view m) {
+    return std::any_of(std::begin(kMethods), std::end(kMethods), [&](const Method& k) { return k.worker && k.name == m; });
   }
 
-  template <class Read, class Run>
-  Json deferred(const Json& id, bool has_id, std::vector<Json>* batch_out, Read&& read, Run run) {
-    using Job = decltype(read());
-    std::optional<Job> job;
-    Json bad = guarded(id, [&]() -> Json {
-      job.emplace(read());
-      return nullptr;
-    });
-    if (!job || !has_id) return has_id ? bad : Json();
-    auto task = [id, shared = std::make_shared<Job>(std::move(*job)), run]() {
-      return guarded(id, [&]() -> Json { return run(*shared); });
-    };
-    if (batch_out) return task();
-    submit([this, task]() { write(task()); });
-    return Json();
-  }
-
-
-  // Handles one request object. Returns a response for synchronous methods (null Json for
-  // notifications or for plans answered later). `batch_out` collects the responses of a
-  // batch run on a worker (plans then run synchronously inside it).
-  Json dispatch(const Json& req, std::vector<Json>* batch_out) {
+  // Handles one request object. Returns its response when it is answered now (null Json for
+  // notifications and for work answered later). With `sync_out` (inside a batch or a long
+  // line, already on a worker) a worker method runs here and its response is returned.
+  Json dispatch(Json& req, std::vector<Json>* sync_out) {
+    const Clock::time_point received = Clock::now();
     // JSON-RPC 2.0 envelope.
     const bool has_id = req.is_object() && req.contains("id");
     Json id = nullptr;
@@ -748,6 +841,10 @@ struct RpcService::Impl {
         return errorResponse(id, rpc_error::kInvalidRequest,
                              "invalid request: " + item.key() + ": " + common::unknownFieldRule(item.key(), kEnvelope));
     const std::string method = req["method"].get<std::string>();
+    // Two requests in flight with one id could not be told apart (nor cancelled one by one).
+    if (has_id && inFlight(id))
+      return errorResponse(id, rpc_error::kInvalidRequest,
+                           "invalid request: a request with id " + serialise(id) + " is still in flight");
 
     if (method == "$/cancelRequest") {
       Json r = guarded(id, [&]() -> Json {
@@ -755,47 +852,50 @@ struct RpcService::Impl {
         if (!p.contains("id")) throw invalidParams("id", "is required");
         std::lock_guard<std::mutex> lock(flights_mutex);
         const auto it = flights.find(serialise(p["id"]));
-        if (it != flights.end()) it->second->store(true);
+        if (it != flights.end()) it->second->halt(Why::cancelled);
         return nullptr;
       });
       return has_id ? r : Json();
     }
-    if (method == "plan") {
-      const Clock::time_point received = Clock::now();
-      PlanJob r;
+    if (isWorkerMethod(method)) {
+      // A campaign sent as a notification is not run: nobody could read what it wrote.
+      if (method == "campaign" && !has_id) return Json();
+      Json params = req.contains("params") ? std::move(req["params"]) : Json::object();
+      std::optional<Json> token;
       Json bad = guarded(id, [&]() -> Json {
-        r = planRequest(paramsObject(req));
+        token = takeProgressToken(params);
         return nullptr;
       });
       if (bad.contains("error")) return has_id ? bad : Json();
-      const Json rid = has_id ? id : Json();
-      auto flag = registerFlight(rid);
-      if (!has_id) {  // a plan notification: run it, answer nothing
-        auto quiet = [r, flag, received]() mutable {
-          spendQueueTime(r.request, received);
-          (void)planner::plan(r.request, planner::StopToken(flag.get()));
-        };
-        if (batch_out) quiet();
-        else submit(quiet);
-        return Json();
+      const std::shared_ptr<Flight> flight = beginFlight(id, has_id, received);
+      if (!flight)  // the same id arrived twice in this batch
+        return errorResponse(id, rpc_error::kInvalidRequest,
+                             "invalid request: a request with id " + serialise(id) + " is still in flight");
+      auto shared = std::make_shared<Json>(std::move(params));
+      auto run = [this, method, id, has_id, shared, flight, token, received]() -> Json {
+        Json response = runMethod(method, id, *shared, flight, token, received);
+        endFlight(flight);
+        return has_id ? response : Json();
+      };
+      if (sync_out) return run();
+      Task task;
+      task.run = [this, run]() {
+        Json r = run();
+        if (!r.is_null()) write(r);
+      };
+      task.drop = [this, id, has_id, flight]() {
+        endFlight(flight);
+        if (has_id) write(errorResponse(id, rpc_error::kRequestCancelled, "stopped by shutdown before it started"));
+      };
+      if (!submit(std::move(task))) {
+        endFlight(flight);
+        return has_id ? busyResponse(id) : Json();
       }
-      if (batch_out) {  // inside a batch that already runs on a worker
-        runPlan(rid, std::move(r), flag, batch_out, received);
-        return Json();
-      }
-      submit([this, rid, r = std::move(r), flag, received]() mutable {
-        runPlan(rid, std::move(r), flag, nullptr, received);
-      });
       return Json();
     }
-    if (method == "campaign") return campaign(id, has_id, req, batch_out);
-    if (const auto it = jobReaders().find(method); it != jobReaders().end())
-      return deferred(id, has_id, batch_out, [&] { return it->second(paramsObject(req)); },
-                      [](const PreparedJob& run) -> Json { return run(); });
     Json response;
-    if (method == "jump") return jump(id, has_id, req, batch_out);
-    if (method == "segment") response = guarded(id, [&] { return segment(paramsObject(req)); });
-    else if (method == "version")
+    if (method == "jump") return jump(id, has_id, req, sync_out);
+    if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
                                      {"methods", methodNamesJson()}});
     else if (method == "shutdown") {
@@ -807,7 +907,9 @@ struct RpcService::Impl {
     return has_id ? response : Json();
   }
 
-  void handleBatch(const Json& batch) {
+  // A batch: answered here when it holds only the quick methods, else as one task on a worker
+  // (its slow members then run one after the other inside it, each stoppable).
+  void handleBatch(Json batch) {
     if (batch.empty()) {
       write(errorResponse(nullptr, rpc_error::kInvalidRequest, "invalid request: empty batch"));
       return;
@@ -818,25 +920,82 @@ struct RpcService::Impl {
                               " requests; at most " + std::to_string(options.limits.max_batch)));
       return;
     }
-    bool has_plan = false;
+    bool slow = false;
     for (const Json& r : batch)
-      has_plan = has_plan || (r.is_object() && r.contains("method") && r["method"] == "plan");
-    auto run = [this, batch]() {
+      slow = slow || (r.is_object() && r.contains("method") && r["method"].is_string() &&
+                      isWorkerMethod(r["method"].get<std::string>()));
+    auto shared = std::make_shared<Json>(std::move(batch));
+    auto run = [this, shared]() {
       std::vector<Json> responses;
-      for (const Json& r : batch) {
+      for (Json& r : *shared) {
         Json one = dispatch(r, &responses);
         if (!one.is_null()) responses.push_back(std::move(one));
       }
       if (!responses.empty()) write(Json(responses));
     };
-    if (has_plan) submit(std::move(run));  // plans inside: off the reading thread
-    else run();
+    if (!slow) {
+      run();
+      return;
+    }
+    if (!submit(Task{run, {}})) {
+      Json answers = Json::array();
+      for (const Json& r : *shared)
+        if (r.is_object() && r.contains("id")) answers.push_back(busyResponse(readableId(r)));
+      if (!answers.empty()) write(answers);
+    }
   }
 
   void rejectOverlong(std::size_t bytes) {
     write(errorResponse(nullptr, rpc_error::kInvalidRequest,
                         "invalid request: line of " + std::to_string(bytes) + " bytes; at most " +
                             std::to_string(options.limits.max_line)));
+  }
+
+  // Parses and answers one line; `sync` when already on a worker (a long line).
+  void handleText(std::string_view line, bool sync) {
+    Parsed p = parseLimited(line, options.limits.max_depth);
+    if (!p.ok) {
+      write(errorResponse(p.id, p.code, p.code == rpc_error::kParseError ? "parse error: " + p.error
+                                                                        : "invalid request: " + p.error));
+      return;
+    }
+    if (p.value.is_array()) {
+      handleBatch(std::move(p.value));
+      return;
+    }
+    std::vector<Json> out;
+    Json response = dispatch(p.value, sync ? &out : nullptr);
+    if (!response.is_null()) write(response);
+    for (const Json& r : out) write(r);
+  }
+
+  // A line in the pieces it was read in: a long one is joined and parsed on a worker, so the
+  // reader copies no byte twice (a growing string would copy it at every doubling).
+  void handleLine(std::vector<std::string>&& pieces) {
+    std::size_t size = 0;
+    for (const std::string& p : pieces) size += p.size();
+    auto join = [](const std::vector<std::string>& v, std::size_t n) {
+      std::string s;
+      s.reserve(n);
+      for (const std::string& p : v) s += p;
+      return s;
+    };
+    if (size <= options.limits.inline_parse || size > options.limits.max_line || options.workers <= 0) {
+      handleLine(std::string_view(join(pieces, size)));
+      return;
+    }
+    auto shared = std::make_shared<std::vector<std::string>>(std::move(pieces));
+    Task task;
+    task.run = [this, shared, size, join]() {
+      try {
+        const std::string text = join(*shared, size);
+        shared->clear();
+        handleText(text, true);
+      } catch (const std::exception& e) {
+        write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
+      }
+    };
+    if (!submit(std::move(task))) write(busyResponse(nullptr));
   }
 
   void handleLine(std::string_view line) {
@@ -847,34 +1006,60 @@ struct RpcService::Impl {
       }
       const auto first = line.find_first_not_of(" \t\r");
       if (first == std::string_view::npos) return;  // blank lines are ignored
-      Parsed p = parseLimited(line, options.limits.max_depth);
-      if (!p.ok) {
-        write(errorResponse(p.id, p.code, p.code == rpc_error::kParseError ? "parse error: " + p.error
-                                                                          : "invalid request: " + p.error));
+      // A long line is parsed on a worker: the reading thread stays free for the jumps
+      // behind it (parsing runs at about 100 MB/s).
+      if (line.size() > options.limits.inline_parse && options.workers > 0) {
+        auto text = std::make_shared<std::string>(line);
+        Task task;
+        task.run = [this, text]() {
+          try {
+            handleText(*text, true);
+          } catch (const std::exception& e) {
+            write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
+          }
+        };
+        if (!submit(std::move(task))) write(busyResponse(nullptr));
         return;
       }
-      if (p.value.is_array()) {
-        handleBatch(p.value);
-        return;
-      }
-      Json response = dispatch(p.value, nullptr);
-      if (!response.is_null()) write(response);
+      handleText(line, false);
     } catch (const std::exception& e) {  // a last barrier: the service keeps running
       write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
     }
+  }
+
+  void stop() {
+    haltAll(Why::shutdown);
+    std::deque<Task> left;
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex);
+      stopping = true;
+      left.swap(queue);
+    }
+    queue_cv.notify_all();
+    for (std::thread& t : threads) t.join();
+    threads.clear();
+    for (Task& t : left)
+      if (t.drop) t.drop();
+    {
+      std::lock_guard<std::mutex> lock(watchdog_mutex);
+      watchdog_stop = true;
+    }
+    watchdog_cv.notify_all();
+    if (watchdog.joinable()) watchdog.join();
   }
 };
 
 RpcService::RpcService(ServiceOptions options, Writer writer) : impl_(std::make_unique<Impl>()) {
   impl_->options = std::move(options);
   impl_->writer = std::move(writer);
-  for (int i = 0; i < impl_->options.workers; ++i)
-    impl_->threads.emplace_back([this] { impl_->workerLoop(); });
+  impl_->start();
 }
 
 RpcService::~RpcService() { shutdown(); }
 
 void RpcService::handleLine(std::string_view line) { impl_->handleLine(line); }
+
+void RpcService::handleLine(std::vector<std::string>&& pieces) { impl_->handleLine(std::move(pieces)); }
 
 void RpcService::rejectOverlongLine(std::size_t bytes) { impl_->rejectOverlong(bytes); }
 
@@ -882,20 +1067,10 @@ bool RpcService::shutdownRequested() const { return impl_->shutdown_requested.lo
 
 void RpcService::drain() {
   std::unique_lock<std::mutex> lock(impl_->queue_mutex);
-  impl_->idle_cv.wait(lock, [&] { return impl_->busy == 0; });
+  impl_->idle_cv.wait(lock, [&] { return impl_->running == 0 && impl_->queue.empty(); });
 }
 
-void RpcService::shutdown() {
-  impl_->cancelAll();
-  {
-    std::lock_guard<std::mutex> lock(impl_->queue_mutex);
-    if (impl_->threads.empty()) return;
-    impl_->stopping = true;
-  }
-  impl_->queue_cv.notify_all();
-  for (std::thread& t : impl_->threads) t.join();
-  impl_->threads.clear();
-}
+void RpcService::shutdown() { impl_->stop(); }
 
 int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOptions& options) {
   // Answers written by the reading thread (the fast methods) are collected and flushed
@@ -921,11 +1096,14 @@ int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOpt
     pending += '\n';
     if (std::this_thread::get_id() != reader || pending.size() >= kFlushBytes) flushLocked();
   });
-  log << "slipstep serve " << serviceVersion() << ": ready (" << options.workers
-      << " plan workers, max line " << options.limits.max_line << " bytes)" << std::endl;
+  log << "slipstep serve " << serviceVersion() << ": ready (" << options.workers << " workers, queue "
+      << options.queue << ", max time " << options.max_time << " s, max line " << options.limits.max_line << " bytes)"
+      << std::endl;
   // Read in blocks and split lines here: a line longer than the limit is skipped without
-  // ever being held in memory whole.
-  std::string line;
+  // ever being held in memory whole; a line within one block is handled where it lies, one
+  // that spans blocks is kept in the pieces it came in.
+  std::vector<std::string> line;
+  std::size_t line_size = 0;
   bool overlong = false;
   std::size_t overlong_size = 0;
   std::vector<char> buf(1 << 16);
@@ -943,11 +1121,14 @@ int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOpt
         service.rejectOverlongLine(overlong_size);
         overlong = false;
         overlong_size = 0;
+      } else if (line.empty()) {
+        service.handleLine(std::string_view(buf.data() + start, i - start));
       } else {
-        line.append(buf.data() + start, i - start);
-        service.handleLine(line);
+        line.emplace_back(buf.data() + start, i - start);
+        service.handleLine(std::move(line));
       }
       line.clear();
+      line_size = 0;
       start = i + 1;
       if (service.shutdownRequested()) break;
     }
@@ -956,18 +1137,19 @@ int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOpt
     const std::size_t tail = n - start;
     if (overlong) {
       overlong_size += tail;
-    } else if (line.size() + tail > options.limits.max_line) {
+    } else if (line_size + tail > options.limits.max_line) {
       overlong = true;
-      overlong_size = line.size() + tail;
+      overlong_size = line_size + tail;
       line.clear();
-      line.shrink_to_fit();
-    } else {
-      line.append(buf.data() + start, tail);
+      line_size = 0;
+    } else if (tail > 0) {
+      line.emplace_back(buf.data() + start, tail);
+      line_size += tail;
     }
   }
   if (!service.shutdownRequested()) {
     if (overlong) service.rejectOverlongLine(overlong_size);
-    else if (!line.empty()) service.handleLine(line);  // a last line without its newline
+    else if (!line.empty()) service.handleLine(std::move(line));  // a last line without its newline
     flush();
     service.drain();  // end of input: let work in flight finish (it is time-limited)
   }

@@ -65,6 +65,7 @@ std::string_view toString(SlipSimStatus s) {
     case SlipSimStatus::fell: return "fell";
     case SlipSimStatus::flight: return "flight";
     case SlipSimStatus::backwards: return "backwards";
+    case SlipSimStatus::cancelled: return "cancelled";
   }
   return "unknown";
 }
@@ -160,6 +161,8 @@ SlipSimulation simulateBipedalSlip(const BipedalSlipParams& p, const BipedalSlip
   State tmp;
 
   for (;;) {
+    if (opt.stop.cancelled())
+      return finish(SlipSimStatus::cancelled, "stopped by its caller", stepper.current_time(), stepper.current_state());
     const auto [ta, tb] = stepper.do_step(rhs);
     ++out.integrator_steps;
     const double t_hi = std::min(tb, t_end);

@@ -219,6 +219,7 @@ VloBasin vloBasin(const BipedalSlipParams& p, const VloPoint& fixed_point, const
       return;
     }
     for (int s = 1; s <= opt.max_steps; ++s) {
+      if (opt.stop.cancelled()) return;  // not_converged, steps so far
       const VloStep st = vloReturnMap(p, z, opt.map);
       cell.steps = s;
       if (!st.ok()) {

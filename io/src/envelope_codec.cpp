@@ -5,6 +5,7 @@
 #include <slipstep/common/field_error.hpp>
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/io/gait_codec.hpp>
+#include <slipstep/io/file_access.hpp>
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/io/strict_json.hpp>
 
@@ -511,6 +512,11 @@ std::string envelopeDigest(const Json& sweep, Json model) {
 
 multibody::MeasuredEnvelope readEnvelopeFile(const std::string& file, const Json& model_document,
                                              const std::string& model_name, const std::string& field) {
+  try {
+    checkFileAccess(file);
+  } catch (const FieldError& e) {
+    throw FieldError(field, file + ": " + e.rule());
+  }
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw FieldError(field, file + ": " + (std::filesystem::exists(file, ec) ? "is not a regular file" : "no such file"));

@@ -48,6 +48,7 @@ std::string_view branchName(dynamics::C4Branch b) {
 }  // namespace
 
 Json readRequestFile(const std::string& file) {
+  checkFileAccess(file);
   std::ifstream in(file);
   if (!in) throw FieldError(file, "cannot open the file");
   Json j = parseJsonNoDuplicateKeys<Json>(in, file);

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include <slipstep/io/strict_json.hpp>
+#include <slipstep/io/json_parse.hpp>
 
 namespace slipstep::io {
 
@@ -105,7 +106,7 @@ Json parseStrict(std::string_view text) {
   try {
     return Json::parse(text.begin(), text.end(), cb);
   } catch (const Json::exception& e) {
-    throw FieldError("(document)", std::string("is not valid JSON: ") + e.what());
+    throw FieldError("(document)", "is not valid JSON: " + parseErrorText(e));
   }
 }
 
@@ -381,6 +382,7 @@ multibody::Robot modelFromJsonText(std::string_view text, const std::string& bas
 }
 
 multibody::Robot loadModelFile(const std::string& file) {
+  checkFileAccess(file);
   // Only regular files: a service must not be made to read /dev/zero or a FIFO forever.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
@@ -398,8 +400,10 @@ multibody::Robot loadModelFile(const std::string& file) {
     j = parseStrict(text);
   } catch (const FieldError& e) {
     if (e.path() == "(document)") throw FieldError(file, e.rule());
+    if (!quotingFileContent()) throw FieldError(file, "has a key twice in one object");
     throw;
   }
+  requireSlipstepDocument(j, file);
   return fromJson(j, std::filesystem::path(file).parent_path());
 }
 

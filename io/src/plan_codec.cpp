@@ -1,4 +1,5 @@
 #include <slipstep/io/plan_codec.hpp>
+#include <slipstep/io/file_access.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -86,6 +87,7 @@ std::size_t TerrainFileCache::hits() const {
 }
 
 terrain::TerrainSpec TerrainFileCache::load(const std::string& path) {
+  checkFileAccess(path);
   std::error_code e1, e2;
   const std::uintmax_t size = std::filesystem::file_size(path, e1);
   const auto mtime = std::filesystem::last_write_time(path, e2);
@@ -129,9 +131,10 @@ void checkResolution(double resolution, double length, const std::string& field)
   }
 }
 
-Json segmentToJson(const terrain::Terrain& t, std::optional<double> resolution, const std::string& field) {
+Json segmentToJson(const terrain::Terrain& t, std::optional<double> resolution, const std::string& field,
+                   common::StopToken stop) {
   if (resolution) checkResolution(*resolution, t.xMax() - t.xMin(), field);
-  const terrain::Segmentation seg = terrain::segment(t);
+  const terrain::Segmentation seg = terrain::segment(t, stop);
   Json out = io::toJson(seg);
   if (resolution) {
     out["resolution"] = *resolution;

@@ -6,8 +6,10 @@
 #include <limits>
 #include <sstream>
 
+#include <slipstep/common/format.hpp>
 #include <slipstep/io/json_parse.hpp>
 #include <slipstep/io/strict_json.hpp>
+#include <slipstep/terrain/segmentation.hpp>
 
 namespace slipstep::io {
 
@@ -77,6 +79,12 @@ terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
 
 terrain::Terrain terrainFromJson(const Json& j, const std::string& path) {
   terrain::TerrainSpec spec = specFromJson(j, path);
+  // Every reader of a terrain segments it: its cost is bounded here, before any is spent.
+  if (const double work = terrain::segmentationWork(spec); work > terrain::kMaxSegmentationWork)
+    throw FieldError(sub(path, "obstacles"),
+                     "segmenting would take " + common::formatNumber(work, 3) +
+                         " segment-vertex tests (profile segments against obstacle vertices); at most 2e8 "
+                         "(fewer or smaller obstacles, or a coarser profile under them)");
   try {
     return terrain::Terrain(std::move(spec));
   } catch (const FieldError& e) {  // re-anchor the spec-relative path in the document
@@ -85,6 +93,7 @@ terrain::Terrain terrainFromJson(const Json& j, const std::string& path) {
 }
 
 terrain::Terrain loadTerrainFile(const std::string& file) {
+  checkFileAccess(file);
   // Only regular files: a service must not be made to read /dev/zero or a FIFO forever.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))

@@ -1,4 +1,5 @@
 #include <slipstep/io/walk_codec.hpp>
+#include <slipstep/io/file_access.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +10,7 @@
 #include <thread>
 #include <vector>
 
+#include <slipstep/common/format.hpp>
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/execution/robots/garofalo5_model.hpp>
 
@@ -103,6 +105,11 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     std::filesystem::path p(m);
     if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
     r.model_file = p.string();
+    try {
+      checkFileAccess(r.model_file);
+    } catch (const FieldError& e) {
+      throw FieldError("model", r.model_file + ": " + e.rule());
+    }
     std::error_code ec;
     if (!std::filesystem::is_regular_file(r.model_file, ec))
       throw FieldError("model", "no such file '" + r.model_file + "'");
@@ -136,9 +143,16 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
   o.t_max = checkInRange(numberAt(j, "t_max", "", &o.t_max), "t_max",
                          {.lo = 0.0, .hi = 600.0, .text = "(0, 600] s", .lo_open = true});
   o.dt = checkInRange(numberAt(j, "dt", "", &o.dt), "dt",
-                      {.lo = 0.0, .hi = 0.01, .text = "(0, 0.01] s", .lo_open = true});
+                      {.lo = execution::garofalo5::kMinWalkDt, .hi = 0.01, .text = "[1e-6, 0.01] s"});
   o.record_dt = checkInRange(numberAt(j, "record_dt", "", &o.record_dt), "record_dt",
                              {.lo = 1e-4, .hi = 0.1, .text = "[1e-4, 0.1] s"});
+  // The work, estimated before any is done (the robot's RK4 steps; the samples either run records).
+  if (!r.template_only && o.t_max / o.dt > execution::garofalo5::kMaxWalkIntegratorSteps)
+    throw FieldError("dt", "t_max / dt = " + common::formatNumber(o.t_max / o.dt, 3) +
+                               " integrator steps; at most 2e6 (a larger dt or a shorter t_max)");
+  if (o.t_max / o.record_dt > execution::garofalo5::kMaxWalkSamples)
+    throw FieldError("record_dt", "t_max / record_dt = " + common::formatNumber(o.t_max / o.record_dt, 3) +
+                                      " samples; at most 1e6 (a larger record_dt or a shorter t_max)");
   if (j.contains("mu")) {
     if (j.at("mu").is_null()) {
       o.mu = std::numeric_limits<double>::infinity();
@@ -207,6 +221,10 @@ WalkRequest readWalkRequest(const Json& j, const std::string& base_dir) {
     if (b.contains("n_angle")) g.n_angle = static_cast<int>(readInteger(b.at("n_angle"), "basin.n_angle", 1, 200));
     if (b.contains("max_steps"))
       r.basin_options.max_steps = static_cast<int>(readInteger(b.at("max_steps"), "basin.max_steps", 1, 1000));
+    const double iterations = static_cast<double>(g.n_height) * g.n_angle * r.basin_options.max_steps;
+    if (iterations > kMaxBasinIterations)
+      throw FieldError("basin", "n_height x n_angle x max_steps = " + common::formatNumber(iterations, 3) +
+                                    " return-map iterations; at most 2e5 (a coarser grid or fewer steps)");
     if (const Json* v = optional(b, "tolerance")) r.basin_options.tolerance = readPositive(*v, "basin.tolerance");
     r.basin = g;
   }

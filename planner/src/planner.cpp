@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 #include "message.hpp"
@@ -128,7 +129,20 @@ double planCost(const World& world, const std::vector<dynamics::Jump>& steps, Co
 Plan plan(const PlanRequest& request, StopToken stop) {
   const Clock::time_point t0 = Clock::now();
   const PlannerOptions& o = request.options;
-  const World world(request.terrain, request.slip, o.resolution, o.foothold_margin);
+  // The World's build (segmentation, candidates, the clearance index) is bounded by the
+  // terrain's limits (io) and stops with the request; the deadline counts from t0, so a
+  // build that used the time limit up leaves the search none.
+  std::optional<World> built;
+  try {
+    built.emplace(request.terrain, request.slip, o.resolution, o.foothold_margin, stop);
+  } catch (const common::Cancelled&) {
+    Plan out;
+    out.stats.algorithm = std::string(toString(o.algorithm));
+    out.stats.cancelled = true;
+    out.stats.time_ms = msSince(t0);
+    return out;
+  }
+  const World& world = *built;
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(o.time_limit));
   // Only receding-horizon rounds revisit states; a single global search would only pay

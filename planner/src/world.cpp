@@ -35,12 +35,13 @@ std::string_view toString(StepFailure f) {
   return "unknown";
 }
 
-World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution, double foothold_margin)
+World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution, double foothold_margin,
+             common::StopToken stop)
     : terrain_(std::make_unique<terrain::Terrain>(std::move(terrain))),
       slip_(slip),
-      seg_(terrain::segment(*terrain_)),
-      candidates_(terrain::candidates(*terrain_, seg_, resolution)),
-      clearance_(std::make_unique<terrain::Clearance>(*terrain_)),
+      seg_(terrain::segment(*terrain_, stop)),
+      candidates_((stop.throwIfCancelled(), terrain::candidates(*terrain_, seg_, resolution))),
+      clearance_((stop.throwIfCancelled(), std::make_unique<terrain::Clearance>(*terrain_))),
       resolution_(resolution) {
   if (foothold_margin > 0.0)
     std::erase_if(candidates_, [foothold_margin](const terrain::Candidate& c) { return !(c.margin > foothold_margin); });

@@ -385,6 +385,7 @@ std::string_view toString(ExperimentFailure f) {
     case ExperimentFailure::no_feasible_takeoff: return "no_feasible_takeoff";
     case ExperimentFailure::body_hits_ground: return "body_hits_ground";
     case ExperimentFailure::leg_hits_ground: return "leg_hits_ground";
+    case ExperimentFailure::cancelled: return "cancelled";
   }
   return "unknown";
 }
@@ -449,6 +450,10 @@ ExperimentResult runExperiment(const dynamics::SlipParams& p, const terrain::Cle
   for (int i = 0; i < spec.steps; ++i) {
     ExperimentStep step;
     step.index = i;
+    if (spec.stop.cancelled()) {
+      stop(std::move(step), ExperimentFailure::cancelled, "stopped by its caller");
+      return;
+    }
     step.target = spec.target;
     step.sensed_ground = sensed;
     step.jump.apex = apex;

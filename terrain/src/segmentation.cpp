@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <iterator>
 #include <cmath>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -68,7 +69,7 @@ void obstacleIntervals(const Point& a, const Point& b, const CGAL::Polygon_2<K>&
   }
 }
 
-std::vector<Raw> rawIntervals(const Terrain& t) {
+std::vector<Raw> rawIntervals(const Terrain& t, const common::StopToken& stop) {
   std::vector<Raw> raw;
   const Rules& r = t.rules();
   const auto& P = t.profile();
@@ -94,6 +95,7 @@ std::vector<Raw> rawIntervals(const Terrain& t) {
     polys.push_back(std::move(cg));
   }
   for (std::size_t i = 0; i + 1 < P.size(); ++i) {
+    stop.throwIfCancelled();
     const Point& a = P[i];
     const Point& b = P[i + 1];
     if (a.x == b.x) {  // vertical step: its edge margin (a point when the margin is 0)
@@ -121,11 +123,28 @@ std::string_view toString(ForbidReason r) {
   return "unknown";
 }
 
-Segmentation segment(const Terrain& t) {
+double segmentationWork(const TerrainSpec& spec) {
+  const auto& P = spec.profile;
+  const double segments = P.size() > 1 ? static_cast<double>(P.size() - 1) : 0.0;
+  double work = segments * static_cast<double>(spec.obstacles.size());
+  for (const Polygon& poly : spec.obstacles) {
+    if (poly.empty()) continue;
+    const auto [lo, hi] = std::minmax_element(poly.begin(), poly.end(), [](const Point& a, const Point& b) { return a.x < b.x; });
+    // Segments [P[i], P[i+1]] with P[i+1].x >= lo and P[i].x <= hi.
+    const auto first = std::lower_bound(P.begin(), P.end(), lo->x, [](const Point& p, double x) { return p.x < x; });
+    const auto last = std::upper_bound(P.begin(), P.end(), hi->x, [](double x, const Point& p) { return x < p.x; });
+    // (An unsorted profile, refused later, gives a meaningless count: it is clamped.)
+    const double overlapping = std::max(0.0, static_cast<double>(std::distance(first, last)) + 1.0);
+    work += std::min(overlapping, segments) * static_cast<double>(poly.size());
+  }
+  return work;
+}
+
+Segmentation segment(const Terrain& t, common::StopToken stop) {
   // Sweep over the breakpoints of all closed raw intervals. The line is cut into points
   // (the breakpoints) and the open gaps between them; each piece is forbidden for the
   // highest-priority reason covering it, and equal neighbours are merged.
-  const std::vector<Raw> raw = rawIntervals(t);
+  const std::vector<Raw> raw = rawIntervals(t, stop);
   struct Event {
     double x;
     int kind;  // 0 start, 1 point-only, 2 end

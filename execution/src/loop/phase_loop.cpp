@@ -32,10 +32,18 @@ void absorb(RobotHooks& h, const StepEnv& env, multibody::Data& data, const std:
   }
 }
 
-}  // namespace
+// The law with the run's stop polled at every evaluation: a stop unwinds the plant's phase
+// (both plants call the law from their own C++ loops, never from inside MuJoCo's).
+TorqueLaw stoppable(TorqueLaw law, const common::StopToken& stop) {
+  if (!stop.active()) return law;
+  return [law = std::move(law), stop](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) {
+    stop.throwIfCancelled();
+    law(v, u);
+  };
+}
 
-ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamics::Jump>& plan, const ExecutorOptions& o,
-                          const terrain::Terrain& terrain, const dynamics::SlipParams& slip, ExecutionResult r) {
+ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynamics::Jump>& plan, const ExecutorOptions& o,
+                            const terrain::Terrain& terrain, const dynamics::SlipParams& slip, ExecutionResult& r) {
   const multibody::Model& m = h.model();
   multibody::Data data(m);
   const double g = slip.g();
@@ -84,7 +92,7 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
       r.steps.push_back(s);
       return failExecution(r, multibody::FaultReason::none, t, where + ": " + F.fail);
     }
-    const PhaseReport fr = plant.run(F.law, PhaseRequest{F.t_end, {}, EndOn::first_touchdown, {}});
+    const PhaseReport fr = plant.run(stoppable(F.law, o.stop), PhaseRequest{F.t_end, {}, EndOn::first_touchdown, {}});
     first = h.firstForceSample(false, first, s);
     absorb(h, env, data, fr.samples, false, s, r, first);
     if (fr.touchdown && F.landing_contact >= 0 && fr.touchdown->contact != F.landing_contact) {
@@ -138,7 +146,7 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
       r.steps.push_back(s);
       return failExecution(r, multibody::FaultReason::none, t, where + ": " + S.fail);
     }
-    const PhaseReport sr = plant.run(S.law, PhaseRequest{S.t_end, {S.contact}, EndOn::horizon, S.stop});
+    const PhaseReport sr = plant.run(stoppable(S.law, o.stop), PhaseRequest{S.t_end, {S.contact}, EndOn::horizon, S.stop});
     first = h.firstForceSample(true, first, s);
     absorb(h, env, data, sr.samples, true, s, r, first);
     if (S.stance_error)
@@ -169,7 +177,8 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
       // plant lets the foot go (the take-off is the plant's lift-off).
       if (TorqueLaw release = h.releaseLaw(env, xo)) {
         const double t_max = xo.t + kMaxRelease;
-        const PhaseReport lr = plant.run(release, PhaseRequest{t_max, {S.contact}, EndOn::liftoff, {}, xo.t});
+        const PhaseReport lr =
+            plant.run(stoppable(release, o.stop), PhaseRequest{t_max, {S.contact}, EndOn::liftoff, {}, xo.t});
         absorb(h, env, data, lr.samples, false, s, r, first);  // unloading: not the stance's forces
         if (lr.end != PhaseEnd::liftoff) {
           r.steps.push_back(s);
@@ -196,10 +205,25 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
     h.tookOff(env, foot, s);
     judgeStep(r, s, o.tolerance, h.forbiddenDetail());
     r.steps.push_back(std::move(s));
+    if (o.progress) o.progress(i + 1, steps.size());
     if (i + 1 < steps.size()) plant.clearGround(h.clearance(env));
   }
   finishExecution(r, t);
   return r;
+}
+
+}  // namespace
+
+ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamics::Jump>& plan, const ExecutorOptions& o,
+                          const terrain::Terrain& terrain, const dynamics::SlipParams& slip, ExecutionResult r) {
+  try {
+    o.stop.throwIfCancelled();
+    return runPhasesOf(h, plant, plan, o, terrain, slip, r);
+  } catch (const common::Cancelled&) {
+    // The steps finished before the stop are the partial report; the step under way is not.
+    const double t = r.steps.empty() ? 0.0 : r.steps.back().t_takeoff;
+    return failExecution(r, multibody::FaultReason::none, t, "step " + std::to_string(r.steps.size()) + ": cancelled");
+  }
 }
 
 }  // namespace slipstep::execution

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 
 #include <slipstep/bipedal_slip/bipedal_slip.hpp>
+#include <slipstep/common/stop_token.hpp>
 
 namespace slipstep::bipedal_slip {
 
@@ -65,6 +66,7 @@ enum class SlipSimStatus {
   fell,          ///< CoM height reached 0
   flight,        ///< both legs off the ground (a running gait, not walking)
   backwards,     ///< forward velocity reversed (or not positive at the start)
+  cancelled,     ///< SlipSimOptions::stop was set (the run so far is kept)
 };
 [[nodiscard]] std::string_view toString(SlipSimStatus s);
 
@@ -111,6 +113,7 @@ struct SlipSimOptions {
   double event_time_tol = 1e-13;              ///< s, width of the final event bracket
   double initial_dt = 1e-4;                   ///< s
   bool record_events = true;
+  common::StopToken stop;  ///< polled once per integrator step
 };
 
 struct SlipSimulation {

@@ -123,6 +123,9 @@ struct VloBasinOptions {
   int max_steps = 30;          ///< map iterations per cell
   double tolerance = 1e-3;     ///< inf-norm distance to the fixed point counted as converged
   int threads = 1;             ///< cells are independent; >1 uses std::thread workers
+  /// Polled before every map iteration: once set, the cells not finished stay not_converged
+  /// with the iterations they did (the caller knows it stopped the basin).
+  common::StopToken stop;
   VloMapOptions map;
 };
 

@@ -28,6 +28,7 @@
 /// Faults of the simulator (friction cone, limits, body below ground...) stop the run: status
 /// failed with the fault and its time. Frames: W; units SI.
 
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/common/format.hpp>
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/multibody/hybrid.hpp>
@@ -62,6 +63,8 @@ struct GaitLibrary;  // robots/guo4_gait_library.hpp
 
 /// Settings of the 4-link flat-foot executor (robots/guo4.hpp); ignored by the other robots.
 struct ExecutorSettings {
+  /// The run's stop (ExecutorOptions::stop, copied in by the executor) for the gait optimisation.
+  common::StopToken stop;
   /// Gaits are optimised (and cached) per command rounded to these grids: step length (m),
   /// step height (m), speed (m/s).
   double step_length_grid = 0.01;
@@ -151,6 +154,11 @@ struct ExecutorOptions {
   /// Set: closed loop. Called before the flight of every step but the first; the steps it
   /// returns replace the plan from that step on, and the step is judged against them.
   Replanner replan;
+  /// Polled at every torque evaluation of the plant and in the 4-link's gait optimisation:
+  /// once set, the run ends failed ("step i: cancelled") with the steps it finished.
+  common::StopToken stop;
+  /// Called after every executed step with (steps done, steps planned); from the executing thread.
+  std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
 enum class ExecutionStatus { tracked, degraded, failed };

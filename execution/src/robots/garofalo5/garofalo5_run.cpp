@@ -544,8 +544,11 @@ class Hooks final : public RobotHooks {
         ctl.emplace(model_, contact, foot, path, parts_.trunk, parts_.thigh[leg], parts_.thigh[other],
                     parts_.shank[other], trunk_ref, swing_ref, post_.stance_gains);
         const RunStanceController* sc = &*ctl;
-        const multibody::Controller u_fn = [sc](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, multibody::HybridMode,
-                                     multibody::ContactSet active, Eigen::Ref<Eigen::VectorXd> u) {
+        const common::StopToken stop = env.o.stop;  // the prediction stops with the run
+        const multibody::Controller u_fn = [sc, stop](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd,
+                                                      multibody::HybridMode, multibody::ContactSet active,
+                                                      Eigen::Ref<Eigen::VectorXd> u) {
+          stop.throwIfCancelled();
           (void)sc->torques(tt, qq, qqd, active, u);
         };
         multibody::HybridOptions so = phaseOptions(t + kStanceTimeFactor * t_to_ref);

@@ -28,7 +28,10 @@ void validate(const WalkOptions& o) {
   require(std::isfinite(o.t_max) && o.t_max > 0.0 && o.t_max <= 3600.0, "t_max", "must be in (0, 3600] s");
   require(std::isfinite(o.record_dt) && (o.record_dt <= 0.0 || o.record_dt >= 1e-4), "record_dt",
           "must be finite and >= 1e-4 s (or <= 0: no samples)");
-  require(std::isfinite(o.dt) && o.dt > 0.0 && o.dt <= 0.01, "dt", "must be in (0, 0.01] s");
+  require(std::isfinite(o.dt) && o.dt >= kMinWalkDt && o.dt <= 0.01, "dt", "must be in [1e-6, 0.01] s");
+  require(o.t_max / o.dt <= kMaxWalkIntegratorSteps, "dt", "t_max / dt must be at most 2e6 integrator steps");
+  require(o.record_dt <= 0.0 || o.t_max / o.record_dt <= kMaxWalkSamples, "record_dt",
+          "t_max / record_dt must be at most 1e6 samples");
   require(!std::isnan(o.mu) && o.mu >= 0.0, "mu", "must be >= 0");
   require(std::isfinite(o.fall_height) && o.fall_height > 0.0, "fall_height", "must be a finite number > 0");
   require(std::isnan(o.initial_height) || (std::isfinite(o.initial_height) && o.initial_height > 0.0),
@@ -226,7 +229,13 @@ class Walker {
       next_record = opt_.record_dt;
     }
     const double h0 = opt_.dt;
+    // Each pass advances t by dt or to an event; validate() bounds t_max / dt, and the counter
+    // (with room for the events) makes the bound hold whatever the guards do.
+    const auto max_passes = static_cast<std::size_t>(2.0 * opt_.t_max / opt_.dt) + 1000;
+    std::size_t passes = 0;
     while (t < opt_.t_max - 1e-12) {
+      if (opt_.stop.cancelled()) return fault("cancelled", t);
+      if (++passes > max_passes) return fault("integrator_step_limit", t);
       const double h = std::min(h0, opt_.t_max - t);
       State xn;
       if (!rk4(t, x, h, xn)) return fault("torque_non_finite", t);
@@ -269,6 +278,7 @@ class Walker {
         x.tail<5>() = im.qd_plus;
         r.impacts.push_back({t, 1 - phase_.stance, im.energy_lost});
         ++r.steps_completed;
+        if (opt_.progress) opt_.progress(r.steps_completed, opt_.steps);
         phase_.double_support = true;
         phase_.other_foot_W = pointPosition(P, d, q, Model::kFootSwing) + phase_.stance_foot_W;
         if (r.steps_completed >= opt_.steps) finishing = true;

@@ -240,6 +240,7 @@ ShootingOptions executorShooting(const ExecutorSettings& s) {
   o.stance_intervals = s.stance_intervals;
   o.substeps = 8;
   o.samples_per_interval = 4;
+  o.stop = s.stop;
   o.angle_margin = 3e-3;
   o.restoration_iterations = 150;
   o.max_evaluations = 200;
@@ -543,9 +544,11 @@ class HopperExecutor final : public Executor {
   [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
                                         const ExecutorOptions& options, Plant& plant) const override {
-    const ExecutorSettings& s = options.guo;
+    ExecutorOptions run_options = options;
+    run_options.guo.stop = options.stop;  // the gait optimisation stops with the run
+    const ExecutorSettings& s = run_options.guo;
     GaitCache local;
-    Hooks hooks(robot, options, s.shared_cache ? sharedCache() : local);
+    Hooks hooks(robot, run_options, s.shared_cache ? sharedCache() : local);
     ExecutionResult r;
     r.executor = std::string(name());
     // What the gaits leave out of the paper's problem (Table II's postures are re-designed, not
@@ -558,7 +561,7 @@ class HopperExecutor final : public Executor {
                                           : " only (the plant runs the real sole)"));
     if (!s.liftoff_condition) left_out.emplace_back("no lift-off condition F_y(T_st) = 0 (28): the stance ends loaded");
     for (const std::string& part : left_out) r.relaxation += (r.relaxation.empty() ? "" : "; ") + part;
-    return runPhases(hooks, plant, steps, options, terrain, slip, std::move(r));
+    return runPhases(hooks, plant, steps, run_options, terrain, slip, std::move(r));
   }
 };
 

@@ -357,8 +357,15 @@ struct ShootingProblem {
   std::vector<std::vector<double>> jac_eq, jac_ineq;  // [variable][row]
   bool have_base = false, have_jac = false;
   int simulations = 0;
+  common::StopToken stop;
+  nlopt_opt handle = nullptr;  // while NLopt runs: a stop ends it (no exception crosses its C frames)
 
   void evaluate(const double* xv, bool need_jac) {
+    if (stop.cancelled()) {
+      if (handle == nullptr) throw common::Cancelled();
+      nlopt_force_stop(handle);
+      return;
+    }
     const auto n = static_cast<std::size_t>(shooter->numVariables());
     if (!have_base || !std::equal(x.begin(), x.end(), xv)) {
       x.assign(xv, xv + n);
@@ -400,6 +407,11 @@ double shootingCost(unsigned n, const double* x, double* grad, void* data) {
 void constraintCallback(unsigned m, double* result, unsigned n, const double* x, double* grad, void* data, bool eq) {
   auto& p = *static_cast<ShootingProblem*>(data);
   p.evaluate(x, grad != nullptr);
+  if (p.stop.cancelled()) {  // forced to stop: NLopt only needs finite numbers back
+    std::fill(result, result + m, 0.0);
+    if (grad != nullptr) std::fill(grad, grad + static_cast<std::size_t>(m) * n, 0.0);
+    return;
+  }
 
   const std::vector<double>& v = eq ? p.base.eq : p.base.ineq;
   assert(v.size() == m);
@@ -499,6 +511,7 @@ PhaseSolution optimisePhase(Shooter& shooter, const multibody::Model& model, con
   ShootingProblem prob;
   prob.shooter = &shooter;
   prob.fd_step = opt.fd_step;
+  prob.stop = opt.stop;
   prob.evaluate(x.data(), false);
   restoreFeasibility(prob, lb, ub, x, opt);
   const auto m_eq = static_cast<unsigned>(prob.base.eq.size());
@@ -515,9 +528,12 @@ PhaseSolution optimisePhase(Shooter& shooter, const multibody::Model& model, con
   nlopt_set_maxeval(o, opt.max_evaluations);
   double f = 0.0;
   PhaseSolution sol;
+  prob.handle = o;
   sol.result = nlopt_optimize(o, x.data(), &f);
+  prob.handle = nullptr;
   sol.evaluations = nlopt_get_numevals(o);
   nlopt_destroy(o);
+  opt.stop.throwIfCancelled();
   // SLSQP may stop (maxeval, xtol) slightly outside the feasible set: a few Gauss-Newton steps
   // from its answer restore feasibility with a minimal change of the torques.
   restoreFeasibility(prob, lb, ub, x, opt);

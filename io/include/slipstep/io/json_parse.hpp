@@ -11,12 +11,34 @@
 #include <vector>
 
 #include <slipstep/common/field_error.hpp>
+#include <slipstep/io/file_access.hpp>
 
 namespace slipstep::io {
 
+/// nlohmann's text of a parse error without the input it quotes ("; last read: '...'"): the
+/// position (line, column) stays, the file's text never reaches an answer.
+inline std::string parseErrorText(const std::exception& e) {
+  std::string w = e.what();
+  const auto cut = w.find("; last read:");
+  if (cut != std::string::npos) w.erase(cut);
+  return w;
+}
+
+/// Confined (io/file_access.hpp): a file is read further only when it is a slipstep document
+/// (an object whose "format" starts "slipstep."), so an error never describes anything else.
+template <class Json>
+void requireSlipstepDocument(const Json& j, const std::string& what) {
+  if (quotingFileContent()) return;
+  const bool ours = j.is_object() && j.contains("format") && j["format"].is_string() &&
+                    j["format"].template get<std::string>().rfind("slipstep.", 0) == 0;
+  if (!ours)
+    throw common::FieldError(what, "is not a slipstep document (an object with \"format\": \"slipstep....\"); "
+                                   "its content is not quoted");
+}
+
 /// Parses `in` as one JSON document (nlohmann's parse with a callback). Throws
 /// common::FieldError(`what`, rule) when the text is not JSON or when an object has a key
-/// twice; `what` names the file.
+/// twice (and, confined, when it is not a slipstep document); `what` names the file.
 template <class Json>
 Json parseJsonNoDuplicateKeys(std::istream& in, const std::string& what) {
   using Event = typename Json::parse_event_t;
@@ -37,10 +59,13 @@ Json parseJsonNoDuplicateKeys(std::istream& in, const std::string& what) {
   try {
     j = Json::parse(in, callback);
   } catch (const typename Json::exception& e) {
-    throw common::FieldError(what, std::string("is not valid JSON: ") + e.what());
+    throw common::FieldError(what, "is not valid JSON: " + parseErrorText(e));
   }
   if (!duplicate.empty())
-    throw common::FieldError(what, "has the key \"" + duplicate + "\" twice in one object (which one was meant?)");
+    throw common::FieldError(what, quotingFileContent()
+                                       ? "has the key \"" + duplicate + "\" twice in one object (which one was meant?)"
+                                       : "has a key twice in one object");
+  requireSlipstepDocument(j, what);
   return j;
 }
 

@@ -76,7 +76,8 @@ void checkResolution(double resolution, double length, const std::string& field)
 
 /// The segment result {allowed, forbidden[, resolution, candidates]} (candidates when a
 /// resolution is given, checked by checkResolution against `field`).
-Json segmentToJson(const terrain::Terrain& terrain, std::optional<double> resolution, const std::string& field);
+Json segmentToJson(const terrain::Terrain& terrain, std::optional<double> resolution, const std::string& field,
+                   common::StopToken stop = {});
 
 /// The plan document: format, status, message, slip, start, goal, planner, steps, cost, stats.
 Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request);

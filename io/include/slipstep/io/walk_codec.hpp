@@ -26,6 +26,8 @@ inline constexpr const char* kWalkRequestFormat = "slipstep.walk_request/1";
 inline constexpr const char* kWalkFormat = "slipstep.walk/1";
 /// Longest walk a request may ask for (steps; the simulated time is bounded by t_max).
 inline constexpr int kMaxWalkSteps = 1000;
+/// Return-map iterations of a basin (cells x max_steps; each a few ms of integration at most).
+inline constexpr double kMaxBasinIterations = 2e5;
 
 /// A walk request, read and checked.
 struct WalkRequest {

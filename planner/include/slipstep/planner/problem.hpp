@@ -10,6 +10,7 @@
 #include <string_view>
 #include <vector>
 
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
@@ -85,15 +86,8 @@ struct Plan {
   PlanStats stats;
 };
 
-/// Cooperative cancellation and time limit, checked by every planner between expansions.
-class StopToken {
- public:
-  StopToken() = default;
-  explicit StopToken(const std::atomic<bool>* flag) : flag_(flag) {}
-  [[nodiscard]] bool cancelled() const { return flag_ && flag_->load(std::memory_order_relaxed); }
-
- private:
-  const std::atomic<bool>* flag_ = nullptr;
-};
+/// Cooperative cancellation, checked by every planner between expansions (the time limit is
+/// the SearchProblem's deadline).
+using StopToken = common::StopToken;
 
 }  // namespace slipstep::planner

@@ -27,6 +27,7 @@
 #include <string_view>
 #include <vector>
 
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/dynamics/active_stance.hpp>
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/dynamics/slip_params.hpp>
@@ -169,6 +170,9 @@ struct ExperimentSpec {
   int stance_samples = 32;  ///< >= 2
   /// Longest horizontal foot travel searched for a contact, per descent [m], > 0.
   double max_contact_distance = 100.0;
+  /// Polled before every step: once set the run ends, failed with failure "cancelled", its
+  /// steps so far kept.
+  common::StopToken stop;
 };
 
 inline constexpr int kMaxExperimentSteps = 100000;
@@ -182,6 +186,7 @@ enum class ExperimentFailure {
   no_feasible_takeoff,   ///< the stance has no take-off angle inside the limits
   body_hits_ground,      ///< the body meets the real ground in flight or stance
   leg_hits_ground,       ///< the stance leg crosses the real ground
+  cancelled,             ///< ExperimentSpec::stop was set
 };
 
 [[nodiscard]] std::string_view toString(ExperimentFailure f);

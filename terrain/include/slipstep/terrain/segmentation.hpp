@@ -7,6 +7,7 @@
 #include <string_view>
 #include <vector>
 
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
 namespace slipstep::terrain {
@@ -38,7 +39,18 @@ struct Segmentation {
   std::vector<ForbiddenStretch> forbidden;
 };
 
-[[nodiscard]] Segmentation segment(const Terrain& terrain);
+/// Polls \p stop once per profile segment and throws common::Cancelled once it is set.
+[[nodiscard]] Segmentation segment(const Terrain& terrain, common::StopToken stop = {});
+
+/// The work segment() will do, in segment-vertex tests, counted before doing it (binary
+/// searches, O(obstacles log profile)): every profile segment is tested against every
+/// obstacle's x extent, and each segment inside an extent against each of its vertices. Taken
+/// from the spec, so a terrain too costly to segment is refused before it is even validated.
+[[nodiscard]] double segmentationWork(const TerrainSpec& spec);
+
+/// Work above which a terrain is refused where it is read (io: "terrain.obstacles"): about a
+/// second of segmentation.
+inline constexpr double kMaxSegmentationWork = 2e8;
 
 /// A foothold the planner may use.
 struct Candidate {

@@ -29,10 +29,12 @@
 
 #include <slipstep/multibody/model.hpp>
 #include <slipstep/bipedal_slip/bipedal_slip.hpp>
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/execution/robots/garofalo5_control.hpp>
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -45,6 +47,13 @@ struct Push {
   double duration = 0.1;
   Eigen::Vector2d force = Eigen::Vector2d::Zero();
 };
+
+/// Bounds on one walk's work, checked before it starts: the RK4 steps t_max / dt (each about
+/// 15 us on the 5-DOF model, so about half a minute of computing) and the recorded samples
+/// t_max / record_dt (about 300 bytes each).
+inline constexpr double kMaxWalkIntegratorSteps = 2e6;
+inline constexpr double kMaxWalkSamples = 1e6;
+inline constexpr double kMinWalkDt = 1e-6;  ///< s: below it t += dt stalls in double precision
 
 struct WalkOptions {
   ControllerKind controller = ControllerKind::feedback_linearisation;
@@ -64,6 +73,10 @@ struct WalkOptions {
   /// VLO initial condition (m above the foot, rad); NaN -> the SLIP's fixed point.
   double initial_height = std::numeric_limits<double>::quiet_NaN();
   double initial_velocity_angle = std::numeric_limits<double>::quiet_NaN();
+  /// Polled at every RK4 step: once set the walk ends with fault "cancelled" (the run so far kept).
+  common::StopToken stop;
+  /// Called at every touch-down with (steps completed, steps asked); from the walking thread.
+  std::function<void(int done, int total)> progress;
 };
 
 struct WalkSample {

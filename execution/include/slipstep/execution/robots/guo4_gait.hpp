@@ -32,6 +32,7 @@
 /// transport is (E_flight + E_stance) / (M_t g Ls) per hop. The positive mechanical work of
 /// the motors, integral of sum max(0, u_i qdot_i) dt (J), is reported beside it.
 
+#include <slipstep/common/stop_token.hpp>
 #include <slipstep/multibody/contact.hpp>
 #include <slipstep/multibody/hybrid.hpp>
 #include <slipstep/multibody/model.hpp>
@@ -137,6 +138,8 @@ struct ShootingOptions {
   /// see test_guo's GuoReproduction and the relaxed problem of its re-simulation test).
   bool liftoff_constraint = true;
   bool zmp_constraint = true;
+  /// Polled at every shooting simulation: once set the optimisation throws common::Cancelled.
+  common::StopToken stop;
   /// Optional warm starts (rows = intervals, columns = actuated order); empty: the paper's zero
   /// start for the flight and an inverse-dynamics start for the stance.
   Eigen::MatrixXd flight_start, stance_start;
