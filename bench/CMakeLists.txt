@@ -38,3 +38,13 @@ add_executable(slipstep_bench_execution bench_execution.cpp)
 target_link_libraries(slipstep_bench_execution PRIVATE slipstep::mujoco slipstep::planner slipstep::io benchmark::benchmark)
 target_compile_definitions(slipstep_bench_execution PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_set_warnings(slipstep_bench_execution)
+
+# slipstep_soak_service: the service's guarantees as ratios measured in one run (jump overhead
+# against the in-process closed form, Fig 6 plan p99 under load against its idle p50, an
+# overload of every method at 4x the sustainable rate; see soak_service.cpp).
+add_executable(slipstep_soak_service soak_service.cpp)
+target_link_libraries(slipstep_soak_service PRIVATE slipstep::io nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_definitions(slipstep_soak_service PRIVATE SLIPSTEP_BINARY="$<TARGET_FILE:slipstep>"
+                                                         SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+add_dependencies(slipstep_soak_service slipstep)
+slipstep_set_warnings(slipstep_soak_service)

@@ -39,6 +39,7 @@ add_executable(test_terrain
   terrain/test_segmentation.cpp
   terrain/test_clearance.cpp
   terrain/test_generators.cpp
+  terrain/test_segmentation_work.cpp
 )
 target_link_libraries(test_terrain PRIVATE slipstep::terrain slipstep::io GTest::gtest_main)
 target_compile_definitions(test_terrain PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -86,7 +87,7 @@ if(SLIPSTEP_FUZZ)
 endif()
 
 add_executable(test_codec io/test_codec.cpp io/test_strict_readers.cpp io/test_gait_codec.cpp io/test_model_json.cpp
-                          io/test_terrain_data.cpp)
+                          io/test_terrain_data.cpp io/test_file_access.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_app GTest::gtest_main)
 target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_codec)
@@ -114,6 +115,16 @@ target_compile_definitions(test_campaign PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SO
 slipstep_test_warnings(test_campaign)
 slipstep_timeout(300 t)
 gtest_discover_tests(test_campaign DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t})
+
+# Cooperative cancellation and progress (common/stop_token.hpp): plan executions through the
+# execute use case on both plants (the stored regression plans and reports), the 4-link's gait
+# optimisation, walks of the 5-DOF biped and their work bounds, the bipedal SLIP and its basin,
+# regulation experiments.
+add_executable(test_stop execution/test_stop.cpp)
+target_link_libraries(test_stop PRIVATE slipstep_app slipstep::regulation GTest::gtest_main)
+target_compile_definitions(test_stop PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_stop)
+gtest_discover_tests(test_stop DISCOVERY_TIMEOUT 60)
 
 # The README's main job (scripts/run-default.sh) writes out/piovan_fig6.plan.json; the fixture
 # runs that same command, and the test reads the file through the independent validator.

@@ -377,6 +377,7 @@ struct RpcService::Impl {
   };
   std::mutex flights_mutex;
   std::map<std::string, std::shared_ptr<Flight>, std::less<>> flights;
+  std::atomic<std::size_t> flight_count{0};  // lets a jump skip the lookup while nothing runs
   std::uint64_t anonymous = 0;
 
   // ---------------------------------------------------------------- worker pool
@@ -430,15 +431,17 @@ struct RpcService::Impl {
     std::lock_guard<std::mutex> lock(flights_mutex);
     f->key = has_id && !id.is_null() ? serialise(id) : "\x01" + std::to_string(++anonymous);
     if (!flights.emplace(f->key, f).second) return nullptr;
+    flight_count.store(flights.size());
     return f;
   }
   void endFlight(const std::shared_ptr<Flight>& f) {
     std::lock_guard<std::mutex> lock(flights_mutex);
     const auto it = flights.find(f->key);
     if (it != flights.end() && it->second == f) flights.erase(it);
+    flight_count.store(flights.size());
   }
   bool inFlight(const Json& id) {
-    if (id.is_null()) return false;
+    if (id.is_null() || flight_count.load() == 0) return false;
     std::lock_guard<std::mutex> lock(flights_mutex);
     return flights.count(serialise(id)) > 0;
   }
@@ -937,12 +940,19 @@ struct RpcService::Impl {
       run();
       return;
     }
-    if (!submit(Task{run, {}})) {
+    // Each member with an id is answered if the batch never runs: busy now, or stopped at shutdown.
+    auto answerAll = [this, shared](auto&& response) {
       Json answers = Json::array();
       for (const Json& r : *shared)
-        if (r.is_object() && r.contains("id")) answers.push_back(busyResponse(readableId(r)));
+        if (r.is_object() && r.contains("id")) answers.push_back(response(readableId(r)));
       if (!answers.empty()) write(answers);
-    }
+    };
+    Task task{run, [answerAll]() {
+                answerAll([](const Json& id) {
+                  return errorResponse(id, rpc_error::kRequestCancelled, "stopped by shutdown before it started");
+                });
+              }};
+    if (!submit(std::move(task))) answerAll([this](const Json& id) { return busyResponse(id); });
   }
 
   void rejectOverlong(std::size_t bytes) {

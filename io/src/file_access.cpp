@@ -34,9 +34,19 @@ std::string FileRoots::check(const std::string& file) const {
   const fs::path abs = fs::absolute(file, ec);
   if (ec) return "cannot be resolved to a path";
   // Symlinks of the existing part resolved, ".." folded: a path that leaves the roots by
-  // either way is outside, whether or not its file exists (nothing is probed outside).
-  const fs::path resolved = fs::weakly_canonical(abs, ec);
+  // either way is outside, whether or not its file exists (nothing is probed outside). A
+  // dangling symlink is followed to its target too, or its answer ("no such file" inside,
+  // "outside" once the target exists) would tell whether a file outside exists.
+  fs::path resolved = fs::weakly_canonical(abs, ec);
   if (ec) return "cannot be resolved to a path";
+  for (int hops = 0; hops < 40; ++hops) {
+    std::error_code lc;
+    if (!fs::is_symlink(fs::symlink_status(resolved, lc))) break;
+    const fs::path target = fs::read_symlink(resolved, lc);
+    if (lc) return "cannot be resolved to a path";
+    resolved = fs::weakly_canonical(target.is_absolute() ? target : resolved.parent_path() / target, lc);
+    if (lc) return "cannot be resolved to a path";
+  }
   for (const fs::path& r : roots_)
     if (under(r, resolved)) return "";
   std::string list;

@@ -83,7 +83,7 @@ terrain::Terrain terrainFromJson(const Json& j, const std::string& path) {
   if (const double work = terrain::segmentationWork(spec); work > terrain::kMaxSegmentationWork)
     throw FieldError(sub(path, "obstacles"),
                      "segmenting would take " + common::formatNumber(work, 3) +
-                         " segment-vertex tests (profile segments against obstacle vertices); at most 2e8 "
+                         " vertex visits (profile segments against obstacle vertices and edges); at most 1e9 "
                          "(fewer or smaller obstacles, or a coarser profile under them)");
   try {
     return terrain::Terrain(std::move(spec));

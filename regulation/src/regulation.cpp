@@ -450,8 +450,10 @@ ExperimentResult runExperiment(const dynamics::SlipParams& p, const terrain::Cle
   for (int i = 0; i < spec.steps; ++i) {
     ExperimentStep step;
     step.index = i;
-    if (spec.stop.cancelled()) {
-      stop(std::move(step), ExperimentFailure::cancelled, "stopped by its caller");
+    if (spec.stop.cancelled()) {  // before the step: there is no failed step to report
+      res.status = ExperimentStatus::failed;
+      res.failure = ExperimentFailure::cancelled;
+      res.message = fmt("step %g: cancelled", step.index);
       return;
     }
     step.target = spec.target;

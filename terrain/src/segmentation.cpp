@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <iterator>
+#include <limits>
+#include <utility>
 #include <cmath>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -105,7 +107,10 @@ std::vector<Raw> rawIntervals(const Terrain& t, const common::StopToken& stop) {
       if (std::fabs((b.y - a.y) / (b.x - a.x)) > r.max_slope) raw.push_back({a.x, b.x, ForbidReason::slope});
     }
     for (std::size_t k = 0; k < polys.size(); ++k)
-      if (b.x >= poly_x[k][0] && a.x <= poly_x[k][1]) obstacleIntervals(a, b, polys[k], raw);
+      if (b.x >= poly_x[k][0] && a.x <= poly_x[k][1]) {
+        stop.throwIfCancelled();
+        obstacleIntervals(a, b, polys[k], raw);
+      }
   }
   return raw;
 }
@@ -123,19 +128,70 @@ std::string_view toString(ForbidReason r) {
   return "unknown";
 }
 
+namespace {
+
+// Min and max of the profile heights over index ranges, O(log n) a query (an iterative segment
+// tree over the points).
+class HeightRange {
+ public:
+  explicit HeightRange(const std::vector<Point>& p) : n_(p.size()), lo_(2 * n_), hi_(2 * n_) {
+    for (std::size_t i = 0; i < n_; ++i) lo_[n_ + i] = hi_[n_ + i] = p[i].y;
+    for (std::size_t i = n_ - 1; i > 0; --i) {
+      lo_[i] = std::min(lo_[2 * i], lo_[2 * i + 1]);
+      hi_[i] = std::max(hi_[2 * i], hi_[2 * i + 1]);
+    }
+  }
+  /// [min, max] of the heights of points [first, last) (last > first).
+  [[nodiscard]] std::pair<double, double> operator()(std::size_t first, std::size_t last) const {
+    double a = std::numeric_limits<double>::infinity(), b = -a;
+    for (std::size_t l = first + n_, r = last + n_; l < r; l /= 2, r /= 2) {
+      if (l & 1) a = std::min(a, lo_[l]), b = std::max(b, hi_[l]), ++l;
+      if (r & 1) --r, a = std::min(a, lo_[r]), b = std::max(b, hi_[r]);
+    }
+    return {a, b};
+  }
+
+ private:
+  std::size_t n_;
+  std::vector<double> lo_, hi_;
+};
+
+}  // namespace
+
 double segmentationWork(const TerrainSpec& spec) {
   const auto& P = spec.profile;
-  const double segments = P.size() > 1 ? static_cast<double>(P.size() - 1) : 0.0;
-  double work = segments * static_cast<double>(spec.obstacles.size());
+  if (P.size() < 2) return 0.0;
+  const double segments = static_cast<double>(P.size() - 1);
+  // Segments [P[i], P[i+1]] meeting [x0, x1] in x: i in [first, last) (clamped: an unsorted
+  // profile, refused later, gives a meaningless but bounded count).
+  auto meeting = [&](double x0, double x1) -> std::pair<std::size_t, std::size_t> {
+    const auto a = std::lower_bound(P.begin(), P.end(), x0, [](const Point& p, double x) { return p.x < x; });
+    const auto b = std::upper_bound(P.begin(), P.end(), x1, [](double x, const Point& p) { return x < p.x; });
+    const std::size_t first = a == P.begin() ? 0 : static_cast<std::size_t>(a - P.begin()) - 1;
+    const std::size_t last = std::min(static_cast<std::size_t>(b - P.begin()), P.size() - 1);
+    return {first, std::max(first, last)};
+  };
+  const HeightRange heights(P);
+  double work = segments * static_cast<double>(spec.obstacles.size());  // the x-extent filter
   for (const Polygon& poly : spec.obstacles) {
     if (poly.empty()) continue;
+    const auto v = static_cast<double>(poly.size());
     const auto [lo, hi] = std::minmax_element(poly.begin(), poly.end(), [](const Point& a, const Point& b) { return a.x < b.x; });
-    // Segments [P[i], P[i+1]] with P[i+1].x >= lo and P[i].x <= hi.
-    const auto first = std::lower_bound(P.begin(), P.end(), lo->x, [](const Point& p, double x) { return p.x < x; });
-    const auto last = std::upper_bound(P.begin(), P.end(), hi->x, [](double x, const Point& p) { return x < p.x; });
-    // (An unsorted profile, refused later, gives a meaningless count: it is clamped.)
-    const double overlapping = std::max(0.0, static_cast<double>(std::distance(first, last)) + 1.0);
-    work += std::min(overlapping, segments) * static_cast<double>(poly.size());
+    const auto [f, l] = meeting(lo->x, hi->x);
+    // Each segment under the polygon: one intersection test per edge, and inside tests (each
+    // visiting every vertex) at its ends and its middle.
+    work += static_cast<double>(l - f) * v * 4.0;
+    // Each edge a segment may cross adds two pieces, each tested at a point and its middle: an
+    // edge can cross only segments under its x range whose heights there reach its y range.
+    for (std::size_t k = 0; k < poly.size(); ++k) {
+      const Point& a = poly[k];
+      const Point& b = poly[(k + 1) % poly.size()];
+      const auto [ef, el] = meeting(std::min(a.x, b.x), std::max(a.x, b.x));
+      if (el <= ef) continue;
+      const auto [ylo, yhi] = heights(ef, el + 1);
+      if (std::max(a.y, b.y) < ylo || std::min(a.y, b.y) > yhi) continue;
+      work += static_cast<double>(el - ef) * v * 4.0;
+    }
   }
   return work;
 }

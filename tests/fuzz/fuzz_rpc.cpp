@@ -12,14 +12,19 @@
 // expectations are computed here independently with nlohmann::json and stay lenient wherever
 // the two could legitimately differ.
 //
-// Plans must stay cheap or the fuzzer spends its time planning: ServiceOptions::max_plan_time
-// caps each plan at kFuzzTimeLimit, and at most kPlanBudget plans run per input. A plan's
-// `terrain_file` naming a device is rewritten (parsing the line here and re-serialising it):
-// /dev/zero or /dev/stdin would hang the fuzzer rather than find a protocol bug.
+// The slow methods (plan, segment, experiment, execute, walk, campaign) must stay cheap or the
+// fuzzer spends its time computing: ServiceOptions::max_plan_time caps each plan at
+// kFuzzTimeLimit and the server's time cap (max_time) stops any other method at kFuzzMaxTime,
+// the service's own mechanism; at most kSlowBudget slow calls run per input. Files resolve
+// only under the working directory (scripts/fuzz.sh runs from the repository, so the seeds
+// name data/...) and a temporary folder a campaign's `out` is pointed at; a `terrain_file` or
+// `model` naming a device is rewritten (parsing the line here and re-serialising it), since
+// the data root could hold one only by accident, but /dev/zero would hang the fuzzer.
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <string_view>
@@ -36,7 +41,8 @@ using slipstep::app::RpcService;
 using slipstep::app::ServiceOptions;
 
 constexpr double kFuzzTimeLimit = 0.05;     // s, per plan request
-constexpr int kPlanBudget = 16;             // plan requests per fuzz input
+constexpr double kFuzzMaxTime = 0.25;       // s, per request of any other slow method
+constexpr int kSlowBudget = 16;             // slow calls per fuzz input
 constexpr std::size_t kMaxLine = 1u << 20;  // service line limit in the fuzzer
 constexpr std::size_t kMaxBatch = 16;       // service batch limit in the fuzzer
 constexpr int kShallow = 30;                // depth below which the id must round-trip
@@ -121,34 +127,48 @@ bool isNotification(const Json& j) {
   return true;
 }
 
-bool isPlanCall(const Json& j) {
-  return j.is_object() && j.contains("method") && j["method"].is_string() && j["method"] == "plan";
+bool isSlowCall(const Json& j) {
+  if (!j.is_object() || !j.contains("method") || !j["method"].is_string()) return false;
+  const std::string m = j["method"].get<std::string>();
+  return m == "plan" || m == "segment" || m == "experiment" || m == "execute" || m == "walk" || m == "campaign";
 }
 
-/// Makes one plan request harmless; true if it changed anything.
-bool tamePlanParams(Json& params) {
+/// The folder a campaign's `out` is rewritten to (under the fuzzer's second data root).
+const std::string& fuzzOutDir() {
+  static const std::string dir = (std::filesystem::temp_directory_path() / "slipstep-fuzz-out").string();
+  return dir;
+}
+
+/// Makes one slow request harmless; true if it changed anything.
+bool tameParams(Json& params) {
   if (!params.is_object()) return false;
   bool changed = false;
-  if (params.contains("terrain_file") && params["terrain_file"].is_string()) {
-    const std::string f = params["terrain_file"].get<std::string>();
-    // Also relative spellings (../../dev/zero); an ordinary terrain name rarely contains these.
+  for (const char* key : {"terrain_file", "model", "campaign_file", "gaits"}) {
+    if (!params.contains(key) || !params[key].is_string()) continue;
+    const std::string f = params[key].get<std::string>();
+    // Also relative spellings (../../dev/zero); an ordinary file name rarely contains these.
     if (f.find("dev") != std::string::npos || f.find("proc") != std::string::npos ||
         f.find("sys") != std::string::npos) {
-      params["terrain_file"] = "/nonexistent/terrain.json";
+      params[key] = "/nonexistent/file.json";
       changed = true;
     }
+  }
+  if (params.contains("campaign") || params.contains("campaign_file")) {  // its runs go to the fuzz folder
+    params["out"] = fuzzOutDir();
+    params.erase("jobs");
+    changed = true;
   }
   return changed;
 }
 
-bool tameCall(Json& call, int& plans) {
-  if (!isPlanCall(call)) return false;
-  ++plans;
+bool tameCall(Json& call, int& slow) {
+  if (!isSlowCall(call)) return false;
+  ++slow;
   if (!call.contains("params")) return false;
   Json& params = call["params"];
-  bool changed = tamePlanParams(params);
+  bool changed = tameParams(params);
   if (params.is_array())
-    for (Json& p : params) changed = tamePlanParams(p) || changed;
+    for (Json& p : params) changed = tameParams(p) || changed;
   return changed;
 }
 
@@ -172,6 +192,25 @@ Json checkResponseObject(const Json& r) {
     }
   }
   return id;
+}
+
+/// A `$/progress` notification (a request carried params.progress_token): checked for its
+/// shape and not counted as a response.
+bool isProgressLine(const std::string& text) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::exception&) {
+    return false;
+  }
+  if (!j.is_object() || !j.contains("method") || j.contains("id")) return false;
+  g_response = &text;
+  FUZZ_CHECK(j["method"] == "$/progress");
+  FUZZ_CHECK(j.contains("params") && j["params"].is_object() && j["params"].contains("token"));
+  const Json& v = j["params"]["value"];
+  FUZZ_CHECK(v.is_object() && v["done"].is_number_unsigned() && v["total"].is_number_unsigned() && v["message"].is_string());
+  g_response = nullptr;
+  return true;
 }
 
 struct ResponseLine {
@@ -221,6 +260,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.limits.max_line = kMaxLine;
   options.limits.max_batch = kMaxBatch;
   options.max_plan_time = kFuzzTimeLimit;
+  options.max_time = kFuzzMaxTime;
+  options.data_roots = {".", std::filesystem::temp_directory_path().string()};
+  std::filesystem::create_directories(fuzzOutDir());
 
   try {
     RpcService service(options, [&out](const std::string& line) { out.push_back(line); });
@@ -249,7 +291,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         } else {
           changed = tameCall(copy, line_plans);
         }
-        if (plans + line_plans > kPlanBudget) break;  // keep one input well under -timeout
+        if (plans + line_plans > kSlowBudget) break;  // keep one input well under -timeout
         plans += line_plans;
         if (changed) fed = copy.dump(-1, ' ', false, Json::error_handler_t::replace);
       }
@@ -263,7 +305,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       }
 
       std::vector<ResponseLine> responses;
-      for (std::size_t i = before; i < out.size(); ++i) responses.push_back(checkResponseLine(out[i]));
+      for (std::size_t i = before; i < out.size(); ++i)
+        if (!isProgressLine(out[i])) responses.push_back(checkResponseLine(out[i]));
       const std::size_t n = responses.size();
 
       if (!startsWithBracket(line)) {

@@ -220,9 +220,12 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
     o.stop.throwIfCancelled();
     return runPhasesOf(h, plant, plan, o, terrain, slip, r);
   } catch (const common::Cancelled&) {
-    // The steps finished before the stop are the partial report; the step under way is not.
-    const double t = r.steps.empty() ? 0.0 : r.steps.back().t_takeoff;
-    return failExecution(r, multibody::FaultReason::none, t, "step " + std::to_string(r.steps.size()) + ": cancelled");
+    // The steps finished before the stop are the partial report; the step under way is not
+    // (nor its samples on the CoM path). The time is the plant's when the stop landed.
+    const double kept = r.steps.empty() ? 0.0 : r.steps.back().t_takeoff;
+    std::erase_if(r.com_path, [kept](const Eigen::Vector3d& sample) { return sample[0] > kept + 1e-12; });
+    return failExecution(r, multibody::FaultReason::none, plant.read().t,
+                         "step " + std::to_string(r.steps.size()) + ": cancelled");
   }
 }
 

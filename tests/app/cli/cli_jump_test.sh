@@ -95,12 +95,17 @@ contains "$work/help_serve.txt" '^  \$/cancelRequest ' "serve --help describes \
 # Wrong invocations read as plainly as the helps.
 for args in "jump --bogus" "jump --alpha-to 2 --l-to 1 --y 1 --vx 1 --alpha-td 1" "jump --y abc" "serve --workers 0" \
             "serve --workers 1.5" "serve --max-line -1" "serve --max-depth 1e9" "plna" "" "terrain" "terrain generate" \
-            "experiment" "experiment sweep x.json --jobs 0" "model" "segment" "terrain generate stairs --sigma 1"; do
+            "experiment" "experiment sweep x.json --jobs 0" "model" "segment" "terrain generate stairs --sigma 1" \
+            "serve --queue 0" "serve --max-time 0" "serve --max-time abc" "serve --data-root /nonexistent/dir"; do
   # shellcheck disable=SC2086
   "$bin" $args >/dev/null 2>"$work/wrong.txt"
   plain "$work/wrong.txt" "'slipstep $args' in plain words"
   check "'slipstep $args': at most two lines" test "$(wc -l <"$work/wrong.txt")" -le 2
 done
+expect 2 "serve: a data root that is no directory" -- serve --data-root /nonexistent/dir </dev/null
+contains "$err" "--data-root" "names --data-root"
+expect 2 "serve: a time cap out of range" -- serve --max-time 1e9 </dev/null
+contains "$err" "--max-time" "names --max-time"
 expect 2 "missing apex" -- jump --alpha-td 1.2;  contains "$err" "apex" "names apex"
 expect 2 "bad vx" -- jump --y 1.2 --vx -1 --alpha-td 1.2;  contains "$err" "apex.vx" "names apex.vx"
 expect 2 "bad k" -- jump --k-over-m 0 --y 1.2 --vx 1 --alpha-td 1.2;  contains "$err" "slip.k_over_m" "names k_over_m"

@@ -247,7 +247,7 @@ class Service {
     std::vector<std::string> a{"serve"};
     a.insert(a.end(), extra.begin(), extra.end());
     if (std::find(extra.begin(), extra.end(), "--data-root") == extra.end())
-      for (const std::string root : {std::string(SLIPSTEP_DATA_DIR), std::filesystem::temp_directory_path().string()}) {
+      for (const std::string& root : {std::string(SLIPSTEP_DATA_DIR), std::filesystem::temp_directory_path().string()}) {
         a.push_back("--data-root");
         a.push_back(root);
       }

@@ -162,7 +162,7 @@ json heavySegmentParams(int obstacles, int vertices) {
 // Defect: segment ran on the reading thread; a jump sent behind it waited for it.
 TEST(ServiceBounds, JumpIsAnsweredWhileASegmentRuns) {
   Service s;
-  s.send(request("segment", heavySegmentParams(90, 100), "seg"));  // 1.8e8 of the 2e8 allowed: about a second
+  s.send(request("segment", heavySegmentParams(90, 100), "seg"));  // 7e8 of the 1e9 allowed: about a second
   std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const auto t0 = Clock::now();
   const json r = s.call("jump", jumpParams(), "j1");
@@ -178,7 +178,7 @@ TEST(ServiceBounds, JumpIsAnsweredWhileASegmentRuns) {
 TEST(ServiceBounds, SegmentBeyondItsCostIsRefused) {
   Service s;
   const json r = s.call("segment", heavySegmentParams(400, 500), 1, 20000);
-  expectInvalidParams(r, "terrain.obstacles", "2e5 obstacle vertices over 2e4 segments");
+  expectInvalidParams(r, "terrain.obstacles", "2e5 obstacle vertices over 2e4 segments: 1.6e10");
   // Candidates are counted before they are built: 100 km at 1 cm.
   const json big = {{"terrain", {{"format", "slipstep.terrain/1"}, {"profile", {{0.0, 0.0}, {1e5, 0.0}}}}},
                     {"resolution", 0.01}};

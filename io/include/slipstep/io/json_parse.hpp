@@ -15,12 +15,16 @@
 
 namespace slipstep::io {
 
-/// nlohmann's text of a parse error without the input it quotes ("; last read: '...'"): the
-/// position (line, column) stays, the file's text never reaches an answer.
+/// nlohmann's text of a parse error without the input it quotes (its "; last read: '...'", or
+/// the number of "number overflow parsing '...'"): the position (line, column) stays, the
+/// file's text never reaches an answer.
 inline std::string parseErrorText(const std::exception& e) {
   std::string w = e.what();
   const auto cut = w.find("; last read:");
   if (cut != std::string::npos) w.erase(cut);
+  const auto quote = w.find('\'');
+  if (quote != std::string::npos) w.erase(quote);
+  while (!w.empty() && w.back() == ' ') w.pop_back();
   return w;
 }
 
@@ -29,11 +33,19 @@ inline std::string parseErrorText(const std::exception& e) {
 template <class Json>
 void requireSlipstepDocument(const Json& j, const std::string& what) {
   if (quotingFileContent()) return;
-  const bool ours = j.is_object() && j.contains("format") && j["format"].is_string() &&
-                    j["format"].template get<std::string>().rfind("slipstep.", 0) == 0;
+  // The documents a request may name a file of: any other "format" is no slipstep input.
+  static constexpr const char* kReadable[] = {
+      "slipstep.terrain/1",  "slipstep.model/1",         "slipstep.gaits/1",           "slipstep.envelope/1",
+      "slipstep.campaign/1", "slipstep.envelope_sweep/1", "slipstep.plan/1",            "slipstep.walk_request/1",
+      "slipstep.sweep/1",    "slipstep.experiment_request/1"};
+  bool ours = false;
+  if (j.is_object() && j.contains("format") && j["format"].is_string()) {
+    const std::string f = j["format"].template get<std::string>();
+    for (const char* k : kReadable) ours = ours || f == k;
+  }
   if (!ours)
-    throw common::FieldError(what, "is not a slipstep document (an object with \"format\": \"slipstep....\"); "
-                                   "its content is not quoted");
+    throw common::FieldError(what, "is not a slipstep input document (an object whose \"format\" is one of the "
+                                   "slipstep.*/1 inputs); its content is not quoted");
 }
 
 /// Parses `in` as one JSON document (nlohmann's parse with a callback). Throws

@@ -42,15 +42,18 @@ struct Segmentation {
 /// Polls \p stop once per profile segment and throws common::Cancelled once it is set.
 [[nodiscard]] Segmentation segment(const Terrain& terrain, common::StopToken stop = {});
 
-/// The work segment() will do, in segment-vertex tests, counted before doing it (binary
-/// searches, O(obstacles log profile)): every profile segment is tested against every
-/// obstacle's x extent, and each segment inside an extent against each of its vertices. Taken
-/// from the spec, so a terrain too costly to segment is refused before it is even validated.
+/// An upper bound of the work segment() will do, in vertex visits, counted before doing it
+/// (O(vertices log profile)): every profile segment is tested against every obstacle's x
+/// extent; a segment under an obstacle's extent costs 4 visits per vertex (its edge
+/// intersections, and inside tests at its ends and middle), and each edge that can cross it
+/// (the edge's x range over the segment, its y range reaching the profile's heights there) 4 more
+/// per vertex (the two pieces it adds, each tested at a point and its middle). Taken from the
+/// spec, so a terrain too costly to segment is refused before it is even validated.
 [[nodiscard]] double segmentationWork(const TerrainSpec& spec);
 
-/// Work above which a terrain is refused where it is read (io: "terrain.obstacles"): about a
-/// second of segmentation.
-inline constexpr double kMaxSegmentationWork = 2e8;
+/// Work above which a terrain is refused where it is read (io: "terrain.obstacles"): about two
+/// seconds of segmentation (a vertex visit costs about 2 ns).
+inline constexpr double kMaxSegmentationWork = 1e9;
 
 /// A foothold the planner may use.
 struct Candidate {
