@@ -250,6 +250,17 @@ TEST_F(FileAccess, UnconfinedEverythingIsAllowed) {
   EXPECT_FALSE(cache.load(in("link_out.json")).profile.empty());
 }
 
+// Every reader that opens a file named by a request, by name.
+using Reader = std::pair<std::string, std::function<void(const std::string&)>>;
+std::vector<Reader> everyReader(TerrainFileCache& cache) {
+  return {
+      {"loadTerrainFile", [](const std::string& f) { (void)loadTerrainFile(f); }},
+      {"readRequestFile", [](const std::string& f) { (void)readRequestFile(f); }},
+      {"loadModelFile", [](const std::string& f) { (void)loadModelFile(f); }},
+      {"TerrainFileCache", [&cache](const std::string& f) { (void)cache.load(f); }},
+  };
+}
+
 TEST_F(FileAccess, ConfinedReadersReadInsideAndRefuseOutside) {
   // The model and its planning envelope, copied into the root (the model names its envelope
   // as ../envelopes/tamaddoni3.envelope.json).
@@ -269,12 +280,7 @@ TEST_F(FileAccess, ConfinedReadersReadInsideAndRefuseOutside) {
   EXPECT_FALSE(cache.load(in("water.json")).profile.empty());
   EXPECT_EQ(loadModelFile(in("models/tamaddoni3.json")).name, "tamaddoni3");
 
-  const std::vector<std::pair<std::string, std::function<void(const std::string&)>>> readers = {
-      {"loadTerrainFile", [](const std::string& f) { (void)loadTerrainFile(f); }},
-      {"readRequestFile", [](const std::string& f) { (void)readRequestFile(f); }},
-      {"loadModelFile", [](const std::string& f) { (void)loadModelFile(f); }},
-      {"TerrainFileCache", [&cache](const std::string& f) { (void)cache.load(f); }},
-  };
+  const std::vector<Reader> readers = everyReader(cache);
   for (const auto& reader : readers)
     for (const std::string& f : {out("water.json"), in("link_out.json"), in("../outside/water.json"),
                                  in("dir_out/water.json"), out("missing.json"), std::string("/etc/passwd")}) {
@@ -328,12 +334,7 @@ TEST_F(FileAccess, ConfinedErrorsNeverQuoteTheFile) {
   const FileRoots r = roots();
   const ScopedFileRoots confined(&r);
   TerrainFileCache cache;
-  const std::vector<std::pair<std::string, std::function<void(const std::string&)>>> readers = {
-      {"loadTerrainFile", [](const std::string& f) { (void)loadTerrainFile(f); }},
-      {"readRequestFile", [](const std::string& f) { (void)readRequestFile(f); }},
-      {"loadModelFile", [](const std::string& f) { (void)loadModelFile(f); }},
-      {"TerrainFileCache", [&cache](const std::string& f) { (void)cache.load(f); }},
-  };
+  const std::vector<Reader> readers = everyReader(cache);
   for (const auto& reader : readers)
     for (const SecretFile& s : secretFiles()) {
       SCOPED_TRACE(reader.first + " " + s.name);
