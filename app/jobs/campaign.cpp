@@ -1,5 +1,7 @@
 #include "jobs/jobs.hpp"
 
+#include <slipstep/io/file_access.hpp>
+
 #include <slipstep/common/field_error.hpp>
 #include <slipstep/planner/planner.hpp>
 #include <slipstep/render/campaign_svg.hpp>
@@ -16,6 +18,7 @@
 #include <limits>
 #include <mutex>
 #include <set>
+#include <system_error>
 #include <thread>
 #include <unistd.h>
 
@@ -292,13 +295,16 @@ CampaignOutcome runCampaign(const io::Campaign& c, const CampaignOptions& o) {
   std::atomic<std::size_t> next{0}, finished{0}, successes{0};
   std::exception_ptr error;
   auto stopped = [&] { return o.stop && o.stop->load(); };
+  const io::FileRoots* roots = io::fileRoots();  // the caller's confinement holds on the run threads too
   auto worker = [&] {
+    const io::ScopedFileRoots confined(roots);
     for (std::size_t i = next.fetch_add(1); i < todo.size() && !stopped(); i = next.fetch_add(1)) {
       try {
         const Json line = runCampaignCase(c, *todo[i], nullptr, common::StopToken(o.stop));
         if (stopped()) break;  // interrupted: its line would describe the stop, not the run
         const std::string text = line.dump() + "\n";
         std::lock_guard<std::mutex> lock(mutex);
+        if (error) break;  // after a failed write nothing more is appended to the file
         // One whole line per write, flushed: a kill loses at most the run in progress.
         if (std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fflush(f) != 0)
           throw std::runtime_error(file + ": cannot append a run line");
@@ -315,7 +321,14 @@ CampaignOutcome runCampaign(const io::Campaign& c, const CampaignOptions& o) {
   const unsigned jobs =
       static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(o.jobs == 0 ? 1 : o.jobs, todo.size())));
   std::vector<std::thread> pool;
-  for (unsigned t = 0; t < jobs && !todo.empty(); ++t) pool.emplace_back(worker);
+  for (unsigned t = 0; t < jobs && !todo.empty(); ++t) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {  // no more threads: the ones started do the runs
+      if (pool.empty()) throw;
+      break;
+    }
+  }
   {
     std::unique_lock<std::mutex> lock(mutex);
     const auto interval = std::chrono::milliseconds(std::max(1, o.progress_interval_ms));

@@ -38,12 +38,14 @@ void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {
 }
 
 execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dynamics::SlipParams& slip, double goal_x,
-                                   const planner::PlannerOptions& options, double horizon) {
-  auto world = std::make_shared<const planner::World>(terrain, slip.spec(), options.resolution, options.foothold_margin);
+                                   const planner::PlannerOptions& options, double horizon, common::StopToken stop) {
+  auto world =
+      std::make_shared<const planner::World>(terrain, slip.spec(), options.resolution, options.foothold_margin, stop);
   auto opts = std::make_shared<planner::PlannerOptions>(options);
   opts->horizon.reset();  // one round, within what the robot sees
-  return [world, opts, goal_x, horizon](std::size_t, const dynamics::ApexState& apex) {
+  return [world, opts, goal_x, horizon, stop](std::size_t, const dynamics::ApexState& apex) {
     planner::SearchProblem p;
+    p.stop = stop;  // a stopped run stops its replanning too
     p.world = world.get();
     p.start = apex;
     p.x_limit = apex.x + horizon;
@@ -67,7 +69,7 @@ execution::ExecutionResult execute(const ExecuteInput& in, const JobControl& con
   if (in.replan_horizon) {
     if (!in.plan.goal_x || !in.plan.planner)
       throw common::FieldError("plan", "replanning needs the plan's goal and planner (plans written by slipstep plan have both)");
-    o.replan = makeReplanner(in.terrain, in.plan.slip, *in.plan.goal_x, *in.plan.planner, *in.replan_horizon);
+    o.replan = makeReplanner(in.terrain, in.plan.slip, *in.plan.goal_x, *in.plan.planner, *in.replan_horizon, control.stop);
   }
   return execution::executePlan(in.robot, terrain, in.plan.slip, in.plan.steps, o, plantFactory(in.engine, o.record_dt));
 }

@@ -75,7 +75,8 @@ struct ExecuteInput {
 /// round (planner::planRound) from the robot's apex toward \p goal_x with footholds up to
 /// apex.x + \p horizon, on a World built once. Returns no steps when the round finds none.
 [[nodiscard]] execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dynamics::SlipParams& slip,
-                                                 double goal_x, const planner::PlannerOptions& options, double horizon);
+                                                 double goal_x, const planner::PlannerOptions& options, double horizon,
+                                                 common::StopToken stop = {});
 
 /// Executor options for a terrain: its forbidden stretches (segmentation) become the
 /// forbidden footholds the report checks.

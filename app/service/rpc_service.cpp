@@ -20,6 +20,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include <poll.h>
 #include <unistd.h>
 #include <cerrno>
 
@@ -290,6 +291,8 @@ Json guarded(const Json& id, F&& body) {
     return resultResponse(id, body());
   } catch (const RpcError& e) {
     return errorResponse(id, e.code, e.what(), e.data);
+  } catch (const common::Cancelled&) {  // stopped before it had anything to report
+    return errorResponse(id, rpc_error::kRequestCancelled, "request stopped before it had a result");
   } catch (const common::FieldError& e) {
     const RpcError r = invalidParams(e.path(), e.rule());
     return errorResponse(id, r.code, r.what(), r.data);
@@ -379,6 +382,7 @@ struct RpcService::Impl {
   std::map<std::string, std::shared_ptr<Flight>, std::less<>> flights;
   std::atomic<std::size_t> flight_count{0};  // lets a jump skip the lookup while nothing runs
   std::uint64_t anonymous = 0;
+  int halted = 0;  // a Why once every flight is stopped (shutdown): later flights are born stopped
 
   // ---------------------------------------------------------------- worker pool
   struct Task {
@@ -432,6 +436,7 @@ struct RpcService::Impl {
     f->key = has_id && !id.is_null() ? serialise(id) : "\x01" + std::to_string(++anonymous);
     if (!flights.emplace(f->key, f).second) return nullptr;
     flight_count.store(flights.size());
+    if (halted != 0) f->halt(static_cast<Why>(halted));  // a batch member or a long line after shutdown
     return f;
   }
   void endFlight(const std::shared_ptr<Flight>& f) {
@@ -447,6 +452,7 @@ struct RpcService::Impl {
   }
   void haltAll(Why why) {
     std::lock_guard<std::mutex> lock(flights_mutex);
+    halted = static_cast<int>(why);
     for (auto& [key, f] : flights) f->halt(why);
   }
 
@@ -488,7 +494,14 @@ struct RpcService::Impl {
         ++running;
       }
       const Clock::time_point t0 = Clock::now();
-      task.run();
+      try {  // a task answers its own errors; this only keeps the worker alive (bad_alloc)
+        task.run();
+      } catch (const std::exception& e) {
+        try {
+          write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
+        } catch (...) {
+        }
+      }
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
       std::lock_guard<std::mutex> lock(queue_mutex);
       mean_task_ms = 0.9 * mean_task_ms + 0.1 * ms;
@@ -763,7 +776,10 @@ struct RpcService::Impl {
         const planner::Plan p = planner::plan(r, control.stop);
         r.options.time_limit = asked;  // the request's own limit in the answer's `planner`
         Json doc = job.model ? io::planToJson(p, r, *job.model) : io::planToJson(p, r);
-        if (p.stats.cancelled) throw stopped(*flight, Json{{"plan", std::move(doc)}});
+        // Stopped by the time cap, a plan has hit its (capped) time limit: its best plan is its
+        // answer, as for any time limit; cancelled or shut down, it is -32800.
+        if (p.stats.cancelled && static_cast<Why>(flight->why.load()) != Why::time_cap)
+          throw stopped(*flight, Json{{"plan", std::move(doc)}});
         return doc;
       }
       if (method == "segment") {
@@ -822,8 +838,7 @@ struct RpcService::Impl {
   // Handles one request object. Returns its response when it is answered now (null Json for
   // notifications and for work answered later). With `sync_out` (inside a batch or a long
   // line, already on a worker) a worker method runs here and its response is returned.
-  Json dispatch(Json& req, std::vector<Json>* sync_out) {
-    const Clock::time_point received = Clock::now();
+  Json dispatch(Json& req, std::vector<Json>* sync_out, Clock::time_point received) {
     // JSON-RPC 2.0 envelope.
     const bool has_id = req.is_object() && req.contains("id");
     Json id = nullptr;
@@ -844,8 +859,9 @@ struct RpcService::Impl {
         return errorResponse(id, rpc_error::kInvalidRequest,
                              "invalid request: " + item.key() + ": " + common::unknownFieldRule(item.key(), kEnvelope));
     const std::string method = req["method"].get<std::string>();
-    // Two requests in flight with one id could not be told apart (nor cancelled one by one).
-    if (has_id && inFlight(id))
+    // Two requests in flight with one id could not be told apart (nor cancelled one by one); a
+    // cancel may carry the id it cancels.
+    if (has_id && method != "$/cancelRequest" && inFlight(id))
       return errorResponse(id, rpc_error::kInvalidRequest,
                            "invalid request: a request with id " + serialise(id) + " is still in flight");
 
@@ -876,8 +892,12 @@ struct RpcService::Impl {
                              "invalid request: a request with id " + serialise(id) + " is still in flight");
       auto shared = std::make_shared<Json>(std::move(params));
       auto run = [this, method, id, has_id, shared, flight, token, received]() -> Json {
+        struct End {  // the flight ends however runMethod leaves
+          Impl* impl;
+          const std::shared_ptr<Flight>& f;
+          ~End() { impl->endFlight(f); }
+        } end{this, flight};
         Json response = runMethod(method, id, *shared, flight, token, received);
-        endFlight(flight);
         return has_id ? response : Json();
       };
       if (sync_out) return run();
@@ -897,7 +917,10 @@ struct RpcService::Impl {
       return Json();
     }
     Json response;
-    if (method == "jump") return jump(id, has_id, req, sync_out);
+    if (method == "jump") {  // answered at once: a progress token has nothing to report
+      if (req.contains("params") && req["params"].is_object()) req["params"].erase("progress_token");
+      return jump(id, has_id, req, sync_out);
+    }
     if (method == "version")
       response = resultResponse(id, {{"name", "slipstep"}, {"version", serviceVersion()},
                                      {"methods", methodNamesJson()}});
@@ -912,7 +935,7 @@ struct RpcService::Impl {
 
   // A batch: answered here when it holds only the quick methods, else as one task on a worker
   // (its slow members then run one after the other inside it, each stoppable).
-  void handleBatch(Json batch) {
+  void handleBatch(Json batch, Clock::time_point received) {
     if (batch.empty()) {
       write(errorResponse(nullptr, rpc_error::kInvalidRequest, "invalid request: empty batch"));
       return;
@@ -928,10 +951,10 @@ struct RpcService::Impl {
       slow = slow || (r.is_object() && r.contains("method") && r["method"].is_string() &&
                       isWorkerMethod(r["method"].get<std::string>()));
     auto shared = std::make_shared<Json>(std::move(batch));
-    auto run = [this, shared]() {
+    auto run = [this, shared, received]() {
       std::vector<Json> responses;
       for (Json& r : *shared) {
-        Json one = dispatch(r, &responses);
+        Json one = dispatch(r, &responses, received);
         if (!one.is_null()) responses.push_back(std::move(one));
       }
       if (!responses.empty()) write(Json(responses));
@@ -961,8 +984,9 @@ struct RpcService::Impl {
                             std::to_string(options.limits.max_line)));
   }
 
-  // Parses and answers one line; `sync` when already on a worker (a long line).
-  void handleText(std::string_view line, bool sync) {
+  // Parses and answers one line that arrived at `received` (every deadline counts from there);
+  // `sync` when already on a worker (a long line).
+  void handleText(std::string_view line, bool sync, Clock::time_point received) {
     Parsed p = parseLimited(line, options.limits.max_depth);
     if (!p.ok) {
       write(errorResponse(p.id, p.code, p.code == rpc_error::kParseError ? "parse error: " + p.error
@@ -970,11 +994,11 @@ struct RpcService::Impl {
       return;
     }
     if (p.value.is_array()) {
-      handleBatch(std::move(p.value));
+      handleBatch(std::move(p.value), received);
       return;
     }
     std::vector<Json> out;
-    Json response = dispatch(p.value, sync ? &out : nullptr);
+    Json response = dispatch(p.value, sync ? &out : nullptr, received);
     if (!response.is_null()) write(response);
     for (const Json& r : out) write(r);
   }
@@ -995,17 +1019,24 @@ struct RpcService::Impl {
       return;
     }
     auto shared = std::make_shared<std::vector<std::string>>(std::move(pieces));
+    const Clock::time_point received = Clock::now();
     Task task;
-    task.run = [this, shared, size, join]() {
+    task.run = [this, shared, size, join, received]() {
       try {
         const std::string text = join(*shared, size);
         shared->clear();
-        handleText(text, true);
+        handleText(text, true, received);
       } catch (const std::exception& e) {
         write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
       }
     };
+    task.drop = [this]() { write(unparsedDropped()); };
     if (!submit(std::move(task))) write(busyResponse(nullptr));
+  }
+
+  // A long line still waiting at shutdown: it was never parsed, so its id is unknown.
+  static Json unparsedDropped() {
+    return errorResponse(nullptr, rpc_error::kRequestCancelled, "stopped by shutdown before its long line was parsed");
   }
 
   void handleLine(std::string_view line) {
@@ -1020,18 +1051,20 @@ struct RpcService::Impl {
       // behind it (parsing runs at about 100 MB/s).
       if (line.size() > options.limits.inline_parse && options.workers > 0) {
         auto text = std::make_shared<std::string>(line);
+        const Clock::time_point received = Clock::now();
         Task task;
-        task.run = [this, text]() {
+        task.run = [this, text, received]() {
           try {
-            handleText(*text, true);
+            handleText(*text, true, received);
           } catch (const std::exception& e) {
             write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
           }
         };
+        task.drop = [this]() { write(unparsedDropped()); };
         if (!submit(std::move(task))) write(busyResponse(nullptr));
         return;
       }
-      handleText(line, false);
+      handleText(line, false, Clock::now());
     } catch (const std::exception& e) {  // a last barrier: the service keeps running
       write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));
     }
@@ -1119,6 +1152,11 @@ int runService(int in_fd, std::ostream& out, std::ostream& log, const ServiceOpt
   std::vector<char> buf(1 << 16);
   while (!service.shutdownRequested()) {
     flush();  // everything answered so far goes out before the service waits for more
+    // Wait in short slices: a `shutdown` answered on a worker (inside a batch or a long line)
+    // is seen within 20 ms even while no input comes.
+    pollfd ready{in_fd, POLLIN, 0};
+    const int polled = ::poll(&ready, 1, 20);
+    if (polled == 0 || (polled < 0 && errno == EINTR)) continue;
     const ssize_t got = ::read(in_fd, buf.data(), buf.size());
     if (got < 0 && errno == EINTR) continue;
     if (got <= 0) break;  // end of input (or an unreadable input: treated alike)

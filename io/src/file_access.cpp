@@ -29,29 +29,64 @@ FileRoots::FileRoots(const std::vector<std::string>& roots) {
   }
 }
 
-std::string FileRoots::check(const std::string& file) const {
-  std::error_code ec;
-  const fs::path abs = fs::absolute(file, ec);
-  if (ec) return "cannot be resolved to a path";
-  // Symlinks of the existing part resolved, ".." folded: a path that leaves the roots by
-  // either way is outside, whether or not its file exists (nothing is probed outside). A
-  // dangling symlink is followed to its target too, or its answer ("no such file" inside,
-  // "outside" once the target exists) would tell whether a file outside exists.
-  fs::path resolved = fs::weakly_canonical(abs, ec);
-  if (ec) return "cannot be resolved to a path";
-  for (int hops = 0; hops < 40; ++hops) {
-    std::error_code lc;
-    if (!fs::is_symlink(fs::symlink_status(resolved, lc))) break;
-    const fs::path target = fs::read_symlink(resolved, lc);
-    if (lc) return "cannot be resolved to a path";
-    resolved = fs::weakly_canonical(target.is_absolute() ? target : resolved.parent_path() / target, lc);
-    if (lc) return "cannot be resolved to a path";
+namespace {
+
+// `p` (absolute) with every symlink on it followed, component by component and whether or not
+// its target exists, ".." applied to what it resolves to; components that do not exist are
+// kept as written. Nothing but lstat and readlink is asked of the file system, and a failure of
+// either reads as "not a link", so the result (and the answer made from it) never depends on
+// whether something outside the roots exists or can be read. Empty after 40 links (a loop).
+fs::path resolveLinks(const fs::path& p) {
+  std::vector<fs::path> todo(p.begin(), p.end());
+  std::reverse(todo.begin(), todo.end());
+  fs::path out = p.root_path();
+  if (!todo.empty() && todo.back() == p.root_path()) todo.pop_back();
+  int hops = 0;
+  while (!todo.empty()) {
+    const fs::path c = todo.back();
+    todo.pop_back();
+    if (c.empty() || c == ".") continue;
+    if (c == "..") {
+      out = out.parent_path();
+      continue;
+    }
+    const fs::path next = out / c;
+    std::error_code ec;
+    if (fs::is_symlink(fs::symlink_status(next, ec)) && !ec) {
+      const fs::path target = fs::read_symlink(next, ec);
+      if (!ec) {
+        if (++hops > 40) return {};
+        std::vector<fs::path> parts(target.begin(), target.end());
+        if (target.is_absolute()) {
+          out = target.root_path();
+          parts.erase(parts.begin());
+        }
+        for (auto it = parts.rbegin(); it != parts.rend(); ++it) todo.push_back(*it);
+        continue;
+      }
+    }
+    out = next;
   }
-  for (const fs::path& r : roots_)
-    if (under(r, resolved)) return "";
+  return out;
+}
+
+}  // namespace
+
+std::string FileRoots::check(const std::string& file) const {
   std::string list;
   for (const fs::path& r : roots_) list += (list.empty() ? "" : ", ") + r.string();
-  return "lies outside the service's data roots (" + list + "; serve --data-root); after resolving \"..\" and symlinks";
+  const std::string outside =
+      "lies outside the service's data roots (" + list + "; serve --data-root); after resolving \"..\" and symlinks";
+  std::error_code ec;
+  const fs::path abs = fs::absolute(file, ec);
+  if (ec || file.empty()) return outside;
+  // Every symlink on the path followed (a dangling one too, or "no such file" inside and
+  // "outside" once its target exists would tell whether a file outside exists), ".." folded.
+  const fs::path resolved = resolveLinks(abs.lexically_normal());
+  if (resolved.empty()) return outside;
+  for (const fs::path& r : roots_)
+    if (under(r, resolved)) return "";
+  return outside;
 }
 
 const FileRoots* fileRoots() { return t_roots; }

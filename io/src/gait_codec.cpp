@@ -1,4 +1,5 @@
 #include <slipstep/io/gait_codec.hpp>
+#include <slipstep/io/file_access.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -146,6 +147,9 @@ std::shared_ptr<const guo4::GaitLibrary> gaitLibraryFor(const multibody::Robot& 
   if (choice.mode == Mode::none) return nullptr;
   if (choice.mode == Mode::file) return loadGaitLibrary(choice.file, field);
   const std::string file = conventionalGaitLibraryFile(model_file);
+  // Confined, a conventional file outside the roots is as absent as a missing one: neither is
+  // probed nor named.
+  if (const FileRoots* roots = fileRoots(); roots && !roots->check(file).empty()) return nullptr;
   std::error_code ec;
   if (!std::filesystem::exists(file, ec)) return nullptr;
   return loadGaitLibrary(file, field);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -49,6 +50,11 @@ std::string_view branchName(dynamics::C4Branch b) {
 
 Json readRequestFile(const std::string& file) {
   checkFileAccess(file);
+  // Only regular files: a service must not be made to read a FIFO or /dev/zero forever.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw FieldError(file, std::filesystem::exists(file, ec) ? "is not a regular file" : "cannot open the file (no such file)");
+  if (std::filesystem::file_size(file, ec) > (std::uintmax_t{1} << 30)) throw FieldError(file, "is larger than 1 GiB");
   std::ifstream in(file);
   if (!in) throw FieldError(file, "cannot open the file");
   Json j = parseJsonNoDuplicateKeys<Json>(in, file);

@@ -381,6 +381,16 @@ TEST_F(FileAccess, ADanglingSymlinkDoesNotTellWhetherItsTargetExists) {
   const auto existing = errorOf([&] { (void)loadTerrainFile(in("link_out.json")); });
   ASSERT_TRUE(dangling && existing);
   EXPECT_EQ(dangling->rule(), existing->rule());
+  // The same for a link in the middle of the path: to a folder outside that is missing, and to
+  // one that exists.
+  fs::create_symlink(outside_ / "no_such_dir", root_ / "dangling_dir");
+  fs::create_directories(outside_ / "some_dir");
+  fs::create_symlink(outside_ / "some_dir", root_ / "existing_dir");
+  const auto mid_dangling = errorOf([&] { (void)loadTerrainFile(in("dangling_dir/x.json")); });
+  const auto mid_existing = errorOf([&] { (void)loadTerrainFile(in("existing_dir/x.json")); });
+  ASSERT_TRUE(mid_dangling && mid_existing);
+  EXPECT_NE(mid_dangling->rule().find("outside"), std::string::npos) << mid_dangling->rule();
+  EXPECT_EQ(mid_dangling->rule(), mid_existing->rule());
 }
 
 TEST_F(FileAccess, UnconfinedErrorsStillSayWhereAndMayQuote) {

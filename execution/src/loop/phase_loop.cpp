@@ -57,6 +57,7 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
       rec.step = static_cast<int>(i);
       rec.apex = apexOf(g, comFlightState(m, data, xr.q, xr.qd));
       std::vector<dynamics::Jump> next = o.replan(i, rec.apex);
+      o.stop.throwIfCancelled();  // a replan cut short by the stop is no plan to follow
       rec.steps = static_cast<int>(next.size());
       if (!next.empty()) {
         rec.replaced = true;

@@ -219,6 +219,21 @@ TEST(ServiceBounds, ShutdownStopsAPlanWithANullId) {
   expectPromptExit(s);
 }
 
+// A shutdown inside a batch that runs on a worker: the reader, waiting for input, sees it
+// within its 20 ms poll, and the walk after it in the batch is stopped.
+TEST(ServiceBounds, ShutdownInsideASlowBatchEndsTheService) {
+  Service s;
+  const auto t0 = Clock::now();
+  s.send(json::array({request("shutdown", nullptr, "bye"), request("walk", longRobotWalk(), "w")}));
+  const auto r = s.next(static_cast<int>(kExitMs) + 3000);
+  ASSERT_TRUE(r && r->is_array()) << (r ? r->dump().substr(0, 300) : "no answer");
+  ASSERT_EQ(r->size(), 2u);
+  EXPECT_TRUE((*r)[0].contains("result")) << r->dump().substr(0, 300);
+  EXPECT_EQ(errorCode((*r)[1]), -32800) << r->dump().substr(0, 300);
+  EXPECT_EQ(s.child().waitExit(static_cast<int>(kExitMs) + 3000), std::optional<int>(0)) << s.child().stderrText();
+  EXPECT_LT(msSince(t0), kExitMs) << "shutdown to exit";
+}
+
 // Defect: the worker loop ran its whole queue when stopping (walks queued behind a plan).
 TEST(ServiceBounds, ShutdownDoesNotRunTheQueue) {
   Service s({"--workers", "1"});
