@@ -3,6 +3,8 @@
 // a torn last line, runs of another campaign refused).
 #include "jobs/jobs.hpp"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,7 +64,9 @@ void expectFieldError(const Json& j, const std::string& path, const std::string&
 }
 
 std::filesystem::path scratch(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("slipstep_test_campaign_" + name);
+  // The process id keeps two test runs on one machine (a CI clone beside a working tree) apart.
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("slipstep_test_campaign_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   return d;
 }

@@ -4,6 +4,8 @@
 // model kept inside its envelope.
 #include "jobs/jobs.hpp"
 
+#include <unistd.h>
+
 #include <slipstep/common/field_error.hpp>
 #include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/io/envelope_codec.hpp>
@@ -150,7 +152,7 @@ TEST(EnvelopeBounds, LargestBoxInWhichEveryGridValueTracks) {
   EXPECT_FALSE(io::envelopeBounds(s, failed).alpha_td);
   const Json doc = io::envelopeToJson(s, "internal", failed);
   EXPECT_TRUE(doc["planning"].is_null());
-  const auto f = std::filesystem::temp_directory_path() / "slipstep_empty.envelope.json";
+  const auto f = std::filesystem::temp_directory_path() / ("slipstep_empty_" + std::to_string(::getpid()) + ".envelope.json");
   std::ofstream(f) << doc.dump();
   const multibody::MeasuredEnvelope m =
       io::readEnvelopeFile(f.string(), readJsonFile(kData + "/models/tamaddoni3.json"), s.robot->name, "planning_envelope");
@@ -287,7 +289,7 @@ TEST(EnvelopeSweepRun, CellsDoNotDependOnTheThreads) {
 // not run again, a torn last line is cut and its cell redone, and the result is the same.
 TEST(EnvelopeSweepRun, ResumesFromItsCellsFile) {
   const io::EnvelopeSweep s = sweepWith({82 * kDeg, 84 * kDeg}, {0.18}, {0.3}, {0.0, 0.002}, {1.0}, 0.9);
-  const auto file = std::filesystem::temp_directory_path() / "slipstep_resume.cells.jsonl";
+  const auto file = std::filesystem::temp_directory_path() / ("slipstep_resume_" + std::to_string(::getpid()) + ".cells.jsonl");
   std::filesystem::remove(file);
   app::jobs::EnvelopeOptions o;
   o.cells_file = file.string();
@@ -446,7 +448,7 @@ TEST(EnvelopeFile, StoredThreeLinkCellsReproduceInThePlant) {
 }
 
 TEST(EnvelopeFile, ReaderRefusesAnotherModelsAStaleOrAMalformedEnvelope) {
-  const auto f = std::filesystem::temp_directory_path() / "slipstep_bad.envelope.json";
+  const auto f = std::filesystem::temp_directory_path() / ("slipstep_bad_" + std::to_string(::getpid()) + ".envelope.json");
   const Json model = readJsonFile(kData + "/models/tamaddoni3.json");
   const auto errorFor = [&](const Json& doc, const Json& for_model) {
     std::ofstream(f) << doc.dump();

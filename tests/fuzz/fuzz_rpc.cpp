@@ -20,6 +20,8 @@
 // name data/...) and a temporary folder a campaign's `out` is pointed at; a `terrain_file` or
 // `model` naming a device is rewritten (parsing the line here and re-serialising it), since
 // the data root could hold one only by accident, but /dev/zero would hang the fuzzer.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -135,7 +137,8 @@ bool isSlowCall(const Json& j) {
 
 /// The folder a campaign's `out` is rewritten to (under the fuzzer's second data root).
 const std::string& fuzzOutDir() {
-  static const std::string dir = (std::filesystem::temp_directory_path() / "slipstep-fuzz-out").string();
+  static const std::string dir =
+      (std::filesystem::temp_directory_path() / ("slipstep-fuzz-out-" + std::to_string(::getpid()))).string();
   return dir;
 }
 

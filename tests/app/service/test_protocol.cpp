@@ -2,6 +2,8 @@
 // real process (docs/INTERFACE.md, service section). Every line the service writes
 // is checked to be one JSON-RPC response (or a batch of them); the tests never look inside
 // the service, so they hold for any implementation of the protocol.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -201,7 +203,7 @@ TEST(ServiceMethods, ExperimentFig7bReachesItsTargetInOneStep) {
 
 // A small 3-link campaign file (seeds `count` from 1) in a fresh folder; returns its path.
 std::string campaignFile(const std::string& name, int seeds) {
-  const auto dir = std::filesystem::temp_directory_path() / ("slipstep_service_" + name);
+  const auto dir = std::filesystem::temp_directory_path() / ("slipstep_service_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const json c = {

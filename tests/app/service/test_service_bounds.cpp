@@ -4,6 +4,8 @@
 // (docs/INTERFACE.md, service section). Each test talks to the real process through its
 // pipes. Latency allowances are the contract's (10 ms for a jump behind other work, 50 ms
 // for a stop, 1 s for an exit), scaled by SLIPSTEP_SLOWDOWN under the sanitizers.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -346,8 +348,9 @@ TEST(ServiceBounds, ExecuteReportsProgressWhenAskedAtMostTenPerSecond) {
 class ServiceRoots : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = fs::temp_directory_path() / "slipstep_roots" / "root";
-    outside_ = fs::temp_directory_path() / "slipstep_roots" / "outside";
+    const fs::path base = fs::temp_directory_path() / ("slipstep_roots_" + std::to_string(::getpid()));
+    root_ = base / "root";
+    outside_ = base / "outside";
     fs::remove_all(root_.parent_path());
     fs::create_directories(root_);
     fs::create_directories(outside_);
