@@ -8,6 +8,7 @@ add_library(slipstep_app STATIC
   jobs/campaign.cpp
   jobs/envelope.cpp
   service/rpc_service.cpp
+  service/plain_jump.cpp
   cli/cmd_jump.cpp
   cli/cmd_plan.cpp
   cli/cmd_serve.cpp

@@ -48,3 +48,10 @@ target_compile_definitions(slipstep_soak_service PRIVATE SLIPSTEP_BINARY="$<TARG
                                                          SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 add_dependencies(slipstep_soak_service slipstep)
 slipstep_set_warnings(slipstep_soak_service)
+
+# slipstep_bench_service: where a `jump` request's time goes inside the service (parse, read,
+# evaluate, serialise, the whole line), the profile behind the service's fast jump path.
+add_executable(slipstep_bench_service bench_service.cpp)
+target_link_libraries(slipstep_bench_service PRIVATE slipstep_app benchmark::benchmark)
+target_compile_definitions(slipstep_bench_service PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_set_warnings(slipstep_bench_service)

@@ -7,11 +7,12 @@
 /// wait for answers, as independent clients would not), one thread reads and matches answers
 /// by id, so every request is answered exactly once or counted lost or duplicated. Each judged
 /// figure is a ratio of two measurements made minutes apart on the same machine:
-///   1. service overhead per jump: wall time per answered jump (20,000 jumps, 128 in flight)
-///      minus the in-process cost of the same closed-form jump (io::evaluate, linked here);
-///      target <= 5 us.
-///   2. Fig 6 plan p99 under a mixed load (jumps streaming, plans interleaved) over the same
-///      plan's idle p50 (one plan at a time); target <= 3.
+///   1. service overhead per jump: wall time per answered jump (20,000 jumps, 64 different
+///      ones in turn, 64-128 in flight, sent a block at a time) minus the in-process cost of
+///      the same closed-form jumps (io::evaluate, linked here); target <= 5 us.
+///   2. Fig 6 plan p99 beside a stream of jumps as fast as the service answers them (one plan
+///      at a time, 1000 plans, three runs, the median p99) over the same plan's idle p50;
+///      target <= 3. Also reported: the same beside jumps open loop at half the rate of 1.
 ///   3. overload: every slow method (plan, segment, experiment, execute, walk, campaign) and
 ///      jumps, first at half the sustainable rate (the rate the workers keep up with, from
 ///      each method's measured service time), then at --overload times it (default 4) for
@@ -93,12 +94,27 @@ const char* const kNames[kKinds] = {"jump", "plan", "segment", "experiment", "ex
 
 struct Requests {
   Json params[kKinds];
+  std::vector<Json> jumps;  ///< feasible variants of params[kJump]: the jumps sent, in turn
   std::string out_dir;
 };
 
 Requests makeRequests(const Options& o) {
   Requests r;
   r.params[kJump] = loadJson(o.data + "/requests/jump_fig3.json");
+  // Different jumps in turn (apex height and speed, touch-down angle), so that neither the
+  // service nor the in-process loop answers one input over and over; the robot stays the same,
+  // as a client's would.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  while (r.jumps.size() < 64) {
+    Json j = r.params[kJump];
+    j["apex"]["y"] = 1.4 + 0.1 * u(rng);
+    j["apex"]["vx"] = 2.0 + 0.2 * u(rng);
+    j["alpha_td"] = j["alpha_td"].get<double>() + 0.02 * u(rng);
+    io::JumpRequest jr;
+    io::readJumpRequest(j, jr);
+    if (io::evaluate(jr).ok()) r.jumps.push_back(j);
+  }
   Json plan = loadJson(o.data + "/requests/piovan_fig6.json");
   plan["terrain_file"] = o.data + "/terrains/piovan_fig6.json";
   r.params[kPlan] = plan;
@@ -185,25 +201,47 @@ class Session {
 
   /// Sends one request; returns its id. The params are serialised once per kind (the
   /// driver shares the cores with the service: its own JSON work would be measured too).
-  long send(Kind k, const Json& params) {
-    const long id = next_id_++;
+  long send(Kind k, const Json& params) { return sendMany(k, params, 1); }
+  /// Sends `count` requests of one kind in one write(2) (a system call per line would cost
+  /// the driver more than the service spends on a jump); returns the first id.
+  long sendMany(Kind k, const Json& params, int count) {
     std::string& body = cached_[k];
     if (k == kCampaign || body.empty()) body = params.dump();
-    const std::string line = "{\"jsonrpc\":\"2.0\",\"id\":" + std::to_string(id) + ",\"method\":\"" + kNames[k] +
-                             "\",\"params\":" + body + "}\n";
+    std::string lines;
+    lines.reserve(static_cast<std::size_t>(count) * (body.size() + 64));
+    const long first = next_id_;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      pending_[id] = {k, Clock::now()};
+      const Clock::time_point now = Clock::now();
+      for (int n = 0; n < count; ++n) {
+        const long id = next_id_++;
+        const std::string& b = k == kJump && !jump_bodies_.empty() ? jump_bodies_[next_jump_++ % jump_bodies_.size()] : cached_[k];
+        lines.append("{\"jsonrpc\":\"2.0\",\"id\":").append(std::to_string(id)).append(",\"method\":\"");
+        lines.append(kNames[k]).append("\",\"params\":").append(b).append("}\n");
+        pending_[id] = {k, now};
+      }
     }
-    writeAll(line);
-    return id;
+    writeAll(lines);
+    return first;
+  }
+  /// The jumps to send in turn (their params serialised once).
+  void setJumps(const std::vector<Json>& jumps) {
+    for (const Json& j : jumps) jump_bodies_.push_back(j.dump());
   }
   void shutdown() { writeAll(Json{{"jsonrpc", "2.0"}, {"id", -1}, {"method", "shutdown"}}.dump() + "\n"); }
 
   /// Waits until at most `left` requests are unanswered (or `timeout_s` passes).
+  bool isPending(long id) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return pending_.count(id) > 0;
+  }
   bool waitPending(std::size_t left, double timeout_s) {
     std::unique_lock<std::mutex> lock(mutex_);
-    return cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return pending_.size() <= left; });
+    waiting_for_ = left;
+    const bool done =
+        cv_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return pending_.size() <= left; });
+    waiting_for_ = kNobodyWaits;
+    return done;
   }
   std::size_t pending() {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -273,7 +311,9 @@ class Session {
         a.code = code;
         answers_.push_back(a);
         pending_.erase(it);
-        cv_.notify_all();
+        // Woken only when what it waits for has come: a wake-up per answer would make the
+        // driver's threads compete with the service for the cores it measures.
+        if (pending_.size() <= waiting_for_) cv_.notify_all();
       }
       buf.erase(0, start);
     }
@@ -284,11 +324,15 @@ class Session {
   std::thread reader_;
   std::mutex mutex_, write_mutex_;
   std::condition_variable cv_;
+  static constexpr std::size_t kNobodyWaits = static_cast<std::size_t>(-1) / 2;
+  std::size_t waiting_for_ = kNobodyWaits;  ///< the count waitPending waits for (under mutex_)
   std::map<long, Pending> pending_;
   std::vector<Answer> answers_;
   std::atomic<long> duplicated_{0};
   long next_id_ = 1;
   std::string cached_[kKinds];
+  std::vector<std::string> jump_bodies_;
+  std::size_t next_jump_ = 0;
 };
 
 double percentile(std::vector<double> v, double p) {
@@ -346,39 +390,48 @@ int main(int argc, char** argv) {
   bool ok = true;
 
   // 1. Service overhead per jump.
-  io::JumpRequest jr;
-  io::readJumpRequest(r.params[kJump], jr);
+  std::vector<io::JumpRequest> jrs(r.jumps.size());
+  for (std::size_t n = 0; n < jrs.size(); ++n) io::readJumpRequest(r.jumps[n], jrs[n]);
   constexpr int kInProcess = 200000;
   double sink = 0.0;
   const auto c0 = Clock::now();
-  for (int n = 0; n < kInProcess; ++n) sink += io::evaluate(jr).next_apex.y;
+  for (std::size_t n = 0, c = 0; n < kInProcess; ++n, c = c + 1 == jrs.size() ? 0 : c + 1)
+    sink += io::evaluate(jrs[c]).next_apex.y;
   const double in_process_us = std::chrono::duration<double, std::micro>(Clock::now() - c0).count() / kInProcess;
   double per_jump_us = 0.0;
   {
     Session s(o);
+    s.setJumps(r.jumps);
     for (int n = 0; n < 1000; ++n) s.send(kJump, r.params[kJump]);  // warm up
     s.waitPending(0, 30);
     (void)s.take();
+    // Between 64 and 128 in flight, topped up a block at a time.
     constexpr int kJumps = 20000, kWindow = 128;
     const auto t0 = Clock::now();
-    for (int n = 0; n < kJumps; ++n) {
-      s.waitPending(kWindow - 1, 30);
-      s.send(kJump, r.params[kJump]);
+    for (int sent = 0; sent < kJumps;) {
+      s.waitPending(kWindow / 2, 30);
+      const int n = std::min(kJumps - sent, kWindow - static_cast<int>(s.pending()));
+      s.sendMany(kJump, r.params[kJump], n);
+      sent += n;
     }
     s.waitPending(0, 30);
     per_jump_us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count() / kJumps;
     s.shutdown();
   }
   const double overhead = per_jump_us - in_process_us;
-  std::printf("1. jump: %.2f us per answered jump through the service (20,000, 128 in flight), %.2f us in process "
+  std::printf("1. jump: %.2f us per answered jump through the service (20,000, 64-128 in flight), %.2f us in process "
               "(%.3g): overhead %.2f us  %s (<= 5 us)\n",
               per_jump_us, in_process_us, sink / kInProcess, overhead, verdict(overhead <= 5.0));
   ok = ok && overhead <= 5.0;
 
   // 2. Fig 6 plan: idle p50 against p99 under a mixed load.
-  double idle_p50 = 0.0, mixed_p99 = 0.0;
+  double idle_p50 = 0.0, mixed_p50 = 0.0, mixed_p99 = 0.0;
+  std::string mixed_p99s;
+  long jumps_beside_plans = 0, jumps_open_loop = 0;
+  double jump_rate = 0.0, open_p50 = 0.0, open_p99 = 0.0;
   {
     Session s(o);
+    s.setJumps(r.jumps);
     std::vector<double> idle;
     for (int n = 0; n < 40; ++n) {
       s.send(kPlan, r.params[kPlan]);
@@ -386,29 +439,75 @@ int main(int argc, char** argv) {
       for (const Answer& a : s.take()) idle.push_back(a.latency_ms);
     }
     idle_p50 = percentile(idle, 0.5);
-    constexpr int kPlans = 200, kJumpsPerPlan = 100, kWindow = 128;
-    for (int n = 0; n < kPlans; ++n) {
-      s.send(kPlan, r.params[kPlan]);
-      for (int j = 0; j < kJumpsPerPlan; ++j) {
-        s.waitPending(kWindow - 1, 30);
-        s.send(kJump, r.params[kJump]);
+    // One plan at a time (the next sent when the last is answered) beside a stream of jumps.
+    // Judged: jumps as fast as the service answers them (64-128 in flight, as in 1.), the
+    // heaviest jump load there is. Reported: jumps open loop at half the rate measured in 1.,
+    // a block every millisecond. 1000 plans each, and the judged run three times (its median
+    // p99 is judged), so that p99 is not one unlucky plan: on two cores shared with the
+    // driver, a plan that loses its core for one scheduler slice (~3 ms) is the tail.
+    auto planBesideJumps = [&](double rate, long& jumps) {
+      constexpr int kPlans = 1000, kWindow = 128;
+      long plan_id = -1;
+      int plans = 0;
+      jumps = 0;
+      const Clock::time_point t0 = Clock::now();
+      Clock::time_point tick = t0;
+      while (plans < kPlans || s.isPending(plan_id)) {
+        if (plans < kPlans && !s.isPending(plan_id)) {
+          plan_id = s.send(kPlan, r.params[kPlan]);
+          ++plans;
+        }
+        int m = 0;
+        if (rate > 0.0) {
+          tick += std::chrono::milliseconds(1);
+          std::this_thread::sleep_until(tick);
+          const double due = rate * std::chrono::duration<double>(Clock::now() - t0).count();
+          m = static_cast<int>(std::min(due - static_cast<double>(jumps), 100000.0));
+        } else {
+          s.waitPending(kWindow / 2, 30);
+          m = kWindow - static_cast<int>(s.pending());
+        }
+        if (m > 0) s.sendMany(kJump, r.params[kJump], m);
+        jumps += std::max(m, 0);
       }
+      s.waitPending(0, 60);
+      std::vector<double> latencies;
+      for (const Answer& a : s.take()) {
+        if (a.kind != kPlan) continue;
+        if (a.code != 0) fatal("a plan beside the jumps failed (code " + std::to_string(a.code) + ")");
+        latencies.push_back(a.latency_ms);
+      }
+      return latencies;
+    };
+    std::vector<double> p50s, p99s;
+    for (int rep = 0; rep < 3; ++rep) {
+      const std::vector<double> mixed = planBesideJumps(0.0, jumps_beside_plans);
+      p50s.push_back(percentile(mixed, 0.5));
+      p99s.push_back(percentile(mixed, 0.99));
     }
-    s.waitPending(0, 60);
-    std::vector<double> mixed;
-    for (const Answer& a : s.take())
-      if (a.kind == kPlan) mixed.push_back(a.latency_ms);
-    mixed_p99 = percentile(mixed, 0.99);
+    for (double v : p99s) mixed_p99s += (mixed_p99s.empty() ? "" : ", ") + std::to_string(v).substr(0, 4);
+    jump_rate = 0.5e6 / per_jump_us;
+    const std::vector<double> open_loop = planBesideJumps(jump_rate, jumps_open_loop);
+    open_p50 = percentile(open_loop, 0.5);
+    open_p99 = percentile(open_loop, 0.99);
+    mixed_p50 = percentile(p50s, 0.5);
+    mixed_p99 = percentile(p99s, 0.5);
     s.shutdown();
   }
   const double plan_ratio = mixed_p99 / idle_p50;
-  std::printf("2. Fig 6 plan: idle p50 %.2f ms (40 alone), p99 under jumps %.2f ms (200 plans, 20,000 jumps): "
-              "ratio %.2f  %s (<= 3)\n",
-              idle_p50, mixed_p99, plan_ratio, verdict(plan_ratio <= 3.0));
+  std::printf("2. Fig 6 plan: idle p50 %.2f ms (40 alone); beside jumps as fast as they are answered (3 runs of 1000 "
+              "plans one at a time, %ld jumps in the last) median p50 %.2f ms, median p99 %.2f ms (p99s %s): ratio p99/idle "
+              "p50 %.2f  %s (<= 3)\n",
+              idle_p50, jumps_beside_plans, mixed_p50, mixed_p99, mixed_p99s.c_str(), plan_ratio,
+              verdict(plan_ratio <= 3.0));
+  std::printf("   beside %.0f jumps/s open loop (half of 1.; %ld jumps): p50 %.2f ms, p99 %.2f ms, ratio %.2f "
+              "(reported)\n",
+              jump_rate, jumps_open_loop, open_p50, open_p99, open_p99 / idle_p50);
   ok = ok && plan_ratio <= 3.0;
 
   // 3. Overload.
   Session s(o);
+  s.setJumps(r.jumps);
   double service_ms[kKinds] = {};
   for (int rep = 0; rep < 3; ++rep)
     for (int k = 1; k < kKinds; ++k) {

@@ -8,6 +8,7 @@ slipstep_add_module(io
   src/json_codec.cpp
   src/file_access.cpp
   src/strict_json.cpp
+  src/plain_json.cpp
   src/generator_params.cpp
   src/plan_codec.cpp
   src/execution_codec.cpp

@@ -93,6 +93,13 @@ target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURC
 slipstep_test_warnings(test_codec)
 gtest_discover_tests(test_codec DISCOVERY_TIMEOUT 60)
 
+# The service's fast jump path against the general path, line by line, in process.
+add_executable(test_plain_jump app/service/test_plain_jump.cpp)
+target_link_libraries(test_plain_jump PRIVATE slipstep_app GTest::gtest_main)
+target_compile_definitions(test_plain_jump PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_plain_jump)
+gtest_discover_tests(test_plain_jump DISCOVERY_TIMEOUT 60)
+
 add_executable(test_experiment_codec io/test_experiment_codec.cpp)
 target_link_libraries(test_experiment_codec PRIVATE slipstep_app GTest::gtest_main)
 target_compile_definitions(test_experiment_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -39,9 +39,6 @@ double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
   return std::chrono::duration<double>(b - a).count();
 }
 
-// A finite number or null (a report field may be NaN: no flat foot, no take-off).
-Json finite(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-
 }  // namespace
 
 CampaignVerdict judgeExecution(std::size_t planned_steps, const execution::ExecutionResult& r,
@@ -122,14 +119,14 @@ Json executionSummary(const execution::ExecutionResult& r) {
           {"steps", r.steps.size()},
           {"first_bad_step", r.first_bad_step},
           {"fault", std::string(multibody::toString(r.fault))},
-          {"fault_time", finite(r.fault_time)},
-          {"max_foothold_error_rel", finite(r.max_foothold_error_rel)},
-          {"max_apex_height_error_rel", finite(r.max_apex_height_error_rel)},
-          {"max_apex_speed_error_rel", finite(r.max_apex_speed_error_rel)},
-          {"peak_torque_ratio", finite(torque_ratio)},
-          {"energy_lost", finite(r.energy_lost)},
-          {"min_zmp_margin", finite(r.min_zmp_margin)},
-          {"duration", finite(r.duration)},
+          {"fault_time", io::finiteOrNull(r.fault_time)},
+          {"max_foothold_error_rel", io::finiteOrNull(r.max_foothold_error_rel)},
+          {"max_apex_height_error_rel", io::finiteOrNull(r.max_apex_height_error_rel)},
+          {"max_apex_speed_error_rel", io::finiteOrNull(r.max_apex_speed_error_rel)},
+          {"peak_torque_ratio", io::finiteOrNull(torque_ratio)},
+          {"energy_lost", io::finiteOrNull(r.energy_lost)},
+          {"min_zmp_margin", io::finiteOrNull(r.min_zmp_margin)},
+          {"duration", io::finiteOrNull(r.duration)},
           {"gaits_optimised", r.gaits_optimised}};
 }
 

@@ -1,5 +1,6 @@
 #include "rpc_service.hpp"
 #include "jobs/jobs.hpp"
+#include "service/plain_jump.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -380,6 +381,8 @@ struct RpcService::Impl {
   };
   std::mutex flights_mutex;
   std::map<std::string, std::shared_ptr<Flight>, std::less<>> flights;
+  std::mutex slip_memo_mutex;
+  io::PlainSlipMemo slip_memo;  // see answerPlainJump
   std::atomic<std::size_t> flight_count{0};  // lets a jump skip the lookup while nothing runs
   std::uint64_t anonymous = 0;
   int halted = 0;  // a Why once every flight is stopped (shutdown): later flights are born stopped
@@ -568,16 +571,51 @@ struct RpcService::Impl {
     if (!e) return has_id ? bad : Json();
     if (!has_id) return Json();
     if (batch_out || !e->jump.ok()) return resultResponse(id, io::jumpResultToJson(e->slip, e->jump));
+    writeJumpAnswer(serialise(id), e->slip, e->jump);
+    return Json();
+  }
+
+  // A feasible jump's answer line, streamed (no DOM); `id` is the id as JSON text, `slip_text`
+  // the slip object already written (or empty).
+  void writeJumpAnswer(std::string_view id, const dynamics::SlipParams& slip, const dynamics::Jump& jump,
+                       std::string_view slip_text = {}) {
     std::string line;
     line.reserve(1536);  // a step is about 1 KB: one allocation
     line += "{\"jsonrpc\":\"2.0\",\"id\":";
-    line += serialise(id);
+    line += id;
     line += ",\"result\":";
     io::JsonWriter w(line);
-    io::writeJumpResult(w, e->slip, e->jump);
+    io::writeJumpResult(w, slip, jump, slip_text);
     line += '}';
     writeLine(line);
-    return Json();
+  }
+
+  // The hot path: a plain, valid, feasible jump is answered here without a DOM (plain_jump.hpp).
+  // Anything else (another method, an error to name, an infeasible jump, an id in flight) is
+  // left to the general path, which answers it as if this had not been tried.
+  // The memo of the last slip (io::PlainSlipMemo) belongs to whoever holds its lock: the reading
+  // thread, unless a caller of handleLine on another thread has it at that moment.
+  bool answerPlainJump(std::string_view line) {
+    std::unique_lock<std::mutex> memo_lock(slip_memo_mutex, std::try_to_lock);
+    io::PlainSlipMemo* const memo = memo_lock.owns_lock() ? &slip_memo : nullptr;
+    PlainJump pj;
+    if (!readPlainJump(line, pj, memo)) return false;
+    if (flight_count.load() > 0) {  // an id's JSON text is its key among the flights
+      std::lock_guard<std::mutex> lock(flights_mutex);
+      if (flights.count(std::string(pj.id)) > 0) return false;
+    }
+    try {
+      const dynamics::SlipParams slip(pj.request.slip);
+      const dynamics::Jump jump = io::evaluate(pj.request, slip);
+      if (!jump.ok()) return false;
+      // The memo's spec is this request's when its slip was read or remembered.
+      const bool remembered = memo && memo->used;
+      if (remembered && memo->answer.empty()) memo->answer = io::slipToJsonText(slip);
+      writeJumpAnswer(pj.id, slip, jump, remembered ? std::string_view(memo->answer) : std::string_view());
+      return true;
+    } catch (const std::exception&) {
+      return false;  // not expected of a valid request; the general path says what it is
+    }
   }
 
   Json segment(const Json& params, common::StopToken stop) {
@@ -1064,6 +1102,7 @@ struct RpcService::Impl {
         if (!submit(std::move(task))) write(busyResponse(nullptr));
         return;
       }
+      if (line.size() <= options.limits.plain_jump && answerPlainJump(line)) return;
       handleText(line, false, Clock::now());
     } catch (const std::exception& e) {  // a last barrier: the service keeps running
       write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));

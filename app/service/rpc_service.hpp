@@ -31,6 +31,9 @@ struct ServiceLimits {
   std::size_t inline_parse = 256u << 10;
   double max_candidates = 2e5;          ///< candidate footholds a `segment` answer may list
   std::size_t max_execute_steps = 1000;  ///< steps of a plan `execute` runs
+  /// Lines up to this many bytes are first offered to the fast jump reader (plain_jump.hpp);
+  /// 0 sends every line the general way (the tests compare the two).
+  std::size_t plain_jump = 4096;
 };
 
 struct ServiceOptions {

@@ -4,23 +4,27 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace slipstep::dynamics {
 namespace {
 
-void require(bool ok, const std::string& field, const std::string& rule) {
-  if (!ok) throw std::invalid_argument("slip." + field + ": " + rule);
+// The rules are checked on every SlipParams built (each jump the service answers builds one):
+// the message is made only when a rule fails.
+void require(bool ok, std::string_view field, std::string_view rule, std::string_view suffix = {}) {
+  if (!ok)
+    throw std::invalid_argument("slip." + std::string(field) + std::string(suffix) + ": " + std::string(rule));
 }
 
-void requirePositive(double v, const std::string& field) {
+void requirePositive(double v, std::string_view field) {
   require(std::isfinite(v), field, "must be a finite number");
   require(v > 0.0, field, "must be > 0");
 }
 
-void requireBounds(const Bounds& b, const std::string& field) {
+void requireBounds(const Bounds& b, std::string_view field) {
   require(!std::isnan(b.min) && !std::isnan(b.max), field, "bounds must be numbers");
-  require(b.min != std::numeric_limits<double>::infinity(), field + ".min", "must not be +inf");
-  require(b.max != -std::numeric_limits<double>::infinity(), field + ".max", "must not be -inf");
+  require(b.min != std::numeric_limits<double>::infinity(), field, "must not be +inf", ".min");
+  require(b.max != -std::numeric_limits<double>::infinity(), field, "must not be -inf", ".max");
   require(b.min <= b.max, field, "min must be <= max");
 }
 

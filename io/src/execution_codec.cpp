@@ -34,8 +34,6 @@ void agree(double stored, double computed, const std::string& path) {
 }
 
 Json apexJson(const dynamics::ApexState& a) { return Json{{"x", a.x}, {"y", a.y}, {"vx", a.vx}}; }
-Json limitJson(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
-Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 }  // namespace
 
@@ -172,7 +170,7 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
     const auto& c = s.correction;
     Json torques = Json::array();
     for (const auto& jp : s.torques)
-      torques.push_back({{"joint", jp.joint}, {"peak", jp.peak}, {"limit", limitJson(jp.limit)}});
+      torques.push_back({{"joint", jp.joint}, {"peak", jp.peak}, {"limit", finiteOrNull(jp.limit)}});
     steps.push_back(
         {{"index", s.index},
          {"within_tolerance", s.within_tolerance},

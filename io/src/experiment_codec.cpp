@@ -103,7 +103,6 @@ terrain::TerrainSpec generatedSpec(const GeneratorRequest& g) {
 
 // ---- writing ---------------------------------------------------------------------------------
 
-Json num(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 // Shortest round-trip decimal, C locale; empty for a non-finite value.
 std::string csvNum(double v) {
@@ -123,27 +122,27 @@ std::string csvText(const std::string& s) {
 Json rangeToJson(const regulation::ReachableRange& r) {
   if (r.empty) return nullptr;
   Json intervals = Json::array();
-  for (const auto& a : r.alpha_to) intervals.push_back({num(a.min), num(a.max)});
-  return {{"min", num(r.min)}, {"max", num(r.max)},
+  for (const auto& a : r.alpha_to) intervals.push_back({finiteOrNull(a.min), finiteOrNull(a.max)});
+  return {{"min", finiteOrNull(r.min)}, {"max", finiteOrNull(r.max)},
           {"min_limited_by", r.min_limited_by}, {"max_limited_by", r.max_limited_by},
-          {"alpha_to_at_min", num(r.alpha_to_at_min)}, {"alpha_to_at_max", num(r.alpha_to_at_max)},
-          {"l_to_at_min", num(r.l_to_at_min)}, {"l_to_at_max", num(r.l_to_at_max)},
+          {"alpha_to_at_min", finiteOrNull(r.alpha_to_at_min)}, {"alpha_to_at_max", finiteOrNull(r.alpha_to_at_max)},
+          {"l_to_at_min", finiteOrNull(r.l_to_at_min)}, {"l_to_at_max", finiteOrNull(r.l_to_at_max)},
           {"alpha_to", std::move(intervals)}, {"has_gaps", r.has_gaps}};
 }
 
 Json stepToExperimentJson(const regulation::ExperimentStep& s) {
   Json o = stepToJson(s.jump);
   o["index"] = s.index;
-  o["target"] = num(s.target);
-  o["achieved"] = num(s.achieved);
-  o["error"] = num(s.error);
+  o["target"] = finiteOrNull(s.target);
+  o["achieved"] = finiteOrNull(s.achieved);
+  o["error"] = finiteOrNull(s.error);
   o["reachable"] = s.reachable;
   o["on_target"] = s.on_target;
   o["reachable_range"] = rangeToJson(s.range);
-  o["sensed_ground"] = num(s.sensed_ground);
-  o["real_ground"] = num(s.jump.touchdown.foothold.y);
-  o["ground_error"] = num(s.ground_error);
-  o["predicted_foothold_x"] = num(s.predicted_foothold_x);
+  o["sensed_ground"] = finiteOrNull(s.sensed_ground);
+  o["real_ground"] = finiteOrNull(s.jump.touchdown.foothold.y);
+  o["ground_error"] = finiteOrNull(s.ground_error);
+  o["predicted_foothold_x"] = finiteOrNull(s.predicted_foothold_x);
   o["foot_on_riser"] = s.foot_on_riser;
   return o;
 }
@@ -154,13 +153,13 @@ Json failedStepToJson(const regulation::ExperimentResult& res) {
   Json o = {{"index", s.index},
             {"failure", std::string(toString(res.failure))},
             {"apex", toJson(s.jump.apex)},
-            {"sensed_ground", num(s.sensed_ground)},
-            {"predicted_foothold_x", num(s.predicted_foothold_x)}};
+            {"sensed_ground", finiteOrNull(s.sensed_ground)},
+            {"predicted_foothold_x", finiteOrNull(s.predicted_foothold_x)}};
   const bool contact = res.failure != regulation::ExperimentFailure::foot_below_ground &&
                        res.failure != regulation::ExperimentFailure::no_contact;
   if (contact) {
-    o["real_ground"] = num(s.sensed_ground + s.ground_error);
-    o["ground_error"] = num(s.ground_error);
+    o["real_ground"] = finiteOrNull(s.sensed_ground + s.ground_error);
+    o["ground_error"] = finiteOrNull(s.ground_error);
     o["foot_on_riser"] = s.foot_on_riser;
   }
   if (s.jump.ok() && s.jump.stance) o["jump"] = stepToJson(s.jump);  // clearance failures
@@ -247,7 +246,7 @@ Json experimentToJson(const ExperimentRequest& req, const regulation::Experiment
               {"steps_to_target", reached ? Json(res.steps_to_target) : Json(nullptr)},
               {"reached", reached},
               {"held", res.held},
-              {"worst_error_after_reach", reached ? num(res.worst_error_after_reach) : Json(nullptr)},
+              {"worst_error_after_reach", reached ? finiteOrNull(res.worst_error_after_reach) : Json(nullptr)},
               {"steps_run", res.steps.size()},
               {"steps_requested", req.spec.steps},
               {"slip", toJson(dynamics::SlipParams(req.slip))},
@@ -425,7 +424,7 @@ Json sweepToJson(const SweepRequest& req, const std::vector<SweepRun>& runs) {
                     {"message", r.message}, {"steps_run", r.steps_run},
                     {"steps_to_target", r.steps_to_target >= 1 ? Json(r.steps_to_target) : Json(nullptr)},
                     {"held", r.held},
-                    {"worst_error_after_reach", r.steps_to_target >= 1 ? num(r.worst_error_after_reach) : Json(nullptr)},
+                    {"worst_error_after_reach", r.steps_to_target >= 1 ? finiteOrNull(r.worst_error_after_reach) : Json(nullptr)},
                     {"success", r.success()}});
   return {{"format", kSweepSummaryFormat},
           {"regulate", std::string(toString(req.base.kind))},

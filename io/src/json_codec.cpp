@@ -18,6 +18,15 @@ namespace {
 
 using dynamics::Bounds;
 
+// The fields and ranges of a jump request, shared by its two readers (DOM and plain).
+constexpr std::string_view kJumpRequestFields[] = {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"};
+constexpr NumberRange kApexX{.lo = -1e6, .hi = 1e6, .text = "[-1e6, 1e6] m"};
+constexpr NumberRange kApexY{.lo = -1e4, .hi = 1e4, .text = "[-1e4, 1e4] m"};
+constexpr NumberRange kApexVx{.lo = 0.0, .hi = 100.0, .text = "(0, 100] m/s", .lo_open = true};
+constexpr NumberRange kFootholdHeight{.lo = -1e4, .hi = 1e4, .text = "[-1e4, 1e4] m"};
+constexpr NumberRange kAlphaTo{.lo = 0.0, .hi = std::numbers::pi, .text = "[0, pi] rad"};
+constexpr NumberRange kLegLengthTo{.lo = 0.0, .hi = 100.0, .text = "(0, 100] m (a leg length)", .lo_open = true};
+
 // One bound of the `slip` object. Absent: the physical default `def`; null: open; an object
 // {min, max} in which an absent end keeps the default's and a null end is open.
 Bounds readBounds(const Json& obj, const std::string& key, const std::string& path, const Bounds& def) {
@@ -94,29 +103,211 @@ dynamics::SlipParams validateSlip(const dynamics::SlipSpec& s, const std::string
 dynamics::ApexState readApex(const Json& j, const std::string& path) {
   checkFields(readObject(j, path), path, {"x", "y", "vx"});
   dynamics::ApexState a;
-  a.x = checkInRange(numberAt(j, "x", path), sub(path, "x"), {.lo = -1e6, .hi = 1e6, .text = "[-1e6, 1e6] m"});
-  a.y = checkInRange(numberAt(j, "y", path), sub(path, "y"), {.lo = -1e4, .hi = 1e4, .text = "[-1e4, 1e4] m"});
+  a.x = checkInRange(numberAt(j, "x", path), sub(path, "x"), kApexX);
+  a.y = checkInRange(numberAt(j, "y", path), sub(path, "y"), kApexY);
   a.vx = numberAt(j, "vx", path);
   if (!(a.vx > 0.0)) throw FieldError(sub(path, "vx"), "must be > 0 (forward motion)");
-  if (!(a.vx <= 100.0)) throw FieldError(sub(path, "vx"), "must be in (0, 100] m/s");
+  if (!inRange(a.vx, kApexVx)) throw FieldError(sub(path, "vx"), "must be in (0, 100] m/s");
   return a;
 }
 
 void readJumpRequest(const Json& j, JumpRequest& req) {
-  checkFields(readObject(j, ""), "", {"slip", "apex", "alpha_td", "foothold_height", "alpha_to", "l_to"});
+  checkFields(readObject(j, ""), "", kJumpRequestFields);
   if (j.contains("slip")) req.slip = readSlip(j.at("slip"), "slip").spec();
   if (j.contains("apex")) req.apex = readApex(j.at("apex"), "apex");
   req.alpha_td = numberAt(j, "alpha_td", "", &req.alpha_td);
-  req.foothold_height = checkInRange(numberAt(j, "foothold_height", "", &req.foothold_height), "foothold_height",
-                                     {.lo = -1e4, .hi = 1e4, .text = "[-1e4, 1e4] m"});
+  req.foothold_height =
+      checkInRange(numberAt(j, "foothold_height", "", &req.foothold_height), "foothold_height", kFootholdHeight);
   if (const Json* v = optional(j, "alpha_to")) {
-    req.alpha_to = readInRange(*v, "alpha_to", {.lo = 0.0, .hi = std::numbers::pi, .text = "[0, pi] rad"});
+    req.alpha_to = readInRange(*v, "alpha_to", kAlphaTo);
     req.has_alpha_to = true;
   }
   if (const Json* v = optional(j, "l_to")) {
-    req.l_to = readInRange(*v, "l_to", {.lo = 0.0, .hi = 100.0, .text = "(0, 100] m (a leg length)", .lo_open = true});
+    req.l_to = readInRange(*v, "l_to", kLegLengthTo);
     req.has_l_to = true;
   }
+}
+
+// readJumpRequest again, over the plain scanner: the same fields, defaults and rules in the
+// same order, each rule as a test instead of a throw (a failure hands the request back).
+bool readPlainJumpRequest(PlainJsonScanner& in, JumpRequest& req, PlainSlipMemo* memo) {
+  if (memo) memo->used = false;
+  if (!in.beginObject()) return false;
+  unsigned seen = 0;  // one bit per field: a duplicate key is the general parser's to refuse
+  auto once = [&](std::span<const std::string_view> fields, std::string_view key, unsigned& mask) -> int {
+    for (std::size_t i = 0; i < fields.size(); ++i)
+      if (fields[i] == key) {
+        if (mask & (1u << i)) return -1;
+        mask |= 1u << i;
+        return static_cast<int>(i);
+      }
+    return -1;
+  };
+  // A member whose key starts with '_' is a comment (common::checkKnownFields skips it): taken
+  // here when its value is a plain string and its key new in its object.
+  struct Comments {
+    std::string_view keys[8];
+    std::size_t n = 0;
+    bool skip(PlainJsonScanner& in, std::string_view key) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (keys[i] == key) return in.fail();
+      if (n == std::size(keys)) return in.fail();
+      keys[n++] = key;
+      std::string_view text;
+      return in.plainString(text);
+    }
+  };
+  auto isComment = [](std::string_view key) { return !key.empty() && key[0] == '_'; };
+  Comments comments;
+  // What the request gave for each bound of `slip`, resolved against its default below.
+  struct GivenBound {
+    bool present = false, open = false, has_min = false, has_max = false;
+    double min = 0.0, max = 0.0;
+  };
+  bool has_slip = false, slip_remembered = false;
+  std::string_view slip_text;  // the slip object as written, for the memo
+  dynamics::SlipSpec slip;
+  GivenBound given[std::size(dynamics::kSlipBounds)];
+  bool first = true;
+  std::string_view key;
+  while (in.nextMember(first, key)) {
+    if (isComment(key)) {
+      if (!comments.skip(in, key)) return false;
+      continue;
+    }
+    const int field = once(kJumpRequestFields, key, seen);
+    if (field < 0) return in.fail();
+    const std::string_view name = kJumpRequestFields[static_cast<std::size_t>(field)];
+    if (name == "slip") {
+      has_slip = true;
+      if (memo && in.skipIfNext(memo->text)) {
+        slip_remembered = true;
+        continue;
+      }
+      if (!in.peek('{')) return in.fail();
+      const std::size_t slip_begin = in.position();  // at the brace, after any whitespace
+      if (!in.beginObject()) return false;
+      unsigned slip_seen = 0;
+      bool slip_first = true;
+      std::string_view slip_key;
+      Comments slip_comments;
+      while (in.nextMember(slip_first, slip_key)) {
+        if (isComment(slip_key)) {
+          if (!slip_comments.skip(in, slip_key)) return false;
+          continue;
+        }
+        const int f = once(kSlipFields, slip_key, slip_seen);
+        if (f < 0) return in.fail();
+        double* const scalars[] = {&slip.g, &slip.mass, &slip.k_over_m, &slip.l_k0, &slip.l_act0};
+        if (f < static_cast<int>(std::size(scalars))) {
+          if (!in.number(*scalars[f])) return false;
+          continue;
+        }
+        const std::optional<dynamics::SlipBound> b = dynamics::slipBoundFromString(slip_key);
+        if (!b) return in.fail();
+        GivenBound& g = given[static_cast<std::size_t>(*b)];
+        g.present = true;
+        if (in.null()) {
+          g.open = true;
+          continue;
+        }
+        if (!in.beginObject()) return false;
+        unsigned ends_seen = 0;
+        bool ends_first = true;
+        std::string_view end_key;
+        static constexpr std::string_view kEnds[] = {"min", "max"};
+        Comments end_comments;
+        while (in.nextMember(ends_first, end_key)) {
+          if (isComment(end_key)) {
+            if (!end_comments.skip(in, end_key)) return false;
+            continue;
+          }
+          const int e = once(kEnds, end_key, ends_seen);
+          if (e < 0) return in.fail();
+          double& value = e == 0 ? g.min : g.max;
+          (e == 0 ? g.has_min : g.has_max) = true;
+          if (in.null()) value = e == 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+          else if (!in.number(value)) return false;
+        }
+        if (!in.ok()) return false;
+      }
+      if (!in.ok()) return false;
+      slip_text = in.since(slip_begin);
+    } else if (name == "apex") {
+      if (!in.beginObject()) return false;
+      unsigned apex_seen = 0;
+      bool apex_first = true;
+      std::string_view apex_key;
+      static constexpr std::string_view kApex[] = {"x", "y", "vx"};
+      Comments apex_comments;
+      while (in.nextMember(apex_first, apex_key)) {
+        if (isComment(apex_key)) {
+          if (!apex_comments.skip(in, apex_key)) return false;
+          continue;
+        }
+        const int a = once(kApex, apex_key, apex_seen);
+        if (a < 0) return in.fail();
+        if (!in.number(a == 0 ? req.apex.x : a == 1 ? req.apex.y : req.apex.vx)) return false;
+      }
+      if (!in.ok() || apex_seen != 0b111u) return in.fail();
+      if (!inRange(req.apex.x, kApexX) || !inRange(req.apex.y, kApexY) || !inRange(req.apex.vx, kApexVx))
+        return in.fail();
+    } else {
+      double v = 0.0;
+      if (!in.number(v)) return false;
+      if (name == "alpha_td") req.alpha_td = v;
+      else if (name == "foothold_height") req.foothold_height = v;
+      else if (name == "alpha_to") req.alpha_to = v, req.has_alpha_to = true;
+      else req.l_to = v, req.has_l_to = true;
+    }
+  }
+  if (!in.ok()) return false;
+  // The service's own rule (a jump needs its apex and its angle), then readJumpRequest's
+  // ranges and evaluate's rules.
+  const auto has = [&](std::string_view f) {
+    for (std::size_t i = 0; i < std::size(kJumpRequestFields); ++i)
+      if (kJumpRequestFields[i] == f) return (seen & (1u << i)) != 0;
+    return false;
+  };
+  if (!has("apex") || !has("alpha_td")) return in.fail();
+  if (!inRange(req.foothold_height, kFootholdHeight)) return in.fail();
+  if (req.has_alpha_to && !inRange(req.alpha_to, kAlphaTo)) return in.fail();
+  if (req.has_l_to && !inRange(req.l_to, kLegLengthTo)) return in.fail();
+  if (req.has_alpha_to && req.has_l_to) return in.fail();
+  if (!(req.alpha_td > 0.0 && req.alpha_td < std::numbers::pi / 2)) return in.fail();
+  if (!has_slip) return true;
+  if (slip_remembered) {
+    req.slip = memo->spec;
+    memo->used = true;
+    return true;
+  }
+  // readSlip: the scalars validated first, then each bound against its default (in the
+  // contract's order, each default computed from the spec as filled so far), then all.
+  try {
+    (void)validateSlip(slip, "slip");
+    for (dynamics::SlipBound b : dynamics::kSlipBounds) {
+      const GivenBound& g = given[static_cast<std::size_t>(b)];
+      Bounds bound = dynamics::physicalDefault(b, slip);
+      if (g.open) {
+        bound = Bounds{};
+      } else if (g.present) {
+        if (g.has_min) bound.min = g.min;
+        if (g.has_max) bound.max = g.max;
+        if (!(bound.min <= bound.max)) return in.fail();
+      }
+      dynamics::boundOf(slip, b) = bound;
+    }
+    req.slip = validateSlip(slip, "slip").spec();
+  } catch (const std::exception&) {
+    return in.fail();
+  }
+  if (memo) {
+    memo->text.assign(slip_text);
+    memo->spec = req.slip;
+    memo->answer.clear();
+    memo->used = true;
+  }
+  return true;
 }
 
 dynamics::Jump evaluate(const JumpRequest& req) {
@@ -124,7 +315,10 @@ dynamics::Jump evaluate(const JumpRequest& req) {
     throw FieldError("alpha_to", "give alpha_to or l_to, not both");
   if (!(req.alpha_td > 0.0 && req.alpha_td < std::numbers::pi / 2))
     throw FieldError("alpha_td", "must be in (0, pi/2) rad");
-  const dynamics::SlipParams p(req.slip);
+  return evaluate(req, dynamics::SlipParams(req.slip));
+}
+
+dynamics::Jump evaluate(const JumpRequest& req, const dynamics::SlipParams& p) {
   if (req.has_alpha_to)
     return dynamics::jumpWithAlphaTo(p, req.apex, req.alpha_td, req.foothold_height, req.alpha_to);
   if (req.has_l_to)
@@ -139,10 +333,9 @@ Json toJson(const dynamics::SlipParams& p) {
             {"l_k0", p.lK0()}, {"l_act0", p.lAct0()}};
   // Every bound is written, open ends as null, so that reading the document back (where an
   // absent bound takes its physical default) gives the same SLIP.
-  auto end = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
   for (dynamics::SlipBound b : dynamics::kSlipBounds) {
     const Bounds& v = dynamics::boundOf(p.spec(), b);
-    j[std::string(toString(b))] = v.isBounded() ? Json{{"min", end(v.min)}, {"max", end(v.max)}} : Json(nullptr);
+    j[std::string(toString(b))] = v.isBounded() ? Json{{"min", finiteOrNull(v.min)}, {"max", finiteOrNull(v.max)}} : Json(nullptr);
   }
   return j;
 }
@@ -224,16 +417,11 @@ Json jumpResultToJson(const dynamics::SlipParams& p, const dynamics::Jump& j) {
   return out;
 }
 
-void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamics::Jump& j) {
-  if (j.ok()) {
-    writeStep(w, j);
-    w.key("status").plainString("ok");
-  } else {
-    // The reason is a sentence of the library's (no quotes or control characters), but it is
-    // escaped like any string to be safe: through nlohmann, off the hot path.
-    w.beginObject().key("status").plainString(toString(j.status)).key("reason").raw(Json(j.reason).dump());
-  }
-  w.key("slip").beginObject().field("g", p.g()).field("mass", p.mass()).field("k_over_m", p.kOverM());
+std::string slipToJsonText(const dynamics::SlipParams& p) {
+  std::string out;
+  out.reserve(512);
+  JsonWriter w(out);
+  w.beginObject().field("g", p.g()).field("mass", p.mass()).field("k_over_m", p.kOverM());
   w.field("l_k0", p.lK0()).field("l_act0", p.lAct0());
   for (dynamics::SlipBound b : dynamics::kSlipBounds) {
     const Bounds& v = dynamics::boundOf(p.spec(), b);
@@ -242,6 +430,21 @@ void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamic
     else w.raw("null");
   }
   w.endObject();
+  return out;
+}
+
+void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamics::Jump& j, std::string_view slip_text) {
+  if (j.ok()) {
+    writeStep(w, j);
+    w.key("status").plainString("ok");
+  } else {
+    // The reason is a sentence of the library's (no quotes or control characters), but it is
+    // escaped like any string to be safe: through nlohmann, off the hot path.
+    w.beginObject().key("status").plainString(toString(j.status)).key("reason").raw(Json(j.reason).dump());
+  }
+  w.key("slip");
+  if (slip_text.empty()) w.raw(slipToJsonText(p));
+  else w.raw(slip_text);
   const std::string note =
       openBoundsNote(p, j.ok() ? std::span<const dynamics::Jump>(&j, 1) : std::span<const dynamics::Jump>());
   if (!note.empty()) w.key("message").raw(Json(note).dump());

@@ -68,9 +68,7 @@ double readNonNegative(const Json& v, const std::string& path, std::string_view 
 }
 
 double checkInRange(double x, const std::string& path, const NumberRange& r) {
-  const bool above = r.lo_open ? x > r.lo : x >= r.lo;
-  const bool below = r.hi_open ? x < r.hi : x <= r.hi;
-  if (!(above && below)) throw FieldError(path, "must be in " + std::string(r.text));
+  if (!inRange(x, r)) throw FieldError(path, "must be in " + std::string(r.text));
   return x;
 }
 

@@ -58,7 +58,6 @@ multibody::Robot loadModel(const std::string& file) {
 }
 
 Json xy(const Eigen::Vector2d& v) { return Json::array({v.x(), v.y()}); }
-Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 bool slipRunOk(const bipedal_slip::SlipSimulation& s) {
   using bipedal_slip::SlipSimStatus;

@@ -7,7 +7,9 @@
 //   - a line that is not a batch gets at most one response; a line nlohmann cannot parse gets
 //     no result; a valid notification gets nothing;
 //   - a request whose "id" is a number or a string, in a short shallow line without
-//     duplicate keys, gets exactly one response carrying that id.
+//     duplicate keys, gets exactly one response carrying that id;
+//   - a line the fast jump reader takes (app/service/plain_jump.hpp) is answered with exactly
+//     the bytes a service without the fast path writes for it.
 // What the service does with duplicate keys, depth and line limits is its own business: the
 // expectations are computed here independently with nlohmann::json and stay lenient wherever
 // the two could legitimately differ.
@@ -34,6 +36,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "service/plain_jump.hpp"
 #include "service/rpc_service.hpp"
 
 namespace {
@@ -269,6 +272,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   try {
     RpcService service(options, [&out](const std::string& line) { out.push_back(line); });
+    std::vector<std::string> general_out;
+    ServiceOptions general_options = options;
+    general_options.limits.plain_jump = 0;
+    RpcService general(general_options, [&general_out](const std::string& line) { general_out.push_back(line); });
     int plans = 0;
     std::size_t begin = 0;
     while (begin <= input.size() && !service.shutdownRequested()) {
@@ -305,6 +312,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         service.drain();
       } catch (...) {
         fail("exception escaped handleLine/drain", __LINE__);
+      }
+
+      slipstep::app::PlainJump plain;
+      if (fed.size() <= options.limits.plain_jump && slipstep::app::readPlainJump(fed, plain)) {
+        general_out.clear();
+        general.handleLine(fed);
+        general.drain();
+        FUZZ_CHECK(std::vector<std::string>(out.begin() + static_cast<std::ptrdiff_t>(before), out.end()) == general_out);
       }
 
       std::vector<ResponseLine> responses;

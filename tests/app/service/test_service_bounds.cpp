@@ -271,6 +271,11 @@ TEST(ServiceBounds, DuplicateIdInFlightIsRefused) {
   ASSERT_TRUE(dup);
   EXPECT_EQ(errorCode(*dup), -32600) << dup->dump().substr(0, 300);
   EXPECT_NE(errorText(*dup).find("in flight"), std::string::npos) << dup->dump().substr(0, 300);
+  // A jump with that id is refused too, though jumps take the fast path (plain_jump.hpp).
+  s.send(request("jump", jumpParams(), "same"));
+  const auto dup_jump = s.waitFor("same", 5000);
+  ASSERT_TRUE(dup_jump);
+  EXPECT_EQ(errorCode(*dup_jump), -32600) << dup_jump->dump().substr(0, 300);
   s.send(cancel("same"));
   const auto first = s.waitFor("same", 5000);
   ASSERT_TRUE(first);

@@ -12,6 +12,7 @@
 #include <slipstep/dynamics/slip_params.hpp>
 
 #include <slipstep/io/json_writer.hpp>
+#include <slipstep/io/plain_json.hpp>
 #include <slipstep/io/strict_json.hpp>
 
 namespace slipstep::io {
@@ -54,8 +55,30 @@ struct JumpRequest {
 };
 /// Reads a request; fields absent from `j` keep the values already in `req`.
 void readJumpRequest(const Json& j, JumpRequest& req);
+/// What a reader of many jump requests keeps from one to the next: a client usually sends the
+/// same `slip` with every jump, and reading, validating and echoing it is half the work of a
+/// fast jump. The text of the last `slip` object read, the spec it gave, and the `slip` object
+/// of the answer as writeJumpResult writes it (filled by the caller). Text that is the same,
+/// byte for byte, reads the same, so reusing it changes no answer.
+struct PlainSlipMemo {
+  std::string text;
+  dynamics::SlipSpec spec;
+  std::string answer;  ///< slipToJsonText(spec), or empty until the caller writes it
+  bool used = false;   ///< the last request read holds `spec` (it gave a slip)
+};
+
+/// The same request read by the plain-JSON scanner (plain_json.hpp) from the object it stands
+/// at, without a DOM: the service's fast path. True when the object is plain JSON, the request
+/// complete (`apex` and `alpha_td` given) and valid by every rule of readJumpRequest and
+/// evaluate (so evaluate will not throw); `req` then holds what readJumpRequest would have
+/// read. False on anything unusual or wrong: the caller then asks readJumpRequest, which names
+/// the field and the rule. The scanner is left wherever it stopped. With a `memo`, a `slip`
+/// equal to the memo's text is not read again, and a new one read and valid replaces it.
+bool readPlainJumpRequest(PlainJsonScanner& in, JumpRequest& req, PlainSlipMemo* memo = nullptr);
 /// Evaluates the request with the matching apex map.
 dynamics::Jump evaluate(const JumpRequest& req);
+/// The same with the request's SLIP already built (`p` must be SlipParams(req.slip)).
+dynamics::Jump evaluate(const JumpRequest& req, const dynamics::SlipParams& p);
 
 Json toJson(const dynamics::ApexState& a);
 Json toJson(const dynamics::SlipParams& p);
@@ -69,7 +92,11 @@ void writeStep(JsonWriter& w, const dynamics::Jump& j);
 /// "ok" when feasible, {"status", "reason"} otherwise; both echo the `slip` used (every bound,
 /// open ends null) and, when a bound is open, a "message" saying so (openBoundsNote).
 Json jumpResultToJson(const dynamics::SlipParams& p, const dynamics::Jump& j);
-/// The same, streamed into `w` as a closed object.
-void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamics::Jump& j);
+/// The same, streamed into `w` as a closed object. `slip_text`, when given, is the `slip`
+/// object already written as slipToJsonText(p.spec()) writes it.
+void writeJumpResult(JsonWriter& w, const dynamics::SlipParams& p, const dynamics::Jump& j,
+                     std::string_view slip_text = {});
+/// The `slip` object of a jump result as text.
+std::string slipToJsonText(const dynamics::SlipParams& p);
 
 }  // namespace slipstep::io

@@ -34,9 +34,9 @@ class JsonWriter {
   /// A key (an ASCII identifier of the contract; not escaped).
   JsonWriter& key(std::string_view k) {
     separate();
-    out_ += '"';
-    out_ += k;
-    out_ += "\":";
+    out_.push_back('"');
+    out_.append(k);
+    out_.append("\":", 2);
     after_key_ = true;
     return *this;
   }

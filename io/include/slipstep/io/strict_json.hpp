@@ -27,6 +27,7 @@
 /// of its own domain (names that must exist, orders between fields) next to its reader.
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -41,6 +42,10 @@
 namespace slipstep::io {
 
 using Json = nlohmann::ordered_json;  // keeps the contract's field order in output
+
+/// A number as JSON, or null when it is not finite (JSON has no inf or NaN; an open bound or a
+/// quantity that does not exist is written as null).
+[[nodiscard]] inline Json finiteOrNull(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 // ---- paths --------------------------------------------------------------------------------------
 
@@ -78,6 +83,12 @@ struct NumberRange {
   std::string_view text;
   bool lo_open = false, hi_open = false;
 };
+/// Whether `x` lies in `r` (NaN lies in no range).
+[[nodiscard]] inline bool inRange(double x, const NumberRange& r) {
+  const bool above = r.lo_open ? x > r.lo : x >= r.lo;
+  const bool below = r.hi_open ? x < r.hi : x <= r.hi;
+  return above && below;
+}
 /// `x`, read from `path`, if it lies in `r`; else "must be in <r.text>" (NaN lies in no range).
 [[nodiscard]] double checkInRange(double x, const std::string& path, const NumberRange& r);
 /// A finite number in `r`.
