@@ -91,7 +91,14 @@ void BM_PlainReadSameSlip(benchmark::State& state) {
     benchmark::DoNotOptimize(app::readPlainJump(requestLine(), pj, &memo));
   }
 }
+// The closed form with its SlipParams built (the general path) and with them built once (the
+// fast path builds them once per line and passes them on).
 void BM_Evaluate(benchmark::State& state) {
+  io::JumpRequest r;
+  io::readJumpRequest(Json::parse(params()), r);
+  for (auto _ : state) benchmark::DoNotOptimize(io::evaluate(r));
+}
+void BM_EvaluateBuiltSlip(benchmark::State& state) {
   io::JumpRequest r;
   io::readJumpRequest(Json::parse(params()), r);
   const slipstep::dynamics::SlipParams p(r.slip);
@@ -126,6 +133,7 @@ BENCHMARK(BM_GeneralReadFromDom);
 BENCHMARK(BM_PlainReadNewSlip);
 BENCHMARK(BM_PlainReadSameSlip);
 BENCHMARK(BM_Evaluate);
+BENCHMARK(BM_EvaluateBuiltSlip);
 BENCHMARK(BM_WriteAnswer)->ArgName("slip_remembered")->Arg(0)->Arg(1);
 BENCHMARK(BM_WholeLine)->ArgName("fast_path")->Arg(0)->Arg(1);
 

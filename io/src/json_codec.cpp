@@ -132,150 +132,76 @@ void readJumpRequest(const Json& j, JumpRequest& req) {
 // same order, each rule as a test instead of a throw (a failure hands the request back).
 bool readPlainJumpRequest(PlainJsonScanner& in, JumpRequest& req, PlainSlipMemo* memo) {
   if (memo) memo->used = false;
-  if (!in.beginObject()) return false;
-  unsigned seen = 0;  // one bit per field: a duplicate key is the general parser's to refuse
-  auto once = [&](std::span<const std::string_view> fields, std::string_view key, unsigned& mask) -> int {
-    for (std::size_t i = 0; i < fields.size(); ++i)
-      if (fields[i] == key) {
-        if (mask & (1u << i)) return -1;
-        mask |= 1u << i;
-        return static_cast<int>(i);
-      }
-    return -1;
-  };
-  // A member whose key starts with '_' is a comment (common::checkKnownFields skips it): taken
-  // here when its value is a plain string and its key new in its object.
-  struct Comments {
-    std::string_view keys[8];
-    std::size_t n = 0;
-    bool skip(PlainJsonScanner& in, std::string_view key) {
-      for (std::size_t i = 0; i < n; ++i)
-        if (keys[i] == key) return in.fail();
-      if (n == std::size(keys)) return in.fail();
-      keys[n++] = key;
-      std::string_view text;
-      return in.plainString(text);
-    }
-  };
-  auto isComment = [](std::string_view key) { return !key.empty() && key[0] == '_'; };
-  Comments comments;
   // What the request gave for each bound of `slip`, resolved against its default below.
   struct GivenBound {
     bool present = false, open = false, has_min = false, has_max = false;
     double min = 0.0, max = 0.0;
   };
-  bool has_slip = false, slip_remembered = false;
-  std::string_view slip_text;  // the slip object as written, for the memo
-  dynamics::SlipSpec slip;
   GivenBound given[std::size(dynamics::kSlipBounds)];
-  bool first = true;
-  std::string_view key;
-  while (in.nextMember(first, key)) {
-    if (isComment(key)) {
-      if (!comments.skip(in, key)) return false;
-      continue;
+  dynamics::SlipSpec slip;
+  std::string_view slip_text;  // the slip object as written, for the memo
+  bool slip_remembered = false;
+
+  auto readBound = [&](GivenBound& g) {
+    g.present = true;
+    if (in.null()) return g.open = true;
+    static constexpr std::string_view kEnds[] = {"min", "max"};
+    unsigned ends = 0;
+    return in.members(kEnds, ends, [&](int e) {
+      (e == 0 ? g.has_min : g.has_max) = true;
+      double& value = e == 0 ? g.min : g.max;
+      if (!in.null()) return in.number(value);
+      value = (e == 0 ? -1.0 : 1.0) * std::numeric_limits<double>::infinity();
+      return true;
+    });
+  };
+  auto readSlipObject = [&]() {
+    if (memo && in.skipIfNext(memo->text)) return slip_remembered = true;
+    if (!in.peek('{')) return in.fail();
+    const std::size_t begin = in.position();  // at the brace, after any whitespace
+    double* const scalars[] = {&slip.g, &slip.mass, &slip.k_over_m, &slip.l_k0, &slip.l_act0};
+    unsigned fields = 0;
+    const bool ok = in.members(kSlipFields, fields, [&](int f) {
+      if (f < static_cast<int>(std::size(scalars))) return in.number(*scalars[f]);
+      const auto b = dynamics::slipBoundFromString(kSlipFields[static_cast<std::size_t>(f)]);
+      return b ? readBound(given[static_cast<std::size_t>(*b)]) : in.fail();
+    });
+    slip_text = in.since(begin);
+    return ok;
+  };
+  auto readApexObject = [&]() {
+    static constexpr std::string_view kApexFields[] = {"x", "y", "vx"};
+    unsigned fields = 0;
+    double* const values[] = {&req.apex.x, &req.apex.y, &req.apex.vx};
+    if (!in.members(kApexFields, fields, [&](int a) { return in.number(*values[a]); })) return false;
+    return (fields == 0b111u && inRange(req.apex.x, kApexX) && inRange(req.apex.y, kApexY) &&
+            inRange(req.apex.vx, kApexVx)) || in.fail();
+  };
+
+  enum Field { field_slip, field_apex, field_alpha_td, field_foothold_height, field_alpha_to, field_l_to };
+  static_assert(std::size(kJumpRequestFields) == 6);
+  unsigned seen = 0;
+  const bool ok = in.members(kJumpRequestFields, seen, [&](int f) {
+    switch (f) {
+      case field_slip: return readSlipObject();
+      case field_apex: return readApexObject();
+      case field_alpha_td: return in.number(req.alpha_td);
+      case field_foothold_height: return in.number(req.foothold_height);
+      case field_alpha_to: return req.has_alpha_to = in.number(req.alpha_to);
+      default: return req.has_l_to = in.number(req.l_to);
     }
-    const int field = once(kJumpRequestFields, key, seen);
-    if (field < 0) return in.fail();
-    const std::string_view name = kJumpRequestFields[static_cast<std::size_t>(field)];
-    if (name == "slip") {
-      has_slip = true;
-      if (memo && in.skipIfNext(memo->text)) {
-        slip_remembered = true;
-        continue;
-      }
-      if (!in.peek('{')) return in.fail();
-      const std::size_t slip_begin = in.position();  // at the brace, after any whitespace
-      if (!in.beginObject()) return false;
-      unsigned slip_seen = 0;
-      bool slip_first = true;
-      std::string_view slip_key;
-      Comments slip_comments;
-      while (in.nextMember(slip_first, slip_key)) {
-        if (isComment(slip_key)) {
-          if (!slip_comments.skip(in, slip_key)) return false;
-          continue;
-        }
-        const int f = once(kSlipFields, slip_key, slip_seen);
-        if (f < 0) return in.fail();
-        double* const scalars[] = {&slip.g, &slip.mass, &slip.k_over_m, &slip.l_k0, &slip.l_act0};
-        if (f < static_cast<int>(std::size(scalars))) {
-          if (!in.number(*scalars[f])) return false;
-          continue;
-        }
-        const std::optional<dynamics::SlipBound> b = dynamics::slipBoundFromString(slip_key);
-        if (!b) return in.fail();
-        GivenBound& g = given[static_cast<std::size_t>(*b)];
-        g.present = true;
-        if (in.null()) {
-          g.open = true;
-          continue;
-        }
-        if (!in.beginObject()) return false;
-        unsigned ends_seen = 0;
-        bool ends_first = true;
-        std::string_view end_key;
-        static constexpr std::string_view kEnds[] = {"min", "max"};
-        Comments end_comments;
-        while (in.nextMember(ends_first, end_key)) {
-          if (isComment(end_key)) {
-            if (!end_comments.skip(in, end_key)) return false;
-            continue;
-          }
-          const int e = once(kEnds, end_key, ends_seen);
-          if (e < 0) return in.fail();
-          double& value = e == 0 ? g.min : g.max;
-          (e == 0 ? g.has_min : g.has_max) = true;
-          if (in.null()) value = e == 0 ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-          else if (!in.number(value)) return false;
-        }
-        if (!in.ok()) return false;
-      }
-      if (!in.ok()) return false;
-      slip_text = in.since(slip_begin);
-    } else if (name == "apex") {
-      if (!in.beginObject()) return false;
-      unsigned apex_seen = 0;
-      bool apex_first = true;
-      std::string_view apex_key;
-      static constexpr std::string_view kApex[] = {"x", "y", "vx"};
-      Comments apex_comments;
-      while (in.nextMember(apex_first, apex_key)) {
-        if (isComment(apex_key)) {
-          if (!apex_comments.skip(in, apex_key)) return false;
-          continue;
-        }
-        const int a = once(kApex, apex_key, apex_seen);
-        if (a < 0) return in.fail();
-        if (!in.number(a == 0 ? req.apex.x : a == 1 ? req.apex.y : req.apex.vx)) return false;
-      }
-      if (!in.ok() || apex_seen != 0b111u) return in.fail();
-      if (!inRange(req.apex.x, kApexX) || !inRange(req.apex.y, kApexY) || !inRange(req.apex.vx, kApexVx))
-        return in.fail();
-    } else {
-      double v = 0.0;
-      if (!in.number(v)) return false;
-      if (name == "alpha_td") req.alpha_td = v;
-      else if (name == "foothold_height") req.foothold_height = v;
-      else if (name == "alpha_to") req.alpha_to = v, req.has_alpha_to = true;
-      else req.l_to = v, req.has_l_to = true;
-    }
-  }
-  if (!in.ok()) return false;
+  });
+  if (!ok) return false;
+  const auto has = [&](Field f) { return (seen & (1u << f)) != 0; };
   // The service's own rule (a jump needs its apex and its angle), then readJumpRequest's
   // ranges and evaluate's rules.
-  const auto has = [&](std::string_view f) {
-    for (std::size_t i = 0; i < std::size(kJumpRequestFields); ++i)
-      if (kJumpRequestFields[i] == f) return (seen & (1u << i)) != 0;
-    return false;
-  };
-  if (!has("apex") || !has("alpha_td")) return in.fail();
+  if (!has(field_apex) || !has(field_alpha_td)) return in.fail();
   if (!inRange(req.foothold_height, kFootholdHeight)) return in.fail();
   if (req.has_alpha_to && !inRange(req.alpha_to, kAlphaTo)) return in.fail();
   if (req.has_l_to && !inRange(req.l_to, kLegLengthTo)) return in.fail();
   if (req.has_alpha_to && req.has_l_to) return in.fail();
   if (!(req.alpha_td > 0.0 && req.alpha_td < std::numbers::pi / 2)) return in.fail();
-  if (!has_slip) return true;
+  if (!has(field_slip)) return true;
   if (slip_remembered) {
     req.slip = memo->spec;
     memo->used = true;

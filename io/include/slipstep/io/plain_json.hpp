@@ -17,6 +17,7 @@
 /// never differently; tests/app/service/test_plain_jump.cpp checks this line by line against
 /// the general path.
 
+#include <span>
 #include <string_view>
 
 namespace slipstep::io {
@@ -39,6 +40,14 @@ class PlainJsonScanner {
   /// that closes it (consumed) or on failure (then ok() is false). `first` is the caller's
   /// flag for this object, true before its first member.
   bool nextMember(bool& first, std::string_view& key);
+  /// Reads the object the scanner stands at, member by member: a key of `fields` not seen
+  /// before marks its bit in `seen` and calls `value(index)`, which reads the value (returns
+  /// false to give up); a key starting with '_' is a comment (common::checkKnownFields skips
+  /// those) and is taken when its value is a plain string and the key new in the object; any
+  /// other key, or one given twice, gives up. True when the whole object was read.
+  template <class Value>
+  bool members(std::span<const std::string_view> fields, unsigned& seen, Value value);
+
   /// A number token of the JSON grammar, finite as a double (correctly rounded, as strtod).
   bool number(double& v);
   /// An integer token (-?(0|[1-9][0-9]*), at most `max_digits` digits, not "-0"): its text.
@@ -67,5 +76,31 @@ class PlainJsonScanner {
   std::size_t pos_ = 0;
   bool ok_ = true;
 };
+
+template <class Value>
+bool PlainJsonScanner::members(std::span<const std::string_view> fields, unsigned& seen, Value value) {
+  if (!beginObject()) return false;
+  std::string_view comments[8];
+  std::size_t n_comments = 0;
+  bool first = true;
+  std::string_view key;
+  while (nextMember(first, key)) {
+    if (!key.empty() && key[0] == '_') {
+      for (std::size_t i = 0; i < n_comments; ++i)
+        if (comments[i] == key) return fail();
+      if (n_comments == std::size(comments)) return fail();
+      comments[n_comments++] = key;
+      std::string_view text;
+      if (!plainString(text)) return false;
+      continue;
+    }
+    std::size_t i = 0;
+    while (i < fields.size() && fields[i] != key) ++i;
+    if (i == fields.size() || (seen & (1u << i)) != 0) return fail();
+    seen |= 1u << i;
+    if (!value(static_cast<int>(i))) return fail();
+  }
+  return ok_;
+}
 
 }  // namespace slipstep::io
