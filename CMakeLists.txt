@@ -14,6 +14,12 @@ option(SLIPSTEP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SLIPSTEP_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SLIPSTEP_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(SLIPSTEP_FUZZ "Build the libFuzzer targets (needs clang; see scripts/fuzz.sh)" OFF)
+option(SLIPSTEP_PYTHON "Build the Python package (pybind11; see python/)" ON)
+# The Python module links the static libraries into a shared object: they are compiled as
+# position-independent code (no measurable cost on x86-64; bench/ figures unchanged).
+if(SLIPSTEP_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # Unity builds, on unless the cache says otherwise: each target's sources compile in batches of
 # eight, so nlohmann-json, Eigen, CGAL, OMPL and GoogleTest are parsed, and their templates
@@ -46,6 +52,9 @@ add_subdirectory(regulation)    # slipstep::regulation speed and apex-height reg
 add_subdirectory(io)            # slipstep::io       every JSON document (nlohmann-json only here)
 add_subdirectory(render)        # slipstep::render   SVG drawings of terrains, plans, executions, ...
 add_subdirectory(app)           # the `slipstep` executable: jobs, CLI, JSON-RPC service
+if(SLIPSTEP_PYTHON)
+  add_subdirectory(python)      # the Python package `slipstep` (pybind11)
+endif()
 
 if(SLIPSTEP_BUILD_BENCH)
   add_subdirectory(bench)

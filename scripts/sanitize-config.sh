@@ -11,6 +11,8 @@
 # 32 s, the biped-running tests minutes each), more than the 10 % of compile time -O2 costs.
 # One tree instead of two also drops the fuzzer's own build of every library. Line tables give
 # file:line in the sanitizers' reports.
+# The Python package is left out: an ASan-instrumented extension module cannot be loaded by an
+# uninstrumented python3 (its tests run in the Release tree).
 # Sourced: sets $dir and configures it (extra arguments go to CMake).
 dir=build-sanitize
 cxx="${SLIPSTEP_SANITIZE_CXX:-}"
@@ -26,4 +28,5 @@ launcher=()
 command -v ccache >/dev/null 2>&1 && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B "$dir" "${generator[@]}" "${launcher[@]}" -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_BUILD_TYPE=Sanitize -DCMAKE_CXX_FLAGS_SANITIZE="-O2 -gline-tables-only -DNDEBUG" \
-  -DSLIPSTEP_SANITIZE=ON -DSLIPSTEP_FUZZ=ON -DSLIPSTEP_BUILD_TESTS=ON -DSLIPSTEP_BUILD_BENCH=OFF "$@"
+  -DSLIPSTEP_SANITIZE=ON -DSLIPSTEP_FUZZ=ON -DSLIPSTEP_BUILD_TESTS=ON -DSLIPSTEP_BUILD_BENCH=OFF \
+  -DSLIPSTEP_PYTHON=OFF "$@"

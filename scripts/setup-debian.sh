@@ -21,6 +21,8 @@ PACKAGES=(
   libmujoco-dev libqhull-dev
   # The service's libFuzzer target (scripts/fuzz.sh) is built with clang.
   clang-14 libclang-rt-14-dev
+  # The Python package (python/): pybind11 for Debian's python3, numpy, pytest.
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()

@@ -223,3 +223,12 @@ target_link_libraries(test_mujoco PRIVATE slipstep::mujoco slipstep::io mujoco::
 target_compile_definitions(test_mujoco PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_mujoco)
 gtest_discover_tests(test_mujoco DISCOVERY_TIMEOUT 60)
+
+# The Python package (python/): pytest over the build tree's package, against the CLI.
+if(TARGET _slipstep)
+  add_test(NAME python.pytest
+           COMMAND ${SLIPSTEP_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python.pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLIPSTEP_BINARY=$<TARGET_FILE:slipstep>;SLIPSTEP_DATA_DIR=${PROJECT_SOURCE_DIR}/data"
+    TIMEOUT 600)
+endif()

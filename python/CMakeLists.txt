@@ -1,0 +1,31 @@
+# The Python package `slipstep` (python/slipstep/ over the C++ module _slipstep, pybind11):
+# built into ${CMAKE_BINARY_DIR}/python/slipstep, so that PYTHONPATH=build/python imports it
+# from the build tree, and installed where Debian's python3 finds it (SLIPSTEP_PYTHON_DIR,
+# default Python3_SITEARCH: /usr/local/lib/python3/dist-packages for the /usr/local prefix).
+# The Python is Debian's /usr/bin/python3 by default (numpy, pybind11 and Dask are Debian
+# packages for that interpreter); -DPython3_EXECUTABLE=... picks another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+set(SLIPSTEP_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} CACHE INTERNAL "the python3 of the package and its tests")
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG REQUIRED)
+
+set(package_dir ${CMAKE_BINARY_DIR}/python/slipstep)
+pybind11_add_module(_slipstep MODULE src/module.cpp)
+target_link_libraries(_slipstep PRIVATE slipstep::io)
+target_compile_definitions(_slipstep PRIVATE SLIPSTEP_VERSION="${PROJECT_VERSION}")
+set_target_properties(_slipstep PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
+slipstep_set_warnings(_slipstep)
+
+file(GLOB package_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slipstep/*.py)
+foreach(source ${package_sources})
+  get_filename_component(name ${source} NAME)
+  configure_file(${source} ${package_dir}/${name} COPYONLY)
+endforeach()
+
+set(SLIPSTEP_PYTHON_DIR "${Python3_SITEARCH}" CACHE PATH "where `cmake --install` puts the slipstep package")
+install(TARGETS _slipstep LIBRARY DESTINATION ${SLIPSTEP_PYTHON_DIR}/slipstep)
+install(FILES ${package_sources} DESTINATION ${SLIPSTEP_PYTHON_DIR}/slipstep)
+
