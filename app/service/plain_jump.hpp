@@ -12,6 +12,10 @@
 
 namespace slipstep::app {
 
+/// The deepest a line this reader takes is nested (envelope, params, slip, a bound object): a
+/// service whose depth limit is below it must not offer it lines (the general path refuses them).
+inline constexpr int kPlainJumpDepth = 4;
+
 struct PlainJump {
   std::string_view id;  ///< the id as it is written in the line: an integer or a plain string
   io::JumpRequest request;

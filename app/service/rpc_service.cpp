@@ -1102,7 +1102,9 @@ struct RpcService::Impl {
         if (!submit(std::move(task))) write(busyResponse(nullptr));
         return;
       }
-      if (line.size() <= options.limits.plain_jump && answerPlainJump(line)) return;
+      if (line.size() <= options.limits.plain_jump && options.limits.max_depth >= kPlainJumpDepth &&
+          answerPlainJump(line))
+        return;
       handleText(line, false, Clock::now());
     } catch (const std::exception& e) {  // a last barrier: the service keeps running
       write(errorResponse(nullptr, rpc_error::kInternalError, std::string("internal error: ") + e.what()));

@@ -46,8 +46,9 @@ std::string line(const OJson& params, const OJson& id) {
 // Two services, one without the fast path; every line goes to both.
 class Pair {
  public:
-  Pair() : fast_(options(true), [this](const std::string& l) { fast_out_.push_back(l); }),
-           general_(options(false), [this](const std::string& l) { general_out_.push_back(l); }) {}
+  explicit Pair(int max_depth = 64)
+      : fast_(options(true, max_depth), [this](const std::string& l) { fast_out_.push_back(l); }),
+        general_(options(false, max_depth), [this](const std::string& l) { general_out_.push_back(l); }) {}
 
   // Sends `l` to both and expects the same answers; returns whether the fast reader took it.
   bool check(const std::string& l) {
@@ -66,9 +67,10 @@ class Pair {
   int lines() const { return lines_; }
 
  private:
-  static app::ServiceOptions options(bool fast) {
+  static app::ServiceOptions options(bool fast, int max_depth) {
     app::ServiceOptions o;
     o.workers = 0;  // everything answered in handleLine
+    o.limits.max_depth = max_depth;
     if (!fast) o.limits.plain_jump = 0;
     return o;
   }
@@ -275,6 +277,19 @@ TEST(PlainJump, LinesItHandsBackAreAnsweredAsBefore) {
   // Deleting a byte of a number or of whitespace-free JSON can leave a valid jump (1.4 -> 14,
   // a digit of an id): those the fast reader may take; all the rest it must hand back.
   EXPECT_LT(taken, static_cast<int>(lines.size()) / 4);
+}
+
+TEST(PlainJump, ADepthLimitBelowTheJumpsNestingIsHonoured) {
+  // `serve --max-depth 2` refuses a jump's apex object, 3 its slip's bound objects: the fast
+  // path must not answer them (it reads nesting 4 deep without counting).
+  const OJson params = storedJumpParams();
+  OJson bare = params;
+  bare.erase("slip");
+  for (int depth : {2, 3, 4, 64}) {
+    Pair pair(depth);
+    pair.check(line(params, 1));
+    pair.check(line(bare, 2));
+  }
 }
 
 TEST(PlainJump, RandomMutationsAreAnsweredAsBefore) {
