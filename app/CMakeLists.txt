@@ -7,6 +7,7 @@ add_library(slipstep_app STATIC
   jobs/walk.cpp
   jobs/campaign.cpp
   jobs/envelope.cpp
+  jobs/method_params.cpp
   service/rpc_service.cpp
   service/plain_jump.cpp
   cli/cmd_jump.cpp
