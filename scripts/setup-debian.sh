@@ -22,8 +22,8 @@ PACKAGES=(
   # The service's libFuzzer target (scripts/fuzz.sh) is built with clang.
   clang-14 libclang-rt-14-dev
   # The Python package (python/): pybind11 for Debian's python3, numpy, pytest; matplotlib for
-  # its examples (examples/python/, run by the tests).
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  # its examples (examples/python/, run by the tests); Dask distributed for its campaigns.
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-distributed python3-dask
 )
 
 missing=()

@@ -68,7 +68,7 @@ class CampaignCommand final : public Command {
   int run() override {
     const Json j = io::readRequestFile(campaign_file_);
     const io::Campaign c = io::readCampaign(j, std::filesystem::path(campaign_file_).parent_path().string());
-    const std::string out = out_dir_.empty() ? (std::filesystem::path("out") / "campaigns" / c.name).string() : out_dir_;
+    const std::string out = out_dir_.empty() ? jobs::defaultCampaignOut(c) : out_dir_;
     jobs::CampaignOptions o;
     o.out_dir = out;
     o.jobs = jobs_;

@@ -132,26 +132,43 @@ Json executionSummary(const execution::ExecutionResult& r) {
 
 }  // namespace
 
+namespace {
+
+// The fields every run line starts with: the run's identity, then nulls for what the run fills.
+Json runLineHead(const io::Campaign& c, const io::CampaignRunKey& k) {
+  const io::CampaignRobot& robot = c.robots.at(static_cast<std::size_t>(k.robot));
+  return {{"format", io::kCampaignRunFormat},
+          {"campaign", c.name},
+          {"digest", c.digest},
+          {"run", k.id},
+          {"index", k.index},
+          {"robot", robot.name},
+          {"family", robot.families.at(static_cast<std::size_t>(k.family)).name},
+          {"roughness", k.roughness},
+          {"seed", k.seed},
+          {"engine", c.engine},
+          {"terrain", nullptr},
+          {"start", nullptr},
+          {"goal", nullptr},
+          {"plan", nullptr},
+          {"execution", nullptr},
+          {"success", false},
+          {"failure", nullptr}};
+}
+
+}  // namespace
+
+Json campaignErrorLine(const io::Campaign& c, const io::CampaignRunKey& k, const std::string& detail) {
+  Json line = runLineHead(c, k);
+  line["failure"] = {{"stage", "error"}, {"reason", "error"}, {"step", nullptr}, {"detail", detail}};
+  line["timing"] = {{"plan_s", 0.0}, {"execute_s", 0.0}, {"run_s", 0.0}, {"rss_mb", residentMegabytes()}};
+  return line;
+}
+
 Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, CampaignArtifacts* keep, common::StopToken stop) {
   const auto t0 = std::chrono::steady_clock::now();
   const io::CampaignRobot& robot = c.robots.at(static_cast<std::size_t>(k.robot));
-  Json line = {{"format", io::kCampaignRunFormat},
-               {"campaign", c.name},
-               {"digest", c.digest},
-               {"run", k.id},
-               {"index", k.index},
-               {"robot", robot.name},
-               {"family", robot.families.at(static_cast<std::size_t>(k.family)).name},
-               {"roughness", k.roughness},
-               {"seed", k.seed},
-               {"engine", c.engine},
-               {"terrain", nullptr},
-               {"start", nullptr},
-               {"goal", nullptr},
-               {"plan", nullptr},
-               {"execution", nullptr},
-               {"success", false},
-               {"failure", nullptr}};
+  Json line = runLineHead(c, k);
   double plan_s = 0.0, execute_s = 0.0;
   CampaignVerdict v;
   try {
@@ -219,6 +236,10 @@ Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k, Campaig
   return line;
 }
 
+std::string defaultCampaignOut(const io::Campaign& c) {
+  return (std::filesystem::path("out") / "campaigns" / c.name).string();
+}
+
 std::string campaignRunsFile(const std::string& out_dir, const io::Shard& shard) {
   const std::string name = shard.count == 1 ? "runs.jsonl"
                                             : "runs.shard-" + std::to_string(shard.index) + "-of-" +
@@ -270,20 +291,28 @@ std::vector<Json> readCampaignRuns(const std::string& out_dir, const io::Campaig
   return out;
 }
 
+CampaignTodo campaignTodo(const io::Campaign& c, const std::string& out_dir, const io::Shard& shard) {
+  std::set<std::string> done_ids;
+  for (const Json& j : readCampaignRuns(out_dir, c)) done_ids.insert(j["run"].get<std::string>());
+  CampaignTodo t;
+  for (const io::CampaignRunKey& k : io::campaignRuns(c)) {
+    if (static_cast<int>(k.index % static_cast<std::size_t>(shard.count)) != shard.index) continue;
+    ++t.in_shard;
+    if (done_ids.count(k.id)) ++t.skipped;
+    else t.runs.push_back(k);
+  }
+  return t;
+}
+
 CampaignOutcome runCampaign(const io::Campaign& c, const CampaignOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(o.out_dir);
-  std::set<std::string> done_ids;
-  for (const Json& j : readCampaignRuns(o.out_dir, c)) done_ids.insert(j["run"].get<std::string>());
-  const std::vector<io::CampaignRunKey> all = io::campaignRuns(c);
+  const CampaignTodo plan = campaignTodo(c, o.out_dir, o.shard);
   std::vector<const io::CampaignRunKey*> todo;
+  for (const io::CampaignRunKey& k : plan.runs) todo.push_back(&k);
   CampaignOutcome out;
-  for (const io::CampaignRunKey& k : all) {
-    if (static_cast<int>(k.index % static_cast<std::size_t>(o.shard.count)) != o.shard.index) continue;
-    ++out.in_shard;
-    if (done_ids.count(k.id)) ++out.skipped;
-    else todo.push_back(&k);
-  }
+  out.in_shard = plan.in_shard;
+  out.skipped = plan.skipped;
   const std::string file = campaignRunsFile(o.out_dir, o.shard);
   std::FILE* f = std::fopen(file.c_str(), "ab");
   if (!f) throw std::runtime_error(file + ": cannot open the runs file for appending");

@@ -151,6 +151,14 @@ struct CampaignArtifacts {
 [[nodiscard]] io::Json runCampaignCase(const io::Campaign& c, const io::CampaignRunKey& k,
                                        CampaignArtifacts* keep = nullptr, common::StopToken stop = {});
 
+/// The line of a run that was sent somewhere to run and did not come back with its own (a
+/// task that raised, a worker lost for good: Python's Dask campaigns): failure stage and
+/// reason "error" with \p detail, the identity fields as runCampaignCase writes them.
+[[nodiscard]] io::Json campaignErrorLine(const io::Campaign& c, const io::CampaignRunKey& k, const std::string& detail);
+
+/// Where a campaign's files go when no folder is named: out/campaigns/NAME.
+[[nodiscard]] std::string defaultCampaignOut(const io::Campaign& c);
+
 /// The runs file a shard appends to in \p out_dir: runs.jsonl, or runs.shard-I-of-N.jsonl.
 [[nodiscard]] std::string campaignRunsFile(const std::string& out_dir, const io::Shard& shard);
 
@@ -159,6 +167,14 @@ struct CampaignArtifacts {
 /// common::FieldError at "--out" for a line that is not a run line or belongs to another
 /// campaign (name or digest).
 [[nodiscard]] std::vector<io::Json> readCampaignRuns(const std::string& out_dir, const io::Campaign& c);
+
+/// The runs of \p shard that no runs file in \p out_dir holds yet (campaign order), with the
+/// shard's size and how many are done; what runCampaign runs, and what a Dask campaign submits.
+struct CampaignTodo {
+  std::vector<io::CampaignRunKey> runs;
+  std::size_t in_shard = 0, skipped = 0;
+};
+[[nodiscard]] CampaignTodo campaignTodo(const io::Campaign& c, const std::string& out_dir, const io::Shard& shard);
 
 struct CampaignProgress {
   std::size_t done = 0, total = 0;  ///< runs of the shard finished (skipped ones included), in the shard

@@ -40,12 +40,12 @@ Json segmentParams(const Json& params, const MethodLimits& limits, common::StopT
 
 // An experiment request: the CLI's request document plus "regulate": "speed" | "height"
 // (the subcommand's part). Relative terrain files resolve against the working directory.
-io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimits& limits) {
+io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimits& limits, const std::string& base_dir) {
   if (!params.contains("regulate")) throw FieldError("regulate", "is required: \"speed\" or \"height\"");
   const Json& r = params["regulate"];
   const auto kind = r.is_string() ? regulation::regulationTargetFromString(r.get<std::string>()) : std::nullopt;
   if (!kind) throw FieldError("regulate", "must be \"speed\" or \"height\"");
-  io::ExperimentRequest er = io::readExperimentRequest(params, *kind, "");
+  io::ExperimentRequest er = io::readExperimentRequest(params, *kind, base_dir);
   if (er.spec.steps > limits.max_experiment_steps)
     throw FieldError("steps", "at most " + std::to_string(limits.max_experiment_steps) + " in the service");
   return er;
@@ -55,7 +55,7 @@ io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimit
 // default the plan's own), corrections (optional bool, default true), gaits, engine ("mujoco",
 // the default, or "internal"), replan}. Relative model paths resolve against the working
 // directory.
-ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits) {
+ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, const std::string& base_dir) {
   io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan"});
   if (!params.contains("plan") || !params["plan"].is_object())
     throw FieldError("plan", "is required: a slipstep.plan/1 document");
@@ -79,7 +79,7 @@ ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits) {
   std::string model_file;
   multibody::Robot robot = [&] {
     try {
-      return io::modelForPlan(plan, "", file, "model", "plan.", &model_file);
+      return io::modelForPlan(plan, base_dir, file, "model", "plan.", &model_file);
     } catch (const common::FieldError& e) {
       throw FieldError(e.path(), e.rule());
     }
@@ -132,9 +132,10 @@ ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits) {
   return job;
 }
 
-PlanJob readPlanParams(const Json& params, const MethodLimits& limits, io::TerrainFileCache* terrain_files) {
+PlanJob readPlanParams(const Json& params, const MethodLimits& limits, io::TerrainFileCache* terrain_files,
+                       const std::string& base_dir) {
   io::PlanModel m;
-  planner::PlanRequest r = io::readPlanRequest(params, "", terrain_files, &m);
+  planner::PlanRequest r = io::readPlanRequest(params, base_dir, terrain_files, &m);
   if (limits.max_plan_time > 0.0) r.options.time_limit = std::min(r.options.time_limit, limits.max_plan_time);
   return PlanJob{std::move(r), m.name.empty() ? std::nullopt : std::optional<io::PlanModel>(m)};
 }
@@ -160,7 +161,7 @@ CampaignJob readCampaignParams(const Json& params) {
     return io::readCampaign(doc, std::filesystem::path(f).parent_path().string());
   }(), {}};
   job.options.out_dir = params.contains("out") ? io::readString(params["out"], "out", true)
-                                               : (std::filesystem::path("out") / "campaigns" / job.campaign.name).string();
+                                               : defaultCampaignOut(job.campaign);
   if (params.contains("jobs")) job.options.jobs = static_cast<unsigned>(io::readInteger(params["jobs"], "jobs", 1, 64));
   if (params.contains("shard")) job.options.shard = io::readShard(io::readString(params["shard"], "shard"), "shard");
   try {  // the service writes there: the same roots as for reading

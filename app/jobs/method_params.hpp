@@ -4,9 +4,12 @@
 /// use cases' inputs: one reader per method, shared by the JSON-RPC service and the Python
 /// package, so that both take the same documents with the same rules and messages. Every error
 /// is a common::FieldError naming the field and the rule (the service answers it -32602).
+/// Relative paths inside a document (terrain_file, model, gaits) resolve against `base_dir`
+/// ("": the working directory, as the service has it; Python passes a request file's folder).
 
 #include <cstddef>
 #include <optional>
+#include <string>
 
 #include <slipstep/common/stop_token.hpp>
 #include <slipstep/io/experiment_codec.hpp>
@@ -34,13 +37,15 @@ struct PlanJob {
   std::optional<io::PlanModel> model;
 };
 [[nodiscard]] PlanJob readPlanParams(const io::Json& params, const MethodLimits& limits,
-                                     io::TerrainFileCache* terrain_files = nullptr);
+                                     io::TerrainFileCache* terrain_files = nullptr, const std::string& base_dir = "");
 
 /// `experiment`: the CLI's request document plus "regulate": "speed" | "height".
-[[nodiscard]] io::ExperimentRequest readExperimentParams(const io::Json& params, const MethodLimits& limits);
+[[nodiscard]] io::ExperimentRequest readExperimentParams(const io::Json& params, const MethodLimits& limits,
+                                                         const std::string& base_dir = "");
 
 /// `execute`: {plan, model?, terrain?, corrections?, gaits?, engine?, replan?}.
-[[nodiscard]] ExecuteInput readExecuteParams(const io::Json& params, const MethodLimits& limits);
+[[nodiscard]] ExecuteInput readExecuteParams(const io::Json& params, const MethodLimits& limits,
+                                             const std::string& base_dir = "");
 
 /// `campaign`: {campaign | campaign_file, out?, jobs?, shard?}; `out` is checked against the
 /// file roots in force (io::checkFileAccess), as it is written.

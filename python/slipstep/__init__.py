@@ -1,20 +1,29 @@
 """slipstep from Python: the closed-form apex-to-apex map of the active SLIP (Piovan and Byl),
-one jump at a time or vectorised over numpy arrays.
+one jump at a time or vectorised over numpy arrays, and the contract's methods (segment, plan,
+experiment, execute, walk; campaigns in :mod:`slipstep.campaign`, on threads or on Dask).
 
 Documents are the contract's (docs/INTERFACE.md) as Python dicts; every reader and writer is
-the C++ library's, so a result is the one `slipstep jump` prints. Errors are
-:class:`slipstep.FieldError` (with ``field`` and ``rule``); an infeasible jump is a status,
-not an error.
+the C++ library's, so a result is the one the CLI and the service give. Errors are
+:class:`slipstep.FieldError` (with ``field`` and ``rule``); an infeasible jump or plan is a
+status, not an error. A method's work runs with the GIL released, and Ctrl-C stops it
+(KeyboardInterrupt).
+
+A request may be given as a dict or as the path of its JSON file; relative file names inside
+it (``terrain_file``, ``model``, ...) resolve against the file's folder, or for a dict against
+``base_dir`` (default: the working directory).
 """
 
 import json as _json
+import os as _os
+import pathlib as _pathlib
 
 import numpy as _np
 
 from . import _slipstep
 from .errors import FieldError
 
-__all__ = ["FieldError", "STATUS", "jump", "jumps", "version"]
+__all__ = ["FieldError", "STATUS", "jump", "jumps", "segment", "plan", "experiment", "execute", "walk",
+           "plan_arrays", "footholds", "campaign", "version"]
 
 version = _slipstep.version
 #: The jump status names, indexed by the codes :func:`jumps` returns ("ok" is 0).
@@ -62,3 +71,92 @@ def jumps(apex_y, apex_vx, alpha_td, *, apex_x=0.0, foothold_height=0.0, slip=No
                           chosen if alpha_to is not None else None,
                           "" if slip is None else _json.dumps(slip, allow_nan=False))
     return {k: v.reshape(shape) for k, v in out.items()}
+
+
+# ---- the contract's methods ---------------------------------------------------------------------
+
+def _request(request, base_dir):
+    """(dict, base folder) of a request given as a dict or as the path of its JSON file."""
+    if isinstance(request, (str, _os.PathLike)):
+        path = _pathlib.Path(request)
+        try:
+            text = path.read_text()
+        except OSError as e:
+            raise FieldError(f"(request): {path}: {e.strerror}", "(request)", f"{path}: {e.strerror}") from None
+        try:
+            doc = _json.loads(text)
+        except ValueError as e:
+            raise FieldError(f"(request): {path}: not JSON ({e})", "(request)", f"{path}: not JSON ({e})") from None
+        return doc, str(path.parent) if base_dir is None else str(base_dir)
+    if not isinstance(request, dict):
+        raise FieldError("(request): must be a dict or the path of a JSON file", "(request)",
+                         "must be a dict or the path of a JSON file")
+    return request, "" if base_dir is None else str(base_dir)
+
+
+def _text(doc):
+    return _json.dumps(doc, allow_nan=False)
+
+
+def segment(terrain, resolution=None):
+    """The terrain's segmentation into allowed and forbidden footholds (a terrain dict); with
+    ``resolution`` (m) also the candidate footholds at that spacing."""
+    params = {"terrain": terrain}
+    if resolution is not None:
+        params["resolution"] = resolution
+    return _json.loads(_slipstep.segment_json(_text(params)))
+
+
+def plan(request, *, base_dir=None):
+    """A plan (``slipstep.plan/1``) for a plan request (``slipstep plan``'s input). Its
+    ``status`` says whether it reached the goal (``reached``, ``partial``, ``infeasible``)."""
+    doc, base = _request(request, base_dir)
+    return _json.loads(_slipstep.plan_json(_text(doc), base))
+
+
+def experiment(request, regulate=None, *, base_dir=None):
+    """A speed or height regulation experiment (``slipstep experiment speed|height``):
+    ``regulate`` is ``"speed"`` or ``"height"`` (or the request's own ``regulate`` field)."""
+    doc, base = _request(request, base_dir)
+    if regulate is not None:
+        doc = dict(doc, regulate=regulate)
+    return _json.loads(_slipstep.experiment_json(_text(doc), base))
+
+
+def execute(plan, *, base_dir=None, **params):
+    """Executes a plan (a ``slipstep.plan/1`` dict or file) on its robot model: the execution
+    report. Keywords are the service's execute params: ``model`` (path), ``terrain`` (dict;
+    default the plan's), ``corrections`` (bool), ``gaits`` (path or False), ``engine``
+    (``"mujoco"``, the default, or ``"internal"``), ``replan`` (``{"horizon": m or None}``)."""
+    doc, base = _request(plan, base_dir)
+    return _json.loads(_slipstep.execute_json(_text(dict(params, plan=doc)), base))
+
+
+def walk(request, *, base_dir=None):
+    """The 5-DOF biped walking over the bipedal SLIP template (``slipstep walk``'s request)."""
+    doc, base = _request(request, base_dir)
+    return _json.loads(_slipstep.walk_json(_text(doc), base))
+
+
+def plan_arrays(plan):
+    """A plan's steps as arrays (one row per step): ``apex`` (n, 3: x, y, vx), ``foothold``
+    (n, 2: x, y), ``alpha_td``, ``alpha_to``, ``l_to``, ``t_stance`` (n,) and ``next_apex``
+    (n, 3). Radians, metres, seconds."""
+    steps = plan.get("steps", [])
+    def rows(part, keys):
+        return _np.array([[s[part][k] for k in keys] for s in steps], dtype=_np.float64).reshape(len(steps), len(keys))
+    return {"apex": rows("apex", ("x", "y", "vx")),
+            "foothold": rows("foothold", ("x", "y")),
+            "alpha_td": _np.array([s["alpha_td"] for s in steps], dtype=_np.float64),
+            "alpha_to": _np.array([s["alpha_to"] for s in steps], dtype=_np.float64),
+            "l_to": _np.array([s["l_to"] for s in steps], dtype=_np.float64),
+            "t_stance": _np.array([s["t_stance"] for s in steps], dtype=_np.float64),
+            "next_apex": rows("next_apex", ("x", "y", "vx"))}
+
+
+def footholds(plan):
+    """A plan's footholds as an (n, 2) array of (x, y) in metres."""
+    return plan_arrays(plan)["foothold"]
+
+
+from . import campaign  # noqa: E402  (the submodule needs the names above)

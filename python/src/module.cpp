@@ -25,6 +25,8 @@
 #include <slipstep/io/json_codec.hpp>
 #include <slipstep/io/json_parse.hpp>
 
+#include "methods.hpp"
+
 namespace py = pybind11;
 
 namespace {
@@ -142,5 +144,6 @@ PYBIND11_MODULE(_slipstep, m) {
         py::arg("foothold_height"), py::arg("l_to"), py::arg("alpha_to"), py::arg("slip"),
         "The vectorised closed form over equal-length 1-D arrays (see slipstep.jumps).");
   m.def("status_names", &statusNames, "The jump status names, indexed by status code.");
+  slipstep::python::bindMethods(m);
   m.attr("version") = SLIPSTEP_VERSION;
 }
