@@ -1,7 +1,9 @@
 # The Python package `slipstep` (python/slipstep/ over the C++ module _slipstep, pybind11):
 # built into ${CMAKE_BINARY_DIR}/python/slipstep, so that PYTHONPATH=build/python imports it
-# from the build tree, and installed where Debian's python3 finds it (SLIPSTEP_PYTHON_DIR,
-# default Python3_SITEARCH: /usr/local/lib/python3/dist-packages for the /usr/local prefix).
+# from the build tree, and installed by `cmake --install` under the prefix at
+# SLIPSTEP_PYTHON_INSTALL_DIR (default lib/python3.X/dist-packages: with the default prefix
+# /usr/local that is on Debian's python3 path; under another prefix, put PREFIX/lib/python3.X/
+# dist-packages on PYTHONPATH).
 # The Python is Debian's /usr/bin/python3 by default (numpy, pybind11 and Dask are Debian
 # packages for that interpreter); -DPython3_EXECUTABLE=... picks another.
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -25,7 +27,8 @@ foreach(source ${package_sources})
   configure_file(${source} ${package_dir}/${name} COPYONLY)
 endforeach()
 
-set(SLIPSTEP_PYTHON_DIR "${Python3_SITEARCH}" CACHE PATH "where `cmake --install` puts the slipstep package")
-install(TARGETS _slipstep LIBRARY DESTINATION ${SLIPSTEP_PYTHON_DIR}/slipstep)
-install(FILES ${package_sources} DESTINATION ${SLIPSTEP_PYTHON_DIR}/slipstep)
+set(SLIPSTEP_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "where `cmake --install` puts the slipstep package (relative: under the prefix)")
+install(TARGETS _slipstep LIBRARY DESTINATION ${SLIPSTEP_PYTHON_INSTALL_DIR}/slipstep)
+install(FILES ${package_sources} DESTINATION ${SLIPSTEP_PYTHON_INSTALL_DIR}/slipstep)
 

@@ -231,4 +231,8 @@ if(TARGET _slipstep)
   set_tests_properties(python.pytest PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SLIPSTEP_BINARY=$<TARGET_FILE:slipstep>;SLIPSTEP_DATA_DIR=${PROJECT_SOURCE_DIR}/data"
     TIMEOUT 600)
+  add_test(NAME python.install
+           COMMAND bash ${PROJECT_SOURCE_DIR}/python/tests/install_test.sh ${CMAKE_BINARY_DIR}
+                   ${SLIPSTEP_PYTHON_EXECUTABLE} ${SLIPSTEP_PYTHON_INSTALL_DIR})
+  set_tests_properties(python.install PROPERTIES TIMEOUT 120)
 endif()
