@@ -8,6 +8,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)                                  # io: grey height images (heightmaps)
 # MuJoCo 2.2.2 (libmujoco-dev): the independent plant of mujoco/, imported target mujoco::mujoco.
 find_package(mujoco 2.2 REQUIRED)
 

@@ -17,8 +17,9 @@ slipstep_add_module(io
   src/walk_codec.cpp
   src/campaign_codec.cpp
   src/envelope_codec.cpp
+  src/heightmap_json.cpp
 )
 target_link_libraries(slipstep_io
   PUBLIC slipstep_execution slipstep_planner slipstep_regulation nlohmann_json::nlohmann_json
-  PRIVATE Threads::Threads)
+  PRIVATE Threads::Threads PNG::PNG)
 slipstep_fuzz_coverage(slipstep_io)  # the fuzzer's subject (cmake/SlipstepWarnings.cmake)

@@ -16,6 +16,8 @@ PACKAGES=(
   libbenchmark-dev
   libcli11-dev
   libnlopt-dev libnlopt-cxx-dev
+  # Grey height images for elevation maps (io/heightmap_json.cpp).
+  libpng-dev
   # MuJoCo 2.2.2, the independent plant (mujoco/); its CMake config names /usr/include/libqhull_r,
   # which only libqhull-dev provides (a Debian packaging gap: the library does not pull it in).
   libmujoco-dev libqhull-dev

@@ -6,6 +6,7 @@ slipstep_add_module(terrain
   src/generators.cpp
   src/segmentation.cpp
   src/terrain.cpp
+  src/heightmap.cpp
 )
 # CGAL stays private to the sources, but a static library passes its link needs (GMP behind
 # Epick's exact fallback) on: the package config finds CGAL for consumers.

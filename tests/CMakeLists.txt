@@ -40,6 +40,7 @@ add_executable(test_terrain
   terrain/test_clearance.cpp
   terrain/test_generators.cpp
   terrain/test_segmentation_work.cpp
+  terrain/test_heightmap.cpp
 )
 target_link_libraries(test_terrain PRIVATE slipstep::terrain slipstep::io GTest::gtest_main)
 target_compile_definitions(test_terrain PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -87,8 +88,8 @@ if(SLIPSTEP_FUZZ)
 endif()
 
 add_executable(test_codec io/test_codec.cpp io/test_strict_readers.cpp io/test_gait_codec.cpp io/test_model_json.cpp
-                          io/test_terrain_data.cpp io/test_file_access.cpp)
-target_link_libraries(test_codec PRIVATE slipstep_app GTest::gtest_main)
+                          io/test_terrain_data.cpp io/test_file_access.cpp io/test_heightmap_json.cpp)
+target_link_libraries(test_codec PRIVATE slipstep_app PNG::PNG GTest::gtest_main)
 target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_codec)
 gtest_discover_tests(test_codec DISCOVERY_TIMEOUT 60)
@@ -154,6 +155,8 @@ add_test(NAME cli.jump COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_jump
 
 add_test(NAME cli.terrain COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_terrain_test.sh
                                   $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+add_test(NAME cli.heightmap COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_heightmap_test.sh
+                                    $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
 add_test(NAME cli.plan COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_plan_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)

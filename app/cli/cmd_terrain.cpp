@@ -21,6 +21,8 @@
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/plot/svg_plot.hpp>
 #include <slipstep/io/terrain_json.hpp>
+#include <slipstep/io/heightmap_json.hpp>
+#include <slipstep/terrain/heightmap.hpp>
 
 #include <slipstep/io/generator_params.hpp>
 #include <slipstep/io/plan_codec.hpp>
@@ -70,7 +72,9 @@ double ruleDefault(const tr::Rules& r, std::string_view key) {
 class TerrainCommand final : public Command {
  public:
   explicit TerrainCommand(CLI::App& parent) {
-    app_ = parent.add_subcommand("terrain", "Terrain tools: generate a terrain document (terrain generate KIND)");
+    app_ = parent.add_subcommand("terrain",
+                                 "Terrain tools: generate a terrain document (terrain generate KIND), slice an elevation "
+                                 "map along a line (terrain slice MAP), sweep a terrain into a map (terrain rasterise)");
     app_->require_subcommand(1);
     app_->footer(exitCodesFooter("the terrain document is written", ""));
     gen_ = app_->add_subcommand(
@@ -109,6 +113,8 @@ class TerrainCommand final : public Command {
       k->callback([this, kind] { refuseFlagsOfOtherKinds(kind); });
       kinds_.push_back(k);
     }
+    addSlice();
+    addRasterise();
   }
 
   [[nodiscard]] CLI::App* app() const override { return app_; }
@@ -131,6 +137,8 @@ class TerrainCommand final : public Command {
   }
 
   int run() override {
+    if (slice_->parsed()) return runSlice();
+    if (rasterise_->parsed()) return runRasterise();
     std::string kind;
     for (const CLI::App* k : kinds_)
       if (k->parsed()) kind = k->get_name();
@@ -143,6 +151,96 @@ class TerrainCommand final : public Command {
   }
 
  private:
+  // `terrain slice MAP --from X,Y --heading RAD ...`: the sagittal terrain along a line.
+  void addSlice() {
+    slice_ = app_->add_subcommand(
+        "slice",
+        "Slice an elevation map (slipstep.heightmap/1) along a line into a sagittal terrain (slipstep.terrain/1): "
+        "bilinear heights between cell centres, vertical steps where neighbouring cells differ by more than the step "
+        "threshold, unknown cells forbidden, and cells forbidden by the 2-D rules (cross-slope, roughness in a "
+        "foot-sized window). The terrain's x is the distance along the line from --from.");
+    slice_->add_option("MAP", slice_map_, "elevation map document (slipstep.heightmap/1)")->required();
+    slice_->add_option("--from", slice_from_, "start of the line in the map frame: X,Y [m] (on the map)")
+        ->delimiter(',')->expected(2)->required();
+    slice_->add_option("--heading", slice_options_.heading, "direction of the line from the map's x axis [rad]")->required();
+    slice_->add_option("--length", slice_length_, "length of the slice [m] (default: to the map's edge)");
+    slice_->add_option("--step-threshold", slice_step_,
+                       "neighbouring cells differing by more are a vertical step [m] (default: the resolution, a rise "
+                       "steeper than 45 degrees)");
+    slice_->add_option("--max-cross-slope", slice_options_.max_cross_slope,
+                       "forbid cells whose slope across the line exceeds this (dz/dn; default: none)");
+    slice_->add_option("--max-roughness", slice_options_.max_roughness,
+                       "forbid cells where the foot window's heights leave their least-squares plane by more [m] "
+                       "(default: none)");
+    slice_->add_option("--foot-size", slice_foot_, "side of the square foot window [m] (default: three cells)");
+    slice_->add_option("--edge-margin", slice_options_.rules.edge_margin,
+                       "the terrain's rule: forbidden within this of a vertical step or forbidden stretch [m]")
+        ->capture_default_str();
+    slice_->add_option("--max-slope", slice_max_slope_, "the terrain's rule: forbid profile segments steeper than this");
+    slice_->add_option("-o,--output", output_, "write the terrain document here (default, or '-': stdout)");
+    slice_->add_option("--svg", slice_svg_, "also draw the sliced terrain and its segmentation here (SVG)");
+    slice_->footer(exitCodesFooter("the terrain document is written", ""));
+  }
+
+  int runSlice() {
+    const tr::HeightMap map = io::loadHeightMapFile(slice_map_);
+    tr::SliceOptions o = slice_options_;
+    o.from_x = slice_from_.at(0);
+    o.from_y = slice_from_.at(1);
+    if (slice_length_) o.length = *slice_length_;
+    if (slice_step_) o.step_threshold = *slice_step_;
+    if (slice_foot_) o.foot_size = *slice_foot_;
+    if (slice_max_slope_) o.rules.max_slope = *slice_max_slope_;
+    tr::TerrainSpec spec;
+    try {
+      spec = tr::sliceHeightMap(map, o);
+    } catch (const common::FieldError& e) {  // the fields are this command's flags
+      std::string flag = "--" + e.path();
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      throw common::FieldError(flag, e.rule());
+    }
+    const tr::Terrain t(spec);  // validated before it is written
+    writeOut(output_, io::slicedTerrainToJson(t.spec(), map, o).dump(1) + "\n");
+    if (!slice_svg_.empty()) render::plotTerrain(t, tr::segment(t)).write(slice_svg_);
+    if (output_ != "-")
+      std::cerr << "slipstep terrain slice: wrote " << output_ << " (" << t.profile().size() << " points, "
+                << t.xMax() - t.xMin() << " m, " << t.forbidden().size() << " forbidden stretches)\n";
+    return kExitOk;
+  }
+
+  // `terrain rasterise TERRAIN --resolution R --width W`: the profile swept sideways into a map.
+  void addRasterise() {
+    rasterise_ = app_->add_subcommand(
+        "rasterise",
+        "Sweep a sagittal terrain sideways into an elevation map (slipstep.heightmap/1): cells of --resolution along "
+        "x from the profile's start, --width wide (y centred on 0), each the ground height at its centre. Slicing it "
+        "back along heading 0 from (x_start, 0) gives the terrain to within a cell.");
+    rasterise_->add_option("TERRAIN", rasterise_terrain_, "terrain document (slipstep.terrain/1)")->required();
+    rasterise_->add_option("--resolution", rasterise_resolution_, "cell side [m]")->required();
+    rasterise_->add_option("--width", rasterise_width_, "map width across x [m]")->capture_default_str();
+    rasterise_->add_option("-o,--output", output_, "write the map document here (default, or '-': stdout)");
+    rasterise_->footer(exitCodesFooter("the map document is written", ""));
+  }
+
+  int runRasterise() {
+    const tr::Terrain t = io::loadTerrainFile(rasterise_terrain_);
+    if (!(rasterise_resolution_ > 0.0) || !std::isfinite(rasterise_resolution_))
+      throw common::FieldError("--resolution", "must be > 0 m and finite");
+    if (!(rasterise_width_ >= 2 * rasterise_resolution_) || !std::isfinite(rasterise_width_))
+      throw common::FieldError("--width", "must be at least two cells (2 x --resolution) and finite");
+    const auto cols = static_cast<std::size_t>(std::llround(rasterise_width_ / rasterise_resolution_));
+    tr::HeightMap m;
+    try {
+      m = tr::rasteriseProfile(t, rasterise_resolution_, cols);
+    } catch (const common::FieldError& e) {
+      throw common::FieldError("--resolution", e.rule());
+    }
+    writeOut(output_, io::heightMapToJson(m).dump() + "\n");
+    if (output_ != "-")
+      std::cerr << "slipstep terrain rasterise: wrote " << output_ << " (" << m.rows << " x " << m.cols << " cells)\n";
+    return kExitOk;
+  }
+
   // Registers field `f` on `app`, bound to params_, showing its default.
   CLI::Option* addField(CLI::App& app, const io::GeneratorField& f, const std::string& help) {
     return std::visit(
@@ -198,6 +296,14 @@ class TerrainCommand final : public Command {
   std::vector<std::pair<const io::GeneratorField*, CLI::Option*>> given_before_kind_;
   std::string output_ = "-";
   tr::GeneratorParams params_;
+  CLI::App* slice_ = nullptr;
+  std::string slice_map_, slice_svg_;
+  std::vector<double> slice_from_;
+  tr::SliceOptions slice_options_;
+  std::optional<double> slice_length_, slice_step_, slice_foot_, slice_max_slope_;
+  CLI::App* rasterise_ = nullptr;
+  std::string rasterise_terrain_;
+  double rasterise_resolution_ = 0.0, rasterise_width_ = 1.0;
 };
 
 class SegmentCommand final : public Command {

@@ -1,4 +1,6 @@
 #include <slipstep/io/plan_codec.hpp>
+
+#include <slipstep/io/heightmap_json.hpp>
 #include <slipstep/io/file_access.hpp>
 
 #include <cmath>
@@ -146,13 +148,22 @@ Json segmentToJson(const terrain::Terrain& t, std::optional<double> resolution, 
 planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir, TerrainFileCache* cache,
                                      PlanModel* model_out) {
   (void)readObject(j, "");
-  checkFields(j, "", {"terrain", "terrain_file", "model", "slip", "start", "goal", "planner"});
+  checkFields(j, "", {"terrain", "terrain_file", "heightmap", "model", "slip", "start", "goal", "planner"});
   planner::PlanRequest r;
-  const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file");
-  if (has_terrain == has_file)
-    throw FieldError("terrain", has_terrain ? "give terrain or terrain_file, not both"
-                                            : "is required (or terrain_file)");
-  if (has_terrain) {
+  const bool has_terrain = j.contains("terrain"), has_file = j.contains("terrain_file"),
+             has_map = j.contains("heightmap");
+  if (int(has_terrain) + int(has_file) + int(has_map) != 1)
+    throw FieldError("terrain", has_terrain || has_file || has_map
+                                    ? "give one of terrain, terrain_file and heightmap"
+                                    : "is required (or terrain_file, or heightmap: a map and a line through it)");
+  if (has_map) {
+    const HeightMapSlice slice = readHeightMapSlice(j["heightmap"], "heightmap", base_dir);
+    try {
+      r.terrain = terrain::sliceHeightMap(slice.map, slice.options);
+    } catch (const FieldError& e) {  // the slice's fields are the request's heightmap.*
+      throw FieldError("heightmap." + e.path(), e.rule());
+    }
+  } else if (has_terrain) {
     r.terrain = io::terrainFromJson(j["terrain"], "terrain").spec();
   } else {
     std::filesystem::path f = stringAt(j, "terrain_file", "");

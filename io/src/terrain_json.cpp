@@ -64,18 +64,21 @@ terrain::TerrainSpec specFromJson(const Json& j, const std::string& path) {
       s.obstacles.push_back(std::move(poly));
     }
   }
-  if (const Json* rules = optional(j, "rules")) {
-    const std::string p = sub(path, "rules");
-    const Json& r = readObject(*rules, p);
-    checkFields(r, p, {"max_abs_height", "max_slope", "edge_margin"});
-    if (const Json* v = optional(r, "max_abs_height")) s.rules.max_abs_height = readFinite(*v, p + ".max_abs_height");
-    if (const Json* v = optional(r, "max_slope")) s.rules.max_slope = readFinite(*v, p + ".max_slope");
-    if (const Json* v = optional(r, "edge_margin")) s.rules.edge_margin = readFinite(*v, p + ".edge_margin");
-  }
+  if (const Json* rules = optional(j, "rules")) s.rules = readTerrainRules(*rules, sub(path, "rules"));
   return s;
 }
 
 }  // namespace
+
+terrain::Rules readTerrainRules(const Json& r, const std::string& p) {
+  terrain::Rules rules;
+  (void)readObject(r, p);
+  checkFields(r, p, {"max_abs_height", "max_slope", "edge_margin"});
+  if (const Json* v = optional(r, "max_abs_height")) rules.max_abs_height = readFinite(*v, p + ".max_abs_height");
+  if (const Json* v = optional(r, "max_slope")) rules.max_slope = readFinite(*v, p + ".max_slope");
+  if (const Json* v = optional(r, "edge_margin")) rules.edge_margin = readFinite(*v, p + ".edge_margin");
+  return rules;
+}
 
 terrain::Terrain terrainFromJson(const Json& j, const std::string& path) {
   terrain::TerrainSpec spec = specFromJson(j, path);

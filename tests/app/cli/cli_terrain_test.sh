@@ -28,7 +28,7 @@ usage_error "slipstep terrain generate" "unknown terrain kind 'stairz'; did you 
 usage_error "slipstep terrain generate" "a terrain kind is required: one of $kinds" list "no kind" -- terrain generate --seed 3
 expect 2 "bad step" -- terrain generate gaussian-steps --step 0;  contains "$err" "\-\-step: must be > 0" "names --step"
 expect 2 "bad direction" -- terrain generate stairs --direction sideways;  contains "$err" "\-\-direction: must be 'up' or 'down'" "names --direction"
-usage_error "slipstep terrain" "a subcommand is required: one of generate" list "no terrain subcommand" -- terrain
+usage_error "slipstep terrain" "a subcommand is required: one of generate, slice, rasterise" list "no terrain subcommand" -- terrain
 
 # ---- each kind its own flags (issue: `terrain generate stairs --sigma 0.3` was accepted and ignored) ----
 # The parameters each generator reads (terrain/include/slipstep/terrain/generators.hpp), written

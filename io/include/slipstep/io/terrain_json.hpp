@@ -22,6 +22,8 @@ inline constexpr const char* kTerrainFormat = "slipstep.terrain/1";
 
 /// The document for a spec (format, name, profile, forbidden, obstacles, rules).
 [[nodiscard]] Json toJson(const terrain::TerrainSpec& spec);
+/// A terrain's `rules` object at \p path (the values are checked when the Terrain is built).
+[[nodiscard]] terrain::Rules readTerrainRules(const Json& rules, const std::string& path);
 /// The document as text for files: one profile point per line, the rest compact.
 [[nodiscard]] std::string toText(const terrain::TerrainSpec& spec);
 /// `{"allowed": [[x0, x1], ...], "forbidden": [{"from", "to", "reason"}, ...]}`.
