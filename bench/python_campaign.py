@@ -61,8 +61,7 @@ def main():
         rates = {}
         for workers in (1, 2):
             t0 = time.perf_counter()
-            with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                          dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+            with slipstep.campaign.local_cluster(workers) as cluster, distributed.Client(cluster) as client:
                 client.wait_for_workers(workers)
                 # Every worker imports the package before the clock starts (the first import loads MuJoCo).
                 client.run(lambda: __import__("slipstep.campaign"))

@@ -128,6 +128,14 @@ gtest_discover_tests(test_campaign DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${t})
 # execute use case on both plants (the stored regression plans and reports), the 4-link's gait
 # optimisation, walks of the 5-DOF biped and their work bounds, the bipedal SLIP and its basin,
 # regulation experiments.
+# The executed trajectory of a report (ExecutorOptions::trajectory_dt): its sampling, phases,
+# momentum balance of its recorded forces, and its CSV and JSON forms.
+add_executable(test_trajectory execution/test_trajectory.cpp)
+target_link_libraries(test_trajectory PRIVATE slipstep_app GTest::gtest_main)
+target_compile_definitions(test_trajectory PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_trajectory)
+gtest_discover_tests(test_trajectory DISCOVERY_TIMEOUT 60)
+
 add_executable(test_stop execution/test_stop.cpp)
 target_link_libraries(test_stop PRIVATE slipstep_app slipstep::regulation GTest::gtest_main)
 target_compile_definitions(test_stop PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

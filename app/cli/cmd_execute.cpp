@@ -53,6 +53,11 @@ class ExecuteCommand final : public Command {
     app_->add_option("--horizon", horizon_,
                      "with --replan: footholds the robot sees ahead of its apex [m], >= 0.5 (default: the whole "
                      "terrain)");
+    app_->add_option("--trajectory", trajectory_,
+                     "also write the executed motion here: CSV (.csv) or slipstep.trajectory/1 JSON (.json): time, "
+                     "step, phase, coordinates, rates, torques, contact forces, CoM (docs/INTERFACE.md section 10)");
+    app_->add_option("--trajectory-rate", trajectory_rate_, "samples per second of --trajectory, in (0, 1000]")
+        ->capture_default_str();
     app_->add_flag("--compact", compact_, "print JSON on one line");
     // Checked here rather than with CLI11's excludes(), whose message is CLI11's.
     app_->callback([this] {
@@ -60,6 +65,13 @@ class ExecuteCommand final : public Command {
       if (!jobs::engineFromString(engine_)) throw UsageError("--engine: must be mujoco or internal, not '" + engine_ + "'");
       if (horizon_ && !replan_) throw UsageError("--horizon: needs --replan");
       if (horizon_ && !(*horizon_ >= 0.5)) throw UsageError("--horizon: must be >= 0.5 m (the perception range D)");
+      if (!(trajectory_rate_ > 0.0 && trajectory_rate_ <= jobs::kMaxTrajectoryRate))
+        throw UsageError("--trajectory-rate: must be in (0, 1000] samples per second");
+      if (trajectory_) {
+        const std::string ext = std::filesystem::path(*trajectory_).extension().string();
+        if (ext != ".csv" && ext != ".json")
+          throw UsageError("--trajectory: must name a .csv or a .json file, not '" + *trajectory_ + "'");
+      }
     });
     app_->footer(exitCodesFooter("the plan is tracked",
                                  "the execution is degraded or failed; the report, with the reason, is still written",
@@ -90,7 +102,13 @@ class ExecuteCommand final : public Command {
     input.gait_library = io::gaitLibraryFor(robot, model_file, gaits, "--gaits");
     input.engine = *jobs::engineFromString(engine_);
     if (replan_) input.replan_horizon = horizon_ ? *horizon_ : std::numeric_limits<double>::infinity();
+    if (trajectory_) input.trajectory_dt = 1.0 / trajectory_rate_;
     const execution::ExecutionResult r = jobs::execute(input);
+    if (trajectory_) {
+      writeTextFile(*trajectory_, std::filesystem::path(*trajectory_).extension() == ".csv"
+                                      ? io::trajectoryToCsv(r, robot.model)
+                                      : io::trajectoryToJson(r, robot.model, input.trajectory_dt).dump() + "\n");
+    }
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
     else writeTextFile(output_, text);
@@ -103,7 +121,8 @@ class ExecuteCommand final : public Command {
  private:
   CLI::App* app_ = nullptr;
   std::string plan_file_, output_, svg_, engine_ = "mujoco";
-  std::optional<std::string> model_file_, terrain_file_, gaits_file_;
+  std::optional<std::string> model_file_, terrain_file_, gaits_file_, trajectory_;
+  double trajectory_rate_ = 100.0;
   std::optional<double> horizon_;
   bool no_correction_ = false, compact_ = false, no_gaits_ = false, replan_ = false;
 };

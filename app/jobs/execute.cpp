@@ -71,7 +71,14 @@ execution::ExecutionResult execute(const ExecuteInput& in, const JobControl& con
       throw common::FieldError("plan", "replanning needs the plan's goal and planner (plans written by slipstep plan have both)");
     o.replan = makeReplanner(in.terrain, in.plan.slip, *in.plan.goal_x, *in.plan.planner, *in.replan_horizon, control.stop);
   }
+  o.trajectory_dt = in.trajectory_dt;
   return execution::executePlan(in.robot, terrain, in.plan.slip, in.plan.steps, o, plantFactory(in.engine, o.record_dt));
+}
+
+io::Json executionReport(const ExecuteInput& in, const execution::ExecutionResult& r) {
+  io::Json doc = io::executionToJson(r, in.robot.name);
+  if (in.trajectory_dt > 0.0) doc["trajectory"] = io::trajectoryToJson(r, in.robot.model, in.trajectory_dt);
+  return doc;
 }
 
 }  // namespace slipstep::app::jobs

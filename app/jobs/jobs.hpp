@@ -69,7 +69,17 @@ struct ExecuteInput {
   /// to this far ahead of the apex (m; infinity: the whole terrain). The plan must carry its
   /// goal and planner (plans written by slipstep plan do).
   std::optional<double> replan_horizon;
+  /// s; > 0: keep the executed motion every this long (ExecutionResult::trajectory).
+  double trajectory_dt = 0.0;
 };
+
+/// The fastest trajectory a report keeps: the plants record every millisecond.
+inline constexpr double kMaxTrajectoryRate = 1000.0;
+
+/// The execution report of \p r (io::executionToJson), with its `trajectory`
+/// (io::trajectoryToJson) when the input asked for one: the answer of the service's and
+/// Python's `execute`.
+[[nodiscard]] io::Json executionReport(const ExecuteInput& in, const execution::ExecutionResult& r);
 
 /// The replanner of a closed-loop execution (execution::ExecutorOptions::replan): one planning
 /// round (planner::planRound) from the robot's apex toward \p goal_x with footholds up to

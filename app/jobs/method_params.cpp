@@ -56,7 +56,7 @@ io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimit
 // the default, or "internal"), replan}. Relative model paths resolve against the working
 // directory.
 ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, const std::string& base_dir) {
-  io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan"});
+  io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan", "trajectory"});
   if (!params.contains("plan") || !params["plan"].is_object())
     throw FieldError("plan", "is required: a slipstep.plan/1 document");
   if (params.contains("model") && !params["model"].is_string())
@@ -129,6 +129,13 @@ ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, c
   job.gait_library = std::move(gaits);
   job.engine = engine;
   job.replan_horizon = replan;
+  if (params.contains("trajectory")) {  // {"rate": Hz}: the report keeps the executed motion
+    const Json& t = params["trajectory"];
+    if (!t.is_object()) throw FieldError("trajectory", "must be an object {rate}");
+    io::checkFields(t, "trajectory", {"rate"});
+    if (!t.contains("rate")) throw FieldError("trajectory.rate", "is required (samples per second)");
+    job.trajectory_dt = 1.0 / io::readInRange(t["rate"], "trajectory.rate", {1e-3, kMaxTrajectoryRate, "[0.001, 1000] Hz"});
+  }
   return job;
 }
 

@@ -688,7 +688,7 @@ struct RpcService::Impl {
       }
       if (method == "execute") {
         const jobs::ExecuteInput job = jobs::readExecuteParams(params, methodLimits());
-        Json doc = io::executionToJson(jobs::execute(job, control), job.robot.name);
+        Json doc = jobs::executionReport(job, jobs::execute(job, control));
         if (flight->stop.load()) throw stopped(*flight, Json{{"execution", std::move(doc)}});
         return doc;
       }

@@ -42,8 +42,7 @@ def main():
     if args.seeds:
         spec["seeds"]["count"] = args.seeds
         spec["name"] = f"{spec['name']}_{args.seeds}seeds"
-    with distributed.LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    with slipstep.campaign.local_cluster(args.workers) as cluster, distributed.Client(cluster) as client:
         result = slipstep.campaign.run(spec, args.out, client=client, base_dir=path.parent)
     outcome, summary = result["outcome"], result["summary"]
     print(f"{summary['campaign']}: {outcome['ran']} runs now, {outcome['skipped']} already done, on "

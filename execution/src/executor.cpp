@@ -21,6 +21,15 @@ std::string_view toString(ExecutionStatus s) {
   return "?";
 }
 
+std::string_view toString(TrajectoryPhase p) {
+  switch (p) {
+    case TrajectoryPhase::flight: return "flight";
+    case TrajectoryPhase::stance: return "stance";
+    case TrajectoryPhase::release: return "release";
+  }
+  return "?";
+}
+
 const Executor* executorFor(const multibody::Robot& robot) {
   for (const Executor* e : executors())
     if (e->supports(robot).empty()) return e;

@@ -255,3 +255,76 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
 }
 
 }  // namespace slipstep::io
+
+namespace slipstep::io {
+
+std::vector<std::string> trajectoryColumns(const multibody::Model& m) {
+  std::vector<std::string> names(static_cast<std::size_t>(m.nv()));
+  if (m.floatingBase()) {
+    names[0] = "base_x";
+    names[1] = "base_y";
+  }
+  for (int i = 0; i < m.numLinks(); ++i)
+    names[static_cast<std::size_t>(m.jointDof(i))] = i == 0 && m.floatingBase() ? "base_theta" : m.link(i).name;
+  std::vector<std::string> cols{"t", "step", "phase"};
+  for (const std::string& n : names) cols.push_back("q." + n);
+  for (const std::string& n : names) cols.push_back("qd." + n);
+  for (int dof : m.actuatedDofs()) cols.push_back("u." + names[static_cast<std::size_t>(dof)]);
+  for (int c = 0; c < m.numContacts(); ++c)
+    for (const char* part : {".x", ".y", ".moment"}) cols.push_back("f." + m.contact(c).name + part);
+  for (const char* part : {"com.x", "com.y", "com.vx", "com.vy"}) cols.emplace_back(part);
+  return cols;
+}
+
+namespace {
+
+// One sample's numbers after t, step and phase, in trajectoryColumns' order.
+std::vector<double> trajectoryNumbers(const execution::TrajectorySample& s, const multibody::Model& m) {
+  std::vector<double> v;
+  v.reserve(static_cast<std::size_t>(3 * m.nv() + 3 * m.numContacts() + 4));
+  for (int k = 0; k < m.nv(); ++k) v.push_back(s.q[k]);
+  for (int k = 0; k < m.nv(); ++k) v.push_back(s.qd[k]);
+  for (int k = 0; k < m.nu(); ++k) v.push_back(s.u[k]);
+  for (int c = 0; c < m.numContacts(); ++c) {
+    const auto f = std::find_if(s.forces.begin(), s.forces.end(), [c](const multibody::ContactForce& x) { return x.contact == c; });
+    v.push_back(f == s.forces.end() ? 0.0 : f->force_W.x());
+    v.push_back(f == s.forces.end() ? 0.0 : f->force_W.y());
+    v.push_back(f == s.forces.end() ? 0.0 : f->moment);
+  }
+  v.insert(v.end(), {s.com.x(), s.com.y(), s.com_velocity.x(), s.com_velocity.y()});
+  return v;
+}
+
+}  // namespace
+
+std::string trajectoryToCsv(const execution::ExecutionResult& r, const multibody::Model& m) {
+  std::string out;
+  const std::vector<std::string> cols = trajectoryColumns(m);
+  for (std::size_t k = 0; k < cols.size(); ++k) out += (k ? "," : "") + cols[k];
+  out += "\n";
+  char buf[32];
+  for (const execution::TrajectorySample& s : r.trajectory) {
+    std::snprintf(buf, sizeof buf, "%.17g", s.t);
+    out += buf;
+    out += "," + std::to_string(s.step) + "," + std::string(execution::toString(s.phase));
+    for (double x : trajectoryNumbers(s, m)) {
+      std::snprintf(buf, sizeof buf, ",%.17g", x);
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+Json trajectoryToJson(const execution::ExecutionResult& r, const multibody::Model& m, double dt) {
+  Json rows = Json::array();
+  for (const execution::TrajectorySample& s : r.trajectory) {
+    Json row = Json::array({s.t, s.step, std::string(execution::toString(s.phase))});
+    for (double x : trajectoryNumbers(s, m)) row.push_back(finiteOrNull(x));
+    rows.push_back(std::move(row));
+  }
+  return {{"format", "slipstep.trajectory/1"}, {"model", m.name()}, {"dt", dt},
+          {"columns", trajectoryColumns(m)}, {"rows", std::move(rows)}};
+}
+
+}  // namespace slipstep::io

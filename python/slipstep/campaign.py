@@ -14,7 +14,8 @@ resumed by running it again (the runs already in OUT are skipped), by either way
   with a ``distributed.Client`` it uses that cluster. A task that raises becomes the run's line
   with failure stage ``error`` and the exception in its detail (the worker goes on with other
   tasks); a task whose worker dies is rescheduled by the scheduler on another worker (Dask's
-  ``distributed.scheduler.allowed-failures`` times, then recorded as an error like a raise).
+  ``distributed.scheduler.allowed-failures`` times); when Dask gives up on it (KilledWorker) it
+  is submitted once more, and recorded as an error like a raise if that fails too.
 - :func:`run_threads` is the contract's ``campaign`` method: the C++ runner on ``jobs`` threads.
 
 From a shell: ``python3 -m slipstep.campaign CAMPAIGN.json --out DIR [--scheduler tcp://host:port]``
@@ -34,7 +35,7 @@ import time
 
 from . import _slipstep
 
-__all__ = ["run", "run_threads", "run_case", "read_runs"]
+__all__ = ["run", "run_threads", "run_case", "read_runs", "local_cluster"]
 
 
 def _campaign_text(spec, base_dir):
@@ -48,6 +49,19 @@ def _campaign_text(spec, base_dir):
             raise FieldError(f"campaign: {path}: {e.strerror}", "campaign", f"{path}: {e.strerror}") from None
         return text, str(path.parent) if base_dir is None else str(base_dir)
     return json.dumps(spec, allow_nan=False), "" if base_dir is None else str(base_dir)
+
+
+def local_cluster(n_workers=None):
+    """A ``distributed.LocalCluster`` for campaigns: ``n_workers`` single-threaded worker
+    processes (default one per core), no dashboard, and each worker sent one run at a time
+    (``worker-saturation`` 1.0: a run queued on a worker that dies would be counted against
+    that death, though it never started)."""
+    import dask
+    import distributed
+
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        return distributed.LocalCluster(n_workers=n_workers or os.cpu_count() or 1, threads_per_worker=1,
+                                        processes=True, dashboard_address=None)
 
 
 def run_case(campaign_text, base_dir, index):
@@ -103,26 +117,40 @@ def run(spec, out=None, *, client=None, shard=None, base_dir=None, task=None, pr
     own_cluster = client is None
     cluster = None
     if own_cluster:
-        cluster = distributed.LocalCluster(n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                                           dashboard_address=None)
+        cluster = local_cluster()
         client = distributed.Client(cluster)
     ran = successes = 0
     stopped = False
     try:
         workers = len(client.scheduler_info().get("workers", {}))
         futures = {}
-        for index, run_id in todo["runs"]:
+        lost = set()  # runs resubmitted once after their workers died
+
+        def submit(index, run_id):
             f = client.submit(fn, text, base, index, pure=False, key=f"slipstep-run-{run_id}-{os.urandom(4).hex()}")
             futures[f] = (index, run_id)
+            return f
+
+        for index, run_id in todo["runs"]:
+            submit(index, run_id)
         total = todo["in_shard"]
         with open(todo["runs_file"], "a") as runs:
             try:
-                for f in distributed.as_completed(list(futures)):
-                    index, run_id = futures[f]
+                pending = distributed.as_completed(list(futures))
+                for f in pending:
+                    index, run_id = futures.pop(f)
                     try:
                         line = f.result()
                         why = _check_line(line, run_id, todo["digest"])
-                    except Exception as e:  # the task raised, or its workers kept dying
+                    except distributed.KilledWorker as e:
+                        # Dask gave up after worker deaths while it ran; a run that was only beside
+                        # the one that killed them gets one more try, the killer is recorded.
+                        if index not in lost:
+                            lost.add(index)
+                            pending.add(submit(index, run_id))
+                            continue
+                        line, why = None, f"the task raised {type(e).__name__}: {e}"
+                    except Exception as e:  # the task raised
                         line, why = None, f"the task raised {type(e).__name__}: {e}"
                     if why:
                         line = _slipstep.campaign_error_line(text, base, index, why)
@@ -194,8 +222,7 @@ def main(argv=None):
         if a.scheduler:
             client = distributed.Client(a.scheduler)
         elif a.workers:
-            cluster = distributed.LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True,
-                                               dashboard_address=None)
+            cluster = local_cluster(a.workers)
             client = distributed.Client(cluster)
         result = run(a.campaign, a.out, client=client, shard=a.shard, progress=show)
     except FieldError as e:

@@ -129,7 +129,7 @@ std::string execute(const std::string& params_text, const std::string& base_dir)
     const jobs::ExecuteInput job = jobs::readExecuteParams(params, unbounded(), base_dir);
     jobs::JobControl control;
     control.stop = stop;
-    return io::executionToJson(jobs::execute(job, control), job.robot.name).dump();
+    return jobs::executionReport(job, jobs::execute(job, control)).dump();
   });
 }
 

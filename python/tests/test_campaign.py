@@ -86,8 +86,7 @@ def serial(spec_file):
 def client():
     # One failure allowed per task: the always-dying run gives up after two workers, not four.
     with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-        cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                           dashboard_address=None)
+        cluster = slipstep.campaign.local_cluster(2)
         c = distributed.Client(cluster)
         yield c
         c.close()

@@ -45,9 +45,13 @@ using Json = nlohmann::ordered_json;
 using slipstep::app::RpcService;
 using slipstep::app::ServiceOptions;
 
-constexpr double kFuzzTimeLimit = 0.05;     // s, per plan request
-constexpr double kFuzzMaxTime = 0.25;       // s, per request of any other slow method
-constexpr int kSlowBudget = 16;             // slow calls per fuzz input
+// An input's slow calls cost at most kSlowBudget x kFuzzMaxTime (0.2 s). With 16 calls of up to
+// 0.25 s a recorded run's corpus drifted to inputs full of valid slow calls and its rate fell
+// from 340 to 20 executions per second per worker after 800,000: the fuzzer spent its time
+// planning, not exploring the protocol.
+constexpr double kFuzzTimeLimit = 0.02;     // s, per plan request
+constexpr double kFuzzMaxTime = 0.05;       // s, per request of any other slow method
+constexpr int kSlowBudget = 4;              // slow calls per fuzz input
 constexpr std::size_t kMaxLine = 1u << 20;  // service line limit in the fuzzer
 constexpr std::size_t kMaxBatch = 16;       // service batch limit in the fuzzer
 constexpr int kShallow = 30;                // depth below which the id must round-trip

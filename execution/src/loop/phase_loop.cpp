@@ -14,12 +14,26 @@ namespace {
 
 constexpr double kMaxRelease = 0.02;  // s: a foot still on the ground this long after the planned take-off fails the step
 
-// Folds a phase's samples into the report: the CoM path, the torque peaks, the contact forces.
+// Keeps a sample in the trajectory when trajectory_dt has passed since the last one kept.
+void keepTrajectory(const multibody::Model& m, multibody::Data& data, const PlantSample& sm, const StepEnv& env,
+                    TrajectoryPhase phase, ExecutionResult& r) {
+  const double dt = env.o.trajectory_dt;
+  if (!(dt > 0.0)) return;
+  if (!r.trajectory.empty() && sm.t < r.trajectory.back().t + dt - 1e-9) return;
+  const dynamics::FlightState c = comFlightState(m, data, sm.q, sm.qd);
+  r.trajectory.push_back(TrajectorySample{sm.t, static_cast<int>(env.i), phase, sm.q, sm.qd, sm.u, sm.forces,
+                                          Eigen::Vector2d(c.x, c.y), Eigen::Vector2d(c.vx, c.vy)});
+}
+
+// Folds a phase's samples into the report: the CoM path, the torque peaks, the contact forces
+// (and the trajectory, when it is kept).
 void absorb(RobotHooks& h, const StepEnv& env, multibody::Data& data, const std::vector<PlantSample>& samples,
-            bool stance, ExecutedStep& s, ExecutionResult& r, bool& first) {
+            bool stance, ExecutedStep& s, ExecutionResult& r, bool& first,
+            TrajectoryPhase phase = TrajectoryPhase::flight) {
   const multibody::Model& m = h.model();
   const bool inf = h.nonFiniteTorqueIsInfinite();
   for (const PlantSample& sm : samples) {
+    keepTrajectory(m, data, sm, env, stance ? TrajectoryPhase::stance : phase, r);
     const Eigen::Vector2d c = centerOfMass(m, data, sm.q);
     r.com_path.emplace_back(sm.t, c.x(), c.y());
     for (int k = 0; k < m.nu(); ++k) {
@@ -180,7 +194,7 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
         const double t_max = xo.t + kMaxRelease;
         const PhaseReport lr =
             plant.run(stoppable(release, o.stop), PhaseRequest{t_max, {S.contact}, EndOn::liftoff, {}, xo.t});
-        absorb(h, env, data, lr.samples, false, s, r, first);  // unloading: not the stance's forces
+        absorb(h, env, data, lr.samples, false, s, r, first, TrajectoryPhase::release);  // not the stance's forces
         if (lr.end != PhaseEnd::liftoff) {
           r.steps.push_back(s);
           if (lr.end == PhaseEnd::fault) return failExecution(r, lr.fault, lr.t, where + " take-off: " + lr.message);
@@ -225,6 +239,7 @@ ExecutionResult runPhases(RobotHooks& h, Plant& plant, const std::vector<dynamic
     // (nor its samples on the CoM path). The time is the plant's when the stop landed.
     const double kept = r.steps.empty() ? 0.0 : r.steps.back().t_takeoff;
     std::erase_if(r.com_path, [kept](const Eigen::Vector3d& sample) { return sample[0] > kept + 1e-12; });
+    std::erase_if(r.trajectory, [kept](const TrajectorySample& sample) { return sample.t > kept + 1e-12; });
     return failExecution(r, multibody::FaultReason::none, plant.read().t,
                          "step " + std::to_string(r.steps.size()) + ": cancelled");
   }

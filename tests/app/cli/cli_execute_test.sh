@@ -142,4 +142,21 @@ expect 2 "horizon without replan" -- execute "$work/plan.json" --model "$model" 
 contains "$err" "--horizon: needs --replan" "says why"
 expect 2 "horizon too short" -- execute "$work/plan.json" --model "$model" --replan --horizon 0.2
 contains "$err" "must be >= 0.5 m" "says the rule"
+# The executed motion: CSV or JSON by extension, at the chosen rate.
+expect 0 "trajectory as CSV" -- execute "$work/plan.json" --engine internal --trajectory "$work/motion.csv" --trajectory-rate 50 -o "$work/r.json"
+contains "$work/motion.csv" "^t,step,phase,q.base_x,q.base_y,q.base_theta," "the CSV header names the coordinates"
+contains "$work/motion.csv" ",com.x,com.y,com.vx,com.vy$" "and ends with the CoM"
+check "50 samples a second over the run" python3 -c "
+import csv, json
+rows = list(csv.DictReader(open('$work/motion.csv')))
+duration = json.load(open('$work/r.json'))['totals']['duration']
+assert abs(len(rows) - duration * 50) <= 2, (len(rows), duration)
+assert {r['phase'] for r in rows} <= {'flight', 'stance', 'release'} and 'stance' in {r['phase'] for r in rows}
+"
+expect 0 "trajectory as JSON" -- execute "$work/plan.json" --engine internal --trajectory "$work/motion.json" --trajectory-rate 20 --compact
+contains "$work/motion.json" '"format":"slipstep.trajectory/1"' "the JSON form"
+expect 2 "trajectory of another kind" -- execute "$work/plan.json" --trajectory "$work/motion.txt"
+contains "$err" "--trajectory: must name a .csv or a .json file" "names the rule"
+expect 2 "trajectory rate too high" -- execute "$work/plan.json" --trajectory "$work/m.csv" --trajectory-rate 5000
+contains "$err" "--trajectory-rate: must be in (0, 1000]" "names the range"
 finish

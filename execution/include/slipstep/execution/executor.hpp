@@ -145,6 +145,9 @@ struct ExecutorOptions {
   double touchdown_lowering = 0.0;  ///< m, target ground lowered (the foot crosses it before the planned time)
   double mu = std::numeric_limits<double>::infinity();  ///< friction coefficient for the simulator's check
   double record_dt = 1e-3;           ///< s, sampling of the recorded CoM path and the force/torque peaks
+  /// s; > 0: keep the executed motion (ExecutionResult::trajectory) every this long, taken from
+  /// the plant's samples (so never denser than record_dt). 0: none.
+  double trajectory_dt = 0.0;
   dynamics::ApexState start_offset{0.0, 0.0, 0.0};  ///< added to the first planned apex (perturbed starts)
   /// Foothold x intervals that must not be touched (the terrain's forbidden stretches).
   std::vector<dynamics::Range> forbidden;
@@ -247,6 +250,22 @@ struct ContactSample {
   double cop = std::numeric_limits<double>::quiet_NaN();  ///< m from the ankle toward the toe
 };
 
+/// Which phase a trajectory sample belongs to: the flight to a touch-down, the stance, or the
+/// release (the foot still held after the planned take-off, until the plant lets it go).
+enum class TrajectoryPhase { flight, stance, release };
+[[nodiscard]] std::string_view toString(TrajectoryPhase p);
+
+/// One instant of the executed motion, as the plant recorded it.
+struct TrajectorySample {
+  double t = 0.0;  ///< s
+  int step = 0;    ///< the plan step under way
+  TrajectoryPhase phase = TrajectoryPhase::flight;
+  Eigen::VectorXd q, qd;  ///< the model's coordinates and rates (floating base: x, y, theta first)
+  Eigen::VectorXd u;      ///< N m, the commanded joint torques (model.actuatedDofs() order)
+  std::vector<multibody::ContactForce> forces;  ///< one per closed contact
+  Eigen::Vector2d com = Eigen::Vector2d::Zero(), com_velocity = Eigen::Vector2d::Zero();  ///< m, m/s in W
+};
+
 struct ExecutionResult {
   ExecutionStatus status = ExecutionStatus::tracked;
   std::string message;
@@ -267,6 +286,8 @@ struct ExecutionResult {
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache or rebuilt from the gait library)
   PlantInfo engine;  ///< the plant that ran it (executePlan fills it)
   std::vector<ReplanRecord> replans;  ///< closed loop only (ExecutorOptions::replan)
+  /// The motion every ExecutorOptions::trajectory_dt (empty when that is 0).
+  std::vector<TrajectorySample> trajectory;
 };
 
 /// Why one field of a planning envelope has its value: `field` names it as the `slip` object of

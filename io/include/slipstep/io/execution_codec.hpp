@@ -68,6 +68,17 @@ dynamics::SlipSpec slipForModel(const multibody::Robot& robot);
 /// The report: format, status, message, model, executor, relaxation, engine, steps[] (with
 /// zmp_margin, null for a point foot, and the 4-link's gait commands), totals.
 Json executionToJson(const execution::ExecutionResult& r, const std::string& model_name);
+/// The columns of an executed trajectory (docs/INTERFACE.md section 10): t, step, phase, then
+/// q.NAME and qd.NAME per coordinate (a floating base's base_x, base_y, base_theta, then each
+/// joint by its link's name), u.NAME per actuated joint, f.CONTACT.x, .y, .moment per contact (0
+/// while it is open), com.x, com.y, com.vx, com.vy.
+[[nodiscard]] std::vector<std::string> trajectoryColumns(const multibody::Model& m);
+/// The trajectory as CSV: a header of trajectoryColumns, one line per sample (%.17g numbers).
+[[nodiscard]] std::string trajectoryToCsv(const execution::ExecutionResult& r, const multibody::Model& m);
+/// The trajectory as `slipstep.trajectory/1`: {format, model, dt, columns, rows} (rows in the
+/// columns' order; phase as its name).
+[[nodiscard]] Json trajectoryToJson(const execution::ExecutionResult& r, const multibody::Model& m, double dt);
+
 /// The report's `engine`: {name, version, time_step (s; null for a variable step), parameters
 /// {name: number, [numbers] or text}}.
 Json engineJson(const execution::PlantInfo& engine);
