@@ -88,7 +88,8 @@ if(SLIPSTEP_FUZZ)
 endif()
 
 add_executable(test_codec io/test_codec.cpp io/test_strict_readers.cpp io/test_gait_codec.cpp io/test_model_json.cpp
-                          io/test_terrain_data.cpp io/test_file_access.cpp io/test_heightmap_json.cpp)
+                          io/test_terrain_data.cpp io/test_file_access.cpp io/test_heightmap_json.cpp
+                          io/test_plan_trajectory.cpp)
 target_link_libraries(test_codec PRIVATE slipstep_app PNG::PNG GTest::gtest_main)
 target_compile_definitions(test_codec PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_codec)

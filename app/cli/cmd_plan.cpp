@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include <slipstep/io/execution_codec.hpp>
+
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -27,6 +29,11 @@ class PlanCommand final : public Command {
         ->check(CLI::ExistingFile);
     app_->add_option("-o,--output", output_, "write the plan here (default: stdout)");
     app_->add_option("--svg", svg_, "draw the plan on the terrain (SVG)");
+    app_->add_option("--trajectory", trajectory_,
+                     "also write the SLIP's motion here: CSV (.csv) or JSON (.json): time, step, phase, CoM and its "
+                     "velocity, leg length and angle, foot, actuator (docs/INTERFACE.md section 8)");
+    app_->add_option("--trajectory-rate", trajectory_rate_, "samples per second of --trajectory, in (0, 10000]")
+        ->capture_default_str();
     app_->add_option("--terrain", terrain_file_, "terrain document (replaces the request's terrain)");
     app_->add_option("--x", x_, "start apex x [m]");
     app_->add_option("--y", y_, "start apex height [m]");
@@ -97,11 +104,24 @@ class PlanCommand final : public Command {
                                : abs.lexically_relative(std::filesystem::absolute(output_).parent_path()).string();
       model = m;
     }
+    if (trajectory_) {  // checked before any work
+      const std::string ext = std::filesystem::path(*trajectory_).extension().string();
+      if (ext != ".csv" && ext != ".json")
+        throw UsageError("--trajectory: must name a .csv or a .json file, not '" + *trajectory_ + "'");
+    }
+    if (!(trajectory_rate_ > 0.0 && trajectory_rate_ <= 1e4))
+      throw UsageError("--trajectory-rate: must be in (0, 10000] samples per second");
     const planner::Plan plan = planner::plan(req);
     const Json doc = model ? io::planToJson(plan, req, *model) : io::planToJson(plan, req);
     const std::string text = doc.dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
     else writeTextFile(output_, text);
+    if (trajectory_) {
+      const std::string ext = std::filesystem::path(*trajectory_).extension().string();
+      const auto samples = io::planTrajectory(plan.steps, req.slip.g, 1.0 / trajectory_rate_);
+      writeTextFile(*trajectory_, ext == ".csv" ? io::planTrajectoryToCsv(samples)
+                                                : io::planTrajectoryToJson(samples, 1.0 / trajectory_rate_).dump() + "\n");
+    }
     if (!svg_.empty()) {
       const planner::World world(req.terrain, req.slip, req.options.resolution, req.options.foothold_margin);
       writeTextFile(svg_, render::planSvg(world, plan, req.start, req.goal_x));
@@ -115,6 +135,8 @@ class PlanCommand final : public Command {
  private:
   CLI::App* app_ = nullptr;
   std::string request_file_, output_, svg_;
+  std::optional<std::string> trajectory_;
+  double trajectory_rate_ = 100.0;
   std::optional<std::string> terrain_file_, algorithm_, gait_, cost_;
   std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_, foothold_margin_;
   std::optional<std::uint64_t> seed_;

@@ -328,3 +328,111 @@ Json trajectoryToJson(const execution::ExecutionResult& r, const multibody::Mode
 }
 
 }  // namespace slipstep::io
+
+namespace slipstep::io {
+
+std::vector<SlipSample> planTrajectory(const std::vector<dynamics::Jump>& steps, double g, double dt) {
+  std::vector<SlipSample> out;
+  if (!(dt > 0.0) || steps.empty()) return out;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  double t0 = 0.0;  // the step's apex time
+  std::size_t k = 0;
+  auto flight = [&](SlipSample& s, const dynamics::FlightState& from, double tau, double l, double alpha) {
+    s.x = from.x + from.vx * tau;
+    s.y = from.y + from.vy * tau - 0.5 * g * tau * tau;
+    s.vx = from.vx;
+    s.vy = from.vy - g * tau;
+    s.leg_length = l;
+    s.leg_angle = alpha;
+    s.foot_x = s.x + l * std::cos(alpha);
+    s.foot_y = s.y - l * std::sin(alpha);
+    s.actuator = kNaN;
+  };
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const dynamics::Jump& j = steps[i];
+    const double t_td = t0 + j.t_descent, t_to = t_td + j.t_stance, t_end = t_to + j.t_ascent;
+    const bool last = i + 1 == steps.size();
+    for (;; ++k) {
+      const double t = static_cast<double>(k) * dt;
+      if (t > t_end + 1e-12 || (!last && t >= t_end - 1e-12)) break;
+      SlipSample s;
+      s.t = t;
+      s.step = static_cast<int>(i);
+      if (t < t_td) {
+        s.phase = "descent";
+        flight(s, dynamics::FlightState{j.apex.x, j.apex.y, j.apex.vx, 0.0}, t - t0, j.touchdown.polar.l, j.alpha_td);
+      } else if (t <= t_to && j.stance) {
+        s.phase = "stance";
+        const double alpha = j.stance->alphaAt(t - t_td);
+        const dynamics::PolarState p = j.stance->stateAt(alpha);
+        const double ca = std::cos(alpha), sa = std::sin(alpha);
+        s.foot_x = j.touchdown.foothold.x;
+        s.foot_y = j.touchdown.foothold.y;
+        s.x = s.foot_x - p.l * ca;
+        s.y = s.foot_y + p.l * sa;
+        s.vx = -p.ldot * ca + p.l * sa * p.alphadot;
+        s.vy = p.ldot * sa + p.l * ca * p.alphadot;
+        s.leg_length = p.l;
+        s.leg_angle = alpha;
+        s.actuator = j.stance->actuator(alpha);
+      } else {
+        s.phase = "ascent";
+        flight(s, j.takeoff, t - t_to, j.l_to, j.alpha_to);
+      }
+      out.push_back(s);
+    }
+    t0 = t_end;
+  }
+  // The last step's next apex closes the path.
+  const dynamics::Jump& j = steps.back();
+  if (out.empty() || out.back().t < t0 - 1e-12) {
+    SlipSample s;
+    s.t = t0;
+    s.step = static_cast<int>(steps.size() - 1);
+    s.phase = "ascent";
+    flight(s, j.takeoff, j.t_ascent, j.l_to, j.alpha_to);
+    out.push_back(s);
+  }
+  return out;
+}
+
+namespace {
+constexpr const char* kSlipColumns[] = {"t",      "step",   "phase",      "com.x",     "com.y",  "com.vx",
+                                        "com.vy", "leg.length", "leg.angle", "foot.x", "foot.y", "actuator"};
+std::vector<double> slipNumbers(const SlipSample& s) {
+  return {s.x, s.y, s.vx, s.vy, s.leg_length, s.leg_angle, s.foot_x, s.foot_y, s.actuator};
+}
+}  // namespace
+
+std::string planTrajectoryToCsv(const std::vector<SlipSample>& samples) {
+  std::string out;
+  for (std::size_t k = 0; k < std::size(kSlipColumns); ++k) out += std::string(k ? "," : "") + kSlipColumns[k];
+  out += "\n";
+  char buf[32];
+  for (const SlipSample& s : samples) {
+    std::snprintf(buf, sizeof buf, "%.17g", s.t);
+    out += buf;
+    out += "," + std::to_string(s.step) + "," + s.phase;
+    for (double x : slipNumbers(s)) {
+      if (std::isfinite(x)) std::snprintf(buf, sizeof buf, ",%.17g", x);
+      else std::snprintf(buf, sizeof buf, ",nan");
+      out += buf;
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+Json planTrajectoryToJson(const std::vector<SlipSample>& samples, double dt) {
+  Json rows = Json::array();
+  for (const SlipSample& s : samples) {
+    Json row = Json::array({s.t, s.step, std::string(s.phase)});
+    for (double x : slipNumbers(s)) row.push_back(finiteOrNull(x));
+    rows.push_back(std::move(row));
+  }
+  Json cols = Json::array();
+  for (const char* c : kSlipColumns) cols.push_back(c);
+  return {{"format", "slipstep.plan_trajectory/1"}, {"dt", dt}, {"columns", std::move(cols)}, {"rows", std::move(rows)}};
+}
+
+}  // namespace slipstep::io

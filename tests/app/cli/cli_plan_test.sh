@@ -34,4 +34,21 @@ expect 2 "missing terrain file" -- plan "$work/req.json";  contains "$err" "nope
 echo '{"terrain_file": "'"$data"'/terrains/water.json", "model": "robot.json", "start": {"apex": {"x": 0, "y": 1.4, "vx": 3}}, "goal": {"x": 5}}' >"$work/req2.json"
 expect 2 "model not yet" -- plan "$work/req2.json";  contains "$err" "model" "names model"
 
+# The SLIP's motion through every phase, CSV or JSON by extension.
+expect 0 "plan trajectory" -- plan "$data/requests/piovan_fig6.json" -o "$work/p6.json" --trajectory "$work/p6.csv" --trajectory-rate 20
+contains "$work/p6.csv" "^t,step,phase,com.x,com.y,com.vx,com.vy,leg.length,leg.angle,foot.x,foot.y,actuator$" "the CSV header"
+check "every phase, 20 samples a second" python3 -c "
+import csv, json
+rows = list(csv.DictReader(open('$work/p6.csv')))
+plan = json.load(open('$work/p6.json'))
+total = sum(s['t_descent'] + s['t_stance'] + s['t_ascent'] for s in plan['steps'])
+assert abs(len(rows) - total * 20) <= 2, (len(rows), total)
+assert {r['phase'] for r in rows} == {'descent', 'stance', 'ascent'}
+assert abs(float(rows[-1]['com.x']) - plan['steps'][-1]['next_apex']['x']) < 1e-9
+"
+expect 0 "plan trajectory as JSON" -- plan "$data/requests/piovan_fig6.json" --trajectory "$work/p6t.json" --compact
+contains "$work/p6t.json" '"format":"slipstep.plan_trajectory/1"' "the JSON form"
+expect 2 "plan trajectory of another kind" -- plan "$data/requests/piovan_fig6.json" --trajectory "$work/p6.txt"
+contains "$err" "--trajectory: must name a .csv or a .json file" "names the rule"
+
 finish

@@ -79,6 +79,27 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
 /// columns' order; phase as its name).
 [[nodiscard]] Json trajectoryToJson(const execution::ExecutionResult& r, const multibody::Model& m, double dt);
 
+/// One instant of a plan's SLIP motion (planTrajectory).
+struct SlipSample {
+  double t = 0.0;  ///< s from the first apex
+  int step = 0;
+  const char* phase = "descent";  ///< "descent", "stance", "ascent"
+  double x = 0.0, y = 0.0, vx = 0.0, vy = 0.0;  ///< CoM, m and m/s
+  double leg_length = 0.0, leg_angle = 0.0;     ///< m; rad, the contract's alpha (from the foot, clockwise from -x)
+  double foot_x = 0.0, foot_y = 0.0;            ///< m: the foothold in stance, the leg's end in flight
+  double actuator = 0.0;                        ///< m, eq (3) displacement in stance; NaN in flight
+};
+/// The SLIP's motion through every phase of \p steps, every \p dt seconds from the first apex
+/// (and at the last step's next apex): ballistic descent with the leg held at its touch-down
+/// angle and length, the closed-form stance (ActiveStance: alpha(t), l(alpha), their rates), the
+/// ballistic ascent with the leg at its take-off angle and length.
+[[nodiscard]] std::vector<SlipSample> planTrajectory(const std::vector<dynamics::Jump>& steps, double g, double dt);
+/// As CSV (header t,step,phase,com.x,com.y,com.vx,com.vy,leg.length,leg.angle,foot.x,foot.y,
+/// actuator; nan where undefined) and as `slipstep.plan_trajectory/1` JSON {format, dt,
+/// columns, rows} (null where undefined).
+[[nodiscard]] std::string planTrajectoryToCsv(const std::vector<SlipSample>& samples);
+[[nodiscard]] Json planTrajectoryToJson(const std::vector<SlipSample>& samples, double dt);
+
 /// The report's `engine`: {name, version, time_step (s; null for a variable step), parameters
 /// {name: number, [numbers] or text}}.
 Json engineJson(const execution::PlantInfo& engine);
