@@ -20,6 +20,7 @@ add_library(slipstep_app STATIC
   cli/cmd_walk.cpp
   cli/cmd_campaign.cpp
   cli/cmd_envelope.cpp
+  cli/cmd_view.cpp
 )
 target_include_directories(slipstep_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(slipstep_app PUBLIC slipstep::io slipstep::render slipstep::mujoco CLI11::CLI11

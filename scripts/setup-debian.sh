@@ -26,6 +26,9 @@ PACKAGES=(
   # The Python package (python/): pybind11 for Debian's python3, numpy, pytest; matplotlib for
   # its examples (examples/python/, run by the tests); Dask distributed for its campaigns.
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-distributed python3-dask
+  # The browser viewer's test (tests/app/view/): Debian's Chromium, driven headless through
+  # chromedriver by a standard-library WebDriver client.
+  chromium chromium-driver
 )
 
 missing=()

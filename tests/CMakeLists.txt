@@ -68,6 +68,13 @@ target_compile_definitions(test_render PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOUR
 slipstep_test_warnings(test_render)
 gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60)
 
+# The browser viewer's data and the robot figure it draws (render/view_html, multibody).
+add_executable(test_view render/test_view_html.cpp)
+target_link_libraries(test_view PRIVATE slipstep::render GTest::gtest_main)
+target_compile_definitions(test_view PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_view)
+gtest_discover_tests(test_view DISCOVERY_TIMEOUT 60)
+
 add_subdirectory(bipedal_slip)
 add_subdirectory(multibody)
 add_subdirectory(regulation)
@@ -192,6 +199,18 @@ set_tests_properties(cli.walk PROPERTIES TIMEOUT ${t})
 
 add_test(NAME cli.envelope COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_envelope_test.sh
                                    $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+
+add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_view_test.sh
+                               $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
+
+# The viewer's page in a real browser: Debian's headless Chromium through chromedriver (both from
+# scripts/setup-debian.sh). Without them the test fails and says so, rather than being skipped.
+# Its screenshots are the test's artefacts, in the build tree.
+add_test(NAME view.browser
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/view/view_browser_test.py $<TARGET_FILE:slipstep>
+                 ${PROJECT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/test-artifacts/view)
+slipstep_timeout(180 t)
+set_tests_properties(view.browser PROPERTIES TIMEOUT ${t})
 
 add_test(NAME cli.campaign COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_campaign_test.sh
                                    $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)

@@ -135,6 +135,10 @@ std::unique_ptr<Command> makeTerrainCommand(CLI::App& parent);
 /// `slipstep segment TERRAIN.json`: allowed and forbidden footholds (and an SVG).
 std::unique_ptr<Command> makeSegmentCommand(CLI::App& parent);
 
+/// `slipstep view PLAN.json|REPORT.json -o view.html`: the browser viewer, one self-contained
+/// page (render/view_html.hpp).
+std::unique_ptr<Command> makeViewCommand(CLI::App& parent);
+
 /// `slipstep walk REQUEST.json`: a walking run of the 5-DOF biped on the bipedal SLIP
 /// (Garofalo-Ott), or of the SLIP template alone; writes slipstep.walk/1. Exit 0 walked,
 /// 1 fault or fall, 2 bad input.

@@ -232,6 +232,7 @@ int main(int argc, char** argv) {
   commands.push_back(makeWalkCommand(app));
   commands.push_back(makeCampaignCommand(app));
   commands.push_back(makeEnvelopeCommand(app));
+  commands.push_back(makeViewCommand(app));
 
   // The first word is the subcommand (the top level's options are flags, so it is the first
   // word not starting with '-'). Checked here because CLI11 would take an unknown one for a

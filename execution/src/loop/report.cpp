@@ -133,14 +133,7 @@ StickFigure stickFigure(const multibody::Robot& robot, const multibody::Model& m
   StickFigure f;
   f.t = t;
   f.event = event;
-  forwardKinematics(model, data, q);
-  for (int i = 0; i < model.numLinks(); ++i) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    const Eigen::Vector2d o = data.link_origin_W[k];
-    const double phi = data.link_angle[k];
-    const double len = k < robot.link_lengths.size() ? robot.link_lengths[k] : 0.0;
-    f.links.emplace_back(o, o + len * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
-  }
+  f.links = multibody::figureSegments(robot, model, data, q).links;
   return f;
 }
 

@@ -26,8 +26,8 @@ contains "$err" "bogus" "names the flag"
 # ---- the subcommand word (issue: "A subcommand is required" for a typo and for `help`) ----
 usage_error "slipstep" "unknown subcommand 'plna'; did you mean 'plan'?" list "misspelt subcommand" -- plna req.json
 usage_error "slipstep" "unknown subcommand 'plna'; did you mean 'plan'?" list "misspelt subcommand, --help" -- plna --help
-usage_error "slipstep" "unknown subcommand 'volcano'; subcommands: jump, terrain, segment, plan, serve, experiment, model, execute, walk, campaign, envelope" list "unknown subcommand, nothing near" -- volcano
-usage_error "slipstep" "a subcommand is required: one of jump, terrain, segment, plan, serve, experiment, model, execute, walk, campaign, envelope" list "no subcommand" --
+usage_error "slipstep" "unknown subcommand 'volcano'; subcommands: jump, terrain, segment, plan, serve, experiment, model, execute, walk, campaign, envelope, view" list "unknown subcommand, nothing near" -- volcano
+usage_error "slipstep" "a subcommand is required: one of jump, terrain, segment, plan, serve, experiment, model, execute, walk, campaign, envelope, view" list "no subcommand" --
 usage_error "slipstep experiment" "unknown subcommand 'sped'; did you mean 'speed'?" list "misspelt nested subcommand" -- experiment sped x.json
 expect 0 "help" -- help
 "$bin" --help >"$work/help.txt" 2>&1

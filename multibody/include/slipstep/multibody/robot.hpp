@@ -5,6 +5,7 @@
 /// Executors and the walking controllers take a Robot, never the document it was read from
 /// (the `slipstep.model/1` reader is io/model_json.hpp).
 
+#include "slipstep/multibody/data.hpp"
 #include "slipstep/multibody/model.hpp"
 
 #include <Eigen/Core>
@@ -94,5 +95,18 @@ struct Robot {
   /// The posture named \p name, or nullptr.
   [[nodiscard]] const NominalPosture* posture(std::string_view name) const;
 };
+
+/// A segment in W (m), from .first to .second.
+using Segment = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
+
+/// The robot drawn at \p q (forward kinematics of \p model, left in \p data): one segment per
+/// link from its joint along its x axis for its length in robot.link_lengths (0 past the list),
+/// one per flat-foot contact of \p model from heel to toe along the sole. The drawings (SVG and
+/// the browser viewer) and the executors' stick figures share it.
+struct FigureSegments {
+  std::vector<Segment> links;  ///< per link of the model
+  std::vector<Segment> soles;  ///< per flat-foot contact, in contact order
+};
+[[nodiscard]] FigureSegments figureSegments(const Robot& robot, const Model& model, Data& data, const Eigen::VectorXd& q);
 
 }  // namespace slipstep::multibody
