@@ -27,8 +27,8 @@ PACKAGES=(
   # its examples (examples/python/, run by the tests); Dask distributed for its campaigns.
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib python3-distributed python3-dask
   # The browser viewer's test (tests/app/view/): Debian's Chromium, driven headless through
-  # chromedriver by a standard-library WebDriver client.
-  chromium chromium-driver
+  # chromedriver by Selenium.
+  chromium chromium-driver python3-selenium
 )
 
 missing=()

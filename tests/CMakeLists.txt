@@ -203,11 +203,20 @@ add_test(NAME cli.envelope COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_
 add_test(NAME cli.view COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/cli/cli_view_test.sh
                                $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/data)
 
-# The viewer's page in a real browser: Debian's headless Chromium through chromedriver (both from
+# The viewer's page in a real browser: Debian's headless Chromium through chromedriver and Selenium (from
 # scripts/setup-debian.sh). Without them the test fails and says so, rather than being skipped.
 # Its screenshots are the test's artefacts, in the build tree.
+# Debian's python3, which has Debian's Selenium (python3-selenium), whatever python3 comes first
+# on the PATH.
+if(DEFINED SLIPSTEP_PYTHON_EXECUTABLE)
+  set(_view_python ${SLIPSTEP_PYTHON_EXECUTABLE})
+elseif(EXISTS /usr/bin/python3)
+  set(_view_python /usr/bin/python3)
+else()
+  set(_view_python python3)
+endif()
 add_test(NAME view.browser
-         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/app/view/view_browser_test.py $<TARGET_FILE:slipstep>
+         COMMAND ${_view_python} ${CMAKE_CURRENT_SOURCE_DIR}/app/view/view_browser_test.py $<TARGET_FILE:slipstep>
                  ${PROJECT_SOURCE_DIR}/data ${PROJECT_BINARY_DIR}/test-artifacts/view)
 slipstep_timeout(180 t)
 set_tests_properties(view.browser PROPERTIES TIMEOUT ${t})

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""`slipstep view` in a real browser (Debian's headless Chromium through chromedriver).
+"""`slipstep view` in a real browser (Debian's headless Chromium, chromedriver and Selenium).
 
 usage: view_browser_test.py SLIPSTEP DATA_DIR ARTIFACT_DIR
 
