@@ -237,6 +237,9 @@ add_test(NAME docs.readme_walking COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/do
 slipstep_timeout(600 t)
 set_tests_properties(docs.readme_walking PROPERTIES TIMEOUT ${t})
 # The README's walkthrough, run as written, and the outcome it states.
+add_test(NAME docs.readme_workflow COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_readme_workflow.py
+         $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/data
+         ${CMAKE_CURRENT_BINARY_DIR}/readme_workflow)
 add_test(NAME docs.readme_walkthrough COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_readme_walkthrough.py
                                               $<TARGET_FILE:slipstep> ${PROJECT_SOURCE_DIR}/README.md
                                               ${PROJECT_SOURCE_DIR}/data ${CMAKE_CURRENT_BINARY_DIR}/readme_walkthrough)

@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""The README's elevation-map workflow (map -> slice -> plan -> execute -> view), run as written.
+
+The ```sh block under "### Elevation maps" is run command by command in a scratch folder (with
+`data` linked to the repository's and `./build/app/slipstep` replaced by the binary under
+test). Each command must exit 0 but `execute`, which must exit 1: the prose says the 3-link
+falls partway along the yard. Then the files the block names must be what the next section says:
+the page of an execution, self-contained, of the plan's 34 hops.
+
+usage: check_readme_workflow.py SLIPSTEP README.md DATA_DIR WORK_DIR
+"""
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+slipstep, readme_path, data, work = (os.path.abspath(a) for a in sys.argv[1:5])
+readme = open(readme_path).read()
+section = readme[readme.index("### Elevation maps"):]
+block = re.search(r"```sh\n(.*?)```", section, re.S).group(1)
+commands = [c.strip() for c in block.replace("\\\n", " ").splitlines() if c.strip()]
+shutil.rmtree(work, ignore_errors=True)
+os.makedirs(os.path.join(work, "out"))
+os.symlink(data, os.path.join(work, "data"))
+failures = []
+words = [c.split()[1] for c in commands]
+if words != ["terrain", "plan", "execute", "view"]:
+    failures.append(f"the block is not map -> slice -> plan -> execute -> view: {words}")
+for c in commands:
+    want = 1 if c.split()[1] == "execute" else 0
+    run = subprocess.run(c.replace("./build/app/slipstep", slipstep), shell=True, cwd=work,
+                         capture_output=True, text=True)
+    if run.returncode != want:
+        failures.append(f"{c!r} exits {run.returncode}, expected {want}: {run.stderr.strip()[-300:]}")
+
+page = os.path.join(work, "out", "yard.html")
+if os.path.exists(page):
+    html = open(page).read()
+    d = json.loads(re.search(r'id="slipstep-data">(.*?)</script>', html, re.S).group(1))
+    if d["kind"] != "execution" or len(d["plan"]["steps"]) != 34:
+        failures.append(f"out/yard.html: kind {d['kind']}, {len(d['plan']['steps'])} planned steps (want an execution of 34)")
+    if re.search(r"<(script|link|img)[^>]*\s(src|href)=", html):
+        failures.append("out/yard.html fetches something")
+    if "34 hops" not in re.sub(r"\s+", " ", section[:section.index("### Planning")]):
+        failures.append("the prose no longer says 34 hops")
+else:
+    failures.append("no out/yard.html")
+
+for f in failures:
+    print("FAIL:", f)
+print(f"{len(commands)} commands run, {len(failures)} failure(s)")
+sys.exit(1 if failures else 0)
