@@ -36,9 +36,9 @@ std::string fixed(double v, int decimals) {
   return std::string(buf.data(), end);
 }
 
-/// A pixel coordinate: two decimals, trailing zeros trimmed, never "-0".
-std::string num(double v) {
-  std::string s = fixed(v, 2);
+/// A pixel coordinate: `decimals` decimals (two by default), trailing zeros trimmed, never "-0".
+std::string num(double v, int decimals = 2) {
+  std::string s = fixed(v, decimals);
   if (s.find('.') != std::string::npos) {
     while (s.back() == '0') s.pop_back();
     if (s.back() == '.') s.pop_back();
@@ -96,15 +96,24 @@ std::string textElement(PixelPoint p, std::string_view content, const TextStyle&
   return out;
 }
 
-std::string pointsAttr(const std::vector<PixelPoint>& pts) {
+std::string pointsAttr(const std::vector<PixelPoint>& pts, int decimals = 2) {
   std::string s;
+  s.reserve(pts.size() * 12);
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (i > 0) s += ' ';
-    s += num(pts[i].x);
+    s += num(pts[i].x, decimals);
     s += ',';
-    s += num(pts[i].y);
+    s += num(pts[i].y, decimals);
   }
   return attr("points", s);
+}
+
+/// Distance from p to the segment [a, b].
+double segmentDistance(PixelPoint p, PixelPoint a, PixelPoint b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+  double t = len2 > 0.0 ? ((p.x - a.x) * dx + (p.y - a.y) * dy) / len2 : 0.0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
 }
 
 /// One SVG element for a marker centred at pixel c.
@@ -186,6 +195,37 @@ std::string formatTick(double value, double step) {
   return out;
 }
 
+std::vector<PixelPoint> simplifyPolyline(const std::vector<PixelPoint>& points, double tolerance) {
+  if (!(tolerance > 0.0) || points.size() < 3) return points;
+  std::vector<char> keep(points.size(), 0);
+  keep.front() = keep.back() = 1;
+  // Iterative, so a long series cannot overflow the stack.
+  std::vector<std::pair<std::size_t, std::size_t>> todo{{0, points.size() - 1}};
+  while (!todo.empty()) {
+    const auto [a, b] = todo.back();
+    todo.pop_back();
+    if (b <= a + 1) continue;
+    double worst = -1.0;
+    std::size_t at = a;
+    for (std::size_t i = a + 1; i < b; ++i) {
+      const double d = segmentDistance(points[i], points[a], points[b]);
+      if (d > worst) {
+        worst = d;
+        at = i;
+      }
+    }
+    if (worst > tolerance) {
+      keep[at] = 1;
+      todo.emplace_back(a, at);
+      todo.emplace_back(at, b);
+    }
+  }
+  std::vector<PixelPoint> out;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (keep[i]) out.push_back(points[i]);
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // SvgPlot
 
@@ -210,6 +250,12 @@ SvgPlot::SvgPlot(double x_min, double x_max, double y_min, double y_max, PlotOpt
   if (options_.vertical_exaggeration <= 0.0) {
     throw std::invalid_argument("SvgPlot: vertical_exaggeration must be > 0");
   }
+  if (!(options_.simplify_px >= 0.0) || !std::isfinite(options_.simplify_px)) {
+    throw std::invalid_argument("SvgPlot: simplify_px must be finite and >= 0");
+  }
+  if (options_.point_decimals < 0 || options_.point_decimals > 2) {
+    throw std::invalid_argument("SvgPlot: point_decimals must be in [0, 2]");
+  }
   if (options_.min_plot_height_px < 1.0 ||
       options_.min_plot_height_px > options_.max_plot_height_px) {
     throw std::invalid_argument("SvgPlot: need 1 <= min_plot_height_px <= max_plot_height_px");
@@ -227,7 +273,14 @@ SvgPlot::SvgPlot(double x_min, double x_max, double y_min, double y_max, PlotOpt
   bottom_ = m.top + plot_h;
   sx_ = plot_w / (x_max - x_min);
   sy_ = plot_h / (y_max - y_min);
-  x_ticks_ = niceTicks(x_min, x_max, std::max(2, static_cast<int>(plot_w / 90.0)));
+  int x_target = std::max(2, static_cast<int>(plot_w / 90.0));
+  if (options_.x_tick_min_step > 0.0 && std::isfinite(options_.x_tick_min_step)) {
+    // niceTickStep picks the smallest 1-2-5 step >= range / target: a target of at most
+    // range / min_step keeps it >= min_step.
+    const double most = std::floor((x_max - x_min) / options_.x_tick_min_step + 1e-9);
+    x_target = std::clamp(static_cast<int>(std::min<double>(x_target, most)), 1, x_target);
+  }
+  x_ticks_ = niceTicks(x_min, x_max, x_target);
   y_ticks_ = niceTicks(y_min, y_max, std::max(2, static_cast<int>(plot_h / 45.0)));
 }
 
@@ -252,7 +305,8 @@ void SvgPlot::polyline(const std::vector<Point>& points, const Style& style) {
     requireFinite(p.y, "polyline y");
     px.push_back(toPixel(p));
   }
-  elements_.push_back("<polyline" + pointsAttr(px) + styleAttrs(style) +
+  px = simplifyPolyline(px, options_.simplify_px);
+  elements_.push_back("<polyline" + pointsAttr(px, options_.point_decimals) + styleAttrs(style) +
                       " stroke-linejoin=\"round\"/>");
 }
 
@@ -272,7 +326,8 @@ void SvgPlot::polygon(const std::vector<Point>& points, const Style& style) {
     requireFinite(p.y, "polygon y");
     px.push_back(toPixel(p));
   }
-  elements_.push_back("<polygon" + pointsAttr(px) + styleAttrs(style) +
+  px = simplifyPolyline(px, options_.simplify_px);
+  elements_.push_back("<polygon" + pointsAttr(px, options_.point_decimals) + styleAttrs(style) +
                       " stroke-linejoin=\"round\"/>");
 }
 
@@ -297,6 +352,17 @@ void SvgPlot::textAt(PixelPoint p, std::string_view content, const TextStyle& st
   requireFinite(p.x, "text x");
   requireFinite(p.y, "text y");
   annotations_.push_back(textElement(p, content, style));
+}
+
+void SvgPlot::beginGroup(std::string_view css_class) {
+  elements_.push_back("<g" + (css_class.empty() ? std::string() : attr("class", css_class)) + ">");
+  ++open_groups_;
+}
+
+void SvgPlot::endGroup() {
+  if (open_groups_ == 0) throw std::logic_error("SvgPlot::endGroup: no group is open");
+  elements_.push_back("</g>");
+  --open_groups_;
 }
 
 void SvgPlot::addLegendEntry(std::string label, Style swatch) {
@@ -363,10 +429,26 @@ std::string SvgPlot::axesSvg() const {
                fixed(ex, ex < 10 ? 1 : 0);
   }
   if (!y_label.empty()) {
-    const double lx = std::max(kAxisFontPx, left_ - 46.0), ly = (top_ + bottom_) / 2;
-    out += textElement({lx, ly}, y_label, label,
-                       attr("transform", "rotate(-90 " + num(lx) + " " + num(ly) + ")")) +
-           "\n";
+    // The label reads upwards, its glyphs reaching ~0.8 em left of lx and ~0.25 em right of
+    // it: keep that clear of the widest tick label (right-aligned at left_ - 8, 0.6 em per
+    // character as the legend estimates), never further right than the usual 46 px.
+    double widest = 0.0;
+    for (double t : y_ticks_)
+      widest = std::max(widest, 0.6 * kAxisFontPx * static_cast<double>(formatTick(t, y_step).size()));
+    const double label_px = kAxisFontPx + 1;
+    const double clear = left_ - 8.0 - widest - 0.25 * label_px - 4.0;
+    if (clear >= 0.8 * label_px + 2.0) {
+      const double lx = std::min(left_ - 46.0, clear), ly = (top_ + bottom_) / 2;
+      out += textElement({lx, ly}, y_label, label,
+                         attr("transform", "rotate(-90 " + num(lx) + " " + num(ly) + ")")) +
+             "\n";
+    } else {
+      // The margin is too narrow for the tick labels and an upright label beside them: the
+      // label goes horizontally above the axis, starting over the tick labels.
+      TextStyle above = label;
+      above.anchor = TextAnchor::start;
+      out += textElement({std::max(2.0, left_ - 8.0 - widest), top_ - 10.0}, y_label, above) + "\n";
+    }
   }
   out += "<rect" + attr("x", left_) + attr("y", top_) + attr("width", plot_w) +
          attr("height", plot_h) + " fill=\"none\" stroke=\"#333333\" stroke-width=\"1\"/>\n";
@@ -459,6 +541,7 @@ std::string SvgPlot::str() const {
     out += e;
     out += '\n';
   }
+  for (int g = 0; g < open_groups_; ++g) out += "</g>\n";
   out += "</g>\n";
   for (const auto& a : annotations_) {
     out += a;

@@ -7,12 +7,15 @@
 #include <slipstep/plot/svg_plot.hpp>
 #include <slipstep/render/terrain_svg.hpp>
 
+#include "svg_xml.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
@@ -25,177 +28,9 @@
 namespace ter = slipstep::terrain;
 using namespace slipstep::plot;
 using namespace slipstep::render;
+using namespace svgtest;
 
 namespace {
-
-// ----------------------------------------------------------------------------------------
-// A minimal XML parser: enough of XML 1.0 for checking our own output. It throws
-// std::runtime_error on anything malformed: unbalanced or crossed tags, more than one root,
-// text outside the root, unquoted or duplicate attributes, a raw '<' or a bad '&' entity.
-
-struct Element {
-  std::string name;
-  std::map<std::string, std::string> attrs;  // values with entities decoded
-  std::string text;                          // decoded character data directly inside
-  int depth = 0;
-};
-
-struct XmlDoc {
-  std::vector<Element> elements;  // document order; elements[0] is the root
-};
-
-bool isNameChar(char c) {
-  return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == ':' ||
-         c == '.';
-}
-
-std::string decodeEntities(const std::string& s) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (s[i] == '<') throw std::runtime_error("raw '<' in character data or attribute");
-    if (s[i] != '&') {
-      out += s[i];
-      continue;
-    }
-    const std::size_t semi = s.find(';', i);
-    if (semi == std::string::npos) throw std::runtime_error("unterminated entity");
-    const std::string ent = s.substr(i + 1, semi - i - 1);
-    if (ent == "amp") out += '&';
-    else if (ent == "lt") out += '<';
-    else if (ent == "gt") out += '>';
-    else if (ent == "quot") out += '"';
-    else if (ent == "apos") out += '\'';
-    else if (ent.size() > 1 && ent[0] == '#' &&
-             std::all_of(ent.begin() + 1, ent.end(), [](char c) { return std::isdigit(
-                 static_cast<unsigned char>(c)); }))
-      out += '?';
-    else throw std::runtime_error("unknown entity &" + ent + ";");
-    i = semi;
-  }
-  return out;
-}
-
-XmlDoc parseXml(const std::string& s) {
-  XmlDoc doc;
-  std::vector<std::size_t> stack;  // indices into doc.elements
-  bool root_closed = false;
-  std::size_t i = 0;
-  auto skipWs = [&] {
-    while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  };
-  if (s.compare(0, 5, "<?xml") == 0) {
-    const std::size_t end = s.find("?>");
-    if (end == std::string::npos) throw std::runtime_error("unterminated XML declaration");
-    i = end + 2;
-  }
-  while (i < s.size()) {
-    if (s[i] != '<') {
-      const std::size_t next = s.find('<', i);
-      const std::string chunk = s.substr(i, next == std::string::npos ? std::string::npos
-                                                                      : next - i);
-      const bool blank = std::all_of(chunk.begin(), chunk.end(), [](char c) {
-        return std::isspace(static_cast<unsigned char>(c));
-      });
-      if (stack.empty() && !blank) throw std::runtime_error("text outside the root element");
-      if (chunk.find('>') != std::string::npos && !blank) {
-        // '>' is legal in text, but our writer escapes it; treat as a writer bug.
-        throw std::runtime_error("unescaped '>' in text");
-      }
-      if (!stack.empty()) doc.elements[stack.back()].text += decodeEntities(chunk);
-      i = next == std::string::npos ? s.size() : next;
-      continue;
-    }
-    if (s.compare(i, 4, "<!--") == 0) {
-      const std::size_t end = s.find("-->", i);
-      if (end == std::string::npos) throw std::runtime_error("unterminated comment");
-      i = end + 3;
-      continue;
-    }
-    if (s.compare(i, 2, "</") == 0) {
-      i += 2;
-      const std::size_t start = i;
-      while (i < s.size() && isNameChar(s[i])) ++i;
-      const std::string name = s.substr(start, i - start);
-      skipWs();
-      if (i >= s.size() || s[i] != '>') throw std::runtime_error("bad end tag </" + name);
-      ++i;
-      if (stack.empty()) throw std::runtime_error("end tag </" + name + "> without start");
-      if (doc.elements[stack.back()].name != name) {
-        throw std::runtime_error("end tag </" + name + "> closes <" +
-                                 doc.elements[stack.back()].name + ">");
-      }
-      stack.pop_back();
-      if (stack.empty()) root_closed = true;
-      continue;
-    }
-    // Start tag.
-    ++i;
-    const std::size_t start = i;
-    while (i < s.size() && isNameChar(s[i])) ++i;
-    Element e;
-    e.name = s.substr(start, i - start);
-    if (e.name.empty()) throw std::runtime_error("empty tag name");
-    if (stack.empty() && (root_closed || !doc.elements.empty())) {
-      throw std::runtime_error("second root element <" + e.name + ">");
-    }
-    e.depth = static_cast<int>(stack.size());
-    bool self_closing = false;
-    while (true) {
-      const std::size_t before = i;
-      skipWs();
-      if (i >= s.size()) throw std::runtime_error("unterminated tag <" + e.name);
-      if (s[i] == '>') {
-        ++i;
-        break;
-      }
-      if (s.compare(i, 2, "/>") == 0) {
-        i += 2;
-        self_closing = true;
-        break;
-      }
-      if (i == before) throw std::runtime_error("no space before attribute in <" + e.name);
-      const std::size_t an = i;
-      while (i < s.size() && isNameChar(s[i])) ++i;
-      const std::string aname = s.substr(an, i - an);
-      if (aname.empty()) throw std::runtime_error("bad attribute in <" + e.name);
-      if (i >= s.size() || s[i] != '=') throw std::runtime_error("attribute without '='");
-      ++i;
-      if (i >= s.size() || (s[i] != '"' && s[i] != '\'')) {
-        throw std::runtime_error("unquoted attribute " + aname);
-      }
-      const char q = s[i++];
-      const std::size_t close = s.find(q, i);
-      if (close == std::string::npos) throw std::runtime_error("unterminated attribute value");
-      if (e.attrs.count(aname)) throw std::runtime_error("duplicate attribute " + aname);
-      e.attrs[aname] = decodeEntities(s.substr(i, close - i));
-      i = close + 1;
-    }
-    doc.elements.push_back(e);
-    if (!self_closing) {
-      stack.push_back(doc.elements.size() - 1);
-    } else if (stack.empty()) {
-      root_closed = true;
-    }
-  }
-  if (!stack.empty()) throw std::runtime_error("unclosed <" + doc.elements[stack.back()].name + ">");
-  if (doc.elements.empty()) throw std::runtime_error("no root element");
-  return doc;
-}
-
-bool hasClass(const Element& e, const std::string& cls) {
-  auto it = e.attrs.find("class");
-  if (it == e.attrs.end()) return false;
-  std::istringstream words(it->second);
-  std::string w;
-  while (words >> w) {
-    if (w == cls) return true;
-  }
-  return false;
-}
-
-std::size_t countWhere(const XmlDoc& d, const std::function<bool(const Element&)>& pred) {
-  return static_cast<std::size_t>(std::count_if(d.elements.begin(), d.elements.end(), pred));
-}
 
 bool isForbidColour(const std::string& c) {
   for (auto r : {ter::ForbidReason::forbidden, ter::ForbidReason::obstacle,
@@ -203,23 +38,6 @@ bool isForbidColour(const std::string& c) {
     if (c == forbidColour(r)) return true;
   }
   return false;
-}
-
-std::string attrOr(const Element& e, const std::string& name) {
-  auto it = e.attrs.find(name);
-  return it == e.attrs.end() ? std::string() : it->second;
-}
-
-/// Parse the "points" attribute of a polyline into pixel points.
-std::vector<PixelPoint> parsePoints(const std::string& s) {
-  std::vector<PixelPoint> out;
-  std::istringstream in(s);
-  std::string pair;
-  while (in >> pair) {
-    const auto comma = pair.find(',');
-    out.push_back({std::stod(pair.substr(0, comma)), std::stod(pair.substr(comma + 1))});
-  }
-  return out;
 }
 
 // A small terrain: flat, a step up at x = 4, a slope, a water interval and a box.
@@ -755,4 +573,128 @@ TEST(SvgStack, PanelsStackTopToBottomWithUniqueClipIds) {
   char offset[64];
   std::snprintf(offset, sizeof offset, "<svg x=\"0\" y=\"%.2f\"", a.height());
   EXPECT_NE(doc.find(offset), std::string::npos) << offset;
+}
+
+// ------------------------------------------------------------------------------------------
+// Layout and size (issue 20 part 4)
+
+// The rotated y label must clear the widest tick label. Heights of a VLO section need four
+// decimals ("0.9705"): with the label at its old fixed place (46 px left of the axis) its
+// glyphs ran into those labels. Boxes as the canvas estimates text (0.6 em per character).
+TEST(SvgLayout, YAxisLabelClearsTheWidestTickLabel) {
+  for (double left : {64.0, 80.0, 120.0}) {
+    PlotOptions o;
+    o.margins.left = left;
+    o.min_plot_height_px = o.max_plot_height_px = 400.0;
+    o.vertical_exaggeration = 1e6;
+    o.note_exaggeration = false;
+    o.y_label = "CoM height [m]";
+    SvgPlot plot(-0.02, 0.25, 0.9700, 0.9730, o);
+    const XmlDoc doc = parseXml(plot.str());
+    ASSERT_EQ(countWhere(doc, [](const Element& e) { return hasClass(e, "axis-label") && e.text == "CoM height [m]"; }), 1u);
+    EXPECT_EQ(overlappingTexts(doc, {"tick-label", "axis-label", "title"}), std::vector<std::string>{}) << "left " << left;
+    for (const Element& e : doc.elements) {  // and inside the image
+      if (e.name != "text") continue;
+      const Box b = textBox(e);
+      EXPECT_GE(b.x0, 0.0) << e.text << " at left margin " << left;
+    }
+  }
+}
+
+// Douglas-Peucker in pixels: far fewer points, and every original sample within the
+// tolerance (plus the 0.05 px of one-decimal rounding) of the drawn polyline.
+TEST(SvgLayout, SimplifiedPolylineStaysWithinAPixelOfEverySample) {
+  PlotOptions o;
+  o.width_px = 1200.0;
+  o.min_plot_height_px = o.max_plot_height_px = 200.0;
+  o.simplify_px = 0.3;
+  o.point_decimals = 1;
+  o.note_exaggeration = false;
+  std::vector<Point> series;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-1.0, 1.0);
+  for (int i = 0; i <= 20000; ++i) {  // 20 s at 1 kHz: a gait-like wave, a step and noise
+    const double t = i * 1e-3;
+    series.push_back({t, 500.0 * std::max(0.0, std::sin(2.0 * 3.14159 * t / 0.8)) + (t > 10.0 ? 50.0 : 0.0) +
+                             0.4 * noise(rng)});  // 0.1 px of noise: a smooth signal
+  }
+  SvgPlot plot(0.0, 20.0, -100.0, 700.0, o);
+  plot.polyline(series, Style{});
+  const XmlDoc doc = parseXml(plot.str());
+  const auto line = std::find_if(doc.elements.begin(), doc.elements.end(), [](const Element& e) { return e.name == "polyline"; });
+  ASSERT_NE(line, doc.elements.end());
+  const std::vector<PixelPoint> drawn = parsePoints(attrOr(*line, "points"));
+  ASSERT_GE(drawn.size(), 2u);
+  const double plot_w = plot.plotRight() - plot.plotLeft();
+  EXPECT_LT(static_cast<double>(drawn.size()), 2.0 * plot_w) << "at most ~1 point per pixel column and a few";
+  EXPECT_LT(drawn.size(), series.size() / 4);
+  double worst = 0.0;
+  for (const Point& p : series) {
+    const PixelPoint q = plot.toPixel(p);
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 1; k < drawn.size(); ++k) {
+      const PixelPoint a = drawn[k - 1], b = drawn[k];
+      const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+      const double t = l2 > 0 ? std::clamp(((q.x - a.x) * dx + (q.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
+      best = std::min(best, std::hypot(q.x - a.x - t * dx, q.y - a.y - t * dy));
+    }
+    worst = std::max(worst, best);
+  }
+  EXPECT_LE(worst, 0.3 + 0.075) << "a sample is further than the tolerance from the drawn line";
+  // The ends are the series' own, and nothing is simplified by default.
+  EXPECT_NEAR(drawn.front().x, plot.toPixelX(0.0), 0.051);
+  EXPECT_NEAR(drawn.back().x, plot.toPixelX(20.0), 0.051);
+  PlotOptions keep = o;
+  keep.simplify_px = 0.0;
+  SvgPlot all(0.0, 20.0, -100.0, 700.0, keep);
+  all.polyline(series, Style{});
+  const XmlDoc all_doc = parseXml(all.str());
+  const auto all_line = std::find_if(all_doc.elements.begin(), all_doc.elements.end(), [](const Element& e) { return e.name == "polyline"; });
+  EXPECT_EQ(parsePoints(attrOr(*all_line, "points")).size(), series.size());
+  PlotOptions bad = o;
+  bad.point_decimals = 3;
+  EXPECT_THROW(SvgPlot(0, 1, 0, 1, bad), std::invalid_argument);
+  bad = o;
+  bad.simplify_px = -1.0;
+  EXPECT_THROW(SvgPlot(0, 1, 0, 1, bad), std::invalid_argument);
+}
+
+TEST(SvgLayout, SimplifyKeepsCornersAndDropsCollinearPoints) {
+  const std::vector<PixelPoint> line{{0, 0}, {1, 0}, {2, 0}, {3, 0}, {3, 1}, {3, 2}};
+  const std::vector<PixelPoint> kept = simplifyPolyline(line, 0.1);
+  ASSERT_EQ(kept.size(), 3u);
+  EXPECT_EQ(kept[1].x, 3.0);
+  EXPECT_EQ(kept[1].y, 0.0);
+  EXPECT_EQ(simplifyPolyline(line, 0.0).size(), line.size());
+}
+
+// A group keeps a drawn object's elements together; str() closes what is left open.
+TEST(SvgLayout, GroupsNestAndBalance) {
+  SvgPlot plot(0, 1, 0, 1);
+  plot.beginGroup("figure");
+  plot.line({0, 0}, {1, 1}, Style{});
+  plot.line({0, 1}, {1, 0}, Style{});
+  plot.endGroup();
+  plot.beginGroup("open");
+  plot.line({0, 0}, {1, 0}, Style{});
+  EXPECT_THROW({ SvgPlot p(0, 1, 0, 1); p.endGroup(); }, std::logic_error);
+  const XmlDoc doc = parseXml(plot.str());
+  const auto groups = groupsOf(doc, "figure");
+  ASSERT_EQ(groups.size(), 1u);
+  EXPECT_EQ(groups[0].size(), 2u);
+  EXPECT_EQ(groupsOf(doc, "open").size(), 1u);
+}
+
+// Step counts on the x axis: whole-number ticks however wide the panel.
+TEST(SvgLayout, XTickMinStepGivesWholeNumberTicks) {
+  PlotOptions o;
+  o.width_px = 1600.0;
+  o.x_tick_min_step = 1.0;
+  for (int n : {1, 2, 4, 10, 37}) {
+    SvgPlot plot(0.5, n + 0.5, 0.0, 1.0, o);
+    ASSERT_FALSE(plot.xTicks().empty()) << n;
+    if (n >= 2) {
+      for (double t : plot.xTicks()) EXPECT_EQ(t, std::round(t)) << "n " << n;
+    }
+  }
 }

@@ -54,10 +54,22 @@ struct PlotOptions {
   std::string x_label = "x [m]";
   std::string y_label = "y [m]";
   bool grid = true;                    ///< light grid lines at the ticks
-  /// Append "vertical scale xN" to the y label when the axes are not to scale (off for plots
-  /// whose axes have different units, e.g. against time).
+  /// Append "vertical scale xN" to the y label when the axes are not to scale. Only for plots
+  /// whose two axes are both lengths (terrain panels): every other plot (against time, against
+  /// the step number, value panels) must turn it off, since there is no true shape to compare.
   bool note_exaggeration = true;
   LegendPlacement legend = LegendPlacement::below;
+  /// > 0: polylines and polygons are simplified (Douglas-Peucker, in pixels) so that every
+  /// dropped point lies within this many pixels of the segment that replaces it; 0 keeps every
+  /// point. For dense series (thousands of samples across a panel) a sub-pixel tolerance
+  /// draws the same picture with a few points per pixel column at most.
+  double simplify_px = 0.0;
+  /// > 0: the x ticks are never closer than this (world units; 1 for a step or apex count,
+  /// whose ticks must be whole numbers). Ranges with fewer than two such ticks get finer ones.
+  double x_tick_min_step = 0.0;
+  /// Decimals of the pixel coordinates of polyline and polygon points, in [0, 2] (2: the
+  /// other elements' precision; 1 keeps them within 0.05 px).
+  int point_decimals = 2;
 };
 
 /// Stroke and fill of a primitive. Colours are any SVG colour ("#1f77b4", "red", "none").
@@ -150,6 +162,12 @@ class SvgPlot {
   void text(Point p, std::string_view content, const TextStyle& style = {});
   /// Text anchored at a pixel position, not clipped (annotations in the margins).
   void textAt(PixelPoint p, std::string_view content, const TextStyle& style = {});
+  /// Open a <g> with the class `css_class` around the data elements drawn until endGroup (one
+  /// drawn object of several elements, e.g. a stick figure, stays one element of the document).
+  /// Groups nest; str() closes any left open.
+  void beginGroup(std::string_view css_class);
+  /// Close the innermost open group; throws std::logic_error when none is open.
+  void endGroup();
   /// Add a legend entry: a short swatch drawn with `swatch` (as a line, or as a marker if
   /// `marker` is given) and a label, placed as PlotOptions::legend says.
   void addLegendEntry(std::string label, Style swatch);
@@ -181,7 +199,13 @@ class SvgPlot {
   std::vector<std::string> elements_;     ///< clipped data elements, in call order
   std::vector<std::string> annotations_;  ///< unclipped elements (textAt)
   std::vector<LegendEntry> legend_;
+  int open_groups_ = 0;
 };
+
+/// The points of `points` Douglas-Peucker keeps with tolerance `tolerance` (same units): the
+/// first and last always, and enough others that every dropped point lies within `tolerance`
+/// of the kept segment spanning it. tolerance <= 0 or fewer than three points: all of them.
+[[nodiscard]] std::vector<PixelPoint> simplifyPolyline(const std::vector<PixelPoint>& points, double tolerance);
 
 /// The 1-2-5 tick spacing for a range: the smallest m * 10^k, m in {1, 2, 5}, with at
 /// most `target_count` intervals across `range`. Precondition: range > 0 finite,
