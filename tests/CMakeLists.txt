@@ -67,6 +67,13 @@ target_include_directories(test_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(test_render PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(test_render)
 gtest_discover_tests(test_render DISCOVERY_TIMEOUT 60)
+# The drawings from real runs of the bundled requests (plans executed, walks, experiments).
+add_executable(test_render_drawings render/test_drawings.cpp)
+target_link_libraries(test_render_drawings PRIVATE slipstep_app GTest::gtest_main)
+target_include_directories(test_render_drawings PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(test_render_drawings PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+slipstep_test_warnings(test_render_drawings)
+gtest_discover_tests(test_render_drawings DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(bipedal_slip)
 add_subdirectory(multibody)

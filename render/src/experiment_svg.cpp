@@ -183,6 +183,10 @@ plot::SvgPlot valuePanel(const io::ExperimentRequest& req, const regulation::Exp
   po.title = speed ? "forward speed at each apex" : "apex height above the previous landing point";
   po.x_label = "apex (0: start; k: after step k)";
   po.y_label = speed ? "vx [m/s]" : "dy [m]";
+  // A value per step against the step number: the axes have different units, so there is no
+  // true shape to exaggerate and "vertical scale xN" would mean nothing (only the terrain
+  // panel, metres on both axes, says it).
+  po.note_exaggeration = false;
   plot::SvgPlot plot(-0.5, n + 0.5, lo - pad, hi + pad, po);
 
   const plot::Style range = plot::strokeStyle(kRangeColour, 5.0, {}, "reachable-range");
