@@ -24,6 +24,25 @@ constexpr const char* kSlipColour = "#d62728";
 constexpr const char* kLeftColour = "#1f77b4";
 constexpr const char* kRightColour = "#ff7f0e";
 constexpr const char* kWalkTargetColour = "#2ca02c";
+// Room left of every panel for the tick labels and the rotated axis label beside them (the
+// section's heights need four decimals); the same for all four so the time axes line up.
+constexpr double kLeftMarginPx = 80.0;
+// The series are sampled every record_dt (thousands of points per panel): what is drawn is
+// simplified to within a third of a pixel (Douglas-Peucker) and written to 0.1 px, which
+// changes nothing a screen or a printer shows and keeps a 30-step walk's SVG small. What is
+// computed (and written to the CSV) is untouched.
+constexpr double kSimplifyPx = 0.3;
+constexpr int kPointDecimals = 1;
+
+plot::PlotOptions walkOptions() {
+  plot::PlotOptions po;
+  po.width_px = kWalkWidthPx;
+  po.margins.left = kLeftMarginPx;
+  po.simplify_px = kSimplifyPx;
+  po.point_decimals = kPointDecimals;
+  po.note_exaggeration = false;  // no panel has lengths on both axes
+  return po;
+}
 
 
 struct Series {
@@ -48,13 +67,11 @@ plot::SvgPlot timePanel(const std::string& title, const std::string& y_label, do
   }
   if (!std::isfinite(lo)) lo = 0.0, hi = 1.0;
   const double pad = std::max(0.08 * (hi - lo), 1e-3 * std::max(1.0, std::fabs(hi)));
-  plot::PlotOptions po;
-  po.width_px = kWalkWidthPx;
+  plot::PlotOptions po = walkOptions();
   po.min_plot_height_px = po.max_plot_height_px = kPanelPx;
   po.title = title;
   po.x_label = "t [s]";
   po.y_label = y_label;
-  po.note_exaggeration = false;
   plot::SvgPlot plot(0.0, std::max(t_end, 1e-3), lo - pad, hi + pad, po);
   for (const Series& s : series) {
     plot.polyline(s.points, s.style);
@@ -134,14 +151,12 @@ std::string walkSvg(const io::WalkRun& run) {
     h_hi = std::max(h_hi, g.height_max + dh / 2);
   }
   const double pa = std::max(0.1 * (a_hi - a_lo), 0.005), ph = std::max(0.1 * (h_hi - h_lo), 0.002);
-  plot::PlotOptions po;
-  po.width_px = kWalkWidthPx;
+  plot::PlotOptions po = walkOptions();
   po.min_plot_height_px = po.max_plot_height_px = 2.0 * kPanelPx;
   po.vertical_exaggeration = 1e6;  // the two axes have different units: fill the panel
   po.title = "Poincare section at VLO (Figs 13, 14)";
   po.x_label = "velocity angle [rad]";
   po.y_label = "CoM height [m]";
-  po.note_exaggeration = false;
   plot::SvgPlot section(a_lo - pa, a_hi + pa, h_lo - ph, h_hi + ph, po);
   if (run.basin) {
     plot::Style cell = plot::strokeStyle("none", 0.0, "", "basin-cell");

@@ -58,6 +58,92 @@ std::vector<const Element*> inPanel(const XmlDoc& doc, std::size_t k, const std:
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
+// Walks
+
+namespace {
+
+// The pixel transform of a panel, read back from two of its tick labels per axis.
+struct Transform {
+  double ax = 1, bx = 0, ay = 1, by = 0;  // px = ax * world + bx
+  PixelPoint operator()(double x, double y) const { return {ax * x + bx, ay * y + by}; }
+};
+
+Transform transformOf(const XmlDoc& doc, std::size_t panel) {
+  std::vector<std::pair<double, double>> xs, ys;  // (value, pixel)
+  for (const Element* el : inPanel(doc, panel, "tick-label")) {
+    const double v = std::stod(el->text);
+    if (attrOr(*el, "text-anchor") == "middle") xs.push_back({v, numberAttr(*el, "x")});
+    else ys.push_back({v, numberAttr(*el, "y") - 12.0 * 0.35});  // the label sits 0.35 em below its tick
+  }
+  if (xs.size() < 2 || ys.size() < 2) throw std::runtime_error("panel without two ticks per axis");
+  Transform t;
+  t.ax = (xs.back().second - xs.front().second) / (xs.back().first - xs.front().first);
+  t.bx = xs.front().second - t.ax * xs.front().first;
+  t.ay = (ys.back().second - ys.front().second) / (ys.back().first - ys.front().first);
+  t.by = ys.front().second - t.ay * ys.front().first;
+  return t;
+}
+
+double distanceToPolyline(PixelPoint q, const std::vector<PixelPoint>& line) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < line.size(); ++k) {
+    const PixelPoint a = line[k - 1], b = line[k];
+    const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+    const double t = l2 > 0 ? std::clamp(((q.x - a.x) * dx + (q.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, std::hypot(q.x - a.x - t * dx, q.y - a.y - t * dy));
+  }
+  return best;
+}
+
+io::WalkRun walkOf(const std::string& name) {
+  const std::string file = kData + "/walks/" + name + ".json";
+  return jobs::walk(io::readWalkRequest(io::readRequestFile(file), std::filesystem::path(file).parent_path().string()));
+}
+
+}  // namespace
+
+// The 30-step walk of controller 1: its SVG was 1.1 MB (every 1 ms sample of six series at
+// 0.01 px); drawn within a third of a pixel it stays under 64 kB, and what is drawn is within a
+// pixel of every computed sample.
+TEST(WalkSvg, ThirtyStepsAreSmallAndDrawnWithinAPixelOfTheSamples) {
+  const io::WalkRun run = walkOf("fl_energy_control");
+  ASSERT_TRUE(run.robot.has_value());
+  ASSERT_TRUE(io::walkSucceeded(run));
+  ASSERT_GE(run.robot->samples.size(), 10000u);
+  const std::string svg = render::walkSvg(run);
+  EXPECT_LT(svg.size(), 64u * 1024u) << "the walk's SVG grew back";
+  const XmlDoc doc = parseXml(svg);
+  // Panel 0: the CoM height against time.
+  const Transform t = transformOf(doc, 0);
+  const auto com = inPanel(doc, 0, "robot-com");
+  ASSERT_EQ(com.size(), 1u);
+  const std::vector<PixelPoint> drawn = parsePoints(attrOr(*com.front(), "points"));
+  EXPECT_LT(drawn.size(), run.robot->samples.size() / 4);
+  double worst = 0.0;
+  for (const auto& s : run.robot->samples) worst = std::max(worst, distanceToPolyline(t(s.t, s.com.y()), drawn));
+  EXPECT_LE(worst, 1.0) << "px";
+  // Panel 1: the left spring force.
+  const Transform f = transformOf(doc, 1);
+  const auto left = inPanel(doc, 1, "spring-left");
+  ASSERT_EQ(left.size(), 1u);
+  const std::vector<PixelPoint> drawn_f = parsePoints(attrOr(*left.front(), "points"));
+  worst = 0.0;
+  for (const auto& s : run.robot->samples) worst = std::max(worst, distanceToPolyline(f(s.t, s.spring_left.y()), drawn_f));
+  EXPECT_LE(worst, 1.0) << "px";
+}
+
+// The section panel's "CoM height [m]" ran into its four-decimal tick labels: no tick label,
+// axis label or title of any panel overlaps another now, for the robot and the template.
+TEST(WalkSvg, AxisLabelsClearTheTickLabels) {
+  for (const char* name : {"fl_energy_control", "slip_table1"}) {
+    const XmlDoc doc = parseXml(render::walkSvg(walkOf(name)));
+    EXPECT_EQ(overlappingTexts(doc, {"tick-label", "axis-label", "title"}), std::vector<std::string>{}) << name;
+    const auto labels = inPanel(doc, 3, "axis-label");
+    EXPECT_EQ(labels.size(), 2u) << name;
+  }
+}
+
+// ------------------------------------------------------------------------------------------
 // Experiments
 
 // The value panel plots a speed (or height) against the apex number: "vertical scale xN" means

@@ -159,4 +159,10 @@ contains "$err" 'basin: applies to controller' "names the basin"
 echo 'not json' >"$work/bad.json"
 expect 2 "not JSON" -- walk "$work/bad.json"
 usage_error "slipstep walk" "unknown option '--stepz'; did you mean '--steps'?" usage "misspelt flag" -- walk "$walks/slip_table1.json" --stepz 3
+# The 30-step robot walk's SVG: 1.1 MB when every 1 ms sample was drawn to 0.01 px; drawn
+# within a third of a pixel it stays under 64 kB (issue 20 part 4).
+expect 0 "FL robot walks 30 steps" -- walk "$walks/fl_energy_control.json" -o "$work/fl30.json" --svg "$work/fl30.svg"
+check "30-step walk SVG under 64 kB (is $(stat -c %s "$work/fl30.svg" 2>/dev/null) bytes)" test "$(stat -c %s "$work/fl30.svg")" -lt 65536
+contains "$work/fl30.svg" 'slipstep-plot-area-section' "the 30-step SVG has the section panel"
+
 finish
