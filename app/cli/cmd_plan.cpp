@@ -9,6 +9,7 @@
 #include <string>
 
 #include <slipstep/render/plan_svg.hpp>
+#include "svg_view.hpp"
 #include <slipstep/planner/planner.hpp>
 
 #include <slipstep/io/plan_codec.hpp>
@@ -29,6 +30,8 @@ class PlanCommand final : public Command {
         ->check(CLI::ExistingFile);
     app_->add_option("-o,--output", output_, "write the plan here (default: stdout)");
     app_->add_option("--svg", svg_, "draw the plan on the terrain (SVG)");
+    app_->add_flag("--svg-true-aspect", svg_true_aspect_, kSvgTrueAspectHelp);
+    app_->add_option("--svg-x-range", svg_x_range_, kSvgXRangeHelp);
     app_->add_option("--trajectory", trajectory_,
                      "also write the SLIP's motion here: CSV (.csv) or JSON (.json): time, step, phase, CoM and its "
                      "velocity, leg length and angle, foot, actuator (docs/INTERFACE.md section 8)");
@@ -55,6 +58,8 @@ class PlanCommand final : public Command {
                      "keep footholds this far inside their allowed stretch beyond the terrain's rules [m], in [0, 1] "
                      "(room for the robot's foothold error; default 0)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
+    // Usage errors, reported as such (parse time, not run time).
+    app_->callback([this] { view_ = svgView("--svg", svg_, svg_true_aspect_, svg_x_range_); });
     app_->footer(exitCodesFooter("the goal is reached; the plan is written",
                                  "the goal is not reached (status partial or infeasible); the plan, with what was "
                                  "found and why it stopped, is still written"));
@@ -124,7 +129,9 @@ class PlanCommand final : public Command {
     }
     if (!svg_.empty()) {
       const planner::World world(req.terrain, req.slip, req.options.resolution, req.options.foothold_margin);
-      writeTextFile(svg_, render::planSvg(world, plan, req.start, req.goal_x));
+      render::PlanPlotOptions po;
+      po.terrain.view = view_;
+      writeTextFile(svg_, render::planSvg(world, plan, req.start, req.goal_x, po));
     }
     std::cerr << "slipstep plan: " << toString(plan.status) << ", " << plan.steps.size()
               << " steps, cost " << plan.cost << ", " << plan.stats.time_ms << " ms: "
@@ -135,6 +142,9 @@ class PlanCommand final : public Command {
  private:
   CLI::App* app_ = nullptr;
   std::string request_file_, output_, svg_;
+  bool svg_true_aspect_ = false;
+  std::optional<std::string> svg_x_range_;
+  render::SvgView view_;
   std::optional<std::string> trajectory_;
   double trajectory_rate_ = 100.0;
   std::optional<std::string> terrain_file_, algorithm_, gait_, cost_;

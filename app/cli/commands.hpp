@@ -3,6 +3,7 @@
 // after parsing; exit codes: 0 success, 1 a well-formed request with no feasible answer,
 // 2 bad usage or bad input (the message names the field and the rule), 3 internal error.
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -91,6 +93,25 @@ template <class T>
         return range.str();
       },
       "");
+}
+
+/// The XMIN,XMAX of an x range flag (`flag` names it in the message): two finite numbers,
+/// each read whole, with XMIN < XMAX; UsageError otherwise.
+[[nodiscard]] inline std::pair<double, double> parseXRange(const std::string& flag, const std::string& text) {
+  const auto fail = [&]() -> std::pair<double, double> {
+    throw UsageError(flag + ": must be XMIN,XMAX, two finite numbers [m] with XMIN < XMAX, got '" + text + "'");
+  };
+  const auto comma = text.find(',');
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) return fail();
+  const auto number = [](const std::string& s, double& v) {
+    if (s.empty() || std::isspace(static_cast<unsigned char>(s.front()))) return false;
+    char* end = nullptr;
+    v = std::strtod(s.c_str(), &end);
+    return end == s.c_str() + s.size() && std::isfinite(v);
+  };
+  double lo = 0.0, hi = 0.0;
+  if (!number(text.substr(0, comma), lo) || !number(text.substr(comma + 1), hi) || !(lo < hi)) return fail();
+  return {lo, hi};
 }
 
 /// Writes `text` to `file` (truncating); std::runtime_error naming the file if that fails.

@@ -39,6 +39,12 @@ plot::Style strokeStyle(const std::string& colour, double width, std::string das
   return s;
 }
 
+// True if a mark at world x, `slack_px` wide either side, shows in the plot's x range.
+bool inViewX(const plot::SvgPlot& plot, double x, double slack_px = 0.0) {
+  const double px = plot.toPixelX(x);
+  return px >= plot.plotLeft() - slack_px && px <= plot.plotRight() + slack_px;
+}
+
 }  // namespace
 
 std::vector<Point> bodyPath(const dynamics::Jump& j, int samples_per_phase) {
@@ -88,13 +94,21 @@ void drawPlan(plot::SvgPlot& plot, const planner::Plan& plan, const DrawPlanOpti
     if (drawable(j)) jumps.push_back(&j);
   if (jumps.empty()) return;
 
+  const plot::Style leg = strokeStyle(o.leg_colour, o.leg_width_px, {}, "leg");
+  const plot::Style left = strokeStyle(o.left_leg_colour, o.biped_leg_width_px, {}, "leg leg-left");
+  const plot::Style right = strokeStyle(o.right_leg_colour, o.biped_leg_width_px, {}, "leg leg-right");
+  bool any_left = false, any_right = false;
   if (o.legs) {
     // Drawn first so the body path and the markers lie on top of them.
-    const plot::Style leg = strokeStyle(o.leg_colour, o.leg_width_px, {}, "leg");
-    for (const dynamics::Jump* j : jumps) {
-      const Point foot{j->touchdown.foothold.x, j->touchdown.foothold.y};
-      plot.line(foot, bodyAt(j->touchdown.state), leg);
-      plot.line(foot, bodyAt(j->takeoff), leg);
+    for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+      const dynamics::Jump& j = plan.steps[i];
+      if (!drawable(j) || !inViewX(plot, j.touchdown.foothold.x)) continue;
+      const bool is_left = i % 2 == 0;
+      const plot::Style& st = !o.alternate_legs ? leg : is_left ? left : right;
+      (is_left ? any_left : any_right) = true;
+      const Point foot{j.touchdown.foothold.x, j.touchdown.foothold.y};
+      plot.line(foot, bodyAt(j.touchdown.state), st);
+      plot.line(foot, bodyAt(j.takeoff), st);
     }
   }
 
@@ -121,6 +135,7 @@ void drawPlan(plot::SvgPlot& plot, const planner::Plan& plan, const DrawPlanOpti
   plot::Style foothold = strokeStyle(o.foothold_colour, 1.5, {}, "foothold");
   if (o.footholds) {
     for (const dynamics::Jump* j : jumps) {
+      if (!inViewX(plot, j->touchdown.foothold.x, o.foothold_size_px)) continue;
       plot.marker({j->touchdown.foothold.x, j->touchdown.foothold.y}, plot::MarkerShape::x,
                   o.foothold_size_px, foothold);
     }
@@ -134,8 +149,8 @@ void drawPlan(plot::SvgPlot& plot, const planner::Plan& plan, const DrawPlanOpti
     for (const dynamics::Jump* j : jumps) {
       const bool joined = prev && std::hypot(prev->next_apex.x - j->apex.x,
                                              prev->next_apex.y - j->apex.y) <= kChainGap;
-      if (!joined) plot.circle(apexPoint(j->apex), o.apex_size_px, apex);
-      plot.circle(apexPoint(j->next_apex), o.apex_size_px, apex);
+      if (!joined && inViewX(plot, j->apex.x, o.apex_size_px)) plot.circle(apexPoint(j->apex), o.apex_size_px, apex);
+      if (inViewX(plot, j->next_apex.x, o.apex_size_px)) plot.circle(apexPoint(j->next_apex), o.apex_size_px, apex);
       prev = j;
     }
   }
@@ -144,8 +159,12 @@ void drawPlan(plot::SvgPlot& plot, const planner::Plan& plan, const DrawPlanOpti
     if (o.body_path) plot.addLegendEntry("body path", body);
     if (o.footholds) plot.addLegendEntry("foothold", foothold, plot::MarkerShape::x);
     if (o.apexes) plot.addLegendEntry("apex", apex, plot::MarkerShape::circle);
-    if (o.legs) plot.addLegendEntry("leg at touch-down / take-off",
-                                    strokeStyle(o.leg_colour, 1.5, {}, "leg"));
+    if (o.legs && !o.alternate_legs)
+      plot.addLegendEntry("leg at touch-down / take-off", strokeStyle(o.leg_colour, 1.5, {}, "leg"));
+    if (o.legs && o.alternate_legs) {
+      if (any_left) plot.addLegendEntry("left leg at touch-down / take-off (steps 1, 3, ...)", left);
+      if (any_right) plot.addLegendEntry("right leg at touch-down / take-off (steps 2, 4, ...)", right);
+    }
   }
 }
 
@@ -163,16 +182,49 @@ plot::SvgPlot plotPlan(const planner::World& world, const planner::Plan& plan, c
   if (to.title.empty()) to.title = planTitle(world, plan);
   // Highest point the plan reaches; the apex is the top of each flight, but take the whole
   // path so a stance that rises above its apexes (not physical, yet drawable) still fits.
-  double y_top = -std::numeric_limits<double>::infinity();
+  // In a narrowed view, only the path inside it counts (unless none of it is).
+  const auto [x_lo, x_hi] = viewXBounds(world.terrain(), to.view);
+  double y_top = -std::numeric_limits<double>::infinity(), y_top_all = y_top;
   for (const auto& j : plan.steps) {
-    for (const Point& p : bodyPath(j, options.draw.samples_per_phase)) y_top = std::max(y_top, p.y);
+    for (const Point& p : bodyPath(j, options.draw.samples_per_phase)) {
+      y_top_all = std::max(y_top_all, p.y);
+      if (p.x >= x_lo && p.x <= x_hi) y_top = std::max(y_top, p.y);
+    }
   }
-  if (std::isfinite(y_top)) {
-    to.body_headroom = std::max(0.0, y_top + options.margin - world.terrain().yMax());
-  }
+  if (!std::isfinite(y_top)) y_top = y_top_all;
+  if (std::isfinite(y_top)) to.y_top = y_top + options.margin;
   plot::SvgPlot plot = render::plotTerrain(world.terrain(), world.segmentation(), to);
   drawPlan(plot, plan, options.draw);
   return plot;
+}
+
+void drawStepNumbers(plot::SvgPlot& plot, const std::vector<dynamics::Jump>& steps) {
+  constexpr double kFontPx = 10.0, kFirstRowPx = 14.0, kRowPx = 11.0, kGapPx = 3.0;
+  constexpr int kRows = 3;
+  plot::TextStyle number;
+  number.size_px = kFontPx;
+  number.anchor = plot::TextAnchor::middle;
+  number.css_class = "step-number";
+  // Right edge [px] of the last label in each row; a label goes into the first row it clears.
+  std::array<double, kRows> row_end;
+  row_end.fill(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const dynamics::Jump& j = steps[i];
+    if (!drawable(j) || !inViewX(plot, j.touchdown.foothold.x)) continue;
+    const std::string label = std::to_string(i + 1);
+    const double half = 0.3 * kFontPx * static_cast<double>(label.size());  // 0.6 em per digit
+    const double px = plot.toPixelX(j.touchdown.foothold.x);
+    int row = 0;
+    while (row < kRows && px - half < row_end[static_cast<std::size_t>(row)] + kGapPx) ++row;
+    if (row == kRows)  // no row is clear: the one whose last label ends furthest left
+      row = static_cast<int>(std::min_element(row_end.begin(), row_end.end()) - row_end.begin());
+    row_end[static_cast<std::size_t>(row)] = px + half;
+    double dy = kFirstRowPx + kRowPx * row;
+    // Below the plot area the label would be clipped: mirror the rows above the foothold.
+    if (plot.toPixelY(j.touchdown.foothold.y) + dy > plot.plotBottom() - 2.0) dy = -(kFirstRowPx - kFontPx + 4.0) - kRowPx * row;
+    number.dy_px = dy;
+    plot.text({j.touchdown.foothold.x, j.touchdown.foothold.y}, label, number);
+  }
 }
 
 void drawPlanMarks(plot::SvgPlot& plot, const planner::Plan& plan, const dynamics::ApexState& start, double goal_x) {
@@ -196,16 +248,7 @@ void drawPlanMarks(plot::SvgPlot& plot, const planner::Plan& plan, const dynamic
   plot.text({goal_x, plot.yMax()}, "goal", label);
   plot.addLegendEntry("goal", goal);
 
-  plot::TextStyle number;
-  number.size_px = 10.0;
-  number.anchor = plot::TextAnchor::middle;
-  number.dy_px = 14.0;
-  number.css_class = "step-number";
-  for (std::size_t i = 0; i < plan.steps.size(); ++i) {
-    const dynamics::Jump& j = plan.steps[i];
-    if (!drawable(j)) continue;
-    plot.text({j.touchdown.foothold.x, j.touchdown.foothold.y}, std::to_string(i + 1), number);
-  }
+  drawStepNumbers(plot, plan.steps);
 
   const plot::Style round = strokeStyle("#7f7f7f", 1.0, "2 4", "round");
   bool any = false;
@@ -220,10 +263,16 @@ void drawPlanMarks(plot::SvgPlot& plot, const planner::Plan& plan, const dynamic
 }
 
 plot::SvgPlot plotActuator(const planner::World& world, const planner::Plan& plan, double width_px) {
+  const auto [x_min, x_max] = viewXBounds(world.terrain(), SvgView{});
+  return plotActuator(world, plan, width_px, x_min, x_max);
+}
+
+plot::SvgPlot plotActuator(const planner::World& world, const planner::Plan& plan, double width_px, double x_min,
+                           double x_max) {
   const dynamics::Bounds& b = world.slip().actuatorBounds();
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const dynamics::Jump& j : plan.steps) {
-    if (!drawable(j) || !j.actuator_checked) continue;
+    if (!drawable(j) || !j.actuator_checked || j.touchdown.foothold.x < x_min || j.touchdown.foothold.x > x_max) continue;
     lo = std::min(lo, j.actuator.min);
     hi = std::max(hi, j.actuator.max);
   }
@@ -238,13 +287,13 @@ plot::SvgPlot plotActuator(const planner::World& world, const planner::Plan& pla
   po.y_label = "actuator [m]";
   po.title = "actuator displacement over each stance (eq 3) against slip.actuator";
   if (!b.isBounded()) po.title += " (open: no bound)";
-  plot::SvgPlot plot(world.terrain().xMin(), world.terrain().xMax(), lo - pad, hi + pad, po);
+  plot::SvgPlot plot(x_min, x_max, lo - pad, hi + pad, po);
   const plot::Style bound = strokeStyle("#d62728", 1.2, "6 3", "actuator-bound");
   for (double v : {b.min, b.max})
     if (std::isfinite(v)) plot.line({plot.xMin(), v}, {plot.xMax(), v}, bound);
   const plot::Style bar = strokeStyle("#1f3fd6", 3.0, {}, "actuator-range");
   for (const dynamics::Jump& j : plan.steps) {
-    if (!drawable(j) || !j.actuator_checked) continue;
+    if (!drawable(j) || !j.actuator_checked || !inViewX(plot, j.touchdown.foothold.x)) continue;
     plot.line({j.touchdown.foothold.x, j.actuator.min}, {j.touchdown.foothold.x, j.actuator.max}, bar);
   }
   plot.addLegendEntry("actuator range of a step (at its foothold)", bar);
@@ -256,7 +305,7 @@ std::string planSvg(const planner::World& world, const planner::Plan& plan, cons
                     const PlanPlotOptions& options) {
   plot::SvgPlot top = plotPlan(world, plan, options);
   drawPlanMarks(top, plan, start, goal_x);
-  const plot::SvgPlot bottom = plotActuator(world, plan, options.terrain.width_px);
+  const plot::SvgPlot bottom = plotActuator(world, plan, options.terrain.width_px, top.xMin(), top.xMax());
   return plot::stackPlots({{&top, "plan"}, {&bottom, "actuator"}});
 }
 

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -144,31 +146,65 @@ void drawTerrain(plot::SvgPlot& plot, const terrain::Terrain& terrain, const ter
   }
 }
 
+std::pair<double, double> viewXBounds(const terrain::Terrain& terrain, const SvgView& view) {
+  if (view.x_range) return {view.x_range->min, view.x_range->max};
+  double x_lo = terrain.xMin(), x_hi = terrain.xMax();
+  if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
+  const double x_pad = 0.01 * (x_hi - x_lo);
+  return {x_lo - x_pad, x_hi + x_pad};
+}
+
+std::pair<double, double> groundExtent(const terrain::Terrain& terrain, double x_lo, double x_hi) {
+  const double a = std::max(x_lo, terrain.xMin()), b = std::min(x_hi, terrain.xMax());
+  if (!(a <= b)) return {terrain.yMin(), terrain.yMax()};
+  double lo = std::min(terrain.groundHeight(a), terrain.groundHeight(b)), hi = std::max(terrain.groundHeight(a), terrain.groundHeight(b));
+  for (const Point& p : terrain.profile())
+    if (p.x >= a && p.x <= b) {  // both sides of a vertical step
+      lo = std::min(lo, p.y);
+      hi = std::max(hi, p.y);
+    }
+  return {lo, hi};
+}
+
+namespace {
+/// True if the obstacle reaches into [x_lo, x_hi].
+bool obstacleInView(const Polygon& poly, double x_lo, double x_hi) {
+  return std::any_of(poly.begin(), poly.end(), [&](const Point& p) { return p.x >= x_lo; }) &&
+         std::any_of(poly.begin(), poly.end(), [&](const Point& p) { return p.x <= x_hi; });
+}
+}  // namespace
+
 plot::SvgPlot plotTerrain(const terrain::Terrain& terrain, const terrain::Segmentation& seg,
                     const TerrainPlotOptions& options) {
-  double y_lo = terrain.yMin(), y_hi = terrain.yMax() + options.body_headroom;
+  const auto [x_lo, x_hi] = viewXBounds(terrain, options.view);
+  // The whole terrain unless the view narrows it; obstacles in view are never cut off.
+  double y_lo = terrain.yMin(), y_ground = terrain.yMax();
+  if (options.view.x_range) std::tie(y_lo, y_ground) = groundExtent(terrain, x_lo, x_hi);
+  double y_hi = options.y_top ? std::max(y_ground, *options.y_top) : y_ground + options.body_headroom;
   for (const Polygon& poly : terrain.obstacles()) {
+    if (options.view.x_range && !obstacleInView(poly, x_lo, x_hi)) continue;
     for (const Point& p : poly) {
       y_lo = std::min(y_lo, p.y);
       y_hi = std::max(y_hi, p.y);
     }
   }
   if (!(y_hi > y_lo)) y_hi = y_lo + 1.0;
-  // Room below the lowest ground for the ground shading, and a sliver at the ends so the
-  // end strokes are not half clipped.
+  // Room below the lowest ground for the ground shading.
   const double y_pad = 0.08 * (y_hi - y_lo);
-  double x_lo = terrain.xMin(), x_hi = terrain.xMax();
-  if (!(x_hi > x_lo)) x_hi = x_lo + 1.0;
-  const double x_pad = 0.01 * (x_hi - x_lo);
 
   plot::PlotOptions po;
   po.width_px = options.width_px;
   po.vertical_exaggeration = options.vertical_exaggeration;
   po.min_plot_height_px = options.min_plot_height_px;
   po.max_plot_height_px = options.max_plot_height_px;
+  if (options.view.true_aspect) {
+    po.vertical_exaggeration = 1.0;
+    po.min_plot_height_px = 1.0;
+    po.max_plot_height_px = kTrueAspectMaxPx;
+  }
   po.title = options.title.empty() ? "terrain " + terrain.name() : options.title;
   po.legend = options.legend;
-  plot::SvgPlot plot(x_lo - x_pad, x_hi + x_pad, y_lo - y_pad, y_hi, po);
+  plot::SvgPlot plot(x_lo, x_hi, y_lo - y_pad, y_hi, po);
   drawTerrain(plot, terrain, seg, options.draw);
 
   plot.addLegendEntry("allowed", stretchStyle(kAllowedColour, 5.0, {}));

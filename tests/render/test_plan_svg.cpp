@@ -11,9 +11,12 @@
 #include <slipstep/io/terrain_json.hpp>
 #include <slipstep/planner/world.hpp>
 
+#include "svg_xml.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -375,4 +378,137 @@ TEST(PlanSvgDocument, NumbersStepsMarksStartGoalRoundsAndDrawsTheActuatorAgainst
   EXPECT_EQ(countOf(svg2, "class=\"actuator-bound\""), 0u);
   EXPECT_EQ(countOf(svg2, "class=\"round\""), 0u);
   EXPECT_NE(svg2.find("(open: no bound)"), std::string::npos);
+}
+
+// ------------------------------------------------------------------------------------------
+// Views, legs and numbers (issue 20 part 4)
+
+namespace {
+
+sp::World flatWorld(double length) {
+  st::TerrainSpec spec;
+  spec.name = "flat";
+  spec.profile = {{-1.0, 0.0}, {length, 0.0}};
+  return sp::World(spec, testSpec(), 0.1);
+}
+
+std::size_t classCount(const std::string& svg, const std::string& cls) {
+  const svgtest::XmlDoc doc = svgtest::parseXml(svg);
+  return svgtest::countWhere(doc, [&](const svgtest::Element& e) { return svgtest::hasClass(e, cls); });
+}
+
+}  // namespace
+
+// --svg-x-range: the axis is exactly the range, the marks outside it are not drawn, the plot
+// is as tall as the body inside it needs, and the actuator panel keeps the same x range.
+TEST(PlanSvgView, XRangeIsTheAxisAndClipsWhatIsDrawn) {
+  const sp::World world = flatWorld(25.0);
+  const sp::Plan plan = planOf(flatChain(8));
+  PlanPlotOptions o;
+  o.terrain.view.x_range = sd::Range{3.3, 9.1};
+  const SvgPlot plot = plotPlan(world, plan, o);
+  EXPECT_EQ(plot.xMin(), 3.3);
+  EXPECT_EQ(plot.xMax(), 9.1);
+  for (double t : plot.xTicks()) {
+    EXPECT_GE(t, 3.3);
+    EXPECT_LE(t, 9.1);
+  }
+  std::size_t feet = 0, apexes = 0;
+  for (const sd::Jump& j : plan.steps) {
+    feet += j.touchdown.foothold.x >= 3.3 && j.touchdown.foothold.x <= 9.1;
+    apexes += j.next_apex.x >= 3.3 && j.next_apex.x <= 9.1;
+  }
+  ASSERT_GT(feet, 0u);
+  ASSERT_LT(feet, plan.steps.size());
+  const std::string svg = plot.str();
+  EXPECT_EQ(classCount(svg, "foothold"), feet);
+  EXPECT_EQ(classCount(svg, "apex"), apexes);
+  EXPECT_EQ(classCount(svg, "leg"), 2 * feet);
+
+  const std::string doc = planSvg(world, plan, plan.steps.front().apex, 20.0, o);
+  EXPECT_EQ(classCount(doc, "step-number"), feet);
+  EXPECT_EQ(classCount(doc, "actuator-range"), feet);
+  // Both panels' x tick labels: the same values at the same pixels.
+  const svgtest::XmlDoc x = svgtest::parseXml(doc);
+  const auto panel = svgtest::panelOf(x);
+  std::map<std::size_t, std::vector<std::pair<std::string, std::string>>> ticks;
+  for (std::size_t i = 0; i < x.elements.size(); ++i) {
+    const svgtest::Element& e = x.elements[i];
+    if (svgtest::hasClass(e, "tick-label") && svgtest::attrOr(e, "text-anchor") == "middle")
+      ticks[panel[i]].push_back({e.text, svgtest::attrOr(e, "x")});
+  }
+  ASSERT_EQ(ticks.size(), 2u);
+  EXPECT_EQ(ticks.begin()->second, ticks.rbegin()->second);
+  // The default plan picture lines its two panels up too (the actuator panel used to span
+  // the bare terrain, the plan panel the terrain with 1% either side).
+  const svgtest::XmlDoc d = svgtest::parseXml(planSvg(world, plan, plan.steps.front().apex, 20.0));
+  const auto dpanel = svgtest::panelOf(d);
+  ticks.clear();
+  for (std::size_t i = 0; i < d.elements.size(); ++i) {
+    const svgtest::Element& e = d.elements[i];
+    if (svgtest::hasClass(e, "tick-label") && svgtest::attrOr(e, "text-anchor") == "middle")
+      ticks[dpanel[i]].push_back({e.text, svgtest::attrOr(e, "x")});
+  }
+  ASSERT_EQ(ticks.size(), 2u);
+  EXPECT_EQ(ticks.begin()->second, ticks.rbegin()->second);
+}
+
+// --svg-true-aspect: a metre up is a metre along, however flat and long the terrain (the
+// default stretches it to a readable height and says so in the y label).
+TEST(PlanSvgView, TrueAspectDrawsToScale) {
+  const sp::World world = flatWorld(60.0);
+  const sp::Plan plan = planOf(flatChain(8));
+  const SvgPlot dflt = plotPlan(world, plan);
+  EXPECT_GT(dflt.effectiveExaggeration(), 1.5);
+  EXPECT_NE(dflt.str().find("vertical scale x"), std::string::npos);
+  PlanPlotOptions o;
+  o.terrain.view.true_aspect = true;
+  const SvgPlot to_scale = plotPlan(world, plan, o);
+  EXPECT_NEAR(to_scale.effectiveExaggeration(), 1.0, 1e-9);
+  EXPECT_NEAR(to_scale.scaleX(), to_scale.scaleY(), 1e-9);
+  EXPECT_EQ(to_scale.str().find("vertical scale"), std::string::npos);
+  EXPECT_LT(to_scale.plotBottom() - to_scale.plotTop(), dflt.plotBottom() - dflt.plotTop());
+  // A short view to scale is taller than the default clamp allowed.
+  o.terrain.view.x_range = sd::Range{0.0, 2.0};
+  const SvgPlot zoom = plotPlan(world, plan, o);
+  EXPECT_NEAR(zoom.effectiveExaggeration(), 1.0, 1e-9);
+  EXPECT_GT(zoom.plotBottom() - zoom.plotTop(), PlanPlotOptions{}.terrain.max_plot_height_px);
+}
+
+// A biped's SLIP legs take turns, the first step on the left: two colours, two classes, two
+// legend entries; a hopper's stay one grey.
+TEST(PlanSvgDraw, BipedLegsAlternateLeftAndRight) {
+  for (int steps : {1, 5}) {
+    const sp::Plan plan = planOf(flatChain(steps));
+    DrawPlanOptions o;
+    o.alternate_legs = true;
+    SvgPlot plot = canvas();
+    drawPlan(plot, plan, o);
+    const std::string svg = plot.str();
+    const std::size_t left = static_cast<std::size_t>((steps + 1) / 2), right = static_cast<std::size_t>(steps / 2);
+    EXPECT_EQ(classCount(svg, "leg-left"), 2 * left);
+    EXPECT_EQ(classCount(svg, "leg-right"), 2 * right);
+    EXPECT_EQ(classCount(svg, "leg"), 2u * static_cast<std::size_t>(steps));
+    EXPECT_EQ(countOf(svg, "left leg at touch-down"), 1u);
+    EXPECT_EQ(countOf(svg, "right leg at touch-down"), right > 0 ? 1u : 0u);
+    EXPECT_NE(o.left_leg_colour, o.right_leg_colour);
+    EXPECT_EQ(countOf(svg, "stroke=\"" + o.left_leg_colour + "\""), 2 * left + 1);  // + its legend swatch
+    SvgPlot hopper = canvas();
+    drawPlan(hopper, plan);
+    EXPECT_EQ(classCount(hopper.str(), "leg-left") + classCount(hopper.str(), "leg-right"), 0u);
+  }
+}
+
+// Step numbers of footholds closer than a label is wide: staggered into rows so none covers
+// another (boxes at 0.6 em per digit); before, they all sat 14 px under their foothold.
+TEST(PlanSvgDocument, StepNumbersOfCloseFootholdsDoNotOverlap) {
+  const sp::Plan plan = planOf(flatChain(40));
+  const double end = plan.steps.back().next_apex.x + 1.0;
+  for (double length : {end, 2.0 * end, 4.0 * end}) {
+    const sp::World world = flatWorld(length);
+    const std::string svg = planSvg(world, plan, plan.steps.front().apex, length - 1.0);
+    const svgtest::XmlDoc doc = svgtest::parseXml(svg);
+    EXPECT_EQ(svgtest::countWhere(doc, [](const svgtest::Element& e) { return svgtest::hasClass(e, "step-number"); }), 40u);
+    EXPECT_EQ(svgtest::overlappingTexts(doc, {"step-number"}), std::vector<std::string>{}) << "terrain " << length << " m";
+  }
 }

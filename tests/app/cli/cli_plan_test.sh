@@ -4,6 +4,7 @@
 set -u
 bin=$1; data=$2
 source "$(dirname "$0")/cli_lib.sh"
+py=$(command -v python3)
 
 expect 0 "fig6 request" -- plan "$data/requests/piovan_fig6.json" -o "$work/plan.json" --svg "$work/plan.svg"
 contains "$work/plan.json" '"format": "slipstep.plan/1"' "plan format"
@@ -50,5 +51,23 @@ expect 0 "plan trajectory as JSON" -- plan "$data/requests/piovan_fig6.json" --t
 contains "$work/p6t.json" '"format":"slipstep.plan_trajectory/1"' "the JSON form"
 expect 2 "plan trajectory of another kind" -- plan "$data/requests/piovan_fig6.json" --trajectory "$work/p6.txt"
 contains "$err" "--trajectory: must name a .csv or a .json file" "names the rule"
+
+# The drawing's view (issue 20 part 4): an x range (the axis exactly that range, the flag's
+# rules in its own words), true aspect (no "vertical scale" note).
+expect 0 "plan drawn over a range to scale" -- plan "$data/requests/piovan_fig6.json" -o "$work/p6v.json" --svg "$work/p6v.svg" --svg-x-range 4,12.5 --svg-true-aspect
+lacks "$work/p6v.svg" 'vertical scale' "true aspect: no vertical scale note"
+check "the x axis is exactly 4..12.5 m" "$py" -c '
+import re, sys
+s = open(sys.argv[1]).read()
+panel = s.split("<svg x=")[1]  # the plan panel
+ticks = [float(t) for t in re.findall(r"text-anchor=\"middle\" class=\"tick-label\">([-0-9.]+)<", panel)]
+assert ticks and min(ticks) >= 4 and max(ticks) <= 12.5, ticks' "$work/p6v.svg"
+expect 0 "a negative XMIN after =" -- plan "$data/requests/piovan_fig6.json" -o "$work/p6n.json" --svg "$work/p6n.svg" --svg-x-range=-0.5,3
+for bad in 5,1 3,3 abc 1, ,2 1,2,3 1,nan 1,inf "1 ,2"; do
+  usage_error "slipstep plan" "--svg-x-range: must be XMIN,XMAX, two finite numbers [m] with XMIN < XMAX, got '$bad'" usage \
+    "x range '$bad'" -- plan "$data/requests/piovan_fig6.json" --svg "$work/bad.svg" --svg-x-range "$bad"
+done
+usage_error "slipstep plan" "--svg-x-range: needs --svg" usage "x range without --svg" -- plan "$data/requests/piovan_fig6.json" --svg-x-range 0,1
+usage_error "slipstep plan" "--svg-true-aspect: needs --svg" usage "true aspect without --svg" -- plan "$data/requests/piovan_fig6.json" --svg-true-aspect
 
 finish

@@ -7,8 +7,12 @@
 #include <slipstep/terrain/segmentation.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
+#include <slipstep/dynamics/states.hpp>
+
+#include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace slipstep::render {
 
@@ -38,6 +42,32 @@ struct DrawTerrainOptions {
 void drawTerrain(plot::SvgPlot& plot, const terrain::Terrain& terrain, const terrain::Segmentation& seg,
                  const DrawTerrainOptions& options = {});
 
+/// How much of the world a terrain-frame drawing (terrain, plan, execution) shows, and at
+/// what aspect: the `--svg-true-aspect` and `--svg-x-range` flags of plan and execute.
+struct SvgView {
+  /// True shape: one metre up is as long as one metre along (vertical scale 1); the plot
+  /// area's height follows the world's aspect, not clamped to [min, max]_plot_height_px
+  /// (a long flat view is then a thin strip, a short one a tall picture; at most
+  /// kTrueAspectMaxPx).
+  bool true_aspect = false;
+  /// Set: the x axis is exactly [min, max] (metres, min < max): what lies outside is clipped
+  /// or not drawn, and the y range covers only the ground, obstacles and bodies inside it.
+  /// Unset: the terrain's x range with 1% either side.
+  std::optional<dynamics::Range> x_range;
+};
+
+/// The tallest plot area a true-aspect view is given [px].
+inline constexpr double kTrueAspectMaxPx = 20000.0;
+
+/// The x bounds of a terrain drawing under `view`: view.x_range, or the terrain's x range
+/// with 1% either side (so the end strokes are not half clipped).
+[[nodiscard]] std::pair<double, double> viewXBounds(const terrain::Terrain& terrain, const SvgView& view);
+
+/// Lowest and highest ground and obstacle point over [x_lo, x_hi] (the ends interpolated;
+/// obstacles that reach into the interval count whole); the terrain's own extent when
+/// nothing of it lies there.
+[[nodiscard]] std::pair<double, double> groundExtent(const terrain::Terrain& terrain, double x_lo, double x_hi);
+
 struct TerrainPlotOptions {
   double width_px = 1600.0;
   double body_headroom = 1.5;          ///< world space above the highest ground [m]
@@ -47,11 +77,16 @@ struct TerrainPlotOptions {
   std::string title{};                 ///< empty: "terrain <name>"
   plot::LegendPlacement legend = plot::LegendPlacement::below;
   DrawTerrainOptions draw{};
+  SvgView view{};  ///< x range and true aspect (replace vertical_exaggeration and the clamps)
+  /// Set: the plot reaches at least this high [m] instead of the highest ground plus
+  /// body_headroom (a plan's body path plus its margin).
+  std::optional<double> y_top;
 };
 
-/// A canvas sized to the terrain (its x range, the lowest ground or obstacle below, the
-/// highest ground plus `body_headroom` or obstacle above), with the terrain drawn by
-/// drawTerrain and a legend: allowed, and one entry per forbid reason that occurs.
+/// A canvas sized to the terrain (its x range, or options.view's, the lowest ground or
+/// obstacle below, the highest ground plus `body_headroom` (or y_top) or obstacle above), with
+/// the terrain drawn by drawTerrain and a legend: allowed, and one entry per forbid reason
+/// that occurs.
 [[nodiscard]] plot::SvgPlot plotTerrain(const terrain::Terrain& terrain, const terrain::Segmentation& seg,
                                   const TerrainPlotOptions& options = {});
 
