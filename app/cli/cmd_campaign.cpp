@@ -126,7 +126,9 @@ class CampaignCommand final : public Command {
       const io::CampaignRobot& robot = c.robots[static_cast<std::size_t>(k->robot)];
       writeTextFile((dir / (stem + ".report.json")).string(), io::executionToJson(*keep.execution, robot.name).dump(2) + "\n");
       const io::PlanDocument plan = io::planFromJson(keep.plan);
-      render::writeExecutionSvg((dir / (stem + ".svg")).string(), *plan.terrain, plan, *keep.execution, robot.name);
+      render::ExecutionSvgOptions so;  // campaign runs are judged with the default tolerance
+      if (robot.robot) so.legs = render::modelLegs(robot.robot->model);
+      render::writeExecutionSvg((dir / (stem + ".svg")).string(), *plan.terrain, plan, *keep.execution, robot.name, so);
     }
     std::fprintf(stderr, "slipstep campaign: %s: %s%s; files in %s\n", k->id.c_str(),
                  line["success"].get<bool>() ? "success" : "failed: ",

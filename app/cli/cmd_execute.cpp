@@ -9,6 +9,7 @@
 #include <string>
 
 #include <slipstep/render/execution_svg.hpp>
+#include "svg_view.hpp"
 #include <slipstep/io/model_json.hpp>
 #include <slipstep/io/terrain_json.hpp>
 
@@ -33,7 +34,12 @@ class ExecuteCommand final : public Command {
                      "was made for")->check(CLI::ExistingFile);
     app_->add_option("--terrain", terrain_file_, "terrain document (default: the plan's own `terrain`)");
     app_->add_option("-o,--output", output_, "write the report here (default: stdout)");
-    app_->add_option("--svg", svg_, "draw the robot's CoM path over the planned path (SVG)");
+    app_->add_option("--svg", svg_,
+                     "draw the execution (SVG): the robot's CoM path over the planned path, stick figures (a biped's "
+                     "legs in two colours), step numbers and bad footholds; under it each step's errors against the "
+                     "tolerances");
+    app_->add_flag("--svg-true-aspect", svg_true_aspect_, kSvgTrueAspectHelp);
+    app_->add_option("--svg-x-range", svg_x_range_, kSvgXRangeHelp);
     app_->add_flag("--no-correction", no_correction_,
                    "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
                    "planned, not the achieved, previous foothold)");
@@ -63,6 +69,7 @@ class ExecuteCommand final : public Command {
     app_->callback([this] {
       if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
       if (!jobs::engineFromString(engine_)) throw UsageError("--engine: must be mujoco or internal, not '" + engine_ + "'");
+      view_ = svgView("--svg", svg_, svg_true_aspect_, svg_x_range_);
       if (horizon_ && !replan_) throw UsageError("--horizon: needs --replan");
       if (horizon_ && !(*horizon_ >= 0.5)) throw UsageError("--horizon: must be >= 0.5 m (the perception range D)");
       if (!(trajectory_rate_ > 0.0 && trajectory_rate_ <= jobs::kMaxTrajectoryRate))
@@ -112,7 +119,13 @@ class ExecuteCommand final : public Command {
     const std::string text = io::executionToJson(r, robot.name).dump(compact_ ? -1 : 2) + "\n";
     if (output_.empty()) std::cout << text;
     else writeTextFile(output_, text);
-    if (!svg_.empty()) render::writeExecutionSvg(svg_, ts, plan, r, robot.name);
+    if (!svg_.empty()) {
+      render::ExecutionSvgOptions so;
+      so.tolerance = input.tolerance;  // what the run was judged by
+      so.view = view_;
+      so.legs = render::modelLegs(robot.model);
+      render::writeExecutionSvg(svg_, ts, plan, r, robot.name, so);
+    }
     std::cerr << "slipstep execute: " << toString(r.status) << ", " << r.steps.size() << " of " << plan.steps.size()
               << " steps: " << r.message << "\n";
     return r.status == execution::ExecutionStatus::tracked ? kExitOk : kExitInfeasible;
@@ -121,6 +134,9 @@ class ExecuteCommand final : public Command {
  private:
   CLI::App* app_ = nullptr;
   std::string plan_file_, output_, svg_, engine_ = "mujoco";
+  bool svg_true_aspect_ = false;
+  std::optional<std::string> svg_x_range_;
+  render::SvgView view_;
   std::optional<std::string> model_file_, terrain_file_, gaits_file_, trajectory_;
   double trajectory_rate_ = 100.0;
   std::optional<double> horizon_;

@@ -8,6 +8,8 @@
 #include <optional>
 #include <string>
 
+#include <slipstep/io/model_json.hpp>
+#include <slipstep/render/execution_svg.hpp>
 #include <slipstep/render/plan_svg.hpp>
 #include "svg_view.hpp"
 #include <slipstep/planner/planner.hpp>
@@ -100,6 +102,9 @@ class PlanCommand final : public Command {
     std::optional<io::PlanModel> model;
     io::PlanModel m;
     const planner::PlanRequest req = io::readPlanRequest(j, base_dir, nullptr, &m);
+    bool biped = false;  // the drawing's SLIP legs alternate left and right
+    if (!m.name.empty() && !svg_.empty())
+      biped = render::modelLegs(io::loadModelFile(m.file).model).names.size() == 2;
     if (!m.name.empty()) {
       // The plan names its model's file relative to the folder it is written to, so that
       // `slipstep execute PLAN` finds it without --model wherever the two are moved together;
@@ -131,6 +136,7 @@ class PlanCommand final : public Command {
       const planner::World world(req.terrain, req.slip, req.options.resolution, req.options.foothold_margin);
       render::PlanPlotOptions po;
       po.terrain.view = view_;
+      po.draw.alternate_legs = biped;
       writeTextFile(svg_, render::planSvg(world, plan, req.start, req.goal_x, po));
     }
     std::cerr << "slipstep plan: " << toString(plan.status) << ", " << plan.steps.size()

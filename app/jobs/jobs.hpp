@@ -71,6 +71,8 @@ struct ExecuteInput {
   std::optional<double> replan_horizon;
   /// s; > 0: keep the executed motion every this long (ExecutionResult::trajectory).
   double trajectory_dt = 0.0;
+  /// What a step must keep to be within tolerance (the report's judgement; its drawing's lines).
+  execution::ExecutionTolerance tolerance{};
 };
 
 /// The fastest trajectory a report keeps: the plants record every millisecond.

@@ -42,6 +42,62 @@ namespace render = slipstep::render;
 
 const std::string kData = SLIPSTEP_DATA_DIR;
 
+struct Executed {
+  io::PlanDocument plan;
+  slipstep::multibody::Robot robot;
+  ex::ExecutionResult result;
+};
+
+// Plan a bundled request for its model and run the plan on the internal plant, as
+// `slipstep plan REQUEST -o PLAN && slipstep execute PLAN --engine internal` would.
+Executed planAndExecute(const std::string& request) {
+  const std::string file = kData + "/requests/" + request + ".json";
+  io::PlanModel model;
+  const slipstep::planner::PlanRequest req =
+      io::readPlanRequest(io::readRequestFile(file), std::filesystem::path(file).parent_path().string(), nullptr, &model);
+  const slipstep::planner::Plan plan = slipstep::planner::plan(req);
+  if (plan.status != slipstep::planner::PlanStatus::reached) throw std::runtime_error(request + ": " + plan.message);
+  model.file = std::filesystem::absolute(model.file).string();
+  Executed e{io::planFromJson(io::planToJson(plan, req, model)), io::loadModelFile(model.file), {}};
+  jobs::ExecuteInput in{e.plan, e.robot, *e.plan.terrain, true, nullptr, jobs::Engine::internal, std::nullopt};
+  e.result = jobs::execute(in);
+  return e;
+}
+
+const Executed& tamaddoniRough() {
+  static const Executed e = planAndExecute("tamaddoni_rough");
+  return e;
+}
+const Executed& garofaloRough() {
+  static const Executed e = planAndExecute("garofalo5_rough");
+  return e;
+}
+
+render::ExecutionSvgOptions optionsFor(const Executed& e) {
+  render::ExecutionSvgOptions o;
+  o.legs = render::modelLegs(e.robot.model);
+  return o;
+}
+
+struct Extent {
+  double lo, hi;
+};
+
+// The x extent [px] of every drawn stick figure (its group's lines, plus a pixel of stroke).
+std::vector<Extent> figureExtents(const XmlDoc& doc) {
+  std::vector<Extent> out;
+  for (const auto& group : groupsOf(doc, "stick-figure")) {
+    Extent e{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const Element* l : group) {
+      if (l->name != "line") continue;
+      e.lo = std::min({e.lo, numberAttr(*l, "x1"), numberAttr(*l, "x2")});
+      e.hi = std::max({e.hi, numberAttr(*l, "x1"), numberAttr(*l, "x2")});
+    }
+    out.push_back({e.lo - 1.0, e.hi + 1.0});
+  }
+  return out;
+}
+
 // Elements of class `cls` in the panel whose nested <svg> is the k-th (0-based).
 std::vector<const Element*> inPanel(const XmlDoc& doc, std::size_t k, const std::string& cls) {
   const std::vector<std::size_t> panel = panelOf(doc);
@@ -56,6 +112,174 @@ std::vector<const Element*> inPanel(const XmlDoc& doc, std::size_t k, const std:
 }
 
 }  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Executions
+
+// The rule, on a synthetic run: figures side by side are all kept, a figure mostly on top of
+// one drawn is skipped, "start" never drawn, one outside the range neither.
+TEST(ExecutionSvgFigures, SelectionSkipsFiguresThatWouldOverprint) {
+  auto fig = [](double x0, double x1, const char* event) {
+    ex::StickFigure f;
+    f.event = event;
+    f.links = {{Eigen::Vector2d(x0, 0.0), Eigen::Vector2d(x1, 1.0)}};
+    return f;
+  };
+  const std::vector<ex::StickFigure> figs{fig(0.0, 1.0, "start"),     fig(0.0, 1.0, "touch_down"),
+                                          fig(0.9, 1.9, "take_off"),  // 10% over the last: kept
+                                          fig(1.2, 2.2, "touch_down"),  // 70% over the last: skipped
+                                          fig(2.05, 3.0, "take_off"), fig(10.0, 11.0, "touch_down")};
+  EXPECT_EQ(render::selectFigures(figs, 0.2, 0.0, -1.0, 5.0), (std::vector<std::size_t>{1, 2, 4}));
+  EXPECT_EQ(render::selectFigures(figs, 1.0, 0.0, -1.0, 20.0), (std::vector<std::size_t>{1, 2, 3, 4, 5}));
+  // No overlap at all: the take-off at 0.9 touches the first; 1.2-2.2 is clear of it, 2.05 not of that.
+  EXPECT_EQ(render::selectFigures(figs, 0.0, 0.0, -1.0, 5.0), (std::vector<std::size_t>{1, 3}));
+  // A vertical figure on top of another: its stroke pad makes them overlap wholly.
+  const std::vector<ex::StickFigure> upright{fig(1.0, 1.0, "touch_down"), fig(1.0, 1.0, "take_off")};
+  EXPECT_EQ(render::selectFigures(upright, 0.2, 0.01, 0.0, 2.0).size(), 1u);
+}
+
+// The real 10-step run on rough ground: no two drawn figures' x extents overlap by more than
+// the rule's 20% of the narrower; fewer figures than the run recorded; every step numbered.
+TEST(ExecutionSvgFigures, TamaddoniRoughFiguresDoNotOverprint) {
+  const Executed& e = tamaddoniRough();
+  ASSERT_EQ(e.result.status, ex::ExecutionStatus::tracked) << e.result.message;
+  const render::ExecutionSvgOptions o = optionsFor(e);
+  EXPECT_TRUE(o.legs.names.empty()) << "a hopper has no left and right";
+  const XmlDoc doc = parseXml(render::executionSvg(*e.plan.terrain, e.plan, e.result, e.robot.name, o));
+  const std::vector<Extent> figs = figureExtents(doc);
+  const auto recorded = std::count_if(e.result.figures.begin(), e.result.figures.end(),
+                                      [](const ex::StickFigure& f) { return f.event != "start"; });
+  ASSERT_GE(figs.size(), 5u);
+  EXPECT_LT(static_cast<long>(figs.size()), recorded) << "the 3-link's figures overprint: some must go";
+  for (std::size_t a = 0; a < figs.size(); ++a)
+    for (std::size_t b = a + 1; b < figs.size(); ++b) {
+      const double over = std::max(0.0, std::min(figs[a].hi, figs[b].hi) - std::max(figs[a].lo, figs[b].lo));
+      const double narrower = std::min(figs[a].hi - figs[a].lo, figs[b].hi - figs[b].lo);
+      EXPECT_LE(over, o.figure_overlap * narrower + 0.05) << "figures " << a << " and " << b;
+    }
+  // Step numbers 1..n, none overlapping another.
+  EXPECT_EQ(countWhere(doc, [](const Element& el) { return hasClass(el, "step-number"); }), e.plan.steps.size());
+  EXPECT_EQ(overlappingTexts(doc, {"step-number"}), std::vector<std::string>{});
+  // Tracked: no bad foothold; the error panel has one point per step and series.
+  EXPECT_EQ(countWhere(doc, [](const Element& el) { return hasClass(el, "bad-foothold"); }), 0u);
+  for (const char* cls : {"error-foothold", "error-apex-height", "error-apex-speed"})
+    EXPECT_EQ(inPanel(doc, 1, cls).size(), e.result.steps.size()) << cls;
+  EXPECT_EQ(countWhere(doc, [](const Element& el) { return hasClass(el, "out-of-tolerance") && el.name == "circle"; }), 0u);
+  EXPECT_EQ(overlappingTexts(doc, {"tick-label", "axis-label", "title", "tolerance-label"}), std::vector<std::string>{});
+}
+
+// The biped: its legs' links in the two leg colours (left = foot_l's chain, the first step's
+// leg), legend entries for both, and the steps out of tolerance marked in the main panel.
+TEST(ExecutionSvgLegs, BipedLegsInTwoColoursAndBadStepsMarked) {
+  const Executed& e = garofaloRough();
+  const render::ModelLegs legs = render::modelLegs(e.robot.model);
+  ASSERT_EQ(legs.names, (std::vector<std::string>{"left", "right"}));
+  const auto& m = e.robot.model;
+  EXPECT_EQ(legs.leg_of_link[static_cast<std::size_t>(m.linkIndex("trunk"))], -1);
+  EXPECT_EQ(legs.leg_of_link[static_cast<std::size_t>(m.linkIndex("thigh_l"))], 0);
+  EXPECT_EQ(legs.leg_of_link[static_cast<std::size_t>(m.linkIndex("shank_l"))], 0);
+  EXPECT_EQ(legs.leg_of_link[static_cast<std::size_t>(m.linkIndex("thigh_r"))], 1);
+  EXPECT_EQ(legs.leg_of_link[static_cast<std::size_t>(m.linkIndex("shank_r"))], 1);
+
+  // The run on the internal plant tracks: two of its steps made bad by hand (one out of
+  // tolerance on its speed, one on forbidden ground) so the marks have something to show.
+  ex::ExecutionResult r = e.result;
+  ASSERT_GE(r.steps.size(), 3u);
+  r.steps[1].within_tolerance = false;
+  r.steps[1].apex_speed_error_rel = 0.05;
+  r.steps[2].foothold_forbidden = true;
+  const XmlDoc doc = parseXml(render::executionSvg(*e.plan.terrain, e.plan, r, e.robot.name, optionsFor(e)));
+  const auto groups = groupsOf(doc, "stick-figure");
+  ASSERT_FALSE(groups.empty());
+  for (const auto& g : groups) {  // two links per leg, one trunk
+    std::map<std::string, int> per;
+    for (const Element* l : g) {
+      if (hasClass(*l, "stick-leg-left")) ++per["left"];
+      else if (hasClass(*l, "stick-leg-right")) ++per["right"];
+      else ++per["body"];
+    }
+    EXPECT_EQ(per["left"], 2);
+    EXPECT_EQ(per["right"], 2);
+    EXPECT_EQ(per["body"], 1);
+  }
+  std::map<std::string, std::string> colour;
+  for (const Element& el : doc.elements) {
+    if (hasClass(el, "stick-leg-left")) colour["left"] = attrOr(el, "stroke");
+    if (hasClass(el, "stick-leg-right")) colour["right"] = attrOr(el, "stroke");
+  }
+  EXPECT_NE(colour["left"], colour["right"]);
+  bool legend_left = false, legend_right = false;
+  for (const Element& el : doc.elements) {
+    if (!hasClass(el, "legend-label")) continue;
+    legend_left = legend_left || el.text.rfind("left leg", 0) == 0;
+    legend_right = legend_right || el.text.rfind("right leg", 0) == 0;
+  }
+  EXPECT_TRUE(legend_left && legend_right);
+
+  std::size_t bad = 0;
+  for (const ex::ExecutedStep& s : r.steps) bad += (!s.within_tolerance || s.foothold_forbidden) ? 1 : 0;
+  ASSERT_GE(bad, 2u);
+  EXPECT_EQ(inPanel(doc, 0, "bad-foothold").size(), bad);
+  for (const Element* x : inPanel(doc, 0, "bad-foothold")) EXPECT_EQ(x->name, "path");  // an X, one element each
+  // Each out-of-tolerance value is an open marker in the error panel.
+  std::size_t out = 0;
+  const ex::ExecutionTolerance tol;
+  for (const ex::ExecutedStep& s : r.steps)
+    out += (std::fabs(s.foothold_error_rel) > tol.foothold) + (std::fabs(s.apex_height_error_rel) > tol.apex_height) +
+           (std::fabs(s.apex_speed_error_rel) > tol.apex_speed);
+  EXPECT_EQ(countWhere(doc, [](const Element& el) { return el.name == "circle" && hasClass(el, "out-of-tolerance"); }), out);
+}
+
+// The tolerance is the caller's, not a constant of the drawing: its lines move with it and
+// the bad-foothold marks follow the report (the run's judgement).
+TEST(ExecutionSvgErrors, ToleranceLinesAreThePassedTolerance) {
+  const Executed& e = tamaddoniRough();
+  auto lineLevels = [](const std::string& svg) {
+    const XmlDoc doc = parseXml(svg);
+    std::vector<std::string> labels;
+    for (const Element* el : inPanel(doc, 1, "tolerance-label")) labels.push_back(el->text);
+    std::sort(labels.begin(), labels.end());
+    return std::make_pair(inPanel(doc, 1, "tolerance").size(), labels);
+  };
+  render::ExecutionSvgOptions o = optionsFor(e);
+  const auto dflt = lineLevels(render::executionSvg(*e.plan.terrain, e.plan, e.result, e.robot.name, o));
+  EXPECT_EQ(dflt.first, 4u) << "+-2% (foothold, apex height) and +-3% (apex speed)";
+  EXPECT_EQ(dflt.second, (std::vector<std::string>{"+2%: foothold, apex height", "+3%: apex speed",
+                                                   "-2%: foothold, apex height", "-3%: apex speed"}));
+  o.tolerance = {0.01, 0.05, 0.03};
+  const auto mine = lineLevels(render::executionSvg(*e.plan.terrain, e.plan, e.result, e.robot.name, o));
+  EXPECT_EQ(mine.first, 6u);
+  EXPECT_EQ(mine.second, (std::vector<std::string>{"+1%: foothold", "+3%: apex speed", "+5%: apex height", "-1%: foothold",
+                                                   "-3%: apex speed", "-5%: apex height"}));
+}
+
+// A narrowed view: the main panel's axis is the range, figures, numbers and marks outside it
+// are not drawn, and the error panel still has every step.
+TEST(ExecutionSvgView, XRangeClipsTheMainPanel) {
+  const Executed& e = tamaddoniRough();
+  render::ExecutionSvgOptions o = optionsFor(e);
+  const std::size_t all_figures =
+      figureExtents(parseXml(render::executionSvg(*e.plan.terrain, e.plan, e.result, e.robot.name, o))).size();
+  o.view.x_range = slipstep::dynamics::Range{0.22, 0.48};
+  const XmlDoc doc = parseXml(render::executionSvg(*e.plan.terrain, e.plan, e.result, e.robot.name, o));
+  std::vector<double> ticks;
+  for (const Element* el : inPanel(doc, 0, "tick-label"))
+    if (attrOr(*el, "text-anchor") == "middle") ticks.push_back(std::stod(el->text));
+  ASSERT_GE(ticks.size(), 2u);
+  for (double t : ticks) {
+    EXPECT_GE(t, 0.22 - 1e-9);
+    EXPECT_LE(t, 0.48 + 1e-9);
+  }
+  std::size_t in_range = 0;
+  for (const auto& s : e.plan.steps) in_range += s.touchdown.foothold.x >= 0.22 && s.touchdown.foothold.x <= 0.48;
+  ASSERT_GT(in_range, 0u);
+  EXPECT_EQ(inPanel(doc, 0, "step-number").size(), in_range);
+  EXPECT_EQ(inPanel(doc, 0, "foothold").size(), in_range);
+  const std::size_t shown = figureExtents(doc).size();
+  EXPECT_GT(shown, 0u);
+  EXPECT_LT(shown, all_figures);
+  EXPECT_EQ(inPanel(doc, 1, "error-foothold").size(), e.result.steps.size());
+}
 
 // ------------------------------------------------------------------------------------------
 // Walks

@@ -18,6 +18,17 @@ contains "$work/report.json" '"zmp_margin": null' "point foot: no ZMP"
 contains "$work/report.json" '"peak_friction_use"' "friction use"
 contains "$work/exe.svg" 'com-path' "svg has the CoM path"
 contains "$work/exe.svg" 'stick' "svg has stick figures"
+contains "$work/exe.svg" 'class="stick-figure' "stick figures grouped"
+contains "$work/exe.svg" 'class="step-number"' "steps numbered"
+contains "$work/exe.svg" 'class="error-foothold"' "the error panel"
+contains "$work/exe.svg" 'class="tolerance"' "the tolerance lines"
+lacks "$work/exe.svg" 'class="bad-foothold"' "tracked: no bad foothold"
+lacks "$work/exe.svg" 'stick-leg-' "a hopper's figure is one colour"
+expect 0 "execute drawn over a range to scale" -- execute "$work/plan.json" --model "$model" -o "$work/report_v.json" --svg "$work/exe_v.svg" --svg-x-range 0.1,0.3 --svg-true-aspect
+lacks "$work/exe_v.svg" 'vertical scale' "true aspect: no vertical scale note"
+usage_error "slipstep execute" "--svg-x-range: must be XMIN,XMAX, two finite numbers [m] with XMIN < XMAX, got '0.3,0.1'" usage \
+  "an inverted x range" -- execute "$work/plan.json" --model "$model" --svg "$work/x.svg" --svg-x-range 0.3,0.1
+usage_error "slipstep execute" "--svg-x-range: needs --svg" usage "x range without --svg" -- execute "$work/plan.json" --svg-x-range 0,1
 expect 0 "stdout" -- execute "$work/plan.json" --model "$model" --compact
 contains "$out" '"tracked"' "report on stdout"
 
@@ -105,7 +116,13 @@ assert all(s["alpha_td"] <= math.radians(86) + 1e-12 for s in p["steps"])
 PY
 # In MuJoCo (the default) the biped's apex speed drifts past 3 % (degraded); in the internal
 # simulator its plan is tracked.
-expect 1 "execute biped in MuJoCo degraded" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_mujoco.json"
+expect 1 "execute biped in MuJoCo degraded" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_mujoco.json" --svg "$work/biped_mujoco.svg"
+# Its drawing marks the steps out of tolerance and shows the errors against the tolerances;
+# the legs of the biped's stick figures in two colours.
+contains "$work/biped_mujoco.svg" 'class="bad-foothold"' "degraded biped: bad footholds marked"
+contains "$work/biped_mujoco.svg" 'class="error-apex-speed out-of-tolerance"' "the speed error outside its tolerance"
+contains "$work/biped_mujoco.svg" 'stick-leg-left' "the left leg's links"
+contains "$work/biped_mujoco.svg" 'stick-leg-right' "the right leg's links"
 contains "$work/biped_mujoco.json" '"status": "degraded"' "biped degraded in MuJoCo"
 contains "$work/biped_mujoco.json" '"name": "mujoco"' "the report names its engine"
 contains "$work/biped_mujoco.json" '"version": "2.2.2"' "and its version"

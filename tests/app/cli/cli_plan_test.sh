@@ -53,7 +53,7 @@ expect 2 "plan trajectory of another kind" -- plan "$data/requests/piovan_fig6.j
 contains "$err" "--trajectory: must name a .csv or a .json file" "names the rule"
 
 # The drawing's view (issue 20 part 4): an x range (the axis exactly that range, the flag's
-# rules in its own words), true aspect (no "vertical scale" note).
+# rules in its own words), true aspect (no "vertical scale" note), a biped's legs in two colours.
 expect 0 "plan drawn over a range to scale" -- plan "$data/requests/piovan_fig6.json" -o "$work/p6v.json" --svg "$work/p6v.svg" --svg-x-range 4,12.5 --svg-true-aspect
 lacks "$work/p6v.svg" 'vertical scale' "true aspect: no vertical scale note"
 check "the x axis is exactly 4..12.5 m" "$py" -c '
@@ -69,5 +69,11 @@ for bad in 5,1 3,3 abc 1, ,2 1,2,3 1,nan 1,inf "1 ,2"; do
 done
 usage_error "slipstep plan" "--svg-x-range: needs --svg" usage "x range without --svg" -- plan "$data/requests/piovan_fig6.json" --svg-x-range 0,1
 usage_error "slipstep plan" "--svg-true-aspect: needs --svg" usage "true aspect without --svg" -- plan "$data/requests/piovan_fig6.json" --svg-true-aspect
+expect 0 "biped plan drawn" -- plan "$data/requests/garofalo5_rough.json" -o "$work/g5.json" --svg "$work/g5.svg"
+contains "$work/g5.svg" 'class="leg leg-left"' "the biped's left legs"
+contains "$work/g5.svg" 'class="leg leg-right"' "the biped's right legs"
+expect 0 "hopper plan drawn" -- plan "$data/requests/tamaddoni_rough.json" -o "$work/t3.json" --svg "$work/t3.svg"
+contains "$work/t3.svg" 'class="leg"' "the hopper's legs"
+lacks "$work/t3.svg" 'leg-left' "a hopper has no left leg"
 
 finish
