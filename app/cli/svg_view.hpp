@@ -15,8 +15,8 @@ inline constexpr const char* kSvgTrueAspectHelp =
     "draw --svg to scale: a metre up as long as a metre along, whatever the picture's height (default: a long "
     "flat terrain is stretched upwards to a readable height, and the y label says by how much)";
 inline constexpr const char* kSvgXRangeHelp =
-    "XMIN,XMAX: draw only x in [XMIN, XMAX] m in --svg, the x axis exactly that range (write "
-    "--svg-x-range=-1,2 when XMIN is negative; default: the whole terrain)";
+    "XMIN,XMAX: draw only x in [XMIN, XMAX] m in --svg, the x axis exactly that range (default: the whole "
+    "terrain)";
 
 /// The view the flags ask for; UsageError for a malformed range or a view flag without
 /// `svg_flag`'s file.

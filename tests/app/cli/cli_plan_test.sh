@@ -63,6 +63,7 @@ panel = s.split("<svg x=")[1]  # the plan panel
 ticks = [float(t) for t in re.findall(r"text-anchor=\"middle\" class=\"tick-label\">([-0-9.]+)<", panel)]
 assert ticks and min(ticks) >= 4 and max(ticks) <= 12.5, ticks' "$work/p6v.svg"
 expect 0 "a negative XMIN after =" -- plan "$data/requests/piovan_fig6.json" -o "$work/p6n.json" --svg "$work/p6n.svg" --svg-x-range=-0.5,3
+expect 0 "a negative XMIN as the next word" -- plan "$data/requests/piovan_fig6.json" -o "$work/p6n.json" --svg "$work/p6n.svg" --svg-x-range -0.5,3
 for bad in 5,1 3,3 abc 1, ,2 1,2,3 1,nan 1,inf "1 ,2"; do
   usage_error "slipstep plan" "--svg-x-range: must be XMIN,XMAX, two finite numbers [m] with XMIN < XMAX, got '$bad'" usage \
     "x range '$bad'" -- plan "$data/requests/piovan_fig6.json" --svg "$work/bad.svg" --svg-x-range "$bad"
