@@ -187,6 +187,7 @@ plot::SvgPlot valuePanel(const io::ExperimentRequest& req, const regulation::Exp
   // true shape to exaggerate and "vertical scale xN" would mean nothing (only the terrain
   // panel, metres on both axes, says it).
   po.note_exaggeration = false;
+  po.x_tick_min_step = 1.0;  // apexes are whole numbers: no "0.5" tick on a short run
   plot::SvgPlot plot(-0.5, n + 0.5, lo - pad, hi + pad, po);
 
   const plot::Style range = plot::strokeStyle(kRangeColour, 5.0, {}, "reachable-range");
