@@ -238,7 +238,9 @@ std::string executionSvg(const terrain::TerrainSpec& terrain_spec, const io::Pla
   PlanPlotOptions po;
   po.terrain.width_px = options.width_px;
   po.terrain.view = options.view;
-  const auto [x_lo, x_hi] = viewXBounds(world.terrain(), options.view);
+  // Not a structured binding: clang 14 (the sanitizer build) cannot capture one in a lambda.
+  const std::pair<double, double> x_bounds = viewXBounds(world.terrain(), options.view);
+  const double x_lo = x_bounds.first, x_hi = x_bounds.second;
   auto inView = [&](double x) { return x >= x_lo && x <= x_hi; };
   // Tall enough for the stick figures too (a trunk can reach above the CoM's apex).
   double body_top = -std::numeric_limits<double>::infinity(), figure_top = body_top;
