@@ -11,8 +11,9 @@
 //   passive SLIP and the return map is taken at the energy of Table 2's state.
 // - The resulting open-loop fixed point is unstable (eta about 3.5). The last test adds a
 //   Raibert-style apex-height feedback on the touch-down angle (not in the paper) that makes
-//   the same fixed point stable (deadbeat by design). Modelling the paper's impact (eq 7) plus
-//   the eq (34) rebound extension as the energy regulation was not attempted here.
+//   the same fixed point stable (deadbeat by design). The paper's own mechanism (impact on,
+//   eq 34 on, eq 33 off) is test_tamaddoni_paper_hop.cpp: one hop gives the paper's numbers
+//   within 3-4 %, and it does not repeat (the torso turns forward every hop).
 // - Because the CoM tracks the SLIP exactly from a zero initial error (the reference starts at
 //   the robot's own touch-down state), the robot's apex map *is* the spring-mass map; the test
 //   checks that the full multibody simulation realises it.

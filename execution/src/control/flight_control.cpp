@@ -173,12 +173,14 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
     integrate(plan, red, T, options.ode_steps, th, thd);
     Eigen::Vector4d r;
     r.head<2>() = red.rel(th) - rel_target;
-    r.tail<2>() = comvelT - red.relDot(th, thd);  // foot velocity at touch-down (eq 33)
+    if (target.end_rates) r.tail<2>() = z.tail<2>() - *target.end_rates;  // the given rates (eq 33 off)
+    else r.tail<2>() = comvelT - red.relDot(th, thd);  // foot velocity at touch-down (eq 33)
     return r;
   };
 
-  // Start: the take-off posture held (rates zero at the end).
+  // Start: the take-off posture held (rates zero at the end, or the given ones).
   Eigen::Vector4d z(th0[plan.profiled_links[0]], th0[plan.profiled_links[1]], 0.0, 0.0);
+  if (target.end_rates) z.tail<2>() = *target.end_rates;
   Eigen::Vector4d r = residual(z);
   for (plan.iterations = 0; plan.iterations < options.max_newton; ++plan.iterations) {
     if (r.norm() < options.tolerance) break;

@@ -17,13 +17,16 @@
 /// of the two cubics (angles and rates at T) are found by Newton so that at T
 ///   CoM - foot = l_td (-cos alpha_td, sin alpha_td)          (posture, 2 equations)
 ///   d/dt(CoM - foot) = CoM velocity   (foot at rest: eq 33)   (2 equations),
-/// with the free angle from the reduced ODE. The foot then lands without impact.
+/// with the free angle from the reduced ODE. The foot then lands without impact. With
+/// TouchdownTarget::end_rates the last two equations fix the end rates instead (eq 33 off) and
+/// the foot lands with a velocity, through the impact (eqs 5-7).
 
 #include <slipstep/execution/control/output_tracking.hpp>
 
 #include <Eigen/Core>
 
 #include <array>
+#include <optional>
 #include <vector>
 
 namespace slipstep::execution {
@@ -33,6 +36,10 @@ struct TouchdownTarget {
   double l_td = 0.0;      ///< CoM-to-foot distance at touch-down (m)
   double alpha_td = 0.0;  ///< leg angle at touch-down, Piovan's convention (rad)
   double y_ground = 0.0;  ///< ground height at the foothold (m)
+  /// When set, the profiled links' absolute rates at touch-down (rad/s) in place of eq 33: the
+  /// cubics end at these rates (Tamaddoni eq 28 with its pre-impact rates) and the foot meets
+  /// the ground with the velocity they give, through an impact. Unset: the foot lands at rest.
+  std::optional<Eigen::Vector2d> end_rates;
 };
 
 struct FlightOptions {
