@@ -22,7 +22,7 @@ import numpy as _np
 from . import _slipstep
 from .errors import FieldError
 
-__all__ = ["FieldError", "STATUS", "jump", "jumps", "segment", "plan", "experiment", "execute", "walk",
+__all__ = ["FieldError", "STATUS", "jump", "jumps", "segment", "plan", "experiment", "execute", "view", "walk",
            "plan_arrays", "footholds", "campaign", "version"]
 
 version = _slipstep.version
@@ -130,6 +130,29 @@ def execute(plan, *, base_dir=None, **params):
     (``"mujoco"``, the default, or ``"internal"``), ``replan`` (``{"horizon": m or None}``)."""
     doc, base = _request(plan, base_dir)
     return _json.loads(_slipstep.execute_json(_text(dict(params, plan=doc)), base))
+
+
+def view(plan, report=None, trajectory=None, *, out=None, model=None, terrain=None, rate=None, title=None,
+         base_dir=None):
+    """The browser viewer's page (``slipstep view``): one self-contained HTML text drawing
+    ``plan`` (a ``slipstep.plan/1`` dict or file) and, with ``report`` (an execution report, dict
+    or file), the robot animated from ``trajectory`` (a ``slipstep.trajectory/1`` dict or file;
+    default the report's own, as ``execute(..., trajectory={"rate": hz})`` returns it). Written to
+    ``out`` when given; returned either way. ``rate``: frames per second of a plan's SLIP."""
+    plan_doc, base = _request(plan, base_dir)
+    params = {"plan": plan_doc}
+    if report is not None:
+        params["report"] = _request(report, base_dir)[0]
+    if trajectory is not None:
+        params["trajectory"] = _request(trajectory, base_dir)[0]
+    for key, value in (("model", model), ("terrain", terrain), ("rate", rate), ("title", title)):
+        if value is not None:
+            params[key] = str(value) if key == "model" else value
+    html = _slipstep.view_html(_text(params), base)
+    if out is not None:
+        with open(out, "w") as f:
+            f.write(html)
+    return html
 
 
 def walk(request, *, base_dir=None):

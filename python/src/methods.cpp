@@ -32,8 +32,10 @@
 #include <slipstep/io/experiment_codec.hpp>
 #include <slipstep/io/json_parse.hpp>
 #include <slipstep/io/plan_codec.hpp>
+#include <slipstep/io/terrain_json.hpp>
 #include <slipstep/io/walk_codec.hpp>
 #include <slipstep/planner/planner.hpp>
+#include <slipstep/render/view_html.hpp>
 #include <slipstep/regulation/regulation.hpp>
 #include <slipstep/terrain/terrain.hpp>
 
@@ -144,6 +146,34 @@ std::string walk(const std::string& params_text, const std::string& base_dir) {
   });
 }
 
+// The browser viewer's page (`slipstep view`): {plan, report?, trajectory?, model?, terrain?,
+// rate?, title?} -> the HTML text. The plan's model file resolves against base_dir.
+std::string view(const std::string& params_text, const std::string& base_dir) {
+  const Json params = parseParams(params_text, "(params)");
+  io::checkFields(params, "", {"plan", "report", "trajectory", "model", "terrain", "rate", "title"});
+  render::ViewSources src;
+  src.plan = io::planFromJson(io::required(params, "plan", ""));
+  if (const Json* t = io::optional(params, "terrain")) src.terrain = io::terrainFromJson(*t, "terrain").spec();
+  else if (src.plan.terrain) src.terrain = *src.plan.terrain;
+  else throw FieldError("terrain", "the plan carries no terrain (plans made with `model` do); give terrain");
+  if (const Json* r = io::optional(params, "rate"))
+    src.plan_rate = io::readInRange(*r, "rate", {1.0, 1000.0, "[1, 1000] frames per second"});
+  if (const Json* t = io::optional(params, "title")) src.title = io::readString(*t, "title");
+  std::optional<multibody::Robot> robot;
+  if (const Json* r = io::optional(params, "report")) {
+    src.report = *r;
+    std::optional<std::string> model_file;
+    if (const Json* m = io::optional(params, "model")) model_file = io::readString(*m, "model", true);
+    robot = io::modelForPlan(src.plan, base_dir, model_file, "model", "plan.");
+    src.robot = &*robot;
+    if (const Json* t = io::optional(params, "trajectory")) src.trajectory = *t;
+  } else if (io::optional(params, "trajectory")) {
+    throw FieldError("trajectory", "a plan is animated from its own SLIP motion (see rate); a trajectory goes with a report");
+  }
+  py::gil_scoped_release release;
+  return render::viewHtml(render::viewData(src));
+}
+
 // The contract's `campaign` on this machine's threads: {outcome, summary}.
 std::string campaignThreads(const std::string& params_text) {
   const Json params = parseParams(params_text, "(params)");
@@ -235,6 +265,8 @@ void bindMethods(py::module_& m) {
   m.def("plan_json", &plan, py::arg("params"), py::arg("base_dir"), "plan: a plan request -> the slipstep.plan/1 document");
   m.def("experiment_json", &experiment, py::arg("params"), py::arg("base_dir"), "experiment: request + regulate -> the experiment");
   m.def("execute_json", &execute, py::arg("params"), py::arg("base_dir"), "execute: {plan, model?, ...} -> the execution report");
+  m.def("view_html", &view, py::arg("params"), py::arg("base_dir"),
+        "view: {plan, report?, trajectory?, ...} -> the viewer's self-contained HTML page");
   m.def("walk_json", &walk, py::arg("params"), py::arg("base_dir"), "walk: a walk request -> the walk document");
   m.def("campaign_threads_json", &campaignThreads, py::arg("params"),
         "campaign on this process's threads: {campaign|campaign_file, out, jobs, shard} -> {outcome, summary}");

@@ -7,7 +7,7 @@
 
 namespace slipstep::python {
 
-/// Adds segment_json, plan_json, experiment_json, execute_json, walk_json,
+/// Adds segment_json, plan_json, experiment_json, execute_json, view_html, walk_json,
 /// campaign_threads_json and the campaign_* functions of the Dask runner to \p m.
 void bindMethods(pybind11::module_& m);
 

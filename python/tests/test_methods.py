@@ -174,3 +174,36 @@ def test_a_plan_releases_the_gil():
     counter.join()
     during = [t for t in ticks if t0 < t < t1]
     assert t1 - t0 > 0.3 and len(during) > 50, f"{len(during)} ticks in {t1 - t0:.2f} s"
+
+
+def test_view_is_the_cli_page(tmp_path):
+    """The viewer's page from Python is the CLI's, byte for byte: from files, from dicts, and
+    with the trajectory inside the report (as execute returns it on request)."""
+    import subprocess
+    plan = slipstep.plan(DATA / "requests" / "tamaddoni_rough.json")
+    plan_file = tmp_path / "plan.json"
+    plan_file.write_text(json.dumps(plan))
+    report = slipstep.execute(plan, engine="internal", trajectory={"rate": 100})
+    trajectory = report.pop("trajectory")
+    (tmp_path / "report.json").write_text(json.dumps(report))
+    (tmp_path / "traj.json").write_text(json.dumps(trajectory))
+    binary = os.environ["SLIPSTEP_BINARY"]
+    subprocess.run([binary, "view", str(tmp_path / "report.json"), "--plan", str(plan_file), "--trajectory",
+                    str(tmp_path / "traj.json"), "-o", str(tmp_path / "cli.html")], check=True, capture_output=True)
+    cli = (tmp_path / "cli.html").read_text()
+    assert slipstep.view(plan_file, tmp_path / "report.json", tmp_path / "traj.json") == cli
+    assert slipstep.view(plan, report, trajectory, base_dir=DATA / "requests") == cli
+    assert slipstep.view(plan, dict(report, trajectory=trajectory), out=tmp_path / "py.html",
+                         base_dir=DATA / "requests") == cli
+    assert (tmp_path / "py.html").read_text() == cli
+    subprocess.run([binary, "view", str(plan_file), "-o", str(tmp_path / "plan.html")], check=True, capture_output=True)
+    assert slipstep.view(plan) == (tmp_path / "plan.html").read_text()
+    with pytest.raises(slipstep.FieldError) as e:
+        slipstep.view(plan, report, trajectory, rate=0, base_dir=DATA / "requests")
+    assert e.value.field == "rate"
+    with pytest.raises(slipstep.FieldError) as e:
+        slipstep.view(plan, trajectory=trajectory)
+    assert e.value.field == "trajectory"
+    with pytest.raises(slipstep.FieldError) as e:
+        slipstep.view(plan, report)
+    assert e.value.field == "trajectory"
