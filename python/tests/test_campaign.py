@@ -104,9 +104,13 @@ def test_two_dask_workers_write_the_serial_campaign(spec_file, serial, client, t
     assert (out / "summary.csv").read_text() == (serial / "summary.csv").read_text()
     assert (out / "summary.svg").exists()
     assert [p[0] for p in seen] == [1, 2, 3, 4, 5, 6] and seen[-1][1] == 6
-    # Every line was written whole, as the C++ writes it (its own text, not re-serialised).
+    # Every line was written whole, as the C++ writes it (its own text, not re-serialised): one
+    # JSON object a line in the C++ writer's compact form, its `format` first with no space.
+    # (Not compared with Python's json.dumps of it: nlohmann's shortest-digits printing is not
+    # always Python's repr, e.g. 0.16758694700000001 for 0.167586947 in a measured time.)
     for raw in (out / "runs.jsonl").read_text().splitlines():
-        assert json.dumps(json.loads(raw), separators=(",", ":")) == raw
+        assert isinstance(json.loads(raw), dict) and raw == raw.strip()
+        assert raw.startswith('{"format":"slipstep.campaign_run/1",'), raw[:40]
     assert result["summary"]["runs"] == 6
 
     again = slipstep.campaign.run(spec_file, out, client=client)
