@@ -65,8 +65,8 @@ inline HopCycle hopCycle(const Eigen::Vector2d& foot, const Eigen::VectorXd& qp,
     if (!sc.torques(t, q, qd, ContactSet{}, u)) singular = true;
   };
   const SegmentResult st = integrate(pinned, t_td, qp, qdp, h.t_to, stance_u, {}, true);
-  if (singular) {
-    h.why = "decoupling matrix singular in stance";
+  if (singular || st.stalled) {
+    h.why = singular ? "decoupling matrix singular in stance" : "stance integration stalled";
     return h;
   }
   h.min_normal_force = st.min_normal_force;
@@ -95,6 +95,10 @@ inline HopCycle hopCycle(const Eigen::Vector2d& foot, const Eigen::VectorXd& qp,
   // eq 33, so its height has a double root: no sign change to detect).
   const double T = h.flight.T;
   const SegmentResult fl = integrate(fm, h.t_to, qf, qdf, h.t_to + T, flight_u);
+  if (fl.stalled) {
+    h.why = "flight integration stalled";
+    return h;
+  }
   for (int i = 1; i < 40; ++i)
     h.min_foot_height = std::min(h.min_foot_height, predictFlight(fm, h.flight, T * i / 40.0, 100).foot_W.y());
   h.t_next_td = fl.t;

@@ -48,13 +48,14 @@ struct SegmentResult {
   Eigen::VectorXd q, qd;
   bool event = false;  // stopped on the event (else at t_end)
   double min_normal_force = 1e300;  // pinned stance: min over the accepted steps of the ground normal force (N)
+  bool stalled = false;  // gave up after max_steps accepted steps (a stiff or singular motion)
 };
 
 // Integrates M qdd + h = B u (free, or pinned at the root) from (t0, q0, qd0) to t_end or the
 // first sign change of event from >= 0 to < 0.
 inline SegmentResult integrate(const Model& m, double t0, const Eigen::VectorXd& q0, const Eigen::VectorXd& qd0,
                                double t_end, const Torques& torques, const EventFn& event = {},
-                               bool track_normal_force = false, double tol = 1e-11) {
+                               bool track_normal_force = false, double tol = 1e-11, int max_steps = 200000) {
   const int nv = m.nv();
   Data d(m);
   const Eigen::MatrixXd B = m.actuationMatrix();
@@ -100,7 +101,11 @@ inline SegmentResult integrate(const Model& m, double t0, const Eigen::VectorXd&
   };
   State buf(2 * nv);
   double prev_ev = event ? event(t0, q0, qd0) : 1.0;
-  while (stepper.current_time() < t_end) {
+  for (int steps = 0; stepper.current_time() < t_end; ++steps) {
+    if (steps == max_steps) {
+      r.stalled = true;
+      break;
+    }
     if (stepper.current_time() + stepper.current_time_step() > t_end)
       stepper.initialize(stepper.current_state(), stepper.current_time(), t_end - stepper.current_time());
     const auto [ta, tb] = stepper.do_step(rhs);

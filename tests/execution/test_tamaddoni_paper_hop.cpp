@@ -6,7 +6,7 @@
 // touch-down is the plastic impact of eqs 5-7. Simulated in full (hop_sim.hpp: Boost.Odeint on
 // the multibody model), checked against an independent point-mass spring-mass integration.
 //
-// What it shows (README, "Full-body tracking", the Tamaddoni table): the first hop comes within
+// What it shows (README, "The papers, reproduced", the Tamaddoni table): the first hop comes within
 // 3-4 % of the paper's cycle, stance fraction and speed and matches its 6 cm per cycle; it does
 // not repeat: under exact tracking the ground force passes through the CoM, so the
 // angular momentum about the CoM is constant from touch-down to the next impact, and the
@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <complex>
 #include <cstdio>
 
 using namespace trk;
@@ -100,6 +102,128 @@ Run run(int n) {
     r.hops.push_back(std::move(c));
   }
   return r;
+}
+
+// The periodic hop. The paper finds it by choosing the initial conditions so that eq 32 holds
+// (the torso's angle and rate return, the foot is on the ground; "the number of initial
+// conditions (six) exceeds the number of periodicity conditions"); here the full robot's return
+// map P (post-impact touch-down state to the next one, the whole hop simulated) is solved for a
+// fixed point by Newton with a central-difference Jacobian. The touch-down posture is Table 2's
+// (shank 0, thigh -pi/6, torso pi/8) and so is the shank's pre-impact rate (5.6 rad/s, the
+// cubic's end rate); the unknowns are the three post-impact rates and the thigh's pre-impact rate
+// (Table 2's -3.0 rad/s the start), and the equations are the torso angle's and the three rates'
+// return (the shank and thigh angles return by the flight's posture target).
+struct Gait {
+  double shank_rate = kTable2Rates[0];  // rad/s, pre-impact (cubic end rate)
+  double thigh_rate = kTable2Rates[1];
+  bool joint_targets = false;  // eq 28 literally: the cubics end at Table 2's joint angles, not its CoM posture
+};
+
+Eigen::VectorXd postImpact(const HopCycle& c) {
+  Eigen::VectorXd x(6);
+  x << c.q_next, c.qd_next;
+  return x;
+}
+
+// One hop from the pinned touch-down state x = (q, qd), foot at the origin.
+HopCycle hopFrom(const Eigen::VectorXd& x, const Gait& g) {
+  const Model pinned = pinnedModel(Eigen::Vector2d::Zero());
+  Data d(pinned);
+  Eigen::VectorXd q, qd;
+  tableState(kTable2Angles, kTable2Rates, q, qd);
+  const PolarState posture = polarAbout(Eigen::Vector2d::Zero(), centerOfMass(pinned, d, q), centerOfMassVelocity(pinned, d, q, qd));
+  const double km = kK / pinned.totalMass();
+  const auto reference = [km](const PolarState& td) { return StanceReference(PassiveSlipReference(kG, km, td, kDeltaL0)); };
+  const auto target = [&](const FlightState&) {
+    TouchdownTarget t{posture.l, posture.alpha, 0.0, Eigen::Vector2d(g.shank_rate, g.thigh_rate)};
+    if (g.joint_targets) t.end_angles = Eigen::Vector2d(kTable2Angles[0], kTable2Angles[1]);
+    return t;
+  };
+  return hopCycle(Eigen::Vector2d::Zero(), x.head(3), x.tail(3), 0.0, reference, target, PdGains{8.0, 6.0});
+}
+
+Eigen::VectorXd stateFrom(const Eigen::Vector3d& rates) {
+  Eigen::VectorXd q, qd, x(6);
+  tableState(kTable2Angles, rates, q, qd);
+  x << q, qd;
+  return x;
+}
+
+struct FixedPoint {
+  bool ok = false;
+  Eigen::Vector3d rates;  // post-impact absolute rates (rad/s)
+  Gait gait;
+  Eigen::VectorXd x;      // pinned state
+  double residual = 0.0;  // |P(x) - x|
+  int iterations = 0;
+  HopCycle hop;
+};
+
+FixedPoint fixedPoint(bool joint_targets = false) {
+  const Model pinned = pinnedModel(Eigen::Vector2d::Zero());
+  const auto F = [&](const Eigen::Vector4d& z, bool& ok) {
+    const HopCycle c = hopFrom(stateFrom(z.head<3>()), Gait{kTable2Rates[0], z[3], joint_targets});
+    ok = c.ok;
+    Eigen::Vector4d f = Eigen::Vector4d::Zero();
+    if (!ok) return f;
+    const Eigen::VectorXd th = absoluteAngles(pinned, c.q_next), thd = absoluteRates(pinned, c.qd_next);
+    f << th[2] - kTable2Angles[2], thd[0] - z[0], thd[1] - z[1], thd[2] - z[2];
+    return f;
+  };
+  FixedPoint fp;
+  Eigen::Vector4d z(kTable2Rates[0], kTable2Rates[1], kTable2Rates[2], kTable2Rates[1]);
+  bool ok = false;
+  Eigen::Vector4d f = F(z, ok);
+  for (; ok && fp.iterations < 20 && f.norm() > 1e-10; ++fp.iterations) {
+    Eigen::Matrix4d J;
+    for (int k = 0; k < 4; ++k) {
+      const double h = 1e-6;
+      Eigen::Vector4d zp = z, zm = z;
+      zp[k] += h;
+      zm[k] -= h;
+      bool okp = false, okm = false;
+      J.col(k) = (F(zp, okp) - F(zm, okm)) / (2 * h);
+      if (!okp || !okm) return fp;
+    }
+    const Eigen::Vector4d dz = J.fullPivLu().solve(-f);
+    double s = std::min(1.0, 0.5 / dz.norm());  // at most 0.5 rad/s a step, halved until |F| falls
+    Eigen::Vector4d fn = F(z + s * dz, ok);
+    while ((!ok || fn.norm() >= f.norm()) && s > 1e-6) {
+      s *= 0.5;
+      fn = F(z + s * dz, ok);
+    }
+    if (!ok || fn.norm() >= f.norm()) break;  // no descent: converged to the integrator's accuracy
+    z += s * dz;
+    f = fn;
+  }
+  fp.rates = z.head<3>();
+  fp.gait = Gait{kTable2Rates[0], z[3], joint_targets};
+  fp.x = stateFrom(fp.rates);
+  fp.hop = hopFrom(fp.x, fp.gait);
+  fp.ok = fp.hop.ok;
+  if (fp.ok) fp.residual = (postImpact(fp.hop) - fp.x).norm();
+  return fp;
+}
+
+// The monodromy: central differences of P at x with step h in each pinned coordinate.
+Eigen::MatrixXd monodromy(const FixedPoint& fp, double h) {
+  Eigen::MatrixXd J(6, 6);
+  for (int k = 0; k < 6; ++k) {
+    Eigen::VectorXd xp = fp.x, xm = fp.x;
+    xp[k] += h;
+    xm[k] -= h;
+    J.col(k) = (postImpact(hopFrom(xp, fp.gait)) - postImpact(hopFrom(xm, fp.gait))) / (2 * h);
+  }
+  return J;
+}
+
+// Eigenvalues sorted by decreasing modulus.
+Eigen::VectorXcd sortedEigenvalues(const Eigen::MatrixXd& J) {
+  Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(J).eigenvalues();
+  std::sort(ev.data(), ev.data() + ev.size(), [](const std::complex<double>& a, const std::complex<double>& b) {
+    return std::abs(a) > std::abs(b);
+  });
+  return ev;
 }
 
 }  // namespace paper_hop
@@ -192,4 +316,117 @@ TEST(TamaddoniPaperHop, ItDoesNotRepeatTheTorsoTurnsForwardEveryHop) {
               r.H_td0, a.H_takeoff, a.H_touchdown, H_after);
   std::printf("  torso at touch-down (deg): %.2f (Table 2), %.2f, %.2f; speed %.4f then %.4f m/s\n",
               r.torso0 * 180 / kPi, torso1 * 180 / kPi, torso2 * 180 / kPi, v1, v2);
+}
+
+
+TEST(TamaddoniPaperHop, FixedPointByNewtonOnTheFullRobotsReturnMap) {
+  const paper_hop::FixedPoint fp = paper_hop::fixedPoint();
+  ASSERT_TRUE(fp.ok) << fp.hop.why;
+  // A periodic hop exists, as the paper says: the return map closes to the integrator's accuracy.
+  EXPECT_LT(fp.residual, 1e-9);
+  EXPECT_LE(fp.iterations, 10);
+  // The fixed point (README): post-impact rates and the thigh's pre-impact rate, beside Table 2's
+  // 5.6, -3.0, -1.0 (Table 2 lists one set of rates; the shank's 5.6 is kept as the cubic's end).
+  EXPECT_NEAR(fp.rates[0], 5.723, 5e-4);
+  EXPECT_NEAR(fp.rates[1], -1.914, 5e-4);
+  EXPECT_NEAR(fp.rates[2], -0.782, 5e-4);
+  EXPECT_NEAR(fp.gait.thigh_rate, -1.731, 5e-4);
+  // It repeats when simulated on: three more hops stay on it (an unstable orbit: errors grow by
+  // about 1.17 per hop from the residual, so 1e-8 holds).
+  Eigen::VectorXd x = fp.x;
+  for (int i = 0; i < 3; ++i) {
+    const HopCycle c = paper_hop::hopFrom(x, fp.gait);
+    ASSERT_TRUE(c.ok) << c.why;
+    x = paper_hop::postImpact(c);
+  }
+  EXPECT_LT((x - fp.x).norm(), 1e-8);
+
+  const HopCycle& c = fp.hop;
+  const double t_stance = c.t_to - c.t_td, cycle = c.t_next_td - c.t_td, advance = c.next_foot.x() - c.foot.x();
+  // The gait at the fixed point (README table, at its precision).
+  EXPECT_NEAR(cycle, 0.194, 5e-4);
+  EXPECT_NEAR(100 * t_stance / cycle, 78.45, 0.005);
+  EXPECT_NEAR(100 * advance, 7.47, 0.005);
+  EXPECT_NEAR(100 * advance / cycle, 38.45, 0.005);
+  EXPECT_NEAR(c.impact_energy, 0.01565, 5e-6);
+  EXPECT_NEAR(c.apex.y, 0.1650, 5e-5);
+
+  std::printf("Tamaddoni 2010, the periodic hop (Newton, %d iterations, |P(x) - x| = %.1e)\n", fp.iterations, fp.residual);
+  std::printf("  post-impact rates %.4f %.4f %.4f rad/s, thigh's pre-impact rate %.4f (Table 2: 5.6 -3.0 -1.0)\n", fp.rates[0],
+              fp.rates[1], fp.rates[2], fp.gait.thigh_rate);
+  std::printf("  cycle %.6f s, stance %.6f, advance %.6f m, speed %.6f m/s, impact %.6f J, apex %.6f m\n", cycle,
+              t_stance / cycle, advance, advance / cycle, c.impact_energy, c.apex.y);
+}
+
+TEST(TamaddoniPaperHop, TheCoMIsSelfStableTheTorsoIsNot) {
+  const paper_hop::FixedPoint fp = paper_hop::fixedPoint();
+  ASSERT_TRUE(fp.ok) << fp.hop.why;
+  // Eigenvalues of the full robot's return map at two difference steps (they agree: the
+  // Jacobian is resolved, not noise).
+  const Eigen::VectorXcd e5 = paper_hop::sortedEigenvalues(paper_hop::monodromy(fp, 1e-5));
+  const Eigen::VectorXcd e6 = paper_hop::sortedEigenvalues(paper_hop::monodromy(fp, 1e-6));
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(std::abs(e5[k]), std::abs(e6[k]), 1e-3) << k;
+  // Two are zero: the controller's outputs (the flight lands shank and thigh on the posture and
+  // the rates whatever the state, the stance's reference restarts at the robot's state).
+  EXPECT_LT(std::abs(e6[4]), 1e-5);
+  EXPECT_LT(std::abs(e6[5]), 1e-5);
+  // The CoM's modes are stable, as the paper says (the plastic impact with prescribed joint
+  // rates and eq 34's injection): a pair at 0.766 and one at 0.020.
+  EXPECT_NEAR(e6[1].real(), 0.765, 5e-4);
+  EXPECT_NEAR(std::abs(e6[1].imag()), 0.040, 1e-3);  // a slow spiral
+  EXPECT_NEAR(std::abs(e6[2]), std::abs(e6[1]), 1e-12);
+  EXPECT_NEAR(std::abs(e6[3]), 0.020, 1e-3);
+  // One is not: 1.166, the torso (its eigenvector is mostly the torso's angle and rate).
+  EXPECT_NEAR(e6[0].real(), 1.166, 5e-4);
+  EXPECT_EQ(e6[0].imag(), 0.0);
+  {
+    const Eigen::MatrixXd J = paper_hop::monodromy(fp, 1e-6);
+    const Eigen::EigenSolver<Eigen::MatrixXd> es(J);
+    int k = 0;
+    for (int i = 1; i < 6; ++i)
+      if (std::abs(es.eigenvalues()[i]) > std::abs(es.eigenvalues()[k])) k = i;
+    const Model pinned = pinnedModel(Eigen::Vector2d::Zero());
+    const Eigen::VectorXd v = es.eigenvectors().col(k).real();
+    const Eigen::VectorXd dth = absoluteAngles(pinned, Eigen::VectorXd(fp.x.head(3) + v.head(3))) - absoluteAngles(pinned, fp.x.head(3));
+    const Eigen::VectorXd dthd = absoluteRates(pinned, Eigen::VectorXd(v.tail(3)));
+    EXPECT_GT(std::abs(dth[2]), 2.0 * std::max(std::abs(dth[0]), std::abs(dth[1])));
+    EXPECT_GT(std::abs(dthd[2]), 2.0 * std::max(std::abs(dthd[0]), std::abs(dthd[1])));
+  }
+  // Independent of the Jacobian: a 1e-6 rad/s error in the torso's rate, simulated on, grows by
+  // the unstable eigenvalue per hop once the stable modes have died out.
+  Eigen::VectorXd x = fp.x;
+  x[5] += 1e-6;  // the torso's (relative) rate
+  std::vector<double> err;
+  for (int i = 0; i < 8; ++i) {
+    const HopCycle c = paper_hop::hopFrom(x, fp.gait);
+    ASSERT_TRUE(c.ok) << c.why;
+    x = paper_hop::postImpact(c);
+    err.push_back((x - fp.x).norm());
+  }
+  EXPECT_NEAR(err[6] / err[5], 1.16, 0.005);
+  EXPECT_NEAR(err[7] / err[6], 1.17, 0.005);
+
+  // Read literally (eq 28's cubics end at Table 2's joint angles instead of its CoM posture),
+  // the same fixed point (the two targets agree on it) has a worse torso mode.
+  const paper_hop::FixedPoint lit = paper_hop::fixedPoint(true);
+  ASSERT_TRUE(lit.ok) << lit.hop.why;
+  EXPECT_LT(lit.residual, 1e-9);
+  EXPECT_NEAR(lit.gait.thigh_rate, fp.gait.thigh_rate, 1e-6);
+  {  // the flight of TouchdownTarget::end_angles: both ends of each cubic as given, the foot on the ground at T
+    const FlightPlan& f = lit.hop.flight;
+    for (int k = 0; k < 2; ++k) {
+      const auto& cu = f.cubic[static_cast<std::size_t>(k)];
+      const double T = f.T;
+      EXPECT_NEAR(cu[0] + cu[1] * T + cu[2] * T * T + cu[3] * T * T * T, paper_hop::kTable2Angles[k], 1e-12);
+      EXPECT_NEAR(cu[1] + 2 * cu[2] * T + 3 * cu[3] * T * T, k == 0 ? lit.gait.shank_rate : lit.gait.thigh_rate, 1e-9);
+    }
+    EXPECT_NEAR(lit.hop.foot_height_td, 0.0, 1e-8);  // the full simulation's foot, not the planner's
+  }
+  const Eigen::VectorXcd el = paper_hop::sortedEigenvalues(paper_hop::monodromy(lit, 1e-6));
+  EXPECT_NEAR(std::abs(el[0]), 1.91, 0.005);
+
+  std::printf("  eigenvalues of the robot's return map:");
+  for (int k = 0; k < 6; ++k) std::printf(" (%.4f%+.4fi)", e6[k].real(), e6[k].imag());
+  std::printf("\n  an error in the torso rate grows by %.4f, %.4f per hop; joint-angle targets: largest |eig| %.4f\n",
+              err[6] / err[5], err[7] / err[6], std::abs(el[0]));
 }

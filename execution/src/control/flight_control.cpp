@@ -178,6 +178,33 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
     return r;
   };
 
+  if (target.end_angles && target.end_rates) {
+    // Eq 28 literally: both ends of each cubic are given; only the touch-down time is free, the
+    // time at which the foot reaches the ground (secant from the posture's ballistic estimate).
+    const Eigen::Vector4d z(target.end_angles->x(), target.end_angles->y(), target.end_rates->x(), target.end_rates->y());
+    const auto footHeight = [&](double Tn) {
+      plan.T = Tn;
+      setEnds(z);
+      Eigen::VectorXd th, thd;
+      integrate(plan, red, Tn, options.ode_steps, th, thd);
+      const double com_y = plan.com0_W.y() + plan.comvel0_W.y() * Tn - 0.5 * g * Tn * Tn;
+      return com_y - red.rel(th).y() - target.y_ground;
+    };
+    double Ta = T, Tb = 1.01 * T, fa = footHeight(Ta), fb = footHeight(Tb);
+    for (plan.iterations = 0; plan.iterations < options.max_newton && std::abs(fb) > options.tolerance; ++plan.iterations) {
+      if (fb == fa) break;
+      const double Tn = Tb - fb * (Tb - Ta) / (fb - fa);
+      Ta = Tb;
+      fa = fb;
+      Tb = Tn;
+      if (!(Tb > 0.0)) break;
+      fb = footHeight(Tb);
+    }
+    plan.residual = std::abs(fb);
+    if (!(Tb > 0.0) || !(plan.residual < 1e3 * options.tolerance)) plan.status = FlightPlanStatus::not_converged;
+    return plan;
+  }
+
   // Start: the take-off posture held (rates zero at the end, or the given ones).
   Eigen::Vector4d z(th0[plan.profiled_links[0]], th0[plan.profiled_links[1]], 0.0, 0.0);
   if (target.end_rates) z.tail<2>() = *target.end_rates;

@@ -19,7 +19,10 @@
 ///   d/dt(CoM - foot) = CoM velocity   (foot at rest: eq 33)   (2 equations),
 /// with the free angle from the reduced ODE. The foot then lands without impact. With
 /// TouchdownTarget::end_rates the last two equations fix the end rates instead (eq 33 off) and
-/// the foot lands with a velocity, through the impact (eqs 5-7).
+/// the foot lands with a velocity, through the impact (eqs 5-7). With TouchdownTarget::end_angles
+/// as well (eq 28 read literally: the previous touch-down's joint angles, not its CoM posture)
+/// both ends of each cubic are given and only T is solved, by secant, for the foot to reach the
+/// ground.
 
 #include <slipstep/execution/control/output_tracking.hpp>
 
@@ -39,7 +42,11 @@ struct TouchdownTarget {
   /// When set, the profiled links' absolute rates at touch-down (rad/s) in place of eq 33: the
   /// cubics end at these rates (Tamaddoni eq 28 with its pre-impact rates) and the foot meets
   /// the ground with the velocity they give, through an impact. Unset: the foot lands at rest.
-  std::optional<Eigen::Vector2d> end_rates;
+  std::optional<Eigen::Vector2d> end_rates{};
+  /// With end_rates: the profiled links' absolute angles at touch-down (rad) in place of the
+  /// posture l_td, alpha_td (Tamaddoni eq 28 read literally: the joint angles of the previous
+  /// touch-down). The touch-down time is then when the foot reaches y_ground, found by secant.
+  std::optional<Eigen::Vector2d> end_angles{};
 };
 
 struct FlightOptions {
