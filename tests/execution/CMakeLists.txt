@@ -19,7 +19,7 @@ slipstep_execution_test(test_tracking test_stance.cpp test_flight.cpp test_corre
 slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp test_guo_library.cpp)
 # The 5-DOF biped: pinned and reduced dynamics against the floating model's constrained
 # dynamics, the walking controllers' closed-loop claims, walks; running plans.
-slipstep_execution_test(test_biped test_biped.cpp)
+slipstep_execution_test(test_biped test_biped.cpp test_biped_fixed_points.cpp)
 slipstep_execution_test(test_biped_run test_biped_run.cpp)
 # The plan executor and the planning-vs-execution regression (re-plans each stored case and
 # executes it on both plants: MuJoCo and the internal one).

@@ -151,21 +151,23 @@ class Walker {
     return g;
   }
 
-  WalkResult run(const InitialState& init) {
+  // From the VLO state init (left stance), or, with at_vlo false, from a take-off state of leg
+  // \p stance (no VLO recorded at t = 0).
+  WalkResult run(const InitialState& init, bool at_vlo = true, int stance = kLeft) {
     WalkResult r;
     r.peak_torque = Eigen::VectorXd::Zero(6);
     r.min_normal_force = std::numeric_limits<double>::infinity();
     phase_ = Phase{};
-    phase_.stance = kLeft;
+    phase_.stance = stance;
     phase_.stance_foot_W = Eigen::Vector2d::Zero();
     State x;
     x << init.q, init.qd;
-    phase_.swing = makeSwingSpline(bm_.pinned(0), data_[0], slip_, opt_.gains, init.q, init.qd);
+    phase_.swing = makeSwingSpline(bm_.pinned(stance), data_[stance], slip_, opt_.gains, init.q, init.qd);
     armed_ = false;
     double t = 0.0, ss_start = 0.0, next_record = 0.0;
     bool finishing = false;
-    r.vlo.push_back({0.0, 0, init.height, init.velocity_angle,
-                     evaluate(0.0, x).ctrl.slip_energy});
+    if (at_vlo) r.vlo.push_back({0.0, 0, init.height, init.velocity_angle, evaluate(0.0, x).ctrl.slip_energy});
+    else last_vlo_ = -1.0;  // the VLO guard is armed from the start
     auto fault = [&](const std::string& what, double when) {
       r.ok = false;
       r.fault = what;
@@ -296,6 +298,7 @@ class Walker {
         phase_.swing = makeSwingSpline(bm_.pinned(o), data_[o], slip_, opt_.gains, x.head<5>(), x.tail<5>());
         armed_ = false;
         ss_start = t;
+        r.takeoffs.push_back({t, o, x.head<5>(), x.tail<5>()});
       }
       if (which == 1) {  // VLO
         const Eval e = evaluate(t, x);
@@ -406,6 +409,22 @@ WalkResult simulateWalk(const multibody::Model& model, const bipedal_slip::Biped
   }
   Walker w(bm, slip, options);
   return w.run(init);
+}
+
+WalkResult simulateWalkFrom(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip,
+                            const WalkOptions& options, const TakeoffState& start) {
+  validate(options);
+  validateSlip(slip);
+  if (start.stance != 0 && start.stance != 1) throw std::invalid_argument("start.stance: must be 0 (left) or 1 (right)");
+  if (start.q.size() != 5 || start.qd.size() != 5 || !start.q.allFinite() || !start.qd.allFinite())
+    throw std::invalid_argument("start.q, start.qd: must be 5 finite pinned coordinates each");
+  const Model bm(model);
+  InitialState init;
+  init.ok = true;
+  init.q = start.q;
+  init.qd = start.qd;
+  Walker w(bm, slip, options);
+  return w.run(init, false, start.stance);
 }
 
 }  // namespace slipstep::execution::garofalo5

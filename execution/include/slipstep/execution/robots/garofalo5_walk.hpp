@@ -105,6 +105,15 @@ struct Impact {
   int leg;              ///< 0 left, 1 right: the leg touching down
   double energy_lost;   ///< eq (6), J
 };
+/// A state on the take-off section, the Poincare section of the robot's own return map: just
+/// after the rear leg left the ground, in the pinned coordinates of the new stance leg (its foot
+/// at the origin of that model's frame). The controller keeps no memory across it (the swing
+/// spline is made there, from this state), so a walk started here continues as it would have.
+struct TakeoffState {
+  double t = 0.0;
+  int stance = 0;  ///< 0 left, 1 right (the two pinned models share coordinates)
+  Eigen::VectorXd q, qd;
+};
 struct WalkResult {
   bool ok = false;
   std::string fault;
@@ -113,6 +122,7 @@ struct WalkResult {
   std::vector<WalkSample> samples;
   std::vector<VloCrossing> vlo;
   std::vector<Impact> impacts;
+  std::vector<TakeoffState> takeoffs;  ///< every take-off, after the switch of stance leg
   Eigen::VectorXd peak_torque;  ///< |tau| max per joint, order of WalkSample::tau
   double min_normal_force = 0.0;
   double peak_friction_ratio = 0.0;
@@ -123,6 +133,13 @@ struct WalkResult {
 /// SLIP \p slip. Throws std::invalid_argument("field: rule") on invalid options or model.
 [[nodiscard]] WalkResult simulateWalk(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip,
                                       const WalkOptions& options);
+
+/// The same walk started on the take-off section at \p start (start.t is the walk's t = 0) instead
+/// of the VLO: the robot's return map is start -> result.takeoffs[0] (Newton on it for the
+/// fixed points: tests/execution/test_biped_fixed_points.cpp). The initial-condition options
+/// are not used; the first VLO entry is the first crossing.
+[[nodiscard]] WalkResult simulateWalkFrom(const multibody::Model& model, const bipedal_slip::BipedalSlipParams& slip,
+                                          const WalkOptions& options, const TakeoffState& start);
 
 /// The VLO initial state used by simulateWalk: left-stance pinned q, qd (foot at the origin).
 struct InitialState {
