@@ -103,9 +103,15 @@ FixedPoint fixedPoint(garofalo5::ControllerKind c, double k_E) {
   if (!s.ok) return fp;
   Vec f = s.next - x;
   for (; fp.iterations < 12 && f.norm() > 1e-10; ++fp.iterations) {
-    bool ok = false;
-    const Eigen::Matrix<double, 10, 10> J = monodromy(x, o, 1e-6, ok);
-    if (!ok) return fp;
+    // Newton's Jacobian by forward differences (half the walks of the monodromy's central ones).
+    Eigen::Matrix<double, 10, 10> J;
+    for (int k = 0; k < 10; ++k) {
+      Vec xp = x;
+      xp[k] += 1e-7;
+      const Step a = step(xp, o);
+      if (!a.ok) return fp;
+      J.col(k) = (a.next - s.next) / 1e-7;
+    }
     const Vec dx = (J - Eigen::Matrix<double, 10, 10>::Identity()).fullPivLu().solve(-f);
     double a = 1.0;
     Step sn = step(x + dx, o);
@@ -115,6 +121,7 @@ FixedPoint fixedPoint(garofalo5::ControllerKind c, double k_E) {
     }
     if (!sn.ok || (sn.next - x - a * dx).norm() >= f.norm()) break;
     x += a * dx;
+    s = sn;
     f = sn.next - x;
   }
   fp.x = x;
