@@ -117,6 +117,10 @@ struct Gait {
   double shank_rate = kTable2Rates[0];  // rad/s, pre-impact (cubic end rate)
   double thigh_rate = kTable2Rates[1];
   bool joint_targets = false;  // eq 28 literally: the cubics end at Table 2's joint angles, not its CoM posture
+  // An addition, not the paper's (TorsoFeedback below): the shank's end rate moved by
+  // K (x - x_ref), x the sensed post-impact touch-down state of the hop, K of one row.
+  Eigen::RowVectorXd K;
+  Eigen::VectorXd x_ref;
 };
 
 Eigen::VectorXd postImpact(const HopCycle& c) {
@@ -134,8 +138,10 @@ HopCycle hopFrom(const Eigen::VectorXd& x, const Gait& g) {
   const PolarState posture = polarAbout(Eigen::Vector2d::Zero(), centerOfMass(pinned, d, q), centerOfMassVelocity(pinned, d, q, qd));
   const double km = kK / pinned.totalMass();
   const auto reference = [km](const PolarState& td) { return StanceReference(PassiveSlipReference(kG, km, td, kDeltaL0)); };
+  Eigen::Vector2d rates(g.shank_rate, g.thigh_rate);
+  if (g.K.size() > 0) rates.x() += g.K.dot(x - g.x_ref);
   const auto target = [&](const FlightState&) {
-    TouchdownTarget t{posture.l, posture.alpha, 0.0, Eigen::Vector2d(g.shank_rate, g.thigh_rate)};
+    TouchdownTarget t{posture.l, posture.alpha, 0.0, rates};
     if (g.joint_targets) t.end_angles = Eigen::Vector2d(kTable2Angles[0], kTable2Angles[1]);
     return t;
   };
@@ -224,6 +230,29 @@ Eigen::VectorXcd sortedEigenvalues(const Eigen::MatrixXd& J) {
     return std::abs(a) > std::abs(b);
   });
   return ev;
+}
+
+// The torso regulated (an addition, not the paper's): the shank's pre-impact end rate of each
+// flight is 5.6 rad/s + K (x - x*), x the touch-down state sensed at the start of the hop (joint
+// angles and rates), K a discrete LQR gain (Q = I, R = 0.01) on the robot's return map
+// linearised at the fixed point (the monodromy and the end rate's column, central differences).
+// The fixed point is unchanged (K (x* - x*) = 0); only its stability changes.
+Eigen::RowVectorXd torsoFeedbackGain(const FixedPoint& fp, const Eigen::MatrixXd& A) {
+  Gait a = fp.gait, b = fp.gait;
+  a.shank_rate += 1e-6;
+  b.shank_rate -= 1e-6;
+  const Eigen::VectorXd B = (postImpact(hopFrom(fp.x, a)) - postImpact(hopFrom(fp.x, b))) / 2e-6;
+  const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(6, 6);
+  const double R = 0.01;
+  Eigen::MatrixXd P = Q;
+  for (int it = 0; it < 5000; ++it) {  // the Riccati recursion to its fixed point
+    const double S = R + B.dot(P * B);
+    const Eigen::MatrixXd Pn = Q + A.transpose() * P * A - (A.transpose() * P * B) * (B.transpose() * P * A) / S;
+    const double change = (Pn - P).norm();
+    P = Pn;
+    if (change < 1e-12 * P.norm()) break;
+  }
+  return -(B.transpose() * P * A) / (R + B.dot(P * B));
 }
 
 }  // namespace paper_hop
@@ -429,4 +458,40 @@ TEST(TamaddoniPaperHop, TheCoMIsSelfStableTheTorsoIsNot) {
   for (int k = 0; k < 6; ++k) std::printf(" (%.4f%+.4fi)", e6[k].real(), e6[k].imag());
   std::printf("\n  an error in the torso rate grows by %.4f, %.4f per hop; joint-angle targets: largest |eig| %.4f\n",
               err[6] / err[5], err[7] / err[6], std::abs(el[0]));
+}
+
+
+TEST(TamaddoniPaperHop, AnAddedStateFeedbackOnTheShanksEndRateStabilisesTheTorso) {
+  const paper_hop::FixedPoint fp = paper_hop::fixedPoint();
+  ASSERT_TRUE(fp.ok) << fp.hop.why;
+  const Eigen::MatrixXd A = paper_hop::monodromy(fp, 1e-6);
+  paper_hop::FixedPoint g = fp;
+  g.gait.K = paper_hop::torsoFeedbackGain(fp, A);
+  g.gait.x_ref = fp.x;
+  // Still the same periodic hop.
+  const HopCycle c = paper_hop::hopFrom(g.x, g.gait);
+  ASSERT_TRUE(c.ok) << c.why;
+  EXPECT_LT((paper_hop::postImpact(c) - g.x).norm(), 1e-9);
+  // The closed loop's eigenvalues, by central differences of the full robot's map with the law
+  // in it (not from the design's linearisation): all inside the unit circle, the largest 0.831.
+  const Eigen::VectorXcd ev = paper_hop::sortedEigenvalues(paper_hop::monodromy(g, 1e-6));
+  EXPECT_NEAR(std::abs(ev[0]), 0.831, 5e-4);
+  EXPECT_LT(std::abs(ev[0]), 1.0);
+  // Independently of the Jacobians: a 1e-3 rad/s error in the torso's rate, simulated on,
+  // shrinks (12 hops: below 0.3 of where the first hop put it), where the paper's loop grows it.
+  Eigen::VectorXd x = g.x;
+  x[5] += 1e-3;
+  std::vector<double> err;
+  for (int i = 0; i < 12; ++i) {
+    const HopCycle h = paper_hop::hopFrom(x, g.gait);
+    ASSERT_TRUE(h.ok) << h.why;
+    x = paper_hop::postImpact(h);
+    err.push_back((x - g.x).norm());
+  }
+  EXPECT_LT(err[11], 0.3 * err[0]);
+  std::printf("  torso regulated (an addition): K =");
+  for (int k = 0; k < 6; ++k) std::printf(" %.3f", g.gait.K[k]);
+  std::printf("; |eigenvalues|");
+  for (int k = 0; k < 6; ++k) std::printf(" %.4f", std::abs(ev[k]));
+  std::printf("; a torso-rate error %.1e after one hop, %.1e after twelve\n", err[0], err[11]);
 }
