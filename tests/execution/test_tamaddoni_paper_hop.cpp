@@ -232,6 +232,21 @@ Eigen::VectorXcd sortedEigenvalues(const Eigen::MatrixXd& J) {
   return ev;
 }
 
+// Distance from the fixed point after each of n hops simulated from it with an error of d_rate
+// in the torso's (relative) rate; shorter when a hop fails.
+std::vector<double> torsoRateErrorSimulated(const FixedPoint& fp, double d_rate, int n) {
+  Eigen::VectorXd x = fp.x;
+  x[5] += d_rate;
+  std::vector<double> err;
+  for (int i = 0; i < n; ++i) {
+    const HopCycle c = hopFrom(x, fp.gait);
+    if (!c.ok) break;
+    x = postImpact(c);
+    err.push_back((x - fp.x).norm());
+  }
+  return err;
+}
+
 // The torso regulated (an addition, not the paper's): the shank's pre-impact end rate of each
 // flight is 5.6 rad/s + K (x - x*), x the touch-down state sensed at the start of the hop (joint
 // angles and rates), K a discrete LQR gain (Q = I, R = 0.01) on the robot's return map
@@ -423,15 +438,8 @@ TEST(TamaddoniPaperHop, TheCoMIsSelfStableTheTorsoIsNot) {
   }
   // Independent of the Jacobian: a 1e-6 rad/s error in the torso's rate, simulated on, grows by
   // the unstable eigenvalue per hop once the stable modes have died out.
-  Eigen::VectorXd x = fp.x;
-  x[5] += 1e-6;  // the torso's (relative) rate
-  std::vector<double> err;
-  for (int i = 0; i < 8; ++i) {
-    const HopCycle c = paper_hop::hopFrom(x, fp.gait);
-    ASSERT_TRUE(c.ok) << c.why;
-    x = paper_hop::postImpact(c);
-    err.push_back((x - fp.x).norm());
-  }
+  const std::vector<double> err = paper_hop::torsoRateErrorSimulated(fp, 1e-6, 8);
+  ASSERT_EQ(err.size(), 8u);
   EXPECT_NEAR(err[6] / err[5], 1.16, 0.005);
   EXPECT_NEAR(err[7] / err[6], 1.17, 0.005);
 
@@ -479,15 +487,8 @@ TEST(TamaddoniPaperHop, AnAddedStateFeedbackOnTheShanksEndRateStabilisesTheTorso
   EXPECT_LT(std::abs(ev[0]), 1.0);
   // Independently of the Jacobians: a 1e-3 rad/s error in the torso's rate, simulated on,
   // shrinks (12 hops: below 0.3 of where the first hop put it), where the paper's loop grows it.
-  Eigen::VectorXd x = g.x;
-  x[5] += 1e-3;
-  std::vector<double> err;
-  for (int i = 0; i < 12; ++i) {
-    const HopCycle h = paper_hop::hopFrom(x, g.gait);
-    ASSERT_TRUE(h.ok) << h.why;
-    x = paper_hop::postImpact(h);
-    err.push_back((x - g.x).norm());
-  }
+  const std::vector<double> err = paper_hop::torsoRateErrorSimulated(g, 1e-3, 12);
+  ASSERT_EQ(err.size(), 12u);
   EXPECT_LT(err[11], 0.3 * err[0]);
   std::printf("  torso regulated (an addition): K =");
   for (int k = 0; k < 6; ++k) std::printf(" %.3f", g.gait.K[k]);
