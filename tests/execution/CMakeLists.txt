@@ -16,7 +16,7 @@ slipstep_execution_test(test_tracking test_stance.cpp test_flight.cpp test_corre
 # independently by simulateHybrid, reproduction numbers; the plan executor on the 4-link; the
 # stored gaits (test_guo_library.cpp: the suite's one gait optimisation; the other tests rebuild
 # data/gaits' gaits, read by the codec).
-slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp test_guo_library.cpp)
+slipstep_execution_test(test_guo test_guo.cpp test_guo_executor.cpp test_guo_library.cpp test_guo_paper.cpp)
 # The 5-DOF biped: pinned and reduced dynamics against the floating model's constrained
 # dynamics, the walking controllers' closed-loop claims, walks; running plans.
 slipstep_execution_test(test_biped test_biped.cpp test_biped_fixed_points.cpp)

@@ -396,6 +396,11 @@ TEST(GuoShooting, RelaxedHopResimulatedSatisfiesEveryConstraint) {
   EXPECT_NEAR(g.flight_energy, 81.1, 0.05);
   EXPECT_NEAR(g.stance_energy, 109.7, 0.05);
   EXPECT_NEAR(g.cost_of_transport, 7.2, 0.05);
+  // The motors' absolute work (the README's table of the papers: the exact model's column).
+  EXPECT_NEAR(g.flight.absolute_work, 70.9, 0.05);
+  EXPECT_NEAR(g.stance.absolute_work, 38.1, 0.05);
+  EXPECT_NEAR((g.flight.absolute_work + g.stance.absolute_work) / (relaxedModel().totalMass() * relaxedModel().gravity() * 0.25),
+              4.11, 5e-3);
 }
 
 // The README's reading of the paper's own numbers: its cost of transport from its printed
@@ -445,6 +450,29 @@ TEST(GuoShooting, RealSoleHopResimulatedSatisfiesEveryConstraint) {
   EXPECT_NEAR(g.stance_energy, 97.0, 0.05);
   EXPECT_NEAR(g.cost_of_transport, 4.2, 0.05);
   const ResimCheck c = resimulate(model, g, options);
+  // The motors' absolute work (the paper's "energy consumed", test_guo_paper.cpp), and the same
+  // integral by the trapezoidal rule over the independent re-simulation's 1 ms samples, the
+  // torques from the gait's controller there (it ends 2 ms before the planned lift-off).
+  std::printf("  absolute work: flight %.3f J, stance %.3f J\n", g.flight.absolute_work, g.stance.absolute_work);
+  {
+    Controller ctl = guo4::gaitController(model, g, options);
+    const auto& dofs = model.actuatedDofs();
+    double resim_work = 0.0, prev_power = NAN, prev_t = NAN;
+    Eigen::VectorXd u(3);
+    for (const HybridSample& s : c.res.samples) {
+      ctl(s.t, s.q, s.qd, s.mode, std::span<const int>(s.active.data(), s.active.size()), u);
+      double power = 0.0;
+      for (int a = 0; a < 3; ++a) power += std::abs(u[a] * s.qd[dofs[static_cast<std::size_t>(a)]]);
+      if (!std::isnan(prev_power)) resim_work += 0.5 * (power + prev_power) * (s.t - prev_t);
+      prev_power = power;
+      prev_t = s.t;
+    }
+    EXPECT_NEAR(resim_work, g.flight.absolute_work + g.stance.absolute_work, 0.02 * resim_work);
+  }
+  EXPECT_NEAR(g.flight.absolute_work, 17.6, 0.05);  // the README's table of the papers
+  EXPECT_NEAR(g.stance.absolute_work, 34.9, 0.05);
+  EXPECT_NEAR((g.flight.absolute_work + g.stance.absolute_work) / (model.totalMass() * model.gravity() * p.step_length), 1.98,
+              5e-3);
   EXPECT_NEAR(c.min_zmp_margin, 0.010, 5e-4);       // "10 mm inside the real sole"
   EXPECT_NEAR(c.max_friction_ratio, 0.17, 0.005);  // "friction use at 0.17"
   // Every path sample of the shooting keeps the centre of pressure zmp_margin inside the sole.

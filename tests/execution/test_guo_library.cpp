@@ -58,6 +58,7 @@ void expectSamePhase(const guo4::OptimisedPhase& a, const guo4::OptimisedPhase& 
   EXPECT_BITS(a.cost, b.cost);
   EXPECT_BITS(a.energy, b.energy);
   EXPECT_BITS(a.positive_work, b.positive_work);
+  EXPECT_BITS(a.absolute_work, b.absolute_work);
   EXPECT_BITS(a.max_equality_error, b.max_equality_error);
   EXPECT_BITS(a.max_inequality_violation, b.max_inequality_violation);
   expectSameMatrix(a.q_end, b.q_end, "q_end");

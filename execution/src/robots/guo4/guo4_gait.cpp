@@ -130,11 +130,11 @@ void linearMaps(const multibody::Model& model, const Eigen::VectorXd& q, Eigen::
 // Direct single shooting of one phase.
 enum class Phase { flight, stance };
 
-using OdeState = std::vector<double>;  // q (nv), qd (nv), 1/2 int |u|^2, positive work
+using OdeState = std::vector<double>;  // q (nv), qd (nv), 1/2 int |u|^2, positive work, absolute work
 
 struct Outcome {
   std::vector<double> eq, ineq;
-  double energy = 0.0, work = 0.0;
+  double energy = 0.0, work = 0.0, absolute_work = 0.0;
   Eigen::VectorXd q_end, qd_end;
   std::vector<Sample> samples;
   bool finite = true;
@@ -158,7 +158,7 @@ class Shooter {
         theta_end_(std::move(theta_end)),
         thetadot_end_(std::move(thetadot_end)) {
     n_int_ = phase == Phase::flight ? opt.flight_intervals : opt.stance_intervals;
-    per_ = phase == Phase::flight ? 2 : 3;
+    per_ = phase == Phase::flight && opt.flight_model == FlightModel::physical ? 2 : 3;
     dt_ = duration_ / n_int_;
     active_[0] = idx_.sole;
     const multibody::LinkSpec& ank = model.link(idx_.shank);
@@ -179,16 +179,40 @@ class Shooter {
     return {x[3 * k], x[3 * k + 1], x[3 * k + 2]};
   }
 
-  // Accelerations and the applied torques (flight: ankle from the levelling law).
+  // Accelerations and the applied torques (flight: ankle from the levelling law, or the
+  // paper's foot held level); in the stance also the ground force (fx, fy, moment about the
+  // ankle) into stance_force_.
   void dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::Vector3d& u_dec,
                 Eigen::VectorXd& qdd, Eigen::Vector3d& u) {
     u = u_dec;
     if (phase_ == Phase::flight) {
-      levelledFlight(model_, data_, B_, idx_.ankle_dof, opt_.level_kp, opt_.level_kd, q, qd, u, qdd);
+      if (opt_.flight_model == FlightModel::physical)
+        levelledFlight(model_, data_, B_, idx_.ankle_dof, opt_.level_kp, opt_.level_kd, q, qd, u, qdd);
+      else
+        heldLevelFlight(q, qd, u, qdd);
+    } else if (std::isfinite(opt_.stance_coriolis_limit)) {
+      const StanceDynamics sd = paperStanceDynamics(model_, data_, q, qd, u, opt_.stance_coriolis_limit);
+      qdd = sd.qdd;
+      stance_force_ = {sd.force_W[0], sd.force_W[1], sd.moment};
     } else {
       constrainedForwardDynamics(model_, data_, q, qd, B_ * u, std::span<const int>(active_.data(), 1));
       qdd = data_.qdd;
+      const multibody::ContactForce& f = data_.contact_forces.front();
+      stance_force_ = {f.force_W[0], f.force_W[1], f.moment};
     }
+  }
+
+  // The paper's flight: all three torques given, the foot's angle held by an external torque
+  // lambda on the foot's (root) rotation, M qdd + h = B u + e_foot lambda with
+  // thetadd_foot = -kp theta_f - kd thetadot_f (0 on the exact level path).
+  void heldLevelFlight(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Eigen::Vector3d& u, Eigen::VectorXd& qdd) {
+    const Eigen::MatrixXd& M = crba(model_, data_, q);
+    const Eigen::VectorXd& h = nonLinearEffects(model_, data_, q, qd);
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(M);
+    const Eigen::VectorXd a0 = ldlt.solve(B_ * u - h);
+    const Eigen::VectorXd e = ldlt.solve(Eigen::VectorXd::Unit(model_.nv(), 2));
+    const double desired = -opt_.level_kp * q[2] - opt_.level_kd * qd[2];
+    qdd = a0 + ((desired - a0[2]) / e[2]) * e;
   }
 
   // The flight's computed-torque foot levelling: u[0] (ankle) such that thetadd_foot = -kp th - kd thd.
@@ -209,7 +233,7 @@ class Shooter {
   Outcome simulate(const double* x) {
     Outcome out;
     const int nv = model_.nv();
-    OdeState y(static_cast<std::size_t>(2 * nv + 2), 0.0);
+    OdeState y(static_cast<std::size_t>(2 * nv + 3), 0.0);
     for (int i = 0; i < nv; ++i) {
       y[static_cast<std::size_t>(i)] = q0_[i];
       y[static_cast<std::size_t>(nv + i)] = qd0_[i];
@@ -228,10 +252,15 @@ class Shooter {
         ds[static_cast<std::size_t>(nv + i)] = qdd[i];
       }
       ds[static_cast<std::size_t>(2 * nv)] = 0.5 * u.squaredNorm();
-      double w = 0.0;
+      double w = 0.0, w_abs = 0.0;
       const auto& dofs = model_.actuatedDofs();
-      for (int a = 0; a < 3; ++a) w += std::max(0.0, u[a] * qd[dofs[static_cast<std::size_t>(a)]]);
+      for (int a = 0; a < 3; ++a) {
+        const double power = u[a] * qd[dofs[static_cast<std::size_t>(a)]];
+        w += std::max(0.0, power);
+        w_abs += std::abs(power);
+      }
       ds[static_cast<std::size_t>(2 * nv + 1)] = w;
+      ds[static_cast<std::size_t>(2 * nv + 2)] = w_abs;
     };
     boost::numeric::odeint::runge_kutta4<OdeState> stepper;
     const int S = opt_.substeps;
@@ -256,6 +285,7 @@ class Shooter {
     }
     out.energy = y[static_cast<std::size_t>(2 * nv)];
     out.work = y[static_cast<std::size_t>(2 * nv + 1)];
+    out.absolute_work = y[static_cast<std::size_t>(2 * nv + 2)];
     // Terminal equalities.
     const Eigen::Vector3d th = thetaOf(model_, out.q_end);
     for (int i = 0; i < 3; ++i) out.eq.push_back(th[i] - theta_end_[i]);
@@ -306,10 +336,10 @@ class Shooter {
         c.push_back(-ydd / model_.gravity());
       }
     } else {
-      const multibody::ContactForce& f = data_.contact_forces.front();
-      s.fx = f.force_W[0];
-      s.fy = f.force_W[1];
-      s.zmp = s.fy > 1e-9 ? f.moment / s.fy : std::numeric_limits<double>::quiet_NaN();
+      const double moment = stance_force_[2];
+      s.fx = stance_force_[0];
+      s.fy = stance_force_[1];
+      s.zmp = s.fy > 1e-9 ? moment / s.fy : std::numeric_limits<double>::quiet_NaN();
       const double fymax = params_.fy_max_factor * weight_;
       const double mu = params_.mu - opt_.mu_margin;
       const multibody::ContactSpec& cs = model_.contact(idx_.sole);
@@ -323,8 +353,8 @@ class Shooter {
         c.push_back((s.fx - mu * s.fy) / weight_);       // (29) friction
         c.push_back((-s.fx - mu * s.fy) / weight_);
         if (opt_.zmp_constraint) {
-          c.push_back((f.moment - front * s.fy) / weight_);  // (30) ZMP <= lf1 (moment = ZMP * F_y)
-          c.push_back((-f.moment - back * s.fy) / weight_);  // ZMP >= -lf2
+          c.push_back((moment - front * s.fy) / weight_);  // (30) ZMP <= lf1 (moment = ZMP * F_y)
+          c.push_back((-moment - back * s.fy) / weight_);  // ZMP >= -lf2
         }
       }
     }
@@ -344,6 +374,7 @@ class Shooter {
   int n_int_ = 0, per_ = 0;
   double dt_ = 0.0;
   std::array<int, 1> active_{};
+  std::array<double, 3> stance_force_{};  // fx, fy (N), moment about the ankle (N m) of the last stance dynamics call
   std::array<double, 6> lim_{};
   double weight_ = 1.0;
 };
@@ -562,6 +593,7 @@ OptimisedPhase finishPhase(Shooter& shooter, const ShootingOptions& opt, const P
   ph.cost = shootingCost(static_cast<unsigned>(n), x.data(), nullptr, &prob);
   ph.energy = out.energy;
   ph.positive_work = out.work;
+  ph.absolute_work = out.absolute_work;
   for (const double v : out.eq) ph.max_equality_error = std::max(ph.max_equality_error, std::abs(v));
   for (const double v : out.ineq) ph.max_inequality_violation = std::max(ph.max_inequality_violation, v);
   ph.q_end = out.q_end;
@@ -714,6 +746,7 @@ Gait hop(const multibody::Model& model, const GaitParams& params, const Shooting
          Solve&& solve) {
   Gait gait;
   gait.params = params;
+  gait.flight_model = options.flight_model;
   gait.boundary = flightBoundary(model, params);
   const FlightBoundary& b = gait.boundary;
   if (!b.ok) return gait;
@@ -780,13 +813,47 @@ Gait rebuildGait(const multibody::Model& model, const GaitParams& params, const 
 GaitDecisions gaitDecisions(const Gait& gait) {
   GaitDecisions d;
   if (!gait.boundary.ok) return d;
-  d.flight.torques = gait.flight.torques.rightCols(2);  // knee, hip (the ankle column is the levelling law's 0)
+  // Physical flight: knee, hip (the ankle column is the levelling law's 0); the paper's: all three.
+  d.flight.torques = gait.flight_model == FlightModel::physical ? Eigen::MatrixXd(gait.flight.torques.rightCols(2))
+                                                                : gait.flight.torques;
   d.flight.nlopt_result = gait.flight.nlopt_result;
   d.flight.evaluations = gait.flight.evaluations;
   d.stance.torques = gait.stance.torques;
   d.stance.nlopt_result = gait.stance.nlopt_result;
   d.stance.evaluations = gait.stance.evaluations;
   return d;
+}
+
+StanceDynamics paperStanceDynamics(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q,
+                                   const Eigen::VectorXd& qd, const Eigen::Vector3d& u, double limit) {
+  const DecisionIndex ix(model);
+  const int nv = model.nv();
+  // qd_joints = T Theta' with the sole at rest (velocityOf is linear in Theta').
+  Eigen::Matrix3d T;
+  for (int i = 0; i < 3; ++i) T.col(i) = velocityOf(model, Eigen::Vector3d::Unit(i), Eigen::Vector2d::Zero()).tail<3>();
+  const Eigen::MatrixXd M = crba(model, data, q);
+  const Eigen::VectorXd h = nonLinearEffects(model, data, q, qd);
+  const Eigen::VectorXd g = nonLinearEffects(model, data, q, Eigen::VectorXd::Zero(nv));
+  const Eigen::VectorXd tau = model.actuationMatrix() * u;
+  const Eigen::Matrix3d D = T.transpose() * M.bottomRightCorner<3, 3>() * T;
+  Eigen::Vector3d coriolis = T.transpose() * (h - g).tail<3>();
+  StanceDynamics out;
+  for (int i = 0; i < 3; ++i) {
+    const double c = std::clamp(coriolis[i], -limit, limit);
+    out.saturated = out.saturated || c != coriolis[i];
+    coriolis[i] = c;
+  }
+  const Eigen::Vector3d thdd = D.ldlt().solve(T.transpose() * (tau - g).tail<3>() - coriolis);
+  out.qdd = Eigen::VectorXd::Zero(nv);
+  out.qdd.tail<3>() = T * thdd;
+  // The root rows: J_root^T lambda = (M qdd + h - tau)_root, lambda = (fx, fy, moment).
+  const std::array<int, 1> active{ix.sole};
+  contactJacobian(model, data, q, std::span<const int>(active.data(), 1));
+  const Eigen::Matrix3d Jr = data.J.topLeftCorner<3, 3>();
+  const Eigen::Vector3d lambda = Jr.transpose().fullPivLu().solve((M * out.qdd + h - tau).head<3>());
+  out.force_W = lambda.head<2>();
+  out.moment = lambda[2];
+  return out;
 }
 
 Eigen::Vector3d flightTorques(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
@@ -799,6 +866,8 @@ Eigen::Vector3d flightTorques(const multibody::Model& model, multibody::Data& da
 }
 
 multibody::Controller gaitController(const multibody::Model& model, const Gait& gait, const ShootingOptions& options) {
+  if (gait.flight_model != FlightModel::physical)
+    throw std::invalid_argument("gait: a gait of the paper's flight model (the foot held level by the model) cannot be replayed on a plant");
   struct Ctx {
     multibody::Model model;
     multibody::Data data;

@@ -1,6 +1,7 @@
 #include "slipstep/execution/robots/guo4_gait_library.hpp"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <system_error>
@@ -125,6 +126,10 @@ std::string optionsDescription(const GaitParams& p, const ShootingOptions& o) {
       .num("torque_margin", o.torque_margin)
       .integer("liftoff_constraint", o.liftoff_constraint ? 1 : 0)
       .integer("zmp_constraint", o.zmp_constraint ? 1 : 0);
+  // The paper's model's switches join the key only when set, so that the keys of the gaits
+  // stored before they existed stay what they were.
+  if (o.flight_model != FlightModel::physical) t.line("paper_model").integer("flight_foot_held_level", 1);
+  if (std::isfinite(o.stance_coriolis_limit)) t.line("paper_model").num("stance_coriolis_limit", o.stance_coriolis_limit);
   return t.text();
 }
 

@@ -27,10 +27,16 @@
 /// -kp theta_f - kd thetadot_f). With a (nearly) massless foot that torque is (nearly) zero,
 /// which is what a massless foot can transmit. Hip and knee torques are piecewise constant.
 ///
-/// Energies and cost of transport (the paper's definitions): a phase's "energy" is its cost
-/// (32), 1/2 sum_k |u_k|^2 dt (units N^2 m^2 s, which the paper calls joules); the cost of
-/// transport is (E_flight + E_stance) / (M_t g Ls) per hop. The positive mechanical work of
-/// the motors, integral of sum max(0, u_i qdot_i) dt (J), is reported beside it.
+/// The paper's own models are options (ShootingOptions::flight_model, stance_coriolis_limit):
+/// its flight with the foot held level by the model and the ankle torque acting on the shank
+/// alone, and its stance with the Coriolis term saturated. They reproduce the paper's numbers
+/// as far as they go (README, "The papers, reproduced"); no plant can run them.
+///
+/// Energies and cost of transport: a phase's `energy` is its cost (32), 1/2 sum_k |u_k|^2 dt
+/// (units N^2 m^2 s); the cost of transport is (E_flight + E_stance) / (M_t g Ls) per hop. The
+/// motors' positive work, integral of sum max(0, u_i qdot_i) dt, and absolute work, integral of
+/// sum |u_i qdot_i| dt (J), are reported beside it: the paper's "energy consumed" (4.2 J, 39.0 J,
+/// a cost of transport in J/(N m)) reads as the absolute work, not as (32).
 
 #include <slipstep/common/stop_token.hpp>
 #include <slipstep/multibody/contact.hpp>
@@ -39,6 +45,7 @@
 
 #include <Eigen/Core>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -110,6 +117,22 @@ struct FlightBoundary {
 /// impactMap. \p q, \p qd_minus the state just before the impact.
 [[nodiscard]] multibody::ImpactResult collisionMap(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd_minus);
 
+/// The flight dynamics the shooting simulates.
+enum class FlightModel {
+  /// The robot's: the foot is a link (the Model's regularising inertia), the ankle torque is
+  /// the computed-torque levelling law of the file comment, and the angular momentum about the
+  /// CoM is conserved. What the executor runs.
+  physical,
+  /// The paper's (section III.A): the foot "remains parallel to the ground", held there by the
+  /// model itself (its coordinates (P_g, Theta) have no foot angle), and the ankle torque is a
+  /// decision variable acting on the shank alone (the ankle column of its B matrix), so it
+  /// changes the angular momentum about the CoM by its own integral. Simulated as the Model
+  /// with the foot's angle held by an external torque on the foot (no force: the CoM stays
+  /// ballistic). Not physical: a study that reproduces the paper's flight cost;
+  /// gaitController refuses it.
+  paper_foot_held_level,
+};
+
 /// (A field added here that changes the gait must join optionsDescription,
 /// guo4_gait_library.cpp: stored gaits are keyed by it.)
 struct ShootingOptions {
@@ -138,6 +161,12 @@ struct ShootingOptions {
   /// see test_guo's GuoReproduction and the relaxed problem of its re-simulation test).
   bool liftoff_constraint = true;
   bool zmp_constraint = true;
+  FlightModel flight_model = FlightModel::physical;
+  /// The paper's saturation of the stance model's Coriolis and centrifugal term H(q, qd) qd of
+  /// (25) (section IV.A: "a saturation block limits the output of this term"), N m per
+  /// component in the paper's coordinates Theta: see paperStanceDynamics. The paper prints no
+  /// limit; +inf (the default) is the exact dynamics.
+  double stance_coriolis_limit = std::numeric_limits<double>::infinity();
   /// Polled at every shooting simulation: once set the optimisation throws common::Cancelled.
   common::StopToken stop;
   /// Optional warm starts (rows = intervals, columns = actuated order); empty: the paper's zero
@@ -163,6 +192,9 @@ struct OptimisedPhase {
   double cost = 0.0;               ///< (32) of the decision torques
   double energy = 0.0;             ///< 1/2 integral |u|^2 dt of all applied torques (incl. flight levelling)
   double positive_work = 0.0;      ///< integral of sum max(0, u_i qdot_i) dt, J
+  /// integral of sum |u_i qdot_i| dt, J: the motors' work counting braking as spent (how the
+  /// paper's "energy consumed" reads: see the README's section on the papers)
+  double absolute_work = 0.0;
   double max_equality_error = 0.0;
   double max_inequality_violation = 0.0;
   int evaluations = 0;
@@ -174,6 +206,7 @@ struct OptimisedPhase {
 /// The optimised hop.
 struct Gait {
   GaitParams params;
+  FlightModel flight_model = FlightModel::physical;  ///< the options' (which flight torques are decisions)
   FlightBoundary boundary;
   OptimisedPhase flight;                 ///< from the take-off state, duration T_fl
   multibody::ImpactResult impact;             ///< at the flight's actual touch-down state
@@ -193,8 +226,8 @@ struct Gait {
                                 const ShootingOptions& options = {});
 
 /// What the optimisation of one phase decided: its decision variables, rows = intervals, columns
-/// = the phase's variables per interval (flight: knee, hip, N m; the ankle follows the levelling
-/// law; stance: ankle, knee, hip), and NLopt's outcome (return code, evaluations). With the
+/// = the phase's variables per interval (flight: knee, hip, N m, the ankle following the levelling
+/// law, or ankle, knee, hip for the paper's flight model; stance: ankle, knee, hip), and NLopt's outcome (return code, evaluations). With the
 /// model, the params and the options these are everything the OptimisedPhase is computed from.
 struct PhaseDecisions {
   Eigen::MatrixXd torques;
@@ -220,6 +253,23 @@ struct GaitDecisions {
 [[nodiscard]] Gait rebuildGait(const multibody::Model& model, const GaitParams& params, const ShootingOptions& options,
                                const GaitDecisions& decisions);
 
+/// The stance of the paper's model (25): coordinates Theta (the sole fixed), D(Theta) Theta'' +
+/// sat(H(Theta, Theta') Theta') + G(Theta) = B tau with sat clipping each component of the
+/// Coriolis and centrifugal torques to [-limit, limit] (section IV.A's saturation block), and the
+/// ground force and moment this motion needs (the whole robot's Newton-Euler equations, i.e. the
+/// paper's (27), (29) and (30) evaluated on the motion). With limit = +inf it is the exact
+/// constrained dynamics (tests/execution check it against constrainedForwardDynamics).
+/// \p q, \p qd a Model state with the sole flat and at rest; \p u actuated torques (ankle,
+/// knee, hip), N m.
+struct StanceDynamics {
+  Eigen::VectorXd qdd;                            ///< Model accelerations (root rows 0)
+  Eigen::Vector2d force_W = Eigen::Vector2d::Zero();  ///< ground force on the robot (N)
+  double moment = 0.0;                            ///< ground moment about the ankle, CCW (N m)
+  bool saturated = false;                         ///< some component was clipped
+};
+[[nodiscard]] StanceDynamics paperStanceDynamics(const multibody::Model& model, multibody::Data& data, const Eigen::VectorXd& q,
+                                                 const Eigen::VectorXd& qd, const Eigen::Vector3d& u, double limit);
+
 /// The flight's torques (actuated order) for hip and knee torques \p knee, \p hip: the ankle
 /// torque from the levelling law of the file comment (foot angular acceleration
 /// -kp theta_f - kd thetadot_f), as in the shooting. \p data is scratch.
@@ -230,6 +280,8 @@ struct GaitDecisions {
 /// the stance (from t = T_fl of the plan, three torques piecewise constant) in simulateHybrid:
 /// time-indexed, a pure function of (t, q, qd, mode); the touch-down itself is left to the
 /// simulator's guard. The controller keeps a private scratch Data (not thread-safe: one per run).
+/// Throws std::invalid_argument for a gait of the paper's flight model (its foot is held level
+/// by the model, which no plant does).
 [[nodiscard]] multibody::Controller gaitController(const multibody::Model& model, const Gait& gait,
                                        const ShootingOptions& options = {});
 
