@@ -52,12 +52,11 @@ const guo4::Gait& paperModelGait() {
   return g;
 }
 
-// The same problem with the flight started at the paper-model gait's own torques (so only the
-// stance is really optimised again) and \p change applied to the options.
+// The same problem with \p change applied to the options (ctest runs each test in its own
+// process, so a variant optimises its own flight rather than wait for paperModelGait's).
 template <class Change>
 guo4::Gait paperModelVariant(Change&& change) {
   guo4::ShootingOptions o = paperModelOptions();
-  o.flight_start = paperModelGait().flight.torques;
   change(o);
   return guo4::optimiseGait(guo_gaits::robot().model, guo4::GaitParams{}, o);
 }
@@ -93,6 +92,31 @@ Eigen::Matrix3d thetaToJoints(const Model& model) {
     T.col(i) = ((qp - qm) / (2.0 * h)).tail<3>();
   }
   return T;
+}
+
+// The work accumulators of the shooting against the trapezoidal rule on its own samples of the
+// power (the power has kinks where a joint's rate changes sign: 2 % is the quadrature's error
+// at 4 samples per interval, not the accumulator's).
+void checkWorkAccumulators(const Model& model, const guo4::Gait& g) {
+  const auto& dofs = model.actuatedDofs();
+  for (const guo4::OptimisedPhase* ph : {&g.flight, &g.stance}) {
+    double absolute = 0.0, positive = 0.0, effort = 0.0;
+    for (std::size_t i = 0; i + 1 < ph->samples.size(); ++i) {
+      const guo4::Sample& a = ph->samples[i];
+      const guo4::Sample& b = ph->samples[i + 1];
+      if (b.t <= a.t) continue;  // an interval's end sample and the next one's start
+      for (int j = 0; j < 3; ++j) {
+        const double pa = a.u[j] * a.qd[dofs[static_cast<std::size_t>(j)]];
+        const double pb = b.u[j] * b.qd[dofs[static_cast<std::size_t>(j)]];
+        absolute += 0.5 * (std::abs(pa) + std::abs(pb)) * (b.t - a.t);
+        positive += 0.5 * (std::max(0.0, pa) + std::max(0.0, pb)) * (b.t - a.t);
+        effort += 0.25 * (a.u[j] * a.u[j] + b.u[j] * b.u[j]) * (b.t - a.t);
+      }
+    }
+    EXPECT_NEAR(ph->absolute_work, absolute, 0.02 * absolute);
+    EXPECT_NEAR(ph->positive_work, positive, 0.02 * positive);
+    EXPECT_NEAR(ph->energy, effort, 1e-9 * effort);  // piecewise-constant torques: exact
+  }
 }
 
 // Without a limit the paper's stance model is the robot's constrained dynamics (KKT, the sole
@@ -179,33 +203,6 @@ TEST(GuoPaperModel, FlightWithTheFootHeldLevelIsNearlyPassive) {
               g.flight_energy, g.flight.absolute_work, g.flight.positive_work);
 }
 
-// The work accumulators of the shooting against the trapezoidal rule on its own samples of the
-// power (the power has kinks where a joint's rate changes sign: 2 % is the quadrature's error
-// at 4 samples per interval, not the accumulator's).
-TEST(GuoPaperModel, WorkAccumulatorsMatchQuadratureOfTheSampledPower) {
-  const Model& model = guo_gaits::robot().model;
-  const guo4::Gait& g = paperModelGait();
-  const auto& dofs = model.actuatedDofs();
-  for (const guo4::OptimisedPhase* ph : {&g.flight, &g.stance}) {
-    double absolute = 0.0, positive = 0.0, effort = 0.0;
-    for (std::size_t i = 0; i + 1 < ph->samples.size(); ++i) {
-      const guo4::Sample& a = ph->samples[i];
-      const guo4::Sample& b = ph->samples[i + 1];
-      if (b.t <= a.t) continue;  // an interval's end sample and the next one's start
-      for (int j = 0; j < 3; ++j) {
-        const double pa = a.u[j] * a.qd[dofs[static_cast<std::size_t>(j)]];
-        const double pb = b.u[j] * b.qd[dofs[static_cast<std::size_t>(j)]];
-        absolute += 0.5 * (std::abs(pa) + std::abs(pb)) * (b.t - a.t);
-        positive += 0.5 * (std::max(0.0, pa) + std::max(0.0, pb)) * (b.t - a.t);
-        effort += 0.25 * (a.u[j] * a.u[j] + b.u[j] * b.u[j]) * (b.t - a.t);
-      }
-    }
-    EXPECT_NEAR(ph->absolute_work, absolute, 0.02 * absolute);
-    EXPECT_NEAR(ph->positive_work, positive, 0.02 * positive);
-    EXPECT_NEAR(ph->energy, effort, 1e-9 * effort);  // piecewise-constant torques: exact
-  }
-}
-
 // The stance from the paper-model flight's impact, exact dynamics: its cost (32) is 112.4, three
 // times the paper's 39.0 J, but its motors' absolute work is 38.6 J. The stance's absolute work
 // barely depends on which constraints are imposed (the relaxed problem's, 38.1: test_guo.cpp),
@@ -215,6 +212,7 @@ TEST(GuoPaperModel, StanceAbsoluteWorkIsThePapersEnergy) {
   const Model& model = guo_gaits::robot().model;
   const guo4::Gait& g = paperModelGait();
   ASSERT_TRUE(g.stance.ok) << g.stance.message;
+  checkWorkAccumulators(model, g);
   EXPECT_NEAR(g.impact.energy_lost, 0.615, 5e-4);
   EXPECT_NEAR(g.stance_energy, 112.4, 0.05);
   EXPECT_NEAR(g.stance.absolute_work, 38.6, 0.05);
@@ -263,7 +261,11 @@ TEST(GuoPaperModel, PaperModelZmpStillInfeasible) {
 
 // A gait of the paper's flight model cannot be replayed on a plant.
 TEST(GuoPaperModel, ControllerRefusesThePapersFlightModel) {
-  EXPECT_THROW((void)guo4::gaitController(guo_gaits::robot().model, paperModelGait(), paperModelOptions()), std::invalid_argument);
+  guo4::Gait g;
+  g.flight_model = guo4::FlightModel::paper_foot_held_level;
+  EXPECT_THROW((void)guo4::gaitController(guo_gaits::robot().model, g, paperModelOptions()), std::invalid_argument);
+  g.flight_model = guo4::FlightModel::physical;
+  EXPECT_NO_THROW((void)guo4::gaitController(guo_gaits::robot().model, g, paperModelOptions()));
 }
 
 }  // namespace guo_paper
