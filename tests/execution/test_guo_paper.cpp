@@ -236,6 +236,7 @@ TEST(GuoPaperModel, NoCoriolisSaturationBringsTheStanceCostTo39J) {
     const guo4::Gait g = paperModelVariant([&](guo4::ShootingOptions& o) { o.stance_coriolis_limit = limit; });
     ASSERT_TRUE(g.stance.ok) << "limit " << limit << ": " << g.stance.message;
     EXPECT_GT(g.stance_energy, 109.0) << "limit " << limit;
+    EXPECT_NEAR(g.stance_energy, limit > 0.0 ? 109.7 : 132.3, 0.05) << "limit " << limit;  // the README's
     std::printf("[guo paper model] Coriolis limit %4.1f N m: stance cost (32) %.2f, absolute work %.2f J\n", limit,
                 g.stance_energy, g.stance.absolute_work);
   }
