@@ -28,6 +28,20 @@ inline const slipstep::multibody::Robot& robot() {
   return m;
 }
 
+/// The tests' coarse discretisation of the gait optimisation (so that the suite stays fast):
+/// 10 flight and 12 stance intervals, 8 RK4 steps and 4 constraint samples per interval.
+inline slipstep::execution::guo4::ShootingOptions coarseOptions() {
+  slipstep::execution::guo4::ShootingOptions o;
+  o.flight_intervals = 10;
+  o.stance_intervals = 12;
+  o.substeps = 8;
+  o.samples_per_interval = 4;
+  o.angle_margin = 3e-3;  // joint ranges are imposed at the samples: keep 0.17 deg in hand
+  o.restoration_iterations = 150;
+  o.max_evaluations = 200;
+  return o;
+}
+
 inline std::shared_ptr<const slipstep::execution::guo4::GaitLibrary> library() {
   static const auto lib =
       slipstep::io::loadGaitLibrary(slipstep::io::conventionalGaitLibraryFile(modelFile()), "gaits");

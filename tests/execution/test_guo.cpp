@@ -229,17 +229,7 @@ void report(const char* label, const Model& model, const guo4::Gait& g, const Re
 }
 
 // Coarse options so that the suite stays fast: few intervals, four samples per interval.
-guo4::ShootingOptions coarse() {
-  guo4::ShootingOptions o;
-  o.flight_intervals = 10;
-  o.stance_intervals = 12;
-  o.substeps = 8;
-  o.samples_per_interval = 4;
-  o.angle_margin = 3e-3;  // joint ranges are imposed at the samples: keep 0.17 deg in hand
-  o.restoration_iterations = 150;
-  o.max_evaluations = 200;
-  return o;
-}
+guo4::ShootingOptions coarse() { return guo_gaits::coarseOptions(); }
 
 // The paper's problem (Tables I, II, every constraint): its optimised gait, rebuilt from the
 // stored torques (data/gaits; identical to a fresh optimisation, test_guo_library.cpp).

@@ -33,14 +33,8 @@ constexpr double kDegree = 3.14159265358979323846 / 180.0;
 // the paper's flight model. The stance drops (30) and (28): with them the paper's postures have
 // no feasible stance on the real sole under any Coriolis limit (PaperModelZmpStillInfeasible).
 guo4::ShootingOptions paperModelOptions() {
-  guo4::ShootingOptions o;
-  o.flight_intervals = 10;
+  guo4::ShootingOptions o = guo_gaits::coarseOptions();
   o.stance_intervals = 8;
-  o.substeps = 8;
-  o.samples_per_interval = 4;
-  o.angle_margin = 3e-3;
-  o.restoration_iterations = 150;
-  o.max_evaluations = 200;
   o.flight_model = guo4::FlightModel::paper_foot_held_level;
   o.zmp_constraint = false;
   o.liftoff_constraint = false;
