@@ -2,7 +2,7 @@
 # Re-plans and re-executes every planning-vs-execution regression case of data/regression/ and
 # says what changed against the stored files: per case, the plan (its steps: footholds, apexes,
 # touch-down angles, beyond 1e-9), the report of the MuJoCo plant and the internal_report of
-# the internal one (status, step count, the maximum errors, impact energy). Nothing is written
+# the internal one (status, step count, the maximum errors, impact energy, the steps' fields). Nothing is written
 # unless --accept is given (after a deliberate change to the planner, the models or the
 # executors); then every changed plan and report replaces the stored one. Exit status: 0 when
 # nothing changed or --accept wrote the changes, 1 when changes are pending, 2 on a usage error.
@@ -76,6 +76,29 @@ for k in ("max_foothold_error_rel_l0", "max_apex_height_error_rel", "max_apex_sp
         if (a is None) != (b is None): changes.append(f"{k} {a} -> {b}")
         continue
     if abs(a - b) > 1e-9 * max(1.0, abs(a)): changes.append(f"{k} {a:.3g} -> {b:.3g}")
+def shape(x):  # the fields present and which of them are null, values aside
+    if isinstance(x, dict): return {k: shape(v) for k, v in x.items()}
+    if isinstance(x, list): return [shape(v) for v in x]
+    return None if x is None else "value"
+if shape(old["steps"]) != shape(new["steps"]): changes.append("the steps' fields changed (added, removed or null)")
+def first_difference(a, b, path):  # the first value of the steps that moved by more than 1e-9 (relative)
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in a:
+            if k in b:
+                d = first_difference(a[k], b[k], f"{path}.{k}")
+                if d: return d
+        return None
+    if isinstance(a, list) and isinstance(b, list):
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = first_difference(x, y, f"{path}[{i}]")
+            if d: return d
+        return None
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        return None if abs(a - b) <= 1e-9 * max(1.0, abs(a)) else f"{path} {a:.9g} -> {b:.9g}"
+    return None if a == b else f"{path} {a} -> {b}"
+if not changes:
+    d = first_difference(old["steps"], new["steps"], "steps")
+    if d: changes.append("first changed value " + d)
 print(f"{name}: " + ("; ".join(changes) if changes else "unchanged"))
 sys.exit(1 if changes else 0)
 PY

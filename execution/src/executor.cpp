@@ -30,6 +30,16 @@ std::string_view toString(TrajectoryPhase p) {
   return "?";
 }
 
+std::string_view toString(StepReached r) {
+  switch (r) {
+    case StepReached::start: return "start";
+    case StepReached::apex: return "apex";
+    case StepReached::touch_down: return "touch_down";
+    case StepReached::take_off: return "take_off";
+  }
+  return "?";
+}
+
 const Executor* executorFor(const multibody::Robot& robot) {
   for (const Executor* e : executors())
     if (e->supports(robot).empty()) return e;

@@ -82,14 +82,16 @@ plot::SvgPlot errorPanel(const execution::ExecutionResult& r, const execution::E
     const char* colour;
     double tolerance;
     double execution::ExecutedStep::*value;
+    execution::StepReached needs;  // a failed step that did not get this far has no such error
   };
+  using execution::StepReached;
   const std::array<Series, 3> series{{
       {"foothold error / l0", "error-foothold", kFootholdErrorColour, tol.foothold,
-       &execution::ExecutedStep::foothold_error_rel},
+       &execution::ExecutedStep::foothold_error_rel, StepReached::touch_down},
       {"apex height error (relative)", "error-apex-height", kApexHeightErrorColour, tol.apex_height,
-       &execution::ExecutedStep::apex_height_error_rel},
+       &execution::ExecutedStep::apex_height_error_rel, StepReached::take_off},
       {"apex speed error (relative)", "error-apex-speed", kApexSpeedErrorColour, tol.apex_speed,
-       &execution::ExecutedStep::apex_speed_error_rel},
+       &execution::ExecutedStep::apex_speed_error_rel, StepReached::take_off},
   }};
   double lo = 0.0, hi = 0.0;
   for (const Series& s : series) {
@@ -99,7 +101,7 @@ plot::SvgPlot errorPanel(const execution::ExecutionResult& r, const execution::E
     }
     for (const execution::ExecutedStep& st : r.steps) {
       const double v = 100.0 * (st.*s.value);
-      if (!std::isfinite(v)) continue;
+      if (!std::isfinite(v) || st.reached < s.needs) continue;
       lo = std::min(lo, v);
       hi = std::max(hi, v);
     }
@@ -160,13 +162,13 @@ plot::SvgPlot errorPanel(const execution::ExecutionResult& r, const execution::E
     std::vector<terrain::Point> pts;
     for (const execution::ExecutedStep& st : r.steps) {
       const double v = st.*s.value;
-      if (!std::isfinite(v)) continue;
+      if (!std::isfinite(v) || st.reached < s.needs) continue;
       pts.push_back({st.index + 1.0, 100.0 * v});
     }
     plot.polyline(pts, path);
     for (const execution::ExecutedStep& st : r.steps) {
       const double v = st.*s.value;
-      if (!std::isfinite(v)) continue;
+      if (!std::isfinite(v) || st.reached < s.needs) continue;
       const bool within = std::fabs(v) <= s.tolerance;
       plot.circle({st.index + 1.0, 100.0 * v}, 3.5, within ? in : out);
     }
@@ -312,6 +314,7 @@ std::string executionSvg(const terrain::TerrainSpec& terrain_spec, const io::Pla
   bool any_bad = false;
   for (const execution::ExecutedStep& s : r.steps) {
     if (s.within_tolerance && !s.foothold_forbidden) continue;
+    if (s.reached < execution::StepReached::touch_down) continue;  // no foothold
     if (!std::isfinite(s.foothold_achieved.x) || !std::isfinite(s.foothold_achieved.y)) continue;
     if (!inView(s.foothold_achieved.x)) continue;
     plot.marker({s.foothold_achieved.x, s.foothold_achieved.y}, plot::MarkerShape::x, 8.0, bad);

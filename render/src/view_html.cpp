@@ -243,26 +243,39 @@ Json reportJson(const Json& rep, const io::PlanDocument& plan, double l0) {
         }
       }
     }
-    // A step the run failed in before its touch-down is written with zeros for what it never
-    // reached (t_touchdown 0, foothold and apex at the origin): drawn and listed as absent.
-    const bool touched_down = numberBelow(s, "t_touchdown", sp) > 0.0;
-    const bool reached_apex = touched_down && numberBelow(s, "t_takeoff", sp) > 0.0 && numberBelow(s, "next_apex.achieved.y", sp) != 0.0;
-    const auto unless = [](bool reached, Json v) { return reached ? std::move(v) : Json(nullptr); };
+    // How far the step got: the report's `reached` (null is written for what a failed step did
+    // not reach); a report written before that field existed has zeros there instead (t_touchdown
+    // 0, the next apex at the origin), read the same way.
+    bool touched_down = false, took_off = false;
+    if (io::optional(s, "reached")) {
+      const std::string r = io::stringAt(s, "reached", sp);
+      if (r != "start" && r != "apex" && r != "touch_down" && r != "take_off")
+        throw FieldError(sp + ".reached", "must be one of start, apex, touch_down, take_off (is '" + r + "')");
+      touched_down = r == "touch_down" || r == "take_off";
+      took_off = r == "take_off";
+    } else {
+      touched_down = numberBelow(s, "t_touchdown", sp) > 0.0;
+      took_off = touched_down && numberBelow(s, "t_takeoff", sp) > 0.0 && numberBelow(s, "next_apex.achieved.y", sp) != 0.0;
+    }
+    const bool reached_apex = took_off;
+    const auto unless = [](bool reached, auto&& make) { return reached ? Json(make()) : Json(nullptr); };
     out.push_back({{"index", i},
-                   {"within_tolerance", io::boolAt(s, "within_tolerance", sp, true)},
+                   {"within_tolerance", unless(took_off, [&] { return io::boolAt(s, "within_tolerance", sp, true); })},
                    {"note", io::optional(s, "note") ? io::stringAt(s, "note", sp) : std::string()},
                    {"foothold_planned", pointJson(fx, numberBelow(s, "foothold.planned.y", sp))},
-                   {"foothold_achieved", unless(touched_down, pointJson(numberBelow(s, "foothold.achieved.x", sp),
-                                                                         numberBelow(s, "foothold.achieved.y", sp)))},
-                   {"foothold_error_rel_l0", unless(touched_down, numberBelow(s, "foothold.error", sp) / l0)},
-                   {"forbidden", io::boolAt(io::objectAt(s, "foothold", sp), "forbidden", sp + ".foothold", false)},
+                   {"foothold_achieved", unless(touched_down, [&] {
+                      return pointJson(numberBelow(s, "foothold.achieved.x", sp), numberBelow(s, "foothold.achieved.y", sp));
+                    })},
+                   {"foothold_error_rel_l0", unless(touched_down, [&] { return numberBelow(s, "foothold.error", sp) / l0; })},
+                   {"forbidden", touched_down && io::boolAt(io::objectAt(s, "foothold", sp), "forbidden", sp + ".foothold", false)},
                    {"apex_planned", pointJson(numberBelow(s, "next_apex.planned.x", sp), numberBelow(s, "next_apex.planned.y", sp))},
-                   {"apex_achieved", unless(reached_apex, pointJson(numberBelow(s, "next_apex.achieved.x", sp),
-                                                                    numberBelow(s, "next_apex.achieved.y", sp)))},
-                   {"height_error_rel", unless(reached_apex, numberBelow(s, "next_apex.height_error_rel", sp))},
-                   {"speed_error_rel", unless(reached_apex, numberBelow(s, "next_apex.speed_error_rel", sp))},
-                   {"t_touchdown", numberBelow(s, "t_touchdown", sp)},
-                   {"t_takeoff", numberBelow(s, "t_takeoff", sp)},
+                   {"apex_achieved", unless(reached_apex, [&] {
+                      return pointJson(numberBelow(s, "next_apex.achieved.x", sp), numberBelow(s, "next_apex.achieved.y", sp));
+                    })},
+                   {"height_error_rel", unless(reached_apex, [&] { return numberBelow(s, "next_apex.height_error_rel", sp); })},
+                   {"speed_error_rel", unless(reached_apex, [&] { return numberBelow(s, "next_apex.speed_error_rel", sp); })},
+                   {"t_touchdown", unless(touched_down, [&] { return numberBelow(s, "t_touchdown", sp); })},
+                   {"t_takeoff", unless(took_off, [&] { return numberBelow(s, "t_takeoff", sp); })},
                    {"torque", std::move(torque)}});
   }
   const Json& fb = io::required(rep, "first_bad_step", p);

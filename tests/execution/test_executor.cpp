@@ -7,6 +7,7 @@
 #include <slipstep/dynamics/states.hpp>
 #include <slipstep/bipedal_slip/bipedal_slip.hpp>
 #include <slipstep/execution/executor.hpp>
+#include <slipstep/io/execution_codec.hpp>
 #include <slipstep/mujoco/plant.hpp>
 
 #include <gtest/gtest.h>
@@ -120,14 +121,68 @@ TEST(Executor, FrictionFaultIsReportedAsFailedWithItsTime) {
   const SlipParams p = templateParams();
   const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 2);
   ExecutorOptions o;
-  o.mu = 0.01;  // ice: the stance's tangential force leaves the cone at once
+  o.mu = 0.01;  // ice: the touch-down impulse leaves the cone at once
   const ExecutionResult r = executePlan(robot(), flat(), p, steps, o);
   ASSERT_EQ(r.status, ExecutionStatus::failed) << r.message;
   EXPECT_EQ(r.fault, FaultReason::friction_cone) << r.message;
   ASSERT_FALSE(r.steps.empty());
-  EXPECT_GE(r.fault_time, r.steps[0].t_touchdown);
-  EXPECT_LT(r.fault_time, r.steps[0].t_touchdown + 0.3);
+  // The fault is the touch-down impact itself (its impulse leaves the cone), so the step
+  // reached its apex and flew but has no touch-down: the fault comes at the flight's expected
+  // touch-down (its foot lands at rest, on time to a millisecond).
+  const ExecutedStep& s = r.steps.back();
+  EXPECT_EQ(s.reached, StepReached::apex);
+  EXPECT_NEAR(r.fault_time, s.t_touchdown_expected, 1e-3);
   EXPECT_NE(r.message.find("t = "), std::string::npos);
+  const Json j = executionToJson(r, "tamaddoni3")["steps"].back();
+  EXPECT_EQ(j["reached"], "apex");
+  EXPECT_TRUE(j["t_touchdown"].is_null());
+  EXPECT_TRUE(j["t_touchdown_expected"].is_number());
+}
+
+// What the report writes for a step that stopped at each stage (ExecutedStep::reached): the
+// quantities of the stages it reached, null for the others (never the zeros of an unset field).
+TEST(ExecutionReport, AFailedStepWritesNullForWhatItDidNotReach) {
+  ExecutionResult r;
+  ExecutedStep s;
+  s.index = 3;
+  s.apex_achieved = {0.1, 0.2, 0.3};
+  s.foothold_achieved = {0.4, 0.01};
+  s.t_touchdown = 1.5;
+  s.l_td_achieved = 0.16;
+  s.next_apex_achieved = {0.5, 0.2, 0.3};
+  s.t_takeoff = 1.7;
+  s.alpha_td_applied = s.correction.alpha_td_applied = 1.4;
+  s.correction.alpha_td_planned = 1.41;
+  s.alpha_to_applied = std::numeric_limits<double>::quiet_NaN();  // no take-off angle chosen
+  const auto write = [&](StepReached reached) {
+    r.steps = {s};
+    r.steps[0].reached = reached;
+    return executionToJson(r, "m")["steps"][0];
+  };
+  const Json start = write(StepReached::start), apex = write(StepReached::apex), td = write(StepReached::touch_down),
+             to = write(StepReached::take_off);
+  EXPECT_EQ(start["reached"], "start");
+  EXPECT_TRUE(start["apex"]["achieved"].is_null());
+  EXPECT_TRUE(start["alpha_td"]["applied"].is_null());
+  EXPECT_TRUE(start["corrections"]["alpha_td_delta"].is_null());
+  EXPECT_TRUE(apex["apex"]["achieved"].is_object());
+  EXPECT_NEAR(apex["corrections"]["alpha_td_delta"].get<double>(), -0.01, 1e-12);
+  EXPECT_TRUE(apex["foothold"]["achieved"].is_null());
+  EXPECT_TRUE(apex["t_touchdown"].is_null());
+  EXPECT_TRUE(apex["corrections"]["takeoff_corrected"].is_null());
+  EXPECT_TRUE(td["foothold"]["achieved"].is_object());
+  EXPECT_EQ(td["t_touchdown"], 1.5);
+  EXPECT_EQ(td["l_td_achieved"], 0.16);
+  EXPECT_TRUE(td["alpha_to"]["applied"].is_null());  // NaN: none chosen
+  EXPECT_TRUE(td["corrections"]["takeoff_corrected"].is_boolean());
+  for (const Json* j : {&start, &apex, &td}) {
+    EXPECT_TRUE((*j)["within_tolerance"].is_null());
+    EXPECT_TRUE((*j)["next_apex"]["achieved"].is_null());
+    EXPECT_TRUE((*j)["t_takeoff"].is_null());
+  }
+  EXPECT_EQ(to["within_tolerance"], true);
+  EXPECT_EQ(to["next_apex"]["achieved"]["x"], 0.5);
+  EXPECT_EQ(to["t_takeoff"], 1.7);
 }
 
 namespace {
@@ -172,6 +227,21 @@ TEST(Executor, AFootShortOfTheGroundAtThePlannedTimeIsNotPutOnIt) {
     ASSERT_EQ(high.status, ExecutionStatus::failed);
     EXPECT_NE(high.message.find("no touch-down"), std::string::npos) << high.message;
     EXPECT_NE(high.message.find("m above the ground"), std::string::npos) << high.message;
+    // The failed step reached its apex and flew, and never touched down: the report has its
+    // apex and the applied touch-down angle, and null (not 0) for the foothold and all after it.
+    ASSERT_EQ(high.steps.size(), 1u);
+    EXPECT_EQ(high.steps[0].reached, StepReached::apex);
+    const Json j = executionToJson(high, "tamaddoni3")["steps"][0];
+    EXPECT_EQ(j["reached"], "apex");
+    EXPECT_TRUE(j["apex"]["achieved"].is_object());
+    EXPECT_TRUE(j["alpha_td"]["applied"].is_number());
+    for (const char* key : {"within_tolerance", "l_td_achieved", "t_touchdown", "t_takeoff", "impact_energy", "min_normal_force",
+                            "max_stance_leg_error"})
+      EXPECT_TRUE(j[key].is_null()) << key;
+    for (const char* key : {"achieved", "error", "error_rel_l0", "forbidden"}) EXPECT_TRUE(j["foothold"][key].is_null()) << key;
+    EXPECT_TRUE(j["next_apex"]["achieved"].is_null());
+    EXPECT_TRUE(j["corrections"]["next_apex_predicted"].is_null());
+    EXPECT_EQ(j["l_to"]["planned"], from_high[0].l_to);  // the plan's, known before the step
   }
 }
 

@@ -119,8 +119,8 @@ struct Gait {
   bool joint_targets = false;  // eq 28 literally: the cubics end at Table 2's joint angles, not its CoM posture
   // An addition, not the paper's (TorsoFeedback below): the shank's end rate moved by
   // K (x - x_ref), x the sensed post-impact touch-down state of the hop, K of one row.
-  Eigen::RowVectorXd K;
-  Eigen::VectorXd x_ref;
+  Eigen::RowVectorXd K{};
+  Eigen::VectorXd x_ref{};
 };
 
 Eigen::VectorXd postImpact(const HopCycle& c) {

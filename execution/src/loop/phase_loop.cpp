@@ -102,11 +102,13 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
     const SensorState x = plant.read();
     t = x.t;
     s.apex_achieved = apexOf(g, comFlightState(m, data, x.q, x.qd));
+    s.reached = StepReached::apex;
     const FlightSetup F = h.flight(env, x, s);
     if (!F.fail.empty()) {
       r.steps.push_back(s);
       return failExecution(r, multibody::FaultReason::none, t, where + ": " + F.fail);
     }
+    s.t_touchdown_expected = F.t_expected;  // the flight controller's prediction, also for a flight that fails
     const PhaseReport fr = plant.run(stoppable(F.law, o.stop), PhaseRequest{F.t_end, {}, EndOn::first_touchdown, {}});
     first = h.firstForceSample(false, first, s);
     absorb(h, env, data, fr.samples, false, s, r, first);
@@ -142,13 +144,13 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
     t = xt.t;
     r.energy_lost += s.impact_energy;
     s.t_touchdown = t;
-    s.t_touchdown_expected = F.t_expected;
     h.figure(r, xt, "touch_down");
     const Eigen::Vector2d foot = pointPosition(m, data, xt.q, h.footholdPoint(env));
     s.foothold_achieved = dynamics::Foothold{foot.x(), foot.y()};
     const dynamics::FlightState com_td = comFlightState(m, data, xt.q, xt.qd);
     s.alpha_td_achieved = std::atan2(com_td.y - foot.y(), foot.x() - com_td.x);
     s.l_td_achieved = std::hypot(com_td.y - foot.y(), foot.x() - com_td.x);
+    s.reached = StepReached::touch_down;
     s.foothold_error = foot.x() - planned.touchdown.foothold.x;
     s.foothold_error_rel = std::abs(s.foothold_error) / l0;
     for (const dynamics::Range& f : o.forbidden)
@@ -212,6 +214,7 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
     s.alpha_to_achieved = std::atan2(com_to.y - foot.y(), foot.x() - com_to.x);
     s.l_to_achieved = std::hypot(com_to.y - foot.y(), foot.x() - com_to.x);
     s.next_apex_achieved = apexOf(g, com_to);
+    s.reached = StepReached::take_off;
     s.apex_height_error = s.next_apex_achieved.y - planned.next_apex.y;
     s.apex_speed_error = s.next_apex_achieved.vx - planned.next_apex.vx;
     const double h_next = i + 1 < steps.size() ? steps[i + 1].touchdown.foothold.y : planned.touchdown.foothold.y;

@@ -95,6 +95,11 @@ ExecutedStep beginStep(const multibody::Model& model, int index, const dynamics:
   s.next_apex_planned = planned.next_apex;
   s.correction.alpha_td_planned = planned.alpha_td;
   s.correction.alpha_to_planned = planned.alpha_to;
+  s.correction.l_to_planned = planned.l_to;
+  // What a controller applies is NaN until it says (the report writes null for it).
+  constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+  s.alpha_td_applied = s.alpha_to_applied = kUnset;
+  s.correction.alpha_td_applied = s.correction.alpha_to_applied = s.correction.l_to_applied = kUnset;
   s.correction.foothold_planned = planned.touchdown.foothold.x;
   s.correction.next_apex_planned = planned.next_apex;
   s.correction.foothold_uncorrected = std::numeric_limits<double>::quiet_NaN();

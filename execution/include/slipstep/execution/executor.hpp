@@ -185,8 +185,20 @@ struct ReplanRecord {
 };
 
 /// What one planned step became.
+/// How far an executed step got: a failed step stops at one of these, and the report writes
+/// null for every quantity of what it did not reach (docs/INTERFACE.md, section 10).
+enum class StepReached {
+  start,       ///< failed before its apex was sensed (preparing the step, the start state)
+  apex,        ///< the apex sensed; the flight (or its setup) failed before a touch-down
+  touch_down,  ///< touched down; the stance (or the release) failed before the take-off
+  take_off,    ///< took off: every quantity of the step, its next apex the ballistic one
+};
+
+[[nodiscard]] std::string_view toString(StepReached r);
+
 struct ExecutedStep {
   int index = 0;
+  StepReached reached = StepReached::start;
   dynamics::ApexState apex_planned, apex_achieved;  ///< the apex the step starts from
   dynamics::Foothold foothold_planned, foothold_achieved;
   double alpha_td_planned = 0.0, alpha_td_applied = 0.0, alpha_td_achieved = 0.0;  ///< rad

@@ -413,6 +413,7 @@ class Hooks final : public RobotHooks {
 
   void touchedDown(const StepEnv& env, const Eigen::Vector2d& foot, ExecutedStep& s) override {
     s.alpha_td_applied = s.alpha_td_achieved;  // the gait's posture; no angle is commanded
+    s.correction.alpha_td_applied = s.alpha_td_achieved;
     // No part of the real sole on a forbidden stretch of the terrain either (the foothold, the
     // ankle, is checked against the options' intervals by the loop).
     for (const terrain::ForbiddenInterval& f : env.terrain.forbidden())
