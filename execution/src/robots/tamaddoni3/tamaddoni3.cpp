@@ -24,12 +24,11 @@ namespace {
 
 constexpr int kFootContact = 0;
 constexpr double kAlphaToReach = 0.2;  // rad: the take-off angles searched around the planned one
-constexpr double kFlightOvertime = 0.5;
+constexpr double kFlightOvertime = 0.5;  // the flight may last this fraction of its plan longer before it fails
 // Joint PD of the release (N m/rad, N m s/rad): about 20 rad/s on the torso (0.1 kg m^2),
 // stiff against the few ms a soft contact takes to let go.
 constexpr double kReleaseKp = 50.0;
 constexpr double kReleaseKd = 1.0;
-constexpr double kTakeoffOvertime = 0.25;  // the stance may last this fraction of its plan longer before it fails  // the flight may last this fraction of its plan longer before it fails
 
 class Hooks final : public RobotHooks {
  public:
@@ -96,8 +95,8 @@ class Hooks final : public RobotHooks {
     }
     const auto fc = std::make_shared<const FlightController>(model_, fp, o.flight_gains);
     f.law = [fc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)fc->torques(v.t, v.q, v.qd, u); };
-    // Past T the profiled angles keep their end rates (FlightPlan::profile), the leg's posture
-    // nearly frozen, so a foot short of the ground at T falls with the body until it lands.
+    // Past T the profiled angles hold their touch-down values at zero rate (FlightPlan::profile),
+    // so a foot short of the ground at T falls with the body until it lands.
     f.t_expected = x.t + fp.T;
     f.t_end = x.t + (1.0 + kFlightOvertime) * fp.T;
     f.landing_contact = kFootContact;
