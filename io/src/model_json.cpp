@@ -118,10 +118,16 @@ multibody::MujocoSettings readMujoco(const Json& j) {
   if (mj == nullptr) return s;
   const std::string p = "mujoco";
   (void)readObject(*mj, p);
-  checkFields(*mj, p, {"timestep", "solref", "solimp", "friction", "cone", "impratio", "foot_radius", "sole_thickness",
+  checkFields(*mj, p, {"timestep", "integrator", "solref", "solimp", "friction", "cone", "impratio", "foot_radius", "sole_thickness",
                        "min_mass", "notes"});
   if (const Json* notes = optional(*mj, "notes")) (void)readString(*notes, sub(p, "notes"));
   if (const Json* v = optional(*mj, "timestep")) s.timestep = readInRange(*v, sub(p, "timestep"), {1e-6, 0.01, "[1e-06, 0.01] s"});
+  if (const Json* v = optional(*mj, "integrator")) {
+    const std::string name = readString(*v, sub(p, "integrator"));
+    if (name == "Euler") s.integrator = multibody::MujocoSettings::Integrator::euler;
+    else if (name == "RK4") s.integrator = multibody::MujocoSettings::Integrator::rk4;
+    else throw FieldError(sub(p, "integrator"), "must be \"Euler\" or \"RK4\" (MuJoCo's names)");
+  }
   if (const Json* v = optional(*mj, "solref")) {
     const std::array<double, 2> r = readPair(*v, sub(p, "solref"), "[timeconst s, dampratio]");
     s.solref_timeconst = r[0];

@@ -50,7 +50,9 @@ class Writer {
     out_ += "  <!-- Written by slipstep from a slipstep.model/1 document: the planar x-y plane is MuJoCo's x-z, "
             "every hinge turns about -y. -->\n";
     out_ += "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n";
-    out_ += "  <option timestep=\"" + n(s.timestep) + "\" gravity=\"0 0 " + n(-model_.gravity()) + "\" cone=\"" +
+    out_ += "  <option timestep=\"" + n(s.timestep) + "\" integrator=\"" +
+            (s.integrator == multibody::MujocoSettings::Integrator::rk4 ? "RK4" : "Euler") + "\" gravity=\"0 0 " +
+            n(-model_.gravity()) + "\" cone=\"" +
             (s.elliptic_cone ? "elliptic" : "pyramidal") + "\" impratio=\"" + n(s.impratio) + "\"/>\n";
     std::string assets, ground_geoms;
     if (terrain) groundGeometry(*terrain, ground, assets, ground_geoms);

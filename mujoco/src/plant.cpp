@@ -62,9 +62,10 @@ std::string MujocoPlant::description() const {
   const multibody::MujocoSettings& s = settings_;
   char buf[400];
   std::snprintf(buf, sizeof buf,
-                "MuJoCo %s, time step %g s, solref [%g, %g], solimp [%g, %g, %g, %g, %g], friction %g, %s cone, "
+                "MuJoCo %s, %s, time step %g s, solref [%g, %g], solimp [%g, %g, %g, %g, %g], friction %g, %s cone, "
                 "impratio %g",
-                engineVersion().c_str(), s.timestep, s.solref_timeconst, s.solref_dampratio, s.solimp[0], s.solimp[1],
+                engineVersion().c_str(),
+                s.integrator == multibody::MujocoSettings::Integrator::rk4 ? "RK4" : "Euler", s.timestep, s.solref_timeconst, s.solref_dampratio, s.solimp[0], s.solimp[1],
                 s.solimp[2], s.solimp[3], s.solimp[4], s.friction, s.elliptic_cone ? "elliptic" : "pyramidal",
                 s.impratio);
   return buf;
@@ -170,6 +171,7 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
   const mjModel* m = engine_->model();
   mjData* d = engine_->data();
   const double dt = m->opt.timestep;
+  const bool rk4 = m->opt.integrator == mjINT_RK4;
   const double t0 = d->time;
   execution::PhaseReport rep;
   Eigen::VectorXd q, qd, u(model_.nu());
@@ -243,7 +245,16 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
     }
     for (int a = 0; a < model_.nu(); ++a) d->ctrl[maps_->actuator[static_cast<std::size_t>(a)]] = u[a];
     const double t = d->time;
-    mj_step2(m, d);  // the constraint solve for this state's contacts, then the integration
+    if (rk4) {
+      // mj_step's RK4 path with the control of this state: the forward dynamics of the
+      // state mj_step1 evaluated (its first stage), then three more stages, each with its
+      // own collisions and constraint solve, the control held.
+      mj_forwardSkip(m, d, mjSTAGE_VEL, 0);
+      mj_checkAcc(m, d);
+      mj_RungeKutta(m, d, 4);
+    } else {
+      mj_step2(m, d);  // the constraint solve for this state's contacts, then the integration
+    }
     if (t >= next_record - 1e-12) {
       rep.samples.push_back(execution::PlantSample{t, q, qd, u, now, contactForces(q, now)});
       if (options_.record_dt > 0.0) next_record = t0 + std::ceil((t - t0) / options_.record_dt + 1e-9) * options_.record_dt;
@@ -295,7 +306,10 @@ execution::PlantInfo MujocoPlant::info() const {
   i.parameters.push_back(execution::PlantParameter{"cone", {}, s.elliptic_cone ? "elliptic" : "pyramidal"});
   num("impratio", {s.impratio});
   num("foot_radius", {s.foot_radius});
-  i.parameters.push_back(execution::PlantParameter{"integrator", {}, "Euler (MuJoCo's default), torques held for one step"});
+  i.parameters.push_back(execution::PlantParameter{
+      "integrator", {},
+      s.integrator == multibody::MujocoSettings::Integrator::rk4 ? "RK4, torques held for one step"
+                                                                  : "Euler (MuJoCo's default), torques held for one step"});
   return i;
 }
 

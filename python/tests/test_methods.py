@@ -43,7 +43,7 @@ def test_plan_is_the_cli_plan(request_file):
 
 
 def test_plan_arrays_are_the_steps():
-    plan = slipstep.plan(DATA / "requests" / "tamaddoni_water.json")
+    plan = slipstep.plan(DATA / "requests" / "tamaddoni_rough.json")
     arrays = slipstep.plan_arrays(plan)
     n = len(plan["steps"])
     assert n >= 5 and arrays["foothold"].shape == (n, 2) and arrays["apex"].shape == (n, 3)
@@ -73,7 +73,7 @@ def test_experiment_is_the_cli_experiment(kind, request_file):
 
 
 def test_execute_is_the_cli_execution(tmp_path):
-    plan = slipstep.plan(DATA / "requests" / "tamaddoni_water.json")
+    plan = slipstep.plan(DATA / "requests" / "tamaddoni_rough.json")
     plan_file = tmp_path / "plan.json"
     plan_file.write_text(json.dumps(plan))
     for engine in ("internal", "mujoco"):

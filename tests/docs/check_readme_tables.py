@@ -274,7 +274,7 @@ def check_campaign_table(readme, data):
                 totals[k] = totals.get(k, 0) + v
         for words, reason in (("the controller gives up in", "controller"), ("apex heights (", "apex_height_error"),
                               ("footholds (", "foothold_error")):
-            m = re.search(re.escape(words) + r" ?(\d+) runs", cells[4])
+            m = re.search(re.escape(words) + r" ?(\d+) runs?\b", cells[4])
             if m and int(m.group(1)) != totals.get(reason, 0):
                 fail("campaign %s: README %r, summary %d" % (name, m.group(0), totals.get(reason, 0)))
         m = re.search(r"replanning ends short of the goal in (\d+) runs", cells[4])
@@ -289,10 +289,12 @@ def check_campaign_table(readme, data):
             n = sum(sum(row["failures"].values()) for row in s["robots"][0]["rows"] if abs(row["roughness"] - k) < 1e-9)
             if int(m.group(1)) != n:
                 fail("campaign %s: README %r, summary %d failed runs" % (name, m.group(0), n))
-        m = re.search(r"first failing step's median (\d+) or (\d+)", cells[4])
+        m = re.search(r"first failing step's median (\d+) (or|to) (\d+)", cells[4])
         if m:
             medians = {row["first_failing_step"]["p50"] for row in s["robots"][0]["rows"]}
-            if not medians <= {float(m.group(1)), float(m.group(2))}:
+            lo, hi = float(m.group(1)), float(m.group(3))
+            allowed = {lo, hi} if m.group(2) == "or" else {float(k) for k in range(int(lo), int(hi) + 1)}
+            if not medians <= allowed or (m.group(2) == "to" and not {lo, hi} <= medians):
                 fail("campaign %s: README %r, summary medians %s" % (name, m.group(0), sorted(medians)))
         rates = re.search(r": ((?:\d+ %, )*\d+ %)$", cells[3])
         by = per_roughness(s)

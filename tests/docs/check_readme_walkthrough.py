@@ -39,28 +39,30 @@ report_file = os.path.join(work, "out", "walk.report.json")
 if os.path.exists(report_file):
     r = json.load(open(report_file))
     steps = r["steps"]
-    m = re.search(r"reports `failed` in step (\d+) of (\d+) \(exit 1\): the footholds stay within (\S+) % of l0 up to "
-                  r"step (\d+), the apex heights within (\S+) %, but the last hops land further off \(step (\d+): (\S+) % "
-                  r"of l0", prose)
+    m = re.search(r"reports `(\w+)`, (\d+) of (\d+) steps run \(exit 1\): the footholds stay within (\S+) % of l0 and "
+                  r"the apex heights within (\S+) %, but the apex speed grows hop by hop past its 3 % tolerance from step "
+                  r"(\d+) \((\S+) % at step (\d+)", prose)
     if not m:
         failures.append("the walkthrough's outcome sentence is not found")
     else:
-        fail_step, planned, foot, upto, apex, bad, bad_foot = m.groups()
+        status, ran, planned, foot, apex, first_bad, speed, at = m.groups()
         plan = json.load(open(os.path.join(work, "out", "walk.plan.json")))
-        if r["status"] != "failed" or len(steps) - 1 != int(fail_step) or len(plan["steps"]) != int(planned):
-            failures.append("status %s after %d steps of %d, the README says failed in step %s of %s" %
-                            (r["status"], len(steps), len(plan["steps"]), fail_step, planned))
-        early = steps[:int(upto) + 1]
-        f = 100 * max(s["foothold"]["error_rel_l0"] for s in early)
+        if r["status"] != status or len(steps) != int(ran) or len(plan["steps"]) != int(planned):
+            failures.append("status %s after %d steps of %d, the README says %s after %s of %s" %
+                            (r["status"], len(steps), len(plan["steps"]), status, ran, planned))
+        f = 100 * max(s["foothold"]["error_rel_l0"] for s in steps)
         if not f < float(foot):
-            failures.append("footholds up to step %s: %.3f %% of l0, the README says within %s %%" % (upto, f, foot))
+            failures.append("footholds: %.3f %% of l0, the README says within %s %%" % (f, foot))
         heights = [abs(s["next_apex"]["achieved"]["y"] - s["next_apex"]["planned"]["y"]) / s["next_apex"]["planned"]["y"]
-                   for s in early]
-        if not 100 * max(heights) <= float(apex) + 0.05:
-            failures.append("apex heights up to step %s: %.3f %%, the README says within %s %%" % (upto, 100 * max(heights), apex))
-        b = 100 * steps[int(bad)]["foothold"]["error_rel_l0"]
-        if abs(b - float(bad_foot)) > 0.05:
-            failures.append("step %s's foothold: %.3f %% of l0, the README says %s %%" % (bad, b, bad_foot))
+                   for s in steps]
+        if not 100 * max(heights) <= float(apex):
+            failures.append("apex heights: %.3f %%, the README says within %s %%" % (100 * max(heights), apex))
+        speeds = [s["next_apex"]["speed_error_rel"] for s in steps]
+        over = [i for i, v in enumerate(speeds) if v > 0.03]
+        if not over or over[0] != int(first_bad) or any(not s["within_tolerance"] for s in steps[:int(first_bad)]):
+            failures.append("the apex speed first leaves 3 %% at step %s, the README says %s" % (over[:1], first_bad))
+        if abs(100 * speeds[int(at)] - float(speed)) > 0.005:
+            failures.append("step %s's apex speed: %.3f %%, the README says %s %%" % (at, 100 * speeds[int(at)], speed))
     internal = os.path.join(work, "out", "walk.internal.json")
     run = subprocess.run([slipstep, "execute", os.path.join(work, "out", "walk.plan.json"), "--engine", "internal", "-o",
                           internal], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -163,13 +163,14 @@ class ExecutionStop : public ::testing::TestWithParam<Engine> {
   [[nodiscard]] Engine engine() const { return GetParam(); }
 };
 
-// The 3-link hopper's 8-step flat plan: an unset flag changes nothing (the stored report, and
-// the run without a token to the bit), and progress counts 1..8 of 8.
+// The 3-link hopper's 10-step plan over 1 mm risers (the case that tracks on both plants): an
+// unset flag changes nothing (the stored report, and the run without a token to the bit), and
+// progress counts 1..10 of 10.
 TEST_P(ExecutionStop, Tamaddoni3UnsetFlagGivesTheStoredReport) {
-  const app::jobs::ExecuteInput in = input("tamaddoni3_flat", "tamaddoni3", engine());
+  const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", engine());
   const ExecutionResult plain = app::jobs::execute(in);
   const StoppableRun run = execute(in, false, 0);
-  expectStoredReport(run.result, "tamaddoni3_flat", engine());
+  expectStoredReport(run.result, "tamaddoni3_rough", engine());
   EXPECT_EQ(run.result.status, ExecutionStatus::tracked);
   EXPECT_EQ(run.result.message, plain.message);
   EXPECT_FALSE(isCancelled(run.result));
@@ -179,7 +180,7 @@ TEST_P(ExecutionStop, Tamaddoni3UnsetFlagGivesTheStoredReport) {
     expectSameStep(run.result.steps[i], plain.steps[i]);
   }
   EXPECT_EQ(run.result.duration, plain.duration);
-  EXPECT_EQ(run.progress, counted(8, 8));
+  EXPECT_EQ(run.progress, counted(10, 10));
 }
 
 TEST_P(ExecutionStop, FlagSetBeforeTheRunKeepsNoStep) {
@@ -195,9 +196,9 @@ TEST_P(ExecutionStop, FlagSetBeforeTheRunKeepsNoStep) {
 
 // Stopped from the progress call of step k: exactly the k steps finished, as in the whole run.
 TEST_P(ExecutionStop, Tamaddoni3FlagSetAfterStepKKeepsKSteps) {
-  const app::jobs::ExecuteInput in = input("tamaddoni3_flat", "tamaddoni3", engine());
+  const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", engine());
   const ExecutionResult whole = app::jobs::execute(in);
-  ASSERT_EQ(whole.steps.size(), 8u);
+  ASSERT_EQ(whole.steps.size(), 10u);
   for (const std::size_t k : {std::size_t{1}, std::size_t{3}}) {
     SCOPED_TRACE("stopped after step " + std::to_string(k));
     const StoppableRun run = execute(in, false, k);
@@ -208,12 +209,12 @@ TEST_P(ExecutionStop, Tamaddoni3FlagSetAfterStepKKeepsKSteps) {
       SCOPED_TRACE("step " + std::to_string(i));
       expectSameStep(r.steps[i], whole.steps[i]);
     }
-    EXPECT_EQ(run.progress, counted(k, 8));
+    EXPECT_EQ(run.progress, counted(k, 10));
   }
   // Set after the last step: nothing is left to stop, the run is the whole one.
-  const StoppableRun last = execute(in, false, 8);
+  const StoppableRun last = execute(in, false, 10);
   EXPECT_EQ(last.result.status, ExecutionStatus::tracked) << last.result.message;
-  EXPECT_EQ(last.result.steps.size(), 8u);
+  EXPECT_EQ(last.result.steps.size(), 10u);
 }
 
 // The 4-link on its stored gaits: the same, over its 3-step flat plan.

@@ -41,7 +41,7 @@ app::jobs::ExecuteInput input(const std::string& name, const std::string& model,
 class Trajectory : public ::testing::TestWithParam<Engine> {};
 
 TEST_P(Trajectory, IsSampledAtItsRateInThePhasesTheStepsRan) {
-  const app::jobs::ExecuteInput in = input("tamaddoni3_flat", "tamaddoni3", GetParam(), 0.01);
+  const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", GetParam(), 0.01);
   const execution::ExecutionResult r = app::jobs::execute(in);
   ASSERT_EQ(r.status, execution::ExecutionStatus::tracked) << r.message;
   ASSERT_GE(r.trajectory.size(), 50u);
@@ -63,7 +63,8 @@ TEST_P(Trajectory, IsSampledAtItsRateInThePhasesTheStepsRan) {
       EXPECT_FALSE(s.forces.empty());
     } else if (s.phase == TrajectoryPhase::flight) {
       EXPECT_LE(s.t, st.t_touchdown + 1e-9);
-      EXPECT_TRUE(s.forces.empty()) << "a force in flight at t = " << s.t;
+      // The touch-down instant ends the flight and is sampled with the plant's contact on.
+      if (s.t < st.t_touchdown - 1e-9) EXPECT_TRUE(s.forces.empty()) << "a force in flight at t = " << s.t;
     }
   }
   for (std::size_t k = 1; k < r.trajectory.size(); ++k) EXPECT_GE(r.trajectory[k].step, r.trajectory[k - 1].step);
@@ -71,7 +72,7 @@ TEST_P(Trajectory, IsSampledAtItsRateInThePhasesTheStepsRan) {
 
 TEST_P(Trajectory, ContactForcesBalanceTheMomentumChangeAndTheFootStaysPut) {
   // Every millisecond (the plant's own record), so that differences approximate derivatives.
-  const app::jobs::ExecuteInput in = input("tamaddoni3_flat", "tamaddoni3", GetParam(), 1e-3);
+  const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", GetParam(), 1e-3);
   const execution::ExecutionResult r = app::jobs::execute(in);
   ASSERT_EQ(r.status, execution::ExecutionStatus::tracked) << r.message;
   const multibody::Model& m = in.robot.model;

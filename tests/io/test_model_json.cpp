@@ -290,9 +290,11 @@ TEST(ModelLoader, EveryRuleNamesTheFieldAndTheRule) {
       {[](Json& j) { j["links"][1]["angle_sign"] = 2; }, "links[1].angle_sign: must be +1 or -1"},
       {[](Json& j) { j["mujoco"] = 1; }, "mujoco: must be a JSON object"},
       {[](Json& j) { j["mujoco"]["timestamp"] = 1; }, "mujoco.timestamp: unknown field; did you mean 'timestep'? expected one of "
-                                                       "timestep, solref, solimp, friction, cone, impratio, foot_radius, "
+                                                       "timestep, integrator, solref, solimp, friction, cone, impratio, foot_radius, "
                                                        "sole_thickness, min_mass, notes"},
       {[](Json& j) { j["mujoco"]["timestep"] = 0.1; }, "mujoco.timestep: must be in [1e-06, 0.01] s"},
+      {[](Json& j) { j["mujoco"]["integrator"] = "implicit"; }, R"(mujoco.integrator: must be "Euler" or "RK4" (MuJoCo's names))"},
+      {[](Json& j) { j["mujoco"]["integrator"] = 4; }, "mujoco.integrator: must be a string"},
       {[](Json& j) { j["mujoco"]["solref"] = {0.0005, 1}; },
        "mujoco.solref: timeconst must be >= 2 timestep (MuJoCo's soft contact needs two steps per time constant)"},
       {[](Json& j) { j["mujoco"]["solref"] = {0.01, 0}; }, "mujoco.solref: dampratio must be > 0"},

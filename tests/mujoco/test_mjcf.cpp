@@ -209,7 +209,8 @@ TEST(MjcfSettings, TheModelFilesMujocoSectionIsWhatMuJoCoCompiles) {
   std::ifstream in(std::string(SLIPSTEP_DATA_DIR) + "/models/guo4.json");
   slipstep::io::Json doc = slipstep::io::Json::parse(in);
   doc["mujoco"] = {{"timestep", 0.001}, {"solref", {0.01, 0.8}},  {"friction", 0.7},
-                   {"cone", "pyramidal"}, {"impratio", 2},        {"sole_thickness", 0.02}};
+                   {"cone", "pyramidal"}, {"impratio", 2},        {"sole_thickness", 0.02},
+                   {"integrator", "RK4"}};
   // An edited model is not the one its envelope was measured for (the loader would refuse it).
   doc.erase("planning_envelope");
   const mb::Robot robot = slipstep::io::modelFromJsonText(doc.dump());
@@ -219,6 +220,7 @@ TEST(MjcfSettings, TheModelFilesMujocoSectionIsWhatMuJoCoCompiles) {
   EXPECT_EQ(m->opt.timestep, 0.001);
   EXPECT_EQ(m->opt.cone, mjCONE_PYRAMIDAL);
   EXPECT_EQ(m->opt.impratio, 2.0);
+  EXPECT_EQ(m->opt.integrator, mjINT_RK4);
   const int g = mj_name2id(m, mjOBJ_GEOM, slipstep::mujoco::contactGeomName(robot.model, 0).c_str());
   ASSERT_GE(g, 0);
   EXPECT_EQ(m->geom_type[g], mjGEOM_BOX);

@@ -134,6 +134,52 @@ TEST_P(MujocoPlantOn, FlightIsBallisticWithConstantAngularMomentum) {
 
 INSTANTIATE_TEST_SUITE_P(BundledModels, MujocoPlantOn, ::testing::ValuesIn(kRobots));
 
+// Why the 3-link's model file asks for RK4: the same flight as above (joints swinging at 0.5-1.5
+// rad/s about a spinning base) for 0.3 s, the CoM against the parabola of its initial state and
+// the angular momentum about it against its initial value, under each integrator at the model's
+// 0.5 ms step. Euler's CoM leaves the parabola by first-order steps (measured 0.69 mm, the
+// momentum 7e-8 kg m^2/s); RK4's stays at rounding (measured 4e-15 m and 2e-16). The bounds:
+// RK4 under 1e-9 in both, Euler's CoM more than 0.1 mm off (the scale of the late touch-downs
+// it caused over long runs).
+TEST(MujocoPlantIntegrator, RK4KeepsTheFlightOnItsParabolaWhereEulerDrifts) {
+  struct Drift {
+    double com = 0.0, momentum = 0.0;
+  };
+  const auto drift = [](mb::MujocoSettings::Integrator integrator) {
+    mb::Robot robot = bundledRobot("tamaddoni3");
+    robot.mujoco.integrator = integrator;
+    MujocoPlant plant(robot, flatGround());
+    const mb::Model& model = robot.model;
+    Eigen::VectorXd q = robot.postures.front().q, qd = Eigen::VectorXd::Zero(model.nv());
+    q[1] += 3.0;
+    qd[0] = 1.0;
+    qd[1] = 2.0;
+    qd[2] = 1.5;
+    for (int i = 3; i < model.nv(); ++i) qd[i] = (i % 2 ? 1.0 : -0.5);
+    plant.reset(0.0, q, qd);
+    mb::Data data(model);
+    const Eigen::Vector2d c0 = mb::centerOfMass(model, data, q), v0 = mb::centerOfMassVelocity(model, data, q, qd);
+    const double L0 = mb::angularMomentumAboutCom(model, data, q, qd), g = model.gravity();
+    ex::PhaseRequest req;
+    req.t_end = 0.3;
+    const ex::PhaseReport rep = plant.run(kZero, req);
+    EXPECT_EQ(rep.end, ex::PhaseEnd::horizon);
+    Drift d;
+    for (const ex::PlantSample& s : rep.samples) {
+      const Eigen::Vector2d parabola = c0 + v0 * s.t + Eigen::Vector2d(0.0, -0.5 * g * s.t * s.t);
+      d.com = std::max(d.com, (mb::centerOfMass(model, data, s.q) - parabola).norm());
+      d.momentum = std::max(d.momentum, std::abs(mb::angularMomentumAboutCom(model, data, s.q, s.qd) - L0));
+    }
+    return d;
+  };
+  const Drift euler = drift(mb::MujocoSettings::Integrator::euler), rk4 = drift(mb::MujocoSettings::Integrator::rk4);
+  std::printf("flight drift over 0.3 s: Euler CoM %.3g m, momentum %.3g; RK4 CoM %.3g m, momentum %.3g\n", euler.com,
+              euler.momentum, rk4.com, rk4.momentum);
+  EXPECT_LT(rk4.com, 1e-9);
+  EXPECT_LT(rk4.momentum, 1e-9);
+  EXPECT_GT(euler.com, 1e-4);
+}
+
 // The 4-link stands on its sole in its first posture, every joint held by a stiff PD servo at
 // that posture: after 3 s the robot is still, and the ground carries its weight.
 TEST(MujocoPlantStanding, AHeldFlatFootRobotStandsOnItsWeight) {
@@ -181,9 +227,10 @@ struct LandingLoss {
 // before the landing minus after it has settled (20 time constants later: with the foot held
 // and zero torques nothing else does work); the impact map's is the home model's plastic
 // impact of the foot at the touch-down state.
-LandingLoss landing(double timeconst) {
+LandingLoss landing(double timeconst, double foot_radius) {
   mb::Robot robot = bundledRobot("tamaddoni3");
   robot.mujoco.solref_timeconst = timeconst;
+  robot.mujoco.foot_radius = foot_radius;
   robot.mujoco.timestep = std::min(robot.mujoco.timestep, timeconst / 10.0);
   MujocoPlant plant(robot, flatGround());
   const mb::Model& m = robot.model;
@@ -225,17 +272,36 @@ LandingLoss landing(double timeconst) {
 // contact spreads the impact over a few time constants, during which the body moves, gravity
 // works and the penetration stores a little energy, so it need not give the map's loss exactly,
 // nor converge to it as the contact stiffens (solimp's width and the friction cone's creep stay):
-// measured, MuJoCo loses 0.912, 0.905 and 0.912 J at solref 0.02, 0.005 (the default) and
-// 0.002 s against the map's 0.901 J, gaps of 1.2, 0.5 and 1.2 %. The claim tested: at each of
-// these stiffnesses the landing loses the plastic impact's energy to within 2 %.
+// measured with the `mujoco` section's default 5 mm foot sphere, MuJoCo loses 0.912, 0.905 and
+// 0.912 J at solref 0.02, 0.005 (the default) and 0.002 s against the map's 0.901 J, gaps of
+// 1.2, 0.5 and 1.2 %. The claim tested: at each of these stiffnesses the landing loses the
+// plastic impact's energy to within 2 %.
 TEST(MujocoPlantImpact, SoftContactLosesThePlasticImpactsEnergyWithinTwoPercent) {
   for (const double tc : {0.02, 0.005, 0.002}) {
-    const LandingLoss l = landing(tc);
+    const LandingLoss l = landing(tc, 0.005);
     ASSERT_GT(l.impact_map, 0.0);
     const double gap = std::abs(l.mujoco - l.impact_map) / l.impact_map;
     std::printf("solref %.3f s: MuJoCo loses %.4f J, the impact map %.4f J (gap %.1f %%)\n", tc, l.mujoco, l.impact_map,
                 100.0 * gap);
     EXPECT_LT(gap, 0.02) << "solref " << tc;
+  }
+}
+
+// The 3-link's model file sets a 1 mm sphere (its contact rolls less: docs/INTERFACE.md, `mujoco`),
+// and the smaller the sphere the more a landing loses beyond the plastic map: measured at
+// solref 0.005 s, gaps of 0.5 % at 10 and 5 mm, 0.9 % at 2.5 mm, 5.0 % at 1 mm and 7.1 % at
+// 0.5 mm (which part of the contact does it, the sliding or the penetration against the
+// sphere's size, is not established). At 1 mm, over the three stiffnesses, 4.4-5.6 %: the test
+// holds it below 7 % and above the 5 mm sphere's gap, so a change that moves it is seen.
+TEST(MujocoPlantImpact, TheOneMillimetreSphereLosesFourToSixPercentMoreThanThePlasticMap) {
+  for (const double tc : {0.02, 0.005, 0.002}) {
+    const LandingLoss small = landing(tc, 0.001), large = landing(tc, 0.005);
+    const double gap = (small.mujoco - small.impact_map) / small.impact_map;
+    const double gap5 = std::abs(large.mujoco - large.impact_map) / large.impact_map;
+    std::printf("solref %.3f s, 1 mm sphere: MuJoCo loses %.4f J, the impact map %.4f J (gap %.1f %%)\n", tc, small.mujoco,
+                small.impact_map, 100.0 * gap);
+    EXPECT_GT(gap, gap5) << "solref " << tc;
+    EXPECT_LT(gap, 0.07) << "solref " << tc;
   }
 }
 

@@ -7,7 +7,7 @@ bin=$1; data=$2
 source "$(dirname "$0")/cli_lib.sh"
 model=$data/models/tamaddoni3.json
 
-expect 0 "plan for the model" -- plan "$data/requests/tamaddoni_flat.json" -o "$work/plan.json"
+expect 0 "plan for the model" -- plan "$data/requests/tamaddoni_rough.json" -o "$work/plan.json"
 contains "$work/plan.json" '"model"' "plan names its model"
 contains "$work/plan.json" '"terrain"' "plan carries its terrain"
 contains "$work/plan.json" '"l_to"' "slip has l_to bounds"
@@ -32,8 +32,11 @@ usage_error "slipstep execute" "--svg-x-range: needs --svg" usage "x range witho
 expect 0 "stdout" -- execute "$work/plan.json" --model "$model" --compact
 contains "$out" '"tracked"' "report on stdout"
 
-# Without the corrections the same plan still tracks (the start is on the plan).
-expect 0 "no correction" -- execute "$work/plan.json" --model "$model" --no-correction --compact
+# Without the corrections the same plan still tracks on the internal plant (the start is on the
+# plan); in MuJoCo, over these 1 mm risers, a foothold then lands 3.3 % of l0 off (degraded).
+expect 0 "no correction" -- execute "$work/plan.json" --model "$model" --no-correction --engine internal --compact
+expect 1 "no correction in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --compact
+contains "$out" '"degraded"' "degraded without the corrections in MuJoCo"
 
 # A plan whose stored numbers disagree with the apex map.
 python3 - "$work/plan.json" "$work/bad.json" <<'PY'
@@ -54,7 +57,7 @@ expect 2 "a bare-SLIP plan on a robot" -- execute "$work/fig6.json" --model "$mo
 contains "$err" "made for no robot model" "says the plan has no model"; contains "$err" "k/m 1111.11" "gives the model's template"
 contains "$err" "k/m 100" "gives the plan's slip"
 # A plan written to stdout names its model by an absolute path: executable from anywhere.
-expect 0 "plan to stdout" -- plan "$data/requests/tamaddoni_flat.json"
+expect 0 "plan to stdout" -- plan "$data/requests/tamaddoni_rough.json"
 mkdir -p "$work/elsewhere"; cp "$out" "$work/elsewhere/stdout.plan.json"
 expect 0 "stdout plan executed from another folder" -- execute "$work/elsewhere/stdout.plan.json" --compact
 expect 2 "a bare-SLIP plan, no --model" -- execute "$work/fig6.json" --terrain "$data/terrains/piovan_fig6.json"
@@ -68,10 +71,10 @@ p = json.load(open(sys.argv[1])); del p["terrain"]
 json.dump(p, open(sys.argv[2], "w"))
 PY
 expect 2 "no terrain" -- execute "$work/noterrain.json" --model "$model"
-expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --terrain "$data/terrains/tamaddoni_flat.json" --compact
+expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --terrain "$data/terrains/tamaddoni_rough.json" --compact
 
 # Below the 3-link's measured envelope (apexes 0.18-0.19 m; data/envelopes/): from apex 0.172 m
-# the planner finds no touch-down angle in the envelope's 82-86 deg past the second step.
+# the planner finds no touch-down angle in the envelope's 82-87 deg past the second step.
 expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.172 -o "$work/rough.json"
 contains "$work/rough.json" '"status": "partial"' "partial"
 contains "$err" "no touch-down angle reaches them" "says why"

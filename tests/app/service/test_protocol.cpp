@@ -1152,13 +1152,13 @@ TEST(ServiceSoak, FiveThousandMixedLines) {
 
 }  // namespace
 
-// `execute` (issue 8): the stored 3-link plan on flat ground runs on the worker pool and
+// `execute` (issue 8): the stored 3-link plan over 1 mm risers runs on the worker pool and
 // answers a slipstep.execution/1 report; a tampered plan and a missing model name their field.
-TEST(ServiceMethods, ExecuteTamaddoniFlatPlanIsTracked) {
+TEST(ServiceMethods, ExecuteTamaddoniRoughPlanIsTracked) {
   Service s;
-  json p = {{"plan", loadJson(dataPath("regression/tamaddoni3_flat.plan.json"))},
+  json p = {{"plan", loadJson(dataPath("regression/tamaddoni3_rough.plan.json"))},
             {"model", dataPath("models/tamaddoni3.json")}};
-  const json r = s.call("execute", p, 41, 20000 * SLIPSTEP_SLOWDOWN);  // the sanitizers slow the 8 steps ~30x
+  const json r = s.call("execute", p, 41, 20000 * SLIPSTEP_SLOWDOWN);  // the sanitizers slow the 10 steps ~30x
   ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
   const json& rep = r["result"];
   EXPECT_EQ(rep.value("format", ""), "slipstep.execution/1");

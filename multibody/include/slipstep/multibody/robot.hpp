@@ -48,6 +48,12 @@ struct MujocoSettings {
   /// s. Small enough that the stiffest contact (time constant below) spans 10 steps and a
   /// 0.1 s stance is 200 steps; MuJoCo asks for timeconst >= 2 timestep.
   double timestep = 0.0005;
+  /// MuJoCo's integrator. Semi-implicit Euler (MuJoCo's default) moves the CoM off its
+  /// parabola in flight by O(dt) while the joints swing (each step keeps the momentum of the
+  /// state it starts from); RK4 evaluates the contacts and forces four times a step and is
+  /// fourth order in flight (see the contract's `mujoco.integrator`).
+  enum class Integrator { euler, rk4 };
+  Integrator integrator = Integrator::euler;
   /// solref (timeconst s, dampratio): a 5 ms critically damped contact. MuJoCo's default
   /// (0.02, 1) lets a standing robot sink millimetres, more than the planner's foothold tolerance.
   double solref_timeconst = 0.005, solref_dampratio = 1.0;
