@@ -19,6 +19,7 @@
 #include <limits>
 #include <cmath>
 #include <string>
+#include <utility>
 
 namespace {
 
@@ -102,16 +103,23 @@ TEST_P(MujocoPlantOn, FirstTouchdownOfADropIsAtTheClosedFormFallTime) {
 // (each step keeps the momentum of the state it starts from, the next state's Jacobian moves
 // it by O(dt); measured at most 1.1e-5 m along x, on the 4-link, and 1e-5 relative in the
 // momentum: the bounds are ten times that).
-TEST_P(MujocoPlantOn, FlightIsBallisticWithConstantAngularMomentum) {
-  const mb::Robot robot = bundledRobot(GetParam());
-  MujocoPlant plant(robot, flatGround());
-  const mb::Model& model = robot.model;
-  Eigen::VectorXd q = robot.postures.front().q, qd = Eigen::VectorXd::Zero(model.nv());
+// 3 m above the first posture, moving at (1, 2) m/s, the base spinning at 1.5 rad/s and the
+// joints at 1 and -0.5 rad/s in turn.
+std::pair<Eigen::VectorXd, Eigen::VectorXd> spinningFlightStart(const mb::Robot& robot) {
+  Eigen::VectorXd q = robot.postures.front().q, qd = Eigen::VectorXd::Zero(robot.model.nv());
   q[1] += 3.0;
   qd[0] = 1.0;
   qd[1] = 2.0;
   qd[2] = 1.5;
-  for (int i = 3; i < model.nv(); ++i) qd[i] = (i % 2 ? 1.0 : -0.5);
+  for (int i = 3; i < robot.model.nv(); ++i) qd[i] = (i % 2 ? 1.0 : -0.5);
+  return {q, qd};
+}
+
+TEST_P(MujocoPlantOn, FlightIsBallisticWithConstantAngularMomentum) {
+  const mb::Robot robot = bundledRobot(GetParam());
+  MujocoPlant plant(robot, flatGround());
+  const mb::Model& model = robot.model;
+  const auto [q, qd] = spinningFlightStart(robot);
   plant.reset(0.0, q, qd);
   mb::Data data(model);
   const Eigen::Vector2d c0 = mb::centerOfMass(model, data, q);
@@ -150,12 +158,7 @@ TEST(MujocoPlantIntegrator, RK4KeepsTheFlightOnItsParabolaWhereEulerDrifts) {
     robot.mujoco.integrator = integrator;
     MujocoPlant plant(robot, flatGround());
     const mb::Model& model = robot.model;
-    Eigen::VectorXd q = robot.postures.front().q, qd = Eigen::VectorXd::Zero(model.nv());
-    q[1] += 3.0;
-    qd[0] = 1.0;
-    qd[1] = 2.0;
-    qd[2] = 1.5;
-    for (int i = 3; i < model.nv(); ++i) qd[i] = (i % 2 ? 1.0 : -0.5);
+    const auto [q, qd] = spinningFlightStart(robot);
     plant.reset(0.0, q, qd);
     mb::Data data(model);
     const Eigen::Vector2d c0 = mb::centerOfMass(model, data, q), v0 = mb::centerOfMassVelocity(model, data, q, qd);
