@@ -59,6 +59,9 @@ class PlanCommand final : public Command {
     app_->add_option("--foothold-margin", foothold_margin_,
                      "keep footholds this far inside their allowed stretch beyond the terrain's rules [m], in [0, 1] "
                      "(room for the robot's foothold error; default 0)");
+    app_->add_option("--riser-clearance", riser_clearance_,
+                     "no foothold within this many times an up-step's height before the step, in [0, 100] (the foot "
+                     "taking off there meets the riser; default 0)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
     // Usage errors, reported as such (parse time, not run time).
     app_->callback([this] { view_ = svgView("--svg", svg_, svg_true_aspect_, svg_x_range_); });
@@ -98,6 +101,7 @@ class PlanCommand final : public Command {
     if (seed_) planner()["seed"] = *seed_;
     if (resolution_) planner()["resolution"] = *resolution_;
     if (foothold_margin_) planner()["foothold_margin"] = *foothold_margin_;
+    if (riser_clearance_) planner()["riser_clearance"] = *riser_clearance_;
 
     std::optional<io::PlanModel> model;
     io::PlanModel m;
@@ -133,7 +137,8 @@ class PlanCommand final : public Command {
                                                 : io::planTrajectoryToJson(samples, 1.0 / trajectory_rate_).dump() + "\n");
     }
     if (!svg_.empty()) {
-      const planner::World world(req.terrain, req.slip, req.options.resolution, req.options.foothold_margin);
+      const planner::World world(req.terrain, req.slip, req.options.resolution, req.options.foothold_margin,
+                                 req.options.riser_clearance);
       render::PlanPlotOptions po;
       po.terrain.view = view_;
       po.draw.alternate_legs = biped;
@@ -154,7 +159,7 @@ class PlanCommand final : public Command {
   std::optional<std::string> trajectory_;
   double trajectory_rate_ = 100.0;
   std::optional<std::string> terrain_file_, algorithm_, gait_, cost_;
-  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_, foothold_margin_;
+  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_, foothold_margin_, riser_clearance_;
   std::optional<std::uint64_t> seed_;
   bool compact_ = false;
 };

@@ -26,7 +26,8 @@ planner::PlannerOptions readPlanner(const Json& j) {
   planner::PlannerOptions o;
   if (!j.contains("planner")) return o;
   const Json& p = objectAt(j, "planner", "");
-  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "foothold_margin", "horizon", "time_limit", "seed",
+  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "foothold_margin", "riser_clearance", "horizon",
+                             "time_limit", "seed",
                              "commit_steps", "max_expansions", "l_to_factors"});
   if (p.contains("algorithm")) {
     const std::string s = stringAt(p, "algorithm", "planner");
@@ -51,6 +52,8 @@ planner::PlannerOptions readPlanner(const Json& j) {
   if (p.contains("resolution")) o.resolution = numberAt(p, "resolution", "planner");
   if (const Json* v = optional(p, "foothold_margin"))
     o.foothold_margin = readInRange(*v, "planner.foothold_margin", {.lo = 0.0, .hi = 1.0, .text = "[0, 1] m"});
+  if (const Json* v = optional(p, "riser_clearance"))
+    o.riser_clearance = readInRange(*v, "planner.riser_clearance", {.lo = 0.0, .hi = 100.0, .text = "[0, 100] (m per m of riser)"});
   if (p.contains("horizon") && !p["horizon"].is_null()) {
     o.horizon = numberAt(p, "horizon", "planner");
     if (!(*o.horizon >= 0.5)) throw FieldError("planner.horizon", "must be >= 0.5 m (the perception range D)");
@@ -236,6 +239,7 @@ Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) 
                        {"time_limit", o.time_limit},
                        {"seed", o.seed}};
   if (o.foothold_margin > 0.0) planner_json["foothold_margin"] = o.foothold_margin;  // absent: 0
+  if (o.riser_clearance > 0.0) planner_json["riser_clearance"] = o.riser_clearance;  // absent: 0
   if (o.horizon) planner_json["horizon"] = *o.horizon;
   planner_json["commit_steps"] = o.commit_steps;
   planner_json["max_expansions"] = o.max_expansions;

@@ -134,7 +134,7 @@ Plan plan(const PlanRequest& request, StopToken stop) {
   // build that used the time limit up leaves the search none.
   std::optional<World> built;
   try {
-    built.emplace(request.terrain, request.slip, o.resolution, o.foothold_margin, stop);
+    built.emplace(request.terrain, request.slip, o.resolution, o.foothold_margin, o.riser_clearance, stop);
   } catch (const common::Cancelled&) {
     Plan out;
     out.stats.algorithm = std::string(toString(o.algorithm));

@@ -36,7 +36,7 @@ std::string_view toString(StepFailure f) {
 }
 
 World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution, double foothold_margin,
-             common::StopToken stop)
+             double riser_clearance, common::StopToken stop)
     : terrain_(std::make_unique<terrain::Terrain>(std::move(terrain))),
       slip_(slip),
       seg_(terrain::segment(*terrain_, stop)),
@@ -45,6 +45,26 @@ World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, doubl
       resolution_(resolution) {
   if (foothold_margin > 0.0)
     std::erase_if(candidates_, [foothold_margin](const terrain::Candidate& c) { return !(c.margin > foothold_margin); });
+  if (riser_clearance > 0.0) {
+    // Up-steps: vertical profile segments that rise; a candidate at x is dropped when one starts
+    // in (x, x + riser_clearance * its height].
+    std::vector<std::pair<double, double>> up;  // (x, height), ascending in x
+    double highest = 0.0;
+    const std::vector<Point>& P = terrain_->profile();
+    for (std::size_t i = 0; i + 1 < P.size(); ++i)
+      if (P[i + 1].x == P[i].x && P[i + 1].y > P[i].y) {
+        up.emplace_back(P[i].x, P[i + 1].y - P[i].y);
+        highest = std::max(highest, P[i + 1].y - P[i].y);
+      }
+    const double reach = riser_clearance * highest;  // no riser further ahead can reach back
+    std::erase_if(candidates_, [&up, riser_clearance, reach](const terrain::Candidate& c) {
+      const auto first = std::upper_bound(up.begin(), up.end(), c.x,
+                                          [](double x, const std::pair<double, double>& r) { return x < r.first; });
+      for (auto it = first; it != up.end() && it->first - c.x <= reach; ++it)
+        if (it->first - c.x <= riser_clearance * it->second) return true;
+      return false;
+    });
+  }
 }
 
 std::pair<std::size_t, std::size_t> World::candidatesIn(double x0, double x1) const {

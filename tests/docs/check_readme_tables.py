@@ -311,6 +311,13 @@ def check_campaign_table(readme, data):
             hit = [v for r_, v in by.items() if abs(r_ - k) < 1e-9]
             if not hit or (hit[0][2], hit[0][0]) != (int(short.group(3)), int(short.group(4))):
                 fail("campaign %s: README %r, summary %s" % (name, short.group(0), hit))
+        clear = re.search(r"riser_clearance` of (\S+) lifts it to (\d+) of (\d+)", cells[4])
+        if clear:
+            cs = campaign(data, name + "_clearance")
+            ratio = json.load(open(os.path.join(data, "campaigns", name + "_clearance.json")))["robots"][0]["planner"]["riser_clearance"]
+            if (float(clear.group(1)), int(clear.group(2)), int(clear.group(3))) != (ratio, cs["successes"], cs["runs"]):
+                fail("campaign %s_clearance: README %r, the campaign's ratio %g and summary %d of %d" %
+                     (name, clear.group(0), ratio, cs["successes"], cs["runs"]))
         margin = re.search(r"foothold_margin` changes little \((\d+) of (\d+) against (\d+)\)", cells[4])
         if margin:
             ms = campaign(data, name + "_margin")
@@ -393,7 +400,7 @@ def print_tables(data):
 
 
 CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_variable", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
-             "garofalo5", "garofalo5_short", "guo4"]
+             "tamaddoni3_short_clearance", "garofalo5", "garofalo5_short", "guo4"]
 
 
 def campaign_rows(data):

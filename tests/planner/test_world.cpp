@@ -1,6 +1,7 @@
 // World's own pieces: the ground-only clearance scans that replace the AABB queries on
 // terrains without obstacles (they must equal the CGAL answers of terrain::Clearance), and
 // the evaluation memo of receding-horizon planning (it must return what evaluate returns).
+#include <algorithm>
 #include <bit>
 #include <random>
 #include <string>
@@ -175,6 +176,34 @@ TEST(WorldFootholdMargin, KeepsExactlyTheCandidatesThatFarInside) {
   const Plan p = plan(r);
   ASSERT_FALSE(p.steps.empty()) << p.message;
   for (const dynamics::Jump& j : p.steps) EXPECT_GT(inside(j.touchdown.foothold.x), m) << j.touchdown.foothold.x;
+}
+
+}  // namespace slipstep::planner
+
+namespace slipstep::planner {
+
+// PlannerOptions::riser_clearance: up-steps of 5 mm at x = 0.35 m and 10 mm at x = 0.6 m and a
+// 5 mm down-step at x = 0.8 m, candidates every 0.01 m. With a ratio of 2.5 a candidate is
+// dropped when an up-step starts within 2.5 times its height ahead of it: 12.5 mm before the
+// first (x = 0.34; the step's own x is not before it), 25 mm before the second (0.58, 0.59),
+// nothing before the down-step; ratio 0 drops none.
+TEST(WorldRiserClearance, DropsTheCandidatesJustBeforeAnUpStepByItsHeight) {
+  terrain::TerrainSpec t;
+  t.name = "risers";
+  t.profile = {{0.0, 0.0}, {0.35, 0.0}, {0.35, 0.005}, {0.6, 0.005}, {0.6, 0.015}, {0.8, 0.015}, {0.8, 0.01}, {1.0, 0.01}};
+  const World all(t, test::paperSlip(), 0.01);
+  const World kept(t, test::paperSlip(), 0.01, 0.0, 2.5);
+  std::vector<double> dropped;
+  for (const terrain::Candidate& c : all.candidates()) {
+    const bool in = std::any_of(kept.candidates().begin(), kept.candidates().end(),
+                                [&](const terrain::Candidate& k) { return k.x == c.x; });
+    if (!in) dropped.push_back(c.x);
+  }
+  ASSERT_EQ(dropped.size(), 3u);
+  EXPECT_NEAR(dropped[0], 0.34, 1e-12);
+  EXPECT_NEAR(dropped[1], 0.58, 1e-12);
+  EXPECT_NEAR(dropped[2], 0.59, 1e-12);
+  EXPECT_EQ(World(t, test::paperSlip(), 0.01, 0.0, 0.0).candidates().size(), all.candidates().size());
 }
 
 }  // namespace slipstep::planner

@@ -26,6 +26,10 @@ usage_error "slipstep plan" "unknown option '--goall'; did you mean '--goal'?" u
 usage_error "slipstep plan" "REQUEST: no such file: $work/none.json" usage "no such request" -- plan "$work/none.json"
 expect 2 "bad resolution" -- plan "$data/requests/piovan_fig6.json" --resolution 0.0001
 contains "$err" "planner.resolution" "names resolution"
+expect 2 "bad riser clearance" -- plan "$data/requests/piovan_fig6.json" --riser-clearance -1
+contains "$err" "planner.riser_clearance: must be in \[0, 100\]" "names the riser clearance and its range"
+expect 0 "riser clearance echoed" -- plan "$data/requests/tamaddoni_rough.json" --riser-clearance 3 --compact
+contains "$out" '"riser_clearance":3' "the plan echoes its riser clearance"
 expect 2 "goal behind" -- plan "$data/requests/piovan_fig6.json" --goal 0
 contains "$err" "goal.x" "names goal"
 expect 2 "no terrain" -- plan --x 0 --y 1.4 --vx 3 --goal 10

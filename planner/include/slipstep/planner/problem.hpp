@@ -36,6 +36,10 @@ struct PlannerOptions {
   /// [m]: room for a robot's foothold error, so that a foot a little off the plan still lands on
   /// allowed ground (0: none).
   double foothold_margin = 0.0;
+  /// Ratio (m per m of riser): no foothold within this many times an up-step's height before
+  /// the step, since the foot that takes off there swings forward about as fast as it rises and
+  /// meets the riser's face (0: none).
+  double riser_clearance = 0.0;
   std::optional<double> horizon;  ///< perception range D [m]; absent: plan globally
   int commit_steps = 1;           ///< receding horizon: steps executed per replanning
   double time_limit = 1.0;        ///< wall-clock budget for the whole request [s]

@@ -47,9 +47,12 @@ class World {
  public:
   /// Validates the terrain (throws common::FieldError) and the SLIP (std::invalid_argument).
   /// Candidates lie more than \p foothold_margin inside their allowed stretch (0: the terrain's
-  /// rules alone; PlannerOptions::foothold_margin). \p stop is polled while the terrain is
+  /// rules alone; PlannerOptions::foothold_margin) and, with \p riser_clearance > 0, more than
+  /// that many times an up-step's height before the step (PlannerOptions::riser_clearance).
+  /// \p stop is polled while the terrain is
   /// segmented and between the stages of the build (common::Cancelled once set).
   World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, double resolution, double foothold_margin = 0.0,
+        double riser_clearance = 0.0,
         common::StopToken stop = {});
   World(const World&) = delete;
   World& operator=(const World&) = delete;
