@@ -245,18 +245,23 @@ execution::PhaseReport MujocoPlant::run(const execution::TorqueLaw& law, const e
     }
     for (int a = 0; a < model_.nu(); ++a) d->ctrl[maps_->actuator[static_cast<std::size_t>(a)]] = u[a];
     const double t = d->time;
+    const bool record = t >= next_record - 1e-12;
+    std::vector<multibody::ContactForce> forces;  // of this state's contacts, before the integration
     if (rk4) {
       // mj_step's RK4 path with the control of this state: the forward dynamics of the
       // state mj_step1 evaluated (its first stage), then three more stages, each with its
-      // own collisions and constraint solve, the control held.
+      // own collisions and constraint solve, the control held. The stages overwrite the
+      // contacts and their forces, so this state's are read first.
       mj_forwardSkip(m, d, mjSTAGE_VEL, 0);
       mj_checkAcc(m, d);
+      if (record) forces = contactForces(q, now);
       mj_RungeKutta(m, d, 4);
     } else {
       mj_step2(m, d);  // the constraint solve for this state's contacts, then the integration
+      if (record) forces = contactForces(q, now);
     }
-    if (t >= next_record - 1e-12) {
-      rep.samples.push_back(execution::PlantSample{t, q, qd, u, now, contactForces(q, now)});
+    if (record) {
+      rep.samples.push_back(execution::PlantSample{t, q, qd, u, now, std::move(forces)});
       if (options_.record_dt > 0.0) next_record = t0 + std::ceil((t - t0) / options_.record_dt + 1e-9) * options_.record_dt;
       else next_record = request.t_end + 1.0;
     }
