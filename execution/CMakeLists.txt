@@ -18,6 +18,7 @@ slipstep_add_module(execution
   src/control/stance_control.cpp
   src/control/flight_control.cpp
   src/control/correction.cpp
+  src/control/sample_hold.cpp
   src/executor.cpp
   src/registry.cpp
   src/loop/report.cpp

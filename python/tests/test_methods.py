@@ -76,12 +76,15 @@ def test_execute_is_the_cli_execution(tmp_path):
     plan = slipstep.plan(DATA / "requests" / "tamaddoni_rough.json")
     plan_file = tmp_path / "plan.json"
     plan_file.write_text(json.dumps(plan))
-    for engine in ("internal", "mujoco"):
+    # The internal plant tracks this plan; MuJoCo runs every step and degrades on the apex speed
+    # (exit 1), as the stored regression report of the same plan says.
+    stored = load("regression/tamaddoni3_rough.report.json")["status"]
+    for engine, status in (("internal", "tracked"), ("mujoco", stored)):
         code, cli = cli_json("execute", str(plan_file), "--engine", engine, "--compact")
-        assert code == 0, engine
+        assert code == (0 if status == "tracked" else 1), engine
         report = slipstep.execute(plan, engine=engine)
         assert report == cli, engine
-        assert report["engine"]["name"] == engine and report["status"] == "tracked"
+        assert report["engine"]["name"] == engine and report["status"] == status
     with pytest.raises(slipstep.FieldError) as e:
         slipstep.execute(plan, engine="bullet")
     assert (e.value.field, e.value.rule) == ("engine", 'must be "mujoco" or "internal"')

@@ -411,29 +411,28 @@ Json readJsonFile(const std::string& file) {
   return Json::parse(in);
 }
 
-}  // namespace
-
-// Out of sample: the held-out campaign (data/campaigns/heldout.json: the 3-link's 7-hop runs
-// on seeds 1001-1010, which nothing was tuned on) must succeed about as often as the same runs
-// did in sample (seeds 1-60, data/campaigns/results/tamaddoni3_short.summary.json, written by
-// scripts/run-campaigns.sh): at least the in-sample rate less two binomial standard deviations
-// of the held-out count. (The reference had 20 seeds until their 88 % proved lucky: seeds 21-40
-// and 41-60 gave 79 % each; data/campaigns/README.md.) The stored in-sample summary must be of the current campaign and models
-// (its digest), or the test fails: rerun scripts/run-campaigns.sh.
-TEST(CampaignHeldOut, ThreeLinkSucceedsAsOftenAsInSample) {
-  const io::Campaign in_sample = io::readCampaign(readJsonFile(kData + "/campaigns/tamaddoni3_short.json"), kData + "/campaigns");
-  const Json stored = readJsonFile(kData + "/campaigns/results/tamaddoni3_short.summary.json");
-  ASSERT_EQ(stored["digest"], in_sample.digest) << "results/tamaddoni3_short.summary.json is stale: rerun scripts/run-campaigns.sh";
+// Out of sample: a held-out campaign (seeds nothing was tuned on) must succeed about as often
+// as the same runs did in sample (the stored summary data/campaigns/results/IN.summary.json,
+// written by scripts/run-campaigns.sh): at least the in-sample rate less two binomial standard
+// deviations of the held-out count. The stored in-sample summary must be of the current
+// campaign and models (its digest), or the test fails: rerun scripts/run-campaigns.sh.
+void checkHeldOut(const std::string& in_sample_name, const std::string& held_name) {
+  const io::Campaign in_sample =
+      io::readCampaign(readJsonFile(kData + "/campaigns/" + in_sample_name + ".json"), kData + "/campaigns");
+  const Json stored = readJsonFile(kData + "/campaigns/results/" + in_sample_name + ".summary.json");
+  ASSERT_EQ(stored["digest"], in_sample.digest)
+      << "results/" << in_sample_name << ".summary.json is stale: rerun scripts/run-campaigns.sh";
   ASSERT_EQ(stored["finished"], stored["runs"]);
-  const io::Campaign held = io::readCampaign(readJsonFile(kData + "/campaigns/heldout.json"), kData + "/campaigns");
+  const io::Campaign held = io::readCampaign(readJsonFile(kData + "/campaigns/" + held_name + ".json"), kData + "/campaigns");
   // Disjoint seeds, the same runs otherwise.
   EXPECT_GE(held.seed_first, in_sample.seed_first + static_cast<std::uint64_t>(in_sample.seed_count));
   ASSERT_EQ(held.robots.size(), 1u);
   EXPECT_EQ(held.robots[0].roughness, in_sample.robots[0].roughness);
   EXPECT_EQ(held.robots[0].goal_x, in_sample.robots[0].goal_x);
   EXPECT_EQ(held.engine, "mujoco");
+  EXPECT_EQ(held.replan_horizon, in_sample.replan_horizon);
 
-  const auto d = scratch("heldout");
+  const auto d = scratch(held_name);
   jobs::CampaignOptions o;
   o.out_dir = d.string();
   o.jobs = 2;
@@ -447,11 +446,24 @@ TEST(CampaignHeldOut, ThreeLinkSucceedsAsOftenAsInSample) {
   for (const Json& row : s["robots"][0]["rows"])
     std::printf("  held out %s %.3g m: %d of %d\n", row["family"].get<std::string>().c_str(), row["roughness"].get<double>(),
                 row["successes"].get<int>(), row["runs"].get<int>());
-  std::printf("  held out: %.0f of %.0f runs succeed (%.1f %%); in sample %.1f %%; floor %.1f %%\n", rate * n, n, 100 * rate,
-              100 * p_in, 100 * floor);
+  std::printf("  %s: %.0f of %.0f runs succeed (%.1f %%); in sample (%s) %.1f %%; floor %.1f %%\n", held_name.c_str(), rate * n,
+              n, 100 * rate, in_sample_name.c_str(), 100 * p_in, 100 * floor);
   EXPECT_GE(rate, floor);
   EXPECT_GT(floor, 0.5);  // the check means something only while the executor succeeds in sample
   std::filesystem::remove_all(d);
+}
+
+}  // namespace
+
+// The 3-link's 7-hop runs (data/campaigns/heldout.json, seeds 1001-1010) against seeds 1-60.
+// (The reference had 20 seeds until their 88 % proved lucky: seeds 21-40 and 41-60 gave 79 %
+// each; data/campaigns/README.md.)
+TEST(CampaignHeldOut, ThreeLinkSucceedsAsOftenAsInSample) { checkHeldOut("tamaddoni3_short", "heldout"); }
+
+// The 3-link's 14-16 hop runs with a variable take-off, replanning at every apex
+// (data/campaigns/heldout_variable.json, seeds 1001-1010) against seeds 1-20.
+TEST(CampaignHeldOut, ThreeLinkVariableTakeoffReplanningSucceedsAsOftenAsInSample) {
+  checkHeldOut("tamaddoni3_variable_replan", "heldout_variable");
 }
 
 // Replanning campaigns: every run replans before every flight but the first, the line says how

@@ -248,7 +248,7 @@ def per_roughness(summary):
 def check_campaign_table(readme, data):
     """The campaigns' table: counts and rates of the stored summaries (scripts/run-campaigns.sh)."""
     rows = table_after(readme, r"^\| robot, run length \| roughness \| target \| succeed")
-    names = {"3-link, 25 hops": "tamaddoni3", "3-link, 25 hops, variable take-off": "tamaddoni3_variable",
+    names = {"3-link, 25 hops": "tamaddoni3", "3-link, 14-16 hops, variable take-off": "tamaddoni3_variable",
              "3-link, 7 hops": "tamaddoni3_short", "biped, 23 steps": "garofalo5",
              "biped, 4-5 steps": "garofalo5_short", "4-link, 21 hops": "guo4"}
     if sorted(c[0] for c in rows) != sorted(names):
@@ -399,7 +399,7 @@ def print_tables(data):
             t["energy_lost"], round(peak), where))
 
 
-CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_variable", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
+CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_variable", "tamaddoni3_variable_replan", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
              "tamaddoni3_short_clearance", "garofalo5", "garofalo5_short", "guo4"]
 
 

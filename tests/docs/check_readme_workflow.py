@@ -5,7 +5,7 @@ The ```sh block under "### Elevation maps" is run command by command in a scratc
 `data` linked to the repository's and `./build/app/slipstep` replaced by the binary under
 test). Each command must exit 0 but `execute`, which must exit 1: the prose says the 3-link
 falls partway along the yard. Then the files the block names must be what the next section says:
-the page of an execution, self-contained, of the plan's 34 hops.
+the page of an execution, self-contained, of the plan's hops (as many as the prose says).
 
 usage: check_readme_workflow.py SLIPSTEP README.md DATA_DIR WORK_DIR
 """
@@ -39,12 +39,14 @@ page = os.path.join(work, "out", "yard.html")
 if os.path.exists(page):
     html = open(page).read()
     d = json.loads(re.search(r'id="slipstep-data">(.*?)</script>', html, re.S).group(1))
-    if d["kind"] != "execution" or len(d["plan"]["steps"]) != 34:
-        failures.append(f"out/yard.html: kind {d['kind']}, {len(d['plan']['steps'])} planned steps (want an execution of 34)")
+    said = re.search(r"The plan crosses the 2 m in (\d+) hops", re.sub(r"\s+", " ", section[:section.index("### Planning")]))
+    if not said:
+        failures.append("the prose no longer says how many hops the plan crosses the yard in")
+    elif d["kind"] != "execution" or len(d["plan"]["steps"]) != int(said.group(1)):
+        failures.append(f"out/yard.html: kind {d['kind']}, {len(d['plan']['steps'])} planned steps "
+                        f"(the README: an execution of {said.group(1)})")
     if re.search(r"<(script|link|img)[^>]*\s(src|href)=", html):
         failures.append("out/yard.html fetches something")
-    if "34 hops" not in re.sub(r"\s+", " ", section[:section.index("### Planning")]):
-        failures.append("the prose no longer says 34 hops")
 else:
     failures.append("no out/yard.html")
 

@@ -34,8 +34,8 @@ target_link_libraries(dump_execution PRIVATE slipstep::execution slipstep::io)
 target_compile_definitions(dump_execution PRIVATE SLIPSTEP_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
 slipstep_test_warnings(dump_execution)
 # The home hybrid simulator as a Plant against direct simulateHybrid runs (white box: the plant
-# is private to the module).
-slipstep_execution_test(test_home_plant test_home_plant.cpp)
+# is private to the module); the sample-and-hold compensation against the continuous loop.
+slipstep_execution_test(test_home_plant test_home_plant.cpp test_sample_hold.cpp)
 target_include_directories(test_home_plant PRIVATE ${PROJECT_SOURCE_DIR}/execution/src)
 # The contract of every registered executor, over the regression cases.
 slipstep_execution_test(test_executor_contract test_executor_contract.cpp)

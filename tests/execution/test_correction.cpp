@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 using namespace slipstep::dynamics;
@@ -71,4 +73,47 @@ TEST(Correction, ReducesFootholdAndApexErrorsAfterASpeedError) {
   EXPECT_TRUE(ch.takeoff_corrected);
   EXPECT_GT(std::abs(ch.next_apex_uncorrected.y - planned.next_apex.y), 1e-3);
   EXPECT_LT(std::abs(ch.next_apex_predicted.y - planned.next_apex.y), 1e-9);
+}
+
+// The balanced take-off after a touch-down 1-5 % fast: along its one knob (alpha_to) the next
+// apex's height and speed both grow, so with the apex floor the best take-off is the one that
+// reaches the planned height exactly (the least speed the floor allows). Checked against a
+// brute-force scan of the same cost over 20001 angles, and the floor held to 1e-7 m, over 17
+// speed errors and three apex heights (the 64-point scan's own step is worth about 1 cm of apex
+// here: a search that fell back to its scan point when its last bracket's midpoint fell below
+// the floor missed the floor by that much, in about half of these cases).
+TEST(Correction, BalancedTakeoffFindsTheFloorWhenHeightAndSpeedGrowTogether) {
+  const SlipParams p = templateParams();
+  const double alpha_td = 84.0 * std::numbers::pi / 180.0, reach = 0.2;
+  int cases = 0;
+  for (double y0 : {0.18, 0.20, 0.22}) {
+    const ApexState apex{0.0, y0, 0.33};
+    const Jump planned = symmetricJump(p, apex, alpha_td, 0.0);
+    ASSERT_TRUE(planned.ok()) << planned.reason;
+    const double h_tol = 0.03 * planned.next_apex.y, v_tol = 0.03 * planned.next_apex.vx;
+    for (int k = 0; k <= 16; ++k) {
+      const ApexState fast{apex.x, apex.y, (1.01 + 0.0025 * k) * apex.vx};
+      TouchDown td;
+      ASSERT_EQ(touchDown(p, fast, alpha_td, 0.0, td), JumpStatus::ok);
+      StepCorrection c;
+      ASSERT_TRUE(balancedTakeoff(p, td.state, td.foothold, planned, h_tol, v_tol, reach, c));
+      auto cost = [&](double a_to) {
+        const Jump j = jumpWithAlphaTo(p, fast, alpha_td, 0.0, a_to);
+        if (!j.ok() || j.next_apex.y < planned.next_apex.y - 1e-9) return std::numeric_limits<double>::infinity();
+        const double dy = (j.next_apex.y - planned.next_apex.y) / h_tol, dv = (j.next_apex.vx - planned.next_apex.vx) / v_tol;
+        return dy * dy + dv * dv;
+      };
+      double brute = std::numeric_limits<double>::infinity();
+      const double lo = std::max(0.5 * std::numbers::pi + 1e-6, planned.alpha_to - reach), hi = planned.alpha_to + reach;
+      for (int n = 0; n <= 20000; ++n) brute = std::min(brute, cost(lo + (hi - lo) * n / 20000));
+      ASSERT_TRUE(std::isfinite(brute));
+      const double dy = (c.next_apex_predicted.y - planned.next_apex.y) / h_tol;
+      const double dv = (c.next_apex_predicted.vx - planned.next_apex.vx) / v_tol;
+      EXPECT_LE(dy * dy + dv * dv, brute + 1e-6) << "apex " << y0 << ", speed case " << k;
+      EXPECT_NEAR(c.next_apex_predicted.y, planned.next_apex.y, 1e-7) << "apex " << y0 << ", speed case " << k;
+      EXPECT_GT(c.next_apex_predicted.vx, planned.next_apex.vx);  // the speed excess the floor leaves
+      ++cases;
+    }
+  }
+  EXPECT_EQ(cases, 51);
 }

@@ -176,22 +176,24 @@ TEST(Regression, ReplannedPlansEqualTheStoredOnes) {
   }
 }
 
-// The two plants on the cases both track (the 3-link's rough one; its flat and ponds cases
-// degrade in MuJoCo on the apex speed): step by step, the achieved footholds and next apexes of
-// MuJoCo and of the internal simulator differ by less than the execution tolerances (foothold
-// 2 % of l0, apex height 2 % of its height above the ground, speed 3 %); measured: at most
-// 0.042 %, 0.59 % and 2.3 % (the internal plant is within 1e-4 of the plan, so the difference
-// is MuJoCo's). From the stored reports, which the cases above hold to the runs.
-TEST(Regression, EnginesAgreeStepByStepWhereBothTrack) {
+// The two plants, step by step, on every case the internal plant tracks, over the steps MuJoCo
+// runs within its tolerances (up to its first step out of them: the 3-link's three cases degrade
+// on the apex speed late in the plan, the biped's at its second step): the achieved footholds and
+// next apexes of MuJoCo and of the internal simulator differ by less than the execution
+// tolerances (foothold 2 % of l0, apex height 2 % of its height above the ground, speed 3 %);
+// measured: at most 0.2 %, 0.27 % and 2.6 % (the internal plant is within 1e-4 of the plan, so
+// the difference is MuJoCo's). From the stored reports, which the cases above hold to the runs.
+TEST(Regression, EnginesAgreeStepByStepWhileMuJoCoIsWithinTolerance) {
   int compared = 0;
   for (const Case& c : cases()) {
     const Json a = slipstep::io::readRequestFile(c.report), b = slipstep::io::readRequestFile(c.internal_report);
-    if (a["status"] != "tracked" || b["status"] != "tracked") continue;
+    if (b["status"] != "tracked" || a["status"] == "failed") continue;
     SCOPED_TRACE(c.name);
     ASSERT_EQ(a["steps"].size(), b["steps"].size());
+    const std::size_t within = a["first_bad_step"].is_null() ? a["steps"].size() : a["first_bad_step"].get<std::size_t>();
     const slipstep::multibody::Robot robot = slipstep::io::loadModelFile(c.model);
     const double l0 = robot.slip.l0;
-    for (std::size_t i = 0; i < a["steps"].size(); ++i) {
+    for (std::size_t i = 0; i < within; ++i) {
       const Json& x = a["steps"][i];
       const Json& y = b["steps"][i];
       const double fx = x["foothold"]["achieved"]["x"].get<double>() - y["foothold"]["achieved"]["x"].get<double>();
@@ -204,7 +206,7 @@ TEST(Regression, EnginesAgreeStepByStepWhereBothTrack) {
       ++compared;
     }
   }
-  EXPECT_GE(compared, 10);  // the 3-link's rough case, 10 steps
+  EXPECT_GE(compared, 19);  // the 3-link's three cases: 6, 5 and 8 steps within tolerance
 }
 
 TEST(Regression, Tamaddoni3Flat) { checkCase(cases().at(0), Engine::mujoco); }

@@ -161,17 +161,21 @@ std::vector<std::pair<std::size_t, std::size_t>> counted(std::size_t upto, std::
 class ExecutionStop : public ::testing::TestWithParam<Engine> {
  protected:
   [[nodiscard]] Engine engine() const { return GetParam(); }
+  // The stored status of tamaddoni3_rough on this plant.
+  [[nodiscard]] ExecutionStatus roughStatus() const {
+    return engine() == Engine::mujoco ? ExecutionStatus::degraded : ExecutionStatus::tracked;
+  }
 };
 
-// The 3-link hopper's 10-step plan over 1 mm risers (the case that tracks on both plants): an
-// unset flag changes nothing (the stored report, and the run without a token to the bit), and
-// progress counts 1..10 of 10.
+// The 3-link hopper's 9-step plan over 1 mm risers (every step run on both plants: tracked on the
+// internal one, degraded on its apex speed in MuJoCo): an unset flag changes nothing (the stored
+// report, and the run without a token to the bit), and progress counts 1..9 of 9.
 TEST_P(ExecutionStop, Tamaddoni3UnsetFlagGivesTheStoredReport) {
   const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", engine());
   const ExecutionResult plain = app::jobs::execute(in);
   const StoppableRun run = execute(in, false, 0);
   expectStoredReport(run.result, "tamaddoni3_rough", engine());
-  EXPECT_EQ(run.result.status, ExecutionStatus::tracked);
+  EXPECT_EQ(run.result.status, roughStatus());
   EXPECT_EQ(run.result.message, plain.message);
   EXPECT_FALSE(isCancelled(run.result));
   ASSERT_EQ(run.result.steps.size(), plain.steps.size());
@@ -180,7 +184,7 @@ TEST_P(ExecutionStop, Tamaddoni3UnsetFlagGivesTheStoredReport) {
     expectSameStep(run.result.steps[i], plain.steps[i]);
   }
   EXPECT_EQ(run.result.duration, plain.duration);
-  EXPECT_EQ(run.progress, counted(10, 10));
+  EXPECT_EQ(run.progress, counted(9, 9));
 }
 
 TEST_P(ExecutionStop, FlagSetBeforeTheRunKeepsNoStep) {
@@ -198,7 +202,7 @@ TEST_P(ExecutionStop, FlagSetBeforeTheRunKeepsNoStep) {
 TEST_P(ExecutionStop, Tamaddoni3FlagSetAfterStepKKeepsKSteps) {
   const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", engine());
   const ExecutionResult whole = app::jobs::execute(in);
-  ASSERT_EQ(whole.steps.size(), 10u);
+  ASSERT_EQ(whole.steps.size(), 9u);
   for (const std::size_t k : {std::size_t{1}, std::size_t{3}}) {
     SCOPED_TRACE("stopped after step " + std::to_string(k));
     const StoppableRun run = execute(in, false, k);
@@ -209,12 +213,12 @@ TEST_P(ExecutionStop, Tamaddoni3FlagSetAfterStepKKeepsKSteps) {
       SCOPED_TRACE("step " + std::to_string(i));
       expectSameStep(r.steps[i], whole.steps[i]);
     }
-    EXPECT_EQ(run.progress, counted(k, 10));
+    EXPECT_EQ(run.progress, counted(k, 9));
   }
   // Set after the last step: nothing is left to stop, the run is the whole one.
-  const StoppableRun last = execute(in, false, 10);
-  EXPECT_EQ(last.result.status, ExecutionStatus::tracked) << last.result.message;
-  EXPECT_EQ(last.result.steps.size(), 10u);
+  const StoppableRun last = execute(in, false, 9);
+  EXPECT_EQ(last.result.status, roughStatus()) << last.result.message;
+  EXPECT_EQ(last.result.steps.size(), 9u);
 }
 
 // The 4-link on its stored gaits: the same, over its 3-step flat plan.

@@ -141,33 +141,42 @@ bool balancedTakeoff(const dynamics::SlipParams& p, const dynamics::FlightState&
     }
   }
   if (!std::isfinite(best)) return false;
-  // Golden section on the bracket around the best scan point.
+  // Golden section on the bracket around the best scan point, keeping the best point it
+  // evaluates: where the optimum is the floor (the planned apex height; the cost is infinite
+  // below it), the section closes on the boundary from both sides and its last midpoint may
+  // fall on the infeasible side, while the points it evaluated on the feasible side are up to a
+  // scan step closer to the floor than the scan's point (measured on the 3-link: a 3.5 % higher
+  // apex than planned where 0 was feasible).
   const double step = (hi - lo) / kScan;
+  const auto consider = [&](double x, double f) {
+    if (f < best) {
+      best = f;
+      best_l = x;
+    }
+    return f;
+  };
   double a = std::max(lo, best_l - step), d = std::min(hi, best_l + step);
   const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
   double x1 = d - gr * (d - a), x2 = a + gr * (d - a);
-  double f1 = cost(x1, nullptr), f2 = cost(x2, nullptr);
+  double f1 = consider(x1, cost(x1, nullptr)), f2 = consider(x2, cost(x2, nullptr));
   for (int it = 0; it < 60 && d - a > 1e-13; ++it) {
     if (f1 < f2) {
       d = x2;
       x2 = x1;
       f2 = f1;
       x1 = d - gr * (d - a);
-      f1 = cost(x1, nullptr);
+      f1 = consider(x1, cost(x1, nullptr));
     } else {
       a = x1;
       x1 = x2;
       f1 = f2;
       x2 = a + gr * (d - a);
-      f2 = cost(x2, nullptr);
+      f2 = consider(x2, cost(x2, nullptr));
     }
   }
-  double l = 0.5 * (a + d);
+  (void)consider(0.5 * (a + d), cost(0.5 * (a + d), nullptr));
   dynamics::Jump j;
-  if (!(cost(l, &j) <= best)) {
-    l = best_l;
-    (void)cost(l, &j);
-  }
+  (void)cost(best_l, &j);
   c.takeoff_corrected = true;
   c.l_to_applied = j.l_to;
   c.jump = std::move(j);

@@ -2,11 +2,13 @@
 
 #include <slipstep/common/format.hpp>
 #include <slipstep/execution/control/correction.hpp>
+#include <slipstep/execution/control/sample_hold.hpp>
 #include <slipstep/multibody/kinematics.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace slipstep::execution {
 
@@ -63,6 +65,12 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
   const double g = slip.g();
   const double l0 = slip.l0();
   double t = 0.0;
+  // Each law is evaluated at the middle of the period the plant holds its torque for
+  // (control/sample_hold.hpp), with the phase's contacts on the controller's model.
+  const double h_hold = o.midpoint_hold ? plant.controlPeriod() : 0.0;
+  const auto held = [&m, h_hold](TorqueLaw law, std::vector<int> contacts) {
+    return midpointHeld(std::move(law), m, std::move(contacts), h_hold);
+  };
   std::vector<dynamics::Jump> steps = plan;  // the plan in force (replaced from step i by a replan)
   for (std::size_t i = 0; i < steps.size(); ++i) {
     if (i > 0 && o.replan) {
@@ -109,7 +117,7 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
       return failExecution(r, multibody::FaultReason::none, t, where + ": " + F.fail);
     }
     s.t_touchdown_expected = F.t_expected;  // the flight controller's prediction, also for a flight that fails
-    const PhaseReport fr = plant.run(stoppable(F.law, o.stop), PhaseRequest{F.t_end, {}, EndOn::first_touchdown, {}});
+    const PhaseReport fr = plant.run(stoppable(held(F.law, {}), o.stop), PhaseRequest{F.t_end, {}, EndOn::first_touchdown, {}});
     first = h.firstForceSample(false, first, s);
     absorb(h, env, data, fr.samples, false, s, r, first);
     if (fr.touchdown && F.landing_contact >= 0 && fr.touchdown->contact != F.landing_contact) {
@@ -163,7 +171,7 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
       r.steps.push_back(s);
       return failExecution(r, multibody::FaultReason::none, t, where + ": " + S.fail);
     }
-    const PhaseReport sr = plant.run(stoppable(S.law, o.stop), PhaseRequest{S.t_end, {S.contact}, EndOn::horizon, S.stop});
+    const PhaseReport sr = plant.run(stoppable(held(S.law, {S.contact}), o.stop), PhaseRequest{S.t_end, {S.contact}, EndOn::horizon, S.stop});
     first = h.firstForceSample(true, first, s);
     absorb(h, env, data, sr.samples, true, s, r, first);
     if (S.stance_error)
@@ -195,7 +203,7 @@ ExecutionResult runPhasesOf(RobotHooks& h, Plant& plant, const std::vector<dynam
       if (TorqueLaw release = h.releaseLaw(env, xo)) {
         const double t_max = xo.t + kMaxRelease;
         const PhaseReport lr =
-            plant.run(stoppable(release, o.stop), PhaseRequest{t_max, {S.contact}, EndOn::liftoff, {}, xo.t});
+            plant.run(stoppable(held(release, {S.contact}), o.stop), PhaseRequest{t_max, {S.contact}, EndOn::liftoff, {}, xo.t});
         absorb(h, env, data, lr.samples, false, s, r, first, TrajectoryPhase::release);  // not the stance's forces
         if (lr.end != PhaseEnd::liftoff) {
           r.steps.push_back(s);

@@ -11,7 +11,13 @@ expect 0 "plan for the model" -- plan "$data/requests/tamaddoni_rough.json" -o "
 contains "$work/plan.json" '"model"' "plan names its model"
 contains "$work/plan.json" '"terrain"' "plan carries its terrain"
 contains "$work/plan.json" '"l_to"' "slip has l_to bounds"
-expect 0 "execute tracked" -- execute "$work/plan.json" --model "$model" -o "$work/report.json" --svg "$work/exe.svg"
+# In MuJoCo (the default engine) the 3-link runs every step of this plan and degrades on the apex
+# speed (data/regression/README.md); the internal plant tracks it, and the runs below that need
+# exit 0 use it.
+expect 1 "execute in MuJoCo: degraded" -- execute "$work/plan.json" --model "$model" -o "$work/report_mj.json"
+contains "$work/report_mj.json" '"status": "degraded"' "degraded in MuJoCo"
+contains "$work/report_mj.json" '"name": "mujoco"' "MuJoCo is the default engine"
+expect 0 "execute tracked" -- execute "$work/plan.json" --model "$model" --engine internal -o "$work/report.json" --svg "$work/exe.svg"
 contains "$work/report.json" '"format": "slipstep.execution/1"' "report format"
 contains "$work/report.json" '"status": "tracked"' "tracked"
 contains "$work/report.json" '"zmp_margin": null' "point foot: no ZMP"
@@ -24,12 +30,12 @@ contains "$work/exe.svg" 'class="error-foothold"' "the error panel"
 contains "$work/exe.svg" 'class="tolerance"' "the tolerance lines"
 lacks "$work/exe.svg" 'class="bad-foothold"' "tracked: no bad foothold"
 lacks "$work/exe.svg" 'stick-leg-' "a hopper's figure is one colour"
-expect 0 "execute drawn over a range to scale" -- execute "$work/plan.json" --model "$model" -o "$work/report_v.json" --svg "$work/exe_v.svg" --svg-x-range 0.1,0.3 --svg-true-aspect
+expect 0 "execute drawn over a range to scale" -- execute "$work/plan.json" --model "$model" --engine internal -o "$work/report_v.json" --svg "$work/exe_v.svg" --svg-x-range 0.1,0.3 --svg-true-aspect
 lacks "$work/exe_v.svg" 'vertical scale' "true aspect: no vertical scale note"
 usage_error "slipstep execute" "--svg-x-range: must be XMIN,XMAX, two finite numbers [m] with XMIN < XMAX, got '0.3,0.1'" usage \
   "an inverted x range" -- execute "$work/plan.json" --model "$model" --svg "$work/x.svg" --svg-x-range 0.3,0.1
 usage_error "slipstep execute" "--svg-x-range: needs --svg" usage "x range without --svg" -- execute "$work/plan.json" --svg-x-range 0,1
-expect 0 "stdout" -- execute "$work/plan.json" --model "$model" --compact
+expect 0 "stdout" -- execute "$work/plan.json" --model "$model" --engine internal --compact
 contains "$out" '"tracked"' "report on stdout"
 
 # Without the corrections the same plan still tracks on the internal plant (the start is on the
@@ -48,7 +54,7 @@ expect 2 "tampered plan" -- execute "$work/bad.json" --model "$model"
 contains "$err" "steps\[2\].foothold.x" "names the step and field"
 # The plan names its model: without --model it runs on that one; another robot, or a plan made
 # for no robot, is refused naming both (issue 14).
-expect 0 "the plan's own model" -- execute "$work/plan.json" --compact
+expect 0 "the plan's own model" -- execute "$work/plan.json" --engine internal --compact
 contains "$out" '"tracked"' "tracked on the plan's own model"
 expect 2 "another robot" -- execute "$work/plan.json" --model "$data/models/garofalo5.json"
 contains "$err" "made for 'tamaddoni3'" "names the plan's model"; contains "$err" "'garofalo5'" "names the given model"
@@ -59,7 +65,7 @@ contains "$err" "k/m 100" "gives the plan's slip"
 # A plan written to stdout names its model by an absolute path: executable from anywhere.
 expect 0 "plan to stdout" -- plan "$data/requests/tamaddoni_rough.json"
 mkdir -p "$work/elsewhere"; cp "$out" "$work/elsewhere/stdout.plan.json"
-expect 0 "stdout plan executed from another folder" -- execute "$work/elsewhere/stdout.plan.json" --compact
+expect 0 "stdout plan executed from another folder" -- execute "$work/elsewhere/stdout.plan.json" --engine internal --compact
 expect 2 "a bare-SLIP plan, no --model" -- execute "$work/fig6.json" --terrain "$data/terrains/piovan_fig6.json"
 contains "$err" "\-\-model: is required" "asks for --model"
 expect 2 "not a plan" -- execute "$model" --model "$model"
@@ -71,11 +77,11 @@ p = json.load(open(sys.argv[1])); del p["terrain"]
 json.dump(p, open(sys.argv[2], "w"))
 PY
 expect 2 "no terrain" -- execute "$work/noterrain.json" --model "$model"
-expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --terrain "$data/terrains/tamaddoni_rough.json" --compact
+expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --terrain "$data/terrains/tamaddoni_rough.json" --engine internal --compact
 
-# Below the 3-link's measured envelope (apexes 0.18-0.19 m; data/envelopes/): from apex 0.172 m
-# the planner finds no touch-down angle in the envelope's 82-87 deg past the second step.
-expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.172 -o "$work/rough.json"
+# Below the 3-link's measured envelope (apexes 0.18-0.19 m; data/envelopes/): from apex 0.168 m
+# the planner finds no touch-down angle in the envelope's 81-88 deg past the fifth step.
+expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.168 -o "$work/rough.json"
 contains "$work/rough.json" '"status": "partial"' "partial"
 contains "$err" "no touch-down angle reaches them" "says why"
 # A plan its robot cannot execute: the 4-link's 1 mm risers in MuJoCo (the third flight never lands).

@@ -66,7 +66,7 @@ expect 2 "a terrain is not a view's input" -- view "$data/terrains/piovan_fig6.j
 contains "$err" "format: INPUT must be a slipstep.plan/1 or a slipstep.execution/1 document" "names the formats"
 expect 0 "another plan" -- plan "$data/requests/tamaddoni_flat.json" -o "$work/plan_flat.json"
 expect 2 "a report of another plan" -- view "$work/report.json" --plan "$work/plan_flat.json" --trajectory "$work/traj.json" -o "$work/x.html"
-contains "$err" "report.steps: has 10 steps; the plan has 8: not a report of this plan" "more steps than the plan"
+contains "$err" "report.steps: has 9 steps; the plan has 8: not a report of this plan" "more steps than the plan"
 check "a plan of as many steps, landing elsewhere" python3 - "$work/plan.json" "$work/report.json" "$work/report_moved.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[2])); r["steps"][3]["foothold"]["planned"]["x"] += 1e-6

@@ -57,10 +57,11 @@ def path(name):
 
 # ---- inputs, made by the CLI ------------------------------------------------------------------
 run("plan", f"{DATA}/requests/tamaddoni_rough.json", "-o", path("plan.json"), "--trajectory", path("plan_traj.json"))
-run("execute", path("plan.json"), "-o", path("report.json"), "--trajectory", path("traj.json"))
+# The internal plant tracks this plan (MuJoCo degrades it on the apex speed): a run with no bad step.
+run("execute", path("plan.json"), "--engine", "internal", "-o", path("report.json"), "--trajectory", path("traj.json"))
 run("view", path("report.json"), "--plan", path("plan.json"), "--trajectory", path("traj.json"), "-o", path("view.html"))
 run("view", path("plan.json"), "-o", path("plan.html"))
-# The elevation-map yard: 34 hops planned, the execution fails at its 15th step.
+# The elevation-map yard: 30 hops planned, the execution (MuJoCo) fails partway.
 run("plan", f"{DATA}/requests/tamaddoni_yard.json", "-o", path("yard_plan.json"))
 run("execute", path("yard_plan.json"), "-o", path("yard_report.json"), "--trajectory", path("yard_traj.json"), ok_codes=(1,))
 run("view", path("yard_report.json"), "--plan", path("yard_plan.json"), "--trajectory", path("yard_traj.json"),

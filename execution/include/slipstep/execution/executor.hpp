@@ -140,6 +140,9 @@ struct ExecutorOptions {
   /// aiming at the height alone keeps the whole speed error. The next apex is kept at or
   /// above its planned height (the foot's clearance after take-off is a few mm).
   bool balanced_takeoff = true;
+  /// On a plant that holds each torque for a control period (MuJoCo), evaluate every law at
+  /// the predicted middle of the period (control/sample_hold.hpp); false: at its start.
+  bool midpoint_hold = true;
   PdGains stance_gains{2500.0, 100.0};  ///< CoM polar outputs (eq 24); fast: the stance is ~0.15 s
   PdGains flight_gains{2500.0, 100.0};
   double touchdown_lowering = 0.0;  ///< m, target ground lowered (the foot crosses it before the planned time)
