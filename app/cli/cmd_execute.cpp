@@ -43,6 +43,11 @@ class ExecuteCommand final : public Command {
     app_->add_flag("--no-correction", no_correction_,
                    "fly the planned angles and lengths (no step-to-step correction; 4-link: step lengths from the "
                    "planned, not the achieved, previous foothold)");
+    app_->add_option("--foot-clearance", foot_clearance_,
+                     "3-link: keep the flight's foot at least this far above the ground it swings over between "
+                     "its footholds, lifting the leg mid-flight where needed [m], in [0, 0.05]; 0: the plain "
+                     "profiles")
+        ->capture_default_str();
     app_->add_option("--gaits", gaits_file_,
                      "4-link: stored gaits (slipstep.gaits/1), rebuilt instead of optimised (a gait it lacks is "
                      "optimised); default: ../gaits/NAME.gaits.json from the folder of the model file NAME.json, "
@@ -70,6 +75,8 @@ class ExecuteCommand final : public Command {
       if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
       if (!jobs::engineFromString(engine_)) throw UsageError("--engine: must be mujoco or internal, not '" + engine_ + "'");
       view_ = svgView("--svg", svg_, svg_true_aspect_, svg_x_range_);
+      if (!(foot_clearance_ >= 0.0 && foot_clearance_ <= 0.05))
+        throw UsageError("--foot-clearance: must be in [0, 0.05] m");
       if (horizon_ && !replan_) throw UsageError("--horizon: needs --replan");
       if (horizon_ && !(*horizon_ >= 0.5)) throw UsageError("--horizon: must be >= 0.5 m (the perception range D)");
       if (!(trajectory_rate_ > 0.0 && trajectory_rate_ <= jobs::kMaxTrajectoryRate))
@@ -110,6 +117,7 @@ class ExecuteCommand final : public Command {
     input.engine = *jobs::engineFromString(engine_);
     if (replan_) input.replan_horizon = horizon_ ? *horizon_ : std::numeric_limits<double>::infinity();
     if (trajectory_) input.trajectory_dt = 1.0 / trajectory_rate_;
+    input.foot_clearance = foot_clearance_;
     const execution::ExecutionResult r = jobs::execute(input);
     if (trajectory_) {
       writeTextFile(*trajectory_, std::filesystem::path(*trajectory_).extension() == ".csv"
@@ -141,6 +149,7 @@ class ExecuteCommand final : public Command {
   double trajectory_rate_ = 100.0;
   std::optional<double> horizon_;
   bool no_correction_ = false, compact_ = false, no_gaits_ = false, replan_ = false;
+  double foot_clearance_ = execution::ExecutorOptions{}.foot_clearance;
 };
 
 }  // namespace

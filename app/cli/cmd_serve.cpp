@@ -48,7 +48,7 @@ class ServeCommand final : public Command {
         "  segment     {terrain, resolution?} -> {allowed, forbidden[, candidates]}, as 'slipstep segment'\n"
         "  experiment  an experiment request with \"regulate\": \"speed\" | \"height\" and at most 10000 steps\n"
         "              -> slipstep.experiment/1, as 'slipstep experiment speed|height'\n"
-        "  execute     {plan (at most 1000 steps), model?, terrain?, corrections?, gaits?, engine?, replan?}\n"
+        "  execute     {plan (at most 1000 steps), model?, terrain?, corrections?, gaits?, engine?, replan?, foot_clearance?}\n"
         "              -> slipstep.execution/1, as 'slipstep execute'\n"
         "  walk        a walk request -> slipstep.walk/1, as 'slipstep walk'\n"
         "  campaign    {campaign | campaign_file, out?, jobs?, shard?} -> {outcome, summary}, as 'slipstep campaign'\n"

@@ -66,6 +66,7 @@ execution::ExecutionResult execute(const ExecuteInput& in, const JobControl& con
     o.progress = [&control](std::size_t done, std::size_t total) { control.progress(done, total, "steps executed"); };
   o.correct_touchdown = o.correct_takeoff = in.corrections;
   o.tolerance = in.tolerance;
+  o.foot_clearance = in.foot_clearance;
   o.guo.gait_library = in.gait_library;
   setForbidden(terrain, o);
   if (in.replan_horizon) {

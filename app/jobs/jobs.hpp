@@ -73,6 +73,9 @@ struct ExecuteInput {
   double trajectory_dt = 0.0;
   /// What a step must keep to be within tolerance (the report's judgement; its drawing's lines).
   execution::ExecutionTolerance tolerance{};
+  /// m, the 3-link's foot clearance in flight (ExecutorOptions::foot_clearance; 0: the plain
+  /// profiles); the other robots ignore it.
+  double foot_clearance = execution::ExecutorOptions{}.foot_clearance;
 };
 
 /// The fastest trajectory a report keeps: the plants record every millisecond.

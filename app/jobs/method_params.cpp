@@ -56,7 +56,7 @@ io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimit
 // the default, or "internal"), replan}. Relative model paths resolve against the working
 // directory.
 ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, const std::string& base_dir) {
-  io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan", "trajectory"});
+  io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan", "trajectory", "foot_clearance"});
   if (!params.contains("plan") || !params["plan"].is_object())
     throw FieldError("plan", "is required: a slipstep.plan/1 document");
   if (params.contains("model") && !params["model"].is_string())
@@ -129,6 +129,8 @@ ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, c
   job.gait_library = std::move(gaits);
   job.engine = engine;
   job.replan_horizon = replan;
+  if (params.contains("foot_clearance"))
+    job.foot_clearance = io::readInRange(params["foot_clearance"], "foot_clearance", {0.0, 0.05, "[0, 0.05] m"});
   if (params.contains("trajectory")) {  // {"rate": Hz}: the report keeps the executed motion
     const Json& t = params["trajectory"];
     if (!t.is_object()) throw FieldError("trajectory", "must be an object {rate}");

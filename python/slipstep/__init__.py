@@ -127,7 +127,8 @@ def execute(plan, *, base_dir=None, **params):
     """Executes a plan (a ``slipstep.plan/1`` dict or file) on its robot model: the execution
     report. Keywords are the service's execute params: ``model`` (path), ``terrain`` (dict;
     default the plan's), ``corrections`` (bool), ``gaits`` (path or False), ``engine``
-    (``"mujoco"``, the default, or ``"internal"``), ``replan`` (``{"horizon": m or None}``)."""
+    (``"mujoco"``, the default, or ``"internal"``), ``replan`` (``{"horizon": m or None}``),
+    ``foot_clearance`` (m, the 3-link's flight; 0: the plain profiles)."""
     doc, base = _request(plan, base_dir)
     return _json.loads(_slipstep.execute_json(_text(dict(params, plan=doc)), base))
 

@@ -30,14 +30,14 @@ import campaign_tasks  # noqa: E402
 
 
 def small_campaign():
-    """The 3-link over 0.55 m of gaussian steps of 2 and 8 mm, three seeds: six runs of about
-    0.2 s, successes and failures both."""
+    """The 3-link over 0.55 m of gaussian steps of 2 and 16 mm, three seeds: six runs of about
+    0.2 s, successes and failures both (two plans stop short at 16 mm)."""
     return {"format": "slipstep.campaign/1", "name": "py_small", "seeds": {"first": 7, "count": 3},
             "robots": [{"model": str(DATA / "models" / "tamaddoni3.json"),
                         "start": {"apex": {"x": 0.0, "y": 0.18, "vx": 0.3}}, "goal": {"x": 0.55},
                         "planner": {"algorithm": "graph", "gait": "symmetric", "cost": "steps",
                                     "resolution": 0.01, "time_limit": 60},
-                        "roughness": [0.002, 0.008],
+                        "roughness": [0.002, 0.016],
                         "families": [{"name": "steps", "generator": {
                             "kind": "gaussian-steps", "length": 0.9, "step": 0.1, "lead_in": 0.25,
                             "edge_margin": 0.005}}]}]}

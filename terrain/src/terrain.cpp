@@ -124,6 +124,16 @@ double Terrain::groundHeight(double x) const {
   return a.y + (b.y - a.y) * (x - a.x) / (b.x - a.x);
 }
 
+double Terrain::maxHeight(double a, double b) const {
+  const auto& P = spec_.profile;
+  const double lo = std::clamp(std::min(a, b), P.front().x, P.back().x);
+  const double hi = std::clamp(std::max(a, b), P.front().x, P.back().x);
+  double y = std::max(groundHeight(lo), groundHeight(hi));
+  auto it = std::lower_bound(P.begin(), P.end(), lo, [](const Point& p, double v) { return p.x < v; });
+  for (; it != P.end() && it->x <= hi; ++it) y = std::max(y, it->y);
+  return y;
+}
+
 bool Terrain::inForbiddenInterval(double x) const {
   for (const ForbiddenInterval& f : spec_.forbidden) {
     if (f.from > x) break;  // sorted by from

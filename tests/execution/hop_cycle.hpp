@@ -27,6 +27,7 @@ struct HopCycle {
   double free_angle_error = 0.0;    // rad, free link: full simulation vs the reduced prediction
   double max_tracking_error = 0.0;  // max |e| over the stance samples (m / rad)
   FlightPlan flight;
+  Eigen::VectorXd qf_to, qdf_to;    // floating coordinates at the take-off (the flight's start)
 };
 
 // Ground normal force of the pinned robot under the controller at one state.
@@ -81,6 +82,8 @@ inline HopCycle hopCycle(const Eigen::Vector2d& foot, const Eigen::VectorXd& qp,
   const Model fm = floatingModel();
   Eigen::VectorXd qf, qdf;
   pinnedToFloating(foot, st.q, st.qd, qf, qdf);
+  h.qf_to = qf;
+  h.qdf_to = qdf;
   h.flight = planFlight(fm, qf, qdf, h.t_to, make_target(h.takeoff_com));
   if (!h.flight.ok()) {
     h.why = "flight plan failed";

@@ -245,6 +245,39 @@ TEST(Executor, AFootShortOfTheGroundAtThePlannedTimeIsNotPutOnIt) {
   }
 }
 
+// Foot clearance (ExecutorOptions::foot_clearance): a kerb between the footholds of the second
+// step, where the plain flight swings its foot, makes the flight touch down on it; with the
+// clearance the flight lifts the foot over it and lands where planned, on both plants. The
+// other steps' flights, over flat ground, keep the plain profiles or lift a little (the cone
+// about the footholds); the report says how much.
+TEST(Executor, FootClearanceLiftsTheFlightOverAKerbBetweenFootholds) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.172, 0.3}, 82.0 * kDeg, 3);
+  const double mid = 0.5 * (steps[0].touchdown.foothold.x + steps[1].touchdown.foothold.x);
+  terrain::TerrainSpec ts;
+  ts.name = "kerb";
+  ts.profile = {{-1.0, 0.0}, {mid - 0.005, 0.0}, {mid - 0.005, 0.012}, {mid + 0.005, 0.012}, {mid + 0.005, 0.0}, {3.0, 0.0}};
+  const terrain::Terrain kerb(ts);
+  for (const bool mujoco : {false, true}) {
+    SCOPED_TRACE(mujoco ? "mujoco" : "internal");
+    ExecutorOptions o;
+    o.foot_clearance = 0.0;
+    const ExecutionResult plain = executePlan(robot(), kerb, p, steps, o, engineFactory(mujoco));
+    ASSERT_EQ(plain.status, ExecutionStatus::failed) << plain.message;
+    ASSERT_EQ(plain.steps.size(), 2u) << plain.message;  // the second step's flight does not reach its foothold
+    std::printf("  %s, no clearance: %s\n", mujoco ? "MuJoCo" : "internal", plain.message.c_str());
+    EXPECT_EQ(plain.steps[1].flight_lift, 0.0);
+
+    const ExecutionResult r = executePlan(robot(), kerb, p, steps, ExecutorOptions{}, engineFactory(mujoco));
+    ASSERT_NE(r.status, ExecutionStatus::failed) << r.message;
+    ASSERT_EQ(r.steps.size(), 3u);
+    EXPECT_GT(r.steps[1].flight_lift, 0.0);
+    EXPECT_LT(r.steps[1].foothold_error_rel, 0.02);
+    std::printf("  %s, 5 mm clearance: lifts %.4f %.4f %.4f m, second foothold error %.2e l0\n", mujoco ? "MuJoCo" : "internal",
+                r.steps[0].flight_lift, r.steps[1].flight_lift, r.steps[2].flight_lift, r.steps[1].foothold_error_rel);
+  }
+}
+
 // Plan, execute, replan (ExecutorOptions::replan). A replanner that hands back the steps the
 // robot has not made yet changes nothing: the execution equals the open-loop one bit for bit
 // (the hook only reads the plant, and the plan it returns is the plan in force).

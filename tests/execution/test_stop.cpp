@@ -161,21 +161,21 @@ std::vector<std::pair<std::size_t, std::size_t>> counted(std::size_t upto, std::
 class ExecutionStop : public ::testing::TestWithParam<Engine> {
  protected:
   [[nodiscard]] Engine engine() const { return GetParam(); }
-  // The stored status of tamaddoni3_rough on this plant.
-  [[nodiscard]] ExecutionStatus roughStatus() const {
-    return engine() == Engine::mujoco ? ExecutionStatus::degraded : ExecutionStatus::tracked;
+  // The stored status of tamaddoni3_rough on this plant (its report, data/regression/).
+  [[nodiscard]] std::string roughStatus() const {
+    return io::readRequestFile(reportFile("tamaddoni3_rough", engine()))["status"].get<std::string>();
   }
 };
 
-// The 3-link hopper's 9-step plan over 1 mm risers (every step run on both plants: tracked on the
-// internal one, degraded on its apex speed in MuJoCo): an unset flag changes nothing (the stored
+// The 3-link hopper's 9-step plan over 1 mm risers (every step run on both plants, with the
+// status its stored report has): an unset flag changes nothing (the stored
 // report, and the run without a token to the bit), and progress counts 1..9 of 9.
 TEST_P(ExecutionStop, Tamaddoni3UnsetFlagGivesTheStoredReport) {
   const app::jobs::ExecuteInput in = input("tamaddoni3_rough", "tamaddoni3", engine());
   const ExecutionResult plain = app::jobs::execute(in);
   const StoppableRun run = execute(in, false, 0);
   expectStoredReport(run.result, "tamaddoni3_rough", engine());
-  EXPECT_EQ(run.result.status, roughStatus());
+  EXPECT_EQ(std::string(toString(run.result.status)), roughStatus());
   EXPECT_EQ(run.result.message, plain.message);
   EXPECT_FALSE(isCancelled(run.result));
   ASSERT_EQ(run.result.steps.size(), plain.steps.size());
@@ -217,7 +217,7 @@ TEST_P(ExecutionStop, Tamaddoni3FlagSetAfterStepKKeepsKSteps) {
   }
   // Set after the last step: nothing is left to stop, the run is the whole one.
   const StoppableRun last = execute(in, false, 9);
-  EXPECT_EQ(last.result.status, roughStatus()) << last.result.message;
+  EXPECT_EQ(std::string(toString(last.result.status)), roughStatus()) << last.result.message;
   EXPECT_EQ(last.result.steps.size(), 9u);
 }
 

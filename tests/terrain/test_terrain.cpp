@@ -9,6 +9,10 @@
 #include <slipstep/terrain/terrain.hpp>
 #include <slipstep/io/terrain_json.hpp>
 
+#include "random_terrain.hpp"
+
+#include <random>
+
 namespace slipstep::terrain {
 
 using slipstep::io::Json;
@@ -165,6 +169,36 @@ TEST(Terrain, GroundHeightInterpolatesAndTakesTheHigherSideAtSteps) {
   EXPECT_DOUBLE_EQ(t.groundHeight(9.0), 0.25);
   EXPECT_DOUBLE_EQ(t.yMin(), 0.0);
   EXPECT_DOUBLE_EQ(t.yMax(), 1.0);
+}
+
+// maxHeight against a dense scan of groundHeight (every 10 um, plus the interval's ends):
+// the scan can only miss a riser's top by stepping past it, so it is at most maxHeight, and
+// within the slope times the scan step of it; on random polylines with steps and slopes.
+TEST(Terrain, MaxHeightIsTheHighestGroundOverTheInterval) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const Terrain t(test::randomTerrain(seed, false));
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> X(t.xMin() - 0.5, t.xMax() + 0.5), L(0.0, 0.2);
+    for (int k = 0; k < 20; ++k) {
+      const double a = X(rng), b = a + (k % 2 ? -1.0 : 1.0) * L(rng);
+      double scan = std::max(t.groundHeight(a), t.groundHeight(b));
+      const double lo = std::min(a, b), hi = std::max(a, b);
+      for (double x = lo; x <= hi; x += 1e-5) scan = std::max(scan, t.groundHeight(x));
+      // Each vertex at x in [lo, hi] is the scan's limit from one side (a step: the higher).
+      bool vertex_inside = false;
+      for (const Point& p : t.profile()) vertex_inside = vertex_inside || (p.x >= lo && p.x <= hi);
+      const double m = t.maxHeight(a, b);
+      EXPECT_GE(m, scan - 1e-12) << seed << " " << a << " " << b;
+      EXPECT_LE(m, scan + (vertex_inside ? 2e-5 : 1e-12)) << seed << " " << a << " " << b;  // slopes <= 1 here
+      EXPECT_EQ(m, t.maxHeight(b, a));
+    }
+  }
+  // A kerb 1 um wide, narrower than any sampling: its top is found.
+  TerrainSpec s;
+  s.profile = {{0.0, 0.0}, {1.0, 0.0}, {1.0, 0.2}, {1.0 + 1e-6, 0.2}, {1.0 + 1e-6, 0.0}, {2.0, 0.0}};
+  const Terrain spike(s);
+  EXPECT_EQ(spike.maxHeight(0.5, 1.5), 0.2);
+  EXPECT_EQ(spike.maxHeight(0.5, 0.99), 0.0);
 }
 
 TEST(TerrainJson, RoundTripsThroughTheWriter) {

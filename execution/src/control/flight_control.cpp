@@ -8,6 +8,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace slipstep::execution {
 namespace {
@@ -70,7 +71,7 @@ void assemble(const FlightPlan& plan, const Reduced& red, double s, double free_
   thd.resize(n);
   for (int k = 0; k < 2; ++k) {
     double v, d, dd;
-    Cubic{{plan.cubic[k][0], plan.cubic[k][1], plan.cubic[k][2], plan.cubic[k][3]}}.eval(s, v, d, dd);
+    plan.profiledAt(k, s, v, d, dd);
     th[plan.profiled_links[k]] = v;
     thd[plan.profiled_links[k]] = d;
   }
@@ -80,9 +81,11 @@ void assemble(const FlightPlan& plan, const Reduced& red, double s, double free_
   thd[plan.free_link] = (plan.H - h.dot(thd)) / h[plan.free_link];
 }
 
-// Integrates the free angle to s by RK4; returns angles and rates there.
+// Integrates the free angle to s by RK4; returns angles and rates there. \p each, when given,
+// is called after every step with (s, angles, rates).
+template <class Each = std::nullptr_t>
 void integrate(const FlightPlan& plan, const Reduced& red, double s_end, int steps, Eigen::VectorXd& th,
-               Eigen::VectorXd& thd) {
+               Eigen::VectorXd& thd, const Each& each = nullptr) {
   double x = plan.free0;
   const int n = std::max(1, steps);
   const double h = s_end / n;
@@ -95,8 +98,20 @@ void integrate(const FlightPlan& plan, const Reduced& red, double s_end, int ste
     const double k1 = f(s, x), k2 = f(s + 0.5 * h, x + 0.5 * h * k1), k3 = f(s + 0.5 * h, x + 0.5 * h * k2),
                  k4 = f(s + h, x + h * k3);
     x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    if constexpr (!std::is_same_v<Each, std::nullptr_t>) {
+      assemble(plan, red, (i + 1) * h, x, th, thd);
+      each((i + 1) * h, th, thd);
+    }
   }
   assemble(plan, red, s_end, x, th, thd);
+}
+
+// The lift's bump 16 u^2 (1-u)^2 and its first two derivatives in s (u = s / T).
+void bumpAt(double s, double T, double& b, double& bd, double& bdd) {
+  const double u = std::clamp(s / T, 0.0, 1.0);
+  b = 16.0 * u * u * (1.0 - u) * (1.0 - u);
+  bd = 32.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / T;
+  bdd = 32.0 * (1.0 - 6.0 * u + 6.0 * u * u) / (T * T);
 }
 
 }  // namespace
@@ -107,11 +122,22 @@ double ballisticTimeTo(double g, double y, double vy, double y_end) {
   return (vy + std::sqrt(disc)) / g;
 }
 
+void FlightPlan::profiledAt(int k, double s, double& theta, double& thetadot, double& thetaddot) const {
+  Cubic{{cubic[k][0], cubic[k][1], cubic[k][2], cubic[k][3]}}.eval(s, theta, thetadot, thetaddot);
+  if (bump[k] != 0.0) {
+    double b, bd, bdd;
+    bumpAt(s, T, b, bd, bdd);
+    theta += bump[k] * b;
+    thetadot += bump[k] * bd;
+    thetaddot += bump[k] * bdd;
+  }
+}
+
 void FlightPlan::profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const {
   const double s = std::clamp(t - t0, 0.0, T);
   for (int k = 0; k < 2; ++k) {
     double v, d, dd;
-    Cubic{{cubic[k][0], cubic[k][1], cubic[k][2], cubic[k][3]}}.eval(s, v, d, dd);
+    profiledAt(k, s, v, d, dd);
     theta[k] = v;
     thetadot[k] = d;
     thetaddot[k] = dd;
@@ -158,6 +184,25 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
     return plan;
   }
   const double T = plan.T;
+  plan.lift = options.lift;
+  if (options.lift != 0.0) {
+    // The direction in the profiled angles that moves the foot straight up toward the CoM at
+    // the take-off posture (the free angle held): J^-1 (0, -1), J = d(CoM - foot)/d(profiled).
+    Eigen::Matrix2d J;
+    for (int k = 0; k < 2; ++k) {
+      const double h = 1e-6;
+      Eigen::VectorXd thp = th0, thm = th0;
+      thp[plan.profiled_links[k]] += h;
+      thm[plan.profiled_links[k]] -= h;
+      J.col(k) = (red.rel(thp) - red.rel(thm)) / (2.0 * h);
+    }
+    if (!(std::abs(J.determinant()) > 1e-9)) {
+      plan.status = FlightPlanStatus::singular;
+      return plan;
+    }
+    const Eigen::Vector2d dir = J.inverse() * Eigen::Vector2d(0.0, -options.lift);
+    plan.bump = {dir.x(), dir.y()};
+  }
   const Eigen::Vector2d rel_target(-target.l_td * ca, target.l_td * sa);
   const Eigen::Vector2d comvelT = plan.comvel0_W + Eigen::Vector2d(0.0, -g * T);
 
@@ -205,19 +250,23 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
     return plan;
   }
 
-  // Start: the take-off posture held (rates zero at the end, or the given ones).
+  // Start: the given end values, else the take-off posture held (rates zero at the end, or
+  // the given ones).
   Eigen::Vector4d z(th0[plan.profiled_links[0]], th0[plan.profiled_links[1]], 0.0, 0.0);
+  if (options.start) z = *options.start;
   if (target.end_rates) z.tail<2>() = *target.end_rates;
   Eigen::Vector4d r = residual(z);
   for (plan.iterations = 0; plan.iterations < options.max_newton; ++plan.iterations) {
     if (r.norm() < options.tolerance) break;
+    // Forward differences: the Jacobian's O(h) error only slows the quadratic convergence to
+    // a linear one of ratio ~1e-7, which meets the tolerance in the same iterations, at half
+    // the residuals of central ones.
     Eigen::Matrix4d Jac;
     for (int j = 0; j < 4; ++j) {
       const double h = 1e-7 * std::max(1.0, std::abs(z[j]));
-      Eigen::Vector4d zp = z, zm = z;
+      Eigen::Vector4d zp = z;
       zp[j] += h;
-      zm[j] -= h;
-      Jac.col(j) = (residual(zp) - residual(zm)) / (2.0 * h);
+      Jac.col(j) = (residual(zp) - r) / h;
     }
     const Eigen::FullPivLU<Eigen::Matrix4d> lu(Jac);
     if (lu.rank() < 4) {
@@ -240,6 +289,86 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
   if (plan.status == FlightPlanStatus::ok && !(plan.residual < 1e3 * options.tolerance))
     plan.status = FlightPlanStatus::not_converged;
   return plan;
+}
+
+ClearanceCheck flightClearance(const multibody::Model& model, const FlightPlan& plan, const terrain::Terrain& terrain,
+                               double x_takeoff, const ClearanceSpec& spec) {
+  ClearanceCheck c;
+  c.shortfall = -std::numeric_limits<double>::infinity();
+  const Reduced red(model, plan.foot_point);
+  const double g = model.gravity();
+  const double x_td = plan.com0_W.x() + plan.comvel0_W.x() * plan.T + plan.target.l_td * std::cos(plan.target.alpha_td);
+  const int n = std::max(2, spec.samples);
+  const int per = std::max(1, spec.samples > 0 ? 400 / n : 1);  // RK4 steps per sample
+  Eigen::VectorXd th, thd;
+  Eigen::Vector2d prev(x_takeoff, std::numeric_limits<double>::quiet_NaN());
+  int step = 0;
+  integrate(plan, red, plan.T, n * per, th, thd, [&](double s, const Eigen::VectorXd& a, const Eigen::VectorXd&) {
+    if (++step % per != 0) return;
+    const Eigen::Vector2d com = plan.com0_W + plan.comvel0_W * s + Eigen::Vector2d(0.0, -0.5 * g * s * s);
+    const Eigen::Vector2d foot = com - red.rel(a);
+    // The ground the foot passed over since the last sample, and the margin asked there.
+    const double ground = terrain.maxHeight(prev.x(), foot.x());
+    const double from_ends = std::min(std::abs(foot.x() - x_takeoff), std::abs(foot.x() - x_td));
+    const double w = spec.ramp > 0.0 ? std::min(1.0, from_ends / spec.ramp) : 1.0;
+    const double shortfall = ground + spec.margin * w - foot.y();
+    if (s < plan.T && shortfall > c.shortfall) {
+      c.shortfall = shortfall;
+      c.u = s / plan.T;
+    }
+    prev = foot;
+  });
+  return c;
+}
+
+FlightPlan planFlightClear(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double t0,
+                           const TouchdownTarget& target, const FlightOptions& options, const terrain::Terrain& terrain,
+                           const ClearanceSpec& spec) {
+  FlightOptions o = options;
+  o.lift = 0.0;
+  FlightPlan best = planFlight(model, q, qd, t0, target, o);
+  if (!best.ok() || !(spec.margin > 0.0)) return best;
+  multibody::Data data(model);
+  const double x_takeoff = pointPosition(model, data, q, options.foot_point).x();
+  ClearanceCheck check = flightClearance(model, best, terrain, x_takeoff, spec);
+  double best_shortfall = check.shortfall;
+  // The shortfall falls about linearly with the lift: a first step of shortfall / bump(u) at
+  // the worst sample, then secant steps, aiming a twentieth of the margin past clear so the
+  // last step lands on the clear side.
+  const double aim = -0.05 * spec.margin;
+  double lift_prev = 0.0, short_prev = check.shortfall;
+  const double enough = spec.tolerance * spec.margin;
+  for (int it = 0; it < spec.iterations && check.shortfall > enough; ++it) {
+    double next;
+    if (it == 0) {
+      const double b = 16.0 * check.u * check.u * (1.0 - check.u) * (1.0 - check.u);
+      next = (check.shortfall - aim) / std::max(b, 0.1);
+    } else {
+      const double slope = (check.shortfall - short_prev) / (o.lift - lift_prev);
+      next = slope < 0.0 ? o.lift + (aim - check.shortfall) / slope : 2.0 * o.lift;
+    }
+    next = std::min(spec.max_lift, next);
+    if (!(next > o.lift)) break;
+    lift_prev = o.lift;
+    short_prev = check.shortfall;
+    o.lift = next;
+    // Newton from the last plan's end values (the bump leaves them nearly where they were).
+    o.start = Eigen::Vector4d(best.cubic[0][0], best.cubic[1][0], 0.0, 0.0);
+    for (int k = 0; k < 2; ++k) {
+      double v, d, dd;
+      best.profiledAt(k, best.T, v, d, dd);
+      (*o.start)[k] = v;
+      (*o.start)[2 + k] = d;
+    }
+    const FlightPlan p = planFlight(model, q, qd, t0, target, o);
+    if (!p.ok()) break;
+    check = flightClearance(model, p, terrain, x_takeoff, spec);
+    if (check.shortfall < best_shortfall) {
+      best = p;
+      best_shortfall = check.shortfall;
+    }
+  }
+  return best;
 }
 
 FlightController::FlightController(const multibody::Model& model, FlightPlan plan, PdGains gains)

@@ -11,11 +11,13 @@ expect 0 "plan for the model" -- plan "$data/requests/tamaddoni_rough.json" -o "
 contains "$work/plan.json" '"model"' "plan names its model"
 contains "$work/plan.json" '"terrain"' "plan carries its terrain"
 contains "$work/plan.json" '"l_to"' "slip has l_to bounds"
-# In MuJoCo (the default engine) the 3-link runs every step of this plan and degrades on the apex
-# speed (data/regression/README.md); the internal plant tracks it, and the runs below that need
-# exit 0 use it.
-expect 1 "execute in MuJoCo: degraded" -- execute "$work/plan.json" --model "$model" -o "$work/report_mj.json"
-contains "$work/report_mj.json" '"status": "degraded"' "degraded in MuJoCo"
+# In MuJoCo (the default engine) the 3-link runs every step of this plan with the status of its
+# stored report (data/regression/tamaddoni3_rough.report.json); the internal plant tracks it, and
+# the runs below that need exit 0 use it.
+stored_mj=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["status"])' "$data/regression/tamaddoni3_rough.report.json")
+if [ "$stored_mj" = tracked ]; then want_mj=0; else want_mj=1; fi
+expect $want_mj "execute in MuJoCo: $stored_mj, as stored" -- execute "$work/plan.json" --model "$model" -o "$work/report_mj.json"
+contains "$work/report_mj.json" "\"status\": \"$stored_mj\"" "$stored_mj in MuJoCo"
 contains "$work/report_mj.json" '"name": "mujoco"' "MuJoCo is the default engine"
 expect 0 "execute tracked" -- execute "$work/plan.json" --model "$model" --engine internal -o "$work/report.json" --svg "$work/exe.svg"
 contains "$work/report.json" '"format": "slipstep.execution/1"' "report format"
@@ -39,10 +41,12 @@ expect 0 "stdout" -- execute "$work/plan.json" --model "$model" --engine interna
 contains "$out" '"tracked"' "report on stdout"
 
 # Without the corrections the same plan still tracks on the internal plant (the start is on the
-# plan); in MuJoCo, over these 1 mm risers, a foothold then lands 3.3 % of l0 off (degraded).
+# plan); in MuJoCo, over these 1 mm risers, it tracks too, and without the flight's foot clearance
+# as well the apex speed leaves its 3 % (degraded, exit 1).
 expect 0 "no correction" -- execute "$work/plan.json" --model "$model" --no-correction --engine internal --compact
-expect 1 "no correction in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --compact
-contains "$out" '"degraded"' "degraded without the corrections in MuJoCo"
+expect 0 "no correction in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --compact
+expect 1 "no correction nor foot clearance in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --foot-clearance 0 --compact
+contains "$out" '"degraded"' "degraded without the corrections and the clearance in MuJoCo"
 
 # A plan whose stored numbers disagree with the apex map.
 python3 - "$work/plan.json" "$work/bad.json" <<'PY'
@@ -168,6 +172,16 @@ expect 2 "horizon without replan" -- execute "$work/plan.json" --model "$model" 
 contains "$err" "--horizon: needs --replan" "says why"
 expect 2 "horizon too short" -- execute "$work/plan.json" --model "$model" --replan --horizon 0.2
 contains "$err" "must be >= 0.5 m" "says the rule"
+# The 3-link's foot clearance: 0 flies the plain profiles (every flight_lift 0); the range is checked.
+expect 0 "no foot clearance" -- execute "$work/plan.json" --engine internal --foot-clearance 0 -o "$work/plain.json"
+check "flight_lift: 0 with --foot-clearance 0, a number by default" python3 - "$work/plain.json" "$work/report.json" <<'PY'
+import json, sys
+plain, default = (json.load(open(f)) for f in sys.argv[1:3])
+assert all(s["flight_lift"] == 0 for s in plain["steps"]), [s["flight_lift"] for s in plain["steps"]]
+assert all(isinstance(s["flight_lift"], (int, float)) for s in default["steps"]), [s["flight_lift"] for s in default["steps"]]
+PY
+expect 2 "foot clearance too large" -- execute "$work/plan.json" --foot-clearance 0.1
+contains "$err" "--foot-clearance: must be in .0, 0.05. m" "says the rule"
 # The executed motion: CSV or JSON by extension, at the chosen rate.
 expect 0 "trajectory as CSV" -- execute "$work/plan.json" --engine internal --trajectory "$work/motion.csv" --trajectory-rate 50 -o "$work/r.json"
 contains "$work/motion.csv" "^t,step,phase,q.base_x,q.base_y,q.base_theta," "the CSV header names the coordinates"

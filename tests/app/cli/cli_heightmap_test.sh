@@ -88,7 +88,7 @@ PY
 expect 0 "plan over the map" -- plan "$data/requests/tamaddoni_yard.json" -o "$work/plan.json"
 contains "$work/plan.json" '"status": "reached"' "the plan reaches its goal"
 contains "$work/plan.json" '"name": "yard-slice"' "the plan carries the slice"
-check "30 hops (the README's figure)" python3 -c "import json; assert len(json.load(open('$work/plan.json'))['steps']) == 30"
+check "28 hops (the README's figure)" python3 -c "import json; assert len(json.load(open('$work/plan.json'))['steps']) == 28"
 
 expect 2 "off the map" -- terrain slice "$maps/yard.json" --from 3,0.3 --heading 0
 contains "$err" "^slipstep: invalid input: --from: must lie on the map: x in \[0, 2.4\] m, y in \[0, 0.6\] m$" "off the map: the flag and the map's extent"

@@ -1193,6 +1193,18 @@ TEST(ServiceMethods, ExecuteTamaddoniRoughPlanRunsEveryStep) {
   expectInvalidParams(s.call("execute", replan, 47), "replan.horizon", "replan horizon");
   replan["replan"] = {{"horizn", 1.0}};
   expectInvalidParams(s.call("execute", replan, 48), "replan.horizn", "replan typo");
+  // The 3-link's foot clearance: 0 flies the plain profiles (no flight lifted); out of range
+  // or not a number is refused naming the field.
+  json plain = p;
+  plain["engine"] = "internal";
+  plain["foot_clearance"] = 0.0;
+  const json r49 = s.call("execute", plain, 49, 20000 * SLIPSTEP_SLOWDOWN);
+  ASSERT_TRUE(r49.contains("result")) << r49.dump().substr(0, 400);
+  for (const json& st : r49["result"]["steps"]) EXPECT_EQ(st["flight_lift"], 0.0);
+  plain["foot_clearance"] = 0.1;
+  expectInvalidParams(s.call("execute", plain, 50), "foot_clearance", "foot clearance too large");
+  plain["foot_clearance"] = "5 mm";
+  expectInvalidParams(s.call("execute", plain, 51), "foot_clearance", "foot clearance not a number");
 }
 
 // `execute` on the 4-link (Guo): its gaits are the stored ones found beside the model

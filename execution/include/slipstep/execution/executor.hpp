@@ -14,7 +14,9 @@
 /// - start: at the first planned apex, CoM there with velocity (vx, 0), the links in the
 ///   model's first nominal posture (absolute angles) with zero absolute rates (H = 0);
 /// - flight: correctTouchdown from the actual (ballistic) CoM gives alpha_td; planFlight shapes
-///   the leg to touch down at l0 and that angle with the foot at rest (eq 33); the phase ends
+///   the leg to touch down at l0 and that angle with the foot at rest (eq 33), lifted
+///   mid-flight where the foot would pass within foot_clearance of the ground between its
+///   footholds (planFlightClear); the phase ends
 ///   at the touch-down the plant detects (its impact), near the planned time; past it the
 ///   touch-down posture is held so a foot short of the ground falls onto it. Nothing puts a
 ///   foot on the ground: no touch-down within half the flight's time more fails the step;
@@ -146,6 +148,10 @@ struct ExecutorOptions {
   PdGains stance_gains{2500.0, 100.0};  ///< CoM polar outputs (eq 24); fast: the stance is ~0.15 s
   PdGains flight_gains{2500.0, 100.0};
   double touchdown_lowering = 0.0;  ///< m, target ground lowered (the foot crosses it before the planned time)
+  /// m: the 3-link's flight keeps its foot at least this far above the ground it swings over
+  /// between its footholds (a mid-flight lift of the leg when the plain profiles would not:
+  /// planFlightClear, control/flight_control.hpp); 0: the plain profiles.
+  double foot_clearance = 0.005;
   double mu = std::numeric_limits<double>::infinity();  ///< friction coefficient for the simulator's check
   double record_dt = 1e-3;           ///< s, sampling of the recorded CoM path and the force/torque peaks
   /// s; > 0: keep the executed motion (ExecutionResult::trajectory) every this long, taken from
@@ -221,6 +227,9 @@ struct ExecutedStep {
   double t_touchdown_expected = std::numeric_limits<double>::quiet_NaN();
   /// s, when the stance controller planned the take-off (NaN: no plan); t_takeoff is the plant's.
   double t_takeoff_expected = std::numeric_limits<double>::quiet_NaN();
+  /// m, the flight's lift of the foot toward the CoM at mid-flight (the 3-link's foot
+  /// clearance; 0: none). NaN: no such flight (no flight planned, or another executor).
+  double flight_lift = std::numeric_limits<double>::quiet_NaN();
   double impact_energy = 0.0;                 ///< J lost at the touch-down impact
   double early_liftoff = 0.0;                 ///< s the contact left before the planned take-off (0: none)
   std::vector<JointTorquePeak> torques;

@@ -62,7 +62,8 @@ class Hooks final : public RobotHooks {
   // touch down at l0 and that angle with the foot at rest (eq 33). The flight ends at the
   // plant's touch-down: a little before the planned time (tracking error) or, when the foot
   // arrives at rest just above the ground, just after it, the posture then held (FlightPlan::
-  // profile) so the foot falls with the body.
+  // profile) so the foot falls with the body. The leg is lifted mid-flight where the plain
+  // profiles would swing the foot into the ground between the footholds (planFlightClear).
   FlightSetup flight(const StepEnv& env, const SensorState& x, ExecutedStep& s) override {
     const ExecutorOptions& o = env.o;
     const dynamics::Jump& planned = env.planned;
@@ -84,7 +85,10 @@ class Hooks final : public RobotHooks {
     FlightOptions fo;
     fo.foot_point = foot_point_;
     fo.gains = o.flight_gains;
-    const FlightPlan fp = planFlight(model_, x.q, x.qd, x.t, target, fo);
+    ClearanceSpec clear;
+    clear.margin = o.foot_clearance;
+    const FlightPlan fp = planFlightClear(model_, x.q, x.qd, x.t, target, fo, terrain_, clear);
+    s.flight_lift = fp.lift;
     FlightSetup f;
     if (!fp.ok()) {
       static constexpr const char* kWhy[] = {"ok", "no touch-down height on the ballistic path", "Newton did not converge",

@@ -68,6 +68,9 @@ class Terrain {
   /// Ground height at x [m]: the polyline, the higher side at a vertical step; clamps x to
   /// [xMin, xMax]. O(log n).
   [[nodiscard]] double groundHeight(double x) const;
+  /// Highest ground over x in [min(a, b), max(a, b)] (m): the ends' heights and every profile
+  /// vertex between them (the top of a riser included). Outside the profile, as groundHeight.
+  [[nodiscard]] double maxHeight(double a, double b) const;
   /// True if x lies inside any forbidden interval (closed).
   [[nodiscard]] bool inForbiddenInterval(double x) const;
 

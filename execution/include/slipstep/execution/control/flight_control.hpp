@@ -23,8 +23,19 @@
 /// as well (eq 28 read literally: the previous touch-down's joint angles, not its CoM posture)
 /// both ends of each cubic are given and only T is solved, by secant, for the foot to reach the
 /// ground.
+///
+/// Foot lift (FlightOptions::lift). The cubics alone give the foot little height early in the
+/// flight (it leaves the ground at rest), and a foot swinging past a riser between its
+/// footholds meets it. A bump a 16 u^2 (1 - u)^2, u = s / T, is added to the profiled angles
+/// along the direction that raises the foot toward the CoM (at the take-off posture, to first
+/// order): it is zero with zero rate at both ends, so the end conditions above still hold
+/// exactly (Newton solves them with the bump in place), and the foot is raised at mid-flight
+/// by the lift's order (0.87-1.42 of it over 1-20 mm, tests/execution/test_flight.cpp: the
+/// mid-flight posture is not the take-off's, and the torso turns against the leg).
+/// planFlightClear chooses the lift from the terrain the foot passes over, checking the path.
 
 #include <slipstep/execution/control/output_tracking.hpp>
+#include <slipstep/terrain/terrain.hpp>
 
 #include <Eigen/Core>
 
@@ -56,6 +67,10 @@ struct FlightOptions {
   int max_newton = 30;
   double tolerance = 1e-12;                 ///< Newton residual (m, m/s)
   PdGains gains{2500.0, 100.0};             ///< computed-torque PD on the profiled angles
+  double lift = 0.0;                        ///< m, the foot raised toward the CoM at mid-flight (above)
+  /// Newton's starting end values (profiled angles at T, then their rates); unset: the
+  /// take-off posture held at rest.
+  std::optional<Eigen::Vector4d> start{};
 };
 
 enum class FlightPlanStatus { ok, no_touchdown, not_converged, singular };
@@ -75,6 +90,13 @@ struct FlightPlan {
   double free0 = 0.0;                   ///< free link absolute angle at take-off (rad)
   double residual = 0.0;                ///< final Newton residual norm
   int iterations = 0;
+  double lift = 0.0;                    ///< m, FlightOptions::lift
+  /// The lift's bump amplitudes on the profiled angles (rad): theta_k += bump_k 16 u^2 (1-u)^2.
+  std::array<double, 2> bump{0.0, 0.0};
+
+  /// Profiled angle k (0, 1), its rate and acceleration at s in [0, T] after take-off: the
+  /// cubic plus the lift's bump.
+  void profiledAt(int k, double s, double& theta, double& thetadot, double& thetaddot) const;
 
   /// Profiled angles, rates and accelerations at time t (simulation clock). Past t0 + T (a late
   /// touch-down) the touch-down angles held at rest: the leg keeps its posture and the foot
@@ -93,6 +115,43 @@ struct FlightPrediction {
 /// Plans the flight from the take-off state (q, qd) of the floating-base \p model (time t0).
 [[nodiscard]] FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                     double t0, const TouchdownTarget& target, const FlightOptions& options = {});
+
+/// What planFlightClear keeps between the foot and the ground it passes over.
+struct ClearanceSpec {
+  /// m: the foot at least this far above the highest ground under it (0: no lift is sought).
+  double margin = 0.005;
+  /// m: the margin is asked in full from this far (horizontally) from the take-off and
+  /// touch-down footholds on, linearly from 0 on them (the foot leaves and meets the ground
+  /// there): a cone of margin / ramp about each foothold, so the foot leaves and arrives from
+  /// above rather than skimming its own ground.
+  double ramp = 0.01;
+  /// A path short of the margin by at most this fraction of it counts as clear (the bump can
+  /// hardly lift the foot near the flight's ends, where the cone is narrow).
+  double tolerance = 0.1;
+  double max_lift = 0.06;  ///< m, the largest lift tried
+  int samples = 80;        ///< points of the predicted foot path checked
+  int iterations = 6;      ///< lift updates at most
+};
+
+/// Shortfall of the predicted foot path of \p plan against \p spec over \p terrain: the
+/// largest (required - actual) height of the foot above the highest ground between two
+/// consecutive samples (m; <= 0: clear), and the flight phase u = s / T where it is largest.
+struct ClearanceCheck {
+  double shortfall = 0.0;
+  double u = 0.5;
+};
+[[nodiscard]] ClearanceCheck flightClearance(const multibody::Model& model, const FlightPlan& plan,
+                                             const terrain::Terrain& terrain, double x_takeoff, const ClearanceSpec& spec);
+
+/// planFlight with the least lift (within spec.max_lift) whose predicted foot path clears the
+/// ground between the take-off foot (its x now) and the touch-down foothold by spec's margin:
+/// no lift when the plain cubics clear it; the lift raised by shortfall / bump(u) at the worst
+/// sample until clear (spec.iterations at most). When no lift clears it, the plan with the
+/// smallest shortfall; when a lifted plan does not converge, the last one that did. Each
+/// lifted Newton starts from the previous plan's end values.
+[[nodiscard]] FlightPlan planFlightClear(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                                         double t0, const TouchdownTarget& target, const FlightOptions& options,
+                                         const terrain::Terrain& terrain, const ClearanceSpec& spec);
 
 /// Integrates the reduced dynamics of \p plan to time t0 + s (s in [0, T]).
 [[nodiscard]] FlightPrediction predictFlight(const multibody::Model& model, const FlightPlan& plan, double s,
