@@ -222,6 +222,7 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
          {"t_takeoff", at(StepReached::take_off, s.t_takeoff)},
          {"t_takeoff_expected", finiteOrNull(s.t_takeoff_expected)},
          {"flight_lift", finiteOrNull(s.flight_lift)},
+         {"pivot_shift", at(StepReached::touch_down, s.pivot_shift)},
          {"impact_energy", at(StepReached::touch_down, s.impact_energy)},
          {"early_liftoff", at(StepReached::take_off, s.early_liftoff)},
          {"torques", torques},

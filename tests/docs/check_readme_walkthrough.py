@@ -30,26 +30,30 @@ os.symlink(data, os.path.join(work, "data"))
 for i, c in enumerate(commands):
     c = c.replace("./build/app/slipstep", slipstep)
     run = subprocess.run(c, shell=True, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    want = 1 if i == len(commands) - 1 else 0
+    want = 0  # every command, the execution included: the prose says it is tracked (checked below)
     if run.returncode != want:
         failures.append("%r exits %d, the README says %d: %s" % (c, run.returncode, want, run.stderr.strip()[-300:]))
 
+want_last = 0
 prose = re.sub(r"\s+", " ", section[section.index("```", section.index("```sh") + 5):])
 report_file = os.path.join(work, "out", "walk.report.json")
 if os.path.exists(report_file):
     r = json.load(open(report_file))
     steps = r["steps"]
-    m = re.search(r"reports `(\w+)`, (\d+) of (\d+) steps run \(exit 1\): the footholds stay within (\S+) % of l0 and "
-                  r"the apex heights within (\S+) %, but the apex speed grows hop by hop past its 3 % tolerance from step "
-                  r"(\d+) \((\S+) % at step (\d+)", prose)
+    # The outcome sentence: "reports `tracked`, N of N steps run (exit 0): the footholds stay within
+    # F % of l0, the apex heights within H % and the apex speeds within S %".
+    m = re.search(r"reports `(\w+)`, (\d+) of (\d+) steps run \(exit (\d)\): the footholds stay within (\S+) % of l0, "
+                  r"the apex heights within (\S+) % and the apex speeds within (\S+) %", prose)
     if not m:
         failures.append("the walkthrough's outcome sentence is not found")
     else:
-        status, ran, planned, foot, apex, first_bad, speed, at = m.groups()
+        status, ran, planned, code, foot, apex, speed = m.groups()
         plan = json.load(open(os.path.join(work, "out", "walk.plan.json")))
         if r["status"] != status or len(steps) != int(ran) or len(plan["steps"]) != int(planned):
             failures.append("status %s after %d steps of %d, the README says %s after %s of %s" %
                             (r["status"], len(steps), len(plan["steps"]), status, ran, planned))
+        if int(code) != want_last:
+            failures.append("the README gives exit %s for the execution, the check %d" % (code, want_last))
         f = 100 * max(s["foothold"]["error_rel_l0"] for s in steps)
         if not f < float(foot):
             failures.append("footholds: %.3f %% of l0, the README says within %s %%" % (f, foot))
@@ -57,12 +61,9 @@ if os.path.exists(report_file):
                    for s in steps]
         if not 100 * max(heights) <= float(apex):
             failures.append("apex heights: %.3f %%, the README says within %s %%" % (100 * max(heights), apex))
-        speeds = [s["next_apex"]["speed_error_rel"] for s in steps]
-        over = [i for i, v in enumerate(speeds) if v > 0.03]
-        if not over or over[0] != int(first_bad) or any(not s["within_tolerance"] for s in steps[:int(first_bad)]):
-            failures.append("the apex speed first leaves 3 %% at step %s, the README says %s" % (over[:1], first_bad))
-        if abs(100 * speeds[int(at)] - float(speed)) > 0.005:
-            failures.append("step %s's apex speed: %.3f %%, the README says %s %%" % (at, 100 * speeds[int(at)], speed))
+        v = 100 * max(s["next_apex"]["speed_error_rel"] for s in steps)
+        if not v <= float(speed):
+            failures.append("apex speeds: %.3f %%, the README says within %s %%" % (v, speed))
     internal = os.path.join(work, "out", "walk.internal.json")
     run = subprocess.run([slipstep, "execute", os.path.join(work, "out", "walk.plan.json"), "--engine", "internal", "-o",
                           internal], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -3,8 +3,7 @@
 
 The ```sh block under "### Elevation maps" is run command by command in a scratch folder (with
 `data` linked to the repository's and `./build/app/slipstep` replaced by the binary under
-test). Each command must exit 0 but `execute`, which must exit 1: the prose says the 3-link
-falls partway along the yard. Then the files the block names must be what the next section says:
+test). Each command must exit 0: the prose says the 3-link tracks the whole yard. Then the files the block names must be what the next section says:
 the page of an execution, self-contained, of the plan's hops (as many as the prose says).
 
 usage: check_readme_workflow.py SLIPSTEP README.md DATA_DIR WORK_DIR
@@ -29,7 +28,7 @@ words = [c.split()[1] for c in commands]
 if words != ["terrain", "plan", "execute", "view"]:
     failures.append(f"the block is not map -> slice -> plan -> execute -> view: {words}")
 for c in commands:
-    want = 1 if c.split()[1] == "execute" else 0
+    want = 0
     run = subprocess.run(c.replace("./build/app/slipstep", slipstep), shell=True, cwd=work,
                          capture_output=True, text=True)
     if run.returncode != want:

@@ -9,9 +9,11 @@
 #include <slipstep/execution/executor.hpp>
 #include <slipstep/io/execution_codec.hpp>
 #include <slipstep/mujoco/plant.hpp>
+#include <slipstep/multibody/kinematics.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -276,6 +278,52 @@ TEST(Executor, FootClearanceLiftsTheFlightOverAKerbBetweenFootholds) {
     std::printf("  %s, 5 mm clearance: lifts %.4f %.4f %.4f m, second foothold error %.2e l0\n", mujoco ? "MuJoCo" : "internal",
                 r.steps[0].flight_lift, r.steps[1].flight_lift, r.steps[2].flight_lift, r.steps[1].foothold_error_rel);
   }
+}
+
+// The momentum pivot (ExecutorOptions::momentum_pivot). MuJoCo's sphere foot rolls, and the
+// ground force, acting at its moving contact, adds angular momentum about the CoM every stance,
+// which the closed form's central force never takes out: H at the touch-downs (from the plant's
+// state, by the model's momentum, not by the controller) grows hop by hop. Pivoting each
+// stance's closed form H / J_y ahead of the foot takes out what there is: H stays near one
+// stance's share. On the internal plant's point foot nothing rolls and the shift is micrometres.
+TEST(Executor, MomentumPivotKeepsTheAngularMomentumFromGrowing) {
+  const SlipParams p = templateParams();
+  const auto steps = chain(p, ApexState{0.0, 0.18, 0.3}, 84.0 * kDeg, 14);
+  const Model& m = robot().model;
+  Data d(m);
+  // |H| at the first stance sample of every step (the touch-down, as the plant ran it).
+  auto touchdownMomenta = [&](const ExecutionResult& r) {
+    std::vector<double> H;
+    int step = -1;
+    for (const TrajectorySample& s : r.trajectory)
+      if (s.phase == TrajectoryPhase::stance && s.step != step) {
+        step = s.step;
+        H.push_back(std::abs(angularMomentumAboutCom(m, d, s.q, s.qd)));
+      }
+    return H;
+  };
+  ExecutorOptions o;
+  o.trajectory_dt = 1e-3;
+  o.momentum_pivot = false;
+  const ExecutionResult plain = executePlan(robot(), flat(), p, steps, o, engineFactory(true));
+  o.momentum_pivot = true;
+  const ExecutionResult pivoted = executePlan(robot(), flat(), p, steps, o, engineFactory(true));
+  const std::vector<double> H0 = touchdownMomenta(plain), H1 = touchdownMomenta(pivoted);
+  ASSERT_EQ(pivoted.steps.size(), steps.size()) << pivoted.message;
+  ASSERT_GE(H0.size(), 10u) << plain.message;
+  ASSERT_EQ(H1.size(), steps.size());
+  std::printf("  |H| at touch-down 10 (kg m^2/s): %.2e without the pivot, %.2e with it (largest over the run %.2e)\n", H0[9],
+              H1[9], *std::max_element(H1.begin() + 1, H1.end()));
+  EXPECT_GT(H0[9], 5.0 * H0[1]);  // grows: each stance adds about the same
+  for (std::size_t k = 1; k < H1.size(); ++k) EXPECT_LT(H1[k], 0.25 * H0[9]) << "touch-down " << k;
+  double largest_shift = 0.0;
+  for (const ExecutedStep& s : pivoted.steps) largest_shift = std::max(largest_shift, std::abs(s.pivot_shift));
+  EXPECT_GT(largest_shift, 1e-5);
+  EXPECT_LT(largest_shift, 2e-3);
+
+  const ExecutionResult internal = executePlan(robot(), flat(), p, steps, ExecutorOptions{});
+  ASSERT_EQ(internal.steps.size(), steps.size()) << internal.message;
+  for (const ExecutedStep& s : internal.steps) EXPECT_LT(std::abs(s.pivot_shift), 1e-5) << s.index;
 }
 
 // Plan, execute, replan (ExecutorOptions::replan). A replanner that hands back the steps the

@@ -41,12 +41,10 @@ expect 0 "stdout" -- execute "$work/plan.json" --model "$model" --engine interna
 contains "$out" '"tracked"' "report on stdout"
 
 # Without the corrections the same plan still tracks on the internal plant (the start is on the
-# plan); in MuJoCo, over these 1 mm risers, it tracks too, and without the flight's foot clearance
-# as well the apex speed leaves its 3 % (degraded, exit 1).
+# plan); in MuJoCo, over these 1 mm risers, its apex speed then leaves its 3 % (degraded, exit 1).
 expect 0 "no correction" -- execute "$work/plan.json" --model "$model" --no-correction --engine internal --compact
-expect 0 "no correction in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --compact
-expect 1 "no correction nor foot clearance in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --foot-clearance 0 --compact
-contains "$out" '"degraded"' "degraded without the corrections and the clearance in MuJoCo"
+expect 1 "no correction in MuJoCo" -- execute "$work/plan.json" --model "$model" --no-correction --compact
+contains "$out" '"degraded"' "degraded without the corrections in MuJoCo"
 
 # A plan whose stored numbers disagree with the apex map.
 python3 - "$work/plan.json" "$work/bad.json" <<'PY'

@@ -63,7 +63,9 @@ run("view", path("report.json"), "--plan", path("plan.json"), "--trajectory", pa
 run("view", path("plan.json"), "-o", path("plan.html"))
 # The elevation-map yard: 30 hops planned, the execution (MuJoCo) fails partway.
 run("plan", f"{DATA}/requests/tamaddoni_yard.json", "-o", path("yard_plan.json"))
-run("execute", path("yard_plan.json"), "-o", path("yard_report.json"), "--trajectory", path("yard_traj.json"), ok_codes=(1,))
+# Without its foot clearance the 3-link fails partway along the yard: a failed execution to view.
+run("execute", path("yard_plan.json"), "-o", path("yard_report.json"), "--trajectory", path("yard_traj.json"),
+    "--foot-clearance", "0", ok_codes=(1,))
 run("view", path("yard_report.json"), "--plan", path("yard_plan.json"), "--trajectory", path("yard_traj.json"),
     "-o", path("yard.html"))
 

@@ -21,7 +21,9 @@
 ///   touch-down posture is held so a foot short of the ground falls onto it. Nothing puts a
 ///   foot on the ground: no touch-down within half the flight's time more fails the step;
 /// - stance: correctTakeoff from the actual CoM after the impact (variable take-off length,
-///   Piovan-Byl IV.B) gives the re-solved closed-form jump; StanceController tracks it with
+///   Piovan-Byl IV.B) gives the re-solved closed-form jump, about a pivot shifted along the
+///   ground to take out the angular momentum about the CoM (momentum_pivot); StanceController
+///   tracks it with
 ///   the foot contact held by the simulator (unilateral); the phase ends at the reference's
 ///   take-off time; a foot still on the ground then (a soft contact) is released by holding
 ///   the posture until the plant lets it go (at most 20 ms, else the step fails).
@@ -152,6 +154,10 @@ struct ExecutorOptions {
   /// between its footholds (a mid-flight lift of the leg when the plain profiles would not:
   /// planFlightClear, control/flight_control.hpp); 0: the plain profiles.
   double foot_clearance = 0.005;
+  /// The 3-link's stance pivots its closed form about a point shifted along the ground so that
+  /// the ground force's moment takes out the angular momentum about the CoM there is at the
+  /// touch-down (a ball foot's rolling contact adds some every stance); false: about the foot.
+  bool momentum_pivot = true;
   double mu = std::numeric_limits<double>::infinity();  ///< friction coefficient for the simulator's check
   double record_dt = 1e-3;           ///< s, sampling of the recorded CoM path and the force/torque peaks
   /// s; > 0: keep the executed motion (ExecutionResult::trajectory) every this long, taken from
@@ -230,6 +236,8 @@ struct ExecutedStep {
   /// m, the flight's lift of the foot toward the CoM at mid-flight (the 3-link's foot
   /// clearance; 0: none). NaN: no such flight (no flight planned, or another executor).
   double flight_lift = std::numeric_limits<double>::quiet_NaN();
+  /// m, the 3-link's stance pivot ahead of its foot (ExecutorOptions::momentum_pivot; 0: none).
+  double pivot_shift = 0.0;
   double impact_energy = 0.0;                 ///< J lost at the touch-down impact
   double early_liftoff = 0.0;                 ///< s the contact left before the planned take-off (0: none)
   std::vector<JointTorquePeak> torques;

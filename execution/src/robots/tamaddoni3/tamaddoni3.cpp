@@ -30,6 +30,30 @@ constexpr double kFlightOvertime = 0.5;  // the flight may last this fraction of
 constexpr double kReleaseKp = 50.0;
 constexpr double kReleaseKd = 1.0;
 
+// The stance's closed form is a central force about its pivot, so on a point foot the ground
+// force passes through the CoM and the angular momentum about it, H, stays what the touch-down
+// left. A ball foot (MuJoCo's sphere) rolls: the force acts at its moving contact, off the
+// pivot, and adds some every stance (1.25e-3 kg m^2/s with the 1 mm sphere), which nothing
+// took out: over 20 hops the torso turned by a radian. With the force along CoM - pivot, only
+// the pivot's offset along the ground from where the force acts has a moment about the CoM:
+// dH/dt = (x_force - x_pivot) F_y. Pivoting the closed form a distance s ahead of the foot
+// therefore changes H over the stance by -s J_y, J_y the vertical impulse, m (vy_to - vy_td) +
+// m g t_stance (predicted from the plan). s = H / J_y takes out the momentum there is at the
+// touch-down; what the stance's contact adds is taken out at the next one, so H stays near
+// that one stance's share instead of growing. The closed form is exact about any pivot (the
+// take-off correction plans about it), so the shift costs no unpredicted speed, unlike a force
+// across the leg; the foot itself stays where it landed. On the internal plant's point foot H
+// stays ~1e-5 and the shift is micrometres.
+double momentumPivotShift(const multibody::Model& m, multibody::Data& d, const SensorState& x, const dynamics::Jump& planned,
+                          double g) {
+  constexpr double kMaxShift = 0.002;  // m: ten times what the 1 mm sphere's momentum asks
+  const double mass = m.totalMass();
+  const double vy = centerOfMassVelocity(m, d, x.q, x.qd).y();
+  const double J = mass * (planned.takeoff.vy - vy) + mass * g * planned.t_stance;
+  if (!(J > 0.0)) return 0.0;
+  return std::clamp(angularMomentumAboutCom(m, d, x.q, x.qd) / J, -kMaxShift, kMaxShift);
+}
+
 class Hooks final : public RobotHooks {
  public:
   Hooks(const multibody::Robot& robot, const terrain::Terrain& terrain)
@@ -118,7 +142,12 @@ class Hooks final : public RobotHooks {
     const dynamics::SlipParams& p = env.slip;
     StepCorrection& c = s.correction;
     const dynamics::FlightState com_td = comFlightState(model_, data_, x.q, x.qd);
-    const dynamics::Foothold fh{foot.x(), foot.y()};
+    // The closed form's pivot, shifted along the ground so the ground force's moment about the
+    // CoM takes out the angular momentum (momentumPivotShift); the foot stays where it landed.
+    const double shift = o.momentum_pivot ? momentumPivotShift(model_, data_, x, planned, p.g()) : 0.0;
+    s.pivot_shift = shift;
+    const Eigen::Vector2d pivot(foot.x() + shift, foot.y());
+    const dynamics::Foothold fh{pivot.x(), pivot.y()};
     bool ok_to = false;
     if (o.correct_takeoff) {
       ok_to = correctTakeoff(p, com_td, fh, planned, o.takeoff_goal, c);
@@ -139,7 +168,7 @@ class Hooks final : public RobotHooks {
     }
     s.alpha_to_applied = c.jump.alpha_to;
     const auto sc = std::make_shared<const StanceController>(
-        model_, foot, x.t, ActiveSlipReference(p.g(), *c.jump.stance, c.jump.alpha_to), o.stance_gains);
+        model_, pivot, x.t, ActiveSlipReference(p.g(), *c.jump.stance, c.jump.alpha_to), o.stance_gains);
     // The law's model of the stance is the foot pinned (the phase's mode), whatever the contact
     // flag says at an instant: a soft contact (MuJoCo) flickers while it settles, and a
     // computed torque on the free-floating model then asks for unbounded torques.
