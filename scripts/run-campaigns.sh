@@ -12,7 +12,7 @@ bin=$build/app/slipstep
 [ -x "$bin" ] || { echo "run-campaigns: no slipstep at $bin (build it, or give the build folder)" >&2; exit 2; }
 mkdir -p "$root/data/campaigns/results"
 cd "$root"
-for name in tamaddoni3 tamaddoni3_replan tamaddoni3_variable tamaddoni3_variable_replan tamaddoni3_short tamaddoni3_short_replan tamaddoni3_short_margin tamaddoni3_short_clearance garofalo5 garofalo5_short guo4; do
+for name in tamaddoni3 tamaddoni3_replan tamaddoni3_variable tamaddoni3_variable_replan tamaddoni3_short tamaddoni3_short_replan tamaddoni3_short_margin tamaddoni3_short_clearance garofalo5 garofalo5_replan garofalo5_short guo4; do
   out=out/campaigns/$name
   rm -rf "$out"
   "$bin" campaign "data/campaigns/$name.json" --out "$out" --jobs "$jobs" --quiet

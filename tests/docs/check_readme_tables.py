@@ -400,7 +400,7 @@ def print_tables(data):
 
 
 CAMPAIGNS = ["tamaddoni3", "tamaddoni3_replan", "tamaddoni3_variable", "tamaddoni3_variable_replan", "tamaddoni3_short", "tamaddoni3_short_replan", "tamaddoni3_short_margin",
-             "tamaddoni3_short_clearance", "garofalo5", "garofalo5_short", "guo4"]
+             "tamaddoni3_short_clearance", "garofalo5", "garofalo5_replan", "garofalo5_short", "guo4"]
 
 
 def campaign_rows(data):

@@ -10,11 +10,16 @@
 #include <slipstep/io/execution_codec.hpp>
 #include <slipstep/mujoco/plant.hpp>
 #include <slipstep/multibody/kinematics.hpp>
+#include <slipstep/io/json_codec.hpp>
+#include <slipstep/io/plan_codec.hpp>
+#include <slipstep/planner/planner.hpp>
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <numbers>
 
 using namespace slipstep::dynamics;
@@ -386,4 +391,50 @@ TEST(ExecutorReplan, TheNewPlanIsFollowedAndAnEmptyOneKeepsTheOld) {
   EXPECT_EQ(r.steps[3].foothold_planned.x, second[1].touchdown.foothold.x);
   EXPECT_LT(std::abs(r.steps[2].foothold_achieved.x - second[0].touchdown.foothold.x), 1e-6 * p.l0());
   EXPECT_LT(std::abs(r.steps[3].foothold_achieved.x - second[1].touchdown.foothold.x), 1e-6 * p.l0());
+}
+
+// The biped's point feet in MuJoCo. Its stance search predicts each stance on the model (point
+// feet); MuJoCo runs them on spheres, which roll under the shank: the contact moves r per radian
+// the shank turns (about 0.3 rad a stance), an effective pivot the prediction does not have.
+// With the model file's 1 mm the apex after each of the first six stances of a flat plan lands
+// within 5 mm/s and 2 mm of the search's prediction (measured: 1.3-3.1 mm/s, 0.2-1.4 mm); the
+// default 5 mm sphere ends every stance slow and low (measured: 16-54 mm/s, 3-22 mm, growing),
+// which is why the file sets 1 mm. The prediction is the controller's, the apex the plant's
+// state: nothing here is imposed.
+TEST(Executor, BipedPointLikeFootKeepsMuJoCoOnTheStanceSearchsPrediction) {
+  const std::string file = SLIPSTEP_DATA_DIR "/requests/garofalo5_flat.json";
+  slipstep::planner::PlanRequest req = readPlanRequest(readRequestFile(file), std::filesystem::path(file).parent_path().string());
+  req.terrain.profile = {{-1.0, 0.0}, {6.0, 0.0}};
+  req.goal_x = 4.0;
+  const slipstep::planner::Plan plan = slipstep::planner::plan(req);
+  ASSERT_EQ(plan.status, slipstep::planner::PlanStatus::reached) << plan.message;
+  ASSERT_GE(plan.steps.size(), 6u);
+  const SlipParams p(req.slip);
+  const terrain::Terrain ground(req.terrain);
+  slipstep::multibody::Robot biped = loadModelFile(SLIPSTEP_DATA_DIR "/models/garofalo5.json");
+  ASSERT_EQ(biped.mujoco.foot_radius, 0.001);
+  // (achieved - predicted) next apex speed and height of every stance with a prediction.
+  auto misses = [&](double radius) {
+    biped.mujoco.foot_radius = radius;
+    const ExecutionResult r = executePlan(biped, ground, p, plan.steps, ExecutorOptions{}, engineFactory(true));
+    std::vector<std::pair<double, double>> m;
+    for (const ExecutedStep& s : r.steps)
+      if (std::isfinite(s.next_apex_model_predicted.vx) && std::isfinite(s.next_apex_achieved.vx))
+        m.emplace_back(s.next_apex_achieved.vx - s.next_apex_model_predicted.vx,
+                       s.next_apex_achieved.y - s.next_apex_model_predicted.y);
+    return m;
+  };
+  const auto point_like = misses(0.001), rolling = misses(0.005);
+  constexpr std::size_t kStances = 6;
+  ASSERT_GE(point_like.size(), kStances);
+  ASSERT_GE(rolling.size(), kStances);
+  double mean_rolling = 0.0;
+  for (std::size_t k = 0; k < kStances; ++k) {
+    std::printf("  stance %zu: speed miss %+.1f mm/s (1 mm foot), %+.1f mm/s (5 mm); height %+.1f mm, %+.1f mm\n", k,
+                1e3 * point_like[k].first, 1e3 * rolling[k].first, 1e3 * point_like[k].second, 1e3 * rolling[k].second);
+    EXPECT_LT(std::abs(point_like[k].first), 0.005) << "stance " << k;
+    EXPECT_LT(std::abs(point_like[k].second), 0.002) << "stance " << k;
+    mean_rolling += rolling[k].first / kStances;
+  }
+  EXPECT_LT(mean_rolling, -0.008);  // the rolling sphere: systematically slow
 }

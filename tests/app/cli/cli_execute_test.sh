@@ -116,25 +116,31 @@ echo '{"format": "slipstep.gaits/1", "gaits": [{"key": "0.25"}]}' >"$work/bad.ga
 expect 2 "a broken gait library" -- execute "$work/guo_plan.json" --gaits "$work/bad.gaits.json"
 contains "$err" "bad.gaits.json: gaits\[0\].key: must be a string starting with" "names the file, the field and the rule"
 
-# The 5-DOF biped runs a hopping plan with alternating legs (tracked); its alpha_td bound.
+# The 5-DOF biped runs a hopping plan with alternating legs (tracked); its alpha_td bound is
+# the measured envelope's (the model file names it).
 biped=$data/models/garofalo5.json
 expect 0 "plan for the biped" -- plan "$data/requests/garofalo5_flat.json" -o "$work/biped_plan.json"
-check "biped plan alpha_td within its 86 deg bound" python3 - "$work/biped_plan.json" <<'PY'
-import json, math, sys
+check "biped plan alpha_td within its measured envelope" python3 - "$work/biped_plan.json" "$data/envelopes/garofalo5.envelope.json" <<'PY'
+import json, sys
 p = json.load(open(sys.argv[1]))
-assert abs(p["slip"]["alpha_td"]["max"] - math.radians(86)) < 1e-12, p["slip"]["alpha_td"]
-assert all(s["alpha_td"] <= math.radians(86) + 1e-12 for s in p["steps"])
+lo, hi = json.load(open(sys.argv[2]))["planning"]["alpha_td"]
+assert abs(p["slip"]["alpha_td"]["min"] - lo) < 1e-12 and abs(p["slip"]["alpha_td"]["max"] - hi) < 1e-12, p["slip"]["alpha_td"]
+assert all(lo - 1e-12 <= s["alpha_td"] <= hi + 1e-12 for s in p["steps"])
 PY
-# In MuJoCo (the default) the biped's apex speed drifts past 3 % (degraded); in the internal
-# simulator its plan is tracked.
-expect 1 "execute biped in MuJoCo degraded" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_mujoco.json" --svg "$work/biped_mujoco.svg"
-# Its drawing marks the steps out of tolerance and shows the errors against the tolerances;
-# the legs of the biped's stick figures in two colours.
-contains "$work/biped_mujoco.svg" 'class="bad-foothold"' "degraded biped: bad footholds marked"
-contains "$work/biped_mujoco.svg" 'class="error-apex-speed out-of-tolerance"' "the speed error outside its tolerance"
+# In MuJoCo (the default) the biped's plan is tracked too (its model file's 1 mm feet).
+expect 0 "execute biped in MuJoCo tracked" -- execute "$work/biped_plan.json" --model "$biped" -o "$work/biped_mujoco.json" --svg "$work/biped_mujoco.svg"
+# The legs of the biped's stick figures in two colours.
 contains "$work/biped_mujoco.svg" 'stick-leg-left' "the left leg's links"
 contains "$work/biped_mujoco.svg" 'stick-leg-right' "the right leg's links"
-contains "$work/biped_mujoco.json" '"status": "degraded"' "biped degraded in MuJoCo"
+lacks "$work/biped_mujoco.svg" 'class="bad-foothold"' "tracked biped: no bad foothold"
+contains "$work/biped_mujoco.json" '"status": "tracked"' "biped tracked in MuJoCo"
+# A degraded execution's drawing marks the steps out of tolerance and shows the errors against
+# the tolerances: the 3-link's ponds case in MuJoCo (apex speed 3.2 % off at step 7).
+expect 1 "execute the 3-link's ponds plan in MuJoCo degraded" -- execute "$data/regression/tamaddoni3_water.plan.json" \
+  --model "$data/models/tamaddoni3.json" -o "$work/t3_water.json" --svg "$work/t3_water.svg"
+contains "$work/t3_water.svg" 'class="bad-foothold"' "degraded: bad footholds marked"
+contains "$work/t3_water.svg" 'class="error-apex-speed out-of-tolerance"' "the speed error outside its tolerance"
+contains "$work/t3_water.json" '"status": "degraded"' "degraded in MuJoCo"
 contains "$work/biped_mujoco.json" '"name": "mujoco"' "the report names its engine"
 contains "$work/biped_mujoco.json" '"version": "2.2.2"' "and its version"
 contains "$work/biped_mujoco.json" '"solref": \[' "and its contact parameters"
