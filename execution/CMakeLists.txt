@@ -19,6 +19,7 @@ slipstep_add_module(execution
   src/control/flight_control.cpp
   src/control/correction.cpp
   src/control/sample_hold.cpp
+  src/control/shaped_stance.cpp
   src/executor.cpp
   src/registry.cpp
   src/loop/report.cpp

@@ -45,8 +45,9 @@ class ExecuteCommand final : public Command {
                    "planned, not the achieved, previous foothold)");
     app_->add_option("--foot-clearance", foot_clearance_,
                      "3-link: keep the flight's foot at least this far above the ground it swings over between "
-                     "its footholds, lifting the leg mid-flight where needed [m], in [0, 0.05]; 0: the plain "
-                     "profiles")
+                     "its footholds, lifting the leg mid-flight where needed; biped: keep the swing foot this far "
+                     "above the ground under it in stance, bending the swing knee further where needed [m], in "
+                     "[0, 0.05]; 0: the plain profiles")
         ->capture_default_str();
     app_->add_option("--gaits", gaits_file_,
                      "4-link: stored gaits (slipstep.gaits/1), rebuilt instead of optimised (a gait it lacks is "

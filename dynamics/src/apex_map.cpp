@@ -126,7 +126,13 @@ void finishJump(const SlipParams& p, Jump& j, double alpha_to, const JumpOptions
     fail(j, JumpStatus::numerical_failure, describe(JumpStatus::numerical_failure, c, j, p));
     return;
   }
-  if (!p.lToBounds().contains(j.l_to)) {
+  // The take-off length is eq (5) evaluated at alpha_to, so a step that leaves at a bound (the
+  // symmetric gait's l0, a variable gait's l0 * f) and is re-solved from its stored alpha_to lands
+  // an ulp or two off it: within 1e-12 m of a bound counts inside (a plan read back from its file
+  // was refused for l_to = 1 + 2.2e-16 m against a 1 m bound).
+  constexpr double kLegRounding = 1e-12;  // m
+  const Bounds& lb = p.lToBounds();
+  if (!(j.l_to >= lb.min - kLegRounding && j.l_to <= lb.max + kLegRounding)) {
     fail(j, JumpStatus::l_to_out_of_bounds, describe(JumpStatus::l_to_out_of_bounds, c, j, p));
     return;
   }

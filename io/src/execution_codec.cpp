@@ -223,6 +223,8 @@ Json executionToJson(const execution::ExecutionResult& r, const std::string& mod
          {"t_takeoff_expected", finiteOrNull(s.t_takeoff_expected)},
          {"flight_lift", finiteOrNull(s.flight_lift)},
          {"pivot_shift", at(StepReached::touch_down, s.pivot_shift)},
+         {"stance_extension", at(StepReached::touch_down, s.stance_extension)},
+         {"swing_lift", at(StepReached::touch_down, s.swing_lift)},
          {"impact_energy", at(StepReached::touch_down, s.impact_energy)},
          {"early_liftoff", at(StepReached::take_off, s.early_liftoff)},
          {"torques", torques},

@@ -466,6 +466,14 @@ TEST(CampaignHeldOut, ThreeLinkVariableTakeoffReplanningSucceedsAsOftenAsInSampl
   checkHeldOut("tamaddoni3_variable_replan", "heldout_variable");
 }
 
+// The biped's 23-step runs planned once (data/campaigns/heldout_garofalo5.json, seeds
+// 1001-1010) against seeds 1-20. Not under the sanitizers: its 60 runs take about 80 s on 2
+// threads in Release and would take ten times that there (SLIPSTEP_SLOWDOWN); the Release suite
+// runs it.
+#if SLIPSTEP_SLOWDOWN == 1
+TEST(CampaignHeldOut, BipedSucceedsAsOftenAsInSample) { checkHeldOut("garofalo5", "heldout_garofalo5"); }
+#endif
+
 // Replanning campaigns: every run replans before every flight but the first, the line says how
 // often and how far, and the summary gathers it; a replan horizon below the planner's 0.5 m is
 // refused.

@@ -55,6 +55,30 @@ TEST(VariableJump, TakeOffAtTheMirrorAngleIsTheSymmetricJump) {
   EXPECT_NEAR(s.actuator.max, v.actuator.max, 1e-13);
 }
 
+// A step that leaves at a take-off bound, re-solved from its stored alpha_to (as a plan file is
+// read back), is not refused for rounding: step 22 of the biped's held-out campaign run
+// garofalo5/steps-ponds/0.02/1004 (a symmetric step, l_to = l0 = the 1 m bound), whose eq (5)
+// at alpha_to gives one ulp over 1 m; a take-off a micrometre past the bound is still refused.
+TEST(VariableJump, TakeOffAtABoundReSolvedFromItsAngleIsNotRefusedForRounding) {
+  SlipSpec spec;
+  spec.mass = 80.0;
+  spec.k_over_m = 196.2;
+  spec.l_k0 = 0.5;
+  spec.l_act0 = 0.5;
+  spec.l_to = Bounds{0.98, 1.0};
+  const SlipParams p(spec);
+  const ApexState apex{13.62, 1.1000000000000003, 0.9999999999999982};
+  const double alpha_td = 1.466889772938753, alpha_to = 1.6747028806510402, h = -0.030225620733992528;
+  const Jump j = jumpWithAlphaTo(p, apex, alpha_td, h, alpha_to);
+  ASSERT_TRUE(j.ok()) << j.reason;
+  EXPECT_GT(j.l_to, 1.0);  // the premise: eq (5) lands past the bound by rounding
+  EXPECT_LT(j.l_to - 1.0, 1e-14);
+  // A real excess: the bound a micrometre lower refuses the same step.
+  spec.l_to = Bounds{0.98, 1.0 - 1e-6};
+  const Jump k = jumpWithAlphaTo(SlipParams(spec), apex, alpha_td, h, alpha_to);
+  EXPECT_EQ(k.status, JumpStatus::l_to_out_of_bounds);
+}
+
 TEST(VariableJump, LegLengthMapInvertsTheAngleMap) {
   std::mt19937_64 rng(22);
   std::uniform_real_distribution<double> U(0.0, 1.0);

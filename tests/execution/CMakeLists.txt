@@ -11,7 +11,7 @@ function(slipstep_execution_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-slipstep_execution_test(test_tracking test_stance.cpp test_flight.cpp test_correction.cpp test_tamaddoni_hop.cpp test_tamaddoni_paper_hop.cpp)
+slipstep_execution_test(test_tracking test_stance.cpp test_flight.cpp test_correction.cpp test_shaped_stance.cpp test_tamaddoni_hop.cpp test_tamaddoni_paper_hop.cpp)
 # Guo 4-link: static boundary optimisation, collision model, single-shooting gait re-simulated
 # independently by simulateHybrid, reproduction numbers; the plan executor on the 4-link; the
 # stored gaits (test_guo_library.cpp: the suite's one gait optimisation; the other tests rebuild

@@ -150,9 +150,11 @@ TEST(BipedRun, FlatPlanIsTrackedStepByStep) {
   }
 }
 
-// Stance: the CoM stays on the closed form's path l(alpha) about the actual foothold (the
-// output is zero at the touch-down and the linearisation exact, so only the integrator's
-// error remains), and the stance ends when the leg angle reaches the applied alpha_to.
+// Stance: the CoM stays on the commanded path about the actual foothold, the closed form's
+// l(alpha) plus the step's extension e s^3, s = (alpha - alpha_td) / (pi - 2 alpha_td) (the
+// documented shape, written out here; the output is zero at the touch-down and the
+// linearisation exact, so only the integrator's error remains), and the stance ends when the
+// leg angle reaches the applied alpha_to.
 TEST(BipedRun, StanceCoMFollowsTheClosedFormPath) {
   const RunOutcome& run = flatRun();
   const Model& m = biped().model;
@@ -162,21 +164,26 @@ TEST(BipedRun, StanceCoMFollowsTheClosedFormPath) {
     ASSERT_TRUE(s.correction.jump.stance.has_value());
     const ActiveStance& st = *s.correction.jump.stance;
     const Eigen::Vector2d foot(s.foothold_achieved.x, s.foothold_achieved.y);
+    const double a_td = st.touchdown().alpha;
+    auto path = [&](double alpha) {
+      const double u = std::max(alpha - a_td, 0.0) / (std::numbers::pi - 2.0 * a_td);
+      return st.legLength(alpha) + s.stance_extension * u * u * u;
+    };
     double err_l = 0.0, alpha_max = -1.0;
     for (const garofalo5::RunSample& sm : run.trace) {
       if (!sm.stance || sm.step != s.index) continue;
       const Eigen::Vector2d c = centerOfMass(m, data, sm.q) - foot;
       const double l = c.norm(), alpha = std::atan2(c.y(), -c.x());
-      err_l = std::max(err_l, std::abs(l - st.legLength(alpha)));
+      err_l = std::max(err_l, std::abs(l - path(alpha)));
       alpha_max = std::max(alpha_max, alpha);
       ++checked;
     }
-    std::printf("  step %d stance: max |l - l(alpha)| %.3g m; alpha_to applied %.5f, achieved %.5f rad\n", s.index,
-                err_l, s.alpha_to_applied, s.alpha_to_achieved);
+    std::printf("  step %d stance: extension %.2f mm, max |l - l(alpha)| %.3g m; alpha_to applied %.5f, achieved %.5f rad\n",
+                s.index, 1e3 * s.stance_extension, err_l, s.alpha_to_applied, s.alpha_to_achieved);
     EXPECT_LT(err_l, 5e-12);  // the README: the stance path error is below 5e-12 m
     EXPECT_LE(alpha_max, s.alpha_to_applied + 1e-9);
     EXPECT_NEAR(s.alpha_to_achieved, s.alpha_to_applied, 1e-8);
-    EXPECT_NEAR(s.l_to_achieved, st.legLength(s.alpha_to_applied), 1e-6);
+    EXPECT_NEAR(s.l_to_achieved, path(s.alpha_to_applied), 1e-6);
     // The closed form starts at the robot's actual touch-down state.
     EXPECT_NEAR(st.touchdown().alpha, s.alpha_td_achieved, 1e-9);
     EXPECT_NEAR(st.touchdown().l, s.l_td_achieved, 1e-9);

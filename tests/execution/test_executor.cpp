@@ -438,3 +438,95 @@ TEST(Executor, BipedPointLikeFootKeepsMuJoCoOnTheStanceSearchsPrediction) {
   }
   EXPECT_LT(mean_rolling, -0.008);  // the rolling sphere: systematically slow
 }
+
+namespace {
+// The biped's flat plan over \p length m of terrain (the garofalo5_flat request's start and
+// template), goal 2 m before its end.
+slipstep::planner::PlanRequest bipedFlatRequest(double length) {
+  const std::string file = SLIPSTEP_DATA_DIR "/requests/garofalo5_flat.json";
+  slipstep::planner::PlanRequest req = readPlanRequest(readRequestFile(file), std::filesystem::path(file).parent_path().string());
+  req.terrain.profile = {{-1.0, 0.0}, {length, 0.0}};
+  req.goal_x = length - 2.0;
+  return req;
+}
+}  // namespace
+
+// The biped's second stance knob (ExecutorOptions::stance_extension, control/shaped_stance.hpp):
+// over a 20-step flat plan in MuJoCo, with the extension every apex stays on the plan (the run
+// tracked, apex speed and height errors within a third of their tolerances); with the take-off
+// angle as the one knob the stances' misses walk on and the run leaves its tolerances. The
+// apexes are the plant's states; the plan is the planner's.
+TEST(Executor, BipedStanceExtensionKeepsALongRunOnItsApexes) {
+  const slipstep::planner::PlanRequest req = bipedFlatRequest(14.0);
+  const slipstep::planner::Plan plan = slipstep::planner::plan(req);
+  ASSERT_EQ(plan.status, slipstep::planner::PlanStatus::reached) << plan.message;
+  ASSERT_GE(plan.steps.size(), 20u);
+  const SlipParams p(req.slip);
+  const terrain::Terrain ground(req.terrain);
+  const slipstep::multibody::Robot biped = loadModelFile(SLIPSTEP_DATA_DIR "/models/garofalo5.json");
+  ExecutorOptions shaped;
+  ExecutorOptions one_knob;
+  one_knob.stance_extension = 0.0;
+  const ExecutionResult a = executePlan(biped, ground, p, plan.steps, shaped, engineFactory(true));
+  const ExecutionResult b = executePlan(biped, ground, p, plan.steps, one_knob, engineFactory(true));
+  auto worst = [](const ExecutionResult& r, double ExecutedStep::*f) {
+    double w = 0.0;
+    for (const ExecutedStep& s : r.steps)
+      if (std::isfinite(s.*f)) w = std::max(w, std::abs(s.*f));
+    return w;
+  };
+  double largest_extension = 0.0;
+  for (const ExecutedStep& s : a.steps) largest_extension = std::max(largest_extension, std::abs(s.stance_extension));
+  std::printf("  %zu steps; extension: %s, %zu steps run, apex speed %.2f %%, height %.2f %% (largest extension %.1f mm); "
+              "one knob: %s, %zu steps run, apex speed %.2f %%, height %.2f %%\n",
+              plan.steps.size(), std::string(toString(a.status)).c_str(), a.steps.size(),
+              100 * worst(a, &ExecutedStep::apex_speed_error_rel), 100 * worst(a, &ExecutedStep::apex_height_error_rel),
+              1e3 * largest_extension, std::string(toString(b.status)).c_str(), b.steps.size(),
+              100 * worst(b, &ExecutedStep::apex_speed_error_rel), 100 * worst(b, &ExecutedStep::apex_height_error_rel));
+  EXPECT_EQ(a.status, ExecutionStatus::tracked) << a.message;
+  EXPECT_EQ(a.steps.size(), plan.steps.size());
+  EXPECT_LT(worst(a, &ExecutedStep::apex_speed_error_rel), shaped.tolerance.apex_speed / 3);
+  EXPECT_LT(worst(a, &ExecutedStep::apex_height_error_rel), shaped.tolerance.apex_height / 3);
+  EXPECT_GT(largest_extension, 0.0);
+  EXPECT_LE(largest_extension, shaped.stance_extension);
+  EXPECT_NE(b.status, ExecutionStatus::tracked);
+  for (const ExecutedStep& s : b.steps) EXPECT_EQ(s.stance_extension, 0.0);
+}
+
+// The biped's swing foot over a step down (ExecutorOptions::foot_clearance): the stance foot
+// lands 0.1 m past a 12 cm drop, and as its leg compresses the swing foot, tucked behind, comes
+// down onto the higher piece it is over (the terrain of the campaign run garofalo5/steps/0.04/2,
+// whose plan put step 2 there). With foot_clearance 0 the run fails there in MuJoCo ("the swing
+// foot touched the ground"); with the default the stance search finds the touch on its own model
+// and bends the swing knee further mid-stance, and the run tracks.
+TEST(Executor, BipedSwingFootClearsTheHigherGroundBehindAStepDown) {
+  slipstep::planner::PlanRequest req = bipedFlatRequest(4.0);
+  req.terrain.profile = {{-1.0, 0.0},   {1.0, 0.0},    {1.0, 0.051},  {1.5, 0.051},  {1.5, -0.07},
+                         {2.0, -0.07},  {2.0, 0.062},  {2.5, 0.062},  {2.5, -0.032}, {3.0, -0.032},
+                         {3.0, 0.02},   {4.0, 0.02}};
+  req.goal_x = 2.5;
+  const slipstep::planner::Plan plan = slipstep::planner::plan(req);
+  ASSERT_EQ(plan.status, slipstep::planner::PlanStatus::reached) << plan.message;
+  ASSERT_GE(plan.steps.size(), 4u);
+  // The premise: a stance foot on the low piece within 0.15 m of the drop behind it.
+  ASSERT_GT(plan.steps[2].touchdown.foothold.x, 1.5);
+  ASSERT_LT(plan.steps[2].touchdown.foothold.x, 1.65);
+  const SlipParams p(req.slip);
+  const terrain::Terrain ground(req.terrain);
+  const slipstep::multibody::Robot biped = loadModelFile(SLIPSTEP_DATA_DIR "/models/garofalo5.json");
+  ExecutorOptions plain;
+  plain.foot_clearance = 0.0;
+  const ExecutionResult r0 = executePlan(biped, ground, p, plan.steps, plain, engineFactory(true));
+  const ExecutionResult r = executePlan(biped, ground, p, plan.steps, ExecutorOptions{}, engineFactory(true));
+  std::printf("  clearance 0: %s (%s); default: %s, swing lifts", std::string(toString(r0.status)).c_str(),
+              r0.message.c_str(), std::string(toString(r.status)).c_str());
+  for (const ExecutedStep& s : r.steps) std::printf(" %.3f", s.swing_lift);
+  std::printf(" rad\n");
+  EXPECT_EQ(r0.status, ExecutionStatus::failed);
+  EXPECT_NE(r0.message.find("swing foot"), std::string::npos) << r0.message;
+  for (const ExecutedStep& s : r0.steps) EXPECT_EQ(s.swing_lift, 0.0);
+  EXPECT_EQ(r.status, ExecutionStatus::tracked) << r.message;
+  ASSERT_GE(r.steps.size(), 3u);
+  EXPECT_GT(r.steps[2].swing_lift, 0.0);
+  EXPECT_EQ(r.steps[0].swing_lift, 0.0);  // flat ground behind: no lift asked
+}

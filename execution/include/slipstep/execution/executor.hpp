@@ -152,8 +152,14 @@ struct ExecutorOptions {
   double touchdown_lowering = 0.0;  ///< m, target ground lowered (the foot crosses it before the planned time)
   /// m: the 3-link's flight keeps its foot at least this far above the ground it swings over
   /// between its footholds (a mid-flight lift of the leg when the plain profiles would not:
-  /// planFlightClear, control/flight_control.hpp); 0: the plain profiles.
+  /// planFlightClear, control/flight_control.hpp), and the biped's stance its swing foot above
+  /// the ground under it (the swing knee bent further mid-stance); 0: the plain profiles.
   double foot_clearance = 0.005;
+  /// m: the biped's stance path may add up to this much leg length (either way) to the closed
+  /// form's, chosen per stance with the take-off angle so that the next apex's height and speed
+  /// can both be aimed at (control/shaped_stance.hpp); 0: the closed form's path, alpha_to the
+  /// one knob.
+  double stance_extension = 0.03;
   /// The 3-link's stance pivots its closed form about a point shifted along the ground so that
   /// the ground force's moment takes out the angular momentum about the CoM there is at the
   /// touch-down (a ball foot's rolling contact adds some every stance); false: about the foot.
@@ -238,6 +244,12 @@ struct ExecutedStep {
   double flight_lift = std::numeric_limits<double>::quiet_NaN();
   /// m, the 3-link's stance pivot ahead of its foot (ExecutorOptions::momentum_pivot; 0: none).
   double pivot_shift = 0.0;
+  /// m, the biped's stance path extension at the symmetric take-off angle (its second stance
+  /// knob, shaped_stance.hpp; 0: none or another executor).
+  double stance_extension = 0.0;
+  /// rad, the biped's swing knee bent further mid-stance so the swing foot clears the ground
+  /// under it by foot_clearance (0: none or another executor).
+  double swing_lift = 0.0;
   double impact_energy = 0.0;                 ///< J lost at the touch-down impact
   double early_liftoff = 0.0;                 ///< s the contact left before the planned take-off (0: none)
   std::vector<JointTorquePeak> torques;

@@ -7,6 +7,7 @@
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
+#include "slipstep/execution/control/shaped_stance.hpp"
 #include "slipstep/execution/control/stance_control.hpp"
 
 #include <algorithm>
@@ -30,6 +31,11 @@ constexpr double kFlightOvertime = 0.25;
 constexpr double kAlphaTdMargin = 2.0 * std::numbers::pi / 180.0;  // the correction's room past the plan's steepest alpha_td
 constexpr double kApexCostGoal = 0.25;     // stop re-aiming once the apex errors are within a quarter of their tolerances   // share of the planned flight time a late touch-down may take
 constexpr double kMomentumTolerance = 0.05;  // kg m^2/s about the CoM at take-off
+constexpr double kClearanceSampling = 0.004;  // s between the stance search's samples of the swing foot
+constexpr int kClearanceIterations = 3;      // stances tried for the swing foot's clearance
+constexpr double kClearanceAim = 0.002;      // m past foot_clearance the lift aims at
+constexpr double kClearanceSlack = 0.1;      // within this share of foot_clearance counts as clear
+constexpr double kMaxSwingLift = 0.6;        // rad: the swing knee's extra bend at most
 constexpr double kMaxSwingRate = 12.0;     // rad/s: bound on the swing leg's take-off rate  // a stance not at alpha_to by this times the closed form's time fails
 
 // Indices of the biped's parts in the floating model.
@@ -150,33 +156,17 @@ class RunFlightController {
   mutable multibody::Data data_;
 };
 
-// The closed form's leg length as a function of the leg angle, with its first two
-// alpha-derivatives. Eq (5): l = g / (A w) + c2 / sqrt(w), w = alphadot(alpha) = A sin + c1
-// (eq 4), dw/dalpha = A cos alpha, so with f = g / w^2 + (A c2 / 2) w^-3/2:
-//   l'  = -cos(alpha) f,
-//   l'' = sin(alpha) f + cos^2(alpha) A (2 g / w^3 + (3/4) A c2 w^-5/2).
-// (l' w is ActiveStance::legRate, a check the tests make.) Outside [alpha_lo, alpha_hi] the
-// path continues as its second-order Taylor polynomial, so the output stays smooth when the
-// event search evaluates a little past take-off.
-struct SlipPath {
-  dynamics::ActiveStance stance;
-  double g = 9.81, alpha_lo = 0.0, alpha_hi = 0.0;
-
-  void eval(double alpha, double& l, double& dl, double& ddl) const {
-    const double a = std::clamp(alpha, alpha_lo, alpha_hi);
-    const double sn = std::sin(a), cs = std::cos(a);
-    const double A = stance.A(), c2 = stance.c2();
-    const double w = stance.alphadot(a);
-    const double sw = std::sqrt(w);
-    const double f = g / (w * w) + 0.5 * A * c2 / (w * sw);
-    l = stance.legLength(a);
-    dl = -cs * f;
-    ddl = sn * f + cs * cs * A * (2.0 * g / (w * w * w) + 0.75 * A * c2 / (w * w * sw));
-    const double d = alpha - a;
-    l += dl * d + 0.5 * ddl * d * d;
-    dl += ddl * d;
+// b = 16 u^2 (1 - u)^2, u = s / T, with its s-derivatives; 0 outside [0, T]. Peaks at 1 mid-way.
+void liftBump(double s, double T, double& b, double& db, double& ddb) {
+  if (!(s > 0.0) || !(s < T)) {
+    b = db = ddb = 0.0;
+    return;
   }
-};
+  const double u = s / T;
+  b = 16.0 * u * u * (1.0 - u) * (1.0 - u);
+  db = 16.0 * (2.0 * u - 6.0 * u * u + 4.0 * u * u * u) / T;
+  ddb = 16.0 * (2.0 - 12.0 * u + 12.0 * u * u) / (T * T);
+}
 
 // Stance: the hybrid zero dynamics of the SLIP path. Four outputs through the full dynamics:
 // y0 = l - l_ref(alpha), the CoM's distance from the foot on the closed form's path (a
@@ -190,11 +180,11 @@ struct SlipPath {
 // SLIP's own equation on its path. The stance ends when alpha reaches alpha_to.
 class RunStanceController {
  public:
-  RunStanceController(const multibody::Model& model, int contact, Eigen::Vector2d foot, SlipPath path, int trunk, int thigh_s,
-                      int thigh_o, int shank_o, Hermite2 trunk_ref, Hermite2 swing, PdGains gains)
+  RunStanceController(const multibody::Model& model, int contact, Eigen::Vector2d foot, ShapedPath path, int trunk, int thigh_s,
+                      int thigh_o, int shank_o, Hermite2 trunk_ref, Hermite2 swing, double swing_lift, PdGains gains)
       : model_(&model), contact_(contact), foot_(foot), path_(std::move(path)), trunk_(trunk), thigh_s_(thigh_s),
-        thigh_o_(thigh_o), shank_o_(shank_o), trunk_ref_(trunk_ref), swing_(swing), gains_(gains),
-        A_(absoluteAngleMap(model)), data_(model) {}
+        thigh_o_(thigh_o), shank_o_(shank_o), trunk_ref_(trunk_ref), swing_(swing), swing_lift_(swing_lift),
+        gains_(gains), A_(absoluteAngleMap(model)), data_(model) {}
 
   bool torques(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, multibody::ContactSet active,
                Eigen::Ref<Eigen::VectorXd> u) const {
@@ -226,6 +216,15 @@ class RunStanceController {
     trunk_ref_.eval(t, p, v, a);
     ydd[1] = a.x() + gains_.kd * (v.x() - thd[trunk_]) + gains_.kp * (p.x() - th[trunk_]);
     swing_.eval(t, p, v, a);
+    if (swing_lift_ != 0.0) {
+      // The swing knee bent further mid-stance (the shank's absolute angle lowered by
+      // lift * 16 u^2 (1 - u)^2, zero with zero rate at both ends), which raises the foot.
+      double b = 0.0, db = 0.0, ddb = 0.0;
+      liftBump(t - swing_.t0, swing_.T, b, db, ddb);
+      p.y() -= swing_lift_ * b;
+      v.y() -= swing_lift_ * db;
+      a.y() -= swing_lift_ * ddb;
+    }
     ydd[2] = a.x() + gains_.kd * (v.x() - thd[thigh_o_]) + gains_.kp * (p.x() - th[thigh_o_]);
     ydd[3] = a.y() + gains_.kd * (v.y() - thd[shank_o_]) + gains_.kp * (p.y() - th[shank_o_]);
     if (!linearisingTorques(acc, Jy, drift, ydd, u)) {
@@ -251,9 +250,10 @@ class RunStanceController {
   const multibody::Model* model_;
   int contact_;
   Eigen::Vector2d foot_;
-  SlipPath path_;
+  ShapedPath path_;
   int trunk_, thigh_s_, thigh_o_, shank_o_;
   Hermite2 trunk_ref_, swing_;
+  double swing_lift_;
   PdGains gains_;
   Eigen::MatrixXd A_;
   mutable multibody::Data data_;
@@ -282,7 +282,10 @@ struct StanceChoice {
   std::string fail;  // non-empty: no stance (before any simulation)
   StepCorrection c;
   std::shared_ptr<const RunStanceController> ctl;
-  double t_to_ref = 0.0;  // s, the closed form's stance time
+  double t_to_ref = 0.0;  // s, the reference's stance time
+  double extension = 0.0;  // m, the path's leg extension
+  double swing_lift = 0.0;  // rad, the swing knee's extra bend mid-stance
+  double swing_clearance = std::numeric_limits<double>::infinity();  // m, predicted
   // The search's own prediction of the chosen stance (the internal model): its take-off time
   // and the ballistic apex after it (NaN: no stance of the search ended at alpha_to).
   double t_takeoff = std::numeric_limits<double>::quiet_NaN();
@@ -408,6 +411,8 @@ class Hooks final : public RobotHooks {
     c = best.c;
     s.alpha_to_applied = c.jump.alpha_to;
     s.next_apex_model_predicted = best.apex;
+    s.stance_extension = best.extension;
+    s.swing_lift = best.swing_lift;
     const double alpha_to = c.jump.alpha_to;
     const std::shared_ptr<const RunStanceController> sc = best.ctl;
     st.law = [sc](const SensorView& v, Eigen::Ref<Eigen::VectorXd> u) { (void)sc->torques(v.t, v.q, v.qd, v.contacts, u); };
@@ -484,12 +489,16 @@ class Hooks final : public RobotHooks {
       std::optional<RunStanceController> ctl;
       multibody::HybridResult sr;
       double t_to_ref = 0.0;
+      double extension = 0.0;
+      double swing_lift = 0.0, swing_clearance = std::numeric_limits<double>::infinity();
       double cost = std::numeric_limits<double>::infinity();
       dynamics::ApexState apex{std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
                                std::numeric_limits<double>::quiet_NaN()};
       double t_takeoff = std::numeric_limits<double>::quiet_NaN();
       std::string fail;
     };
+    // The swing knee's extra bend (rad), kept from one attempt to the next once one needed it.
+    double swing_lift = 0.0;
     auto attempt = [&](const dynamics::Jump& goal, Attempt& at) {
       StepCorrection& cc = at.c;
       cc = c;
@@ -516,8 +525,31 @@ class Hooks final : public RobotHooks {
         at.fail = "the closed-form stance never reaches alpha_to";
         return;
       }
+      double extension = 0.0;
+      if (o_.correct_takeoff && o_.stance_extension > 0.0) {
+        // The second knob: the path's leg extension, chosen with alpha_to for both the goal's
+        // apex height and speed (shaped_stance.hpp).
+        const dynamics::Bounds& lb = pr.lToBounds();
+        const ShapedBounds bounds{o_.stance_extension, std::isfinite(lb.min) ? lb.min : 0.5 * pr.l0(),
+                                  std::isfinite(lb.max) ? lb.max : 1.5 * pr.l0(), kAlphaToReach};
+        const ShapedChoice sh =
+            chooseShapedTakeoff(st, g, fh, cc.jump.alpha_to, goal.next_apex, height_tol, speed_tol, bounds);
+        if (sh.ok && std::isfinite(sh.takeoff.t_stance) && sh.takeoff.t_stance > 0.0) {
+          extension = sh.extension;
+          at.t_to_ref = sh.takeoff.t_stance;
+          cc.jump.alpha_to = sh.takeoff.alpha_to;
+          cc.jump.l_to = sh.takeoff.l_to;
+          cc.jump.takeoff = sh.takeoff.takeoff;
+          cc.jump.next_apex = sh.takeoff.next_apex;
+          cc.jump.t_stance = sh.takeoff.t_stance;
+          cc.alpha_to_applied = sh.takeoff.alpha_to;
+          cc.l_to_applied = sh.takeoff.l_to;
+          cc.next_apex_predicted = sh.takeoff.next_apex;
+        }
+      }
+      at.extension = extension;
       const double t_to_ref = at.t_to_ref;
-      const SlipPath path{st, g, std::min(st.touchdown().alpha, cc.jump.alpha_to), cc.jump.alpha_to};
+      const ShapedPath path{st, g, extension, std::min(st.touchdown().alpha, cc.jump.alpha_to), cc.jump.alpha_to};
       // Trunk to trunk_pitch by the reference's take-off, at rest.
       Hermite2 trunk_ref;
       {
@@ -542,7 +574,7 @@ class Hooks final : public RobotHooks {
                                       post_.swing_shank + post_.trunk_feedback * trunk_td);
         swing_ref.v1 = Eigen::Vector2d(omega, omega);
         ctl.emplace(model_, contact, foot, path, parts_.trunk, parts_.thigh[leg], parts_.thigh[other],
-                    parts_.shank[other], trunk_ref, swing_ref, post_.stance_gains);
+                    parts_.shank[other], trunk_ref, swing_ref, swing_lift, post_.stance_gains);
         const RunStanceController* sc = &*ctl;
         const common::StopToken stop = env.o.stop;  // the prediction stops with the run
         const multibody::Controller u_fn = [sc, stop](double tt, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd,
@@ -552,6 +584,7 @@ class Hooks final : public RobotHooks {
           (void)sc->torques(tt, qq, qqd, active, u);
         };
         multibody::HybridOptions so = phaseOptions(t + kStanceTimeFactor * t_to_ref);
+        so.record_dt = kClearanceSampling;
         so.stop_when = [sc, alpha_to](double, const Eigen::VectorXd& qq, const Eigen::VectorXd&) {
           return alpha_to - sc->legAngle(qq);
         };
@@ -564,28 +597,61 @@ class Hooks final : public RobotHooks {
       };
       std::optional<RunStanceController>& ctl = at.ctl;
       multibody::HybridResult& sr = at.sr;
-      double w0 = 0.0;
-      sr = stanceWith(w0, ctl);
-      double h0 = momentum(sr);
-      if (post_.cancel_takeoff_momentum && std::isfinite(h0)) {
-        double w1 = post_.omega_guess;
-        std::optional<RunStanceController> ctl1;
-        multibody::HybridResult sr1 = stanceWith(w1, ctl1);
-        double h1 = momentum(sr1);
-        for (int it = 0; it < kMomentumIterations && std::isfinite(h1); ++it) {
-          if (std::abs(h1) < std::abs(h0)) {
+      double w_best = 0.0;
+      auto searchOmega = [&] {
+        double w0 = 0.0;
+        sr = stanceWith(w0, ctl);
+        double h0 = momentum(sr);
+        if (post_.cancel_takeoff_momentum && std::isfinite(h0)) {
+          double w1 = post_.omega_guess;
+          std::optional<RunStanceController> ctl1;
+          multibody::HybridResult sr1 = stanceWith(w1, ctl1);
+          double h1 = momentum(sr1);
+          for (int it = 0; it < kMomentumIterations && std::isfinite(h1); ++it) {
+            if (std::abs(h1) < std::abs(h0)) {
+              std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
+            }
+            if (std::abs(h0) < kMomentumTolerance || h1 == h0) break;
+            const double w2 = w0 - h0 * (w0 - w1) / (h0 - h1);
+            w1 = std::clamp(w2, -kMaxSwingRate, kMaxSwingRate);
+            sr1 = stanceWith(w1, ctl1);
+            h1 = momentum(sr1);
+          }
+          if (std::isfinite(h1) && std::abs(h1) < std::abs(h0)) {
             std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
           }
-          if (std::abs(h0) < kMomentumTolerance || h1 == h0) break;
-          const double w2 = w0 - h0 * (w0 - w1) / (h0 - h1);
-          w1 = std::clamp(w2, -kMaxSwingRate, kMaxSwingRate);
-          sr1 = stanceWith(w1, ctl1);
-          h1 = momentum(sr1);
         }
-        if (std::isfinite(h1) && std::abs(h1) < std::abs(h0)) {
-          std::swap(w0, w1), std::swap(h0, h1), std::swap(sr, sr1), std::swap(ctl, ctl1);
+        w_best = w0;
+      };
+      searchOmega();
+      // The swing foot's clearance over the ground under it, on the search's own stance: a
+      // stance foot below the ground the swing foot passes over (a step down behind it) brings
+      // that foot down onto the higher ground as the stance leg compresses. Where it would pass
+      // within foot_clearance, bend the swing knee further mid-stance (a secant on the lift,
+      // each try one stance at the best rate), then search the rate again with that lift.
+      const double margin = o_.foot_clearance;
+      SwingClearance cl = swingClearance(sr, other, t, t_to_ref);
+      if (margin > 0.0 && cl.min < margin) {
+        double a0 = swing_lift, c0 = cl.min;
+        // First try: the shortfall over the bump there and the foot's rise per radian of shank.
+        double a1 = a0 + (margin + kClearanceAim - c0) / std::max(cl.bump * cl.rise, 0.05);
+        for (int k = 0; k < kClearanceIterations; ++k) {
+          a1 = std::clamp(a1, 0.0, kMaxSwingLift);
+          swing_lift = a1;
+          std::optional<RunStanceController> ctl1;
+          const multibody::HybridResult sr1 = stanceWith(w_best, ctl1);
+          const double c1 = swingClearance(sr1, other, t, t_to_ref).min;
+          if (c1 >= (1.0 - kClearanceSlack) * margin || a1 >= kMaxSwingLift) break;
+          // Still touching (the stance ended at the contact, its clearance 0 whatever the lift):
+          // no slope to go by, so lift twice as much.
+          const double a2 = c1 > c0 ? a1 + (margin + kClearanceAim - c1) * (a1 - a0) / (c1 - c0) : 2.0 * a1;
+          a0 = a1, c0 = c1, a1 = a2;
         }
+        searchOmega();
+        cl = swingClearance(sr, other, t, t_to_ref);
       }
+      at.swing_lift = swing_lift;
+      at.swing_clearance = cl.min;
       if (sr.status == multibody::HybridStatus::completed && sr.stopped) {
         at.apex = apexOf(g, comState(sr.q, sr.qd));
         at.t_takeoff = sr.t_final;
@@ -615,9 +681,48 @@ class Hooks final : public RobotHooks {
     choice.c = best.c;
     choice.ctl = std::make_shared<const RunStanceController>(*best.ctl);
     choice.t_to_ref = best.t_to_ref;
+    choice.extension = best.extension;
+    choice.swing_lift = best.swing_lift;
+    choice.swing_clearance = best.swing_clearance;
     choice.t_takeoff = best.t_takeoff;
     choice.apex = best.apex;
     return choice;
+  }
+
+  // The least height of leg's foot over the ground under it along a stance simulated from t0
+  // (riser tops between samples included; a stance the foot's contact ended counts 0 there), the
+  // bump of a lift over [t0, t0 + T] there and the foot's rise per radian of the shank lowered.
+  struct SwingClearance {
+    double min = std::numeric_limits<double>::infinity();
+    double bump = 0.0, rise = 0.0;
+  };
+  SwingClearance swingClearance(const multibody::HybridResult& hr, int leg, double t0, double T) {
+    SwingClearance c;
+    double x_prev = std::numeric_limits<double>::quiet_NaN();
+    auto visit = [&](double t, const Eigen::VectorXd& q) {
+      const Eigen::Vector2d f = pointPosition(model_, data_, q, parts_.foot_point[leg]);
+      const double ground =
+          std::isfinite(x_prev) ? terrain_.maxHeight(std::min(x_prev, f.x()), std::max(x_prev, f.x())) : terrain_.groundHeight(f.x());
+      x_prev = f.x();
+      const double h = f.y() - ground;
+      if (h < c.min) {
+        c.min = h;
+        double b = 0.0, db = 0.0, ddb = 0.0;
+        liftBump(t - t0, T, b, db, ddb);
+        c.bump = b;
+        // The foot's rise per radian of the shank's absolute angle lowered (a central difference).
+        Eigen::VectorXd th = absoluteAngles(model_, q);
+        constexpr double kD = 1e-5;
+        th[parts_.shank[leg]] -= kD;
+        const double up = pointPosition(model_, data_, configurationFromAbsolute(model_, th, q.head<2>()), parts_.foot_point[leg]).y();
+        th[parts_.shank[leg]] += 2.0 * kD;
+        const double down = pointPosition(model_, data_, configurationFromAbsolute(model_, th, q.head<2>()), parts_.foot_point[leg]).y();
+        c.rise = std::max((up - down) / (2.0 * kD), 0.0);
+      }
+    };
+    for (const multibody::HybridSample& sm : hr.samples) visit(sm.t, sm.q);
+    visit(hr.t_final, hr.q);
+    return c;
   }
 
   dynamics::FlightState comState(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {

@@ -23,7 +23,9 @@
 /// - stance (the contact held by the simulator, unilateral): the hybrid zero dynamics of the
 ///   SLIP path. Outputs: l - l_ref(alpha), the CoM's distance from the foot on the active-SLIP
 ///   closed form's path (eq 5, a function of the leg angle; the closed form re-solved from the
-///   actual touch-down by correctTakeoff / balancedTakeoff with rest length l_td); the trunk's
+///   actual touch-down by correctTakeoff / balancedTakeoff with rest length l_td, then given a
+///   leg extension chosen with alpha_to so that both the next apex's height and speed are aimed
+///   at: ExecutorOptions::stance_extension, control/shaped_stance.hpp); the trunk's
 ///   absolute angle (a cubic to trunk_pitch); the swing leg's absolute thigh and shank angles
 ///   (cubics to the take-off posture, arriving at a common rate omega). The leg angle alpha is
 ///   left free: with a point foot the angular momentum about the foot changes only by
@@ -38,7 +40,14 @@
 ///   fall (measured on the flat plan).
 /// - the closed form ignores the legs' mass, so its predicted next apex misses by 3-5 %; the
 ///   take-off is re-aimed up to apex_iterations times with the goal shifted by the miss, the
-///   best attempt kept.
+///   best attempt kept. With the extension as a second knob each re-aim can take out the miss
+///   in both height and speed (with alpha_to alone, only along the curve on which the two rise
+///   together: the misses then walked on over long runs).
+/// - the swing foot's clearance over the ground under it is read off the search's own stance;
+///   where it passes within ExecutorOptions::foot_clearance (a stance foot just past a step
+///   down, the swing foot over the higher ground behind), the swing knee bends further
+///   mid-stance (its shank angle lowered by lift 16 u^2 (1 - u)^2; a secant on the lift), and
+///   the rate search runs again with it (report: swing_lift).
 /// Plans for this model keep alpha_td <= 86 deg (slipForModel) and the correction may go 2 deg
 /// steeper, which the shortened leg's later landing needs.
 /// The report (ExecutedStep, ExecutionResult) is filled as by executePlan; the executor name is
