@@ -404,6 +404,12 @@ TEST(CampaignRunner, ResumesSkippingFinishedRunsAndRedoesATornLine) {
 
 }  // namespace
 
+// The held-out campaigns are statistical checks of the executors' behaviour, and run in the
+// Release suite only (the README's test command): under the sanitizers (SLIPSTEP_SLOWDOWN 8)
+// their runs took 100-200 s each (17 times their Release time; the biped's would take over 20
+// minutes), while the campaign runner's code paths are what the sanitizers are for, and
+// CampaignRunner.* exercise those there.
+#if SLIPSTEP_SLOWDOWN == 1
 namespace {
 
 Json readJsonFile(const std::string& file) {
@@ -467,12 +473,9 @@ TEST(CampaignHeldOut, ThreeLinkVariableTakeoffReplanningSucceedsAsOftenAsInSampl
 }
 
 // The biped's 23-step runs planned once (data/campaigns/heldout_garofalo5.json, seeds
-// 1001-1010) against seeds 1-20. Not under the sanitizers: its 60 runs take about 80 s on 2
-// threads in Release and would take ten times that there (SLIPSTEP_SLOWDOWN); the Release suite
-// runs it.
-#if SLIPSTEP_SLOWDOWN == 1
+// 1001-1010) against seeds 1-20 (80 s on 2 threads).
 TEST(CampaignHeldOut, BipedSucceedsAsOftenAsInSample) { checkHeldOut("garofalo5", "heldout_garofalo5"); }
-#endif
+#endif  // SLIPSTEP_SLOWDOWN == 1
 
 // Replanning campaigns: every run replans before every flight but the first, the line says how
 // often and how far, and the summary gathers it; a replan horizon below the planner's 0.5 m is
