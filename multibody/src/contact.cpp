@@ -105,12 +105,12 @@ int contactJacobian(const Model& model, Data& data, const VectorRef& q, const Ve
   return m;
 }
 
-DynamicsStatus constrainedForwardDynamics(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd,
-                                          const VectorRef& tau, ContactSet active, double velocity_gain) {
-  assert(tau.size() == model.nv() && qd.size() == model.nv());
-  assert(velocity_gain >= 0.0);
-  const int m = countRows(model, active);
-  if (m > Model::kMaxConstraintRows) return DynamicsStatus::too_many_constraints;
+namespace {
+
+// The state's part of the constrained dynamics: kinematics, M, h, the constraints and the KKT
+// factorisation (m = 0: M's only).
+DynamicsStatus prepareConstrained(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd, ContactSet active,
+                                  int m) {
   forwardKinematics(model, data, q, qd);
   detail::crbaFromKinematics(model, data);
   detail::rneaImpl(model, data, qd.data(), nullptr, 1.0, data.h);
@@ -118,15 +118,21 @@ DynamicsStatus constrainedForwardDynamics(const Model& model, Data& data, const 
   data.Jdot_qd.resize(m);
   data.lambda.resize(m);
   data.contact_forces.clear();
+  if (m == 0) return detail::factorMassMatrix(data) ? DynamicsStatus::ok : DynamicsStatus::singular_mass_matrix;
+  stackConstraints(model, data, active, true);
+  return factorKkt(data, m);
+}
+
+// One generalised force's accelerations (and multipliers) on the prepared state.
+template <class Tau>
+void solveConstrained(const Model& model, Data& data, const VectorRef& qd, const Tau& tau, ContactSet active, int m,
+                      double velocity_gain) {
   if (m == 0) {
-    if (!detail::factorMassMatrix(data)) return DynamicsStatus::singular_mass_matrix;
     data.qdd = tau - data.h;
     data.M_ldlt.solveInPlace(data.qdd);
-    return DynamicsStatus::ok;
+    return;
   }
-  stackConstraints(model, data, active, true);
-  if (const DynamicsStatus st = factorKkt(data, m); st != DynamicsStatus::ok) return st;
-
+  data.contact_forces.clear();
   data.qdd = tau - data.h;
   data.M_ldlt.solveInPlace(data.qdd);  // unconstrained acceleration
   auto J = data.J.topRows(m);
@@ -138,6 +144,34 @@ DynamicsStatus constrainedForwardDynamics(const Model& model, Data& data, const 
   data.schur_ldlt.solveInPlace(data.lambda);
   data.qdd.noalias() += data.MinvJt.leftCols(m) * data.lambda;
   fillContactForces(model, data, active, data.lambda, data.contact_forces);
+}
+
+}  // namespace
+
+DynamicsStatus constrainedForwardDynamics(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd,
+                                          const VectorRef& tau, ContactSet active, double velocity_gain) {
+  assert(tau.size() == model.nv() && qd.size() == model.nv());
+  assert(velocity_gain >= 0.0);
+  const int m = countRows(model, active);
+  if (m > Model::kMaxConstraintRows) return DynamicsStatus::too_many_constraints;
+  if (const DynamicsStatus st = prepareConstrained(model, data, q, qd, active, m); st != DynamicsStatus::ok) return st;
+  solveConstrained(model, data, qd, tau, active, m, velocity_gain);
+  return DynamicsStatus::ok;
+}
+
+DynamicsStatus constrainedForwardDynamicsMany(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd,
+                                              const Eigen::MatrixXd& taus, ContactSet active, double velocity_gain,
+                                              Eigen::MatrixXd& qdd) {
+  assert(taus.rows() == model.nv() && qd.size() == model.nv());
+  assert(velocity_gain >= 0.0);
+  const int m = countRows(model, active);
+  if (m > Model::kMaxConstraintRows) return DynamicsStatus::too_many_constraints;
+  if (const DynamicsStatus st = prepareConstrained(model, data, q, qd, active, m); st != DynamicsStatus::ok) return st;
+  qdd.resize(model.nv(), taus.cols());
+  for (Eigen::Index j = 0; j < taus.cols(); ++j) {
+    solveConstrained(model, data, qd, taus.col(j), active, m, velocity_gain);
+    qdd.col(j) = data.qdd;
+  }
   return DynamicsStatus::ok;
 }
 

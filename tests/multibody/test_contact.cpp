@@ -85,6 +85,39 @@ TEST(Contact, ConstrainedDynamicsHoldsTheContactAndBalancesForces) {
   }
 }
 
+// Several generalised forces at one state share the factorisation: each column is bit for bit
+// the single solve of its own tau (a controller's affine map relies on it: the reports and
+// campaigns must not change with the batching), for every contact case, none, and Baumgarte.
+TEST(Contact, ManyTorquesAtOneStateEqualOneSolveEach) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> nd(0.0, 5.0);
+  std::vector<Case> cases = contactCases();
+  cases.push_back({"tamaddoni flight", Model(tamaddoniSpec(BaseType::floating)), {}});
+  for (const Case& c : cases) {
+    const Model& m = c.model;
+    Data d(m), dd(m);
+    for (int s = 0; s < 5; ++s) {
+      Eigen::VectorXd q, qd;
+      randomState(m, rng, q, qd);
+      const Eigen::MatrixXd taus = Eigen::MatrixXd::NullaryExpr(m.nv(), 4, [&] { return nd(rng); });
+      for (const double gain : {0.0, 10.0}) {
+        Eigen::MatrixXd qdd;
+        ASSERT_EQ(constrainedForwardDynamicsMany(m, d, q, qd, taus, c.active, gain, qdd), DynamicsStatus::ok) << c.name;
+        ASSERT_EQ(qdd.cols(), taus.cols());
+        for (Eigen::Index j = 0; j < taus.cols(); ++j) {
+          const Eigen::VectorXd tau = taus.col(j);
+          ASSERT_EQ(constrainedForwardDynamics(m, dd, q, qd, tau, c.active, gain), DynamicsStatus::ok) << c.name;
+          for (Eigen::Index i = 0; i < qdd.rows(); ++i) EXPECT_EQ(qdd(i, j), dd.qdd[i]) << c.name << " column " << j;
+        }
+        // The last column's multipliers and forces are left in data, as one solve leaves them.
+        ASSERT_EQ(d.lambda.size(), dd.lambda.size());
+        for (Eigen::Index i = 0; i < d.lambda.size(); ++i) EXPECT_EQ(d.lambda[i], dd.lambda[i]) << c.name;
+        ASSERT_EQ(d.contact_forces.size(), dd.contact_forces.size()) << c.name;
+      }
+    }
+  }
+}
+
 TEST(Contact, BaumgarteGainDampsConstraintVelocityDrift) {
   const Model m(garofaloFloatingSpec());
   Data d(m);

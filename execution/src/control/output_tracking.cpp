@@ -15,18 +15,15 @@ AffineAcceleration affineAcceleration(const multibody::Model& model, multibody::
   AffineAcceleration out;
   out.a.resize(nv);
   out.Bq.resize(nv, nu);
-  const Eigen::MatrixXd B = model.actuationMatrix();
-  Eigen::VectorXd tau = Eigen::VectorXd::Zero(nv);
-  out.status = constrainedForwardDynamics(model, data, q, qd, tau, active, velocity_gain);
+  // The constrained solve is linear in tau: one solve per unit torque gives Bq's columns, all
+  // at one factorisation of the state's dynamics (the same numbers as one call per torque).
+  Eigen::MatrixXd taus = Eigen::MatrixXd::Zero(nv, nu + 1);
+  taus.rightCols(nu) = model.actuationMatrix();
+  Eigen::MatrixXd qdd;
+  out.status = constrainedForwardDynamicsMany(model, data, q, qd, taus, active, velocity_gain, qdd);
   if (out.status != multibody::DynamicsStatus::ok) return out;
-  out.a = data.qdd;
-  // The constrained solve is linear in tau: one solve per unit torque gives Bq's columns.
-  for (int j = 0; j < nu; ++j) {
-    tau = B.col(j);
-    out.status = constrainedForwardDynamics(model, data, q, qd, tau, active, velocity_gain);
-    if (out.status != multibody::DynamicsStatus::ok) return out;
-    out.Bq.col(j) = data.qdd - out.a;
-  }
+  out.a = qdd.col(0);
+  for (int j = 0; j < nu; ++j) out.Bq.col(j) = qdd.col(j + 1) - out.a;
   return out;
 }
 

@@ -35,6 +35,17 @@ DynamicsStatus constrainedForwardDynamics(const Model& model, Data& data, const 
                                           const VectorRef& qd, const VectorRef& tau, ContactSet active,
                                           double velocity_gain = 0.0);
 
+/// constrainedForwardDynamics for several generalised forces at one state: the columns of
+/// \p taus (nv x k) give the columns of \p qdd. The kinematics, the mass matrix, the bias forces
+/// and the KKT factorisation are computed once (they depend on q and qd only), and each column
+/// then takes the same operations as constrainedForwardDynamics, so every column is bit for bit
+/// what that would give for its tau. Why: a controller's affine map qdd = a + B u needs nu + 1
+/// solves at one state (execution/control/output_tracking.hpp), which refactored the same
+/// matrices nu + 1 times. data.qdd, lambda and contact_forces are the last column's.
+DynamicsStatus constrainedForwardDynamicsMany(const Model& model, Data& data, const VectorRef& q, const VectorRef& qd,
+                                              const Eigen::MatrixXd& taus, ContactSet active, double velocity_gain,
+                                              Eigen::MatrixXd& qdd);
+
 /// Result of an inelastic impact (Garofalo eqs 3-6).
 struct ImpactResult {
   DynamicsStatus status = DynamicsStatus::ok;
