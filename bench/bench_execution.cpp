@@ -116,10 +116,17 @@ struct PlanCase {
 
 // The bundled flat request of robot k, its goal moved so that the plan has at least 20 steps,
 // over a flat ground long enough; the first 20 steps are kept.
-const PlanCase& planCase(int k) {
+// The execution variants: the three robots' executors, then the 4-link's SLIP executor
+// (guo4::Controller::slip) on the 4-link's plan.
+const char* const kVariants[] = {"tamaddoni3", "guo4", "garofalo5", "guo4-slip"};
+constexpr int kNumVariants = 4;
+int robotOf(int v) { return v == 3 ? 1 : v; }
+
+const PlanCase& planCase(int v) {
   static std::map<int, std::unique_ptr<PlanCase>> cache;
-  auto it = cache.find(k);
+  auto it = cache.find(v);
   if (it != cache.end()) return *it->second;
+  const int k = robotOf(v);
   const std::string file = dataPath(std::string("requests/") + kRequests[k] + ".json");
   slipstep::planner::PlanRequest req = io::readPlanRequest(io::readRequestFile(file), dataPath("requests"));
   const double reach = 40.0 * robot(k).slip.l0;  // about 20 steps of half a leg or more
@@ -131,16 +138,17 @@ const PlanCase& planCase(int k) {
   if (c->steps.size() > static_cast<std::size_t>(kPlanSteps)) c->steps.resize(kPlanSteps);
   c->options.guo.gait_library =
       io::gaitLibraryFor(robot(k), dataPath(std::string("models/") + kRobots[k] + ".json"), io::GaitLibraryChoice{}, "gaits");
-  return *cache.emplace(k, std::move(c)).first->second;
+  if (v == 3) c->options.guo.controller = ex::guo4::Controller::slip;
+  return *cache.emplace(v, std::move(c)).first->second;
 }
 
 std::map<std::string, std::string> g_outcome;  // per robot and engine: status, steps run
 std::map<std::string, double> g_steps_run;
 
 void BM_Execute(benchmark::State& state) {
-  const int k = static_cast<int>(state.range(0));
+  const int v = static_cast<int>(state.range(0)), k = robotOf(v);
   const bool mujoco = state.range(1) != 0;
-  const PlanCase& c = planCase(k);
+  const PlanCase& c = planCase(v);
   if (c.steps.size() < static_cast<std::size_t>(kPlanSteps)) {
     state.SkipWithError("the planner gave fewer than 20 steps");
     return;
@@ -154,12 +162,12 @@ void BM_Execute(benchmark::State& state) {
     r = ex::executePlan(robot(k), c.terrain, c.slip, c.steps, c.options, factory);
     benchmark::DoNotOptimize(r.duration);
   }
-  g_seconds["Execute/" + std::to_string(k) + (mujoco ? "/mujoco" : "/internal")] =
+  g_seconds["Execute/" + std::to_string(v) + (mujoco ? "/mujoco" : "/internal")] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / static_cast<double>(state.iterations());
   state.counters["steps_run"] = static_cast<double>(r.steps.size());
-  state.SetLabel(std::string(kRobots[k]) + (mujoco ? " mujoco " : " internal ") + std::string(ex::toString(r.status)));
-  g_steps_run[std::string(kRobots[k]) + (mujoco ? "/mujoco" : "/internal")] = static_cast<double>(r.steps.size());
-  g_outcome[std::string(kRobots[k]) + (mujoco ? "/mujoco" : "/internal")] =
+  state.SetLabel(std::string(kVariants[v]) + (mujoco ? " mujoco " : " internal ") + std::string(ex::toString(r.status)));
+  g_steps_run[std::string(kVariants[v]) + (mujoco ? "/mujoco" : "/internal")] = static_cast<double>(r.steps.size());
+  g_outcome[std::string(kVariants[v]) + (mujoco ? "/mujoco" : "/internal")] =
       std::string(ex::toString(r.status)) + ", " + std::to_string(r.steps.size()) + " of " + std::to_string(c.steps.size()) +
       " steps: " + r.message;
 }
@@ -167,7 +175,7 @@ void BM_Execute(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_Plant)->ArgsProduct({{0, 1, 2}, {1, 0}})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Execute)->ArgsProduct({{0, 1, 2}, {1, 0}})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Execute)->ArgsProduct({{0, 1, 2, 3}, {1, 0}})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 double secondsOf(const std::string& key) {
   const auto it = g_seconds.find(key);
@@ -189,11 +197,11 @@ int main(int argc, char** argv) {
                 kRobots[k], mj_steps, dt, mj_steps >= 50000 ? "met" : "NOT met", kHold / s_mj, kHold / s_in);
   }
   std::printf("  (a plan that fails stops early: its time is of the steps it ran)\n");
-  for (int k = 0; k < 3; ++k) {
-    const double target = k == 1 ? 5.0 : 1.0;
+  for (int v = 0; v < kNumVariants; ++v) {
+    const double target = robotOf(v) == 1 ? 5.0 : 1.0;
     for (const char* engine : {"mujoco", "internal"}) {
-      const std::string key = std::string(kRobots[k]) + "/" + engine;
-      const double s = secondsOf("Execute/" + std::to_string(k) + "/" + engine);
+      const std::string key = std::string(kVariants[v]) + "/" + engine;
+      const double s = secondsOf("Execute/" + std::to_string(v) + "/" + engine);
       const auto o = g_outcome.find(key);
       const bool whole = g_steps_run[key] == kPlanSteps;
       std::printf("  %-19s 20-step plan %7.3f s, %6.1f ms per step run (target <= %.0f s: %s); %s\n", key.c_str(), s,

@@ -25,6 +25,7 @@ slipstep_add_module(execution
   src/loop/report.cpp
   src/plants/home_plant.cpp
   src/loop/phase_loop.cpp
+  src/robots/slip_hopper.cpp
 )
 # Every robot's sources: a robot is a folder under src/robots/ (and its line in
 # src/robots/robots.hpp), so adding one edits no list here.

@@ -55,6 +55,11 @@ class ExecuteCommand final : public Command {
                      "when it exists (data/models/guo4.json: data/gaits/guo4.gaits.json)")
         ->check(CLI::ExistingFile);
     app_->add_flag("--no-gaits", no_gaits_, "4-link: optimise every gait, read no stored gaits");
+    app_->add_option("--guo-controller", guo_controller_,
+                     "4-link: gaits (each step a gait optimised by direct shooting, Guo and Macnab's mechanism) "
+                     "or slip (SLIP synchronisation about the ankle, the sole held level in flight, as the 3-link's "
+                     "executor: tracks flat and 1 mm-riser plans in MuJoCo; not yet planned for by an envelope)")
+        ->capture_default_str();
     app_->add_option("--engine", engine_,
                      "the plant that runs the plan: mujoco (MuJoCo, an engine independent of the controllers; "
                      "default) or internal (the slipstep hybrid simulator)")
@@ -74,6 +79,8 @@ class ExecuteCommand final : public Command {
     // Checked here rather than with CLI11's excludes(), whose message is CLI11's.
     app_->callback([this] {
       if (gaits_file_ && no_gaits_) throw UsageError("--gaits and --no-gaits exclude each other");
+      if (guo_controller_ != "slip" && guo_controller_ != "gaits")
+        throw UsageError("--guo-controller: must be slip or gaits, not '" + guo_controller_ + "'");
       if (!jobs::engineFromString(engine_)) throw UsageError("--engine: must be mujoco or internal, not '" + engine_ + "'");
       view_ = svgView("--svg", svg_, svg_true_aspect_, svg_x_range_);
       if (!(foot_clearance_ >= 0.0 && foot_clearance_ <= 0.05))
@@ -119,6 +126,7 @@ class ExecuteCommand final : public Command {
     if (replan_) input.replan_horizon = horizon_ ? *horizon_ : std::numeric_limits<double>::infinity();
     if (trajectory_) input.trajectory_dt = 1.0 / trajectory_rate_;
     input.foot_clearance = foot_clearance_;
+    input.guo_controller = guo_controller_ == "slip" ? execution::guo4::Controller::slip : execution::guo4::Controller::gaits;
     const execution::ExecutionResult r = jobs::execute(input);
     if (trajectory_) {
       writeTextFile(*trajectory_, std::filesystem::path(*trajectory_).extension() == ".csv"
@@ -142,7 +150,7 @@ class ExecuteCommand final : public Command {
 
  private:
   CLI::App* app_ = nullptr;
-  std::string plan_file_, output_, svg_, engine_ = "mujoco";
+  std::string plan_file_, output_, svg_, engine_ = "mujoco", guo_controller_ = "gaits";
   bool svg_true_aspect_ = false;
   std::optional<std::string> svg_x_range_;
   render::SvgView view_;

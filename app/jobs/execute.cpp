@@ -68,6 +68,7 @@ execution::ExecutionResult execute(const ExecuteInput& in, const JobControl& con
   o.tolerance = in.tolerance;
   o.foot_clearance = in.foot_clearance;
   o.guo.gait_library = in.gait_library;
+  o.guo.controller = in.guo_controller;
   setForbidden(terrain, o);
   if (in.replan_horizon) {
     if (!in.plan.goal_x || !in.plan.planner)

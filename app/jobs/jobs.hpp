@@ -76,6 +76,8 @@ struct ExecuteInput {
   /// m, the 3-link's foot clearance in flight (ExecutorOptions::foot_clearance; 0: the plain
   /// profiles); the other robots ignore it.
   double foot_clearance = execution::ExecutorOptions{}.foot_clearance;
+  /// The 4-link's executor (guo4::ExecutorSettings::controller); the other robots ignore it.
+  execution::guo4::Controller guo_controller = execution::guo4::ExecutorSettings{}.controller;
 };
 
 /// The fastest trajectory a report keeps: the plants record every millisecond.

@@ -53,10 +53,12 @@ io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimit
 
 // An execute request: {plan: <slipstep.plan/1 document>, model: <path>, terrain (optional,
 // default the plan's own), corrections (optional bool, default true), gaits, engine ("mujoco",
-// the default, or "internal"), replan}. Relative model paths resolve against the working
+// the default, or "internal"), replan, trajectory, foot_clearance, guo_controller ("gaits", the
+// default, or "slip")}. Relative model paths resolve against the working
 // directory.
 ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, const std::string& base_dir) {
-  io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan", "trajectory", "foot_clearance"});
+  io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan", "trajectory", "foot_clearance",
+                                "guo_controller"});
   if (!params.contains("plan") || !params["plan"].is_object())
     throw FieldError("plan", "is required: a slipstep.plan/1 document");
   if (params.contains("model") && !params["model"].is_string())
@@ -131,6 +133,12 @@ ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, c
   job.replan_horizon = replan;
   if (params.contains("foot_clearance"))
     job.foot_clearance = io::readInRange(params["foot_clearance"], "foot_clearance", {0.0, 0.05, "[0, 0.05] m"});
+  if (params.contains("guo_controller")) {  // the CLI's --guo-controller
+    const Json& g = params["guo_controller"];
+    const std::string v = g.is_string() ? g.get<std::string>() : "";
+    if (v != "slip" && v != "gaits") throw FieldError("guo_controller", "must be \"slip\" or \"gaits\"");
+    job.guo_controller = v == "slip" ? execution::guo4::Controller::slip : execution::guo4::Controller::gaits;
+  }
   if (params.contains("trajectory")) {  // {"rate": Hz}: the report keeps the executed motion
     const Json& t = params["trajectory"];
     if (!t.is_object()) throw FieldError("trajectory", "must be an object {rate}");

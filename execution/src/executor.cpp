@@ -181,7 +181,7 @@ ExecutionResult executePlan(const multibody::Robot& robot, const terrain::Terrai
   const std::unique_ptr<Plant> plant = factory ? factory(robot, terrain) : e->homePlant(robot, terrain, options);
   if (!plant) throw std::invalid_argument("engine: the plant factory built no plant");
   ExecutionResult r = e->execute(robot, terrain, slip, steps, options, *plant);
-  r.executor = std::string(e->name());
+  if (r.executor.empty()) r.executor = std::string(e->name());
   r.engine = plant->info();
   return r;
 }

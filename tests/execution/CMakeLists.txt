@@ -23,7 +23,7 @@ slipstep_execution_test(test_biped test_biped.cpp test_biped_fixed_points.cpp)
 slipstep_execution_test(test_biped_run test_biped_run.cpp)
 # The plan executor and the planning-vs-execution regression (re-plans each stored case and
 # executes it on both plants: MuJoCo and the internal one).
-slipstep_execution_test(test_execution test_executor.cpp test_regression.cpp)
+slipstep_execution_test(test_execution test_executor.cpp test_regression.cpp test_guo_slip.cpp)
 target_link_libraries(test_execution PRIVATE slipstep::mujoco)
 # Golden dump of the executors (a tool, not a test): every field of every report at %.17g, for
 # the regression cases and variants of the options; a refactor of the executors compares it

@@ -86,6 +86,7 @@ const PlanRun& flatRun() {
     PlanRun x;
     x.steps = chain(templateParams(), ApexState{0.0, nominalApexHeight(), 0.5}, 85.0 * kDegree, 2);
     ExecutorOptions o;
+    o.guo.controller = guo4::Controller::gaits;
     o.guo.gait_library = guo_gaits::library();
     // The home plant with the robot's real sole, the gaits' own problem (the real-sole gait).
     x.r = executePlan(guo_gaits::robot(), flat(), templateParams(), x.steps, o);

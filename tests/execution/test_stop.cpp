@@ -305,6 +305,7 @@ TEST(GaitOptimisationStop, AnExecutionStopsInItsGaitOptimisation) {
   const multibody::Robot robot = io::loadModelFile(kData + "/models/guo4.json");
   const terrain::Terrain terrain(*plan.terrain);
   execution::ExecutorOptions o;
+  o.guo.controller = execution::guo4::Controller::gaits;
   o.guo.gait_library = nullptr;
   o.guo.shared_cache = false;
   std::atomic<bool> flag{false};

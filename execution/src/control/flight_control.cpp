@@ -75,6 +75,10 @@ void assemble(const FlightPlan& plan, const Reduced& red, double s, double free_
     th[plan.profiled_links[k]] = v;
     thd[plan.profiled_links[k]] = d;
   }
+  if (plan.held_link >= 0) {
+    th[plan.held_link] = plan.held_angle;
+    thd[plan.held_link] = 0.0;
+  }
   th[plan.free_link] = free_angle;
   thd[plan.free_link] = 0.0;
   const Eigen::VectorXd h = red.momentumRow(th);
@@ -135,15 +139,23 @@ void FlightPlan::profiledAt(int k, double s, double& theta, double& thetadot, do
 
 void FlightPlan::profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const {
   const double s = std::clamp(t - t0, 0.0, T);
+  const double late = t - t0 - T;
   for (int k = 0; k < 2; ++k) {
     double v, d, dd;
     profiledAt(k, s, v, d, dd);
     theta[k] = v;
     thetadot[k] = d;
     thetaddot[k] = dd;
-    if (t - t0 > T) {  // late touch-down: hold the touch-down posture, so the foot falls with the body
-      thetadot[k] = 0.0;
-      thetaddot[k] = 0.0;
+    if (late > 0.0) {  // late touch-down: the posture held (after the rates run down), the foot falls with the body
+      if (late_decay > 0.0) {
+        const double u = std::min(late, late_decay);
+        theta[k] = v + d * (u - 0.5 * u * u / late_decay);
+        thetadot[k] = late < late_decay ? d * (1.0 - late / late_decay) : 0.0;
+        thetaddot[k] = late < late_decay ? -d / late_decay : 0.0;
+      } else {
+        thetadot[k] = 0.0;
+        thetaddot[k] = 0.0;
+      }
     }
   }
 }
@@ -162,16 +174,25 @@ FlightPrediction predictFlight(const multibody::Model& model, const FlightPlan& 
 
 FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double t0,
                       const TouchdownTarget& target, const FlightOptions& options) {
-  assert(model.floatingBase() && model.numLinks() == 3);
+  const int held = options.held_link;
+  assert(model.floatingBase() && model.numLinks() == (held >= 0 ? 4 : 3));
   FlightPlan plan;
   plan.t0 = t0;
   plan.target = target;
   plan.profiled_links = options.profiled_links;
-  plan.free_link = 3 - options.profiled_links[0] - options.profiled_links[1];
+  plan.held_link = held;
+  plan.held_angle = options.held_angle;
+  plan.late_decay = options.late_decay;
+  for (int k = 0; k < model.numLinks(); ++k)
+    if (k != options.profiled_links[0] && k != options.profiled_links[1] && k != held) plan.free_link = k;
   plan.foot_point = options.foot_point;
   multibody::Data data(model);
   const Reduced red(model, options.foot_point);
-  const Eigen::VectorXd th0 = absoluteAngles(model, q), thd0 = absoluteRates(model, qd);
+  Eigen::VectorXd th0 = absoluteAngles(model, q);
+  const Eigen::VectorXd thd0 = absoluteRates(model, qd);
+  // The reduced model has the held link at its angle from the start (the controller brings it
+  // there within its first milliseconds).
+  if (held >= 0) th0[held] = options.held_angle;
   plan.com0_W = centerOfMass(model, data, q);
   plan.comvel0_W = centerOfMassVelocity(model, data, q, qd);
   plan.H = angularMomentumAboutCom(model, data, q, qd);
@@ -308,10 +329,20 @@ ClearanceCheck flightClearance(const multibody::Model& model, const FlightPlan& 
     const Eigen::Vector2d com = plan.com0_W + plan.comvel0_W * s + Eigen::Vector2d(0.0, -0.5 * g * s * s);
     const Eigen::Vector2d foot = com - red.rel(a);
     // The ground the foot passed over since the last sample, and the margin asked there.
-    const double ground = terrain.maxHeight(prev.x(), foot.x());
+    const double ground = terrain.maxHeight(std::min(prev.x(), foot.x()) - spec.sole_back,
+                                            std::max(prev.x(), foot.x()) + spec.sole_front);
     const double from_ends = std::min(std::abs(foot.x() - x_takeoff), std::abs(foot.x() - x_td));
     const double w = spec.ramp > 0.0 ? std::min(1.0, from_ends / spec.ramp) : 1.0;
-    const double shortfall = ground + spec.margin * w - foot.y();
+    double shortfall = ground + spec.margin * w - foot.y();
+    if (spec.joint_margin >= 0.0) {
+      const Eigen::VectorXd q = configurationFromAbsolute(model, a);
+      for (int k = 0; k < model.numLinks(); ++k) {
+        const multibody::LinkSpec& l = model.link(k);
+        const double qk = q[model.jointDof(k)];
+        if (std::isfinite(l.q_min)) shortfall = std::max(shortfall, (l.q_min + spec.joint_margin - qk) * spec.joint_lever);
+        if (std::isfinite(l.q_max)) shortfall = std::max(shortfall, (qk - l.q_max + spec.joint_margin) * spec.joint_lever);
+      }
+    }
     if (s < plan.T && shortfall > c.shortfall) {
       c.shortfall = shortfall;
       c.u = s / plan.T;
@@ -327,7 +358,7 @@ FlightPlan planFlightClear(const multibody::Model& model, const Eigen::VectorXd&
   FlightOptions o = options;
   o.lift = 0.0;
   FlightPlan best = planFlight(model, q, qd, t0, target, o);
-  if (!best.ok() || !(spec.margin > 0.0)) return best;
+  if (!best.ok() || !(spec.margin > 0.0 || spec.joint_margin >= 0.0)) return best;
   multibody::Data data(model);
   const double x_takeoff = pointPosition(model, data, q, options.foot_point).x();
   ClearanceCheck check = flightClearance(model, best, terrain, x_takeoff, spec);
@@ -374,8 +405,9 @@ FlightPlan planFlightClear(const multibody::Model& model, const Eigen::VectorXd&
 FlightController::FlightController(const multibody::Model& model, FlightPlan plan, PdGains gains)
     : model_(&model), plan_(std::move(plan)), gains_(gains), data_(model) {
   const Eigen::MatrixXd A = absoluteAngleMap(model);
-  Jy_.resize(2, model.nv());
+  Jy_.resize(plan_.held_link >= 0 ? 3 : 2, model.nv());
   for (int k = 0; k < 2; ++k) Jy_.row(k) = A.row(plan_.profiled_links[k]);
+  if (plan_.held_link >= 0) Jy_.row(2) = A.row(plan_.held_link);
 }
 
 bool FlightController::torques(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
@@ -384,13 +416,14 @@ bool FlightController::torques(double t, const Eigen::VectorXd& q, const Eigen::
   Eigen::Vector2d th_r, thd_r, thdd_r;
   plan_.profile(t, th_r, thd_r, thdd_r);
   const Eigen::VectorXd th = absoluteAngles(*model_, q), thd = absoluteRates(*model_, qd);
-  Eigen::VectorXd ydd(2);
+  Eigen::VectorXd ydd(Jy_.rows());
   for (int k = 0; k < 2; ++k) {
     const int i = plan_.profiled_links[k];
     ydd[k] = thdd_r[k] + gains_.kd * (thd_r[k] - thd[i]) + gains_.kp * (th_r[k] - th[i]);
   }
+  if (const int i = plan_.held_link; i >= 0) ydd[2] = gains_.kd * (0.0 - thd[i]) + gains_.kp * (plan_.held_angle - th[i]);
   const AffineAcceleration acc = affineAcceleration(*model_, data_, q, qd, multibody::ContactSet{});
-  if (!linearisingTorques(acc, Jy_, Eigen::VectorXd::Zero(2), ydd, u)) {
+  if (!linearisingTorques(acc, Jy_, Eigen::VectorXd::Zero(Jy_.rows()), ydd, u)) {
     u.setZero();
     return false;
   }

@@ -183,10 +183,10 @@ SlipReferenceState ballisticPolar(double g, const dynamics::PolarState& from, do
 }
 
 StanceController::StanceController(const multibody::Model& model, Eigen::Vector2d foot_W, double t_td, StanceReference reference,
-                                   PdGains gains, double velocity_gain)
+                                   PdGains gains, double velocity_gain, int idle_actuator)
     : model_(&model), foot_(std::move(foot_W)), t_td_(t_td), ref_(std::move(reference)), gains_(gains),
-      velocity_gain_(velocity_gain), data_(model) {
-  assert(model.nu() == 2);
+      velocity_gain_(velocity_gain), idle_(idle_actuator), data_(model) {
+  assert(model.nu() - (idle_actuator >= 0 ? 1 : 0) == 2);
 }
 
 StanceOutputs StanceController::outputs(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
@@ -205,13 +205,25 @@ bool StanceController::torques(double t, const Eigen::VectorXd& q, const Eigen::
   // e'' + kd e' + kp e = 0 (eq 24): ydd = ref'' - kd e' - kp e.
   const Eigen::Vector2d ydd(o.ref.lddot - gains_.kd * o.edot.x() - gains_.kp * o.e.x(),
                             o.ref.alphaddot - gains_.kd * o.edot.y() - gains_.kp * o.e.y());
-  const AffineAcceleration acc = affineAcceleration(*model_, data_, q, qd, active, velocity_gain_);
+  AffineAcceleration acc = affineAcceleration(*model_, data_, q, qd, active, velocity_gain_);
   const Eigen::MatrixXd J = o.y.J;
   const Eigen::VectorXd drift = o.y.drift, yddv = ydd;
-  if (!linearisingTorques(acc, J, drift, yddv, u)) {
-    u.setZero();
-    return false;
+  if (idle_ < 0) {
+    if (!linearisingTorques(acc, J, drift, yddv, u)) {
+      u.setZero();
+      return false;
+    }
+    return true;
   }
+  // The idle actuator's column out: the other two linearise the outputs, it stays at zero.
+  const Eigen::Index nu = acc.Bq.cols();
+  Eigen::MatrixXd B(acc.Bq.rows(), nu - 1);
+  for (Eigen::Index k = 0, c = 0; k < nu; ++k)
+    if (k != idle_) B.col(c++) = acc.Bq.col(k);
+  acc.Bq = std::move(B);
+  Eigen::VectorXd v(nu - 1);
+  if (!linearisingTorques(acc, J, drift, yddv, v)) return false;
+  for (Eigen::Index k = 0, c = 0; k < nu; ++k) u[k] = k == idle_ ? 0.0 : v[c++];
   return true;
 }
 

@@ -86,11 +86,12 @@ expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --ter
 expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.168 -o "$work/rough.json"
 contains "$work/rough.json" '"status": "partial"' "partial"
 contains "$err" "no touch-down angle reaches them" "says why"
-# A plan its robot cannot execute: the 4-link's 1 mm risers in MuJoCo (the third flight never lands).
-expect 0 "plan the 4-link's risers" -- plan "$data/requests/guo4_rough.json" -o "$work/guo_rough.json"
-expect 1 "the 4-link's risers fail" -- execute "$work/guo_rough.json" -o "$work/guo_rough_report.json"
-contains "$work/guo_rough_report.json" '"status": "failed"' "failed"
-contains "$work/guo_rough_report.json" '"reason"' "fault reason"
+# A plan its robot cannot execute: the 4-link's gaits over 9 flat hops on the internal plant
+# (the seventh stance puts the centre of pressure on the heel: a fault).
+expect 0 "plan 9 hops of the 4-link" -- plan "$data/requests/guo4_flat.json" --goal 2.2 -o "$work/guo_long.json"
+expect 1 "the 4-link's gaits fail on them" -- execute "$work/guo_long.json" --engine internal -o "$work/guo_long_report.json"
+contains "$work/guo_long_report.json" '"status": "failed"' "failed"
+contains "$work/guo_long_report.json" '"reason": "zmp_outside_foot"' "fault reason"
 
 # The 4-link flat-foot hopper (Guo): planned with its template, executed with a Guo gait per
 # step, optimised on its real sole: degraded on both plants (data/regression/README.md).
@@ -110,6 +111,12 @@ expect 1 "4-link with the library given" -- execute "$work/guo_plan.json" --gait
 check "the same report either way" cmp -s "$work/guo_report.json" "$work/guo_report2.json"
 usage_error "slipstep execute" "--gaits and --no-gaits exclude each other" usage "--gaits with --no-gaits" -- \
   execute "$work/guo_plan.json" --gaits "$data/gaits/guo4.gaits.json" --no-gaits
+# The 4-link's SLIP executor (--guo-controller slip): the same plan tracked in MuJoCo.
+expect 0 "execute the 4-link by SLIP synchronisation" -- execute "$work/guo_plan.json" --guo-controller slip -o "$work/guo_slip.json"
+contains "$work/guo_slip.json" '"executor": "guo_slip_synchronisation"' "4-link SLIP executor"
+contains "$work/guo_slip.json" '"status": "tracked"' "4-link SLIP executor tracks"
+usage_error "slipstep execute" "--guo-controller: must be slip or gaits, not 'pd'" usage "an unknown 4-link controller" -- \
+  execute "$work/guo_plan.json" --guo-controller pd
 expect 2 "--gaits for the 3-link" -- execute "$work/plan.json" --gaits "$data/gaits/guo4.gaits.json"
 contains "$err" "'tamaddoni3' optimises no gaits" "says the 3-link reads no gaits"
 echo '{"format": "slipstep.gaits/1", "gaits": [{"key": "0.25"}]}' >"$work/bad.gaits.json"

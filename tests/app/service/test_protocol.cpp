@@ -1221,6 +1221,18 @@ TEST(ServiceMethods, ExecuteGuoPlanRebuildsTheStoredGaits) {
   EXPECT_EQ(rep["totals"]["gaits_optimised"], 0) << "a gait of this plan is not in data/gaits";
   EXPECT_EQ(rep["steps"], loadJson(dataPath("regression/guo4_flat.report.json"))["steps"]) << "the stored report's steps";
 
+  // The SLIP executor (guo_controller "slip"): another executor, the same plan, tracked in MuJoCo.
+  json slip = p;
+  slip["guo_controller"] = "slip";
+  const json rs = s.call("execute", slip, 52, 60000 * SLIPSTEP_SLOWDOWN);
+  ASSERT_TRUE(rs.contains("result")) << rs.dump().substr(0, 400);
+  EXPECT_EQ(rs["result"].value("executor", ""), "guo_slip_synchronisation");
+  EXPECT_EQ(rs["result"].value("status", ""), "tracked");
+  slip["guo_controller"] = "pd";
+  expectInvalidParams(s.call("execute", slip, 53), "guo_controller", "an unknown 4-link controller");
+  slip["guo_controller"] = 1;
+  expectInvalidParams(s.call("execute", slip, 54), "guo_controller", "a 4-link controller not a string");
+
   json bad = p;
   bad["gaits"] = 3;
   expectInvalidParams(s.call("execute", bad, 47), "gaits", "gaits of the wrong type");

@@ -65,8 +65,20 @@ struct ExecutionTolerance {
 namespace guo4 {
 struct GaitLibrary;  // robots/guo4_gait_library.hpp
 
+/// How the 4-link executes a plan (robots/guo4.hpp).
+enum class Controller {
+  gaits,  ///< each step as a gait optimised by direct shooting (Guo and Macnab's mechanism; default)
+  slip,   ///< SLIP synchronisation about the ankle, the sole held level in flight (the 3-link's executor)
+};
+
 /// Settings of the 4-link flat-foot executor (robots/guo4.hpp); ignored by the other robots.
 struct ExecutorSettings {
+  /// Which executor runs the plan; the settings below up to trunk_time are the gaits' only.
+  Controller controller = Controller::gaits;
+  /// Controller::slip: s over which each stance's momentum pivot turns the trunk back toward
+  /// its nominal angle (slip_hopper::Layout::trunk_time); 0: angular momentum zero at every
+  /// take-off instead, under which the trunk still turns a little every hop.
+  double trunk_time = 0.5;
   /// The run's stop (ExecutorOptions::stop, copied in by the executor) for the gait optimisation.
   common::StopToken stop;
   /// Gaits are optimised (and cached) per command rounded to these grids: step length (m),

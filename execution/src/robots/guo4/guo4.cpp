@@ -4,6 +4,7 @@
 #include "plants/home_plant.hpp"
 #include "robots/envelope.hpp"
 #include "robots/robots.hpp"
+#include "robots/guo4/guo4_sole.hpp"
 #include "slipstep/terrain/ground.hpp"
 
 #include "slipstep/multibody/kinematics.hpp"
@@ -342,9 +343,7 @@ class Hooks final : public RobotHooks {
         data_(sim_),
         ankle_(sim_.pointIndex("ankle")),
         sole_(sim_.contactIndex("sole")) {
-    const multibody::ContactSpec& real = robot.model.contact(robot.model.contactIndex("sole"));
-    front_ = real.front;
-    back_ = real.back;
+    sole_shape_ = realSole(robot.model);
   }
 
   [[nodiscard]] const multibody::Model& model() const override { return sim_; }
@@ -416,8 +415,7 @@ class Hooks final : public RobotHooks {
     s.correction.alpha_td_applied = s.alpha_td_achieved;
     // No part of the real sole on a forbidden stretch of the terrain either (the foothold, the
     // ankle, is checked against the options' intervals by the loop).
-    for (const terrain::ForbiddenInterval& f : env.terrain.forbidden())
-      if (foot.x() + front_ >= f.from && foot.x() - back_ <= f.to) s.foothold_forbidden = true;
+    if (soleOnForbidden(env.terrain, sole_shape_, foot.x())) s.foothold_forbidden = true;
   }
 
   // The sole held unilaterally for the gait's T_st from the actual touch-down.
@@ -448,29 +446,11 @@ class Hooks final : public RobotHooks {
 
   void accountForces(const StepEnv&, bool, const PlantSample& sm, ExecutedStep& s, ExecutionResult& r,
                      bool& first) override {
-    const double weight = sim_.totalMass() * sim_.gravity();
-    for (const multibody::ContactForce& f : sm.forces) {
-      r.contact_path.push_back(ContactSample{s.index, sm.t, sm.q, sm.qd, sm.u, f.force_W, f.moment, f.cop_offset});
-      const double fn = f.force_W.dot(f.normal_W);
-      const double ft = std::abs(f.force_W.dot(f.sole_direction_W));
-      if (first || fn < s.min_normal_force) s.min_normal_force = fn;
-      first = false;
-      if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
-      if (fn > kZmpForceFraction * weight && std::isfinite(f.cop_offset)) {
-        const double m = std::min(front_ - f.cop_offset, f.cop_offset + back_);
-        s.zmp_margin = std::isfinite(s.zmp_margin) ? std::min(s.zmp_margin, m) : m;
-      }
-    }
+    accountSoleForces(sim_, sole_shape_, sm, s, r, first);
   }
 
   void figure(ExecutionResult& r, const SensorState& x, const char* event) override {
-    StickFigure f = stickFigure(robot_, sim_, data_, x.q, x.t, event);
-    // The foot (link 0) drawn as the real sole, heel to toe (stickFigure left data_'s
-    // kinematics at q).
-    const Eigen::Vector2d o = data_.link_origin_W[0];
-    const Eigen::Vector2d dir(std::cos(data_.link_angle[0]), std::sin(data_.link_angle[0]));
-    if (!f.links.empty()) f.links[0] = {o - back_ * dir, o + front_ * dir};
-    r.figures.push_back(std::move(f));
+    r.figures.push_back(soleFigure(robot_, sim_, data_, sole_shape_, x, event));
   }
 
   [[nodiscard]] std::string forbiddenDetail() const override { return " or its sole touches a forbidden stretch"; }
@@ -490,7 +470,7 @@ class Hooks final : public RobotHooks {
   GaitCache& cache_;
   multibody::Data data_;
   int ankle_ = -1, sole_ = -1;
-  double front_ = 0.0, back_ = 0.0;
+  Sole sole_shape_;
   Eigen::Vector2d prev_ = Eigen::Vector2d::Zero();  // the previous foothold (m), the commands' origin
   std::shared_ptr<const Gait> gait_;             // the current step's gait
 };
@@ -508,6 +488,44 @@ multibody::HybridOptions plantOptions(const ExecutorOptions& o) {
 }
 
 }  // namespace
+
+Sole realSole(const multibody::Model& robot) {
+  const multibody::ContactSpec& real = robot.contact(robot.contactIndex("sole"));
+  return Sole{real.front, real.back};
+}
+
+void accountSoleForces(const multibody::Model& model, const Sole& sole, const PlantSample& sm, ExecutedStep& s,
+                       ExecutionResult& r, bool& first) {
+  const double weight = model.totalMass() * model.gravity();
+  for (const multibody::ContactForce& f : sm.forces) {
+    r.contact_path.push_back(ContactSample{s.index, sm.t, sm.q, sm.qd, sm.u, f.force_W, f.moment, f.cop_offset});
+    const double fn = f.force_W.dot(f.normal_W);
+    const double ft = std::abs(f.force_W.dot(f.sole_direction_W));
+    if (first || fn < s.min_normal_force) s.min_normal_force = fn;
+    first = false;
+    if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
+    if (fn > kZmpForceFraction * weight && std::isfinite(f.cop_offset)) {
+      const double m = std::min(sole.front - f.cop_offset, f.cop_offset + sole.back);
+      s.zmp_margin = std::isfinite(s.zmp_margin) ? std::min(s.zmp_margin, m) : m;
+    }
+  }
+}
+
+StickFigure soleFigure(const multibody::Robot& robot, const multibody::Model& model, multibody::Data& data, const Sole& sole,
+                       const SensorState& x, const char* event) {
+  StickFigure f = stickFigure(robot, model, data, x.q, x.t, event);
+  // stickFigure left data's kinematics at q.
+  const Eigen::Vector2d o = data.link_origin_W[0];
+  const Eigen::Vector2d dir(std::cos(data.link_angle[0]), std::sin(data.link_angle[0]));
+  if (!f.links.empty()) f.links[0] = {o - sole.back * dir, o + sole.front * dir};
+  return f;
+}
+
+bool soleOnForbidden(const terrain::Terrain& terrain, const Sole& sole, double ankle_x) {
+  for (const terrain::ForbiddenInterval& f : terrain.forbidden())
+    if (ankle_x + sole.front >= f.from && ankle_x - sole.back <= f.to) return true;
+  return false;
+}
 
 namespace {
 
@@ -533,6 +551,7 @@ class HopperExecutor final : public Executor {
       throw std::invalid_argument("guo.theta_to, guo.theta_td: must be finite");
     if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
     if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
+    if (!(s.trunk_time >= 0.0) || !std::isfinite(s.trunk_time)) throw std::invalid_argument("guo.trunk_time: must be >= 0 s");
   }
   // The relaxed model (the sole lengthened) is the simulated one.
   [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,
@@ -545,6 +564,7 @@ class HopperExecutor final : public Executor {
   [[nodiscard]] ExecutionResult execute(const multibody::Robot& robot, const terrain::Terrain& terrain,
                                         const dynamics::SlipParams& slip, const std::vector<dynamics::Jump>& steps,
                                         const ExecutorOptions& options, Plant& plant) const override {
+    if (options.guo.controller == Controller::slip) return executeSlip(robot, terrain, slip, steps, options, plant);
     ExecutorOptions run_options = options;
     run_options.guo.stop = options.stop;  // the gait optimisation stops with the run
     const ExecutorSettings& s = run_options.guo;

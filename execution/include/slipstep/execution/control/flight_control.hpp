@@ -33,6 +33,11 @@
 /// by the lift's order (0.87-1.42 of it over 1-20 mm, tests/execution/test_flight.cpp: the
 /// mid-flight posture is not the take-off's, and the torso turns against the leg).
 /// planFlightClear chooses the lift from the terrain the foot passes over, checking the path.
+///
+/// A held link (FlightOptions::held_link: the 4-link's massless foot) is kept at a constant
+/// absolute angle by its own actuator (the ankle) through the flight, so that a flat sole lands
+/// flat: in the reduced model its angle is that constant and its rate zero, and the free link is
+/// the one link neither profiled nor held. The controller drives it like a profiled angle.
 
 #include <slipstep/execution/control/output_tracking.hpp>
 #include <slipstep/terrain/terrain.hpp>
@@ -71,6 +76,15 @@ struct FlightOptions {
   /// Newton's starting end values (profiled angles at T, then their rates); unset: the
   /// take-off posture held at rest.
   std::optional<Eigen::Vector4d> start{};
+  int held_link = -1;       ///< a link held at held_angle (absolute, rad) through the flight; -1: none
+  double held_angle = 0.0;
+  /// s: past the touch-down time the profiled rates run down from their end values to zero over
+  /// this long (the foot, at rest over the ground at T, keeps so horizontally and sinks with the
+  /// body's gravity) instead of stopping at once (0: the touch-down posture held at rest, the
+  /// foot then falling with the body). A rate step at T makes the computed torque jump (the
+  /// 4-link's hip to 62 N m for one step, where MuJoCo's touch-down came a fraction of a step
+  /// after T).
+  double late_decay = 0.0;
 };
 
 enum class FlightPlanStatus { ok, no_touchdown, not_converged, singular };
@@ -82,6 +96,9 @@ struct FlightPlan {
   TouchdownTarget target;
   std::array<int, 2> profiled_links{0, 1};
   int free_link = 2;
+  int held_link = -1;                   ///< FlightOptions::held_link
+  double held_angle = 0.0;
+  double late_decay = 0.0;              ///< FlightOptions::late_decay
   int foot_point = 0;                   ///< model point that touches down
   /// Cubic coefficients per profiled link: theta(t0 + s) = c0 + c1 s + c2 s^2 + c3 s^3 (rad).
   std::array<std::array<double, 4>, 2> cubic{};
@@ -101,7 +118,8 @@ struct FlightPlan {
   /// Profiled angles, rates and accelerations at time t (simulation clock). Past t0 + T (a late
   /// touch-down) the touch-down angles held at rest: the leg keeps its posture and the foot
   /// falls with the body until the ground stops it (the foot arrives at rest at T, so keeping
-  /// the end rates would carry it along, or off, the ground instead).
+  /// the end rates would carry it along, or off, the ground instead); with late_decay > 0 the
+  /// end rates run down to zero linearly over late_decay first.
   void profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const;
   [[nodiscard]] bool ok() const { return status == FlightPlanStatus::ok; }
 };
@@ -131,6 +149,15 @@ struct ClearanceSpec {
   double max_lift = 0.06;  ///< m, the largest lift tried
   int samples = 80;        ///< points of the predicted foot path checked
   int iterations = 6;      ///< lift updates at most
+  /// m: a flat sole's reach behind and ahead of the foot point, level in flight (the 4-link's
+  /// heel and toe): the ground under all of it counts. 0: a point foot.
+  double sole_back = 0.0, sole_front = 0.0;
+  /// rad: when >= 0, the joints' limits count too: a joint of the predicted path nearer than
+  /// this to a limit is a shortfall of (distance missing) x joint_lever metres. The take-off
+  /// leaves a spring-mass leg extending fast, and the cubics from those rates can straighten a
+  /// knee onto its stop mid-flight (the 4-link); the lift bends it. < 0: limits not checked.
+  double joint_margin = -1.0;
+  double joint_lever = 0.3;  ///< m of foot lift per rad of joint angle, to first order
 };
 
 /// Shortfall of the predicted foot path of \p plan against \p spec over \p terrain: the
@@ -172,7 +199,7 @@ class FlightController {
   const multibody::Model* model_;
   FlightPlan plan_;
   PdGains gains_;
-  Eigen::MatrixXd Jy_;  // 2 x nv rows of absoluteAngleMap for the profiled links
+  Eigen::MatrixXd Jy_;  // rows of absoluteAngleMap for the profiled links (then the held one)
   mutable multibody::Data data_;
 };
 

@@ -102,8 +102,13 @@ struct StanceOutputs {
 class StanceController {
  public:
   /// \p foot_W the stance foot (fixed), \p t_td the touch-down time (s, simulation clock).
+  /// \p idle_actuator (index in actuatedDofs order; -1: none) is given zero torque and the two
+  /// outputs are linearised with the other two: the 4-link's ankle, so that its stance is the
+  /// point-foot hopper's about the ankle and the centre of pressure stays under it (the foot is
+  /// massless). The model must have two actuators besides it.
   StanceController(const multibody::Model& model, Eigen::Vector2d foot_W, double t_td, StanceReference reference,
-                   PdGains gains = {}, double velocity_gain = 0.0);
+                   PdGains gains = {}, double velocity_gain = 0.0, int idle_actuator = -1);
+
 
   /// Motor torques (size nu) at (t, q, qd) with the \p active contacts held (a pinned model:
   /// none). Returns false when the decoupling matrix is singular (eq 26) or the dynamics fail;
@@ -125,6 +130,7 @@ class StanceController {
   StanceReference ref_;
   PdGains gains_;
   double velocity_gain_;
+  int idle_;
   mutable multibody::Data data_;  // workspace, not state: results never depend on it (one controller per thread)
 };
 
