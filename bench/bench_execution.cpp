@@ -116,8 +116,9 @@ struct PlanCase {
 
 // The bundled flat request of robot k, its goal moved so that the plan has at least 20 steps,
 // over a flat ground long enough; the first 20 steps are kept.
-// The execution variants: the three robots' executors, then the 4-link's SLIP executor
-// (guo4::Controller::slip) on the 4-link's plan.
+// The execution variants: the three robots' executors (the 4-link's by its gaits,
+// guo4::Controller::gaits), then the 4-link's SLIP executor (guo4::Controller::slip, its
+// default) on the 4-link's plan.
 const char* const kVariants[] = {"tamaddoni3", "guo4", "garofalo5", "guo4-slip"};
 constexpr int kNumVariants = 4;
 int robotOf(int v) { return v == 3 ? 1 : v; }
@@ -138,7 +139,7 @@ const PlanCase& planCase(int v) {
   if (c->steps.size() > static_cast<std::size_t>(kPlanSteps)) c->steps.resize(kPlanSteps);
   c->options.guo.gait_library =
       io::gaitLibraryFor(robot(k), dataPath(std::string("models/") + kRobots[k] + ".json"), io::GaitLibraryChoice{}, "gaits");
-  if (v == 3) c->options.guo.controller = ex::guo4::Controller::slip;
+  c->options.guo.controller = v == 3 ? ex::guo4::Controller::slip : ex::guo4::Controller::gaits;
   return *cache.emplace(v, std::move(c)).first->second;
 }
 

@@ -18,24 +18,16 @@ model=$root/data/models/guo4.json
 out=$root/data/gaits/guo4.gaits.json
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 
-# The regression cases on the 4-link (data/regression/cases.json; tests/execution/test_regression.cpp
-# and, for guo4_flat, tests/app/cli/cli_execute_test.sh plan the same requests): planned as the
-# tests plan them and executed on both plants (MuJoCo and the internal one), since a step's command
-# depends on the foothold the previous step achieved on the plant.
+# The plans the gaits run (data/gaits/guo4_*.plan.json: the regression's 4-link requests as they
+# were planned inside the gaits' window, 84.4-85.3 deg, before the SLIP executor's envelope;
+# tests/app/cli/cli_execute_test.sh and the service's tests execute guo4_flat with
+# --guo-controller gaits), executed on both plants (MuJoCo and the internal one), since a step's
+# command depends on the foothold the previous step achieved on the plant.
 plans=()
-while read -r name request; do
-  "$bin" plan "$root/data/regression/$request" -o "$tmp/$name.plan.json" 2>/dev/null ||
-    { echo "regenerate-gaits: $name: planning failed" >&2; exit 1; }
-  plans+=(--plan "$tmp/$name.plan.json")
-done < <(python3 - "$root/data/regression/cases.json" <<'PY'
-import json, sys
-for c in json.load(open(sys.argv[1]))["cases"]:
-    if c["model"].endswith("/guo4.json"):
-        print(c["name"], c["request"])
-PY
-)
+for p in "$root"/data/gaits/guo4_*.plan.json; do plans+=(--plan "$p"); done
+[ ${#plans[@]} -gt 0 ] || { echo "regenerate-gaits: no data/gaits/guo4_*.plan.json" >&2; exit 1; }
 
-# Under the executor's default settings (the real-sole gait problem): the regression plans, and
+# Under the executor's default settings (the real-sole gait problem): those plans, and
 # the nominal gait Ls 0.25 m, h 0, Vx 0.5 m/s (tests/execution/test_guo.cpp's real-sole hop and
 # test_guo_executor.cpp's two-step plan, whose steps both round to it).
 "$tool" "$model" "${plans[@]}" --command 0.25,0,0.5 -o "$tmp/real_sole.json"

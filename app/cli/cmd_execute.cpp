@@ -56,9 +56,9 @@ class ExecuteCommand final : public Command {
         ->check(CLI::ExistingFile);
     app_->add_flag("--no-gaits", no_gaits_, "4-link: optimise every gait, read no stored gaits");
     app_->add_option("--guo-controller", guo_controller_,
-                     "4-link: gaits (each step a gait optimised by direct shooting, Guo and Macnab's mechanism) "
-                     "or slip (SLIP synchronisation about the ankle, the sole held level in flight, as the 3-link's "
-                     "executor: tracks flat and 1 mm-riser plans in MuJoCo; not yet planned for by an envelope)")
+                     "4-link: slip (SLIP synchronisation about the ankle, the sole held level in flight, as the "
+                     "3-link's executor; its envelope is data/envelopes/guo4.envelope.json) or gaits (each step a "
+                     "gait optimised by direct shooting, Guo and Macnab's mechanism; no measured envelope)")
         ->capture_default_str();
     app_->add_option("--engine", engine_,
                      "the plant that runs the plan: mujoco (MuJoCo, an engine independent of the controllers; "
@@ -150,7 +150,7 @@ class ExecuteCommand final : public Command {
 
  private:
   CLI::App* app_ = nullptr;
-  std::string plan_file_, output_, svg_, engine_ = "mujoco", guo_controller_ = "gaits";
+  std::string plan_file_, output_, svg_, engine_ = "mujoco", guo_controller_ = "slip";
   bool svg_true_aspect_ = false;
   std::optional<std::string> svg_x_range_;
   render::SvgView view_;

@@ -54,8 +54,8 @@ EnvelopePlan envelopePlan(const io::EnvelopeSweep& s, const io::EnvelopeCell& c)
   if (!test_ok) return out;
   for (int i = 0; i < s.lead_out; ++i)
     if (!add(dynamics::symmetricJump(p, apex, c.alpha_td, dh))) return out;
-  // The ground: flat at 0, the riser midway between the foothold before the test jump (or the
-  // start apex) and the test jump's, then flat at dh to well past the last foothold.
+  // The ground: flat at 0, the riser between the foothold before the test jump (or the start
+  // apex) and the test jump's, then flat at dh to well past the last foothold.
   const std::size_t test = static_cast<std::size_t>(s.lead_in);
   const double before = test == 0 ? 0.0 : out.steps[test - 1].touchdown.foothold.x;
   const double at = out.steps[test].touchdown.foothold.x;
@@ -66,7 +66,17 @@ EnvelopePlan envelopePlan(const io::EnvelopeSweep& s, const io::EnvelopeCell& c)
   if (dh == 0.0) {
     out.terrain.profile = {{x0, 0.0}, {x1, 0.0}};
   } else {
-    const double riser = 0.5 * (before + at);
+    // A flat foot's sole (contact 0) keeps to its own ground at both footholds: the riser
+    // midway between the toe before it and the heel on it (as the planner keeps soles,
+    // PlannerOptions::sole_back/front), when they leave room; a point foot: midway.
+    double lo = before, hi = at;
+    const multibody::Model& m = s.robot->model;
+    if (m.numContacts() > 0 && m.contact(0).type == multibody::ContactType::flat_foot &&
+        before + m.contact(0).front < at - m.contact(0).back) {
+      lo = before + m.contact(0).front;
+      hi = at - m.contact(0).back;
+    }
+    const double riser = 0.5 * (lo + hi);
     out.terrain.profile = {{x0, 0.0}, {riser, 0.0}, {riser, dh}, {x1, dh}};
   }
   out.slip = p;

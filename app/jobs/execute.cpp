@@ -39,9 +39,10 @@ void setForbidden(const terrain::Terrain& t, execution::ExecutorOptions& o) {
 
 execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dynamics::SlipParams& slip, double goal_x,
                                    const planner::PlannerOptions& options, double horizon, common::StopToken stop) {
-  auto world =
-      std::make_shared<const planner::World>(terrain, slip.spec(), options.resolution, options.foothold_margin,
-                                              options.riser_clearance, stop);
+  auto built = std::make_shared<planner::World>(terrain, slip.spec(), options.resolution, options.foothold_margin,
+                                                options.riser_clearance, stop);
+  built->keepSolesOnTheirGround(options.sole_back, options.sole_front, options.sole_rise);
+  std::shared_ptr<const planner::World> world = std::move(built);
   auto opts = std::make_shared<planner::PlannerOptions>(options);
   opts->horizon.reset();  // one round, within what the robot sees
   return [world, opts, goal_x, horizon, stop](std::size_t, const dynamics::ApexState& apex) {

@@ -53,8 +53,8 @@ io::ExperimentRequest readExperimentParams(const Json& params, const MethodLimit
 
 // An execute request: {plan: <slipstep.plan/1 document>, model: <path>, terrain (optional,
 // default the plan's own), corrections (optional bool, default true), gaits, engine ("mujoco",
-// the default, or "internal"), replan, trajectory, foot_clearance, guo_controller ("gaits", the
-// default, or "slip")}. Relative model paths resolve against the working
+// the default, or "internal"), replan, trajectory, foot_clearance, guo_controller ("slip", the
+// default, or "gaits")}. Relative model paths resolve against the working
 // directory.
 ExecuteInput readExecuteParams(const Json& params, const MethodLimits& limits, const std::string& base_dir) {
   io::checkFields(params, "", {"plan", "model", "terrain", "corrections", "gaits", "engine", "replan", "trajectory", "foot_clearance",

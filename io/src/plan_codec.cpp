@@ -26,8 +26,8 @@ planner::PlannerOptions readPlanner(const Json& j) {
   planner::PlannerOptions o;
   if (!j.contains("planner")) return o;
   const Json& p = objectAt(j, "planner", "");
-  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "foothold_margin", "riser_clearance", "horizon",
-                             "time_limit", "seed",
+  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "foothold_margin", "riser_clearance", "sole",
+                             "horizon", "time_limit", "seed",
                              "commit_steps", "max_expansions", "l_to_factors"});
   if (p.contains("algorithm")) {
     const std::string s = stringAt(p, "algorithm", "planner");
@@ -54,6 +54,15 @@ planner::PlannerOptions readPlanner(const Json& j) {
     o.foothold_margin = readInRange(*v, "planner.foothold_margin", {.lo = 0.0, .hi = 1.0, .text = "[0, 1] m"});
   if (const Json* v = optional(p, "riser_clearance"))
     o.riser_clearance = readInRange(*v, "planner.riser_clearance", {.lo = 0.0, .hi = 100.0, .text = "[0, 100] (m per m of riser)"});
+  if (const Json* v = optional(p, "sole")) {
+    if (!v->is_object()) throw FieldError("planner.sole", "must be an object {back, front[, rise]} (m)");
+    checkFields(*v, "planner.sole", {"back", "front", "rise"});
+    if (!v->contains("back") || !v->contains("front")) throw FieldError("planner.sole", "needs back and front (m)");
+    o.sole_back = readInRange((*v)["back"], "planner.sole.back", {.lo = 0.0, .hi = 1.0, .text = "[0, 1] m"});
+    o.sole_front = readInRange((*v)["front"], "planner.sole.front", {.lo = 0.0, .hi = 1.0, .text = "[0, 1] m"});
+    if (const Json* r = optional(*v, "rise"))
+      o.sole_rise = readInRange(*r, "planner.sole.rise", {.lo = 0.0, .hi = 0.1, .text = "[0, 0.1] m"});
+  }
   if (p.contains("horizon") && !p["horizon"].is_null()) {
     o.horizon = numberAt(p, "horizon", "planner");
     if (!(*o.horizon >= 0.5)) throw FieldError("planner.horizon", "must be >= 0.5 m (the perception range D)");
@@ -178,6 +187,7 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
       throw FieldError("terrain_file", f.string() + ": " + where + e.rule());
     }
   }
+  std::optional<std::pair<double, double>> model_sole;  // (back, front) of a flat-footed model
   if (j.contains("model")) {
     if (j.contains("slip")) throw FieldError("model", "give slip or model, not both");
     std::filesystem::path f = stringAt(j, "model", "");
@@ -193,6 +203,8 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
       }
     }();
     r.slip = slipForModel(robot);
+    if (robot.model.numContacts() > 0 && robot.model.contact(0).type == multibody::ContactType::flat_foot)
+      model_sole = std::pair{robot.model.contact(0).back, robot.model.contact(0).front};
     // The template is derived: a model valid in its own format (gravity 0, say) must not fail
     // later as a `slip` field the request never had.
     (void)validateSlip(r.slip, "model (its SLIP template)");
@@ -217,6 +229,12 @@ planner::PlanRequest readPlanRequest(const Json& j, const std::string& base_dir,
     throw FieldError("goal.x", buf);
   }
   r.options = readPlanner(j);
+  // A flat-footed model's sole, unless the request gives one.
+  const bool sole_given = j.contains("planner") && j["planner"].is_object() && j["planner"].contains("sole");
+  if (model_sole && !sole_given) {
+    r.options.sole_back = model_sole->first;
+    r.options.sole_front = model_sole->second;
+  }
   checkResolution(r.options.resolution, terrain_end - r.terrain.profile.front().x, "planner.resolution");
   return r;
 }
@@ -240,6 +258,7 @@ Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) 
                        {"seed", o.seed}};
   if (o.foothold_margin > 0.0) planner_json["foothold_margin"] = o.foothold_margin;  // absent: 0
   if (o.riser_clearance > 0.0) planner_json["riser_clearance"] = o.riser_clearance;  // absent: 0
+  if (o.sole_back > 0.0 || o.sole_front > 0.0) planner_json["sole"] = {{"back", o.sole_back}, {"front", o.sole_front}, {"rise", o.sole_rise}};
   if (o.horizon) planner_json["horizon"] = *o.horizon;
   planner_json["commit_steps"] = o.commit_steps;
   planner_json["max_expansions"] = o.max_expansions;

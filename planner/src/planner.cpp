@@ -142,6 +142,7 @@ Plan plan(const PlanRequest& request, StopToken stop) {
     out.stats.time_ms = msSince(t0);
     return out;
   }
+  built->keepSolesOnTheirGround(o.sole_back, o.sole_front, o.sole_rise);
   const World& world = *built;
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(o.time_limit));

@@ -45,26 +45,43 @@ World::World(terrain::TerrainSpec terrain, const dynamics::SlipSpec& slip, doubl
       resolution_(resolution) {
   if (foothold_margin > 0.0)
     std::erase_if(candidates_, [foothold_margin](const terrain::Candidate& c) { return !(c.margin > foothold_margin); });
-  if (riser_clearance > 0.0) {
-    // Up-steps: vertical profile segments that rise; a candidate at x is dropped when one starts
-    // in (x, x + riser_clearance * its height].
-    std::vector<std::pair<double, double>> up;  // (x, height), ascending in x
-    double highest = 0.0;
-    const std::vector<Point>& P = terrain_->profile();
-    for (std::size_t i = 0; i + 1 < P.size(); ++i)
-      if (P[i + 1].x == P[i].x && P[i + 1].y > P[i].y) {
-        up.emplace_back(P[i].x, P[i + 1].y - P[i].y);
-        highest = std::max(highest, P[i + 1].y - P[i].y);
-      }
-    const double reach = riser_clearance * highest;  // no riser further ahead can reach back
-    std::erase_if(candidates_, [&up, riser_clearance, reach](const terrain::Candidate& c) {
-      const auto first = std::upper_bound(up.begin(), up.end(), c.x,
-                                          [](double x, const std::pair<double, double>& r) { return x < r.first; });
-      for (auto it = first; it != up.end() && it->first - c.x <= reach; ++it)
-        if (it->first - c.x <= riser_clearance * it->second) return true;
-      return false;
-    });
-  }
+  riser_clearance_ = riser_clearance;
+  if (riser_clearance > 0.0) dropBeforeUpSteps(0.0, 0.0, riser_clearance);
+}
+
+void World::dropBeforeUpSteps(double front, double rise, double ratio) {
+  // Up-steps: vertical profile segments that rise by more than `rise`; a candidate at x is
+  // dropped when one starts in (x, x + front + ratio * its height].
+  std::vector<std::pair<double, double>> up;  // (x, height), ascending in x
+  double highest = 0.0;
+  const std::vector<Point>& P = terrain_->profile();
+  for (std::size_t i = 0; i + 1 < P.size(); ++i)
+    if (P[i + 1].x == P[i].x && P[i + 1].y - P[i].y > rise) {
+      up.emplace_back(P[i].x, P[i + 1].y - P[i].y);
+      highest = std::max(highest, P[i + 1].y - P[i].y);
+    }
+  const double reach = front + ratio * highest;  // no riser further ahead can reach back
+  std::erase_if(candidates_, [&](const terrain::Candidate& c) {
+    const auto first = std::upper_bound(up.begin(), up.end(), c.x,
+                                        [](double x, const std::pair<double, double>& r) { return x < r.first; });
+    for (auto it = first; it != up.end() && it->first - c.x <= reach; ++it)
+      if (it->first - c.x <= front + ratio * it->second) return true;
+    return false;
+  });
+}
+
+void World::keepSolesOnTheirGround(double back, double front, double rise) {
+  if (!(back > 0.0) && !(front > 0.0)) return;
+  constexpr double kLevel = 1e-9;  // m: rounding
+  std::erase_if(candidates_, [&](const terrain::Candidate& c) {
+    const double y = terrain_->groundHeight(c.x);
+    if (terrain_->maxHeight(c.x - back, c.x + front) > y + rise + kLevel) return true;
+    for (const terrain::ForbiddenInterval& f : terrain_->forbidden())
+      if (c.x + front >= f.from && c.x - back <= f.to) return true;
+    return false;
+  });
+  // The riser clearance counts from the toe: the toe is what meets the riser's face.
+  if (riser_clearance_ > 0.0) dropBeforeUpSteps(front, rise, riser_clearance_);
 }
 
 std::pair<std::size_t, std::size_t> World::candidatesIn(double x0, double x1) const {

@@ -421,8 +421,9 @@ Json readJsonFile(const std::string& file) {
 // as the same runs did in sample (the stored summary data/campaigns/results/IN.summary.json,
 // written by scripts/run-campaigns.sh): at least the in-sample rate less two binomial standard
 // deviations of the held-out count. The stored in-sample summary must be of the current
-// campaign and models (its digest), or the test fails: rerun scripts/run-campaigns.sh.
-void checkHeldOut(const std::string& in_sample_name, const std::string& held_name) {
+// campaign and models (its digest), or the test fails: rerun scripts/run-campaigns.sh. The
+// floor must exceed `min_floor`, or the check says nothing.
+void checkHeldOut(const std::string& in_sample_name, const std::string& held_name, double min_floor = 0.5) {
   const io::Campaign in_sample =
       io::readCampaign(readJsonFile(kData + "/campaigns/" + in_sample_name + ".json"), kData + "/campaigns");
   const Json stored = readJsonFile(kData + "/campaigns/results/" + in_sample_name + ".summary.json");
@@ -455,7 +456,7 @@ void checkHeldOut(const std::string& in_sample_name, const std::string& held_nam
   std::printf("  %s: %.0f of %.0f runs succeed (%.1f %%); in sample (%s) %.1f %%; floor %.1f %%\n", held_name.c_str(), rate * n,
               n, 100 * rate, in_sample_name.c_str(), 100 * p_in, 100 * floor);
   EXPECT_GE(rate, floor);
-  EXPECT_GT(floor, 0.5);  // the check means something only while the executor succeeds in sample
+  EXPECT_GT(floor, min_floor);  // the check means something only while the executor succeeds in sample
   std::filesystem::remove_all(d);
 }
 
@@ -475,6 +476,11 @@ TEST(CampaignHeldOut, ThreeLinkVariableTakeoffReplanningSucceedsAsOftenAsInSampl
 // The biped's 23-step runs planned once (data/campaigns/heldout_garofalo5.json, seeds
 // 1001-1010) against seeds 1-20 (80 s on 2 threads).
 TEST(CampaignHeldOut, BipedSucceedsAsOftenAsInSample) { checkHeldOut("garofalo5", "heldout_garofalo5"); }
+
+// The 4-link's 20-or-more-hop runs (data/campaigns/heldout_guo4.json, seeds 1001-1010) against
+// seeds 1-20 (about 20 s on 2 threads). Far below its target in sample (21 of 120), so the floor
+// only says the held-out seeds succeed at all about as often: above 5 %.
+TEST(CampaignHeldOut, FourLinkSucceedsAsOftenAsInSample) { checkHeldOut("guo4", "heldout_guo4", 0.05); }
 #endif  // SLIPSTEP_SLOWDOWN == 1
 
 // Replanning campaigns: every run replans before every flight but the first, the line says how

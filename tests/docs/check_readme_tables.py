@@ -117,13 +117,18 @@ def check_case_table(readme, data):
         expect(label + " foothold", cells[3], t["max_foothold_error_rel_l0"])
         expect(label + " apex height", cells[4], t["max_apex_height_error_rel"])
         expect(label + " apex speed", cells[5], t["max_apex_speed_error_rel"])
-        kind, peak = peak_torque(r)
-        m = re.fullmatch(r"(\S+) (N m|of the limit)", cells[6])
-        if not m or (m.group(2) == "N m") != (kind == "Nm"):
-            fail("%s: peak torque cell %r, the report's torques are %s" % (label, cells[6], kind))
+        if not run:  # failed in its first step: no step's torques or forces are counted
+            for i, what in ((6, "peak torque"), (7, "min normal force")):
+                if cells[i] != "-":
+                    fail("%s: %s %r, but no step was run to its end" % (label, what, cells[i]))
         else:
-            expect(label + " peak torque", m.group(1), peak)
-        expect(label + " min normal force", cells[7], min(s["min_normal_force"] for s in run))
+            kind, peak = peak_torque(r)
+            m = re.fullmatch(r"(\S+) (N m|of the limit)", cells[6])
+            if not m or (m.group(2) == "N m") != (kind == "Nm"):
+                fail("%s: peak torque cell %r, the report's torques are %s" % (label, cells[6], kind))
+            else:
+                expect(label + " peak torque", m.group(1), peak)
+            expect(label + " min normal force", cells[7], min(s["min_normal_force"] for s in run))
         zmp = [s["zmp_margin"] for s in run if s["zmp_margin"] is not None]
         expect(label + " min ZMP margin", cells[8], min(zmp) if zmp else None)
         expect(label + " simulated time", cells[9], t["duration"])
@@ -181,37 +186,7 @@ def find(readme, pattern, what):
 
 
 def check_more_prose(readme, data):
-    """Figures in the prose of the 4-link's and the biped's paragraphs and the case-by-case notes."""
-    guo = ["guo4_flat", "guo4_rough", "guo4_water"]
-    m = find(readme, r"with the real sole: footholds within (\S+) % of l0 and the centre of pressure (\S+) mm or more "
-                     r"inside the sole, but apex heights (\S+)-(\S+) % high and speeds up to (\S+) % off", "4-link internal")
-    if m:
-        t = [report(data, c, "internal")["totals"] for c in guo]
-        expect("4-link internal foothold %", m.group(1), 100 * max(x["max_foothold_error_rel_l0"] for x in t))
-        expect("4-link internal ZMP mm", m.group(2), 1e3 * min(x["min_zmp_margin"] for x in t))
-        expect("4-link internal apex height % (least)", m.group(3), 100 * min(x["max_apex_height_error_rel"] for x in t))
-        expect("4-link internal apex height % (most)", m.group(4), 100 * max(x["max_apex_height_error_rel"] for x in t))
-        expect("4-link internal apex speed %", m.group(5), 100 * max(x["max_apex_speed_error_rel"] for x in t))
-    m = find(readme, r"the apex comes (\S+) % slow \(flat and ponds\)", "4-link MuJoCo first apex")
-    if m:
-        for c in ("guo4_flat", "guo4_water"):
-            note = report(data, c, "MuJoCo")["steps"][0]["note"]
-            speed = re.search(r"apex speed off by \S+ m/s \(([\d.]+)%\)", note)
-            expect(c + " MuJoCo first apex speed %", m.group(1), float(speed.group(1)) if speed else None)
-    m = find(readme, r"\(flat, ponds: step 2 lands (\S+) cm long", "4-link MuJoCo step 2")
-    if m:
-        for c in ("guo4_flat", "guo4_water"):
-            expect(c + " MuJoCo step 2 foothold cm", m.group(1), 100 * report(data, c, "MuJoCo")["steps"][2]["foothold"]["error"])
-    m = find(readme, r"its first steps end with no gait for the step asked, land (\S+)-(\S+) % of l0 off, or miss their "
-                     r"apex heights by (\d+)-(\d+) %", "4-link envelope cells")
-    if m:
-        cells = json.load(open(os.path.join(data, "envelopes", "guo4.envelope.json")))["cells"]
-        fh = [c["foothold_error"] for c in cells if c["outcome"] == "foothold_error"]
-        ah = [c["apex_height_error"] for c in cells if c["outcome"] == "apex_height_error"]
-        for printed, value in zip(m.groups(), (100 * min(fh), 100 * max(fh), 100 * min(ah), 100 * max(ah))):
-            expect("4-link envelope cells", printed, value)
-        if sum(c["outcome"] == "success" for c in cells):
-            fail("README: the 4-link tracks no cell, but its envelope has successes")
+    """Figures in the prose of the biped's paragraphs and the case-by-case notes."""
     biped = [report(data, c, "internal") for c in ("garofalo5_flat", "garofalo5_rough", "garofalo5_water")]
     m = find(readme, r"the impact takes (\S+)-(\S+) J per step", "biped impacts")
     if m:

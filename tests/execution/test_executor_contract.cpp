@@ -31,7 +31,7 @@ namespace {
 const std::string kRegDir = SLIPSTEP_DATA_DIR "/regression";
 
 struct Case {
-  std::string name, request, model;
+  std::string name, request, model, internal_report;
 };
 
 const std::vector<Case>& cases() {
@@ -40,7 +40,7 @@ const std::vector<Case>& cases() {
     const io::Json j = io::readRequestFile(kRegDir + "/cases.json");
     for (const io::Json& c : j["cases"])
       out.push_back({c["name"].get<std::string>(), kRegDir + "/" + c["request"].get<std::string>(),
-                     kRegDir + "/" + c["model"].get<std::string>()});
+                     kRegDir + "/" + c["model"].get<std::string>(), kRegDir + "/" + c["internal_report"].get<std::string>()});
     return out;
   }();
   return v;
@@ -161,6 +161,20 @@ TEST_P(ExecutorOnItsModel, TracksTheFirstStepReportsFaultsWithTheirTimeAndFillsA
   // optimiser (which test_guo_library checks once, from scratch).
   o.guo.gait_library = io::gaitLibraryFor(robot, c.model, io::GaitLibraryChoice{}, "gaits");
   const ExecutionResult r = run(e, robot, one, o);
+  // A case whose stored internal report fails in its first step (the 4-link's risers and ponds:
+  // data/regression/README.md) must fail here the same way, as a fault with its reason and time
+  // inside that step and a finite report; the others track it.
+  const io::Json stored = io::readRequestFile(c.internal_report);
+  if (stored["status"] == "failed" && stored["steps"].size() == 1) {
+    ASSERT_EQ(r.status, ExecutionStatus::failed) << "the stored internal report fails in step 0: " << r.message;
+    EXPECT_EQ(std::string(multibody::toString(r.fault)), stored["fault"]["reason"].get<std::string>()) << r.message;
+    ASSERT_EQ(r.steps.size(), 1u);
+    EXPECT_GT(r.fault_time, r.steps[0].t_touchdown);
+    EXPECT_EQ(r.duration, r.fault_time);
+    EXPECT_EQ(r.executor, e.name());
+    expectFiniteReport(r);
+    return;
+  }
   ASSERT_NE(r.status, ExecutionStatus::failed) << r.message;
   EXPECT_EQ(r.gaits_optimised, 0) << "a gait of this case is not in data/gaits: run scripts/regenerate-gaits.sh";
   EXPECT_EQ(r.executor, e.name());
@@ -200,7 +214,8 @@ TEST_P(ExecutorOnItsModel, TracksTheFirstStepReportsFaultsWithTheirTimeAndFillsA
 
 // Models no executor drives: the refusal names the first executor's reason and what the others
 // drive (the text the codecs show), and the envelope falls back to the common one, with the
-// flat-foot rule kept for a flat foot as contact 0 (it is a property of the foot).
+// flat-foot rule kept for a flat foot as contact 0 (it is a property of the foot) unless the
+// model names a measured envelope.
 TEST(ExecutorRegistry, RefusesAModelNoExecutorDrivesAndKeepsTheCommonEnvelope) {
   multibody::Robot bare = io::loadModelFile(SLIPSTEP_DATA_DIR "/models/tamaddoni3.json");
   bare.postures.clear();
@@ -219,8 +234,13 @@ TEST(ExecutorRegistry, RefusesAModelNoExecutorDrivesAndKeepsTheCommonEnvelope) {
   const PlanningEnvelope own = planningEnvelope(guo);
   EXPECT_EQ(fallback.spec.alpha_td.min, own.spec.alpha_td.min);
   EXPECT_EQ(fallback.spec.alpha_td.max, own.spec.alpha_td.max);
-  EXPECT_NEAR(fallback.spec.alpha_td.max, 85.3 * 3.14159265358979323846 / 180.0, 1e-15);
-  EXPECT_NEAR(fallback.spec.alpha_td.min, 84.4 * 3.14159265358979323846 / 180.0, 1e-15);
+  ASSERT_TRUE(guo.envelope && !guo.envelope->empty);
+  EXPECT_EQ(own.spec.alpha_td.min, guo.envelope->alpha_td_min);
+  EXPECT_EQ(own.spec.alpha_td.max, guo.envelope->alpha_td_max);
+  other.envelope.reset();  // no measured envelope: the flat-foot rule's window
+  const PlanningEnvelope rule = planningEnvelope(other);
+  EXPECT_NEAR(rule.spec.alpha_td.max, 85.3 * 3.14159265358979323846 / 180.0, 1e-15);
+  EXPECT_NEAR(rule.spec.alpha_td.min, 84.4 * 3.14159265358979323846 / 180.0, 1e-15);
 }
 
 std::string paramName(const ::testing::TestParamInfo<Param>& info) {

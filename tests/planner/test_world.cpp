@@ -207,3 +207,77 @@ TEST(WorldRiserClearance, DropsTheCandidatesJustBeforeAnUpStepByItsHeight) {
 }
 
 }  // namespace slipstep::planner
+
+namespace slipstep::planner {
+namespace {
+
+// The candidates of `all` that `kept` lacks.
+std::vector<double> droppedFrom(const World& all, const World& kept) {
+  std::vector<double> out;
+  for (const terrain::Candidate& c : all.candidates())
+    if (std::none_of(kept.candidates().begin(), kept.candidates().end(),
+                     [&](const terrain::Candidate& k) { return k.x == c.x; }))
+      out.push_back(c.x);
+  return out;
+}
+
+// Candidates (every 0.01 m) of `all` inside the closed ranges, by hand.
+std::vector<double> candidatesIn(const World& all, const std::vector<std::pair<double, double>>& ranges) {
+  std::vector<double> out;
+  for (const terrain::Candidate& c : all.candidates())
+    if (std::any_of(ranges.begin(), ranges.end(), [&](const auto& r) { return c.x >= r.first && c.x <= r.second; }))
+      out.push_back(c.x);
+  return out;
+}
+
+// A 1 mm riser up at 0.5 m, 10 mm up at 1.0 m, 10 mm down at 1.5 m, water on [1.7, 1.72].
+terrain::TerrainSpec soleTerrain() {
+  terrain::TerrainSpec t;
+  t.name = "soles";
+  t.profile = {{0.0, 0.0},   {0.5, 0.0},   {0.5, 0.001}, {1.0, 0.001},
+               {1.0, 0.011}, {1.5, 0.011}, {1.5, 0.001}, {2.0, 0.001}};
+  t.forbidden.push_back({.from = 1.7, .to = 1.72, .label = "water"});
+  return t;
+}
+
+}  // namespace
+
+// PlannerOptions::sole_back/front/rise on a sole 0.055 m behind and 0.155 m ahead of the ankle
+// (every boundary 5 mm from a candidate). By hand: the toe over the 10 mm riser for
+// x in [0.845, 1.0) (0.85-0.99); the heel over the higher piece behind the down-step for
+// x in (1.5, 1.555] (1.51-1.55); the sole over the water for x in [1.545, 1.775] (1.55-1.77, the
+// water's own candidates being none); the 1 mm riser is under the 2 mm rise. With rise 0 the
+// toe over it drops x in [0.345, 0.5) (0.35-0.49) too. A point foot (0, 0) drops nothing.
+TEST(WorldSoles, DropTheFootholdsWhoseSoleLiesOverHigherGroundOrWater) {
+  const terrain::TerrainSpec t = soleTerrain();
+  const World all(t, test::paperSlip(), 0.01);
+  World kept(t, test::paperSlip(), 0.01);
+  kept.keepSolesOnTheirGround(0.055, 0.155, 0.002);
+  const std::vector<double> expected = candidatesIn(all, {{0.845, 0.995}, {1.505, 1.775}});
+  ASSERT_EQ(expected.size(), 15u + 5u + 22u - 3u) << "premise: the water's 3 candidates are forbidden";
+  EXPECT_EQ(droppedFrom(all, kept), expected);
+
+  World level(t, test::paperSlip(), 0.01);
+  level.keepSolesOnTheirGround(0.055, 0.155, 0.0);
+  EXPECT_EQ(droppedFrom(all, level), candidatesIn(all, {{0.345, 0.495}, {0.845, 0.995}, {1.505, 1.775}}));
+
+  World point(t, test::paperSlip(), 0.01);
+  point.keepSolesOnTheirGround(0.0, 0.0, 0.002);
+  EXPECT_EQ(point.candidates().size(), all.candidates().size());
+}
+
+// With a riser clearance (ratio 2.3) a flat foot's counts from its toe: 2.3 x 10 mm more before
+// the 10 mm riser's toe range, x in [1.0 - 0.155 - 0.023, 0.845) (0.83, 0.84); the 1 mm riser,
+// within the rise, adds none. A point foot's (the constructor's) counts from the ankle:
+// x in [0.977, 1.0) and [0.4977, 0.5), i.e. 0.98 and 0.99 only.
+TEST(WorldSoles, RiserClearanceCountsFromTheToe) {
+  const terrain::TerrainSpec t = soleTerrain();
+  const World all(t, test::paperSlip(), 0.01);
+  const World ankle(t, test::paperSlip(), 0.01, 0.0, 2.3);
+  EXPECT_EQ(droppedFrom(all, ankle), candidatesIn(all, {{0.975, 0.995}}));
+  World toe(t, test::paperSlip(), 0.01, 0.0, 2.3);
+  toe.keepSolesOnTheirGround(0.055, 0.155, 0.002);
+  EXPECT_EQ(droppedFrom(all, toe), candidatesIn(all, {{0.825, 0.995}, {1.505, 1.775}}));
+}
+
+}  // namespace slipstep::planner

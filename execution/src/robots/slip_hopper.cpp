@@ -3,6 +3,7 @@
 #include "loop/report.hpp"
 
 #include <slipstep/common/format.hpp>
+#include <slipstep/dynamics/apex_map.hpp>
 #include <slipstep/execution/control/correction.hpp>
 #include <slipstep/execution/control/flight_control.hpp>
 #include <slipstep/execution/control/stance_control.hpp>
@@ -199,13 +200,24 @@ Clearance Hooks::clearance(const StepEnv&) const { return Clearance{layout_.foot
 TorqueLaw Hooks::releaseLaw(const StepEnv& env, const SensorState& end) {
   if (layout_.release_flies) {
     // The next flight's law, planned from here (flight() plans it again from the lift-off).
+    ExecutedStep scratch;
     if (env.i + 1 < env.steps.size()) {
       const StepEnv next{env.steps, env.i + 1, env.steps[env.i + 1], env.o, env.terrain, env.slip};
-      ExecutedStep scratch;
       FlightSetup f = flight(next, end, scratch);
       if (f.fail.empty() && f.law) return std::move(f.law);
+    } else {
+      // After the last step: the flight of the same jump repeated from the planned next apex on
+      // the same ground, so that the last release is the others' (limp, the sole did not leave
+      // the ground; held, the leg pushed on while the soft contact let go: +3 % of apex speed).
+      const std::vector<dynamics::Jump> again{dynamics::symmetricJump(env.slip, env.planned.next_apex, env.planned.alpha_td,
+                                                                      env.planned.touchdown.foothold.y)};
+      if (again[0].ok()) {
+        const StepEnv next{again, 0, again[0], env.o, env.terrain, env.slip};
+        FlightSetup f = flight(next, end, scratch);
+        if (f.fail.empty() && f.law) return std::move(f.law);
+      }
     }
-    return [](const SensorView&, Eigen::Ref<Eigen::VectorXd> u) { u.setZero(); };
+    // With no flight plan the posture is held, below.
   }
   const std::vector<int>& dofs = model_.actuatedDofs();
   Eigen::VectorXd hold(static_cast<Eigen::Index>(dofs.size()));

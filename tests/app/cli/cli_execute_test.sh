@@ -86,35 +86,39 @@ expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --ter
 expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.168 -o "$work/rough.json"
 contains "$work/rough.json" '"status": "partial"' "partial"
 contains "$err" "no touch-down angle reaches them" "says why"
-# A plan its robot cannot execute: the 4-link's gaits over 9 flat hops on the internal plant
-# (the seventh stance puts the centre of pressure on the heel: a fault).
-expect 0 "plan 9 hops of the 4-link" -- plan "$data/requests/guo4_flat.json" --goal 2.2 -o "$work/guo_long.json"
-expect 1 "the 4-link's gaits fail on them" -- execute "$work/guo_long.json" --engine internal -o "$work/guo_long_report.json"
+# A plan its robot cannot execute: the 4-link's ponds case on the internal plant (its first
+# stance puts the centre of pressure on the heel: a fault; data/regression/README.md).
+expect 1 "the 4-link fails the ponds case on the internal plant" -- execute "$data/regression/guo4_water.plan.json" --engine internal -o "$work/guo_long_report.json"
 contains "$work/guo_long_report.json" '"status": "failed"' "failed"
 contains "$work/guo_long_report.json" '"reason": "zmp_outside_foot"' "fault reason"
 
-# The 4-link flat-foot hopper (Guo): planned with its template, executed with a Guo gait per
-# step, optimised on its real sole: degraded on both plants (data/regression/README.md).
+# The 4-link flat-foot hopper (Guo) by its gaits (--guo-controller gaits): a Guo gait per step,
+# optimised on its real sole, on the plan made inside the gaits' window (data/gaits/README.md):
+# degraded on both plants.
 guo=$data/models/guo4.json
+gaits_plan=$data/gaits/guo4_flat.plan.json
 expect 0 "plan for the 4-link" -- plan "$data/requests/guo4_flat.json" -o "$work/guo_plan.json"
-expect 1 "execute 4-link on its real sole is out of tolerance" -- execute "$work/guo_plan.json" --model "$guo" -o "$work/guo_report.json" --svg "$work/guo.svg"
+contains "$work/guo_plan.json" '"sole": {' "the plan knows the model's sole"
+expect 1 "execute 4-link on its real sole is out of tolerance" -- execute "$gaits_plan" --model "$guo" --guo-controller gaits -o "$work/guo_report.json" --svg "$work/guo.svg"
 contains "$work/guo_report.json" '"status": "degraded"' "4-link degraded"
 contains "$work/guo_report.json" '"executor": "guo_shooting"' "4-link executor"
 contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
 contains "$work/guo_report.json" 'no lift-off condition F_y(T_st) = 0 (28)' "4-link says what its gaits leave out of the paper's problem"
-expect 1 "execute 4-link on the internal plant" -- execute "$work/guo_plan.json" --engine internal -o "$work/guo_internal.json"
+expect 1 "execute 4-link on the internal plant" -- execute "$gaits_plan" --guo-controller gaits --engine internal -o "$work/guo_internal.json"
 contains "$work/guo_internal.json" '"engine": {' "4-link internal report"
 contains "$work/guo.svg" 'stick' "4-link svg stick figures"
 # Its gaits are the stored ones, found beside the model (data/gaits/guo4.gaits.json): none optimised.
 contains "$work/guo_report.json" '"gaits_optimised": 0' "4-link gaits rebuilt from data/gaits"
-expect 1 "4-link with the library given" -- execute "$work/guo_plan.json" --gaits "$data/gaits/guo4.gaits.json" -o "$work/guo_report2.json"
+expect 1 "4-link with the library given" -- execute "$gaits_plan" --guo-controller gaits --gaits "$data/gaits/guo4.gaits.json" -o "$work/guo_report2.json"
 check "the same report either way" cmp -s "$work/guo_report.json" "$work/guo_report2.json"
 usage_error "slipstep execute" "--gaits and --no-gaits exclude each other" usage "--gaits with --no-gaits" -- \
   execute "$work/guo_plan.json" --gaits "$data/gaits/guo4.gaits.json" --no-gaits
-# The 4-link's SLIP executor (--guo-controller slip): the same plan tracked in MuJoCo.
-expect 0 "execute the 4-link by SLIP synchronisation" -- execute "$work/guo_plan.json" --guo-controller slip -o "$work/guo_slip.json"
+# The 4-link's SLIP executor (the default, --guo-controller slip): the same plan tracked in MuJoCo.
+expect 0 "execute the 4-link by SLIP synchronisation" -- execute "$work/guo_plan.json" -o "$work/guo_slip.json"
 contains "$work/guo_slip.json" '"executor": "guo_slip_synchronisation"' "4-link SLIP executor"
 contains "$work/guo_slip.json" '"status": "tracked"' "4-link SLIP executor tracks"
+expect 0 "the same, named" -- execute "$work/guo_plan.json" --guo-controller slip -o "$work/guo_slip2.json"
+check "the SLIP executor is the default" cmp -s "$work/guo_slip.json" "$work/guo_slip2.json"
 usage_error "slipstep execute" "--guo-controller: must be slip or gaits, not 'pd'" usage "an unknown 4-link controller" -- \
   execute "$work/guo_plan.json" --guo-controller pd
 expect 2 "--gaits for the 3-link" -- execute "$work/plan.json" --gaits "$data/gaits/guo4.gaits.json"

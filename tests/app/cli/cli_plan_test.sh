@@ -30,6 +30,23 @@ expect 2 "bad riser clearance" -- plan "$data/requests/piovan_fig6.json" --riser
 contains "$err" "planner.riser_clearance: must be in \[0, 100\]" "names the riser clearance and its range"
 expect 0 "riser clearance echoed" -- plan "$data/requests/tamaddoni_rough.json" --riser-clearance 3 --compact
 contains "$out" '"riser_clearance":3' "the plan echoes its riser clearance"
+# A flat-footed model's sole reaches the planner (planner.sole); a request may give its own.
+expect 0 "a flat foot's plan" -- plan "$data/requests/guo4_flat.json" --compact
+contains "$out" '"sole":{"back":0.05,"front":0.15,"rise":0.0}' "the plan echoes the model's sole"
+sole_req() { sed "s#\.\./#$data/#; s#\"time_limit\": 5.0}#\"time_limit\": 5.0, \"sole\": $1}#" "$data/requests/guo4_flat.json" >"$work/sole.json"; }
+sole_req '{"back": 0.05, "front": 0.1, "rise": 0.002}'
+expect 0 "a sole given" -- plan "$work/sole.json" --compact
+contains "$out" '"sole":{"back":0.05,"front":0.1,"rise":0.002}' "the request's sole wins over the model's"
+sole_req '{"back": -0.05, "front": 0.15}'
+expect 2 "a negative heel" -- plan "$work/sole.json"
+contains "$err" "planner.sole.back: must be in \[0, 1\] m" "names the heel and its range"
+sole_req '{"back": 0.05, "front": 0.15, "toe": 1}'
+expect 2 "an unknown sole field" -- plan "$work/sole.json"
+contains "$err" "planner.sole" "names the sole"
+contains "$err" "toe" "names the unknown field"
+sole_req '{"front": 0.15}'
+expect 2 "a sole without its heel" -- plan "$work/sole.json"
+contains "$err" "planner.sole: needs back and front" "says what a sole needs"
 expect 2 "goal behind" -- plan "$data/requests/piovan_fig6.json" --goal 0
 contains "$err" "goal.x" "names goal"
 expect 2 "no terrain" -- plan --x 0 --y 1.4 --vx 3 --goal 10

@@ -1207,27 +1207,31 @@ TEST(ServiceMethods, ExecuteTamaddoniRoughPlanRunsEveryStep) {
   expectInvalidParams(s.call("execute", plain, 51), "foot_clearance", "foot clearance not a number");
 }
 
-// `execute` on the 4-link (Guo): its gaits are the stored ones found beside the model
-// (data/gaits/guo4.gaits.json), so none is optimised; `gaits` names another library or false
-// for none, and is refused for a robot that optimises no gaits.
+// `execute` on the 4-link (Guo): by SLIP synchronisation unless `guo_controller` is "gaits";
+// the gaits are the stored ones found beside the model (data/gaits/guo4.gaits.json), so none is
+// optimised; `gaits` names another library or false for none, and is refused for a robot that
+// optimises no gaits.
 TEST(ServiceMethods, ExecuteGuoPlanRebuildsTheStoredGaits) {
   Service s;
-  const json p = {{"plan", loadJson(dataPath("regression/guo4_flat.plan.json"))},
-                  {"model", dataPath("models/guo4.json")}};
+  json p = {{"plan", loadJson(dataPath("regression/guo4_flat.plan.json"))}, {"model", dataPath("models/guo4.json")}};
+  // The default, the SLIP executor: the stored regression report's steps.
+  const json rs = s.call("execute", p, 52, 60000 * SLIPSTEP_SLOWDOWN);
+  ASSERT_TRUE(rs.contains("result")) << rs.dump().substr(0, 400);
+  EXPECT_EQ(rs["result"].value("executor", ""), "guo_slip_synchronisation");
+  EXPECT_EQ(rs["result"].value("status", ""), "tracked");
+  EXPECT_EQ(rs["result"]["steps"], loadJson(dataPath("regression/guo4_flat.report.json"))["steps"])
+      << "the stored report's steps";
+
+  // The gaits, on the plan made inside their window (data/gaits/guo4_flat.plan.json).
+  p["plan"] = loadJson(dataPath("gaits/guo4_flat.plan.json"));
+  p["guo_controller"] = "gaits";
   const json r = s.call("execute", p, 46, 60000 * SLIPSTEP_SLOWDOWN);
   ASSERT_TRUE(r.contains("result")) << r.dump().substr(0, 400);
   const json& rep = r["result"];
   EXPECT_EQ(rep.value("executor", ""), "guo_shooting");
   EXPECT_EQ(rep["totals"]["gaits_optimised"], 0) << "a gait of this plan is not in data/gaits";
-  EXPECT_EQ(rep["steps"], loadJson(dataPath("regression/guo4_flat.report.json"))["steps"]) << "the stored report's steps";
 
-  // The SLIP executor (guo_controller "slip"): another executor, the same plan, tracked in MuJoCo.
   json slip = p;
-  slip["guo_controller"] = "slip";
-  const json rs = s.call("execute", slip, 52, 60000 * SLIPSTEP_SLOWDOWN);
-  ASSERT_TRUE(rs.contains("result")) << rs.dump().substr(0, 400);
-  EXPECT_EQ(rs["result"].value("executor", ""), "guo_slip_synchronisation");
-  EXPECT_EQ(rs["result"].value("status", ""), "tracked");
   slip["guo_controller"] = "pd";
   expectInvalidParams(s.call("execute", slip, 53), "guo_controller", "an unknown 4-link controller");
   slip["guo_controller"] = 1;

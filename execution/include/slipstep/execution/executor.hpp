@@ -67,14 +67,14 @@ struct GaitLibrary;  // robots/guo4_gait_library.hpp
 
 /// How the 4-link executes a plan (robots/guo4.hpp).
 enum class Controller {
-  gaits,  ///< each step as a gait optimised by direct shooting (Guo and Macnab's mechanism; default)
-  slip,   ///< SLIP synchronisation about the ankle, the sole held level in flight (the 3-link's executor)
+  gaits,  ///< each step as a gait optimised by direct shooting (Guo and Macnab's mechanism)
+  slip,   ///< SLIP synchronisation about the ankle, the sole held level in flight (the 3-link's executor; default)
 };
 
 /// Settings of the 4-link flat-foot executor (robots/guo4.hpp); ignored by the other robots.
 struct ExecutorSettings {
   /// Which executor runs the plan; the settings below up to trunk_time are the gaits' only.
-  Controller controller = Controller::gaits;
+  Controller controller = Controller::slip;
   /// Controller::slip: s over which each stance's momentum pivot turns the trunk back toward
   /// its nominal angle (slip_hopper::Layout::trunk_time); 0: angular momentum zero at every
   /// take-off instead, under which the trunk still turns a little every hop.
@@ -337,7 +337,7 @@ struct ExecutionResult {
   double max_foothold_error_rel = 0.0, max_apex_height_error_rel = 0.0, max_apex_speed_error_rel = 0.0;
   double energy_lost = 0.0;  ///< J, impacts
   double min_zmp_margin = std::numeric_limits<double>::quiet_NaN();  ///< m, over the steps (NaN: point foot)
-  std::string executor;  ///< Executor::name(): "slip_synchronisation" (3-link), "guo_shooting" (4-link), "biped_running"
+  std::string executor;  ///< Executor::name(): "slip_synchronisation" (3-link), "guo_slip_synchronisation" (4-link; "guo_shooting" by its gaits), "biped_running"
   std::string relaxation;  ///< what the 4-link executor relaxed ("" when nothing)
   int gaits_optimised = 0;  ///< 4-link: gaits solved in this run (not taken from the cache or rebuilt from the gait library)
   PlantInfo engine;  ///< the plant that ran it (executePlan fills it)

@@ -216,6 +216,7 @@ GaitParams gaitParams(const Command& c, const ExecutorSettings& s) {
 
 ExecutorSettings problemSettings(GaitProblem problem) {
   ExecutorSettings s;
+  s.controller = Controller::gaits;  // the settings of a gait problem are the gaits'
   if (problem == GaitProblem::real_sole) return s;
   const GaitParams table2;
   s.theta_to = table2.theta_to;
@@ -531,7 +532,8 @@ namespace {
 
 class HopperExecutor final : public Executor {
  public:
-  [[nodiscard]] std::string_view name() const override { return "guo_shooting"; }
+  // Its default, the SLIP executor's; the gaits' reports say "guo_shooting".
+  [[nodiscard]] std::string_view name() const override { return "guo_slip_synchronisation"; }
   [[nodiscard]] std::string_view robot() const override { return "guo4"; }
   [[nodiscard]] std::string_view summary() const override { return "the 4-link flat-foot hopper (Guo)"; }
   [[nodiscard]] std::string supports(const multibody::Robot& robot) const override { return guo4::supports(robot); }
@@ -571,7 +573,7 @@ class HopperExecutor final : public Executor {
     GaitCache local;
     Hooks hooks(robot, run_options, s.shared_cache ? sharedCache() : local);
     ExecutionResult r;
-    r.executor = std::string(name());
+    r.executor = "guo_shooting";
     // What the gaits leave out of the paper's problem (Table II's postures are re-designed, not
     // relaxed: every constraint but (28) holds on the real sole).
     std::vector<std::string> left_out;

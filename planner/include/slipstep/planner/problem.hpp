@@ -40,6 +40,16 @@ struct PlannerOptions {
   /// the step, since the foot that takes off there swings forward about as fast as it rises and
   /// meets the riser's face (0: none).
   double riser_clearance = 0.0;
+  /// A flat foot's reach behind (heel) and ahead of (toe) its foothold [m]: no foothold whose
+  /// sole would lie over ground more than `sole_rise` higher than its own (a riser up within
+  /// `sole_front` ahead, a higher piece within `sole_back` behind) or over a forbidden stretch.
+  /// Set from a model whose contact 0 is a flat foot (io::readPlanRequest); 0, 0: a point foot.
+  double sole_back = 0.0, sole_front = 0.0;
+  /// The rise a sole may rest over [m] (0: the sole lies on its foothold's piece). Over a rise the
+  /// sole lands on the riser's corner and its heel or toe, and the corner's force is neither
+  /// normal to the sole nor friction: in MuJoCo the regression's 1 mm risers case then had a
+  /// friction use of 1 (mu 0.6) with 2 mm, and the 4-link campaign succeeded as often with 0.
+  double sole_rise = 0.0;
   std::optional<double> horizon;  ///< perception range D [m]; absent: plan globally
   int commit_steps = 1;           ///< receding horizon: steps executed per replanning
   double time_limit = 1.0;        ///< wall-clock budget for the whole request [s]

@@ -56,6 +56,12 @@ class World {
         common::StopToken stop = {});
   World(const World&) = delete;
   World& operator=(const World&) = delete;
+  /// Drops the candidates whose flat sole, \p back behind and \p front ahead of the foothold,
+  /// would lie over ground more than \p rise higher than the foothold's or over a forbidden
+  /// stretch (PlannerOptions::sole_back, sole_front, sole_rise).
+  /// With a riser clearance (the constructor's), it counts from the toe: no candidate whose toe
+  /// is within riser_clearance times an up-step's height (of more than \p rise) before the step.
+  void keepSolesOnTheirGround(double back, double front, double rise);
 
   [[nodiscard]] const terrain::Terrain& terrain() const { return *terrain_; }
   [[nodiscard]] const dynamics::SlipParams& slip() const { return slip_; }
@@ -97,6 +103,8 @@ class World {
  private:
   // True if the ground is nowhere above height y on [x0, x1].
   [[nodiscard]] bool groundBelow(double x0, double x1, double y) const;
+  // Drops the candidates with an up-step of more than `rise` in (x, x + front + ratio * height].
+  void dropBeforeUpSteps(double front, double rise, double ratio);
 
 
   std::unique_ptr<terrain::Terrain> terrain_;
@@ -105,6 +113,7 @@ class World {
   std::vector<terrain::Candidate> candidates_;
   std::unique_ptr<terrain::Clearance> clearance_;
   double resolution_;
+  double riser_clearance_ = 0.0;
 };
 
 /// A memo of World::evaluate for one planning request. Receding-horizon rounds start from
