@@ -55,7 +55,7 @@ class Writer {
             n(-model_.gravity()) + "\" cone=\"" +
             (s.elliptic_cone ? "elliptic" : "pyramidal") + "\" impratio=\"" + n(s.impratio) + "\"/>\n";
     std::string assets, ground_geoms;
-    if (terrain) groundGeometry(*terrain, ground, assets, ground_geoms);
+    if (terrain) groundGeometry(*terrain, ground, s.friction, assets, ground_geoms);
     if (!assets.empty()) out_ += "  <asset>\n" + assets + "  </asset>\n";
     out_ += "  <worldbody>\n" + ground_geoms;
     body(0, "    ");
@@ -148,7 +148,10 @@ class Writer {
   // One geom per non-vertical profile segment: a box when it is level (its top face the
   // segment, its sides vertical, so a step's riser is the higher box's side), a convex prism
   // (mesh) when it slopes. Vertical segments need none: the neighbours' sides are the riser.
-  void groundGeometry(const terrain::Terrain& t, const GroundGeometry& g, std::string& assets, std::string& geoms) {
+  // The ground's friction is the robot's: MuJoCo takes the larger of the two geoms' (its default
+  // is 1), so a ground without it would hold a foot of mu 0.6 with mu 1.
+  void groundGeometry(const terrain::Terrain& t, const GroundGeometry& g, double friction, std::string& assets,
+                      std::string& geoms) {
     const std::vector<terrain::Point>& pr = t.profile();
     double lowest = pr.front().y;
     for (const terrain::Point& p : pr) lowest = std::min(lowest, p.y);
@@ -156,7 +159,8 @@ class Writer {
     if (pr.size() - 1 > g.max_segments)
       throw std::invalid_argument("terrain: " + std::to_string(pr.size() - 1) + " profile segments, more than the " +
                                   std::to_string(g.max_segments) + " the MJCF ground is built for");
-    const std::string ground = " contype=\"0\" conaffinity=\"1\" condim=\"3\" group=\"2\" rgba=\"0.45 0.6 0.4 1\"";
+    const std::string ground = " contype=\"0\" conaffinity=\"1\" condim=\"3\" friction=\"" + n(friction) +
+                               " 0.005 0.0001\" group=\"2\" rgba=\"0.45 0.6 0.4 1\"";
     const std::string w = n(g.half_width);
     for (std::size_t i = 0; i + 1 < pr.size(); ++i) {
       const terrain::Point a = pr[i], b = pr[i + 1];

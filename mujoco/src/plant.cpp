@@ -128,12 +128,18 @@ std::vector<multibody::ContactForce> MujocoPlant::contactForces(const Eigen::Vec
     f.sole_direction_W = {std::cos(a), std::sin(a)};
     f.normal_W = cs.type == multibody::ContactType::flat_foot ? Eigen::Vector2d(-std::sin(a), std::cos(a))
                                                                : Eigen::Vector2d::UnitY();
+    double normal_sum = 0.0;
+    Eigen::Vector3d tangent_sum = Eigen::Vector3d::Zero();
     for (int i = 0; i < d->ncon; ++i) {
       const mjContact& k = d->contact[i];
       const bool robot_is_2 = k.geom2 == maps_->geom[static_cast<std::size_t>(c)];
       if (!robot_is_2 && k.geom1 != maps_->geom[static_cast<std::size_t>(c)]) continue;
       mjtNum local[6];
       mj_contactForce(m, d, i, local);
+      // Each point's normal force along its own normal, its friction along its own tangents.
+      normal_sum += local[0];
+      for (int r = 1; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) tangent_sum[col] += k.frame[3 * r + col] * local[r];
       // The contact frame's rows are its normal (from geom1 to geom2) and two tangents; the
       // force is the one geom1 exerts on geom2.
       Eigen::Vector3d w = Eigen::Vector3d::Zero();
@@ -145,6 +151,7 @@ std::vector<multibody::ContactForce> MujocoPlant::contactForces(const Eigen::Vec
       const Eigen::Vector2d r = at - f.reference_W;
       f.moment += r.x() * F.y() - r.y() * F.x();
     }
+    if (normal_sum > 1e-9) f.friction_use = tangent_sum.norm() / normal_sum;
     if (cs.type == multibody::ContactType::flat_foot) {
       const double fn = f.force_W.dot(f.normal_W);
       f.cop_offset = fn > 0.0 ? f.moment / fn : std::nan("");

@@ -478,8 +478,8 @@ TEST(CampaignHeldOut, ThreeLinkVariableTakeoffReplanningSucceedsAsOftenAsInSampl
 TEST(CampaignHeldOut, BipedSucceedsAsOftenAsInSample) { checkHeldOut("garofalo5", "heldout_garofalo5"); }
 
 // The 4-link's 20-or-more-hop runs (data/campaigns/heldout_guo4.json, seeds 1001-1010) against
-// seeds 1-20 (about 20 s on 2 threads). Far below its target in sample (21 of 120), so the floor
-// only says the held-out seeds succeed at all about as often: above 5 %.
+// seeds 1-20 (about 20 s on 2 threads). Far below its target in sample (28 of 120), so the floor
+// only says the held-out seeds succeed about as often: above 5 %.
 TEST(CampaignHeldOut, FourLinkSucceedsAsOftenAsInSample) { checkHeldOut("guo4", "heldout_guo4", 0.05); }
 #endif  // SLIPSTEP_SLOWDOWN == 1
 

@@ -164,6 +164,50 @@ TEST(FlatFootFlight, HeldFootLandsLevelAndAtRestOnTheFullDynamics) {
   }
 }
 
+// A toe pitched up as the foot leaves (FlightOptions::toe_pitch): on the full dynamics the heel
+// stays above the ground the foot left, the toe rises ahead of the ankle (with the sole level it
+// rises with it: toe height = ankle height), and the sole is level again at the touch-down, in
+// the posture the plan asked. The foot is massless, so the pitch leaves the reduced prediction
+// exact to the foot's 1e-4 kg m^2 of regularising inertia.
+TEST(FlatFootFlight, PitchedToeRisesAheadOfTheAnkleAndLandsLevel) {
+  const Model& m = guoRobot().model;
+  const double back = 0.05, front = 0.15, alpha_td = 85.0 * kGuoDegree;
+  Eigen::VectorXd q, qd;
+  guoTakeoffState(0.5, 1.0, Eigen::Vector3d::Zero(), 0.0, q, qd);
+  const TouchdownTarget target{guoRobot().slip.l0, alpha_td, 0.0};
+  FlightOptions fo = heldFootOptions();
+  fo.toe_pitch = 0.3;
+  fo.pitch_heel = back;
+  const FlightPlan plan = planFlight(m, q, qd, 0.0, target, fo);
+  ASSERT_TRUE(plan.ok());
+  const FlightController fc(m, plan);
+  auto law = [&](double t, const Eigen::VectorXd& qq, const Eigen::VectorXd& qqd, Eigen::Ref<Eigen::VectorXd> u) {
+    (void)fc.torques(t, qq, qqd, u);
+  };
+  Data d(m);
+  const int ankle = m.pointIndex("ankle");
+  const double y0 = pointPosition(m, d, q, ankle).y();
+  GuoSimulated s{q, qd};
+  double min_heel = 1.0, best_lead = 0.0, max_pitch = 0.0;
+  constexpr int kSlices = 200;
+  for (int k = 0; k < kSlices; ++k) {
+    s = simulateGuo(m, s.q, s.qd, plan.T * k / kSlices, plan.T * (k + 1) / kSlices, law);
+    const double ya = pointPosition(m, d, s.q, ankle).y() - y0, phi = s.q[2];
+    min_heel = std::min(min_heel, ya - back * std::sin(phi));
+    if (ya > 1e-3) best_lead = std::max(best_lead, (ya + front * std::sin(phi)) / ya);
+    max_pitch = std::max(max_pitch, phi);
+  }
+  EXPECT_GT(min_heel, -2e-4);      // the heel kept above the ground it left (1 mm asked, PD lag)
+  EXPECT_GT(best_lead, 3.0);       // the toe at up to 1 + front / back = 4 times the ankle's height
+  EXPECT_GT(max_pitch, 0.29);      // the pitch reached its bound
+  EXPECT_LT(max_pitch, 0.31);
+  const Eigen::Vector2d rel = centerOfMass(m, d, s.q) - pointPosition(m, d, s.q, ankle);
+  EXPECT_NEAR(rel.x(), -target.l_td * std::cos(alpha_td), 1e-4);
+  EXPECT_NEAR(rel.y(), target.l_td * std::sin(alpha_td), 1e-4);
+  EXPECT_LT(std::abs(s.q[2]), 1e-4);  // level at the touch-down
+  EXPECT_NEAR(pointPosition(m, d, s.q, ankle).y(), y0, 1e-4);
+}
+
 // The stance with the ankle idle: its torque is zero, the two CoM outputs are linearised by the
 // knee and the hip, and with a massless foot held flat the ground's moment about the ankle is
 // zero: the centre of pressure is under the ankle (the constrained dynamics' own contact force).
@@ -324,6 +368,46 @@ TEST(GuoSlip, TracksATwentyTwoHopFlatPlanInBothPlants) {
     EXPECT_LT(worst_speed, 0.003);
     EXPECT_LT(worst_height, 0.002);
   }
+}
+
+// A take-off foothold whose toe is 1 cm before a 25 mm riser up (the planner keeps the sole off
+// the riser, not the swing of the toe after it): with the sole level the toe meets the riser's
+// face just after the take-off and the sole lands again at once, the leg behind the vertical;
+// pitched toe-up as it leaves (the default), the same plan passes that step in MuJoCo.
+TEST(GuoSlip, PitchedToeClearsARiserUpJustAheadOfTheTakeoff) {
+  const Robot& robot = guoRobot();
+  slipstep::planner::PlanRequest req = slipstep::io::readPlanRequest(
+      slipstep::io::readRequestFile(SLIPSTEP_DATA_DIR "/requests/guo4_flat.json"), SLIPSTEP_DATA_DIR "/requests");
+  terrain::TerrainSpec t;
+  t.name = "riser";
+  t.profile = {{-2.0, 0.0}, {1.0, 0.0}, {1.0, 0.025}, {4.0, 0.025}};
+  req.terrain = t;
+  req.start = ApexState{0.0, 0.885, 0.55};
+  req.goal_x = 1.8;
+  req.options.gait = slipstep::planner::Gait::variable;
+  req.options.l_to_factors = {0.98, 0.99, 1.0};
+  req.options.time_limit = 30.0;
+  const slipstep::planner::Plan plan = slipstep::planner::plan(req);
+  ASSERT_EQ(plan.status, slipstep::planner::PlanStatus::reached) << plan.message;
+  // Premise: a take-off foothold with its toe within 2 cm before the riser.
+  std::size_t k = plan.steps.size();
+  for (std::size_t i = 0; i + 1 < plan.steps.size(); ++i) {
+    const double gap = 1.0 - (plan.steps[i].touchdown.foothold.x + 0.15);
+    if (gap > 0.0 && gap <= 0.02) k = i;
+  }
+  ASSERT_LT(k, plan.steps.size()) << "no take-off foothold just before the riser";
+  const terrain::Terrain ground(req.terrain);
+  const SlipParams slip(req.slip);
+  ExecutorOptions level;
+  level.guo.toe_pitch = 0.0;
+  const ExecutionResult flat = executePlan(robot, ground, slip, plan.steps, level, guoMujocoFactory());
+  ASSERT_EQ(flat.status, ExecutionStatus::failed) << flat.message;
+  EXPECT_EQ(flat.steps.size(), k + 2) << flat.message;  // the next step's touch-down is the early one
+  EXPECT_NE(flat.message.find("outside (0, pi/2)"), std::string::npos) << flat.message;
+  const ExecutionResult pitched = executePlan(robot, ground, slip, plan.steps, ExecutorOptions{}, guoMujocoFactory());
+  ASSERT_GE(pitched.steps.size(), k + 2) << pitched.message;
+  EXPECT_EQ(pitched.steps[k + 1].reached, StepReached::take_off) << pitched.message;
+  EXPECT_GT(pitched.steps[k + 1].t_touchdown, pitched.steps[k].t_takeoff + 0.1);  // a whole flight
 }
 
 // Without a trunk target (angular momentum zero at every take-off) the leg's cyclic motion turns

@@ -137,6 +137,26 @@ void FlightPlan::profiledAt(int k, double s, double& theta, double& thetadot, do
   }
 }
 
+namespace {
+constexpr double kPitchKp = 2e5, kPitchKd = 900.0;  // 1/s^2, 1/s: critically damped at 450 rad/s
+}  // namespace
+
+double FlightPlan::heldAngleAt(double s, double foot_above) const {
+  if (!(toe_pitch > 0.0) || !(pitch_heel > 0.0) || !(T > 0.0)) return held_angle;
+  const double u = s / T, u0 = pitch_fade[0], u1 = pitch_fade[1];
+  double w = 1.0;
+  if (u >= u1) {
+    w = 0.0;
+  } else if (u > u0) {
+    const double x = (u - u0) / (u1 - u0);
+    w = 1.0 - x * x * (3.0 - 2.0 * x);
+  }
+  if (w <= 0.0) return held_angle;
+  constexpr double kHeelGap = 1e-3;  // m: the heel kept this far above the take-off ground
+  const double room = std::clamp((foot_above - kHeelGap) / pitch_heel, 0.0, 1.0);
+  return held_angle + w * std::min(toe_pitch, std::asin(room));
+}
+
 void FlightPlan::profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const {
   const double s = std::clamp(t - t0, 0.0, T);
   const double late = t - t0 - T;
@@ -183,6 +203,9 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
   plan.held_link = held;
   plan.held_angle = options.held_angle;
   plan.late_decay = options.late_decay;
+  plan.toe_pitch = options.toe_pitch;
+  plan.pitch_heel = options.pitch_heel;
+  plan.pitch_fade = options.pitch_fade;
   for (int k = 0; k < model.numLinks(); ++k)
     if (k != options.profiled_links[0] && k != options.profiled_links[1] && k != held) plan.free_link = k;
   plan.foot_point = options.foot_point;
@@ -195,6 +218,7 @@ FlightPlan planFlight(const multibody::Model& model, const Eigen::VectorXd& q, c
   if (held >= 0) th0[held] = options.held_angle;
   plan.com0_W = centerOfMass(model, data, q);
   plan.comvel0_W = centerOfMassVelocity(model, data, q, qd);
+  plan.foot0_y = pointPosition(model, data, q, options.foot_point).y();
   plan.H = angularMomentumAboutCom(model, data, q, qd);
   plan.free0 = th0[plan.free_link];
   const double g = model.gravity();
@@ -328,12 +352,27 @@ ClearanceCheck flightClearance(const multibody::Model& model, const FlightPlan& 
     if (++step % per != 0) return;
     const Eigen::Vector2d com = plan.com0_W + plan.comvel0_W * s + Eigen::Vector2d(0.0, -0.5 * g * s * s);
     const Eigen::Vector2d foot = com - red.rel(a);
-    // The ground the foot passed over since the last sample, and the margin asked there.
-    const double ground = terrain.maxHeight(std::min(prev.x(), foot.x()) - spec.sole_back,
-                                            std::max(prev.x(), foot.x()) + spec.sole_front);
     const double from_ends = std::min(std::abs(foot.x() - x_takeoff), std::abs(foot.x() - x_td));
     const double w = spec.ramp > 0.0 ? std::min(1.0, from_ends / spec.ramp) : 1.0;
-    double shortfall = ground + spec.margin * w - foot.y();
+    double shortfall;
+    const double pitch = plan.heldAngleAt(s, foot.y() - plan.foot0_y) - plan.held_angle;
+    if (pitch > 0.0 && (spec.sole_back > 0.0 || spec.sole_front > 0.0)) {
+      // A pitched sole: the ground under each of its stretches against that stretch's lowest
+      // point (the sole's line), from the heel to the toe.
+      constexpr int kParts = 8;
+      const double len = spec.sole_back + spec.sole_front, c = std::cos(pitch), sn = std::sin(pitch);
+      shortfall = -std::numeric_limits<double>::infinity();
+      for (int j = 0; j < kParts; ++j) {
+        const double d0 = -spec.sole_back + len * j / kParts, d1 = d0 + len / kParts;
+        const double lo = std::min(prev.x(), foot.x()) + c * d0, hi = std::max(prev.x(), foot.x()) + c * d1;
+        shortfall = std::max(shortfall, terrain.maxHeight(lo, hi) + spec.margin * w - (foot.y() + sn * d0));
+      }
+    } else {
+      // The ground the foot passed over since the last sample, and the margin asked there.
+      const double ground = terrain.maxHeight(std::min(prev.x(), foot.x()) - spec.sole_back,
+                                              std::max(prev.x(), foot.x()) + spec.sole_front);
+      shortfall = ground + spec.margin * w - foot.y();
+    }
     if (spec.joint_margin >= 0.0) {
       const Eigen::VectorXd q = configurationFromAbsolute(model, a);
       for (int k = 0; k < model.numLinks(); ++k) {
@@ -421,7 +460,15 @@ bool FlightController::torques(double t, const Eigen::VectorXd& q, const Eigen::
     const int i = plan_.profiled_links[k];
     ydd[k] = thdd_r[k] + gains_.kd * (thd_r[k] - thd[i]) + gains_.kp * (th_r[k] - th[i]);
   }
-  if (const int i = plan_.held_link; i >= 0) ydd[2] = gains_.kd * (0.0 - thd[i]) + gains_.kp * (plan_.held_angle - th[i]);
+  if (const int i = plan_.held_link; i >= 0) {
+    double target = plan_.held_angle;
+    if (plan_.toe_pitch > 0.0)
+      target = plan_.heldAngleAt(t - plan_.t0, pointPosition(*model_, data_, q, plan_.foot_point).y() - plan_.foot0_y);
+    // A pitched foot follows its target within a few ms (the foot is massless: stiff gains cost
+    // no torque; 20 ms at the profiles' gains, too slow for a toe 1 cm from a riser).
+    const double kp = plan_.toe_pitch > 0.0 ? kPitchKp : gains_.kp, kd = plan_.toe_pitch > 0.0 ? kPitchKd : gains_.kd;
+    ydd[2] = kd * (0.0 - thd[i]) + kp * (target - th[i]);
+  }
   const AffineAcceleration acc = affineAcceleration(*model_, data_, q, qd, multibody::ContactSet{});
   if (!linearisingTorques(acc, Jy_, Eigen::VectorXd::Zero(Jy_.rows()), ydd, u)) {
     u.setZero();

@@ -101,6 +101,8 @@ FlightSetup Hooks::flight(const StepEnv& env, const SensorState& x, ExecutedStep
   fo.held_link = layout_.held_link;
   fo.held_angle = layout_.held_angle;
   fo.late_decay = layout_.late_decay;
+  fo.toe_pitch = layout_.toe_pitch;
+  fo.pitch_heel = layout_.sole_back;
   fo.gains = o.flight_gains;
   ClearanceSpec clear;
   clear.margin = o.foot_clearance;

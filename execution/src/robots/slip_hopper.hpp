@@ -56,6 +56,7 @@ struct Layout {
   /// take back.
   bool release_flies = false;
   double late_decay = 0.0;  ///< s, FlightOptions::late_decay
+  double toe_pitch = 0.0;   ///< rad, FlightOptions::toe_pitch (its heel: sole_back)
 };
 
 /// The momentum-pivot shift (m) of a stance from its touch-down state (see slip_hopper.cpp).

@@ -86,9 +86,10 @@ expect 0 "terrain flag" -- execute "$work/noterrain.json" --model "$model" --ter
 expect 1 "rough plan low apex stops inside the envelope" -- plan "$data/requests/tamaddoni_rough.json" --y 0.168 -o "$work/rough.json"
 contains "$work/rough.json" '"status": "partial"' "partial"
 contains "$err" "no touch-down angle reaches them" "says why"
-# A plan its robot cannot execute: the 4-link's ponds case on the internal plant (its first
-# stance puts the centre of pressure on the heel: a fault; data/regression/README.md).
-expect 1 "the 4-link fails the ponds case on the internal plant" -- execute "$data/regression/guo4_water.plan.json" --engine internal -o "$work/guo_long_report.json"
+# A plan its robot cannot execute: the 4-link's gaits over 9 flat hops on the internal plant
+# (the seventh stance puts the centre of pressure on the heel: a fault).
+expect 0 "plan 9 hops of the 4-link" -- plan "$data/requests/guo4_flat.json" --goal 2.2 -o "$work/guo_long.json"
+expect 1 "the 4-link's gaits fail on them" -- execute "$work/guo_long.json" --guo-controller gaits --engine internal -o "$work/guo_long_report.json"
 contains "$work/guo_long_report.json" '"status": "failed"' "failed"
 contains "$work/guo_long_report.json" '"reason": "zmp_outside_foot"' "fault reason"
 
@@ -102,7 +103,7 @@ contains "$work/guo_plan.json" '"sole": {' "the plan knows the model's sole"
 expect 1 "execute 4-link on its real sole is out of tolerance" -- execute "$gaits_plan" --model "$guo" --guo-controller gaits -o "$work/guo_report.json" --svg "$work/guo.svg"
 contains "$work/guo_report.json" '"status": "degraded"' "4-link degraded"
 contains "$work/guo_report.json" '"executor": "guo_shooting"' "4-link executor"
-contains "$work/guo_report.json" '"step_length": 0.24' "4-link gait commands"
+contains "$work/guo_report.json" '"step_length": 0.26' "4-link gait commands"
 contains "$work/guo_report.json" 'no lift-off condition F_y(T_st) = 0 (28)' "4-link says what its gaits leave out of the paper's problem"
 expect 1 "execute 4-link on the internal plant" -- execute "$gaits_plan" --guo-controller gaits --engine internal -o "$work/guo_internal.json"
 contains "$work/guo_internal.json" '"engine": {' "4-link internal report"

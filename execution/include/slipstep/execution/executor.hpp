@@ -79,6 +79,10 @@ struct ExecutorSettings {
   /// its nominal angle (slip_hopper::Layout::trunk_time); 0: angular momentum zero at every
   /// take-off instead, under which the trunk still turns a little every hop.
   double trunk_time = 0.5;
+  /// Controller::slip: rad, the sole pitched toe-up as it leaves the ground, bounded so that the
+  /// heel stays above it (FlightOptions::toe_pitch): a toe 1 cm before a riser up meets its face
+  /// with the sole level (16 of the 4-link campaign's 120 runs ended so). 0: level throughout.
+  double toe_pitch = 0.3;
   /// The run's stop (ExecutorOptions::stop, copied in by the executor) for the gait optimisation.
   common::StopToken stop;
   /// Gaits are optimised (and cached) per command rounded to these grids: step length (m),

@@ -504,7 +504,7 @@ void accountSoleForces(const multibody::Model& model, const Sole& sole, const Pl
     const double ft = std::abs(f.force_W.dot(f.sole_direction_W));
     if (first || fn < s.min_normal_force) s.min_normal_force = fn;
     first = false;
-    if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, ft / fn);
+    if (fn > 1e-9) s.peak_friction_use = std::max(s.peak_friction_use, std::isfinite(f.friction_use) ? f.friction_use : ft / fn);
     if (fn > kZmpForceFraction * weight && std::isfinite(f.cop_offset)) {
       const double m = std::min(sole.front - f.cop_offset, f.cop_offset + sole.back);
       s.zmp_margin = std::isfinite(s.zmp_margin) ? std::min(s.zmp_margin, m) : m;
@@ -554,6 +554,7 @@ class HopperExecutor final : public Executor {
     if (s.flight_intervals < 1 || s.stance_intervals < 1) throw std::invalid_argument("guo: intervals must be >= 1");
     if (!(s.kp >= 0.0) || !(s.kd >= 0.0)) throw std::invalid_argument("guo: kp and kd must be >= 0");
     if (!(s.trunk_time >= 0.0) || !std::isfinite(s.trunk_time)) throw std::invalid_argument("guo.trunk_time: must be >= 0 s");
+    if (!(s.toe_pitch >= 0.0) || !(s.toe_pitch < 1.0)) throw std::invalid_argument("guo.toe_pitch: must be in [0, 1) rad");
   }
   // The relaxed model (the sole lengthened) is the simulated one.
   [[nodiscard]] std::unique_ptr<Plant> homePlant(const multibody::Robot& robot, const terrain::Terrain& terrain,

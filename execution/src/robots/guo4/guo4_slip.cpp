@@ -69,6 +69,7 @@ ExecutionResult executeSlip(const multibody::Robot& robot, const terrain::Terrai
   layout.max_pivot_shift = 0.03;
   layout.release_flies = true;
   layout.late_decay = 0.03;
+  layout.toe_pitch = options.guo.toe_pitch;
   SlipHooks hooks(robot, terrain, layout, sole);
   ExecutionResult r;
   r.executor = "guo_slip_synchronisation";

@@ -9,6 +9,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <limits>
+
 #include <vector>
 
 namespace slipstep::multibody {
@@ -26,6 +28,11 @@ struct ContactForce {
   /// normal force is zero. 0 for a point contact.
   double cop_offset = 0.0;
   Eigen::Vector2d cop_W = Eigen::Vector2d::Zero();     ///< centre of pressure in W (m)
+  /// A plant whose contact is several points (MuJoCo's): |the points' friction forces, summed|
+  /// over the sum of their normal forces, each taken in its own contact frame (a sole's end on a
+  /// riser's corner pushes along a normal at 45 deg, which the summed force read in the sole's
+  /// frame calls friction use 1). NaN: not given (the summed force's ratio in the sole's frame).
+  double friction_use = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Fixed-capacity storage for the stacked constraint quantities (no heap).

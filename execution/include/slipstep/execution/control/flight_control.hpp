@@ -85,6 +85,15 @@ struct FlightOptions {
   /// 4-link's hip to 62 N m for one step, where MuJoCo's touch-down came a fraction of a step
   /// after T).
   double late_decay = 0.0;
+  /// rad: a held flat foot pitched toe-up as it leaves (0: none), by at most this and by no
+  /// more than keeps its heel, pitch_heel behind the foot point, above the take-off ground
+  /// (the toe rises 1 + front / back times as fast as the foot point); full until u =
+  /// pitch_fade[0] of the flight, level again from pitch_fade[1] on (a smoothstep between).
+  /// The foot is massless, so the reduced model's prediction does not see the pitch; the
+  /// clearance check does. A toe 1 cm before a riser up otherwise meets the riser's face.
+  double toe_pitch = 0.0;
+  double pitch_heel = 0.0;
+  std::array<double, 2> pitch_fade{0.15, 0.4};
 };
 
 enum class FlightPlanStatus { ok, no_touchdown, not_converged, singular };
@@ -99,6 +108,9 @@ struct FlightPlan {
   int held_link = -1;                   ///< FlightOptions::held_link
   double held_angle = 0.0;
   double late_decay = 0.0;              ///< FlightOptions::late_decay
+  double toe_pitch = 0.0, pitch_heel = 0.0;  ///< FlightOptions::toe_pitch, pitch_heel
+  std::array<double, 2> pitch_fade{0.15, 0.4};
+  double foot0_y = 0.0;                 ///< the foot point's height at take-off (the ground it leaves), m
   int foot_point = 0;                   ///< model point that touches down
   /// Cubic coefficients per profiled link: theta(t0 + s) = c0 + c1 s + c2 s^2 + c3 s^3 (rad).
   std::array<std::array<double, 4>, 2> cubic{};
@@ -121,6 +133,9 @@ struct FlightPlan {
   /// the end rates would carry it along, or off, the ground instead); with late_decay > 0 the
   /// end rates run down to zero linearly over late_decay first.
   void profile(double t, Eigen::Vector2d& theta, Eigen::Vector2d& thetadot, Eigen::Vector2d& thetaddot) const;
+  /// The held link's absolute angle s after take-off with the foot point \p foot_above above
+  /// the take-off ground: held_angle plus the toe pitch (FlightOptions::toe_pitch).
+  [[nodiscard]] double heldAngleAt(double s, double foot_above) const;
   [[nodiscard]] bool ok() const { return status == FlightPlanStatus::ok; }
 };
 
