@@ -293,3 +293,45 @@ TEST(BipedRun, WithoutTheMomentumSearchTheRunStillReports) {
   EXPECT_FALSE(run.result.message.empty());
   ASSERT_FALSE(run.result.steps.empty());
 }
+
+// The stance search integrates its own model at RunPostures::prediction_tolerance; the internal
+// plant integrates the same model at the executor's 1e-10. On that plant the only difference
+// between a stance's predicted next apex and the one the plant then reaches is the search's
+// integration error (the flight's CoM is ballistic whatever the legs do): within 2e-6 m and
+// 2e-6 m/s on the flat and rough plans (measured 6e-7 m, 4e-7 m/s at 1e-7: a few times the
+// tolerance, as a global error is), against the 1-3 mm/s the model misses MuJoCo by
+// (Executor.BipedPointLikeFootKeepsMuJoCoOnTheStanceSearchsPrediction). At the plant's own
+// tolerance the two are the same simulation.
+TEST(BipedRun, StanceSearchPredictsTheInternalPlantsApexToItsTolerance) {
+  auto worstMiss = [](const std::string& file, double tolerance) {
+    const Planned planned = planRequest(file);
+    ExecutorOptions o;
+    for (const auto& f : slipstep::terrain::segment(planned.terrain).forbidden) o.forbidden.push_back({f.from, f.to});
+    garofalo5::RunPostures post;
+    post.prediction_tolerance = tolerance;
+    const ExecutionResult r = garofalo5::executeRun(biped(), planned.terrain, planned.doc.slip, planned.doc.steps, o, post, nullptr);
+    EXPECT_EQ(r.status, ExecutionStatus::tracked) << file << ": " << r.message;
+    double height = 0.0, speed = 0.0;
+    int compared = 0;
+    for (const ExecutedStep& s : r.steps) {
+      if (!std::isfinite(s.next_apex_model_predicted.vx) || !std::isfinite(s.next_apex_achieved.vx)) continue;
+      height = std::max(height, std::abs(s.next_apex_model_predicted.y - s.next_apex_achieved.y));
+      speed = std::max(speed, std::abs(s.next_apex_model_predicted.vx - s.next_apex_achieved.vx));
+      ++compared;
+    }
+    EXPECT_GE(compared + 1, static_cast<int>(r.steps.size())) << file;  // all but the last step
+    std::printf("  %s at %g: worst predicted - achieved apex %.3g m, %.3g m/s\n", std::filesystem::path(file).stem().c_str(),
+                tolerance, height, speed);
+    return std::pair{height, speed};
+  };
+  const garofalo5::RunPostures defaults;
+  for (const char* name : {"garofalo5_flat", "garofalo5_rough"}) {
+    const std::string file = std::string(SLIPSTEP_DATA_DIR "/requests/") + name + ".json";
+    const auto [height, speed] = worstMiss(file, defaults.prediction_tolerance);
+    EXPECT_LT(height, 2e-6) << name;
+    EXPECT_LT(speed, 2e-6) << name;
+    const auto [height_same, speed_same] = worstMiss(file, 1e-10);
+    EXPECT_LT(height_same, 1e-12) << name;
+    EXPECT_LT(speed_same, 1e-12) << name;
+  }
+}

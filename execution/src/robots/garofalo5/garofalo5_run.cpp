@@ -745,8 +745,10 @@ class Hooks final : public RobotHooks {
     return h;
   }
 
+  // The stance search's integrator: the plant's options at the search's own tolerance.
   multibody::HybridOptions phaseOptions(double t_end) const {
     multibody::HybridOptions h = plantOptions(o_);
+    h.abs_tol = h.rel_tol = post_.prediction_tolerance;
     h.t_end = t_end;
     return h;
   }

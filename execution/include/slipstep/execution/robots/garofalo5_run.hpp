@@ -77,10 +77,19 @@ struct RunPostures {
   /// most the plan's l_to bound, can then add energy (the closed form is used with l0 minus
   /// this as its rest length).
   double touchdown_shortening = 0.03;
-  double omega_guess = 3.0;
+  double omega_guess = 3.0;         ///< rad/s, the rate search's second point (the first: 0)
   /// Re-aimed stance attempts per step (the goal shifted by the previous attempt's apex miss);
   /// 0: the closed form's take-off is used as it is.
-  int apex_iterations = 3;         ///< rad/s, the search's second point (the first: 0)
+  int apex_iterations = 3;
+  /// Odeint's absolute and relative tolerance (on q, qd) of the stance search's simulations on
+  /// the controller's own model (the plant's own tolerances are ExecutorOptions::hybrid's). Its
+  /// predictions feed a secant that stops at 0.05 kg m^2/s and re-aims that stop at a quarter of
+  /// the apex tolerances, and they miss MuJoCo's stances by 1-3 mm/s through the model alone:
+  /// at 1e-7 the integration's share of a predicted apex stays below 2e-6 m and 2e-6 m/s
+  /// (measured 6e-7 against the internal plant, which integrates the same model at 1e-10:
+  /// BipedRun.StanceSearchPredictsTheInternalPlantsApexToItsTolerance), and the search takes
+  /// half the time it took at the plant's 1e-10 (slipstep_bench_execution, the biped's rows).
+  double prediction_tolerance = 1e-7;
   double trunk_feedback = 0.0;      ///< rad of take-off thigh per rad of trunk pitch at touch-down
   double trunk_pitch = 0.0;         ///< stance: trunk angle at take-off (0 upright)
   /// Stance outputs (path, trunk, swing leg): e'' + kd e' + kp e = 0.
