@@ -62,6 +62,10 @@ class PlanCommand final : public Command {
     app_->add_option("--riser-clearance", riser_clearance_,
                      "no foothold within this many times an up-step's height before the step, in [0, 100] (the foot "
                      "taking off there meets the riser; default 0)");
+    app_->add_option("--drop-clearance", drop_clearance_,
+                     "no foothold whose heel (a point foot: the foothold) lies within this many times a down-step's "
+                     "height after the step, in [0, 100] (the foot landing there meets the upper piece's corner; "
+                     "default 0)");
     app_->add_flag("--compact", compact_, "print JSON on one line");
     // Usage errors, reported as such (parse time, not run time).
     app_->callback([this] { view_ = svgView("--svg", svg_, svg_true_aspect_, svg_x_range_); });
@@ -102,6 +106,7 @@ class PlanCommand final : public Command {
     if (resolution_) planner()["resolution"] = *resolution_;
     if (foothold_margin_) planner()["foothold_margin"] = *foothold_margin_;
     if (riser_clearance_) planner()["riser_clearance"] = *riser_clearance_;
+    if (drop_clearance_) planner()["drop_clearance"] = *drop_clearance_;
 
     std::optional<io::PlanModel> model;
     io::PlanModel m;
@@ -159,7 +164,8 @@ class PlanCommand final : public Command {
   std::optional<std::string> trajectory_;
   double trajectory_rate_ = 100.0;
   std::optional<std::string> terrain_file_, algorithm_, gait_, cost_;
-  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_, foothold_margin_, riser_clearance_;
+  std::optional<double> x_, y_, vx_, goal_, horizon_, time_limit_, resolution_, foothold_margin_, riser_clearance_,
+      drop_clearance_;
   std::optional<std::uint64_t> seed_;
   bool compact_ = false;
 };

@@ -42,6 +42,7 @@ execution::Replanner makeReplanner(const terrain::TerrainSpec& terrain, const dy
   auto built = std::make_shared<planner::World>(terrain, slip.spec(), options.resolution, options.foothold_margin,
                                                 options.riser_clearance, stop);
   built->keepSolesOnTheirGround(options.sole_back, options.sole_front, options.sole_rise);
+  built->keepClearOfDownSteps(options.sole_back, options.sole_rise, options.drop_clearance);
   std::shared_ptr<const planner::World> world = std::move(built);
   auto opts = std::make_shared<planner::PlannerOptions>(options);
   opts->horizon.reset();  // one round, within what the robot sees

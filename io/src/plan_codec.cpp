@@ -26,7 +26,7 @@ planner::PlannerOptions readPlanner(const Json& j) {
   planner::PlannerOptions o;
   if (!j.contains("planner")) return o;
   const Json& p = objectAt(j, "planner", "");
-  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "foothold_margin", "riser_clearance", "sole",
+  checkFields(p, "planner", {"algorithm", "gait", "cost", "resolution", "foothold_margin", "riser_clearance", "drop_clearance", "sole",
                              "horizon", "time_limit", "seed",
                              "commit_steps", "max_expansions", "l_to_factors"});
   if (p.contains("algorithm")) {
@@ -54,6 +54,8 @@ planner::PlannerOptions readPlanner(const Json& j) {
     o.foothold_margin = readInRange(*v, "planner.foothold_margin", {.lo = 0.0, .hi = 1.0, .text = "[0, 1] m"});
   if (const Json* v = optional(p, "riser_clearance"))
     o.riser_clearance = readInRange(*v, "planner.riser_clearance", {.lo = 0.0, .hi = 100.0, .text = "[0, 100] (m per m of riser)"});
+  if (const Json* v = optional(p, "drop_clearance"))
+    o.drop_clearance = readInRange(*v, "planner.drop_clearance", {.lo = 0.0, .hi = 100.0, .text = "[0, 100] (m per m of drop)"});
   if (const Json* v = optional(p, "sole")) {
     if (!v->is_object()) throw FieldError("planner.sole", "must be an object {back, front[, rise]} (m)");
     checkFields(*v, "planner.sole", {"back", "front", "rise"});
@@ -258,6 +260,7 @@ Json planToJson(const planner::Plan& plan, const planner::PlanRequest& request) 
                        {"seed", o.seed}};
   if (o.foothold_margin > 0.0) planner_json["foothold_margin"] = o.foothold_margin;  // absent: 0
   if (o.riser_clearance > 0.0) planner_json["riser_clearance"] = o.riser_clearance;  // absent: 0
+  if (o.drop_clearance > 0.0) planner_json["drop_clearance"] = o.drop_clearance;  // absent: 0
   if (o.sole_back > 0.0 || o.sole_front > 0.0) planner_json["sole"] = {{"back", o.sole_back}, {"front", o.sole_front}, {"rise", o.sole_rise}};
   if (o.horizon) planner_json["horizon"] = *o.horizon;
   planner_json["commit_steps"] = o.commit_steps;

@@ -143,6 +143,7 @@ Plan plan(const PlanRequest& request, StopToken stop) {
     return out;
   }
   built->keepSolesOnTheirGround(o.sole_back, o.sole_front, o.sole_rise);
+  built->keepClearOfDownSteps(o.sole_back, o.sole_rise, o.drop_clearance);
   const World& world = *built;
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(
                                  std::chrono::duration<double>(o.time_limit));

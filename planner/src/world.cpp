@@ -84,6 +84,32 @@ void World::keepSolesOnTheirGround(double back, double front, double rise) {
   if (riser_clearance_ > 0.0) dropBeforeUpSteps(front, rise, riser_clearance_);
 }
 
+void World::keepClearOfDownSteps(double back, double rise, double ratio) {
+  if (!(ratio > 0.0)) return;
+  // Down-steps: vertical profile segments that fall by more than `rise`, ascending in x.
+  std::vector<std::pair<double, double>> down;  // (x, drop)
+  double deepest = 0.0;
+  const std::vector<Point>& P = terrain_->profile();
+  for (std::size_t i = 0; i + 1 < P.size(); ++i)
+    if (P[i + 1].x == P[i].x && P[i].y - P[i + 1].y > rise) {
+      down.emplace_back(P[i].x, P[i].y - P[i + 1].y);
+      deepest = std::max(deepest, P[i].y - P[i + 1].y);
+    }
+  const double reach = ratio * deepest;  // no down-step further behind the heel can reach it
+  std::erase_if(candidates_, [&](const terrain::Candidate& c) {
+    const double heel = c.x - back;
+    // The down-steps at or behind the heel, nearest first.
+    auto it = std::upper_bound(down.begin(), down.end(), heel,
+                               [](double x, const std::pair<double, double>& d) { return x < d.first; });
+    while (it != down.begin()) {
+      --it;
+      if (heel - it->first >= reach) break;
+      if (heel - it->first < ratio * it->second) return true;
+    }
+    return false;
+  });
+}
+
 std::pair<std::size_t, std::size_t> World::candidatesIn(double x0, double x1) const {
   auto lo = std::lower_bound(candidates_.begin(), candidates_.end(), x0,
                              [](const terrain::Candidate& c, double x) { return c.x < x; });

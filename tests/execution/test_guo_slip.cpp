@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <numbers>
 
@@ -39,17 +40,6 @@ constexpr double kGuoDegree = std::numbers::pi / 180.0;
 const Robot& guoRobot() {
   static const Robot r = slipstep::io::loadModelFile(SLIPSTEP_DATA_DIR "/models/guo4.json");
   return r;
-}
-
-SlipParams guoTemplate() {
-  const SlipTemplate& t = guoRobot().slip;
-  SlipSpec s;
-  s.g = guoRobot().model.gravity();
-  s.mass = t.mass;
-  s.k_over_m = t.k / t.mass;
-  s.l_k0 = 0.5 * t.l0;
-  s.l_act0 = 0.5 * t.l0;
-  return SlipParams(s);
 }
 
 terrain::Terrain guoFlat(double length = 8.0) {
@@ -408,6 +398,63 @@ TEST(GuoSlip, PitchedToeClearsARiserUpJustAheadOfTheTakeoff) {
   ASSERT_GE(pitched.steps.size(), k + 2) << pitched.message;
   EXPECT_EQ(pitched.steps[k + 1].reached, StepReached::take_off) << pitched.message;
   EXPECT_GT(pitched.steps[k + 1].t_touchdown, pitched.steps[k].t_takeoff + 0.1);  // a whole flight
+}
+
+// A 3 cm drop with a touch-down foothold whose heel lies 1-3 cm past it (the sole rule keeps the
+// heel off the higher piece at touch-down, not on the way down): the landing foot comes down on
+// a slanting path, its heel meets the upper piece's corner first and the foothold lands 3-4 cm
+// short, out of tolerance (8 of the campaign's 20 runs at 10 mm ended so, 2.2-3 cm drops). With
+// planner.drop_clearance 1.5 no heel lies within 4.5 cm after the drop, and in MuJoCo every
+// foothold of the same request is then within tolerance.
+TEST(GuoSlip, HeelPlannedClearOfADropLandsOnItsFoothold) {
+  const Robot& robot = guoRobot();
+  slipstep::planner::PlanRequest req = slipstep::io::readPlanRequest(
+      slipstep::io::readRequestFile(SLIPSTEP_DATA_DIR "/requests/guo4_flat.json"), SLIPSTEP_DATA_DIR "/requests");
+  req.start = ApexState{0.0, 0.885, 0.55};
+  req.goal_x = 1.8;
+  req.options.gait = slipstep::planner::Gait::variable;
+  req.options.l_to_factors = {0.98, 0.99, 1.0};
+  req.options.time_limit = 30.0;
+  constexpr double kDrop = 0.03, kBack = 0.05;
+  // The first drop position (1 cm apart) whose plan puts a heel 1-3 cm past it.
+  std::size_t k = 0;
+  slipstep::planner::Plan plan;
+  double x_drop = 0.0;
+  for (int j = 0; j < 25 && k == 0; ++j) {
+    x_drop = 1.0 + 0.01 * j;
+    req.terrain.name = "drop";
+    req.terrain.profile = {{-2.0, 0.0}, {x_drop, 0.0}, {x_drop, -kDrop}, {4.0, -kDrop}};
+    plan = slipstep::planner::plan(req);
+    if (plan.status != slipstep::planner::PlanStatus::reached) continue;
+    for (std::size_t i = 0; i < plan.steps.size(); ++i) {
+      const double gap = plan.steps[i].touchdown.foothold.x - kBack - x_drop;
+      if (gap >= 0.01 && gap <= 0.03) k = i;
+    }
+  }
+  ASSERT_GT(k, 0u) << "no plan with a heel 1-3 cm past the drop";
+  const terrain::Terrain ground(req.terrain);
+  const SlipParams slip(req.slip);
+  const ExecutionResult caught = executePlan(robot, ground, slip, plan.steps, ExecutorOptions{}, guoMujocoFactory());
+  ASSERT_GT(caught.steps.size(), k) << caught.message;
+  const double l0 = slip.l0();
+  std::printf("  drop at %.2f m, step %zu's heel %.3f m past it: foothold off by %+.4f m (%s)\n", x_drop, k,
+              plan.steps[k].touchdown.foothold.x - kBack - x_drop, caught.steps[k].foothold_error, caught.message.c_str());
+  // Short of the plan by more than the tolerance: caught behind.
+  EXPECT_LT(caught.steps[k].foothold_error, -0.02 * l0) << "drop at " << x_drop << ": " << caught.message;
+
+  req.options.drop_clearance = 1.5;
+  const slipstep::planner::Plan clear = slipstep::planner::plan(req);
+  ASSERT_EQ(clear.status, slipstep::planner::PlanStatus::reached) << clear.message;
+  for (const auto& s : clear.steps) {
+    const double gap = s.touchdown.foothold.x - kBack - x_drop;
+    EXPECT_FALSE(gap >= 0.0 && gap < 1.5 * kDrop) << "heel " << gap << " m past the drop";
+  }
+  const ExecutionResult r = executePlan(robot, ground, slip, clear.steps, ExecutorOptions{}, guoMujocoFactory());
+  EXPECT_EQ(r.steps.size(), clear.steps.size()) << r.message;
+  std::printf("  with drop_clearance 1.5: %s, %zu of %zu steps: %s\n", std::string(toString(r.status)).c_str(), r.steps.size(),
+              clear.steps.size(), r.message.c_str());
+  for (const ExecutedStep& s : r.steps)
+    if (std::isfinite(s.foothold_error)) EXPECT_LT(std::abs(s.foothold_error), 0.02 * l0) << "step " << s.index;
 }
 
 // Without a trunk target (angular momentum zero at every take-off) the leg's cyclic motion turns

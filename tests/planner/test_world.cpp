@@ -280,4 +280,30 @@ TEST(WorldSoles, RiserClearanceCountsFromTheToe) {
   EXPECT_EQ(droppedFrom(all, toe), candidatesIn(all, {{0.825, 0.995}, {1.505, 1.775}}));
 }
 
+// PlannerOptions::drop_clearance: a 10 mm down-step at 0.5 m and a 20 mm one at 0.6 m, ratio
+// 2.5. A sole 0.054 m behind its ankle (no boundary on a candidate): by hand, its heel within
+// 25 mm after the first, x in [0.554, 0.579) (0.56, 0.57), and within 50 mm after the second,
+// x in [0.654, 0.704) (0.66-0.70); a point foot: x in [0.5, 0.525) and [0.6, 0.65). With the
+// 10 mm step under the rise (15 mm) only the second's. Ratio 0 drops none.
+TEST(WorldSoles, DropClearanceCountsFromTheHeel) {
+  terrain::TerrainSpec t;
+  t.name = "drops";
+  t.profile = {{0.0, 0.03}, {0.5, 0.03}, {0.5, 0.02}, {0.6, 0.02}, {0.6, 0.0}, {1.2, 0.0}};
+  const World all(t, test::paperSlip(), 0.01);
+  World heel(t, test::paperSlip(), 0.01);
+  heel.keepClearOfDownSteps(0.054, 0.0, 2.5);
+  const std::vector<double> expected = candidatesIn(all, {{0.554, 0.579}, {0.654, 0.704}});
+  ASSERT_EQ(expected.size(), 2u + 5u);
+  EXPECT_EQ(droppedFrom(all, heel), expected);
+  World point(t, test::paperSlip(), 0.01);
+  point.keepClearOfDownSteps(0.0, 0.0, 2.5);
+  EXPECT_EQ(droppedFrom(all, point), candidatesIn(all, {{0.5, 0.5249}, {0.6, 0.6499}}));
+  World deep_only(t, test::paperSlip(), 0.01);
+  deep_only.keepClearOfDownSteps(0.054, 0.015, 2.5);
+  EXPECT_EQ(droppedFrom(all, deep_only), candidatesIn(all, {{0.654, 0.704}}));
+  World none(t, test::paperSlip(), 0.01);
+  none.keepClearOfDownSteps(0.054, 0.0, 0.0);
+  EXPECT_EQ(none.candidates().size(), all.candidates().size());
+}
+
 }  // namespace slipstep::planner

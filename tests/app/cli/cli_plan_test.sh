@@ -30,6 +30,10 @@ expect 2 "bad riser clearance" -- plan "$data/requests/piovan_fig6.json" --riser
 contains "$err" "planner.riser_clearance: must be in \[0, 100\]" "names the riser clearance and its range"
 expect 0 "riser clearance echoed" -- plan "$data/requests/tamaddoni_rough.json" --riser-clearance 3 --compact
 contains "$out" '"riser_clearance":3' "the plan echoes its riser clearance"
+expect 2 "bad drop clearance" -- plan "$data/requests/guo4_rough.json" --drop-clearance 101
+contains "$err" "planner.drop_clearance: must be in \[0, 100\]" "names the drop clearance and its range"
+expect 0 "drop clearance echoed" -- plan "$data/requests/guo4_rough.json" --drop-clearance 1.5 --compact
+contains "$out" '"drop_clearance":1.5' "the plan echoes its drop clearance"
 # A flat-footed model's sole reaches the planner (planner.sole); a request may give its own.
 expect 0 "a flat foot's plan" -- plan "$data/requests/guo4_flat.json" --compact
 contains "$out" '"sole":{"back":0.05,"front":0.15,"rise":0.0}' "the plan echoes the model's sole"

@@ -503,7 +503,8 @@ TEST(ServiceErrors, WrongTypesForEveryPlanField) {
            {"planner.gait", Kind::kString},      {"planner.cost", Kind::kString},
            {"planner.resolution", Kind::kNumber}, {"planner.horizon", Kind::kNumber},
            {"planner.time_limit", Kind::kNumber}, {"planner.seed", Kind::kInteger},
-           {"planner.max_expansions", Kind::kInteger}, {"planner.riser_clearance", Kind::kNumber}})
+           {"planner.max_expansions", Kind::kInteger}, {"planner.riser_clearance", Kind::kNumber},
+           {"planner.drop_clearance", Kind::kNumber}})
     fields.push_back(f);
   checkWrongTypes(s, "plan", waterPlanParams(), fields);
   // The inline terrain's fields, in place of terrain_file.

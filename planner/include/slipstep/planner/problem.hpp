@@ -40,6 +40,11 @@ struct PlannerOptions {
   /// the step, since the foot that takes off there swings forward about as fast as it rises and
   /// meets the riser's face (0: none).
   double riser_clearance = 0.0;
+  /// Ratio (m per m of drop): no foothold whose heel (a point foot: the foothold) lies within
+  /// this many times a down-step's height after the step, since the foot landing there comes
+  /// down onto it on a slanting path and its heel meets the upper piece's corner first (the
+  /// 4-link's did 2 cm past drops of 2-3 cm: World::keepClearOfDownSteps). 0: none.
+  double drop_clearance = 0.0;
   /// A flat foot's reach behind (heel) and ahead of (toe) its foothold [m]: no foothold whose
   /// sole would lie over ground more than `sole_rise` higher than its own (a riser up within
   /// `sole_front` ahead, a higher piece within `sole_back` behind) or over a forbidden stretch.

@@ -62,6 +62,11 @@ class World {
   /// With a riser clearance (the constructor's), it counts from the toe: no candidate whose toe
   /// is within riser_clearance times an up-step's height (of more than \p rise) before the step.
   void keepSolesOnTheirGround(double back, double front, double rise);
+  /// Drops the candidates whose heel (\p back behind the foothold; 0: a point foot) lies within
+  /// \p ratio times a down-step's height (of more than \p rise) after the step: a down-step at
+  /// xs of height d drops the candidates at x with x - back in [xs, xs + ratio d)
+  /// (PlannerOptions::drop_clearance).
+  void keepClearOfDownSteps(double back, double rise, double ratio);
 
   [[nodiscard]] const terrain::Terrain& terrain() const { return *terrain_; }
   [[nodiscard]] const dynamics::SlipParams& slip() const { return slip_; }
